@@ -1,0 +1,420 @@
+"""The public analysis object: a discretised drive, its modes and its forced response."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal, Sequence
+
+import numpy as np
+
+from .assemble import PLANES, BasisSizes, Discretization, Matrices, assemble, coupling_rows
+from .errors import InputError, require_finite
+from .model import BeltSpan, DriveSystem, GearMesh
+from .solve import Reduction, gyroscopic_eig, reduce, split_pairs, symmetric_modes
+
+__all__ = ["Drive", "Modes", "STE", "ShaftForce", "Response", "FORMULATIONS"]
+
+FORMULATIONS = ("inertial", "dissertation")
+
+
+def _check_count(count) -> int:
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+        raise InputError("count", count, "an integer >= 1")
+    return int(count)
+
+
+@dataclass
+class Modes:
+    """Natural modes of a drive at one speed, in ascending frequency (rigid-body modes first).
+
+    ``shapes[:, k]`` are full coordinates (real for non-spinning drives, complex otherwise).
+    ``energies[category][k]`` is the time-averaged strain energy of mode k in that category;
+    :meth:`energy_fractions` normalises them to sum to one.
+    """
+
+    drive: "Drive"
+    speed_dimensionless: float
+    eigenvalues: np.ndarray  # λ = σ + iω, dimensionless
+    shapes: np.ndarray
+    energies: dict[str, np.ndarray]
+    rigid: np.ndarray  # bool per mode
+    whirl: list[str | None]
+
+    @property
+    def count(self) -> int:
+        return self.eigenvalues.size
+
+    @property
+    def frequencies_dimensionless(self) -> np.ndarray:
+        return np.abs(self.eigenvalues.imag)
+
+    @property
+    def growth_rates_dimensionless(self) -> np.ndarray:
+        return self.eigenvalues.real
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        return self.drive.scales.frequency_hz(self.frequencies_dimensionless)
+
+    @property
+    def categories(self) -> list[str]:
+        return list(self.energies)
+
+    def energy_fractions(self, k: int | None = None) -> dict[str, np.ndarray] | dict[str, float]:
+        """Fractions of the modal strain energy per category (zero for rigid-body modes)."""
+        tot = sum(np.abs(v) for v in self.energies.values())
+        safe = np.where(tot > 0, tot, 1.0)
+        fr = {c: np.where(tot > 0, np.abs(v) / safe, 0.0) for c, v in self.energies.items()}
+        if k is None:
+            return fr
+        return {c: float(v[k]) for c, v in fr.items()}
+
+    def field(self, k: int, shaft: int, fld: str, x, deriv: int = 0) -> np.ndarray:
+        """Mode k's field ('u', 'v', 'theta') on shaft index ``shaft`` at stations x (m)."""
+        xs = np.asarray(x, dtype=float) / self.drive.scales.length
+        return self.drive.disc.field_values(self.shapes[:, k], shaft, fld, xs, deriv)
+
+    def to_dict(self) -> dict:
+        fr = self.energy_fractions()
+        modes = []
+        for k in range(self.count):
+            d = {
+                "index": k + 1,
+                "frequency_dimensionless": float(self.frequencies_dimensionless[k]),
+                "frequency_hz": float(self.frequencies_hz[k]),
+                "energy_fractions": {c: float(v[k]) for c, v in fr.items()},
+            }
+            if self.drive.spinning:
+                d["growth_rate_dimensionless"] = float(self.growth_rates_dimensionless[k])
+                d["whirl"] = self.whirl[k]
+            if self.rigid[k]:
+                d["rigid_body"] = True
+            modes.append(d)
+        return {"system": self.drive.system.name, "modes": modes}
+
+    def __repr__(self) -> str:  # a readable table
+        fr = self.energy_fractions()
+        cats = list(fr)
+        head = f"{'mode':>4} {'ω (dimless)':>13} {'f (Hz)':>12}" + "".join(f" {c[:14]:>14}" for c in cats)
+        lines = [f"Modes of {self.drive.system.name!r} ({self.drive.formulation}, Ω = {self.speed_dimensionless:g})", head]
+        for k in range(self.count):
+            lines.append(
+                f"{k + 1:>4} {self.frequencies_dimensionless[k]:>13.6f} {self.frequencies_hz[k]:>12.6g}"
+                + "".join(f" {fr[c][k]:>14.4f}" for c in cats)
+            )
+        return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class STE:
+    """Loaded static transmission error e = E0·e^{ipt} inside the deflection of a gear mesh."""
+
+    mesh: str = "mesh"
+    amplitude_dimensionless: float = 1.0  # E0 in units of L1
+
+
+@dataclass(frozen=True)
+class ShaftForce:
+    """Harmonic force on a shaft at station ``x`` (m) in plane 'coupled' (v) or 'uncoupled' (u)."""
+
+    shaft: int = 1  # 1-based
+    plane: Literal["coupled", "uncoupled"] = "coupled"
+    x: float = 0.0  # m from the bearing end
+    amplitude_dimensionless: float = 1.0  # in units of E1·Isy1/L1²
+    phase_deg: float = 0.0
+
+
+@dataclass
+class Response:
+    """Complex amplitudes of named outputs over excitation frequencies (dimensionless)."""
+
+    frequencies_dimensionless: np.ndarray
+    outputs: dict[str, np.ndarray]  # name -> complex (nfreq,)
+    units: dict[str, str]
+    damping: float
+    modes_used: list[int] | None = None
+
+    def amplitude(self, name: str) -> np.ndarray:
+        return np.abs(self.outputs[name])
+
+    def db(self, name: str) -> np.ndarray:
+        return 20 * np.log10(np.maximum(self.amplitude(name), 1e-300))
+
+    def to_dict(self) -> dict:
+        return {
+            "frequencies_dimensionless": self.frequencies_dimensionless.tolist(),
+            "damping_ratio": self.damping,
+            "modes_used": self.modes_used,
+            "outputs": {k: {"amplitude": np.abs(v).tolist(), "phase_deg": np.degrees(np.angle(v)).tolist(), "unit": self.units[k]} for k, v in self.outputs.items()},
+        }
+
+
+class Drive:
+    """A drive discretised with global bases, ready for modal and response analysis.
+
+    Parameters
+    ----------
+    system:
+        The parts (see :mod:`drivedyn.model` and :mod:`drivedyn.presets`).
+    basis:
+        Basis sizes per field and segment; the defaults converge the first 40 frequencies of the
+        Chapter 2 drive to a relative 1e-8.
+    formulation:
+        ``"inertial"`` (default, physically consistent fixed-frame model) or ``"dissertation"``
+        (the rotating-frame equations printed in Chapters 3–4).  Identical for drives that do not
+        spin.
+    disk_lever:
+        Dissertation formulation only: ``"printed"`` lever ℓ = L + hc on tip-disk velocities (as
+        printed; reproduces the figures) or ``"rigid"`` (ℓ = 0).
+    """
+
+    def __init__(
+        self,
+        system: DriveSystem,
+        basis: BasisSizes | None = None,
+        formulation: str = "inertial",
+        disk_lever: str = "printed",
+    ):
+        if formulation not in FORMULATIONS:
+            raise InputError("formulation", formulation, f"one of {list(FORMULATIONS)}")
+        if disk_lever not in ("printed", "rigid"):
+            raise InputError("disk_lever", disk_lever, "'printed' or 'rigid'")
+        self.system = system
+        self.formulation = formulation
+        self.disk_lever = disk_lever
+        self.disc = Discretization(system, basis)
+        self.scales = self.disc.scales
+        self.mats: Matrices = assemble(self.disc, formulation, disk_lever)
+        self.red: Reduction = reduce(self.mats)
+        T = self.red.T
+        self.M = T.T @ self.mats.M @ T
+        self.K_parts = {c: T.T @ k @ T for c, k in self.mats.K_parts.items()}
+        self.K = sum(self.K_parts.values())
+        self.G = T.T @ self.mats.G @ T
+        self.Kc = T.T @ self.mats.Kc @ T
+        self.spinning = bool(np.any(self.mats.G) or np.any(self.mats.Kc))
+
+    @property
+    def basis(self) -> BasisSizes:
+        return self.disc.sizes
+
+    @property
+    def dof(self) -> int:
+        return self.M.shape[0]
+
+    # -- modes ------------------------------------------------------------------------------------
+    def modes(self, count: int = 30, speed: float = 0.0) -> Modes:
+        """The lowest ``count`` modes at dimensionless speed Ω of shaft 1 (rigid-body modes first)."""
+        count = _check_count(count)
+        speed = require_finite("speed", speed)
+        if speed < 0:
+            raise InputError("speed", speed, ">= 0")
+        r = self.red.rigid_count
+        n_el = max(count - r, 0)
+        if n_el > self.dof:
+            raise InputError("count", count, f"<= {self.dof + r} for this basis (increase the basis sizes)")
+        if speed == 0.0 or not self.spinning:
+            w2, Y = symmetric_modes(self.M, self.K, n_el) if n_el else (np.zeros(0), np.zeros((self.dof, 0)))
+            lam = np.concatenate([np.zeros(r), 1j * np.sqrt(np.maximum(w2, 0.0))])
+            shapes = np.hstack([self.red.rigid, self.red.T @ Y])[:, :count].astype(complex if self.spinning else float)
+            lam = lam[:count]
+        else:
+            lam, shapes = self._gyroscopic_modes(speed, n_el)
+            lam = np.concatenate([np.zeros(r), lam])[:count]
+            shapes = np.hstack([self.red.rigid.astype(complex), shapes])[:, :count]
+        rigid = np.arange(lam.size) < r
+        energies = {c: np.where(rigid, 0.0, self._strain_energy(k, shapes)) for c, k in self.mats.K_parts.items()}
+        whirl = [None if rigid[k] or not self.spinning else self._whirl(shapes[:, k], lam[k]) for k in range(lam.size)]
+        return Modes(self, float(speed), lam, shapes, energies, rigid, whirl)
+
+    def _gyroscopic_modes(self, speed: float, count: int) -> tuple[np.ndarray, np.ndarray]:
+        K = self.K - speed**2 * self.Kc
+        lam, V, _ = gyroscopic_eig(self.M, speed * self.G, K)
+        keep = split_pairs(lam)[:count]
+        m = self.dof
+        q = V[m:, keep]
+        # normalise ⟨A φ̄, φ⟩ = 1 (A = diag(M, K)) where it is positive; otherwise unit M-norm
+        a = np.einsum("ik,ij,jk->k", (lam[keep] * q).conj(), self.M, lam[keep] * q).real + np.einsum("ik,ij,jk->k", q.conj(), K, q).real
+        b = np.einsum("ik,ij,jk->k", q.conj(), self.M, q).real
+        q = q / np.sqrt(np.where(a > 1e-12 * np.abs(b).max(), a, b))
+        return lam[keep], self.red.T @ q
+
+    @staticmethod
+    def _strain_energy(K: np.ndarray, shapes: np.ndarray) -> np.ndarray:
+        return 0.5 * np.einsum("ik,ij,jk->k", shapes.conj(), K, shapes).real
+
+    def _whirl(self, q: np.ndarray, lam: complex) -> str | None:
+        """'forward' or 'backward' for the shaft with the largest orbit, relative to its spin."""
+        ratios = self.system.speed_ratios()
+        best, label = 0.0, None
+        for i, J in enumerate(self.mats.whirl):
+            orbit = -np.sign(lam.imag) * (q.conj() @ J @ q).imag  # angular momentum of the orbit about +x
+            size = abs(orbit)
+            if ratios[i] != 0 and size > best:
+                best = size
+                label = "forward" if orbit * ratios[i] > 0 else "backward"
+        if best <= 1e-9 * max(np.abs(q).max() ** 2, 1e-300):
+            return None
+        return label
+
+    # -- forced response ----------------------------------------------------------------------------
+    def load_vector(self, excitation: STE | ShaftForce) -> np.ndarray:
+        """Generalised force on the full coordinates for unit time dependence."""
+        sc = self.scales
+        if isinstance(excitation, STE):
+            mesh = next((c for c in self.system.couplings if c.name == excitation.mesh and isinstance(c, GearMesh)), None)
+            if mesh is None:
+                names = [c.name for c in self.system.couplings if isinstance(c, GearMesh)]
+                raise InputError("excitation.mesh", excitation.mesh, f"one of the gear meshes {names}")
+            km = mesh.stiffness / sc.translational_stiffness
+            return -km * require_finite("amplitude", excitation.amplitude_dimensionless) * coupling_rows(self.disc, mesh.name)["delta"]
+        if isinstance(excitation, ShaftForce):
+            nshafts = len(self.system.shafts)
+            if excitation.shaft not in range(1, nshafts + 1):
+                raise InputError("force.shaft", excitation.shaft, f"in 1..{nshafts}")
+            shaft = self.system.shafts[excitation.shaft - 1]
+            x = require_finite("force.x", excitation.x)
+            if not 0 <= x <= shaft.length:
+                raise InputError("force.x", x, f"within [0, {shaft.length:g}] m")
+            if excitation.plane not in ("coupled", "uncoupled"):
+                raise InputError("force.plane", excitation.plane, "'coupled' or 'uncoupled'")
+            fld = "v" if excitation.plane == "coupled" else "u"
+            amp = require_finite("amplitude", excitation.amplitude_dimensionless) * np.exp(1j * math.radians(excitation.phase_deg))
+            return amp * self.disc.row(excitation.shaft - 1, fld, x / sc.length)
+        raise TypeError(excitation)
+
+    def output_rows(self) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+        """Rows of the standard outputs: disk centre deflections, twists, coupling deflections."""
+        rows: dict[str, np.ndarray] = {}
+        units: dict[str, str] = {}
+        for i, shaft in enumerate(self.system.shafts, start=1):
+            for d in self.system.disks_on(shaft.name):
+                r = self.disc.disk_rows(d)
+                rows[f"disk{i}_deflection_uncoupled"] = r["uc"]
+                rows[f"disk{i}_deflection_coupled"] = r["vc"]
+                rows[f"disk{i}_torsion"] = r["theta"]
+                units |= {f"disk{i}_deflection_uncoupled": "L1", f"disk{i}_deflection_coupled": "L1", f"disk{i}_torsion": "rad"}
+                break
+        for c in self.system.couplings:
+            cr = coupling_rows(self.disc, c.name)
+            if isinstance(c, GearMesh):
+                rows["mesh_deflection"] = cr["delta"]
+                units["mesh_deflection"] = "L1"
+                if c.tilt_stiffness:
+                    rows["mesh_tilt_deflection"] = cr["tilt"]
+                    units["mesh_tilt_deflection"] = "rad"
+            elif isinstance(c, BeltSpan):
+                rows["belt_stretch"] = cr["delta"]
+                rows["belt_twist"] = cr["tilt"]
+                units |= {"belt_stretch": "L1", "belt_twist": "rad"}
+        return rows, units
+
+    def response(
+        self,
+        excitation: STE | ShaftForce | Sequence[STE | ShaftForce],
+        frequencies: Sequence[float] | np.ndarray,
+        damping: float | Sequence[float] = 0.02,
+        speed: float = 0.0,
+        modes: Sequence[int] | None = None,
+        count: int | None = None,
+    ) -> Response:
+        """Steady harmonic response by modal superposition with modal damping ratios.
+
+        ``frequencies`` are dimensionless excitation frequencies p; ``modes`` (1-based, as reported
+        by :meth:`modes`) restricts the superposition to those modes (one-, two-, three-mode
+        approximations); by default all elastic modes of the basis are used.
+        """
+        p = np.asarray(frequencies, dtype=float)
+        if p.ndim != 1 or p.size == 0 or not np.all(np.isfinite(p)) or np.any(p < 0):
+            raise InputError("frequencies", frequencies, "a non-empty list of finite values >= 0")
+        zeta_in = np.atleast_1d(np.asarray(damping, dtype=float))
+        if not np.all(np.isfinite(zeta_in)) or np.any(zeta_in < 0) or np.any(zeta_in >= 1):
+            raise InputError("damping", damping, "within [0, 1)")
+        exc = [excitation] if isinstance(excitation, (STE, ShaftForce)) else list(excitation)
+        f = sum(self.load_vector(e) for e in exc)
+        total = self.red.rigid_count + self.dof
+        md = self.modes(total if count is None else count, speed)
+        idx = np.arange(md.count)
+        if modes is not None:
+            idx = np.asarray(modes, dtype=int) - 1
+            if np.any(idx < 0) or np.any(idx >= md.count):
+                raise InputError("modes", list(modes), f"mode numbers within 1..{md.count}")
+        idx = idx[~md.rigid[idx]]
+        zeta = np.broadcast_to(zeta_in, (md.count,)) if zeta_in.size in (1, md.count) else None
+        if zeta is None:
+            raise InputError("damping", damping, f"one value or {md.count} values")
+        rows, units = self.output_rows()
+        R = np.array(list(rows.values()))  # outputs × full coords
+        if not self.spinning or speed == 0.0:
+            phi = md.shapes[:, idx].real  # mass-normalised
+            w = md.frequencies_dimensionless[idx]
+            modal_force = phi.T @ f  # (k,)
+            denom = w[None, :] ** 2 - p[:, None] ** 2 + 2j * zeta[idx][None, :] * w[None, :] * p[:, None]
+            out = (R @ phi) @ (modal_force[:, None] / denom.T)
+        else:
+            out = self._gyroscopic_response(R, f, p, speed, idx, md, zeta)
+        outputs = {k: out[j] for j, k in enumerate(rows)}
+        for c in self.system.couplings:
+            if isinstance(c, GearMesh) and "mesh_deflection" in outputs:
+                outputs["mesh_force"] = c.stiffness / self.scales.translational_stiffness * outputs["mesh_deflection"]
+                units["mesh_force"] = "E1·Isy1/L1²"
+            if isinstance(c, BeltSpan) and "belt_stretch" in outputs:
+                kb = c.stiffness / self.scales.translational_stiffness
+                outputs["belt_tension"] = kb * outputs["belt_stretch"]
+                units["belt_tension"] = "E1·Isy1/L1²"
+                outputs["belt_tension_newton"] = outputs["belt_tension"] * self.scales.force
+                units["belt_tension_newton"] = "N per unit dimensionless force"
+        return Response(p, outputs, units, float(zeta_in[0]), None if modes is None else [int(i) for i in modes])
+
+    def _gyroscopic_response(self, R, f, p, speed, idx, md: Modes, zeta) -> np.ndarray:
+        """Modal superposition in first-order form with the left eigenvectors (flutter-safe).
+
+        A stable pair ±iω is summed as a damped oscillator, [φc(ip + iω) + φ̄c̄(ip − iω)]/(ω² − p² +
+        2iζωp), which is the §3.5 modal equation and reduces to the classical formula at Ω = 0;
+        a mode with non-zero growth rate is summed undamped in first-order form.
+        """
+        K = self.K - speed**2 * self.Kc
+        lam, V, W = gyroscopic_eig(self.M, speed * self.G, K)
+        m = self.dof
+        Minv_f = np.linalg.solve(self.M, self.red.T.T @ f)
+        c = W[:, :m] @ Minv_f  # modal participation of each eigenvector
+        Rq = R @ self.red.T
+        keep = split_pairs(lam)
+        # match the requested modes (md numbering) to eigenvalues
+        r = self.red.rigid_count
+        out = np.zeros((R.shape[0], p.size), dtype=complex)
+        for k in idx:
+            j = keep[k - r]
+            lj = lam[j]
+            partner = int(np.argmin(np.abs(lam - lj.conj()))) if abs(lj.imag) > 0 else None
+            phi = Rq @ V[m:, j]
+            scale = max(abs(lj), 1e-300)
+            if abs(lj.real) <= 1e-8 * scale and partner is not None and partner != j:
+                w = lj.imag
+                phib = Rq @ V[m:, partner]
+                num = phi[:, None] * c[j] * (1j * p + 1j * w)[None, :] + phib[:, None] * c[partner] * (1j * p - 1j * w)[None, :]
+                out += num / (w**2 - p**2 + 2j * zeta[k] * w * p)[None, :]
+            else:
+                out += phi[:, None] * c[j] / (1j * p - lj)[None, :]
+                if partner is not None and partner != j:
+                    out += (Rq @ V[m:, partner])[:, None] * c[partner] / (1j * p - lam[partner])[None, :]
+        return out
+
+    def direct_response(self, excitation, frequencies, speed: float = 0.0) -> dict[str, np.ndarray]:
+        """Undamped response by a direct solve of (K − Ω²Kc − p²M + ipΩG) q = f (for checks)."""
+        exc = [excitation] if isinstance(excitation, (STE, ShaftForce)) else list(excitation)
+        f = self.red.T.T @ sum(self.load_vector(e) for e in exc)
+        rows, _ = self.output_rows()
+        R = np.array(list(rows.values())) @ self.red.T
+        K = self.K - speed**2 * self.Kc
+        out = []
+        for pk in np.asarray(frequencies, dtype=float):
+            q = np.linalg.solve(K - pk**2 * self.M + 1j * pk * speed * self.G, f)
+            out.append(R @ q)
+        out = np.array(out).T
+        return {k: out[j] for j, k in enumerate(rows)}
+
+
+def plane_name(fld: str) -> str:
+    return PLANES[fld]

@@ -1,0 +1,323 @@
+"""From parts to matrices: coordinates, energies as quadratic forms, matching constraints.
+
+Every contribution is a sum of squares of *linear functionals* of the generalised coordinates
+(a field or its slope at a point, sampled at Gauss points for the shaft integrals).  A kinetic
+term ½·w·(a·q̇ + Ω·σ·b·q)² adds w·aᵀa to M, w·σ·(aᵀb − bᵀa) to G and w·σ²·bᵀb to the centripetal
+(softening) matrix; a strain term ½·k·(c·q)² adds k·cᵀc to the stiffness of its energy category.
+Everything is dimensionless in the reference scales of :mod:`drivedyn.scales`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from .basis import SegmentBasis
+from .model import Disk, DriveSystem, GearMesh
+from .scales import Scales
+
+__all__ = ["BasisSizes", "Discretization", "Matrices", "assemble", "PLANES", "FIELDS"]
+
+FIELDS = ("u", "v", "theta")
+PLANES = {"u": "uncoupled", "v": "coupled"}
+Formulation = Literal["inertial", "dissertation", "static"]
+
+
+@dataclass(frozen=True)
+class BasisSizes:
+    """Number of basis functions per field on every shaft segment."""
+
+    bending: int = 24
+    torsion: int = 14
+    family: str = "energy"
+
+    def __post_init__(self) -> None:
+        from .errors import InputError
+
+        if self.family not in ("energy", "l2"):
+            raise InputError("basis.family", self.family, "'energy' or 'l2'")
+        for name in ("bending", "torsion"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or isinstance(v, bool) or v < 1:
+                raise InputError(f"basis.{name}", v, "an integer >= 1")
+            if v > 60:
+                raise InputError(f"basis.{name}", v, "<= 60")
+
+
+@dataclass(frozen=True)
+class Segment:
+    shaft: int
+    index: int
+    x0: float
+    x1: float
+    bases: dict  # field -> SegmentBasis
+    slices: dict  # field -> slice into the coordinate vector
+
+
+class Discretization:
+    """Coordinates of a drive: one orthonormal polynomial expansion per field per shaft segment."""
+
+    def __init__(self, system: DriveSystem, sizes: BasisSizes | None = None):
+        self.system = system
+        self.sizes = sizes or BasisSizes()
+        self.scales = Scales.of(system)
+        L = self.scales.length
+        self.segments: list[list[Segment]] = []
+        n = 0
+        for i, shaft in enumerate(system.shafts):
+            length = shaft.length / L
+            cuts = [0.0]
+            for d in sorted(system.disks_on(shaft.name), key=lambda d: d.position):
+                s = d.position / L
+                if math.isclose(s, length):
+                    break  # tip disk: no segment beyond the end
+                cuts += [s, s + d.thickness / L]
+            cuts.append(length)
+            segs = []
+            for k in range(0, len(cuts), 2):
+                x0, x1 = cuts[k], cuts[k + 1]
+                clamp_l = k == 0 and shaft.left_bearing is not None
+                clamp_r = k + 2 == len(cuts) and shaft.right_bearing is not None
+                bases, slices = {}, {}
+                for f in FIELDS:
+                    if f == "theta":
+                        b = SegmentBasis(x0, x1 - x0, self.sizes.torsion, order=1, family=self.sizes.family)
+                    else:
+                        b = SegmentBasis(x0, x1 - x0, self.sizes.bending, clamp_l, clamp_r, 2, self.sizes.family)
+                    bases[f] = b
+                    slices[f] = slice(n, n + b.size)
+                    n += b.size
+                segs.append(Segment(i, len(segs), x0, x1, bases, slices))
+            self.segments.append(segs)
+        self.n = n
+
+    # -- rows of linear functionals ----------------------------------------------------------------
+    def segment_at(self, shaft: int, x: float, side: Literal["left", "right"] = "left") -> Segment:
+        """The segment containing station x; at a shared end, the one on ``side`` of it."""
+        segs = self.segments[shaft]
+        tol = 1e-12
+        if side == "left":
+            for s in segs:
+                if s.x0 - tol <= x <= s.x1 + tol and (x > s.x0 + tol or s is segs[0]):
+                    return s
+        for s in segs:
+            if s.x0 - tol <= x <= s.x1 + tol:
+                return s
+        raise ValueError(f"station {x} is not on shaft {shaft}")
+
+    def row(self, shaft: int, fld: str, x: float, deriv: int = 0, side: Literal["left", "right"] = "left") -> np.ndarray:
+        seg = self.segment_at(shaft, x, side)
+        r = np.zeros(self.n)
+        r[seg.slices[fld]] = seg.bases[fld].at(x, deriv)
+        return r
+
+    def sample(self, seg: Segment, fld: str, deriv: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """(weights, rows) of the field's ``deriv``-th derivative at the segment's Gauss points."""
+        b = seg.bases[fld]
+        x, w = b.quadrature
+        rows = np.zeros((x.size, self.n))
+        rows[:, seg.slices[fld]] = b.values(x, deriv)
+        return w, rows
+
+    def field_values(self, q: np.ndarray, shaft: int, fld: str, x: np.ndarray, deriv: int = 0) -> np.ndarray:
+        """Evaluate a field of a (possibly complex) coordinate vector at stations x of one shaft.
+
+        Stations under a disk (no shaft energy there) are given the disk's rigid-body motion.
+        """
+        x = np.asarray(x, dtype=float)
+        out = np.zeros(x.shape, dtype=np.result_type(q, float))
+        segs = self.segments[shaft]
+        for j, xv in np.ndenumerate(x):
+            seg = next((s for s in segs if s.x0 - 1e-12 <= xv <= s.x1 + 1e-12), None)
+            if seg is None:  # inside a disk or past a tip: rigid continuation of the segment on the left
+                seg = max((s for s in segs if s.x1 <= xv), key=lambda s: s.x1)
+                b = seg.bases[fld]
+                c = q[seg.slices[fld]]
+                if fld == "theta" or deriv == 1:
+                    out[j] = b.at(seg.x1, 1 if (fld != "theta" and deriv == 1) else 0) @ c
+                elif deriv == 0:
+                    out[j] = (b.at(seg.x1) + (xv - seg.x1) * b.at(seg.x1, 1)) @ c
+                else:
+                    out[j] = 0.0
+                continue
+            out[j] = seg.bases[fld].at(xv, deriv) @ q[seg.slices[fld]]
+        return out
+
+    # -- disk kinematics ---------------------------------------------------------------------------
+    def disk_rows(self, disk: Disk) -> dict[str, np.ndarray]:
+        """Rows for the disk's motion: shaft values at its left face, tilts, centre of mass, twist."""
+        i = self.system.shaft_index(disk.shaft)
+        s = disk.position / self.scales.length
+        hc = disk.com_offset / self.scales.length
+        r = {
+            "u": self.row(i, "u", s),
+            "v": self.row(i, "v", s),
+            "psi": self.row(i, "u", s, 1),  # tilt in the uncoupled plane, u'
+            "gamma": self.row(i, "v", s, 1),  # tilt in the coupled plane, v'
+            "theta": self.row(i, "theta", s),
+        }
+        r["uc"] = r["u"] + hc * r["psi"]
+        r["vc"] = r["v"] + hc * r["gamma"]
+        return r
+
+    def is_tip(self, disk: Disk) -> bool:
+        return math.isclose(disk.position, self.system.shaft(disk.shaft).length)
+
+
+@dataclass
+class Matrices:
+    """Dimensionless matrices on the full (unconstrained) coordinates.
+
+    Equations of motion: M q̈ + Ω·G q̇ + (K − Ω²·Kc) q = f, with K = Σ K_parts and Ω the
+    dimensionless speed of shaft 1.  ``constraints`` C q = 0 are the disks' matching conditions.
+    """
+
+    disc: Discretization
+    formulation: str
+    M: np.ndarray
+    K_parts: dict[str, np.ndarray]
+    G: np.ndarray
+    Kc: np.ndarray
+    constraints: np.ndarray
+    whirl: list[np.ndarray] = field(default_factory=list)  # per shaft, orbit coupling u→v
+
+    @property
+    def K(self) -> np.ndarray:
+        return sum(self.K_parts.values())
+
+
+def _shaft_categories(i: int) -> dict[str, str]:
+    return {"u": f"bending_{i + 1}_uncoupled", "v": f"bending_{i + 1}_coupled", "theta": f"torsion_{i + 1}"}
+
+
+def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_lever: str = "printed") -> Matrices:
+    """Assemble M, K (by energy category), G and Kc for a formulation.
+
+    ``static`` ignores spin; ``inertial`` is the fixed-frame model (disk gyroscopics Ip·σΩ between
+    the tilts); ``dissertation`` is the rotating-frame model printed in Chs. 3–4 (Coriolis and
+    centripetal terms on shafts and disks; ``disk_lever='printed'`` uses the printed velocity
+    lever ℓ = L + hc of tip disks, ``'rigid'`` uses ℓ = 0).
+    """
+    system, sc, n = disc.system, disc.scales, disc.n
+    L = sc.length
+    M = np.zeros((n, n))
+    G = np.zeros((n, n))
+    Kc = np.zeros((n, n))
+    K: dict[str, np.ndarray] = {}
+    ratios = system.speed_ratios()
+    spinning = formulation != "static"
+
+    def add_k(cat: str, weight, rows) -> None:
+        rows = np.atleast_2d(rows)
+        wts = np.broadcast_to(np.asarray(weight, dtype=float), rows.shape[:1])
+        K.setdefault(cat, np.zeros((n, n)))
+        K[cat] += (rows * wts[:, None]).T @ rows
+
+    def add_kinetic(weight, a, b=None, sigma: float = 0.0) -> None:
+        """½·w·(a·q̇ + Ω·σ·b·q)² summed over rows."""
+        a = np.atleast_2d(a)
+        wts = np.broadcast_to(np.asarray(weight, dtype=float), a.shape[:1])
+        wa = (a * wts[:, None]).T
+        M[...] += wa @ a
+        if b is not None and sigma != 0.0:
+            b = np.atleast_2d(b)
+            cross = wa @ b
+            G[...] += sigma * (cross - cross.T)
+            Kc[...] += sigma**2 * (b * wts[:, None]).T @ b
+
+    whirl = []
+    for i, shaft in enumerate(system.shafts):
+        mA = shaft.mass_per_length / sc.mass_per_length
+        rig = {
+            "u": shaft.bending_rigidity_uncoupled / sc.bending_rigidity,
+            "v": shaft.bending_rigidity_coupled / sc.bending_rigidity,
+            "theta": shaft.torsional_rigidity / sc.bending_rigidity,
+        }
+        mJ = shaft.polar_inertia_per_length / (sc.mass_per_length * L**2)
+        cats = _shaft_categories(i)
+        sigma = ratios[i] if formulation == "dissertation" else 0.0
+        J = np.zeros((n, n))
+        for seg in disc.segments[i]:
+            wq, pu = disc.sample(seg, "u")
+            _, pv = disc.sample(seg, "v")
+            # rotating frame: ½ρA[(u̇ − σΩv)² + (v̇ + σΩu)²]; inertial: ½ρA(u̇² + v̇²)
+            add_kinetic(mA * wq, pu, -pv, sigma)
+            add_kinetic(mA * wq, pv, pu, sigma)
+            J += (pu * (mA * wq)[:, None]).T @ pv
+            wt, pt = disc.sample(seg, "theta")
+            add_kinetic(mJ * wt, pt)
+            for f, deriv in (("u", 2), ("v", 2), ("theta", 1)):
+                w, rows = disc.sample(seg, f, deriv)
+                add_k(cats[f], rig[f] * w, rows)
+        for d in system.disks_on(shaft.name):
+            r = disc.disk_rows(d)
+            m = d.mass / sc.mass
+            icy = d.diametral_inertia_coupled / sc.inertia
+            icz = d.diametral_inertia_uncoupled / sc.inertia
+            ip = d.polar_inertia / sc.inertia
+            add_kinetic(ip, r["theta"])
+            if formulation == "dissertation":
+                lever = (d.position + d.com_offset) / L if (disc.is_tip(d) and disk_lever == "printed") else 0.0
+                s = ratios[i]
+                add_kinetic(m, r["uc"] + lever * r["psi"], -r["vc"], s)
+                add_kinetic(m, r["vc"] + lever * r["gamma"], r["uc"], s)
+                add_kinetic(icy, r["gamma"], r["psi"], s)
+                add_kinetic(icz, r["psi"], -r["gamma"], s)
+            else:
+                add_kinetic(m, r["uc"])
+                add_kinetic(m, r["vc"])
+                add_kinetic(icy, r["gamma"])
+                add_kinetic(icz, r["psi"])
+                if formulation == "inertial":
+                    # spinning disk: ½·Ip·σΩ·(ψ̇γ − γ̇ψ) couples the two tilts
+                    G[...] += ip * ratios[i] * (np.outer(r["psi"], r["gamma"]) - np.outer(r["gamma"], r["psi"]))
+            J += m * np.outer(r["uc"], r["vc"]) + 0.5 * (icy + icz) * np.outer(r["psi"], r["gamma"])
+        whirl.append(J)
+
+    for c in system.couplings:
+        rows = coupling_rows(disc, c.name)
+        if isinstance(c, GearMesh):
+            add_k("mesh", c.stiffness / sc.translational_stiffness, rows["delta"])
+            if c.tilt_stiffness:
+                add_k("mesh_tilt", c.tilt_stiffness / sc.rotational_stiffness, rows["tilt"])
+        else:
+            add_k("belt_longitudinal", c.stiffness / sc.translational_stiffness, rows["delta"])
+            add_k("belt_twist", c.twist_stiffness / sc.rotational_stiffness, rows["tilt"])
+
+    rows = []
+    for i, shaft in enumerate(system.shafts):
+        for d in system.disks_on(shaft.name):
+            if disc.is_tip(d):
+                continue
+            s, h = d.position / L, d.thickness / L
+            for f in ("u", "v"):
+                left, slope = disc.row(i, f, s), disc.row(i, f, s, 1)
+                right, rslope = disc.row(i, f, s + h, side="right"), disc.row(i, f, s + h, 1, side="right")
+                rows.append(right - left - h * slope)
+                rows.append(rslope - slope)
+            rows.append(disc.row(i, "theta", s + h, side="right") - disc.row(i, "theta", s))
+    C = np.array(rows) if rows else np.zeros((0, n))
+    if not spinning:
+        G[...] = 0.0
+        Kc[...] = 0.0
+    return Matrices(disc, formulation, M, K, G, Kc, C, whirl)
+
+
+def coupling_rows(disc: Discretization, name: str) -> dict[str, np.ndarray]:
+    """Deflection rows of a coupling: 'delta' (mesh or belt stretch) and 'tilt' (KT or KTz spring)."""
+    system, L = disc.system, disc.scales.length
+    c = next(c for c in system.couplings if c.name == name)
+    d1, d2 = system.disk(c.disk_1), system.disk(c.disk_2)
+    r1, r2 = disc.disk_rows(d1), disc.disk_rows(d2)
+    R1, R2 = d1.radius / L, d2.radius / L
+    tangential = R1 * r1["theta"] + R2 * r2["theta"] - r1["vc"] + r2["vc"]
+    if isinstance(c, GearMesh):
+        b = c.helix_angle
+        return {
+            "delta": math.sin(b) * (R1 * r1["psi"] + R2 * r2["psi"]) + math.cos(b) * tangential,
+            "tilt": r1["gamma"] - r2["gamma"],
+        }
+    return {"delta": tangential, "tilt": r1["psi"] - r2["psi"]}

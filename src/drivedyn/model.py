@@ -1,0 +1,294 @@
+"""Parts of a drive and the system they compose, in SI units.
+
+A drive is a set of parallel shafts (continuous Euler–Bernoulli beams in two bending planes plus
+St-Venant torsion), rigid disks (gears, pulleys) fixed on them, rigid bearings at the shaft ends
+and coupling springs between disks (gear meshes, belt spans).  Every part validates its own
+inputs and names the field that is wrong.
+
+Plane convention (the dissertation's): ``v`` is the *coupled* plane, the one containing the mesh
+line of action or the belt strand (z direction); ``u`` is the *uncoupled* plane (y direction).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+from .errors import InputError, require_finite, require_nonnegative, require_positive, require_range
+
+__all__ = ["Shaft", "Disk", "GearMesh", "BeltSpan", "Bearing", "DriveSystem", "Coupling"]
+
+
+@dataclass(frozen=True)
+class Bearing:
+    """A support at a shaft end.  ``rigid``: bending clamped (w = w' = 0), torsion free."""
+
+    kind: Literal["rigid"] = "rigid"
+
+    def __post_init__(self) -> None:
+        if self.kind != "rigid":
+            raise InputError("bearing.kind", self.kind, "'rigid' (flexible bearings are not modelled yet)")
+
+
+@dataclass(frozen=True)
+class Shaft:
+    """A uniform shaft from x = 0 to x = ``length``.
+
+    Section properties are given directly so that each plane can be stiffened on its own (the
+    dissertation sweeps K8, the coupled-plane rigidity of shaft 2, alone).  Use
+    :meth:`Shaft.circular` for a solid round shaft.
+    """
+
+    name: str
+    length: float  # m
+    mass_per_length: float  # kg/m, ρA
+    bending_rigidity_coupled: float  # N m², E·I about y (v plane)
+    bending_rigidity_uncoupled: float  # N m², E·I about z (u plane)
+    torsional_rigidity: float  # N m², G·J
+    polar_inertia_per_length: float  # kg m, ρJ
+    left_bearing: Bearing | None = field(default_factory=Bearing)
+    right_bearing: Bearing | None = field(default_factory=Bearing)
+
+    def __post_init__(self) -> None:
+        p = f"shafts.{self.name}"
+        for attr in (
+            "length",
+            "mass_per_length",
+            "bending_rigidity_coupled",
+            "bending_rigidity_uncoupled",
+            "torsional_rigidity",
+            "polar_inertia_per_length",
+        ):
+            require_positive(f"{p}.{attr}", getattr(self, attr))
+        if self.left_bearing is None and self.right_bearing is None:
+            raise InputError(f"{p}.bearings", None, "at least one rigid bearing (a free-free shaft has rigid bending modes)")
+
+    @classmethod
+    def circular(
+        cls,
+        name: str,
+        length: float,
+        diameter: float,
+        youngs_modulus: float,
+        shear_modulus: float,
+        density: float,
+        *,
+        left_bearing: Bearing | None = None,
+        right_bearing: Bearing | None = None,
+        clamped_left: bool = True,
+        clamped_right: bool = True,
+    ) -> "Shaft":
+        """Solid circular shaft: I = πd⁴/64, J = πd⁴/32, A = πd²/4."""
+        p = f"shafts.{name}"
+        d = require_positive(f"{p}.diameter", diameter)
+        e = require_positive(f"{p}.youngs_modulus", youngs_modulus)
+        g = require_positive(f"{p}.shear_modulus", shear_modulus)
+        rho = require_positive(f"{p}.density", density)
+        area = math.pi * d**2 / 4
+        inertia = math.pi * d**4 / 64
+        return cls(
+            name=name,
+            length=length,
+            mass_per_length=rho * area,
+            bending_rigidity_coupled=e * inertia,
+            bending_rigidity_uncoupled=e * inertia,
+            torsional_rigidity=g * 2 * inertia,
+            polar_inertia_per_length=rho * 2 * inertia,
+            left_bearing=left_bearing if left_bearing is not None else (Bearing() if clamped_left else None),
+            right_bearing=right_bearing if right_bearing is not None else (Bearing() if clamped_right else None),
+        )
+
+    def with_(self, **changes) -> "Shaft":
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class Disk:
+    """A rigid disk (gear or pulley) on a shaft.
+
+    ``position`` is the station of the disk's left face.  A disk with ``position + thickness``
+    inside the shaft sits mid-span: the shaft under it carries no energy and the two sides are tied
+    by rigid-body matching conditions.  A disk with ``position == shaft.length`` hangs at the tip
+    of a shaft whose right end is free.  ``com_offset`` (hc) is the distance from the left face to
+    the centre of mass, so the centre moves by ``w(s) + hc·w'(s)``.
+    """
+
+    name: str
+    shaft: str
+    position: float  # m, left face
+    thickness: float  # m
+    com_offset: float  # m, hc
+    mass: float  # kg
+    polar_inertia: float  # kg m², Im (about the shaft axis)
+    diametral_inertia_coupled: float  # kg m², Icy: tilt in the coupled plane (slope of v)
+    diametral_inertia_uncoupled: float  # kg m², Icz: tilt in the uncoupled plane (slope of u)
+    radius: float  # m, base-circle (gear) or pitch (pulley) radius
+
+    def __post_init__(self) -> None:
+        p = f"disks.{self.name}"
+        for attr in ("thickness", "mass", "polar_inertia", "diametral_inertia_coupled", "diametral_inertia_uncoupled", "radius"):
+            require_positive(f"{p}.{attr}", getattr(self, attr))
+        require_nonnegative(f"{p}.position", self.position)
+        hc = require_nonnegative(f"{p}.com_offset", self.com_offset)
+        if hc > self.thickness:
+            raise InputError(f"{p}.com_offset", self.com_offset, f"<= thickness ({self.thickness:g} m)")
+
+
+@dataclass(frozen=True)
+class GearMesh:
+    """A gear mesh between two disks: spring ``stiffness`` along the line of action.
+
+    Mesh deflection δ = sinβ·(R1ψ1 + R2ψ2) + cosβ·(R1θ1 + R2θ2 − vc1 + vc2) with ψ the tilt in
+    the uncoupled plane; a tilt spring ``tilt_stiffness`` (KT) resists γ1 − γ2, the relative
+    tilt in the coupled plane.  β = 0 is a spur pair.  The two shafts counter-rotate.
+    """
+
+    name: str
+    disk_1: str
+    disk_2: str
+    stiffness: float  # N/m, km
+    helix_angle_deg: float = 0.0  # β
+    tilt_stiffness: float = 0.0  # N m/rad, KT
+
+    def __post_init__(self) -> None:
+        p = f"meshes.{self.name}"
+        require_positive(f"{p}.stiffness", self.stiffness)
+        require_range(f"{p}.helix_angle_deg", self.helix_angle_deg, 0.0, 45.0)
+        require_nonnegative(f"{p}.tilt_stiffness", self.tilt_stiffness)
+
+    @property
+    def helix_angle(self) -> float:
+        return math.radians(self.helix_angle_deg)
+
+
+@dataclass(frozen=True)
+class BeltSpan:
+    """One belt span between two pulleys (reversed wrap: the pulleys counter-rotate).
+
+    Longitudinal spring ``stiffness`` (kb) on the strand stretch R1θ1 + R2θ2 − vc1 + vc2 and a
+    twist spring ``twist_stiffness`` (KTz) on ψ1 − ψ2, the relative pulley tilt in the uncoupled
+    plane.  ``center_distance`` (C) is recorded for drawings; the spring model does not use it.
+    """
+
+    name: str
+    disk_1: str
+    disk_2: str
+    stiffness: float  # N/m, kb
+    twist_stiffness: float = 0.0  # N m/rad, KTz
+    center_distance: float | None = None  # m
+
+    def __post_init__(self) -> None:
+        p = f"belts.{self.name}"
+        require_nonnegative(f"{p}.stiffness", self.stiffness)
+        require_nonnegative(f"{p}.twist_stiffness", self.twist_stiffness)
+        if self.center_distance is not None:
+            require_positive(f"{p}.center_distance", self.center_distance)
+
+
+Coupling = GearMesh | BeltSpan
+
+
+@dataclass(frozen=True)
+class DriveSystem:
+    """Shafts, disks and couplings.  Shaft 1 (the first) is the reference for speed and scales."""
+
+    name: str
+    shafts: tuple[Shaft, ...]
+    disks: tuple[Disk, ...]
+    couplings: tuple[Coupling, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "shafts", tuple(self.shafts))
+        object.__setattr__(self, "disks", tuple(self.disks))
+        object.__setattr__(self, "couplings", tuple(self.couplings))
+        if not self.shafts:
+            raise InputError("shafts", [], "a non-empty list")
+        names = [s.name for s in self.shafts]
+        if len(set(names)) != len(names):
+            raise InputError("shafts", names, "uniquely named")
+        dnames = [d.name for d in self.disks]
+        if len(set(dnames)) != len(dnames):
+            raise InputError("disks", dnames, "uniquely named")
+        for d in self.disks:
+            if d.shaft not in names:
+                raise InputError(f"disks.{d.name}.shaft", d.shaft, f"one of {names}")
+        for s in self.shafts:
+            self._check_layout(s)
+        for c in self.couplings:
+            for attr in ("disk_1", "disk_2"):
+                if getattr(c, attr) not in dnames:
+                    raise InputError(f"couplings.{c.name}.{attr}", getattr(c, attr), f"one of {dnames}")
+            if self.disk(c.disk_1).shaft == self.disk(c.disk_2).shaft:
+                raise InputError(f"couplings.{c.name}", (c.disk_1, c.disk_2), "between disks on different shafts")
+
+    def _check_layout(self, shaft: Shaft) -> None:
+        disks = sorted(self.disks_on(shaft.name), key=lambda d: d.position)
+        edge = 0.0
+        for d in disks:
+            p = f"disks.{d.name}.position"
+            at_tip = math.isclose(d.position, shaft.length, rel_tol=1e-12, abs_tol=0.0)
+            if at_tip:
+                if shaft.right_bearing is not None:
+                    raise InputError(p, d.position, f"inside shaft {shaft.name!r} (a tip disk needs a free right end)")
+                if d is not disks[-1]:
+                    raise InputError(p, d.position, "the last disk on its shaft when at the tip")
+                continue
+            if d.position <= edge:
+                rule = "> 0 (clear of the bearing)" if edge == 0.0 else f"> {edge:g} m (clear of the previous disk)"
+                raise InputError(p, d.position, rule)
+            if d.position + d.thickness >= shaft.length:
+                raise InputError(
+                    p, d.position, f"such that the disk fits on shaft {shaft.name!r}: position + thickness < {shaft.length:g} m"
+                )
+            edge = d.position + d.thickness
+        if shaft.right_bearing is None and not (disks and math.isclose(disks[-1].position, shaft.length)):
+            pass  # a free end without a tip disk is allowed (plain cantilever)
+
+    # -- look-ups -----------------------------------------------------------------------------
+    def shaft(self, name: str) -> Shaft:
+        for s in self.shafts:
+            if s.name == name:
+                return s
+        raise KeyError(name)
+
+    def shaft_index(self, name: str) -> int:
+        return [s.name for s in self.shafts].index(name)
+
+    def disk(self, name: str) -> Disk:
+        for d in self.disks:
+            if d.name == name:
+                return d
+        raise KeyError(name)
+
+    def disks_on(self, shaft: str) -> list[Disk]:
+        return [d for d in self.disks if d.shaft == shaft]
+
+    def speed_ratios(self) -> tuple[float, ...]:
+        """Signed spin speed of each shaft per unit speed of shaft 1.
+
+        Each coupling makes its two shafts counter-rotate with ratio R1/R2 (gear pair, reversed
+        belt wrap).  Shafts not reached from shaft 1 through couplings do not spin.
+        """
+        ratios: dict[str, float] = {self.shafts[0].name: 1.0}
+        changed = True
+        while changed:
+            changed = False
+            for c in self.couplings:
+                d1, d2 = self.disk(c.disk_1), self.disk(c.disk_2)
+                for a, b in ((d1, d2), (d2, d1)):
+                    if a.shaft in ratios and b.shaft not in ratios:
+                        ratios[b.shaft] = -ratios[a.shaft] * a.radius / b.radius
+                        changed = True
+        return tuple(ratios.get(s.name, 0.0) for s in self.shafts)
+
+    def with_(self, **changes) -> "DriveSystem":
+        return replace(self, **changes)
+
+
+def check_speed(field_name: str, value) -> float:
+    """A shaft speed: finite and non-negative."""
+    x = require_finite(field_name, value)
+    if x < 0:
+        raise InputError(field_name, value, ">= 0")
+    return x

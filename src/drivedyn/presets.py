@@ -1,0 +1,219 @@
+"""The dissertation's systems, built from parts with the nominal data of Tables 2.3, 3.2 and 4.2.
+
+Each preset is a table of named symbols in SI units (the dissertation's own names) and a builder.
+``K1``…``K8`` may also be given: they override the section property that the group defines
+(e.g. ``K8`` sets shaft 2's coupled-plane rigidity to K8·E1·Isy1), keeping the reference scales.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+from .errors import InputError, require_finite
+from .model import BeltSpan, Disk, DriveSystem, GearMesh, Shaft
+
+__all__ = ["Preset", "PRESETS", "get_preset", "spur_pair_ch2", "helical_pair_ch3", "belt_span_ch4"]
+
+GROUPS = ("K1", "K2", "K3", "K4", "K5", "K6", "K7", "K8")
+
+# symbol -> (value, unit, description)
+TABLE_2_3: dict[str, tuple[float, str, str]] = {
+    "m1": (3.00, "kg", "mass of disk 1"),
+    "m2": (3.75, "kg", "mass of disk 2"),
+    "Im1": (0.03375, "kg m^2", "polar moment of inertia of disk 1"),
+    "Im2": (0.06592, "kg m^2", "polar moment of inertia of disk 2"),
+    "Icy1": (0.01687, "kg m^2", "diametral inertia of disk 1, coupled plane"),
+    "Icy2": (0.03296, "kg m^2", "diametral inertia of disk 2, coupled plane"),
+    "Icz1": (0.01687, "kg m^2", "diametral inertia of disk 1, uncoupled plane"),
+    "Icz2": (0.03296, "kg m^2", "diametral inertia of disk 2, uncoupled plane"),
+    "L1": (0.8, "m", "length of shaft 1"),
+    "L2": (1.0, "m", "length of shaft 2"),
+    "a": (0.38, "m", "station of the left face of disk 1"),
+    "b": (0.48, "m", "station of the left face of disk 2"),
+    "R1": (0.1500, "m", "base radius of gear 1"),
+    "R2": (0.1875, "m", "base radius of gear 2"),
+    "h1": (0.04, "m", "thickness of disk 1"),
+    "h2": (0.04, "m", "thickness of disk 2"),
+    "hc1": (0.02, "m", "left face to centre of mass, disk 1"),
+    "hc2": (0.02, "m", "left face to centre of mass, disk 2"),
+    "d1": (0.045, "m", "diameter of shaft 1"),
+    "d2": (0.045, "m", "diameter of shaft 2"),
+    "E1": (50e3, "Pa", "Young's modulus of shaft 1"),
+    "E2": (70e3, "Pa", "Young's modulus of shaft 2"),
+    "G1": (34e3, "Pa", "shear modulus of shaft 1"),
+    "G2": (14e3, "Pa", "shear modulus of shaft 2"),
+    "km": (47.0, "N/m", "mesh stiffness"),
+    "rho": (7800.0, "kg/m^3", "density of both shafts"),
+}
+
+_TIP_COMMON: dict[str, tuple[float, str, str]] = {
+    "m1": (3.00, "kg", "mass of disk 1"),
+    "m2": (3.00, "kg", "mass of disk 2"),
+    "Im1": (6.34e-3, "kg m^2", "polar moment of inertia of disk 1"),
+    "Im2": (8.44e-3, "kg m^2", "polar moment of inertia of disk 2"),
+    "Icy1": (3.17e-3, "kg m^2", "diametral inertia of disk 1, coupled plane"),
+    "Icy2": (4.22e-3, "kg m^2", "diametral inertia of disk 2, coupled plane"),
+    "Icz1": (3.17e-3, "kg m^2", "diametral inertia of disk 1, uncoupled plane"),
+    "Icz2": (4.22e-3, "kg m^2", "diametral inertia of disk 2, uncoupled plane"),
+    "R1": (0.065, "m", "radius of disk 1"),
+    "R2": (0.075, "m", "radius of disk 2"),
+    "d1": (0.045, "m", "diameter of shaft 1"),
+    "d2": (0.045, "m", "diameter of shaft 2"),
+    "E1": (200e9, "Pa", "Young's modulus of shaft 1"),
+    "E2": (200e9, "Pa", "Young's modulus of shaft 2"),
+    "G1": (84e9, "Pa", "shear modulus of shaft 1"),
+    "G2": (84e9, "Pa", "shear modulus of shaft 2"),
+    "rho": (7800.0, "kg/m^3", "density of both shafts"),
+}
+
+TABLE_3_2: dict[str, tuple[float, str, str]] = {
+    **_TIP_COMMON,
+    "L1": (0.045, "m", "length of shaft 1"),
+    "L2": (0.045, "m", "length of shaft 2"),
+    "h1": (0.04, "m", "thickness of disk 1"),
+    "h2": (0.04, "m", "thickness of disk 2"),
+    "hc1": (0.02, "m", "tip to centre of mass, disk 1"),
+    "hc2": (0.02, "m", "tip to centre of mass, disk 2"),
+    "km": (47e6, "N/m", "mesh stiffness"),
+    "KT": (10e3, "N m/rad", "mesh tilt stiffness"),
+    # The helix angle is never stated in the dissertation; see docs/theory.md for the choice.
+    "beta_deg": (20.0, "deg", "helix angle"),
+}
+
+TABLE_4_2: dict[str, tuple[float, str, str]] = {
+    **_TIP_COMMON,
+    "L1": (0.090, "m", "length of shaft 1"),
+    "L2": (0.090, "m", "length of shaft 2"),
+    "h1": (0.15, "m", "thickness of pulley 1"),
+    "h2": (0.15, "m", "thickness of pulley 2"),
+    "hc1": (0.075, "m", "tip to centre of mass, pulley 1"),
+    "hc2": (0.075, "m", "tip to centre of mass, pulley 2"),
+    "C": (0.500, "m", "centre distance between the pulleys"),
+    "kb": (47e3, "N/m", "longitudinal belt-span stiffness"),
+    "KTz": (10e2, "N m/rad", "belt twist stiffness"),
+}
+
+
+def _apply_groups(p: dict[str, float], shafts: list[Shaft]) -> list[Shaft]:
+    """Override section properties from K1…K8 where given (reference scales of shaft 1)."""
+    s1 = shafts[0]
+    ei, rho_a, L = s1.bending_rigidity_coupled, s1.mass_per_length, s1.length
+    targets = {
+        "K1": (0, "torsional_rigidity", ei),
+        "K2": (1, "torsional_rigidity", ei),
+        "K3": (0, "polar_inertia_per_length", rho_a * L**2),
+        "K4": (1, "polar_inertia_per_length", rho_a * L**2),
+        "K5": (1, "mass_per_length", rho_a),
+        "K6": (0, "bending_rigidity_uncoupled", ei),
+        "K7": (1, "bending_rigidity_uncoupled", ei),
+        "K8": (1, "bending_rigidity_coupled", ei),
+    }
+    for k, (i, attr, unit) in targets.items():
+        if k in p:
+            shafts[i] = shafts[i].with_(**{attr: p[k] * unit})
+    return shafts
+
+
+def _shafts(p: dict[str, float], *, tip: bool) -> list[Shaft]:
+    shafts = [
+        Shaft.circular(
+            f"shaft{i}", p[f"L{i}"], p[f"d{i}"], p[f"E{i}"], p[f"G{i}"], p["rho"], clamped_right=not tip
+        )
+        for i in (1, 2)
+    ]
+    return _apply_groups(p, shafts)
+
+
+def _disk(p: dict[str, float], i: int, position: float, name: str) -> Disk:
+    return Disk(
+        name=name,
+        shaft=f"shaft{i}",
+        position=position,
+        thickness=p[f"h{i}"],
+        com_offset=p[f"hc{i}"],
+        mass=p[f"m{i}"],
+        polar_inertia=p[f"Im{i}"],
+        diametral_inertia_coupled=p[f"Icy{i}"],
+        diametral_inertia_uncoupled=p[f"Icz{i}"],
+        radius=p[f"R{i}"],
+    )
+
+
+def spur_pair_ch2(**overrides: float) -> DriveSystem:
+    """Chapter 2: spur pair with disks mid-span on two clamped–clamped shafts (Table 2.3)."""
+    p = PRESETS["spur-ch2"].parameters(overrides)
+    return DriveSystem(
+        "spur-ch2",
+        tuple(_shafts(p, tip=False)),
+        (_disk(p, 1, p["a"], "gear1"), _disk(p, 2, p["b"], "gear2")),
+        (GearMesh("mesh", "gear1", "gear2", p["km"]),),
+    )
+
+
+def helical_pair_ch3(**overrides: float) -> DriveSystem:
+    """Chapter 3: helical pair at the tips of two spinning cantilever shafts (Table 3.2)."""
+    p = PRESETS["helical-ch3"].parameters(overrides)
+    return DriveSystem(
+        "helical-ch3",
+        tuple(_shafts(p, tip=True)),
+        (_disk(p, 1, p["L1"], "gear1"), _disk(p, 2, p["L2"], "gear2")),
+        (GearMesh("mesh", "gear1", "gear2", p["km"], helix_angle_deg=p["beta_deg"], tilt_stiffness=p["KT"]),),
+    )
+
+
+def belt_span_ch4(**overrides: float) -> DriveSystem:
+    """Chapter 4: one belt span between pulleys at the tips of two spinning shafts (Table 4.2)."""
+    p = PRESETS["belt-ch4"].parameters(overrides)
+    return DriveSystem(
+        "belt-ch4",
+        tuple(_shafts(p, tip=True)),
+        (_disk(p, 1, p["L1"], "pulley1"), _disk(p, 2, p["L2"], "pulley2")),
+        (BeltSpan("belt", "pulley1", "pulley2", p["kb"], p["KTz"], p["C"]),),
+    )
+
+
+@dataclass(frozen=True)
+class Preset:
+    name: str
+    table: dict[str, tuple[float, str, str]]
+    builder: Callable[..., DriveSystem]
+    source: str
+
+    @property
+    def symbols(self) -> tuple[str, ...]:
+        return tuple(self.table) + GROUPS
+
+    def parameters(self, overrides: dict[str, float] | None = None) -> dict[str, float]:
+        """Nominal values with ``overrides`` applied; unknown names and non-finite values are errors."""
+        p = {k: v[0] for k, v in self.table.items()}
+        for k, v in (overrides or {}).items():
+            if k not in self.symbols:
+                hint = difflib.get_close_matches(k, self.symbols, n=1)
+                rule = f"one of the {self.source} symbols" + (f" (did you mean {hint[0]!r}?)" if hint else "")
+                raise InputError(f"--set {k}", k, rule)
+            p[k] = require_finite(k, v)
+        for k, v in p.items():
+            if k != "beta_deg" and not math.isfinite(v):
+                raise InputError(k, v, "a finite number")
+        return p
+
+    def build(self, **overrides: float) -> DriveSystem:
+        return self.builder(**overrides)
+
+
+PRESETS: dict[str, Preset] = {
+    "spur-ch2": Preset("spur-ch2", TABLE_2_3, spur_pair_ch2, "Table 2.3"),
+    "helical-ch3": Preset("helical-ch3", TABLE_3_2, helical_pair_ch3, "Table 3.2"),
+    "belt-ch4": Preset("belt-ch4", TABLE_4_2, belt_span_ch4, "Table 4.2"),
+}
+
+
+def get_preset(name: str) -> Preset:
+    try:
+        return PRESETS[name]
+    except KeyError:
+        hint = difflib.get_close_matches(name, PRESETS, n=1)
+        raise InputError("SYSTEM", name, f"one of {sorted(PRESETS)} or a .toml file" + (f" (did you mean {hint[0]!r}?)" if hint else "")) from None

@@ -1,0 +1,119 @@
+"""Eigen-solutions: constraint elimination, rigid-body deflation, symmetric and gyroscopic solvers.
+
+The matching conditions C q = 0 are eliminated with an orthonormal null-space basis D of C
+(q = D y, eq. 2.56).  The drive's rigid-body rotation (torsion is free at every bearing) is found
+explicitly as the null space of K restricted to rigid shaft rotations, reported at zero frequency
+and projected out (M-orthogonal complement Z), so it never shows up as a tiny negative eigenvalue.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from .assemble import Matrices
+
+__all__ = ["Reduction", "reduce", "symmetric_modes", "gyroscopic_eig", "split_pairs"]
+
+
+@dataclass
+class Reduction:
+    """Maps between full coordinates q and the independent ones: q = T z (T = D·Z)."""
+
+    D: np.ndarray  # null space of the constraints (full → constrained)
+    rigid: np.ndarray  # rigid-body modes in full coordinates, mass-normalised (n × r)
+    T: np.ndarray  # full coordinates of the deflated elastic subspace (n × m)
+
+    @property
+    def rigid_count(self) -> int:
+        return self.rigid.shape[1]
+
+
+def _rigid_candidates(mats: Matrices) -> np.ndarray:
+    """Rigid rotation of each shaft about its axis (θ ≡ 1 on all its segments)."""
+    disc = mats.disc
+    cols = []
+    for segs in disc.segments:
+        h = np.zeros(disc.n)
+        for seg in segs:
+            h[seg.slices["theta"]] = seg.bases["theta"].constant_coefficients()
+        cols.append(h)
+    return np.array(cols).T
+
+
+def reduce(mats: Matrices, K: np.ndarray | None = None) -> Reduction:
+    """Eliminate the constraints and deflate the rigid-body modes."""
+    n = mats.disc.n
+    C = mats.constraints
+    D = sla.null_space(C, rcond=1e-12) if C.size else np.eye(n)
+    K = mats.K if K is None else K
+    cand = _rigid_candidates(mats)
+    kc = cand.T @ K @ cand
+    w, v = np.linalg.eigh(kc)
+    scale = max(np.abs(w).max(), np.abs(np.diag(K)).max() * 1e-300, 1e-300)
+    null = v[:, w <= 1e-10 * scale]
+    rigid = cand @ null
+    if rigid.shape[1]:
+        mr = rigid.T @ mats.M @ rigid
+        lw, lv = np.linalg.eigh(mr)
+        rigid = rigid @ lv / np.sqrt(lw)
+        ry = D.T @ rigid  # rigid modes satisfy the constraints exactly, so D Dᵀ rigid = rigid
+        Md = D.T @ mats.M @ D
+        Z = sla.null_space(ry.T @ Md)
+        T = D @ Z
+    else:
+        T = D
+    return Reduction(D, rigid, T)
+
+
+def symmetric_modes(M: np.ndarray, K: np.ndarray, count: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest eigenpairs of K x = ω² M x with K positive definite, mass-normalised: (ω², X).
+
+    The energy-orthonormal bases make K well conditioned (cond ≈ 1e3) while M's condition number
+    grows with the basis size, so K is the matrix to factor: the problem is solved as
+    L⁻¹ M L⁻ᵀ y = ω⁻² y with K = L Lᵀ, whose largest eigenvalues are the lowest frequencies.
+    """
+    m = M.shape[0]
+    count = m if count is None else min(count, m)
+    L = np.linalg.cholesky(K)
+    Li = sla.solve_triangular(L, np.eye(m), lower=True)
+    Mt = Li @ M @ Li.T
+    mu, Y = sla.eigh(Mt, subset_by_index=(m - count, m - 1))
+    mu, Y = mu[::-1], Y[:, ::-1]
+    X = Li.T @ Y / np.sqrt(mu)
+    return 1.0 / mu, X
+
+
+def gyroscopic_eig(M: np.ndarray, G: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eigen-solution of M q̈ + G q̇ + K q = 0 in first-order form x = [q̇; q], ẋ = H x.
+
+    Works on stacks (leading batch dimensions).  Returns eigenvalues λ (…, 2m), right
+    eigenvectors V (…, 2m, 2m) and left eigenvectors W = V⁻¹, so that W V = I: the modal
+    expansion x = Σ v_k (w_k·x) needs no further normalisation and holds for flutter modes too.
+    """
+    m = M.shape[-1]
+    Minv = np.linalg.inv(M)
+    H = np.zeros(np.broadcast_shapes(G.shape, K.shape)[:-2] + (2 * m, 2 * m))
+    H[..., :m, :m] = -Minv @ G
+    H[..., :m, m:] = -Minv @ K
+    H[..., m:, :m] = np.eye(m)
+    lam, V = np.linalg.eig(H)
+    W = np.linalg.inv(V)
+    return lam, V, W
+
+
+def split_pairs(lam: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
+    """Indices of one representative per ± pair, ordered by frequency |Im λ|.
+
+    For λ = σ ± iω the representative has Im λ > 0; a real pair ±σ (divergence, frequency zero)
+    is represented by +σ; a flutter quadruple ±σ ± iω gives two entries (growth +σ and −σ).
+    """
+    scale = max(np.abs(lam).max(), 1.0)
+    tol = rtol * scale
+    im = lam.imag
+    keep = np.flatnonzero((im > tol) | ((np.abs(im) <= tol) & (lam.real > tol)))
+    # a real pair that is (numerically) zero would be a rigid-body mode; they were deflated
+    order = np.lexsort((-lam.real[keep], np.where(np.abs(im[keep]) <= tol, 0.0, im[keep])))
+    return keep[order]
