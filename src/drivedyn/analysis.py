@@ -225,7 +225,9 @@ class Drive:
             shapes = np.hstack([self.red.rigid.astype(complex), shapes])[:, :count]
         rigid = np.arange(lam.size) < r
         energies = {c: np.where(rigid, 0.0, self._strain_energy(k, shapes)) for c, k in self.mats.K_parts.items()}
-        whirl = [None if rigid[k] or not self.spinning else self._whirl(shapes[:, k], lam[k]) for k in range(lam.size)]
+        # whirl direction is a fixed-frame notion: labelled in the inertial formulation only
+        labelled = self.spinning and self.formulation == "inertial" and speed > 0
+        whirl = [self._whirl(shapes[:, k], lam[k]) if labelled and not rigid[k] else None for k in range(lam.size)]
         return Modes(self, float(speed), lam, shapes, energies, rigid, whirl)
 
     def _gyroscopic_modes(self, speed: float, count: int) -> tuple[np.ndarray, np.ndarray]:
