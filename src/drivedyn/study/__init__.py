@@ -1,0 +1,1 @@
+"""Studies built on many solves: parameter sweeps, Campbell diagrams, mode tracking, veering."""
