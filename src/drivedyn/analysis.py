@@ -188,12 +188,12 @@ class Drive:
         self.mats: Matrices = assemble(self.disc, formulation, disk_lever)
         self.red: Reduction = reduce(self.mats)
         T = self.red.T
-        self.M = T.T @ self.mats.M @ T
-        self.K_parts = {c: T.T @ k @ T for c, k in self.mats.K_parts.items()}
-        self.K = sum(self.K_parts.values())
-        self.G = T.T @ self.mats.G @ T
-        self.Kc = T.T @ self.mats.Kc @ T
         self.spinning = bool(np.any(self.mats.G) or np.any(self.mats.Kc))
+        self.M = T.T @ self.mats.M @ T
+        self.K = T.T @ self.mats.K @ T
+        zero = np.zeros_like(self.M)
+        self.G = T.T @ self.mats.G @ T if self.spinning else zero
+        self.Kc = T.T @ self.mats.Kc @ T if self.spinning else zero
 
     @property
     def basis(self) -> BasisSizes:
@@ -212,19 +212,24 @@ class Drive:
             raise InputError("speed", speed, ">= 0")
         r = self.red.rigid_count
         n_el = max(count - r, 0)
+        reduced = None
         if n_el > self.dof:
             raise InputError("count", count, f"<= {self.dof + r} for this basis (increase the basis sizes)")
         if speed == 0.0 or not self.spinning:
-            w2, Y = symmetric_modes(self.M, self.K, n_el) if n_el else (np.zeros(0), np.zeros((self.dof, 0)))
+            w2, reduced = symmetric_modes(self.M, self.K, n_el) if n_el else (np.zeros(0), np.zeros((self.dof, 0)))
             lam = np.concatenate([np.zeros(r), 1j * np.sqrt(np.maximum(w2, 0.0))])
-            shapes = np.hstack([self.red.rigid, self.red.T @ Y])[:, :count].astype(complex if self.spinning else float)
-            lam = lam[:count]
         else:
-            lam, shapes = self._gyroscopic_modes(speed, n_el)
-            lam = np.concatenate([np.zeros(r), lam])[:count]
-            shapes = np.hstack([self.red.rigid.astype(complex), shapes])[:, :count]
+            lam, reduced = self._gyroscopic_modes(speed, n_el)
+            lam = np.concatenate([np.zeros(r), lam])
+        lam = lam[:count]
+        reduced = reduced[:, : max(count - r, 0)]
+        shapes = np.hstack([self.red.rigid, self.red.T @ reduced])
+        if self.spinning:
+            shapes = shapes.astype(complex)
         rigid = np.arange(lam.size) < r
-        energies = {c: np.where(rigid, 0.0, self._strain_energy(k, shapes)) for c, k in self.mats.K_parts.items()}
+        # strain energy per category (rigid-body modes carry none)
+        elastic = shapes[:, min(r, count):]
+        energies = {c: np.concatenate([np.zeros(min(r, count)), self._strain_energy(k, elastic)]) for c, k in self.mats.K_parts.items()}
         # whirl direction is a fixed-frame notion: labelled in the inertial formulation only
         labelled = self.spinning and self.formulation == "inertial" and speed > 0
         whirl = [self._whirl(shapes[:, k], lam[k]) if labelled and not rigid[k] else None for k in range(lam.size)]
@@ -235,16 +240,16 @@ class Drive:
         lam, V, _ = gyroscopic_eig(self.M, speed * self.G, K)
         keep = split_pairs(lam)[:count]
         m = self.dof
-        q = V[m:, keep]
+        q = V[:m, keep]
         # normalise ⟨A φ̄, φ⟩ = 1 (A = diag(M, K)) where it is positive; otherwise unit M-norm
-        a = np.einsum("ik,ij,jk->k", (lam[keep] * q).conj(), self.M, lam[keep] * q).real + np.einsum("ik,ij,jk->k", q.conj(), K, q).real
-        b = np.einsum("ik,ij,jk->k", q.conj(), self.M, q).real
+        b = 2 * self._strain_energy(self.M, q)
+        a = np.abs(lam[keep]) ** 2 * b + 2 * self._strain_energy(K, q)
         q = q / np.sqrt(np.where(a > 1e-12 * np.abs(b).max(), a, b))
-        return lam[keep], self.red.T @ q
+        return lam[keep], q
 
     @staticmethod
     def _strain_energy(K: np.ndarray, shapes: np.ndarray) -> np.ndarray:
-        return 0.5 * np.einsum("ik,ij,jk->k", shapes.conj(), K, shapes).real
+        return 0.5 * np.sum((shapes.conj() * (K @ shapes)).real, axis=0)
 
     def _whirl(self, q: np.ndarray, lam: complex) -> str | None:
         """'forward' or 'backward' for the shaft with the largest orbit, relative to its spin."""
@@ -380,7 +385,7 @@ class Drive:
         lam, V, W = gyroscopic_eig(self.M, speed * self.G, K)
         m = self.dof
         Minv_f = np.linalg.solve(self.M, self.red.T.T @ f)
-        c = W[:, :m] @ Minv_f  # modal participation of each eigenvector
+        c = W[:, m:] @ Minv_f  # modal participation of each eigenvector (state x = [q; q̇])
         Rq = R @ self.red.T
         keep = split_pairs(lam)
         # match the requested modes (md numbering) to eigenvalues
@@ -390,17 +395,17 @@ class Drive:
             j = keep[k - r]
             lj = lam[j]
             partner = int(np.argmin(np.abs(lam - lj.conj()))) if abs(lj.imag) > 0 else None
-            phi = Rq @ V[m:, j]
+            phi = Rq @ V[:m, j]
             scale = max(abs(lj), 1e-300)
             if abs(lj.real) <= 1e-8 * scale and partner is not None and partner != j:
                 w = lj.imag
-                phib = Rq @ V[m:, partner]
+                phib = Rq @ V[:m, partner]
                 num = phi[:, None] * c[j] * (1j * p + 1j * w)[None, :] + phib[:, None] * c[partner] * (1j * p - 1j * w)[None, :]
                 out += num / (w**2 - p**2 + 2j * zeta[k] * w * p)[None, :]
             else:
                 out += phi[:, None] * c[j] / (1j * p - lj)[None, :]
                 if partner is not None and partner != j:
-                    out += (Rq @ V[m:, partner])[:, None] * c[partner] / (1j * p - lam[partner])[None, :]
+                    out += (Rq @ V[:m, partner])[:, None] * c[partner] / (1j * p - lam[partner])[None, :]
         return out
 
     def direct_response(self, excitation, frequencies, speed: float = 0.0) -> dict[str, np.ndarray]:

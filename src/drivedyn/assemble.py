@@ -28,9 +28,13 @@ Formulation = Literal["inertial", "dissertation", "static"]
 
 @dataclass(frozen=True)
 class BasisSizes:
-    """Number of basis functions per field on every shaft segment."""
+    """Number of basis functions per field on every shaft segment.
 
-    bending: int = 24
+    The defaults converge the first 40 frequencies of the Chapter 2 drive to a relative 7e-10 and
+    the first 20 of the Chapter 3/4 drives to 2e-9 (see tests/test_properties.py).
+    """
+
+    bending: int = 18
     torsion: int = 14
     family: str = "energy"
 
@@ -123,28 +127,31 @@ class Discretization:
         return w, rows
 
     def field_values(self, q: np.ndarray, shaft: int, fld: str, x: np.ndarray, deriv: int = 0) -> np.ndarray:
-        """Evaluate a field of a (possibly complex) coordinate vector at stations x of one shaft.
+        """Evaluate a field of coordinate vectors q (n,) or (n, k) at stations x of one shaft.
 
-        Stations under a disk (no shaft energy there) are given the disk's rigid-body motion.
+        Stations under a disk or past a tip disk (no shaft there) get the rigid-body motion of the
+        segment end on their left.  Returns shape x.shape (+ (k,) for a 2-D q).
         """
-        x = np.asarray(x, dtype=float)
-        out = np.zeros(x.shape, dtype=np.result_type(q, float))
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        q2 = q.reshape(q.shape[0], -1)
+        out = np.zeros((x.size, q2.shape[1]), dtype=np.result_type(q2, float))
         segs = self.segments[shaft]
-        for j, xv in np.ndenumerate(x):
-            seg = next((s for s in segs if s.x0 - 1e-12 <= xv <= s.x1 + 1e-12), None)
-            if seg is None:  # inside a disk or past a tip: rigid continuation of the segment on the left
-                seg = max((s for s in segs if s.x1 <= xv), key=lambda s: s.x1)
-                b = seg.bases[fld]
-                c = q[seg.slices[fld]]
-                if fld == "theta" or deriv == 1:
-                    out[j] = b.at(seg.x1, 1 if (fld != "theta" and deriv == 1) else 0) @ c
-                elif deriv == 0:
-                    out[j] = (b.at(seg.x1) + (xv - seg.x1) * b.at(seg.x1, 1)) @ c
-                else:
-                    out[j] = 0.0
-                continue
-            out[j] = seg.bases[fld].at(xv, deriv) @ q[seg.slices[fld]]
-        return out
+        done = np.zeros(x.size, dtype=bool)
+        for seg in segs:
+            inside = (~done) & (x >= seg.x0 - 1e-12) & (x <= seg.x1 + 1e-12)
+            if inside.any():
+                out[inside] = seg.bases[fld].values(x[inside], deriv) @ q2[seg.slices[fld]]
+                done |= inside
+        for j in np.flatnonzero(~done):
+            seg = max((s for s in segs if s.x1 <= x[j]), key=lambda s: s.x1)
+            b, c = seg.bases[fld], q2[seg.slices[fld]]
+            if fld == "theta":
+                out[j] = b.at(seg.x1) @ c if deriv == 0 else 0.0
+            elif deriv == 0:
+                out[j] = (b.at(seg.x1) + (x[j] - seg.x1) * b.at(seg.x1, 1)) @ c
+            elif deriv == 1:
+                out[j] = b.at(seg.x1, 1) @ c
+        return out.reshape(x.shape + q.shape[1:])
 
     # -- disk kinematics ---------------------------------------------------------------------------
     def disk_rows(self, disk: Disk) -> dict[str, np.ndarray]:
@@ -241,17 +248,21 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
         sigma = ratios[i] if formulation == "dissertation" else 0.0
         J = np.zeros((n, n))
         for seg in disc.segments[i]:
-            wq, pu = disc.sample(seg, "u")
-            _, pv = disc.sample(seg, "v")
-            # rotating frame: ½ρA[(u̇ − σΩv)² + (v̇ + σΩu)²]; inertial: ½ρA(u̇² + v̇²)
-            add_kinetic(mA * wq, pu, -pv, sigma)
-            add_kinetic(mA * wq, pv, pu, sigma)
-            J += (pu * (mA * wq)[:, None]).T @ pv
-            wt, pt = disc.sample(seg, "theta")
-            add_kinetic(mJ * wt, pt)
-            for f, deriv in (("u", 2), ("v", 2), ("theta", 1)):
-                w, rows = disc.sample(seg, f, deriv)
-                add_k(cats[f], rig[f] * w, rows)
+            su, sv, st = seg.slices["u"], seg.slices["v"], seg.slices["theta"]
+            # u and v share one basis on a segment, so ∫φuφv is the same Gram matrix as ∫φuφu
+            gram = seg.bases["u"].gram(0)
+            M[su, su] += mA * gram
+            M[sv, sv] += mA * gram
+            M[st, st] += mJ * seg.bases["theta"].gram(0)
+            for f, sl, deriv in (("u", su, 2), ("v", sv, 2), ("theta", st, 1)):
+                K.setdefault(cats[f], np.zeros((n, n)))[sl, sl] += rig[f] * seg.bases[f].gram(deriv)
+            if sigma:
+                # rotating frame: ½ρA[(u̇ − σΩv)² + (v̇ + σΩu)²] → G_vu = −G_uv = 2σρA∫φφ, Kc = σ²ρA∫φφ
+                G[sv, su] += 2 * sigma * mA * gram
+                G[su, sv] -= 2 * sigma * mA * gram
+                Kc[su, su] += sigma**2 * mA * gram
+                Kc[sv, sv] += sigma**2 * mA * gram
+            J[su, sv] += mA * gram
         for d in system.disks_on(shaft.name):
             r = disc.disk_rows(d)
             m = d.mass / sc.mass

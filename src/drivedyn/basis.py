@@ -22,7 +22,7 @@ values and derivatives at any points are one Vandermonde product.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 from typing import Literal
 
 import numpy as np
@@ -33,11 +33,51 @@ __all__ = ["SegmentBasis", "Family"]
 Family = Literal["energy", "l2"]
 
 
+def _vander(t: np.ndarray, deg: int) -> np.ndarray:
+    """Legendre Vandermonde matrix P_0..P_deg at t by the three-term recurrence.
+
+    Same values as numpy's legvander, without its per-call overhead (this is on the hot path of
+    every functional row and every mode-shape evaluation).
+    """
+    v = np.empty((t.size, deg + 1))
+    v[:, 0] = 1.0
+    if deg > 0:
+        v[:, 1] = t
+    for k in range(2, deg + 1):
+        v[:, k] = ((2 * k - 1) * t * v[:, k - 1] - (k - 1) * v[:, k - 2]) / k
+    return v
+
+
 def _integrated(k: int, order: int, lbnd: float) -> np.ndarray:
     """Legendre coefficients of P_k integrated ``order`` times from t = lbnd (zero values there)."""
     c = np.zeros(k + 1)
     c[k] = 1.0
     return npleg.legint(c, m=order, lbnd=lbnd)
+
+
+@lru_cache(maxsize=256)
+def _energy_template(size: int, clamp_left: bool, clamp_right: bool, order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Energy-orthonormal functions on t ∈ [−1, 1] and a flag per column: elastic (True) or rigid."""
+    clamps = int(clamp_left) + int(clamp_right)
+    cols: list[np.ndarray] = []
+    if order == 2 and clamps == 0:
+        cols += [np.array([np.sqrt(0.5)]), np.array([0.0, np.sqrt(1.5)])]  # 1 and t, L2-normalised
+    elif order == 1:
+        cols.append(np.array([np.sqrt(0.5)]))
+    rigid = len(cols)
+    k = 2 if clamps == 2 else 0  # clamped–clamped: P_k with k ≥ 2 integrate to zero at both ends
+    lbnd = 1.0 if (clamp_right and not clamp_left) else -1.0
+    while len(cols) < size:
+        # the order-th derivative is P_k normalised: ∫ P_k² dt = 2/(2k + 1)
+        cols.append(_integrated(k, order, lbnd) * np.sqrt((2 * k + 1) / 2.0))
+        k += 1
+    deg = max(len(c) for c in cols) - 1
+    out = np.zeros((deg + 1, size))
+    for j, c in enumerate(cols[:size]):
+        out[: len(c), j] = c
+    elastic = np.arange(size) >= rigid
+    out.setflags(write=False)
+    return out, elastic
 
 
 @dataclass(frozen=True)
@@ -72,26 +112,11 @@ class SegmentBasis:
         return self._energy_coefficients() if self.family == "energy" else self._l2_coefficients()
 
     def _energy_coefficients(self) -> np.ndarray:
-        n, r, ell = self.size, self.order, self.length
-        clamps = int(self.clamp_left) + int(self.clamp_right)
-        cols: list[np.ndarray] = []
-        if r == 2 and clamps == 0:
-            cols += [np.array([1.0 / np.sqrt(ell)]), np.array([0.0, np.sqrt(3.0 / ell)])]
-        elif r == 1:
-            cols.append(np.array([1.0 / np.sqrt(ell)]))
-        k = 2 if clamps == 2 else 0  # clamped–clamped: P_k with k ≥ 2 integrate to zero at both ends
-        lbnd = 1.0 if (self.clamp_right and not self.clamp_left) else -1.0
-        while len(cols) < n:
-            c = _integrated(k, r, lbnd)
-            # normalise ∫ (d^r f/dx^r)² dx = 1 with d/dx = (2/l) d/dt and ∫P_k² dx = l/(2k+1)
-            c *= 1.0 / np.sqrt((2.0 / ell) ** (2 * r) * ell / (2 * k + 1))
-            cols.append(c)
-            k += 1
-        deg = max(len(c) for c in cols) - 1
-        out = np.zeros((deg + 1, n))
-        for j, c in enumerate(cols[:n]):
-            out[: len(c), j] = c
-        return out
+        coef, elastic = _energy_template(self.size, self.clamp_left, self.clamp_right, self.order)
+        # template normalised for l = 2 (x = t); for length l the r-th x-derivative scales by (2/l)^r
+        # and dx = (l/2)·dt, so elastic columns scale by (l/2)^(r − ½), rigid (L2) ones by (l/2)^(−½)
+        half = 0.5 * self.length
+        return coef * np.where(elastic, half ** (self.order - 0.5), half**-0.5)
 
     def _l2_coefficients(self) -> np.ndarray:
         n = self.size
@@ -109,7 +134,7 @@ class SegmentBasis:
             coef[: len(c), j] = c
         t, w = npleg.leggauss(deg + 2)
         w = w * 0.5 * self.length
-        f = np.sqrt(w)[:, None] * (npleg.legvander(t, deg) @ coef)
+        f = np.sqrt(w)[:, None] * (_vander(t, deg) @ coef)
         _, rr = np.linalg.qr(f)
         rr = np.sign(np.diag(rr))[:, None] * rr  # positive diagonal: a deterministic basis
         tr = np.linalg.solve(rr, np.eye(n))
@@ -139,17 +164,15 @@ class SegmentBasis:
         x = np.atleast_1d(np.asarray(x, dtype=float))
         t = 2.0 * (x - self.x0) / self.length - 1.0
         c = self._derivative_coefficients[deriv]
-        return npleg.legvander(t, c.shape[0] - 1) @ c
+        return _vander(t, c.shape[0] - 1) @ c
 
     def at(self, x: float, deriv: int = 0) -> np.ndarray:
         """Row of basis values at a single point."""
         return self.values(np.array([x]), deriv)[0]
 
     def gram(self, deriv: int = 0) -> np.ndarray:
-        """∫ φ_i^(d) φ_j^(d) dx over the segment."""
-        x, w = self.quadrature
-        v = self.values(x, deriv)
-        return (v * w[:, None]).T @ v
+        """∫ φ_i^(d) φ_j^(d) dx over the segment (cached: bases are immutable)."""
+        return _gram(self, deriv)
 
     def constant_coefficients(self) -> np.ndarray:
         """Coefficients c with Σ c_k φ_k ≡ 1 (exact for bases that contain the constants)."""
@@ -161,3 +184,12 @@ class SegmentBasis:
     @property
     def x1(self) -> float:
         return self.x0 + self.length
+
+
+@lru_cache(maxsize=1024)
+def _gram(basis: SegmentBasis, deriv: int) -> np.ndarray:
+    x, w = basis.quadrature
+    v = basis.values(x, deriv)
+    g = (v * w[:, None]).T @ v
+    g.setflags(write=False)
+    return g

@@ -31,6 +31,21 @@ class Reduction:
         return self.rigid.shape[1]
 
 
+def _null_space(A: np.ndarray) -> np.ndarray:
+    """Orthonormal basis of the null space of a wide matrix A (r × n, full row rank, r ≪ n).
+
+    A complete QR of Aᵀ costs O(n²r), where an SVD-based null space would compute all n right
+    singular vectors.  The rows (matching conditions of distinct disks, rigid modes) are
+    independent by construction; the rank is still checked.
+    """
+    r = A.shape[0]
+    Q, R = np.linalg.qr(A.T, mode="complete")
+    d = np.abs(np.diag(R))
+    if d.size and d.min() <= 1e-12 * d.max():
+        return sla.null_space(A, rcond=1e-12)  # dependent rows: fall back to the SVD
+    return Q[:, r:]
+
+
 def _rigid_candidates(mats: Matrices) -> np.ndarray:
     """Rigid rotation of each shaft about its axis (θ ≡ 1 on all its segments)."""
     disc = mats.disc
@@ -47,7 +62,7 @@ def reduce(mats: Matrices, K: np.ndarray | None = None) -> Reduction:
     """Eliminate the constraints and deflate the rigid-body modes."""
     n = mats.disc.n
     C = mats.constraints
-    D = sla.null_space(C, rcond=1e-12) if C.size else np.eye(n)
+    D = _null_space(C) if C.size else np.eye(n)
     K = mats.K if K is None else K
     cand = _rigid_candidates(mats)
     kc = cand.T @ K @ cand
@@ -61,7 +76,7 @@ def reduce(mats: Matrices, K: np.ndarray | None = None) -> Reduction:
         rigid = rigid @ lv / np.sqrt(lw)
         ry = D.T @ rigid  # rigid modes satisfy the constraints exactly, so D Dᵀ rigid = rigid
         Md = D.T @ mats.M @ D
-        Z = sla.null_space(ry.T @ Md)
+        Z = _null_space(ry.T @ Md)
         T = D @ Z
     else:
         T = D
@@ -87,21 +102,52 @@ def symmetric_modes(M: np.ndarray, K: np.ndarray, count: int | None = None) -> t
 
 
 def gyroscopic_eig(M: np.ndarray, G: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Eigen-solution of M q̈ + G q̇ + K q = 0 in first-order form x = [q̇; q], ẋ = H x.
+    """Eigen-solution of M q̈ + G q̇ + K q = 0 in first-order form.
 
+    State x = [q; q̇], A ẋ + B x = 0 with A = diag(K, M) symmetric and B = [[0, −K], [K, G]] skew.
     Works on stacks (leading batch dimensions).  Returns eigenvalues λ (…, 2m), right
-    eigenvectors V (…, 2m, 2m) and left eigenvectors W = V⁻¹, so that W V = I: the modal
-    expansion x = Σ v_k (w_k·x) needs no further normalisation and holds for flutter modes too.
+    eigenvectors V (…, 2m, 2m) and left eigenvectors W with W V = I, so that the modal expansion
+    x = Σ v_k (w_k·x) needs no further normalisation.
+
+    With K positive definite (every non-spinning or inertial-frame drive after rigid-body
+    deflation) the system is stable and the problem is Hermitian: with A = C Cᵀ,
+    i·C⁻¹BC⁻ᵀ has real eigenvalues ω (λ = iω) and orthonormal eigenvectors, i.e. ⟨Aφ̄, φ⟩ = 1.
+    Otherwise (the rotating-frame model beyond a critical speed) a general eigen-solution of
+    ẋ = −A⁻¹B x is used and W = V⁻¹ (valid for flutter modes too).
     """
     m = M.shape[-1]
+    shape = np.broadcast_shapes(M.shape, G.shape, K.shape)
+    M, G, K = (np.broadcast_to(a, shape) for a in (M, G, K))
+    B = np.zeros(shape[:-2] + (2 * m, 2 * m))
+    B[..., :m, m:] = -K
+    B[..., m:, :m] = K
+    B[..., m:, m:] = G
+    try:
+        LK = np.linalg.cholesky(K)
+    except np.linalg.LinAlgError:
+        LK = None
+    if LK is not None:
+        LM = np.linalg.cholesky(M)
+        Ci = np.zeros_like(B)
+        eye = np.eye(m)
+        Ci[..., :m, :m] = np.linalg.solve(LK, eye)
+        Ci[..., m:, m:] = np.linalg.solve(LM, eye)
+        S = Ci @ B @ np.swapaxes(Ci, -1, -2)
+        mu, Zv = np.linalg.eigh(1j * S)  # iS Hermitian; S z = −λ z gives λ = iμ
+        lam = 1j * mu
+        V = np.swapaxes(Ci, -1, -2) @ Zv
+        A = np.zeros_like(B)
+        A[..., :m, :m] = K
+        A[..., m:, m:] = M
+        W = np.swapaxes(V.conj(), -1, -2) @ A
+        return lam, V, W
+    H = np.zeros_like(B)
     Minv = np.linalg.inv(M)
-    H = np.zeros(np.broadcast_shapes(G.shape, K.shape)[:-2] + (2 * m, 2 * m))
-    H[..., :m, :m] = -Minv @ G
-    H[..., :m, m:] = -Minv @ K
-    H[..., m:, :m] = np.eye(m)
+    H[..., :m, m:] = np.eye(m)
+    H[..., m:, :m] = -Minv @ K
+    H[..., m:, m:] = -Minv @ G
     lam, V = np.linalg.eig(H)
-    W = np.linalg.inv(V)
-    return lam, V, W
+    return lam, V, np.linalg.inv(V)
 
 
 def split_pairs(lam: np.ndarray, rtol: float = 1e-9) -> np.ndarray:

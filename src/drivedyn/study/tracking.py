@@ -33,8 +33,7 @@ def signature(modes, stations: int = 48) -> np.ndarray:
         wa = np.sqrt(shaft.mass_per_length / sc.mass_per_length * dx)
         wj = np.sqrt(shaft.polar_inertia_per_length / (sc.mass_per_length * sc.length**2) * dx)
         for fld, w in (("u", wa), ("v", wa), ("theta", wj)):
-            vals = np.array([drive.disc.field_values(modes.shapes[:, k], i, fld, x) for k in range(modes.count)]).T
-            parts.append(w * vals)
+            parts.append(w * drive.disc.field_values(modes.shapes, i, fld, x))
         for d in system.disks_on(shaft.name):
             r = drive.disc.disk_rows(d)
             q = modes.shapes
