@@ -1,0 +1,1 @@
+"""Figures (matplotlib, Agg backend): one consistent style for every plot drivedyn writes."""
