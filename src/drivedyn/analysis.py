@@ -108,21 +108,41 @@ class Modes:
 
 @dataclass(frozen=True)
 class STE:
-    """Loaded static transmission error e = E0·e^{ipt} inside the deflection of a gear mesh."""
+    """Loaded static transmission error e = E0·e^{ipt} inside the deflection of a gear mesh.
+
+    E0 is ``amplitude_dimensionless`` (in units of L1, as in the dissertation) unless
+    ``amplitude_m`` (metres) is given.
+    """
 
     mesh: str = "mesh"
-    amplitude_dimensionless: float = 1.0  # E0 in units of L1
+    amplitude_dimensionless: float = 1.0
+    amplitude_m: float | None = None
+
+    def amplitude(self, scales) -> float:
+        if self.amplitude_m is not None:
+            return require_finite("amplitude_m", self.amplitude_m) / scales.length
+        return require_finite("amplitude_dimensionless", self.amplitude_dimensionless)
 
 
 @dataclass(frozen=True)
 class ShaftForce:
-    """Harmonic force on a shaft at station ``x`` (m) in plane 'coupled' (v) or 'uncoupled' (u)."""
+    """Harmonic force on a shaft at station ``x`` (m) in plane 'coupled' (v) or 'uncoupled' (u).
+
+    The amplitude is ``amplitude_dimensionless`` (in units of E1·Isy1/L1², the dissertation's
+    E0) unless ``amplitude_newton`` is given.
+    """
 
     shaft: int = 1  # 1-based
     plane: Literal["coupled", "uncoupled"] = "coupled"
     x: float = 0.0  # m from the bearing end
-    amplitude_dimensionless: float = 1.0  # in units of E1·Isy1/L1²
+    amplitude_dimensionless: float = 1.0
     phase_deg: float = 0.0
+    amplitude_newton: float | None = None
+
+    def amplitude(self, scales) -> float:
+        if self.amplitude_newton is not None:
+            return require_finite("amplitude_newton", self.amplitude_newton) / scales.force
+        return require_finite("amplitude_dimensionless", self.amplitude_dimensionless)
 
 
 @dataclass
@@ -275,7 +295,7 @@ class Drive:
                 names = [c.name for c in self.system.couplings if isinstance(c, GearMesh)]
                 raise InputError("excitation.mesh", excitation.mesh, f"one of the gear meshes {names}")
             km = mesh.stiffness / sc.translational_stiffness
-            return -km * require_finite("amplitude", excitation.amplitude_dimensionless) * coupling_rows(self.disc, mesh.name)["delta"]
+            return -km * excitation.amplitude(sc) * coupling_rows(self.disc, mesh.name)["delta"]
         if isinstance(excitation, ShaftForce):
             nshafts = len(self.system.shafts)
             if excitation.shaft not in range(1, nshafts + 1):
@@ -287,7 +307,7 @@ class Drive:
             if excitation.plane not in ("coupled", "uncoupled"):
                 raise InputError("force.plane", excitation.plane, "'coupled' or 'uncoupled'")
             fld = "v" if excitation.plane == "coupled" else "u"
-            amp = require_finite("amplitude", excitation.amplitude_dimensionless) * np.exp(1j * math.radians(excitation.phase_deg))
+            amp = excitation.amplitude(sc) * np.exp(1j * math.radians(require_finite("force.phase_deg", excitation.phase_deg)))
             return amp * self.disc.row(excitation.shaft - 1, fld, x / sc.length)
         raise TypeError(excitation)
 
@@ -370,8 +390,9 @@ class Drive:
                 kb = c.stiffness / self.scales.translational_stiffness
                 outputs["belt_tension"] = kb * outputs["belt_stretch"]
                 units["belt_tension"] = "E1·Isy1/L1²"
+                # dimensional dynamic belt tension kb × stretch, for the excitation as given
                 outputs["belt_tension_newton"] = outputs["belt_tension"] * self.scales.force
-                units["belt_tension_newton"] = "N per unit dimensionless force"
+                units["belt_tension_newton"] = "N"
         return Response(p, outputs, units, float(zeta_in[0]), None if modes is None else [int(i) for i in modes])
 
     def _gyroscopic_response(self, R, f, p, speed, idx, md: Modes, zeta) -> np.ndarray:
