@@ -83,8 +83,8 @@ class Discretization:
             segs = []
             for k in range(0, len(cuts), 2):
                 x0, x1 = cuts[k], cuts[k + 1]
-                clamp_l = k == 0 and shaft.left_bearing is not None
-                clamp_r = k + 2 == len(cuts) and shaft.right_bearing is not None
+                clamp_l = k == 0 and shaft.left_bearing is not None and shaft.left_bearing.clamps
+                clamp_r = k + 2 == len(cuts) and shaft.right_bearing is not None and shaft.right_bearing.clamps
                 bases, slices = {}, {}
                 for f in FIELDS:
                     if f == "theta":
@@ -287,6 +287,18 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
                     G[...] += ip * ratios[i] * (np.outer(r["psi"], r["gamma"]) - np.outer(r["gamma"], r["psi"]))
             J += m * np.outer(r["uc"], r["vc"]) + 0.5 * (icy + icz) * np.outer(r["psi"], r["gamma"])
         whirl.append(J)
+        for side, bearing, x_end in (("left", shaft.left_bearing, 0.0), ("right", shaft.right_bearing, shaft.length / L)):
+            if bearing is None or bearing.clamps:
+                continue
+            # flexible support: springs on the end deflection and slope in each plane
+            cat = f"bearing_{i + 1}_{side}"
+            for fld, k, kt in (
+                ("u", bearing.stiffness_uncoupled, bearing.tilt_stiffness_uncoupled),
+                ("v", bearing.stiffness_coupled, bearing.tilt_stiffness_coupled),
+            ):
+                add_k(cat, k / sc.translational_stiffness, disc.row(i, fld, x_end))
+                if kt:
+                    add_k(cat, kt / sc.rotational_stiffness, disc.row(i, fld, x_end, 1))
 
     for c in system.couplings:
         rows = coupling_rows(disc, c.name)

@@ -1,7 +1,7 @@
 """Parts of a drive and the system they compose, in SI units.
 
 A drive is a set of parallel shafts (continuous Euler–Bernoulli beams in two bending planes plus
-St-Venant torsion), rigid disks (gears, pulleys) fixed on them, rigid bearings at the shaft ends
+St-Venant torsion), rigid disks (gears, pulleys) fixed on them, bearings (rigid or flexible) at the shaft ends
 and coupling springs between disks (gear meshes, belt spans).  Every part validates its own
 inputs and names the field that is wrong.
 
@@ -22,13 +22,36 @@ __all__ = ["Shaft", "Disk", "GearMesh", "BeltSpan", "Bearing", "DriveSystem", "C
 
 @dataclass(frozen=True)
 class Bearing:
-    """A support at a shaft end.  ``rigid``: bending clamped (w = w' = 0), torsion free."""
+    """A support at a shaft end; torsion is always free.
 
-    kind: Literal["rigid"] = "rigid"
+    ``rigid``: bending clamped (w = w' = 0), the dissertation's bearings.
+    ``flexible``: linear springs on the end deflection in each plane (N/m) and, optionally, on
+    the end slope (N m/rad) — the bearing flexibility of the dissertation's §5.2.1.
+    """
+
+    kind: Literal["rigid", "flexible"] = "rigid"
+    stiffness_uncoupled: float = 0.0  # N/m, on u (y direction)
+    stiffness_coupled: float = 0.0  # N/m, on v (z direction)
+    tilt_stiffness_uncoupled: float = 0.0  # N m/rad, on u'
+    tilt_stiffness_coupled: float = 0.0  # N m/rad, on v'
 
     def __post_init__(self) -> None:
-        if self.kind != "rigid":
-            raise InputError("bearing.kind", self.kind, "'rigid' (flexible bearings are not modelled yet)")
+        if self.kind not in ("rigid", "flexible"):
+            raise InputError("bearing.kind", self.kind, "'rigid' or 'flexible'")
+        if self.kind == "flexible":
+            require_positive("bearing.stiffness_uncoupled", self.stiffness_uncoupled)
+            require_positive("bearing.stiffness_coupled", self.stiffness_coupled)
+            require_nonnegative("bearing.tilt_stiffness_uncoupled", self.tilt_stiffness_uncoupled)
+            require_nonnegative("bearing.tilt_stiffness_coupled", self.tilt_stiffness_coupled)
+
+    @property
+    def clamps(self) -> bool:
+        return self.kind == "rigid"
+
+    @classmethod
+    def flexible(cls, stiffness: float, tilt_stiffness: float = 0.0) -> "Bearing":
+        """Isotropic flexible bearing (the same springs in both planes)."""
+        return cls("flexible", stiffness, stiffness, tilt_stiffness, tilt_stiffness)
 
 
 @dataclass(frozen=True)
@@ -62,7 +85,7 @@ class Shaft:
         ):
             require_positive(f"{p}.{attr}", getattr(self, attr))
         if self.left_bearing is None and self.right_bearing is None:
-            raise InputError(f"{p}.bearings", None, "at least one rigid bearing (a free-free shaft has rigid bending modes)")
+            raise InputError(f"{p}.bearings", None, "at least one bearing (a free-free shaft has rigid bending modes)")
 
     @classmethod
     def circular(

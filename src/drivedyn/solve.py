@@ -67,8 +67,9 @@ def reduce(mats: Matrices, K: np.ndarray | None = None) -> Reduction:
     cand = _rigid_candidates(mats)
     kc = cand.T @ K @ cand
     w, v = np.linalg.eigh(kc)
-    scale = max(np.abs(w).max(), np.abs(np.diag(K)).max() * 1e-300, 1e-300)
-    null = v[:, w <= 1e-10 * scale]
+    # a rigid rotation stores no strain energy: zero relative to the stiffness scale of K
+    scale = np.abs(K).max() * max(float(np.max(np.sum(cand**2, axis=0))), 1.0)
+    null = v[:, w <= 1e-11 * scale]
     rigid = cand @ null
     if rigid.shape[1]:
         mr = rigid.T @ mats.M @ rigid
