@@ -1,0 +1,500 @@
+"""The ``drivedyn`` command.
+
+Commands here: ``modes``, ``response``, ``init``, ``check``.  Other modules add theirs (``sweep``,
+``campbell``, ``reproduce``, ...) by one line in :data:`LAZY_COMMANDS`; they are imported only when
+invoked, which keeps ``drivedyn modes`` fast.  Shared pieces for those commands:
+:func:`system_options` (SYSTEM argument, ``--set``, ``--formulation``, basis sizes and optionally
+``--omega/--rpm``), :class:`Setup`, :func:`parse_range` and :func:`echo_json`.
+
+Every input error leaves with exit code 2 and one line on stderr naming the field; set
+``DRIVEDYN_DEBUG=1`` to see the traceback instead.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib
+import json
+import math
+import os
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import click
+
+from .errors import InputError
+
+__all__ = ["LAZY_COMMANDS", "Setup", "echo_json", "main", "parse_range", "parse_sets", "resolve_setup", "system_options"]
+
+#: command name -> "module:attribute" of a click command, imported on first use
+LAZY_COMMANDS: dict[str, str] = {
+    "sweep": "drivedyn.study.cli:sweep",
+    "campbell": "drivedyn.study.cli:campbell",
+    "reproduce": "drivedyn.study.cli:reproduce",
+    "report": "drivedyn.study.cli:report",
+}
+
+ALIASES = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}
+
+
+def _fail(message: str, code: int = 2) -> None:
+    click.echo(f"drivedyn: error: {' '.join(str(message).split())}", err=True)
+    sys.exit(code)
+
+
+class DrivedynGroup(click.Group):
+    """A click group that reports every input error as one line (exit 2) and loads commands lazily."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        names = set(super().list_commands(ctx))
+        names |= {n for n in LAZY_COMMANDS if self._lazy(n) is not None}
+        return sorted(names)
+
+    def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
+        return super().get_command(ctx, name) or self._lazy(name)
+
+    @staticmethod
+    def _lazy(name: str) -> click.Command | None:
+        target = LAZY_COMMANDS.get(name)
+        if target is None:
+            return None
+        module, _, attr = target.partition(":")
+        try:
+            return getattr(importlib.import_module(module), attr)
+        except (ImportError, AttributeError):
+            return None  # that module is not written yet
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):  # type: ignore[override]
+        debug = os.environ.get("DRIVEDYN_DEBUG") == "1"
+        try:
+            rv = super().main(args, prog_name or "drivedyn", complete_var, standalone_mode=False, **extra)
+        except click.exceptions.Abort:
+            _fail("aborted", 1)
+        except click.ClickException as e:
+            where = e.ctx.command_path if isinstance(e, click.UsageError) and e.ctx else "drivedyn"
+            msg = e.format_message()
+            if isinstance(e, click.UsageError) and e.ctx:
+                msg += f" (see {where} --help)"
+            click.echo(f"{where}: error: {' '.join(msg.split())}", err=True)
+            sys.exit(e.exit_code)
+        except InputError as e:
+            if debug:
+                raise
+            _fail(str(e))
+        except ValueError as e:  # input handling that slipped past a typed check: still one line
+            if debug:
+                raise
+            _fail(f"{type(e).__name__}: {e}")
+        if not standalone_mode:
+            return rv
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
+# --------------------------------------------------------------------------------------------
+# shared option handling
+# --------------------------------------------------------------------------------------------
+@dataclass
+class Setup:
+    """A resolved SYSTEM argument with its analysis options."""
+
+    label: str
+    system: Any  # DriveSystem
+    formulation: str
+    basis: Any  # BasisSizes
+    speed_dimensionless: float = 0.0
+
+    def drive(self):
+        from .analysis import Drive
+
+        return Drive(self.system, self.basis, self.formulation)
+
+    @property
+    def scales(self):
+        from .scales import Scales
+
+        return Scales.of(self.system)
+
+
+def parse_sets(items: tuple[str, ...] | list[str]) -> dict[str, Any]:
+    """``("km=60", "a=300 mm")`` -> ``{"km": 60.0, "a": "300 mm"}`` (numbers parsed, units kept as text)."""
+    out: dict[str, Any] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        name, value = name.strip(), value.strip()
+        if not sep or not name or not value:
+            raise InputError("--set", item, "NAME=VALUE")
+        try:
+            out[name] = float(value)
+        except ValueError:
+            out[name] = value
+    return out
+
+
+def _speed(name: str, value: float | None) -> float | None:
+    if value is None:
+        return None
+    if not math.isfinite(value):
+        raise InputError(name, value, "a finite number")
+    if value < 0:
+        raise InputError(name, value, ">= 0")
+    return float(value)
+
+
+def resolve_setup(
+    system: str,
+    sets: tuple[str, ...] | list[str] = (),
+    formulation: str | None = None,
+    bending: int | None = None,
+    torsion: int | None = None,
+    omega: float | None = None,
+    rpm: float | None = None,
+) -> Setup:
+    """Turn the SYSTEM argument and the common options into a :class:`Setup` (validated, not solved)."""
+    from .assemble import BasisSizes
+    from .config import build_preset, load_system_file, preset_overrides
+    from .presets import PRESETS, get_preset
+
+    overrides = parse_sets(sets)
+    omega, rpm = _speed("--omega", omega), _speed("--rpm", rpm)
+    if omega is not None and rpm is not None:
+        raise InputError("--rpm", rpm, "given without --omega (they set the same speed)")
+    name = ALIASES.get(system, system)
+    file_speed = None
+    if name in PRESETS:
+        preset = PRESETS[name]
+        drive_system = build_preset(preset, preset_overrides(preset, overrides))
+        label, file_form, file_basis = name, None, None
+    elif system.endswith(".toml") or Path(system).is_file():
+        sf = load_system_file(system, overrides)
+        drive_system, label, file_form, file_basis = sf.system, sf.system.name, sf.formulation, sf.basis
+        file_speed = sf.speed()
+    else:
+        get_preset(system)  # raises with a did-you-mean hint
+        raise AssertionError
+    base = file_basis or BasisSizes()
+    basis = BasisSizes(bending if bending is not None else base.bending, torsion if torsion is not None else base.torsion, base.family)
+    setup = Setup(label, drive_system, formulation or file_form or "inertial", basis)
+    if rpm is not None:
+        setup.speed_dimensionless = setup.scales.speed_dimensionless(rpm * 2 * math.pi / 60)
+    elif omega is not None:
+        setup.speed_dimensionless = omega
+    elif file_speed is not None:
+        setup.speed_dimensionless = file_speed
+    return setup
+
+
+def system_options(speed: bool = True) -> Callable:
+    """Decorator: SYSTEM argument plus ``--set``, ``--formulation``, ``--bending``, ``--torsion``
+    (and ``--omega``/``--rpm`` when ``speed``); the command receives ``setup: Setup`` instead."""
+
+    def deco(f: Callable) -> Callable:
+        @functools.wraps(f)
+        def wrapper(system, sets, formulation, bending, torsion, omega=None, rpm=None, **kw):
+            setup = resolve_setup(system, sets, formulation, bending, torsion, omega, rpm)
+            return f(setup=setup, **kw)
+
+        opts = [
+            click.argument("system", metavar="SYSTEM"),
+            click.option("--set", "sets", multiple=True, metavar="NAME=VALUE",
+                         help="Override a preset symbol (SI, or with units: 'a=300 mm'); for a file, a key path such as shafts[1].length."),
+            click.option("--formulation", type=click.Choice(["inertial", "dissertation"]), default=None,
+                         help="inertial (default): fixed-frame model; dissertation: the printed rotating-frame equations."),
+            click.option("--bending", type=click.IntRange(1, 60), default=None, help="Bending basis functions per segment."),
+            click.option("--torsion", type=click.IntRange(1, 60), default=None, help="Torsion basis functions per segment."),
+        ]  # fmt: skip
+        if speed:
+            opts += [
+                click.option("--omega", type=float, default=None, help="Dimensionless speed Ω of shaft 1."),
+                click.option("--rpm", type=float, default=None, help="Speed of shaft 1 in rpm."),
+            ]
+        for opt in reversed(opts):
+            wrapper = opt(wrapper)
+        return wrapper
+
+    return deco
+
+
+def parse_range(text: str, name: str = "--values", minimum: float | None = 0.0) -> list[float]:
+    """``START:STOP:N`` (N evenly spaced values, ends included) or a comma list ``0.1,0.2``."""
+    import numpy as np
+
+    def num(s: str) -> float:
+        try:
+            x = float(s)
+        except ValueError:
+            raise InputError(name, text, "START:STOP:N or a comma-separated list of numbers") from None
+        if not math.isfinite(x):
+            raise InputError(name, text, "finite numbers")
+        if minimum is not None and x < minimum:
+            raise InputError(name, text, f"values >= {minimum:g}")
+        return x
+
+    if "," in text or ":" not in text:
+        return [num(s) for s in text.split(",")]
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise InputError(name, text, "START:STOP:N")
+    start, stop = num(parts[0]), num(parts[1])
+    try:
+        n = int(parts[2])
+    except ValueError:
+        raise InputError(name, text, "START:STOP:N with an integer N") from None
+    if n < 1 or (n == 1 and start != stop):
+        raise InputError(name, text, "START:STOP:N with N >= 2 (N = 1 only when START == STOP)")
+    if n > 100_000:
+        raise InputError(name, text, "START:STOP:N with N <= 100000")
+    if stop < start:
+        raise InputError(name, text, "START:STOP:N with STOP >= START")
+    return np.linspace(start, stop, n).tolist()
+
+
+def echo_json(obj: Any) -> None:
+    """One JSON object on stdout; a NaN or infinity is a bug, never silently written."""
+    click.echo(json.dumps(obj, allow_nan=False))
+
+
+def _check_plot_path(path: str | None) -> None:
+    if path is None:
+        return
+    p = Path(path)
+    if p.suffix.lower().lstrip(".") not in ("png", "pdf", "svg", "jpg", "jpeg", "eps", "ps", "tif", "tiff", "webp"):
+        raise InputError("--plot", path, "a file ending in .png, .pdf or .svg")
+    if not p.resolve().parent.is_dir():
+        raise InputError("--plot", path, "a path in an existing directory")
+
+
+# --------------------------------------------------------------------------------------------
+# commands
+# --------------------------------------------------------------------------------------------
+@click.group(cls=DrivedynGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="drivedyn")
+def main() -> None:
+    """Vibration of gear and belt drives on compliant shafts (S. Chowdhury's models, OSU 2010).
+
+    SYSTEM is a preset (spur-ch2, helical-ch3, belt-ch4) or a TOML system file
+    (start one with `drivedyn init spur > drive.toml`).
+    """
+
+
+_SHORT = {"uncoupled": "u", "coupled": "c", "bending": "b", "torsion": "t", "longitudinal": "long", "belt": "belt"}
+
+
+def _short(cat: str) -> str:
+    return "".join(_SHORT.get(w, w) for w in cat.split("_")) if cat.startswith(("bending", "torsion")) else cat
+
+
+def _modes_table(setup: Setup, modes) -> str:
+    d = modes.to_dict()["modes"]
+    cats = modes.categories
+    spin = modes.drive.spinning and setup.speed_dimensionless > 0
+    head = f"{'mode':>4} {'omega':>13} {'f [Hz]':>12}" + (f" {'growth':>10} {'whirl':>8}" if spin else "")
+    head += "".join(f" {_short(c):>10}" for c in cats)
+    lines = [
+        (
+            f"{setup.label}: {modes.count} modes, formulation {setup.formulation}, Ω = {setup.speed_dimensionless:g}"
+            f" ({setup.scales.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi):.6g} rpm),"
+            f" basis {setup.basis.bending}/{setup.basis.torsion}"
+        ),
+        (
+            "omega: dimensionless frequency; columns after f: fractions of modal strain energy"
+            f" ({', '.join(f'{_short(c)}={c}' for c in cats if _short(c) != c) or 'as named'})"
+        ),
+        head,
+    ]
+    for m in d:
+        row = f"{m['index']:>4} {m['frequency_dimensionless']:>13.6f} {m['frequency_hz']:>12.6g}"
+        if spin:
+            row += f" {m.get('growth_rate_dimensionless', 0.0):>10.3g} {m.get('whirl') or '-':>8}"
+        row += "".join(f" {m['energy_fractions'][c]:>10.4f}" for c in cats)
+        if m.get("rigid_body"):
+            row += "  rigid-body rotation"
+        lines.append(row)
+    return "\n".join(lines)
+
+
+@main.command()
+@system_options(speed=True)
+@click.option("--count", type=click.IntRange(min=1), default=30, show_default=True, help="Number of modes (the rigid-body mode counts as mode 1).")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
+def modes(setup: Setup, count: int, as_json: bool) -> None:
+    """Natural frequencies and modal strain-energy split of SYSTEM."""
+    from .scales import dimensionless_groups
+
+    md = setup.drive().modes(count, setup.speed_dimensionless)
+    if as_json:
+        out = md.to_dict()
+        out["system"] = setup.label
+        out["dimensionless"] = dimensionless_groups(setup.system)
+        out["formulation"] = setup.formulation
+        out["speed_dimensionless"] = setup.speed_dimensionless
+        echo_json(out)
+    else:
+        click.echo(_modes_table(setup, md))
+
+
+_FORCE_KEYS = ("shaft", "plane", "x", "phase", "amplitude")
+
+
+def parse_force(spec: str, setup: Setup, amplitude: float):
+    """``shaft=1,plane=coupled,x=0.5`` -> ShaftForce; x is a fraction of the shaft's length, phase in degrees."""
+    import difflib
+
+    from .analysis import ShaftForce
+
+    vals: dict[str, str] = {}
+    for item in spec.split(","):
+        k, sep, v = item.partition("=")
+        k, v = k.strip(), v.strip()
+        if not sep or not v:
+            raise InputError("--force", spec, "KEY=VALUE pairs from shaft, plane, x, phase, amplitude")
+        if k not in _FORCE_KEYS:
+            hint = difflib.get_close_matches(k, _FORCE_KEYS, n=1)
+            raise InputError(f"--force {k}", k, f"one of {list(_FORCE_KEYS)}" + (f" (did you mean {hint[0]!r}?)" if hint else ""))
+        vals[k] = v
+
+    def number(key: str, default: float) -> float:
+        try:
+            x = float(vals.get(key, default))
+        except ValueError:
+            raise InputError(f"--force {key}", vals[key], "a number") from None
+        if not math.isfinite(x):
+            raise InputError(f"--force {key}", vals[key], "a finite number")
+        return x
+
+    n = len(setup.system.shafts)
+    shaft = number("shaft", 1)
+    if shaft != int(shaft) or not 1 <= shaft <= n:
+        raise InputError("--force shaft", vals.get("shaft"), f"a shaft number in 1..{n}")
+    plane = vals.get("plane", "coupled")
+    if plane not in ("coupled", "uncoupled"):
+        raise InputError("--force plane", plane, "'coupled' or 'uncoupled'")
+    x = number("x", 0.5)
+    if not 0 <= x <= 1:
+        raise InputError("--force x", vals["x"], "a fraction of the shaft length within [0, 1]")
+    length = setup.system.shafts[int(shaft) - 1].length
+    return ShaftForce(int(shaft), plane, x * length, number("amplitude", amplitude), number("phase", 0.0))
+
+
+def _amplitude(text: str, setup: Setup, si_unit: str) -> float:
+    """--amplitude as the dimensionless E0: a bare number is E0 itself; a quantity is converted by the scales."""
+    from .config import quantity
+
+    what = "an STE amplitude (a length)" if si_unit == "m" else "a force amplitude"
+    try:
+        x = float(text)
+        si = False
+    except ValueError:
+        try:
+            x, si = quantity(text, si_unit), True
+        except ValueError:
+            raise InputError("--amplitude", text, f"a number (dimensionless E0) or {what} with units, e.g. '1 um' or '10 N'") from None
+    if not math.isfinite(x):
+        raise InputError("--amplitude", text, "a finite number")
+    if not si:
+        return x
+    sc = setup.scales
+    return x / (sc.length if si_unit == "m" else sc.force)
+
+
+def _parse_modes(text: str | None) -> list[int] | None:
+    if text is None:
+        return None
+    try:
+        out = [int(s) for s in text.split(",")]
+    except ValueError:
+        raise InputError("--modes", text, "comma-separated mode numbers like 20,22,26") from None
+    if any(m < 1 for m in out):
+        raise InputError("--modes", text, "mode numbers >= 1")
+    return out
+
+
+def _response_table(setup: Setup, resp, hz) -> str:
+    names = list(resp.outputs)
+    head = f"{'p':>11} {'f [Hz]':>11}" + "".join(f" {n[:18]:>18}" for n in names)
+    lines = [f"{setup.label}: |amplitude| per output, damping ratio {resp.damping:g}, Ω = {setup.speed_dimensionless:g}", head]
+    for i, p in enumerate(resp.frequencies_dimensionless):
+        lines.append(f"{p:>11.6g} {hz[i]:>11.6g}" + "".join(f" {abs(resp.outputs[n][i]):>18.6g}" for n in names))
+    lines.append("units: " + ", ".join(f"{n} [{resp.units[n]}]" for n in names))
+    return "\n".join(lines)
+
+
+@main.command()
+@system_options(speed=True)
+@click.option("--frequencies", required=True, metavar="START:STOP:N", help="Dimensionless excitation frequencies.")
+@click.option("--damping", type=float, required=True, metavar="ZETA", help="Modal damping ratio, e.g. 0.04.")
+@click.option("--force", "forces", multiple=True, metavar="SPEC",
+              help="Harmonic shaft force, e.g. shaft=1,plane=coupled,x=0.5 (x as a fraction of the shaft length); repeatable.")  # fmt: skip
+@click.option("--amplitude", default="1", show_default=True, metavar="E0",
+              help="STE amplitude in units of L1 or force amplitude in units of E1·Isy1/L1² (the dissertation's E0); "
+                   "or with units: '1 um' (STE), '10 N' (force).")  # fmt: skip
+@click.option("--modes", "mode_list", default=None, metavar="LIST", help="Modal superposition over these modes only, e.g. 20,22,26.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
+@click.option("--plot", type=str, default=None, metavar="FILE", help="Write a figure of the amplitudes in dB (.png/.pdf/.svg).")
+def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, ...], amplitude: str,
+             mode_list: str | None, as_json: bool, plot: str | None) -> None:  # fmt: skip
+    """Forced response: loaded STE for gear meshes, a harmonic shaft force for belts (or with --force)."""
+    from .analysis import STE
+    from .model import GearMesh
+
+    p = parse_range(frequencies, "--frequencies")
+    if not (math.isfinite(damping) and 0 < damping < 1):
+        raise InputError("--damping", damping, "a damping ratio within (0, 1)")
+    modes_used = _parse_modes(mode_list)
+    _check_plot_path(plot)
+    mesh = next((c for c in setup.system.couplings if isinstance(c, GearMesh)), None)
+    use_ste = not forces and mesh is not None
+    e0 = _amplitude(amplitude, setup, "m" if use_ste else "N")
+    if use_ste:
+        exc = [STE(mesh.name, e0)]
+    else:
+        exc = [parse_force(s, setup, e0) for s in forces or ("shaft=1,plane=coupled,x=0.5",)]
+    resp = setup.drive().response(exc, p, damping, setup.speed_dimensionless, modes=modes_used)
+    hz = setup.scales.frequency_hz(resp.frequencies_dimensionless)
+    if plot:
+        from .plot_response import plot_response
+
+        plot_response(resp, plot, title=f"{setup.label}, ζ = {damping:g}, Ω = {setup.speed_dimensionless:g}")
+    if as_json:
+        out = {"system": setup.label, "formulation": setup.formulation, "speed_dimensionless": setup.speed_dimensionless,
+               "excitation": [_describe(e) for e in exc], **resp.to_dict(), "frequencies_hz": hz.tolist()}  # fmt: skip
+        echo_json(out)
+    else:
+        click.echo(_response_table(setup, resp, hz))
+        if plot:
+            click.echo(f"figure written to {plot}")
+
+
+def _describe(e) -> dict:
+    from dataclasses import asdict
+
+    return {"kind": type(e).__name__, **asdict(e)}
+
+
+@main.command()
+@click.argument("kind", type=click.Choice(["spur", "helical", "belt", "spur-ch2", "helical-ch3", "belt-ch4"]))
+def init(kind: str) -> None:
+    """Print a commented TOML system file equal to a preset (spur, helical, belt)."""
+    from .config import preset_template
+
+    click.echo(preset_template(ALIASES.get(kind, kind)), nl=False)
+
+
+@main.command()
+@click.argument("file", metavar="FILE")
+def check(file: str) -> None:
+    """Validate a TOML system file without solving."""
+    from .config import load_system_file
+
+    sf = load_system_file(file)
+    s = sf.system
+    parts = f"{len(s.shafts)} shaft(s), {len(s.disks)} disk(s), {len(s.couplings)} coupling(s)"
+    extra = f"; preset {sf.preset}" if sf.preset else ""
+    form = sf.formulation or "inertial (default)"
+    click.echo(f"{Path(file).name}: OK: system {s.name!r}: {parts}{extra}; formulation {form}")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

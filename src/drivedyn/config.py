@@ -1,0 +1,708 @@
+"""System files: a drive described in TOML, with units, validated before any numerics run.
+
+Two forms are accepted.
+
+*Preset with overrides*::
+
+    preset = "spur-ch2"
+    [set]
+    km = "60 N/m"        # any symbol of the preset's table, or K1…K8
+    a = "300 mm"
+
+*Parts*::
+
+    name = "my drive"
+    formulation = "inertial"        # or "dissertation"
+    speed = "3000 rpm"              # shaft-1 speed (or omega = 0.2, dimensionless)
+    [basis]
+    bending = 24
+    torsion = 14
+    [[shafts]]                      # shafts[1] is the first table: shaft 1, the reference
+    name = "input"
+    length = "0.8 m"
+    diameter = "45 mm"              # solid round section, or the section properties directly
+    youngs_modulus = "200 GPa"
+    shear_modulus = "80 GPa"
+    density = "7800 kg/m^3"
+    [[disks]]
+    name = "pinion"
+    shaft = "input"
+    position = "380 mm"             # left face; "tip" for a disk at a free shaft end
+    ...
+    [[meshes]]                      # or [[belts]]
+    disk_1 = "pinion"
+    disk_2 = "wheel"
+    stiffness = "47 MN/m"
+
+Values are SI numbers or strings with units converted by :mod:`pint`.  Every error is an
+:class:`~drivedyn.errors.InputError` whose one-line message names the file, the key path (tables
+of an array counted from 1, like shaft 1 and shaft 2 of the dissertation), the value and the rule:
+``drive.toml: shafts[1].length: must be > 0, got -0.2 m``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import re
+import tomllib
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .assemble import BasisSizes
+from .errors import InputError
+from .model import Bearing, BeltSpan, Disk, DriveSystem, GearMesh, Shaft
+from .presets import GROUPS, PRESETS, Preset
+
+__all__ = [
+    "FORMULATION_CHOICES",
+    "ConfigError",
+    "SystemFile",
+    "build_preset",
+    "load_system_file",
+    "parse_system_file",
+    "preset_overrides",
+    "preset_symbol",
+    "preset_template",
+    "quantity",
+]
+
+FORMULATION_CHOICES = ("inertial", "dissertation")
+
+
+class ConfigError(InputError):
+    """An :class:`InputError` with a fully formatted one-line message (file, key path, value, rule)."""
+
+    def __init__(self, field: str, value: Any, rule: str, message: str):
+        super().__init__(field, value, rule)
+        self.args = (message,)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+
+# --------------------------------------------------------------------------------------------
+# units
+# --------------------------------------------------------------------------------------------
+_UREG = None
+
+
+def _ureg():
+    """The unit registry, created on first use (importing pint costs ~0.3 s; plain numbers skip it)."""
+    global _UREG
+    if _UREG is None:
+        import pint
+
+        _UREG = pint.UnitRegistry()
+    return _UREG
+
+
+def quantity(value: Any, unit: str) -> float:
+    """``value`` (an SI number or a string such as ``"45 mm"``) as a float in ``unit``.
+
+    Raises ``ValueError`` with a short reason when the string cannot be parsed or has the wrong
+    dimension; callers turn it into an :class:`InputError` with the key path.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise ValueError(f"a number or a quantity string in {unit}")  # noqa: TRY004 -- reported as an input error
+    if isinstance(value, (int, float)):
+        return float(value)
+    text = value.strip()
+    try:
+        return float(text)  # "0.8" without a unit: an SI number
+    except ValueError:
+        pass
+    ureg = _ureg()
+    try:
+        q = ureg.Quantity(text)
+    except Exception:  # noqa: BLE001 -- pint raises several unrelated types for unparsable text
+        raise ValueError(f"a number in {unit} or a quantity like '45 mm'") from None
+    if not hasattr(q, "units"):
+        return float(q)
+    if unit == "rad/s" and "hertz" in str(q.units):
+        # pint reads Hz as 1/s, i.e. 1 rad/s, not 2π rad/s: refuse the ambiguity
+        raise ValueError("a speed in rpm or rad/s (Hz is ambiguous for a spin speed)")
+    try:
+        return float(q.to(unit).magnitude)
+    except Exception:  # noqa: BLE001 -- DimensionalityError and friends
+        raise ValueError(f"a quantity in {unit}") from None
+
+
+# --------------------------------------------------------------------------------------------
+# schema
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Key:
+    """One key of a table: its kind, SI unit and rule."""
+
+    kind: str  # "quantity", "str", "int", "choice"
+    unit: str = ""
+    rule: str = "any"  # "> 0", ">= 0", "range", "any"
+    lo: float = -math.inf
+    hi: float = math.inf
+    choices: tuple[str, ...] = ()
+
+
+def _q(unit: str, rule: str = "> 0", lo: float = -math.inf, hi: float = math.inf) -> Key:
+    return Key("quantity", unit, rule, lo, hi)
+
+
+_STR = Key("str")
+_BEARING = Key("choice", choices=("rigid", "free"))
+
+CIRCULAR = ("diameter", "youngs_modulus", "shear_modulus", "density")
+SHAFT_KEYS: dict[str, Key] = {
+    "name": _STR,
+    "length": _q("m"),
+    "diameter": _q("m"),
+    "youngs_modulus": _q("Pa"),
+    "shear_modulus": _q("Pa"),
+    "density": _q("kg/m^3"),
+    "mass_per_length": _q("kg/m"),
+    "bending_rigidity": _q("N*m^2"),
+    "bending_rigidity_coupled": _q("N*m^2"),
+    "bending_rigidity_uncoupled": _q("N*m^2"),
+    "torsional_rigidity": _q("N*m^2"),
+    "polar_inertia_per_length": _q("kg*m"),
+    "left_bearing": _BEARING,
+    "right_bearing": _BEARING,
+}
+DISK_KEYS: dict[str, Key] = {
+    "name": _STR,
+    "shaft": _STR,
+    "position": _q("m", ">= 0"),  # or "tip"
+    "thickness": _q("m"),
+    "com_offset": _q("m", ">= 0"),
+    "mass": _q("kg"),
+    "polar_inertia": _q("kg*m^2"),
+    "diametral_inertia": _q("kg*m^2"),
+    "diametral_inertia_coupled": _q("kg*m^2"),
+    "diametral_inertia_uncoupled": _q("kg*m^2"),
+    "radius": _q("m"),
+}
+MESH_KEYS: dict[str, Key] = {
+    "name": _STR,
+    "disk_1": _STR,
+    "disk_2": _STR,
+    "stiffness": _q("N/m"),
+    "helix_angle_deg": _q("deg", "range", 0.0, 45.0),
+    "tilt_stiffness": _q("N*m/rad", ">= 0"),
+}
+BELT_KEYS: dict[str, Key] = {
+    "name": _STR,
+    "disk_1": _STR,
+    "disk_2": _STR,
+    "stiffness": _q("N/m", ">= 0"),
+    "twist_stiffness": _q("N*m/rad", ">= 0"),
+    "center_distance": _q("m"),
+}
+BASIS_KEYS: dict[str, Key] = {
+    "bending": Key("int", rule="range", lo=1, hi=60),
+    "torsion": Key("int", rule="range", lo=1, hi=60),
+    "family": Key("choice", choices=("energy", "l2")),
+}
+COMMON_TOP = {
+    "name": _STR,
+    "description": _STR,
+    "formulation": Key("choice", choices=FORMULATION_CHOICES),
+    "speed": _q("rad/s", ">= 0"),
+    "omega": _q("", ">= 0"),
+    "basis": Key("table"),
+}
+PARTS_TOP = {**COMMON_TOP, "shafts": Key("array"), "disks": Key("array"), "meshes": Key("array"), "belts": Key("array")}
+PRESET_TOP = {**COMMON_TOP, "preset": Key("choice", choices=tuple(PRESETS)), "set": Key("table")}
+
+# SI unit shown after a bare number in messages
+_SHOW_UNIT = {"m": "m", "Pa": "Pa", "kg/m^3": "kg/m^3", "kg/m": "kg/m", "N*m^2": "N m^2", "kg*m": "kg m", "kg": "kg",
+              "kg*m^2": "kg m^2", "N/m": "N/m", "N*m/rad": "N m/rad", "deg": "deg", "rad/s": "rad/s"}  # fmt: skip
+
+
+def _shown(value: Any, unit: str = "") -> str:
+    if isinstance(value, str):
+        return repr(value)
+    if isinstance(value, (int, float)) and not isinstance(value, bool) and _SHOW_UNIT.get(unit):
+        return f"{value:g} {_SHOW_UNIT[unit]}"
+    return repr(value)
+
+
+class _Reader:
+    """Validates one parsed TOML document; every error names ``source: key.path``."""
+
+    def __init__(self, source: str):
+        self.source = source
+
+    def fail(self, path: str, value: Any, rule: str, unit: str = "") -> ConfigError:
+        # a quantity string is shown as written ("got -0.2 m"); other strings quoted
+        plain = isinstance(value, str) and (value.startswith("<") or unit in _SHOW_UNIT)
+        shown = value if plain else _shown(value, unit)
+        return ConfigError(path, value, rule, f"{self.source}: {path}: must be {rule}, got {shown}")
+
+    def missing(self, path: str, why: str = "required") -> ConfigError:
+        return ConfigError(path, None, why, f"{self.source}: {path}: missing ({why})")
+
+    def check_keys(self, table: Any, path: str, schema: dict[str, Key]) -> dict:
+        if not isinstance(table, dict):
+            raise self.fail(path or "<document>", table, "a table")
+        for k in table:
+            if k not in schema:
+                hint = difflib.get_close_matches(k, list(schema), n=1, cutoff=0.6)
+                where = f"{path}.{k}" if path else k
+                tail = f", did you mean {hint[0]!r}?" if hint else f" (allowed: {', '.join(schema)})"
+                raise ConfigError(where, k, "a known key", f"{self.source}: {where}: unknown key{tail}")
+        return table
+
+    def value(self, table: dict, key: str, path: str, schema: dict[str, Key], default: Any = ...) -> Any:
+        where = f"{path}.{key}" if path else key
+        if key not in table:
+            if default is ...:
+                raise self.missing(where)
+            return default
+        spec, raw = schema[key], table[key]
+        if spec.kind == "str":
+            if not isinstance(raw, str) or not raw.strip():
+                raise self.fail(where, raw, "a non-empty string")
+            return raw
+        if spec.kind == "choice":
+            if raw not in spec.choices:
+                hint = difflib.get_close_matches(str(raw), spec.choices, n=1)
+                rule = f"one of {list(spec.choices)}" + (f" (did you mean {hint[0]!r}?)" if hint else "")
+                raise self.fail(where, raw, rule)
+            return raw
+        if spec.kind == "int":
+            if isinstance(raw, bool) or not isinstance(raw, int):
+                raise self.fail(where, raw, "an integer")
+            if not spec.lo <= raw <= spec.hi:
+                raise self.fail(where, raw, f"within [{spec.lo:g}, {spec.hi:g}]")
+            return raw
+        return self.number(raw, where, spec)
+
+    def number(self, raw: Any, where: str, spec: Key) -> float:
+        try:
+            x = quantity(raw, spec.unit)
+        except ValueError as e:
+            raise self.fail(where, raw, str(e), spec.unit) from None
+        if not math.isfinite(x):
+            raise self.fail(where, raw, "a finite number", spec.unit)
+        if spec.rule == "> 0" and not x > 0:
+            raise self.fail(where, raw, "> 0", spec.unit)
+        if spec.rule == ">= 0" and not x >= 0:
+            raise self.fail(where, raw, ">= 0", spec.unit)
+        if spec.rule == "range" and not spec.lo <= x <= spec.hi:
+            raise self.fail(where, raw, f"within [{spec.lo:g}, {spec.hi:g}] {_SHOW_UNIT.get(spec.unit, '')}".rstrip(), spec.unit)
+        return x
+
+    def array(self, doc: dict, key: str) -> list[dict]:
+        items = doc.get(key, [])
+        if not isinstance(items, list) or not all(isinstance(t, dict) for t in items):
+            raise self.fail(key, items if not isinstance(items, dict) else "<a single table>", f"an array of tables ([[{key}]])")
+        return items
+
+
+# --------------------------------------------------------------------------------------------
+# loading
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SystemFile:
+    """A loaded system file: the drive and the analysis options the file states (None: not stated)."""
+
+    system: DriveSystem
+    source: str
+    preset: str | None = None
+    formulation: str | None = None
+    basis: BasisSizes | None = None
+    speed_rad_s: float | None = None
+    speed_dimensionless: float | None = None
+
+    def speed(self) -> float | None:
+        """The file's shaft-1 speed as the dimensionless Ω (None when the file gives none)."""
+        if self.speed_dimensionless is not None:
+            return self.speed_dimensionless
+        if self.speed_rad_s is not None:
+            from .scales import Scales
+
+            return Scales.of(self.system).speed_dimensionless(self.speed_rad_s)
+        return None
+
+
+def load_system_file(path: str | Path, overrides: dict[str, Any] | None = None) -> SystemFile:
+    """Read, validate and build the drive of a TOML system file.
+
+    ``overrides`` (``--set`` on the command line) are applied before validation: preset symbols
+    for a preset file, key paths such as ``shafts[1].length`` or ``speed`` for a parts file.
+    """
+    path = Path(path)
+    source = path.name
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError("SYSTEM", str(path), f"an existing .toml file or one of {sorted(PRESETS)}") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise ConfigError("SYSTEM", str(path), "a readable UTF-8 file", f"{source}: cannot read: {e}") from None
+    return parse_system_file(text, source, overrides)
+
+
+def parse_system_file(text: str, source: str = "<string>", overrides: dict[str, Any] | None = None) -> SystemFile:
+    """Like :func:`load_system_file`, for TOML text already read (``source`` names it in messages)."""
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError("<document>", None, "valid TOML", f"{source}: invalid TOML: {e}") from None
+    rd = _Reader(source)
+    if "preset" in doc:
+        return _load_preset(rd, doc, overrides or {})
+    if overrides:
+        for k, v in overrides.items():
+            _set_path(rd, doc, k, v)
+    return _load_parts(rd, doc)
+
+
+def _options(rd: _Reader, doc: dict, schema: dict[str, Key]) -> dict[str, Any]:
+    out: dict[str, Any] = {"formulation": rd.value(doc, "formulation", "", schema, None)}
+    if "speed" in doc and "omega" in doc:
+        raise rd.fail("omega", doc["omega"], "given alone (the file also gives speed)")
+    out["speed_rad_s"] = rd.value(doc, "speed", "", schema, None)
+    out["speed_dimensionless"] = rd.value(doc, "omega", "", schema, None)
+    out["basis"] = None
+    if "basis" in doc:
+        b = rd.check_keys(doc["basis"], "basis", BASIS_KEYS)
+        defaults = BasisSizes()
+        out["basis"] = BasisSizes(
+            bending=rd.value(b, "bending", "basis", BASIS_KEYS, defaults.bending),
+            torsion=rd.value(b, "torsion", "basis", BASIS_KEYS, defaults.torsion),
+            family=rd.value(b, "family", "basis", BASIS_KEYS, defaults.family),
+        )
+    return out
+
+
+def preset_overrides(preset: Preset, values: dict[str, Any], where: Callable[[str], str] = lambda k: f"--set {k}",
+                     fail: Callable[..., Exception] | None = None) -> dict[str, float]:  # fmt: skip
+    """Convert override values (numbers or unit strings) to SI floats in the units of the preset's table.
+
+    Unknown names are errors with a "did you mean" hint.
+    """
+    out: dict[str, float] = {}
+    for k, raw in values.items():
+        if k not in preset.symbols:
+            hint = difflib.get_close_matches(k, preset.symbols, n=1)
+            rule = f"one of the {preset.source} symbols or K1..K8" + (f" (did you mean {hint[0]!r}?)" if hint else "")
+            raise InputError(where(k), k, rule) if fail is None else fail(where(k), k, rule)
+        unit = preset.table[k][1].replace(" ", "*") if k in preset.table else ""
+        try:
+            x = quantity(raw, unit)
+        except ValueError as e:
+            raise (InputError(where(k), raw, str(e)) if fail is None else fail(where(k), raw, str(e))) from None
+        rule = "a finite number" if not math.isfinite(x) else "> 0" if k in GROUPS and x <= 0 else None
+        if rule:
+            raise InputError(where(k), raw, rule) if fail is None else fail(where(k), raw, rule)
+        out[k] = x
+    return out
+
+
+_PRESET_ATTRS = {
+    "length": "L", "diameter": "d", "youngs_modulus": "E", "shear_modulus": "G", "thickness": "h", "com_offset": "hc",
+    "mass": "m", "polar_inertia": "Im", "diametral_inertia_coupled": "Icy", "diametral_inertia_uncoupled": "Icz", "radius": "R",
+}  # fmt: skip
+_PRESET_COUPLING = {"stiffness": ("km", "kb"), "helix_angle_deg": ("beta_deg", None), "tilt_stiffness": ("KT", None),
+                    "twist_stiffness": (None, "KTz"), "center_distance": (None, "C")}  # fmt: skip
+
+
+def preset_symbol(preset: str, field: str) -> str | None:
+    """The preset symbol behind a model field name (``disks.gear1.position`` -> ``a`` for spur-ch2)."""
+    parts = field.split(".")
+    if len(parts) != 3:
+        return None
+    group, part, attr = parts
+    if group in ("meshes", "belts", "couplings"):
+        pair = _PRESET_COUPLING.get(attr)
+        return None if pair is None else pair[preset == "belt-ch4"]
+    i = part[-1]
+    if i not in "12":
+        return None
+    if attr == "density":
+        return "rho"
+    if attr == "position":
+        return ("a" if i == "1" else "b") if preset == "spur-ch2" else f"L{i}"
+    stem = _PRESET_ATTRS.get(attr)
+    return f"{stem}{i}" if stem else None
+
+
+def build_preset(preset: Preset, overrides: dict[str, float], where: Callable[[str], str] = lambda k: f"--set {k}",
+                 source: str | None = None):  # fmt: skip
+    """``preset.build(**overrides)`` with model errors named by the preset symbol the user set."""
+    try:
+        return preset.build(**overrides)
+    except InputError as e:
+        sym = preset_symbol(preset.name, e.field)
+        unit = preset.table[sym][1] if sym in preset.table else _UNIT_OF_ATTR.get(e.field.rsplit(".", 1)[-1], "")
+        field = f"{where(sym)} ({e.field})" if sym in overrides else e.field
+        value = f"{e.value:g} {unit}".rstrip() if isinstance(e.value, float) else repr(e.value)
+        prefix = f"{source}: " if source else f"{preset.name}: "
+        raise ConfigError(field, e.value, e.rule, f"{prefix}{field}: must be {e.rule}, got {value}") from None
+
+
+def _load_preset(rd: _Reader, doc: dict, cli_overrides: dict[str, Any]) -> SystemFile:
+    for k in doc:
+        if k in PARTS_TOP and k not in PRESET_TOP:
+            raise ConfigError(k, k, "absent", f"{rd.source}: {k}: not allowed next to preset = ... (change the preset with [set])")
+    rd.check_keys(doc, "", PRESET_TOP)
+    name = rd.value(doc, "preset", "", PRESET_TOP)
+    preset = PRESETS[name]
+    sets = doc.get("set", {})
+    if not isinstance(sets, dict):
+        raise rd.fail("set", sets, "a table of preset symbols ([set])")
+    over = preset_overrides(preset, sets, lambda k: f"set.{k}", rd.fail)
+    from_cli = preset_overrides(preset, cli_overrides)
+    system = build_preset(preset, over | from_cli, lambda k: f"--set {k}" if k in from_cli else f"set.{k}", rd.source)
+    if "name" in doc:
+        system = system.with_(name=rd.value(doc, "name", "", PRESET_TOP))
+    opts = _options(rd, doc, PRESET_TOP)
+    return SystemFile(system, rd.source, preset=name, **opts)
+
+
+def _load_parts(rd: _Reader, doc: dict) -> SystemFile:
+    rd.check_keys(doc, "", PARTS_TOP)
+    shafts_t, disks_t = rd.array(doc, "shafts"), rd.array(doc, "disks")
+    meshes_t, belts_t = rd.array(doc, "meshes"), rd.array(doc, "belts")
+    if not shafts_t:
+        raise rd.missing("shafts", "at least one [[shafts]] table, or preset = \"...\"")
+    paths: dict[tuple[str, str], str] = {}  # (model group, part name) -> key path, to map model errors
+
+    shafts = []
+    for i, t in enumerate(shafts_t, start=1):
+        p = f"shafts[{i}]"
+        rd.check_keys(t, p, SHAFT_KEYS)
+        name = rd.value(t, "name", p, SHAFT_KEYS, f"shaft{i}")
+        paths[("shafts", name)] = p
+        shafts.append(_shaft(rd, t, p, name))
+    disks = []
+    for i, t in enumerate(disks_t, start=1):
+        p = f"disks[{i}]"
+        rd.check_keys(t, p, DISK_KEYS)
+        name = rd.value(t, "name", p, DISK_KEYS, f"disk{i}")
+        paths[("disks", name)] = p
+        disks.append(_disk(rd, t, p, name, shafts))
+    couplings: list[GearMesh | BeltSpan] = []
+    for group, tables, schema in (("meshes", meshes_t, MESH_KEYS), ("belts", belts_t, BELT_KEYS)):
+        stem = "mesh" if group == "meshes" else "belt"
+        for i, t in enumerate(tables, start=1):
+            p = f"{group}[{i}]"
+            rd.check_keys(t, p, schema)
+            name = rd.value(t, "name", p, schema, stem if i == 1 else f"{stem}{i}")
+            paths[(group, name)] = paths[("couplings", name)] = p
+            couplings.append(_coupling(rd, group, t, p, name, paths))
+    system_name = rd.value(doc, "name", "", PARTS_TOP, Path(rd.source).stem)
+    system = _build(rd, lambda: DriveSystem(system_name, tuple(shafts), tuple(disks), tuple(couplings)), paths)
+    return SystemFile(system, rd.source, **_options(rd, doc, PARTS_TOP))
+
+
+def _coupling(rd: _Reader, group: str, t: dict, p: str, name: str, paths: dict) -> GearMesh | BeltSpan:
+    schema = MESH_KEYS if group == "meshes" else BELT_KEYS
+
+    def v(k: str, d: Any = ...) -> Any:
+        return rd.value(t, k, p, schema, d)
+
+    d1, d2, k = v("disk_1"), v("disk_2"), v("stiffness")
+    if group == "meshes":
+        return _build(rd, lambda: GearMesh(name, d1, d2, k, v("helix_angle_deg", 0.0), v("tilt_stiffness", 0.0)), paths)
+    return _build(rd, lambda: BeltSpan(name, d1, d2, k, v("twist_stiffness", 0.0), v("center_distance", None)), paths)
+
+
+def _shaft(rd: _Reader, t: dict, p: str, name: str) -> Shaft:
+    given = [k for k in CIRCULAR if k in t]
+    if given and len(given) < len(CIRCULAR):
+        miss = next(k for k in CIRCULAR if k not in t)
+        raise rd.missing(f"{p}.{miss}", f"a round shaft needs all of {', '.join(CIRCULAR)}")
+    v = lambda k, d=...: rd.value(t, k, p, SHAFT_KEYS, d)
+    bearings = {side: (Bearing() if v(side, "rigid") == "rigid" else None) for side in ("left_bearing", "right_bearing")}
+    if bearings["left_bearing"] is None and bearings["right_bearing"] is None:
+        raise rd.fail(f"{p}.right_bearing", "free", "'rigid' when left_bearing is 'free' (a free-free shaft floats)")
+    length = v("length")
+    if given:
+        clamped = {"clamped_left": bearings["left_bearing"] is not None, "clamped_right": bearings["right_bearing"] is not None}
+        base = _build(rd, lambda: Shaft.circular(name, length, v("diameter"), v("youngs_modulus"), v("shear_modulus"),
+                                                 v("density"), **clamped), {("shafts", name): p})  # fmt: skip
+    else:
+        if "bending_rigidity" not in t and "bending_rigidity_coupled" not in t:
+            raise rd.missing(f"{p}.bending_rigidity", f"give {', '.join(CIRCULAR)} or the section properties")
+        ei = v("bending_rigidity", None)
+        eic = v("bending_rigidity_coupled", ei)
+        base = Shaft(name, length, v("mass_per_length"), eic, v("bending_rigidity_uncoupled", ei if ei is not None else eic),
+                     v("torsional_rigidity"), v("polar_inertia_per_length"), **bearings)  # fmt: skip
+        return base
+    # section properties given next to a round section override it (e.g. a stiffer plane)
+    changes = {k: v(k) for k in ("mass_per_length", "bending_rigidity_coupled", "bending_rigidity_uncoupled",
+                                 "torsional_rigidity", "polar_inertia_per_length") if k in t}  # fmt: skip
+    if "bending_rigidity" in t:
+        changes.setdefault("bending_rigidity_coupled", v("bending_rigidity"))
+        changes.setdefault("bending_rigidity_uncoupled", v("bending_rigidity"))
+    return base.with_(**changes) if changes else base
+
+
+def _disk(rd: _Reader, t: dict, p: str, name: str, shafts: list[Shaft]) -> Disk:
+    v = lambda k, d=...: rd.value(t, k, p, DISK_KEYS, d)
+    shaft_names = [s.name for s in shafts]
+    shaft = v("shaft", shaft_names[0] if len(shaft_names) == 1 else ...)
+    if shaft not in shaft_names:
+        hint = difflib.get_close_matches(shaft, shaft_names, n=1)
+        raise rd.fail(f"{p}.shaft", shaft, f"one of the shaft names {shaft_names}" + (f" (did you mean {hint[0]!r}?)" if hint else ""))
+    if t.get("position") == "tip":
+        position = next(s.length for s in shafts if s.name == shaft)
+    else:
+        position = v("position")
+    thickness = v("thickness")
+    both = v("diametral_inertia", None)
+    icy = v("diametral_inertia_coupled", both)
+    icz = v("diametral_inertia_uncoupled", both)
+    if icy is None or icz is None:
+        side = "diametral_inertia_coupled" if icy is None else "diametral_inertia_uncoupled"
+        raise rd.missing(f"{p}.{side}", "give diametral_inertia (both planes) or this key")
+    return _build(rd, lambda: Disk(name, shaft, position, thickness, v("com_offset", thickness / 2), v("mass"),
+                                   v("polar_inertia"), icy, icz, v("radius")), {("disks", name): p})  # fmt: skip
+
+
+_UNIT_OF_ATTR = {
+    "length": "m", "position": "m", "thickness": "m", "com_offset": "m", "radius": "m", "diameter": "m",
+    "center_distance": "m", "mass": "kg", "stiffness": "N/m", "helix_angle_deg": "deg",
+}  # fmt: skip
+
+
+def _build(rd: _Reader, make: Callable[[], Any], paths: dict[tuple[str, str], str]) -> Any:
+    """Run a part constructor, turning the model's field names into this file's key paths."""
+    try:
+        return make()
+    except ConfigError:
+        raise
+    except InputError as e:
+        parts = e.field.split(".")
+        field = e.field
+        if len(parts) >= 2 and (parts[0], parts[1]) in paths:
+            field = ".".join([paths[(parts[0], parts[1])], *parts[2:]])
+        unit = _UNIT_OF_ATTR.get(parts[-1], "")
+        raise rd.fail(field, e.value, e.rule, unit) from None
+
+
+_PATH_RE = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?$")
+
+
+def _set_path(rd: _Reader, doc: dict, dotted: str, value: Any) -> None:
+    """Apply ``--set shafts[1].length=0.5`` to a parsed parts file (1-based array indices)."""
+    where = f"--set {dotted}"
+    node: Any = doc
+    parts = dotted.split(".")
+    for n, part in enumerate(parts):
+        m = _PATH_RE.match(part)
+        if not m:
+            raise InputError(where, dotted, "a key path like shafts[1].length or meshes[1].stiffness")
+        key, idx = m.group(1), m.group(2)
+        last = n == len(parts) - 1
+        if idx is not None:
+            arr = node.get(key) if isinstance(node, dict) else None
+            if not isinstance(arr, list) or not 1 <= int(idx) <= len(arr):
+                count = len(arr) if isinstance(arr, list) else 0
+                raise InputError(where, dotted, f"an existing table ({key} has {count}, counted from 1)")
+            if last:
+                raise InputError(where, dotted, "a key path ending in a key, like shafts[1].length")
+            node = arr[int(idx) - 1]
+        elif last:
+            if not isinstance(node, dict):
+                raise InputError(where, dotted, "a key path into a table")
+            node[key] = value  # unknown keys are caught by validation, with the hint
+        else:
+            node = node.setdefault(key, {}) if isinstance(node, dict) else None
+            if not isinstance(node, dict):
+                raise InputError(where, dotted, "a key path into a table")
+
+
+# --------------------------------------------------------------------------------------------
+# templates (drivedyn init)
+# --------------------------------------------------------------------------------------------
+_DISPLAY = {  # unit of the table -> [(threshold, scale, unit)] largest first
+    "m": [(0.1, 1.0, "m"), (0.0, 1e-3, "mm")],
+    "Pa": [(1e9, 1e9, "GPa"), (1e6, 1e6, "MPa"), (1e3, 1e3, "kPa"), (0.0, 1.0, "Pa")],
+    "N/m": [(1e6, 1e6, "MN/m"), (1e3, 1e3, "kN/m"), (0.0, 1.0, "N/m")],
+}
+
+
+def _fmt(value: float, unit: str) -> str:
+    if unit == "deg":
+        return f"{value:.12g}"
+    for threshold, scale, shown in _DISPLAY.get(unit, [(0.0, 1.0, unit)]):
+        if abs(value) >= threshold:
+            return f'"{value / scale:.12g} {shown}"'
+    raise AssertionError(unit)
+
+
+def preset_template(name: str) -> str:
+    """A commented TOML parts file that builds the same drive as preset ``name``."""
+    preset = PRESETS[name]
+    tab = preset.table
+    p = {k: v[0] for k, v in tab.items()}
+    tip = name != "spur-ch2"
+
+    def line(key: str, symbol: str) -> str:
+        value, unit, what = tab[symbol]
+        return f"{key + ' = ' + _fmt(value, unit):<44}# {symbol}: {what}"
+
+    titles = {
+        "spur-ch2": "spur gear pair mid-span on two clamped-clamped shafts (Chapter 2, Table 2.3)",
+        "helical-ch3": "helical gear pair at the tips of two spinning cantilever shafts (Chapter 3, Table 3.2)",
+        "belt-ch4": "belt span between pulleys at the tips of two spinning cantilever shafts (Chapter 4, Table 4.2)",
+    }
+    out = [
+        f"# drivedyn system file: {titles[name]}",
+        "# Nominal data of S. Chowdhury (OSU 2010).  Edit freely; check with `drivedyn check FILE`.",
+        '# Values are SI numbers or quantities with units: "45 mm", "200 GPa", "47 MN/m", "3000 rpm".',
+        "# Plane convention: 'coupled' is the plane of the mesh line of action / belt strand (v, z),",
+        "# 'uncoupled' the other bending plane (u, y).  Tables of an array count from 1 in messages.",
+        "",
+        f'name = "{name}"',
+        f'{"formulation = " + chr(34) + "inertial" + chr(34):<44}# or "dissertation": rotating-frame equations as printed',
+        '# speed = "3000 rpm"                        # shaft-1 speed; or omega = 0.2 (dimensionless)',
+        "",
+        "# [basis]                                   # basis functions per field and shaft segment",
+        "# bending = 24",
+        "# torsion = 14",
+    ]
+    disk_word = "pulley" if name == "belt-ch4" else "gear"
+    for i in (1, 2):
+        out += [
+            "",
+            "[[shafts]]",
+            f'name = "shaft{i}"',
+            line("length", f"L{i}"),
+            line("diameter", f"d{i}"),
+            line("youngs_modulus", f"E{i}"),
+            line("shear_modulus", f"G{i}"),
+            line("density", "rho"),
+            f'{"left_bearing = " + chr(34) + "rigid" + chr(34):<44}# rigid: clamped in bending, free in torsion',
+            f'{"right_bearing = " + chr(34) + ("free" if tip else "rigid") + chr(34):<44}# "free" for a cantilever',
+        ]
+    for i in (1, 2):
+        pos = '"tip"' if tip else _fmt(p["a" if i == 1 else "b"], "m")
+        where = "at the free end" if tip else f"{'a' if i == 1 else 'b'}: station of the left face"
+        out += [
+            "",
+            "[[disks]]",
+            f'name = "{disk_word}{i}"',
+            f'shaft = "shaft{i}"',
+            f"{'position = ' + pos:<44}# {where}",
+            line("thickness", f"h{i}"),
+            line("com_offset", f"hc{i}"),
+            line("mass", f"m{i}"),
+            line("polar_inertia", f"Im{i}"),
+            line("diametral_inertia_coupled", f"Icy{i}"),
+            line("diametral_inertia_uncoupled", f"Icz{i}"),
+            line("radius", f"R{i}"),
+        ]
+    if name == "belt-ch4":
+        out += ["", "[[belts]]", 'name = "belt"', 'disk_1 = "pulley1"', 'disk_2 = "pulley2"',
+                line("stiffness", "kb"), line("twist_stiffness", "KTz"), line("center_distance", "C")]  # fmt: skip
+    else:
+        out += ["", "[[meshes]]", 'name = "mesh"', 'disk_1 = "gear1"', 'disk_2 = "gear2"', line("stiffness", "km")]
+        if name == "helical-ch3":
+            out += [line("helix_angle_deg", "beta_deg") + " (not stated in the text)", line("tilt_stiffness", "KT")]
+        else:
+            out += [f"{'helix_angle_deg = 0':<44}# spur", f"{'tilt_stiffness = 0':<44}# N m/rad"]
+    return "\n".join(out) + "\n"
