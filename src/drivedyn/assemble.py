@@ -330,17 +330,29 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
 
 
 def coupling_rows(disc: Discretization, name: str) -> dict[str, np.ndarray]:
-    """Deflection rows of a coupling: 'delta' (mesh or belt stretch) and 'tilt' (KT or KTz spring)."""
+    """Deflection rows of a coupling: 'delta' (mesh or belt stretch) and 'tilt' (KT or KTz spring).
+
+    With the line (of action, or the strand) along n = (sin α, cos α) in the y–z plane, the
+    translation enters as n·(c2 − c1); tilts about n are φn = cos α·ψ − sin α·γ and about the
+    normal m = (cos α, −sin α) are φm = −(sin α·ψ + cos α·γ).  For α = 0 these are the
+    dissertation's −vc1 + vc2, ψ and −γ.
+    """
     system, L = disc.system, disc.scales.length
     c = next(c for c in system.couplings if c.name == name)
     d1, d2 = system.disk(c.disk_1), system.disk(c.disk_2)
     r1, r2 = disc.disk_rows(d1), disc.disk_rows(d2)
     R1, R2 = d1.radius / L, d2.radius / L
-    tangential = R1 * r1["theta"] + R2 * r2["theta"] - r1["vc"] + r2["vc"]
+    a = math.radians(c.line_angle_deg)
+    sa, ca = math.sin(a), math.cos(a)
+    translation = sa * (r2["uc"] - r1["uc"]) + ca * (r2["vc"] - r1["vc"])
+    sense = 1.0 if c.counter_rotating else -1.0
+    tangential = R1 * r1["theta"] + sense * R2 * r2["theta"] + translation
+    tilt_n = [ca * r["psi"] - sa * r["gamma"] for r in (r1, r2)]
     if isinstance(c, GearMesh):
         b = c.helix_angle
+        tilt_m = [-(sa * r["psi"] + ca * r["gamma"]) for r in (r1, r2)]
         return {
-            "delta": math.sin(b) * (R1 * r1["psi"] + R2 * r2["psi"]) + math.cos(b) * tangential,
-            "tilt": r1["gamma"] - r2["gamma"],
+            "delta": math.sin(b) * (R1 * tilt_n[0] + R2 * tilt_n[1]) + math.cos(b) * tangential,
+            "tilt": tilt_m[1] - tilt_m[0],
         }
-    return {"delta": tangential, "tilt": r1["psi"] - r2["psi"]}
+    return {"delta": tangential, "tilt": tilt_n[0] - tilt_n[1]}

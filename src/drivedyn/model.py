@@ -165,6 +165,11 @@ class GearMesh:
     Mesh deflection δ = sinβ·(R1ψ1 + R2ψ2) + cosβ·(R1θ1 + R2θ2 − vc1 + vc2) with ψ the tilt in
     the uncoupled plane; a tilt spring ``tilt_stiffness`` (KT) resists γ1 − γ2, the relative
     tilt in the coupled plane.  β = 0 is a spur pair.  The two shafts counter-rotate.
+
+    ``line_angle_deg`` turns the line of action in the y–z plane (from z towards y); 0 is the
+    dissertation's layout, where the line of action lies in the coupled (v) plane.  In general the
+    translation term is n·(c2 − c1) with n = (sin α, cos α) and the tilts are taken about n (axial
+    mesh force) and about the normal to the plane of action (tilt spring).
     """
 
     name: str
@@ -173,12 +178,16 @@ class GearMesh:
     stiffness: float  # N/m, km
     helix_angle_deg: float = 0.0  # β
     tilt_stiffness: float = 0.0  # N m/rad, KT
+    line_angle_deg: float = 0.0  # α
 
     def __post_init__(self) -> None:
         p = f"meshes.{self.name}"
         require_positive(f"{p}.stiffness", self.stiffness)
         require_range(f"{p}.helix_angle_deg", self.helix_angle_deg, 0.0, 45.0)
         require_nonnegative(f"{p}.tilt_stiffness", self.tilt_stiffness)
+        require_range(f"{p}.line_angle_deg", self.line_angle_deg, -180.0, 180.0)
+
+    counter_rotating = True
 
     @property
     def helix_angle(self) -> float:
@@ -187,11 +196,14 @@ class GearMesh:
 
 @dataclass(frozen=True)
 class BeltSpan:
-    """One belt span between two pulleys (reversed wrap: the pulleys counter-rotate).
+    """One belt span between two pulleys.
 
     Longitudinal spring ``stiffness`` (kb) on the strand stretch R1θ1 + R2θ2 − vc1 + vc2 and a
-    twist spring ``twist_stiffness`` (KTz) on ψ1 − ψ2, the relative pulley tilt in the uncoupled
-    plane.  ``center_distance`` (C) is recorded for drawings; the spring model does not use it.
+    twist spring ``twist_stiffness`` (KTz) on ψ1 − ψ2, the relative pulley tilt about the strand.
+    ``counter_rotating`` (the dissertation's reversed wrap) makes the pulleys turn in opposite
+    senses; an open span (False) has them turn alike and stretch R1θ1 − R2θ2 − vc1 + vc2.
+    ``line_angle_deg`` turns the strand in the y–z plane as for :class:`GearMesh`.
+    ``center_distance`` (C) is recorded for drawings; the spring model does not use it.
     """
 
     name: str
@@ -200,11 +212,14 @@ class BeltSpan:
     stiffness: float  # N/m, kb
     twist_stiffness: float = 0.0  # N m/rad, KTz
     center_distance: float | None = None  # m
+    counter_rotating: bool = True
+    line_angle_deg: float = 0.0  # α
 
     def __post_init__(self) -> None:
         p = f"belts.{self.name}"
         require_nonnegative(f"{p}.stiffness", self.stiffness)
         require_nonnegative(f"{p}.twist_stiffness", self.twist_stiffness)
+        require_range(f"{p}.line_angle_deg", self.line_angle_deg, -180.0, 180.0)
         if self.center_distance is not None:
             require_positive(f"{p}.center_distance", self.center_distance)
 
@@ -288,10 +303,11 @@ class DriveSystem:
         return [d for d in self.disks if d.shaft == shaft]
 
     def speed_ratios(self) -> tuple[float, ...]:
-        """Signed spin speed of each shaft per unit speed of shaft 1.
+        """Signed spin speed of each shaft per unit speed of shaft 1, from the kinematic ratios.
 
-        Each coupling makes its two shafts counter-rotate with ratio R1/R2 (gear pair, reversed
-        belt wrap).  Shafts not reached from shaft 1 through couplings do not spin.
+        A gear pair or a reversed belt wrap makes its two shafts counter-rotate with ratio
+        R1/R2; an open belt span makes them turn alike.  Shafts not reached from shaft 1 through
+        couplings do not spin.
         """
         ratios: dict[str, float] = {self.shafts[0].name: 1.0}
         changed = True
@@ -301,7 +317,8 @@ class DriveSystem:
                 d1, d2 = self.disk(c.disk_1), self.disk(c.disk_2)
                 for a, b in ((d1, d2), (d2, d1)):
                     if a.shaft in ratios and b.shaft not in ratios:
-                        ratios[b.shaft] = -ratios[a.shaft] * a.radius / b.radius
+                        sense = -1.0 if c.counter_rotating else 1.0
+                        ratios[b.shaft] = sense * ratios[a.shaft] * a.radius / b.radius
                         changed = True
         return tuple(ratios.get(s.name, 0.0) for s in self.shafts)
 
