@@ -150,7 +150,15 @@ def _q(unit: str, rule: str = "> 0", lo: float = -math.inf, hi: float = math.inf
 
 
 _STR = Key("str")
-_BEARING = Key("choice", choices=("rigid", "free"))
+_BEARING = Key("bearing")  # "rigid", "free" or a table of springs (a flexible bearing)
+BEARING_KEYS: dict[str, Key] = {
+    "stiffness": _q("N/m"),
+    "stiffness_coupled": _q("N/m"),
+    "stiffness_uncoupled": _q("N/m"),
+    "tilt_stiffness": _q("N*m/rad", ">= 0"),
+    "tilt_stiffness_coupled": _q("N*m/rad", ">= 0"),
+    "tilt_stiffness_uncoupled": _q("N*m/rad", ">= 0"),
+}
 
 CIRCULAR = ("diameter", "youngs_modulus", "shear_modulus", "density")
 SHAFT_KEYS: dict[str, Key] = {
@@ -263,6 +271,8 @@ class _Reader:
         if spec.kind == "str":
             if not isinstance(raw, str) or not raw.strip():
                 raise self.fail(where, raw, "a non-empty string")
+            return raw
+        if spec.kind == "bearing":
             return raw
         if spec.kind == "choice":
             if raw not in spec.choices:
@@ -515,14 +525,14 @@ def _shaft(rd: _Reader, t: dict, p: str, name: str) -> Shaft:
         miss = next(k for k in CIRCULAR if k not in t)
         raise rd.missing(f"{p}.{miss}", f"a round shaft needs all of {', '.join(CIRCULAR)}")
     v = lambda k, d=...: rd.value(t, k, p, SHAFT_KEYS, d)
-    bearings = {side: (Bearing() if v(side, "rigid") == "rigid" else None) for side in ("left_bearing", "right_bearing")}
+    bearings = {side: _bearing(rd, t.get(side, "rigid"), f"{p}.{side}") for side in ("left_bearing", "right_bearing")}
     if bearings["left_bearing"] is None and bearings["right_bearing"] is None:
-        raise rd.fail(f"{p}.right_bearing", "free", "'rigid' when left_bearing is 'free' (a free-free shaft floats)")
+        raise rd.fail(f"{p}.right_bearing", "free", "a bearing when left_bearing is 'free' (a free-free shaft floats)")
     length = v("length")
     if given:
         clamped = {"clamped_left": bearings["left_bearing"] is not None, "clamped_right": bearings["right_bearing"] is not None}
         base = _build(rd, lambda: Shaft.circular(name, length, v("diameter"), v("youngs_modulus"), v("shear_modulus"),
-                                                 v("density"), **clamped), {("shafts", name): p})  # fmt: skip
+                                                 v("density"), **bearings, **clamped), {("shafts", name): p})  # fmt: skip
     else:
         if "bending_rigidity" not in t and "bending_rigidity_coupled" not in t:
             raise rd.missing(f"{p}.bending_rigidity", f"give {', '.join(CIRCULAR)} or the section properties")
@@ -538,6 +548,27 @@ def _shaft(rd: _Reader, t: dict, p: str, name: str) -> Shaft:
         changes.setdefault("bending_rigidity_coupled", v("bending_rigidity"))
         changes.setdefault("bending_rigidity_uncoupled", v("bending_rigidity"))
     return base.with_(**changes) if changes else base
+
+
+def _bearing(rd: _Reader, raw: Any, where: str) -> Bearing | None:
+    """``"rigid"`` (clamped in bending), ``"free"`` (no bearing) or a table of springs (flexible)."""
+    if raw == "rigid":
+        return Bearing()
+    if raw == "free":
+        return None
+    if not isinstance(raw, dict):
+        raise rd.fail(where, raw, "'rigid', 'free' or a table of springs such as { stiffness = \"100 MN/m\" }")
+    rd.check_keys(raw, where, BEARING_KEYS)
+
+    def v(k: str, d: Any = ...) -> Any:
+        return rd.value(raw, k, where, BEARING_KEYS, d)
+
+    k = v("stiffness", None)
+    kt = v("tilt_stiffness", 0.0)
+    kc, ku = v("stiffness_coupled", k), v("stiffness_uncoupled", k)
+    if kc is None or ku is None:
+        raise rd.missing(f"{where}.stiffness", "a flexible bearing needs stiffness (both planes) or stiffness_coupled and _uncoupled")
+    return _build(rd, lambda: Bearing("flexible", ku, kc, v("tilt_stiffness_uncoupled", kt), v("tilt_stiffness_coupled", kt)), {})
 
 
 def _disk(rd: _Reader, t: dict, p: str, name: str, shafts: list[Shaft]) -> Disk:
