@@ -70,9 +70,13 @@ class Discretization:
         self.scales = Scales.of(system)
         L = self.scales.length
         self.segments: list[list[Segment]] = []
+        self.timoshenko = [shaft.theory == "timoshenko" for shaft in system.shafts]
         n = 0
         for i, shaft in enumerate(system.shafts):
             length = shaft.length / L
+            # Timoshenko shafts carry a section rotation per plane; all their fields are first order
+            fields = FIELDS + (("phi_u", "phi_v") if self.timoshenko[i] else ())
+            bending_order = 1 if self.timoshenko[i] else 2
             cuts = [0.0]
             for d in sorted(system.disks_on(shaft.name), key=lambda d: d.position):
                 s = d.position / L
@@ -86,11 +90,11 @@ class Discretization:
                 clamp_l = k == 0 and shaft.left_bearing is not None and shaft.left_bearing.clamps
                 clamp_r = k + 2 == len(cuts) and shaft.right_bearing is not None and shaft.right_bearing.clamps
                 bases, slices = {}, {}
-                for f in FIELDS:
+                for f in fields:
                     if f == "theta":
                         b = SegmentBasis(x0, x1 - x0, self.sizes.torsion, order=1, family=self.sizes.family)
                     else:
-                        b = SegmentBasis(x0, x1 - x0, self.sizes.bending, clamp_l, clamp_r, 2, self.sizes.family)
+                        b = SegmentBasis(x0, x1 - x0, self.sizes.bending, clamp_l, clamp_r, bending_order, self.sizes.family)
                     bases[f] = b
                     slices[f] = slice(n, n + b.size)
                     n += b.size
@@ -117,6 +121,12 @@ class Discretization:
         r = np.zeros(self.n)
         r[seg.slices[fld]] = seg.bases[fld].at(x, deriv)
         return r
+
+    def rotation_row(self, shaft: int, fld: str, x: float, side: Literal["left", "right"] = "left") -> np.ndarray:
+        """Section rotation of plane ``fld`` ('u' or 'v'): w' (Euler–Bernoulli) or φ (Timoshenko)."""
+        if self.timoshenko[shaft]:
+            return self.row(shaft, "phi_" + fld, x, 0, side)
+        return self.row(shaft, fld, x, 1, side)
 
     def sample(self, seg: Segment, fld: str, deriv: int = 0) -> tuple[np.ndarray, np.ndarray]:
         """(weights, rows) of the field's ``deriv``-th derivative at the segment's Gauss points."""
@@ -145,12 +155,17 @@ class Discretization:
         for j in np.flatnonzero(~done):
             seg = max((s for s in segs if s.x1 <= x[j]), key=lambda s: s.x1)
             b, c = seg.bases[fld], q2[seg.slices[fld]]
-            if fld == "theta":
+            if fld == "theta" or fld.startswith("phi_"):
                 out[j] = b.at(seg.x1) @ c if deriv == 0 else 0.0
-            elif deriv == 0:
-                out[j] = (b.at(seg.x1) + (x[j] - seg.x1) * b.at(seg.x1, 1)) @ c
+                continue
+            if self.timoshenko[shaft]:
+                rot = seg.bases["phi_" + fld].at(seg.x1) @ q2[seg.slices["phi_" + fld]]
+            else:
+                rot = b.at(seg.x1, 1) @ c
+            if deriv == 0:
+                out[j] = b.at(seg.x1) @ c + (x[j] - seg.x1) * rot
             elif deriv == 1:
-                out[j] = b.at(seg.x1, 1) @ c
+                out[j] = rot
         return out.reshape(x.shape + q.shape[1:])
 
     # -- disk kinematics ---------------------------------------------------------------------------
@@ -162,8 +177,8 @@ class Discretization:
         r = {
             "u": self.row(i, "u", s),
             "v": self.row(i, "v", s),
-            "psi": self.row(i, "u", s, 1),  # tilt in the uncoupled plane, u'
-            "gamma": self.row(i, "v", s, 1),  # tilt in the coupled plane, v'
+            "psi": self.rotation_row(i, "u", s),  # tilt in the uncoupled plane, u'
+            "gamma": self.rotation_row(i, "v", s),  # tilt in the coupled plane, v'
             "theta": self.row(i, "theta", s),
         }
         r["uc"] = r["u"] + hc * r["psi"]
@@ -245,6 +260,10 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
         }
         mJ = shaft.polar_inertia_per_length / (sc.mass_per_length * L**2)
         cats = _shaft_categories(i)
+        if disc.timoshenko[i] and formulation == "dissertation":
+            from .errors import InputError
+
+            raise InputError(f"shafts.{shaft.name}.theory", shaft.theory, "'euler-bernoulli' in the dissertation formulation")
         sigma = ratios[i] if formulation == "dissertation" else 0.0
         J = np.zeros((n, n))
         for seg in disc.segments[i]:
@@ -254,8 +273,12 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
             M[su, su] += mA * gram
             M[sv, sv] += mA * gram
             M[st, st] += mJ * seg.bases["theta"].gram(0)
-            for f, sl, deriv in (("u", su, 2), ("v", sv, 2), ("theta", st, 1)):
-                K.setdefault(cats[f], np.zeros((n, n)))[sl, sl] += rig[f] * seg.bases[f].gram(deriv)
+            if disc.timoshenko[i]:
+                _timoshenko_segment(disc, seg, shaft, sc, cats, rig, M, G, K, add_k, ratios[i] if formulation == "inertial" else 0.0)
+                K.setdefault(cats["theta"], np.zeros((n, n)))[st, st] += rig["theta"] * seg.bases["theta"].gram(1)
+            else:
+                for f, sl, deriv in (("u", su, 2), ("v", sv, 2), ("theta", st, 1)):
+                    K.setdefault(cats[f], np.zeros((n, n)))[sl, sl] += rig[f] * seg.bases[f].gram(deriv)
             if sigma:
                 # rotating frame: ½ρA[(u̇ − σΩv)² + (v̇ + σΩu)²] → G_vu = −G_uv = 2σρA∫φφ, Kc = σ²ρA∫φφ
                 G[sv, su] += 2 * sigma * mA * gram
@@ -298,7 +321,7 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
             ):
                 add_k(cat, k / sc.translational_stiffness, disc.row(i, fld, x_end))
                 if kt:
-                    add_k(cat, kt / sc.rotational_stiffness, disc.row(i, fld, x_end, 1))
+                    add_k(cat, kt / sc.rotational_stiffness, disc.rotation_row(i, fld, x_end))
 
     for c in system.couplings:
         rows = coupling_rows(disc, c.name)
@@ -317,8 +340,8 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
                 continue
             s, h = d.position / L, d.thickness / L
             for f in ("u", "v"):
-                left, slope = disc.row(i, f, s), disc.row(i, f, s, 1)
-                right, rslope = disc.row(i, f, s + h, side="right"), disc.row(i, f, s + h, 1, side="right")
+                left, slope = disc.row(i, f, s), disc.rotation_row(i, f, s)
+                right, rslope = disc.row(i, f, s + h, side="right"), disc.rotation_row(i, f, s + h, side="right")
                 rows.append(right - left - h * slope)
                 rows.append(rslope - slope)
             rows.append(disc.row(i, "theta", s + h, side="right") - disc.row(i, "theta", s))
@@ -327,6 +350,32 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
         G[...] = 0.0
         Kc[...] = 0.0
     return Matrices(disc, formulation, M, K, G, Kc, C, whirl)
+
+
+def _timoshenko_segment(disc, seg, shaft, sc, cats, rig, M, G, K, add_k, sigma: float) -> None:
+    """Timoshenko bending of one segment, both planes: deflection w and section rotation φ.
+
+    Strain ½∫EI φ'² + ½∫κGA (w' − φ)² (both in the plane's bending category); kinetic
+    ½∫ρA ẇ² + ½∫ρI φ̇² (rotary inertia); in the inertial frame the spinning section adds the
+    gyroscopic coupling ½·ρJ·σΩ·(φ̇u φv − φ̇v φu) per unit length, like a disk's Ip.
+    """
+    L = sc.length
+    ei = {"u": rig["u"], "v": rig["v"]}
+    kga = shaft.shear_rigidity * L**2 / sc.bending_rigidity
+    rho_i = shaft.rotary_inertia_per_length / (sc.mass_per_length * L**2)
+    rho_j = shaft.polar_inertia_per_length / (sc.mass_per_length * L**2)
+    for f in ("u", "v"):
+        sw, sp = seg.slices[f], seg.slices["phi_" + f]
+        K.setdefault(cats[f], np.zeros_like(M))[sp, sp] += ei[f] * seg.bases["phi_" + f].gram(1)
+        w, dw = disc.sample(seg, f, 1)
+        _, ph = disc.sample(seg, "phi_" + f, 0)
+        add_k(cats[f], kga * w, dw - ph)
+        M[sp, sp] += rho_i * seg.bases["phi_" + f].gram(0)
+    if sigma:
+        pu, pv = seg.slices["phi_u"], seg.slices["phi_v"]
+        g = seg.bases["phi_u"].gram(0)  # φu and φv share one basis
+        G[pu, pv] += rho_j * sigma * g
+        G[pv, pu] -= rho_j * sigma * g
 
 
 def coupling_rows(disc: Discretization, name: str) -> dict[str, np.ndarray]:

@@ -60,12 +60,13 @@ def _energy_template(size: int, clamp_left: bool, clamp_right: bool, order: int)
     """Energy-orthonormal functions on t ∈ [−1, 1] and a flag per column: elastic (True) or rigid."""
     clamps = int(clamp_left) + int(clamp_right)
     cols: list[np.ndarray] = []
-    if order == 2 and clamps == 0:
-        cols += [np.array([np.sqrt(0.5)]), np.array([0.0, np.sqrt(1.5)])]  # 1 and t, L2-normalised
-    elif order == 1:
-        cols.append(np.array([np.sqrt(0.5)]))
+    if clamps == 0:
+        # the rigid functions the energy does not see: P_0 … P_{order−1}, L2-normalised
+        cols += [np.eye(j + 1)[j] * np.sqrt((2 * j + 1) / 2.0) for j in range(order)]
     rigid = len(cols)
-    k = 2 if clamps == 2 else 0  # clamped–clamped: P_k with k ≥ 2 integrate to zero at both ends
+    # clamped at both ends: P_k with k ≥ order, integrated order times, vanish with their first
+    # order − 1 derivatives at both ends (they are orthogonal to all polynomials of degree < order)
+    k = order if clamps == 2 else 0
     lbnd = 1.0 if (clamp_right and not clamp_left) else -1.0
     while len(cols) < size:
         # the order-th derivative is P_k normalised: ∫ P_k² dt = 2/(2k + 1)
@@ -91,9 +92,12 @@ class SegmentBasis:
     size:
         Number of basis functions.
     clamp_left, clamp_right:
-        Impose ``w = w' = 0`` at that end (rigid bearing; bending fields only).
+        Impose the geometric conditions of a clamp at that end: the function and its first
+        ``order − 1`` derivatives vanish (w = w' = 0 for Euler–Bernoulli bending; w = 0 or φ = 0
+        for the first-order fields of a Timoshenko shaft).
     order:
-        Order of the derivative in the strain energy: 2 for bending, 1 for torsion.
+        Order of the derivative in the strain energy: 2 for Euler–Bernoulli bending, 1 for
+        torsion and for the deflection and rotation fields of a Timoshenko shaft.
     family:
         ``"energy"`` or ``"l2"`` (see the module docstring).
     """
@@ -123,10 +127,10 @@ class SegmentBasis:
         clamp = np.polynomial.Legendre([1.0])
         half = np.polynomial.Legendre([1.0, 1.0])  # (1 + t) ∝ ξ
         halfr = np.polynomial.Legendre([1.0, -1.0])  # (1 - t) ∝ l - ξ
-        if self.order == 2 and self.clamp_left:
-            clamp = clamp * half * half
-        if self.order == 2 and self.clamp_right:
-            clamp = clamp * halfr * halfr
+        if self.clamp_left:
+            clamp = clamp * half**self.order
+        if self.clamp_right:
+            clamp = clamp * halfr**self.order
         raw = [(clamp * np.polynomial.Legendre(np.eye(k + 1)[k])).coef for k in range(n)]
         deg = max(len(c) for c in raw) - 1
         coef = np.zeros((deg + 1, n))

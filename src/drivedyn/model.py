@@ -72,9 +72,17 @@ class Shaft:
     polar_inertia_per_length: float  # kg m, ρJ
     left_bearing: Bearing | None = field(default_factory=Bearing)
     right_bearing: Bearing | None = field(default_factory=Bearing)
+    theory: Literal["euler-bernoulli", "timoshenko"] = "euler-bernoulli"
+    shear_rigidity: float | None = None  # N, κGA (Timoshenko only)
+    rotary_inertia_per_length: float | None = None  # kg m, ρI of one bending plane (Timoshenko only)
 
     def __post_init__(self) -> None:
         p = f"shafts.{self.name}"
+        if self.theory not in ("euler-bernoulli", "timoshenko"):
+            raise InputError(f"{p}.theory", self.theory, "'euler-bernoulli' or 'timoshenko'")
+        if self.theory == "timoshenko":
+            require_positive(f"{p}.shear_rigidity", self.shear_rigidity)
+            require_positive(f"{p}.rotary_inertia_per_length", self.rotary_inertia_per_length)
         for attr in (
             "length",
             "mass_per_length",
@@ -101,8 +109,13 @@ class Shaft:
         right_bearing: Bearing | None = None,
         clamped_left: bool = True,
         clamped_right: bool = True,
+        theory: Literal["euler-bernoulli", "timoshenko"] = "euler-bernoulli",
     ) -> "Shaft":
-        """Solid circular shaft: I = πd⁴/64, J = πd⁴/32, A = πd²/4."""
+        """Solid circular shaft: I = πd⁴/64, J = πd⁴/32, A = πd²/4.
+
+        For Timoshenko theory the shear coefficient is Cowper's κ = 6(1 + ν)/(7 + 6ν) for a solid
+        circle, with ν = E/(2G) − 1, and the rotary inertia ρI per bending plane.
+        """
         p = f"shafts.{name}"
         d = require_positive(f"{p}.diameter", diameter)
         e = require_positive(f"{p}.youngs_modulus", youngs_modulus)
@@ -120,10 +133,19 @@ class Shaft:
             polar_inertia_per_length=rho * 2 * inertia,
             left_bearing=left_bearing if left_bearing is not None else (Bearing() if clamped_left else None),
             right_bearing=right_bearing if right_bearing is not None else (Bearing() if clamped_right else None),
+            theory=theory,
+            shear_rigidity=_cowper(youngs_modulus, shear_modulus) * shear_modulus * area,
+            rotary_inertia_per_length=rho * inertia,
         )
 
     def with_(self, **changes) -> "Shaft":
         return replace(self, **changes)
+
+
+def _cowper(youngs_modulus: float, shear_modulus: float) -> float:
+    """Cowper's shear coefficient of a solid circular section."""
+    nu = youngs_modulus / (2 * shear_modulus) - 1
+    return 6 * (1 + nu) / (7 + 6 * nu)
 
 
 @dataclass(frozen=True)
