@@ -1,0 +1,145 @@
+"""Beyond the dissertation: flexible bearings and Timoshenko shafts against exact solutions.
+
+The references here are closed forms and an exact characteristic determinant, written
+independently of drivedyn's discretisation.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+import drivedyn as dd
+
+E, G, RHO, D = 2.0e11, 8.0e10, 7800.0, 0.05
+
+
+def single_shaft(length, left, right, theory="euler-bernoulli"):
+    shaft = dd.Shaft.circular("s", length, D, E, G, RHO, left_bearing=left, right_bearing=right, theory=theory)
+    return dd.DriveSystem("one", (shaft,), ())
+
+
+def bending_frequencies(modes, count):
+    """Distinct bending frequencies (each comes as a u/v pair for an isotropic shaft)."""
+    fr = modes.energy_fractions()
+    f = [w for k, w in enumerate(modes.frequencies_dimensionless) if w > 0 and fr["torsion_1"][k] < 0.5]
+    return np.array(f[::2][:count])
+
+
+def beam_on_springs_exact(shaft, k, count):
+    """Euler–Bernoulli beam on two equal translational springs: roots of the 4×4 determinant.
+
+    W = a cos βx + b sin βx + c cosh βx + d sinh βx; W'' = 0 at both ends,
+    EI W'''(0) = −k W(0), EI W'''(L) = k W(L).
+    """
+    EI, rA, L = shaft.bending_rigidity_coupled, shaft.mass_per_length, shaft.length
+
+    def det(beta):
+        def derivs(x):
+            c, s, ch, sh = math.cos(beta * x), math.sin(beta * x), math.cosh(beta * x), math.sinh(beta * x)
+            W = [c, s, ch, sh]
+            W2 = [-(beta**2) * c, -(beta**2) * s, beta**2 * ch, beta**2 * sh]
+            W3 = [beta**3 * s, -(beta**3) * c, beta**3 * sh, beta**3 * ch]
+            return np.array(W), np.array(W2), np.array(W3)
+
+        W0, W20, W30 = derivs(0.0)
+        WL, W2L, W3L = derivs(L)
+        rows = [W20, W2L, EI * W30 + k * W0, EI * W3L - k * WL]
+        return np.linalg.det(np.array(rows) / np.array([beta**2, beta**2, EI * beta**3, EI * beta**3])[:, None] / np.cosh(beta * L))
+
+    grid = np.linspace(0.05, 40.0, 8000) / L
+    vals = [det(b) for b in grid]
+    roots = []
+    for b0, b1, v0, v1 in zip(grid[:-1], grid[1:], vals[:-1], vals[1:]):
+        if np.sign(v0) != np.sign(v1):
+            roots.append(brentq(det, b0, b1, xtol=1e-14))
+        if len(roots) == count:
+            break
+    return np.array(roots) ** 2 * math.sqrt(EI / rA)
+
+
+@pytest.mark.parametrize("k_dimensionless", [50.0, 2000.0])
+def test_flexible_bearings_match_exact_beam_on_springs(k_dimensionless):
+    probe = single_shaft(1.0, dd.Bearing.flexible(1.0), dd.Bearing.flexible(1.0))
+    sc = dd.Scales.of(probe)
+    k = k_dimensionless * sc.translational_stiffness
+    system = single_shaft(1.0, dd.Bearing.flexible(k), dd.Bearing.flexible(k))
+    ours = bending_frequencies(dd.Drive(system).modes(14), 4)
+    exact = beam_on_springs_exact(system.shafts[0], k, 4) * sc.time
+    np.testing.assert_allclose(ours, exact, rtol=1e-8)
+
+
+def test_flexible_bearing_basis_converges_spectrally():
+    """Unclamped bases contain the support motion: errors fall geometrically with basis size."""
+    probe = single_shaft(1.0, dd.Bearing.flexible(1.0), dd.Bearing.flexible(1.0))
+    k = 300.0 * dd.Scales.of(probe).translational_stiffness
+    system = single_shaft(1.0, dd.Bearing.flexible(k), dd.Bearing.flexible(k))
+    ref = bending_frequencies(dd.Drive(system, dd.BasisSizes(30, 6)).modes(20), 5)
+    errs = []
+    for n in (8, 12, 16):
+        f = bending_frequencies(dd.Drive(system, dd.BasisSizes(n, 6)).modes(20), 5)
+        errs.append(np.max(np.abs(f - ref) / ref))
+        assert np.all(f >= ref * (1 - 1e-12))  # Rayleigh–Ritz: upper bounds
+    assert errs[0] > errs[1] > errs[2]
+    assert errs[2] < 1e-8
+
+
+def test_stiff_flexible_bearings_tend_to_clamped():
+    clamped = bending_frequencies(dd.Drive(single_shaft(1.0, dd.Bearing(), dd.Bearing())).modes(10), 3)
+    k = 1e9 * dd.Scales.of(single_shaft(1.0, dd.Bearing(), dd.Bearing())).translational_stiffness
+    springs = dd.Bearing.flexible(k, tilt_stiffness=k)
+    stiff = bending_frequencies(dd.Drive(single_shaft(1.0, springs, springs)).modes(10), 3)
+    np.testing.assert_allclose(stiff, clamped, rtol=1e-6)
+
+
+def timoshenko_simply_supported(shaft, n):
+    """Closed form: det[[ρAω² − κGAα², κGAα], [κGAα, ρIω² − EIα² − κGA]] = 0, α = nπ/L (lower root)."""
+    a = n * math.pi / shaft.length
+    EI, kGA = shaft.bending_rigidity_coupled, shaft.shear_rigidity
+    rA, rI = shaft.mass_per_length, shaft.rotary_inertia_per_length
+    A = rA * rI
+    B = -(rA * (EI * a * a + kGA) + rI * kGA * a * a)
+    C = kGA * a * a * (EI * a * a + kGA) - (kGA * a) ** 2
+    return math.sqrt((-B - math.sqrt(B * B - 4 * A * C)) / (2 * A))
+
+
+@pytest.mark.parametrize("length", [1.0, 0.2])
+def test_timoshenko_simply_supported_closed_form(length):
+    k = 1e20  # pinned: a translational spring far stiffer than the beam, no tilt spring
+    system = single_shaft(length, dd.Bearing.flexible(k), dd.Bearing.flexible(k), theory="timoshenko")
+    sc = dd.Scales.of(system)
+    ours = bending_frequencies(dd.Drive(system, dd.BasisSizes(20, 6)).modes(12), 3)
+    exact = np.array([timoshenko_simply_supported(system.shafts[0], n) for n in (1, 2, 3)]) * sc.time
+    np.testing.assert_allclose(ours, exact, rtol=1e-8)
+
+
+def test_timoshenko_tends_to_euler_bernoulli_for_slender_shafts():
+    """Shear and rotary inertia lower the frequencies by O((d/L)²): the gap shrinks 4× per doubling."""
+
+    def gap(length):
+        eb = bending_frequencies(dd.Drive(single_shaft(length, dd.Bearing(), dd.Bearing())).modes(8), 2)
+        ti = bending_frequencies(dd.Drive(single_shaft(length, dd.Bearing(), dd.Bearing(), "timoshenko")).modes(8), 2)
+        assert np.all(ti < eb)
+        return 1 - ti / eb
+
+    g5, g10 = gap(5.0), gap(10.0)
+    np.testing.assert_allclose(g5 / g10, 4.0, rtol=0.02)
+    assert np.all(g10 < 5e-4)
+    assert gap(0.25)[0] > 0.03  # a stubby shaft (L/d = 5) is visibly softer
+
+
+def test_timoshenko_spinning_shaft_splits_whirl():
+    """The shaft's own polar inertia is gyroscopic in the inertial frame: forward whirl stiffens."""
+    system = single_shaft(0.5, dd.Bearing(), dd.Bearing(), "timoshenko")
+    drive = dd.Drive(system, formulation="inertial")
+    assert np.allclose(drive.G, -drive.G.T)
+    m = drive.modes(6, speed=20.0)
+    bend = [k for k in range(1, m.count) if m.energy_fractions(k)["torsion_1"] < 0.5][:2]
+    w = m.frequencies_dimensionless[bend]
+    labels = [m.whirl[k] for k in bend]
+    assert set(labels) == {"forward", "backward"}
+    assert w[labels.index("forward")] > w[labels.index("backward")]
+    assert np.all(np.abs(m.growth_rates_dimensionless) < 1e-9)
