@@ -8,7 +8,7 @@ from typing import Literal, Sequence
 
 import numpy as np
 
-from .assemble import PLANES, BasisSizes, Discretization, Matrices, assemble, coupling_rows
+from .assemble import PLANES, BasisSizes, Discretization, Matrices, assemble, coupling_categories, coupling_rows
 from .errors import InputError, require_finite
 from .model import BeltSpan, DriveSystem, GearMesh
 from .solve import Reduction, gyroscopic_eig, reduce, split_pairs, symmetric_modes
@@ -312,29 +312,35 @@ class Drive:
         raise TypeError(excitation)
 
     def output_rows(self) -> tuple[dict[str, np.ndarray], dict[str, str]]:
-        """Rows of the standard outputs: disk centre deflections, twists, coupling deflections."""
+        """Rows of the standard outputs: disk centre deflections, twists, coupling deflections.
+
+        Names follow the dissertation's single-coupling drives (``disk1_torsion``,
+        ``mesh_deflection``, ``belt_stretch``); a shaft with several disks names them by disk, and
+        several couplings of a kind are suffixed with the coupling's name.
+        """
         rows: dict[str, np.ndarray] = {}
         units: dict[str, str] = {}
         for i, shaft in enumerate(self.system.shafts, start=1):
-            for d in self.system.disks_on(shaft.name):
+            disks = self.system.disks_on(shaft.name)
+            for d in disks:
+                stem = f"disk{i}" if len(disks) == 1 else d.name
                 r = self.disc.disk_rows(d)
-                rows[f"disk{i}_deflection_uncoupled"] = r["uc"]
-                rows[f"disk{i}_deflection_coupled"] = r["vc"]
-                rows[f"disk{i}_torsion"] = r["theta"]
-                units |= {f"disk{i}_deflection_uncoupled": "L1", f"disk{i}_deflection_coupled": "L1", f"disk{i}_torsion": "rad"}
-                break
+                for key, row, unit in (("deflection_uncoupled", r["uc"], "L1"), ("deflection_coupled", r["vc"], "L1"), ("torsion", r["theta"], "rad")):
+                    rows[f"{stem}_{key}"] = row
+                    units[f"{stem}_{key}"] = unit
         for c in self.system.couplings:
             cr = coupling_rows(self.disc, c.name)
+            suffix = coupling_categories(self.system, c)["delta"].removeprefix("mesh").removeprefix("belt_longitudinal")
             if isinstance(c, GearMesh):
-                rows["mesh_deflection"] = cr["delta"]
-                units["mesh_deflection"] = "L1"
+                rows["mesh_deflection" + suffix] = cr["delta"]
+                units["mesh_deflection" + suffix] = "L1"
                 if c.tilt_stiffness:
-                    rows["mesh_tilt_deflection"] = cr["tilt"]
-                    units["mesh_tilt_deflection"] = "rad"
+                    rows["mesh_tilt_deflection" + suffix] = cr["tilt"]
+                    units["mesh_tilt_deflection" + suffix] = "rad"
             elif isinstance(c, BeltSpan):
-                rows["belt_stretch"] = cr["delta"]
-                rows["belt_twist"] = cr["tilt"]
-                units |= {"belt_stretch": "L1", "belt_twist": "rad"}
+                rows["belt_stretch" + suffix] = cr["delta"]
+                rows["belt_twist" + suffix] = cr["tilt"]
+                units |= {"belt_stretch" + suffix: "L1", "belt_twist" + suffix: "rad"}
         return rows, units
 
     def response(
@@ -383,16 +389,17 @@ class Drive:
             out = self._gyroscopic_response(R, f, p, speed, idx, md, zeta)
         outputs = {k: out[j] for j, k in enumerate(rows)}
         for c in self.system.couplings:
-            if isinstance(c, GearMesh) and "mesh_deflection" in outputs:
-                outputs["mesh_force"] = c.stiffness / self.scales.translational_stiffness * outputs["mesh_deflection"]
-                units["mesh_force"] = "E1·Isy1/L1²"
-            if isinstance(c, BeltSpan) and "belt_stretch" in outputs:
-                kb = c.stiffness / self.scales.translational_stiffness
-                outputs["belt_tension"] = kb * outputs["belt_stretch"]
-                units["belt_tension"] = "E1·Isy1/L1²"
+            suffix = coupling_categories(self.system, c)["delta"].removeprefix("mesh").removeprefix("belt_longitudinal")
+            k = c.stiffness / self.scales.translational_stiffness
+            if isinstance(c, GearMesh):
+                outputs["mesh_force" + suffix] = k * outputs["mesh_deflection" + suffix]
+                units["mesh_force" + suffix] = "E1·Isy1/L1²"
+            else:
+                outputs["belt_tension" + suffix] = k * outputs["belt_stretch" + suffix]
+                units["belt_tension" + suffix] = "E1·Isy1/L1²"
                 # dimensional dynamic belt tension kb × stretch, for the excitation as given
-                outputs["belt_tension_newton"] = outputs["belt_tension"] * self.scales.force
-                units["belt_tension_newton"] = "N"
+                outputs["belt_tension_newton" + suffix] = outputs["belt_tension" + suffix] * self.scales.force
+                units["belt_tension_newton" + suffix] = "N"
         return Response(p, outputs, units, float(zeta_in[0]), None if modes is None else [int(i) for i in modes])
 
     def _gyroscopic_response(self, R, f, p, speed, idx, md: Modes, zeta) -> np.ndarray:

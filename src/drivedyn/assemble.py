@@ -325,13 +325,14 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
 
     for c in system.couplings:
         rows = coupling_rows(disc, c.name)
+        cat = coupling_categories(system, c)
         if isinstance(c, GearMesh):
-            add_k("mesh", c.stiffness / sc.translational_stiffness, rows["delta"])
+            add_k(cat["delta"], c.stiffness / sc.translational_stiffness, rows["delta"])
             if c.tilt_stiffness:
-                add_k("mesh_tilt", c.tilt_stiffness / sc.rotational_stiffness, rows["tilt"])
+                add_k(cat["tilt"], c.tilt_stiffness / sc.rotational_stiffness, rows["tilt"])
         else:
-            add_k("belt_longitudinal", c.stiffness / sc.translational_stiffness, rows["delta"])
-            add_k("belt_twist", c.twist_stiffness / sc.rotational_stiffness, rows["tilt"])
+            add_k(cat["delta"], c.stiffness / sc.translational_stiffness, rows["delta"])
+            add_k(cat["tilt"], c.twist_stiffness / sc.rotational_stiffness, rows["tilt"])
 
     rows = []
     for i, shaft in enumerate(system.shafts):
@@ -376,6 +377,20 @@ def _timoshenko_segment(disc, seg, shaft, sc, cats, rig, M, G, K, add_k, sigma: 
         g = seg.bases["phi_u"].gram(0)  # φu and φv share one basis
         G[pu, pv] += rho_j * sigma * g
         G[pv, pu] -= rho_j * sigma * g
+
+
+def coupling_categories(system: DriveSystem, c) -> dict[str, str]:
+    """Energy-category names of a coupling's two springs.
+
+    A drive with one gear mesh (or one belt span) uses the dissertation's keys ``mesh`` and
+    ``mesh_tilt`` (``belt_longitudinal``, ``belt_twist``); with several, each key is suffixed with
+    the coupling's name.
+    """
+    kind = type(c)
+    names = ("mesh", "mesh_tilt") if isinstance(c, GearMesh) else ("belt_longitudinal", "belt_twist")
+    several = sum(isinstance(o, kind) for o in system.couplings) > 1
+    suffix = f"_{c.name}" if several else ""
+    return {"delta": names[0] + suffix, "tilt": names[1] + suffix}
 
 
 def coupling_rows(disc: Discretization, name: str) -> dict[str, np.ndarray]:
