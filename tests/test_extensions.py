@@ -143,3 +143,39 @@ def test_timoshenko_spinning_shaft_splits_whirl():
     assert set(labels) == {"forward", "backward"}
     assert w[labels.index("forward")] > w[labels.index("backward")]
     assert np.all(np.abs(m.growth_rates_dimensionless) < 1e-9)
+
+
+def test_gear_train_rigid_shaft_limit_matches_discrete_torsional_model():
+    """Two-stage train with shafts made rigid: the classical 3-inertia, 2-mesh torsional model."""
+    from drivedyn.presets import gear_train_two_stage
+
+    system = gear_train_two_stage()
+    stiff = tuple(
+        s.with_(bending_rigidity_coupled=s.bending_rigidity_coupled * 1e7, bending_rigidity_uncoupled=s.bending_rigidity_uncoupled * 1e7, torsional_rigidity=s.torsional_rigidity * 1e7)
+        for s in system.shafts
+    )
+    rigid = system.with_(shafts=stiff)
+    sc = dd.Scales.of(rigid)
+    g = {d.name: d for d in rigid.disks}
+
+    def shaft_inertia(i):  # the shaft under a disk carries no energy
+        s = stiff[i]
+        return s.polar_inertia_per_length * (s.length - sum(d.thickness for d in rigid.disks_on(s.name)))
+
+    J = np.diag([
+        g["gear1"].polar_inertia + shaft_inertia(0),
+        g["gear2"].polar_inertia + g["gear3"].polar_inertia + shaft_inertia(1),
+        g["gear4"].polar_inertia + shaft_inertia(2),
+    ])
+    m1, m2 = rigid.couplings
+    c1 = np.array([g["gear1"].radius, g["gear2"].radius, 0.0])
+    c2 = np.array([0.0, g["gear3"].radius, g["gear4"].radius])
+    K = m1.stiffness * np.outer(c1, c1) + m2.stiffness * np.outer(c2, c2)
+    w2 = np.sort(np.linalg.eigvals(np.linalg.solve(J, K)).real)
+    discrete = np.sqrt(np.clip(w2, 0, None))[1:] * sc.time  # drop the rigid-body rotation
+    modes = dd.Drive(rigid, dd.BasisSizes(10, 6)).modes(20)
+    fr = modes.energy_fractions()
+    mesh = fr["mesh_stage1"] + fr["mesh_stage2"]
+    ours = np.sort(modes.frequencies_dimensionless[mesh > 0.5])[:2]
+    np.testing.assert_allclose(ours, discrete, rtol=1e-5)
+    assert rigid.speed_ratios() == pytest.approx((1.0, -0.5, 0.25))

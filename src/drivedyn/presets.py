@@ -15,7 +15,7 @@ from typing import Callable
 from .errors import InputError, require_finite
 from .model import BeltSpan, Disk, DriveSystem, GearMesh, Shaft
 
-__all__ = ["Preset", "PRESETS", "get_preset", "spur_pair_ch2", "helical_pair_ch3", "belt_span_ch4"]
+__all__ = ["Preset", "PRESETS", "get_preset", "spur_pair_ch2", "helical_pair_ch3", "belt_span_ch4", "gear_train_two_stage"]
 
 GROUPS = ("K1", "K2", "K3", "K4", "K5", "K6", "K7", "K8")
 
@@ -95,6 +95,55 @@ TABLE_4_2: dict[str, tuple[float, str, str]] = {
     "kb": (47e3, "N/m", "longitudinal belt-span stiffness"),
     "KTz": (10e2, "N m/rad", "belt twist stiffness"),
 }
+
+
+def _gear(mass_density: float, radius: float, width: float) -> dict[str, float]:
+    """Solid steel gear blank: m = ρπR²h, Im = mR²/2, Id = mR²/4 + mh²/12."""
+    m = mass_density * math.pi * radius**2 * width
+    return {"m": m, "Im": m * radius**2 / 2, "Id": m * radius**2 / 4 + m * width**2 / 12}
+
+
+# A two-stage reduction (not from the dissertation): input shaft 1, intermediate shaft 2 carrying
+# two gears, output shaft 3; steel shafts on rigid bearings, gear blanks solid steel.
+GEAR_TRAIN: dict[str, tuple[float, str, str]] = {
+    "L1": (0.30, "m", "length of the input shaft"),
+    "L2": (0.40, "m", "length of the intermediate shaft"),
+    "L3": (0.35, "m", "length of the output shaft"),
+    "d1": (0.030, "m", "diameter of the input shaft"),
+    "d2": (0.040, "m", "diameter of the intermediate shaft"),
+    "d3": (0.050, "m", "diameter of the output shaft"),
+    "E": (210e9, "Pa", "Young's modulus of the shafts"),
+    "G": (81e9, "Pa", "shear modulus of the shafts"),
+    "rho": (7850.0, "kg/m^3", "density of shafts and gears"),
+    "R1": (0.040, "m", "base radius, stage-1 pinion"),
+    "R2": (0.080, "m", "base radius, stage-1 wheel"),
+    "R3": (0.045, "m", "base radius, stage-2 pinion"),
+    "R4": (0.090, "m", "base radius, stage-2 wheel"),
+    "h": (0.030, "m", "face width of every gear"),
+    "a1": (0.135, "m", "stage-1 pinion station on the input shaft"),
+    "a2": (0.100, "m", "stage-1 wheel station on the intermediate shaft"),
+    "a3": (0.260, "m", "stage-2 pinion station on the intermediate shaft"),
+    "a4": (0.145, "m", "stage-2 wheel station on the output shaft"),
+    "km1": (3.0e8, "N/m", "stage-1 mesh stiffness"),
+    "km2": (4.0e8, "N/m", "stage-2 mesh stiffness"),
+    "alpha2_deg": (60.0, "deg", "direction of the stage-2 line of action (from z towards y)"),
+}
+
+
+def gear_train_two_stage(**overrides: float) -> DriveSystem:
+    """A two-stage spur reduction on three shafts (ratio 4): two meshes, four gears mid-span."""
+    p = PRESETS["gear-train-2stage"].parameters(overrides)
+    shafts = tuple(Shaft.circular(f"shaft{i}", p[f"L{i}"], p[f"d{i}"], p["E"], p["G"], p["rho"]) for i in (1, 2, 3))
+    places = [(1, "a1", "R1"), (2, "a2", "R2"), (2, "a3", "R3"), (3, "a4", "R4")]
+    disks = []
+    for k, (shaft, station, radius) in enumerate(places, start=1):
+        g = _gear(p["rho"], p[radius], p["h"])
+        disks.append(Disk(f"gear{k}", f"shaft{shaft}", p[station], p["h"], p["h"] / 2, g["m"], g["Im"], g["Id"], g["Id"], p[radius]))
+    meshes = (
+        GearMesh("stage1", "gear1", "gear2", p["km1"]),
+        GearMesh("stage2", "gear3", "gear4", p["km2"], line_angle_deg=p["alpha2_deg"]),
+    )
+    return DriveSystem("gear-train-2stage", shafts, tuple(disks), meshes)
 
 
 def _apply_groups(p: dict[str, float], shafts: list[Shaft]) -> list[Shaft]:
@@ -181,10 +230,11 @@ class Preset:
     table: dict[str, tuple[float, str, str]]
     builder: Callable[..., DriveSystem]
     source: str
+    accepts_groups: bool = True  # K1…K8 overrides (two-shaft dissertation drives)
 
     @property
     def symbols(self) -> tuple[str, ...]:
-        return tuple(self.table) + GROUPS
+        return tuple(self.table) + (GROUPS if self.accepts_groups else ())
 
     def parameters(self, overrides: dict[str, float] | None = None) -> dict[str, float]:
         """Nominal values with ``overrides`` applied; unknown names and non-finite values are errors."""
@@ -192,7 +242,8 @@ class Preset:
         for k, v in (overrides or {}).items():
             if k not in self.symbols:
                 hint = difflib.get_close_matches(k, self.symbols, n=1)
-                rule = f"one of the {self.source} symbols" + (f" (did you mean {hint[0]!r}?)" if hint else "")
+                groups = " or K1..K8" if self.accepts_groups else ""
+                rule = f"one of the {self.source} symbols{groups}" + (f" (did you mean {hint[0]!r}?)" if hint else "")
                 raise InputError(f"--set {k}", k, rule)
             p[k] = require_finite(k, v)
         for k, v in p.items():
@@ -208,6 +259,7 @@ PRESETS: dict[str, Preset] = {
     "spur-ch2": Preset("spur-ch2", TABLE_2_3, spur_pair_ch2, "Table 2.3"),
     "helical-ch3": Preset("helical-ch3", TABLE_3_2, helical_pair_ch3, "Table 3.2"),
     "belt-ch4": Preset("belt-ch4", TABLE_4_2, belt_span_ch4, "Table 4.2"),
+    "gear-train-2stage": Preset("gear-train-2stage", GEAR_TRAIN, gear_train_two_stage, "two-stage gear train", accepts_groups=False),
 }
 
 
