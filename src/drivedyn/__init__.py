@@ -4,7 +4,7 @@ Hybrid discrete–continuous models (S. Chowdhury, Ohio State University, 2010):
 in bending and torsion expanded in global bases, rigid gears and pulleys, mesh and belt springs.
 """
 
-from .analysis import STE, Drive, Modes, Response, ShaftForce
+from .analysis import STE, Drive, Modes, Response, ShaftForce, ShaftTorque
 from .assemble import BasisSizes
 from .errors import InputError
 from .model import Bearing, BeltSpan, Disk, DriveSystem, GearMesh, Shaft
@@ -29,6 +29,7 @@ __all__ = [
     "Scales",
     "Shaft",
     "ShaftForce",
+    "ShaftTorque",
     "belt_span_ch4",
     "dimensionless_groups",
     "get_preset",

@@ -13,7 +13,7 @@ from .errors import InputError, require_finite
 from .model import BeltSpan, DriveSystem, GearMesh
 from .solve import Reduction, gyroscopic_eig, reduce, split_pairs, symmetric_modes
 
-__all__ = ["Drive", "Modes", "STE", "ShaftForce", "Response", "FORMULATIONS"]
+__all__ = ["Drive", "Modes", "STE", "ShaftForce", "ShaftTorque", "Response", "FORMULATIONS"]
 
 FORMULATIONS = ("inertial", "dissertation")
 
@@ -143,6 +143,29 @@ class ShaftForce:
         if self.amplitude_newton is not None:
             return require_finite("amplitude_newton", self.amplitude_newton) / scales.force
         return require_finite("amplitude_dimensionless", self.amplitude_dimensionless)
+
+
+@dataclass(frozen=True)
+class ShaftTorque:
+    """Harmonic torque about a shaft's axis at station ``x`` (m): e.g. crankshaft torque fluctuation.
+
+    The amplitude is ``amplitude_dimensionless`` (in units of E1·Isy1/L1) unless
+    ``amplitude_newton_metre`` is given.
+    """
+
+    shaft: int = 1  # 1-based
+    x: float = 0.0  # m from the bearing end
+    amplitude_dimensionless: float = 1.0
+    phase_deg: float = 0.0
+    amplitude_newton_metre: float | None = None
+
+    def amplitude(self, scales) -> float:
+        if self.amplitude_newton_metre is not None:
+            return require_finite("amplitude_newton_metre", self.amplitude_newton_metre) / scales.rotational_stiffness
+        return require_finite("amplitude_dimensionless", self.amplitude_dimensionless)
+
+
+Excitation = STE | ShaftForce | ShaftTorque
 
 
 @dataclass
@@ -286,7 +309,7 @@ class Drive:
         return label
 
     # -- forced response ----------------------------------------------------------------------------
-    def load_vector(self, excitation: STE | ShaftForce) -> np.ndarray:
+    def load_vector(self, excitation: Excitation) -> np.ndarray:
         """Generalised force on the full coordinates for unit time dependence."""
         sc = self.scales
         if isinstance(excitation, STE):
@@ -296,18 +319,22 @@ class Drive:
                 raise InputError("excitation.mesh", excitation.mesh, f"one of the gear meshes {names}")
             km = mesh.stiffness / sc.translational_stiffness
             return -km * excitation.amplitude(sc) * coupling_rows(self.disc, mesh.name)["delta"]
-        if isinstance(excitation, ShaftForce):
+        if isinstance(excitation, (ShaftForce, ShaftTorque)):
+            key = "force" if isinstance(excitation, ShaftForce) else "torque"
             nshafts = len(self.system.shafts)
             if excitation.shaft not in range(1, nshafts + 1):
-                raise InputError("force.shaft", excitation.shaft, f"in 1..{nshafts}")
+                raise InputError(f"{key}.shaft", excitation.shaft, f"in 1..{nshafts}")
             shaft = self.system.shafts[excitation.shaft - 1]
-            x = require_finite("force.x", excitation.x)
+            x = require_finite(f"{key}.x", excitation.x)
             if not 0 <= x <= shaft.length:
-                raise InputError("force.x", x, f"within [0, {shaft.length:g}] m")
-            if excitation.plane not in ("coupled", "uncoupled"):
-                raise InputError("force.plane", excitation.plane, "'coupled' or 'uncoupled'")
-            fld = "v" if excitation.plane == "coupled" else "u"
-            amp = excitation.amplitude(sc) * np.exp(1j * math.radians(require_finite("force.phase_deg", excitation.phase_deg)))
+                raise InputError(f"{key}.x", x, f"within [0, {shaft.length:g}] m")
+            if isinstance(excitation, ShaftForce):
+                if excitation.plane not in ("coupled", "uncoupled"):
+                    raise InputError("force.plane", excitation.plane, "'coupled' or 'uncoupled'")
+                fld = "v" if excitation.plane == "coupled" else "u"
+            else:
+                fld = "theta"
+            amp = excitation.amplitude(sc) * np.exp(1j * math.radians(require_finite(f"{key}.phase_deg", excitation.phase_deg)))
             return amp * self.disc.row(excitation.shaft - 1, fld, x / sc.length)
         raise TypeError(excitation)
 
@@ -345,7 +372,7 @@ class Drive:
 
     def response(
         self,
-        excitation: STE | ShaftForce | Sequence[STE | ShaftForce],
+        excitation: Excitation | Sequence[Excitation],
         frequencies: Sequence[float] | np.ndarray,
         damping: float | Sequence[float] = 0.02,
         speed: float = 0.0,
@@ -364,7 +391,7 @@ class Drive:
         zeta_in = np.atleast_1d(np.asarray(damping, dtype=float))
         if not np.all(np.isfinite(zeta_in)) or np.any(zeta_in < 0) or np.any(zeta_in >= 1):
             raise InputError("damping", damping, "within [0, 1)")
-        exc = [excitation] if isinstance(excitation, (STE, ShaftForce)) else list(excitation)
+        exc = [excitation] if isinstance(excitation, (STE, ShaftForce, ShaftTorque)) else list(excitation)
         f = sum(self.load_vector(e) for e in exc)
         total = self.red.rigid_count + self.dof
         md = self.modes(total if count is None else count, speed)
@@ -438,7 +465,7 @@ class Drive:
 
     def direct_response(self, excitation, frequencies, speed: float = 0.0) -> dict[str, np.ndarray]:
         """Undamped response by a direct solve of (K − Ω²Kc − p²M + ipΩG) q = f (for checks)."""
-        exc = [excitation] if isinstance(excitation, (STE, ShaftForce)) else list(excitation)
+        exc = [excitation] if isinstance(excitation, (STE, ShaftForce, ShaftTorque)) else list(excitation)
         f = self.red.T.T @ sum(self.load_vector(e) for e in exc)
         rows, _ = self.output_rows()
         R = np.array(list(rows.values())) @ self.red.T

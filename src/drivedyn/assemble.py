@@ -315,13 +315,17 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
                 continue
             # flexible support: springs on the end deflection and slope in each plane
             cat = f"bearing_{i + 1}_{side}"
-            for fld, k, kt in (
-                ("u", bearing.stiffness_uncoupled, bearing.tilt_stiffness_uncoupled),
-                ("v", bearing.stiffness_coupled, bearing.tilt_stiffness_coupled),
+            a = math.radians(bearing.angle_deg)
+            u, v = disc.row(i, "u", x_end), disc.row(i, "v", x_end)
+            du, dv = disc.rotation_row(i, "u", x_end), disc.rotation_row(i, "v", x_end)
+            # principal directions n = (sin a, cos a) ("coupled") and m = (cos a, −sin a) ("uncoupled")
+            for k, kt, cy, cz in (
+                (bearing.stiffness_coupled, bearing.tilt_stiffness_coupled, math.sin(a), math.cos(a)),
+                (bearing.stiffness_uncoupled, bearing.tilt_stiffness_uncoupled, math.cos(a), -math.sin(a)),
             ):
-                add_k(cat, k / sc.translational_stiffness, disc.row(i, fld, x_end))
+                add_k(cat, k / sc.translational_stiffness, cy * u + cz * v)
                 if kt:
-                    add_k(cat, kt / sc.rotational_stiffness, disc.rotation_row(i, fld, x_end))
+                    add_k(cat, kt / sc.rotational_stiffness, cy * du + cz * dv)
 
     for c in system.couplings:
         rows = coupling_rows(disc, c.name)

@@ -26,7 +26,9 @@ class Bearing:
 
     ``rigid``: bending clamped (w = w' = 0), the dissertation's bearings.
     ``flexible``: linear springs on the end deflection in each plane (N/m) and, optionally, on
-    the end slope (N m/rad) — the bearing flexibility of the dissertation's §5.2.1.
+    the end slope (N m/rad) — the bearing flexibility of the dissertation's §5.2.1.  With
+    ``angle_deg`` the "coupled" springs act along n = (sin a, cos a) in the y–z plane and the
+    "uncoupled" ones along (cos a, −sin a), e.g. a tensioner arm stiff along the arm only.
     """
 
     kind: Literal["rigid", "flexible"] = "rigid"
@@ -34,6 +36,7 @@ class Bearing:
     stiffness_coupled: float = 0.0  # N/m, on v (z direction)
     tilt_stiffness_uncoupled: float = 0.0  # N m/rad, on u'
     tilt_stiffness_coupled: float = 0.0  # N m/rad, on v'
+    angle_deg: float = 0.0  # principal axes turned from (y, z) by this angle (from z towards y)
 
     def __post_init__(self) -> None:
         if self.kind not in ("rigid", "flexible"):
@@ -43,6 +46,7 @@ class Bearing:
             require_positive("bearing.stiffness_coupled", self.stiffness_coupled)
             require_nonnegative("bearing.tilt_stiffness_uncoupled", self.tilt_stiffness_uncoupled)
             require_nonnegative("bearing.tilt_stiffness_coupled", self.tilt_stiffness_coupled)
+        require_range("bearing.angle_deg", self.angle_deg, -180.0, 180.0)
 
     @property
     def clamps(self) -> bool:
