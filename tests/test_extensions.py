@@ -179,3 +179,65 @@ def test_gear_train_rigid_shaft_limit_matches_discrete_torsional_model():
     ours = np.sort(modes.frequencies_dimensionless[mesh > 0.5])[:2]
     np.testing.assert_allclose(ours, discrete, rtol=1e-5)
     assert rigid.speed_ratios() == pytest.approx((1.0, -0.5, 0.25))
+
+
+def test_serpentine_rigid_shaft_limit_matches_discrete_pulley_model():
+    """Seven pulleys with rigid shafts: the classical model of pulley rotations coupled by span
+    springs, plus the tensioner's translation across (soft) and along (stiff) its arm."""
+    from drivedyn.serpentine import LAYOUT, TENSIONER_PIVOT, SERPENTINE_TABLE, span_geometry
+
+    system = dd.get_preset("serpentine").build()
+    rigid_shafts = []
+    for s in system.shafts:
+        s = s.with_(
+            bending_rigidity_coupled=s.bending_rigidity_coupled * 1e7,
+            bending_rigidity_uncoupled=s.bending_rigidity_uncoupled * 1e7,
+            torsional_rigidity=s.torsional_rigidity * 1e7,
+        )
+        if s.left_bearing.kind == "flexible":
+            b = s.left_bearing
+            s = s.with_(left_bearing=dd.Bearing("flexible", b.stiffness_uncoupled, b.stiffness_coupled, 1e14, 1e14, b.angle_deg))
+        rigid_shafts.append(s)
+    rigid = system.with_(shafts=tuple(rigid_shafts))
+
+    n = len(LAYOUT)
+    t = [k for k, p in enumerate(LAYOUT) if p.name == "tensioner"][0]
+    ndof = n + 2  # rotations, then the tensioner centre (y, z)
+    Mass = np.zeros((ndof, ndof))
+    K = np.zeros((ndof, ndof))
+    for k, (pul, shaft) in enumerate(zip(LAYOUT, rigid_shafts)):
+        Mass[k, k] = pul.polar_inertia + shaft.polar_inertia_per_length * shaft.length
+    m_t = LAYOUT[t].mass + rigid_shafts[t].mass_per_length * rigid_shafts[t].length
+    Mass[n, n] = Mass[n + 1, n + 1] = m_t
+    arm = np.asarray(LAYOUT[t].centre) - np.asarray(TENSIONER_PIVOT)
+    l_arm = float(np.hypot(*arm))
+    e_arm = arm / l_arm
+    across = np.array([-e_arm[1], e_arm[0]])
+    k_arm, k_along = SERPENTINE_TABLE["k_arm"][0], SERPENTINE_TABLE["k_along"][0]
+    K[n:, n:] += k_arm / l_arm**2 * np.outer(across, across) + k_along * np.outer(e_arm, e_arm)
+    EA = SERPENTINE_TABLE["EA"][0]
+    for k, a in enumerate(LAYOUT):
+        j = (k + 1) % n
+        b = LAYOUT[j]
+        g = span_geometry(a, b)
+        # stretch = t·(c_b − c_a) + ρ_b θ_b − ρ_a θ_a with signed radii ρ = side·R
+        ca, cb = np.asarray(a.centre), np.asarray(b.centre)
+        d = cb - ca
+        D = np.hypot(*d)
+        sphi = (b.side * b.radius - a.side * a.radius) / D
+        e = d / D
+        tdir = np.sqrt(1 - sphi**2) * e - sphi * np.array([-e[1], e[0]])
+        c = np.zeros(ndof)
+        c[k] -= a.side * a.radius
+        c[j] += b.side * b.radius
+        if j == t:
+            c[n:] += tdir
+        if k == t:
+            c[n:] -= tdir
+        K += EA / g["length"] * np.outer(c, c)
+    w2 = np.sort(np.linalg.eigvals(np.linalg.solve(Mass, K)).real)
+    discrete = np.sqrt(np.clip(w2[1:], 0, None)) / (2 * np.pi)  # Hz, without the rigid rotation
+
+    modes = dd.Drive(rigid, dd.BasisSizes(8, 6)).modes(30)
+    ours = modes.frequencies_hz[1 : 1 + len(discrete)]
+    np.testing.assert_allclose(ours, discrete, rtol=1e-6)

@@ -263,6 +263,21 @@ PRESETS: dict[str, Preset] = {
 }
 
 
+def _serpentine(**overrides: float) -> DriveSystem:
+    from .serpentine import serpentine_drive
+
+    return serpentine_drive(**overrides)
+
+
+def _serpentine_table() -> dict[str, tuple[float, str, str]]:
+    from .serpentine import SERPENTINE_TABLE
+
+    return SERPENTINE_TABLE
+
+
+PRESETS["serpentine"] = Preset("serpentine", _serpentine_table(), _serpentine, "serpentine drive", accepts_groups=False)
+
+
 def get_preset(name: str) -> Preset:
     try:
         return PRESETS[name]

@@ -67,9 +67,13 @@ def reduce(mats: Matrices, K: np.ndarray | None = None) -> Reduction:
     cand = _rigid_candidates(mats)
     kc = cand.T @ K @ cand
     w, v = np.linalg.eigh(kc)
-    # a rigid rotation stores no strain energy: zero relative to the stiffness scale of K
-    scale = np.abs(K).max() * max(float(np.max(np.sum(cand**2, axis=0))), 1.0)
-    null = v[:, w <= 1e-11 * scale]
+    # A rigid rotation stores no strain energy.  Only the coupling springs see rigid rotations
+    # (torsion strain of a constant twist is exactly zero), so a combination is rigid when its
+    # energy is round-off relative to the couplings' own scale; when nothing couples the
+    # rotations at all (kc is round-off relative to K), every shaft rotation is rigid.
+    k_scale = np.abs(K).max() * max(float(np.max(np.sum(cand**2, axis=0))), 1.0)
+    w_max = max(float(w.max()), 0.0)
+    null = v if w_max <= 1e-13 * k_scale else v[:, w <= 1e-9 * w_max]
     rigid = cand @ null
     if rigid.shape[1]:
         mr = rigid.T @ mats.M @ rigid
