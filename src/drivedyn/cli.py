@@ -474,12 +474,20 @@ def _describe(e) -> dict:
 
 
 @main.command()
-@click.argument("kind", type=click.Choice(["spur", "helical", "belt", "spur-ch2", "helical-ch3", "belt-ch4"]))
+@click.argument("kind", metavar="PRESET")
 def init(kind: str) -> None:
-    """Print a commented TOML system file equal to a preset (spur, helical, belt)."""
-    from .config import preset_template
+    """Print a commented TOML system file equal to a preset: spur, helical, belt (or any preset name)."""
+    import difflib
 
-    click.echo(preset_template(ALIASES.get(kind, kind)), nl=False)
+    from .config import preset_template
+    from .presets import PRESETS
+
+    name = ALIASES.get(kind, kind)
+    if name not in PRESETS:
+        names = [*ALIASES, *PRESETS]
+        hint = difflib.get_close_matches(kind, names, n=1)
+        raise InputError("PRESET", kind, f"one of {names}" + (f" (did you mean {hint[0]!r}?)" if hint else ""))
+    click.echo(preset_template(name), nl=False)
 
 
 @main.command()

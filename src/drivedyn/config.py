@@ -47,7 +47,7 @@ import math
 import re
 import tomllib
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -67,6 +67,7 @@ __all__ = [
     "preset_symbol",
     "preset_template",
     "quantity",
+    "system_toml",
 ]
 
 FORMULATION_CHOICES = ("inertial", "dissertation")
@@ -158,6 +159,7 @@ BEARING_KEYS: dict[str, Key] = {
     "tilt_stiffness": _q("N*m/rad", ">= 0"),
     "tilt_stiffness_coupled": _q("N*m/rad", ">= 0"),
     "tilt_stiffness_uncoupled": _q("N*m/rad", ">= 0"),
+    "angle_deg": _q("deg", "range", -180.0, 180.0),
 }
 
 CIRCULAR = ("diameter", "youngs_modulus", "shear_modulus", "density")
@@ -176,6 +178,9 @@ SHAFT_KEYS: dict[str, Key] = {
     "polar_inertia_per_length": _q("kg*m"),
     "left_bearing": _BEARING,
     "right_bearing": _BEARING,
+    "theory": Key("choice", choices=("euler-bernoulli", "timoshenko")),
+    "shear_rigidity": _q("N"),  # κGA (Timoshenko)
+    "rotary_inertia_per_length": _q("kg*m"),  # ρI of one bending plane (Timoshenko)
 }
 DISK_KEYS: dict[str, Key] = {
     "name": _STR,
@@ -197,6 +202,7 @@ MESH_KEYS: dict[str, Key] = {
     "stiffness": _q("N/m"),
     "helix_angle_deg": _q("deg", "range", 0.0, 45.0),
     "tilt_stiffness": _q("N*m/rad", ">= 0"),
+    "line_angle_deg": _q("deg", "range", -180.0, 180.0),
 }
 BELT_KEYS: dict[str, Key] = {
     "name": _STR,
@@ -205,6 +211,8 @@ BELT_KEYS: dict[str, Key] = {
     "stiffness": _q("N/m", ">= 0"),
     "twist_stiffness": _q("N*m/rad", ">= 0"),
     "center_distance": _q("m"),
+    "counter_rotating": Key("bool"),
+    "line_angle_deg": _q("deg", "range", -180.0, 180.0),
 }
 BASIS_KEYS: dict[str, Key] = {
     "bending": Key("int", rule="range", lo=1, hi=60),
@@ -233,6 +241,9 @@ def _shown(value: Any, unit: str = "") -> str:
     if isinstance(value, (int, float)) and not isinstance(value, bool) and _SHOW_UNIT.get(unit):
         return f"{value:g} {_SHOW_UNIT[unit]}"
     return repr(value)
+
+
+_MAX_MAGNITUDE = 1e30
 
 
 class _Reader:
@@ -280,6 +291,10 @@ class _Reader:
                 rule = f"one of {list(spec.choices)}" + (f" (did you mean {hint[0]!r}?)" if hint else "")
                 raise self.fail(where, raw, rule)
             return raw
+        if spec.kind == "bool":
+            if not isinstance(raw, bool):
+                raise self.fail(where, raw, "true or false")
+            return raw
         if spec.kind == "int":
             if isinstance(raw, bool) or not isinstance(raw, int):
                 raise self.fail(where, raw, "an integer")
@@ -295,6 +310,8 @@ class _Reader:
             raise self.fail(where, raw, str(e), spec.unit) from None
         if not math.isfinite(x):
             raise self.fail(where, raw, "a finite number", spec.unit)
+        if abs(x) > _MAX_MAGNITUDE:  # beyond any drive; powers of it would overflow (d**4)
+            raise self.fail(where, raw, f"of a physical magnitude (|value| <= {_MAX_MAGNITUDE:g} in SI units)", spec.unit)
         if spec.rule == "> 0" and not x > 0:
             raise self.fail(where, raw, "> 0", spec.unit)
         if spec.rule == ">= 0" and not x >= 0:
@@ -513,10 +530,12 @@ def _coupling(rd: _Reader, group: str, t: dict, p: str, name: str, paths: dict) 
     def v(k: str, d: Any = ...) -> Any:
         return rd.value(t, k, p, schema, d)
 
-    d1, d2, k = v("disk_1"), v("disk_2"), v("stiffness")
+    d1, d2, k, angle = v("disk_1"), v("disk_2"), v("stiffness"), v("line_angle_deg", 0.0)
     if group == "meshes":
-        return _build(rd, lambda: GearMesh(name, d1, d2, k, v("helix_angle_deg", 0.0), v("tilt_stiffness", 0.0)), paths)
-    return _build(rd, lambda: BeltSpan(name, d1, d2, k, v("twist_stiffness", 0.0), v("center_distance", None)), paths)
+        return _build(rd, lambda: GearMesh(name, d1, d2, k, v("helix_angle_deg", 0.0), v("tilt_stiffness", 0.0), angle), paths)
+    return _build(
+        rd, lambda: BeltSpan(name, d1, d2, k, v("twist_stiffness", 0.0), v("center_distance", None), v("counter_rotating", True), angle), paths
+    )
 
 
 def _shaft(rd: _Reader, t: dict, p: str, name: str) -> Shaft:
@@ -529,25 +548,31 @@ def _shaft(rd: _Reader, t: dict, p: str, name: str) -> Shaft:
     if bearings["left_bearing"] is None and bearings["right_bearing"] is None:
         raise rd.fail(f"{p}.right_bearing", "free", "a bearing when left_bearing is 'free' (a free-free shaft floats)")
     length = v("length")
+    theory = v("theory", "euler-bernoulli")
+    timoshenko = {k: v(k) for k in ("shear_rigidity", "rotary_inertia_per_length") if k in t}
     if given:
         clamped = {"clamped_left": bearings["left_bearing"] is not None, "clamped_right": bearings["right_bearing"] is not None}
-        base = _build(rd, lambda: Shaft.circular(name, length, v("diameter"), v("youngs_modulus"), v("shear_modulus"),
-                                                 v("density"), **bearings, **clamped), {("shafts", name): p})  # fmt: skip
+        base = _build(rd, lambda: Shaft.circular(name, length, v("diameter"), v("youngs_modulus"), v("shear_modulus"), v("density"),
+                                                 **bearings, **clamped, theory=theory), {("shafts", name): p})  # fmt: skip
     else:
         if "bending_rigidity" not in t and "bending_rigidity_coupled" not in t:
             raise rd.missing(f"{p}.bending_rigidity", f"give {', '.join(CIRCULAR)} or the section properties")
         ei = v("bending_rigidity", None)
         eic = v("bending_rigidity_coupled", ei)
-        base = Shaft(name, length, v("mass_per_length"), eic, v("bending_rigidity_uncoupled", ei if ei is not None else eic),
-                     v("torsional_rigidity"), v("polar_inertia_per_length"), **bearings)  # fmt: skip
-        return base
+        if theory == "timoshenko":
+            for k in ("shear_rigidity", "rotary_inertia_per_length"):
+                if k not in timoshenko:
+                    raise rd.missing(f"{p}.{k}", "a Timoshenko shaft given by section properties needs it")
+        return _build(rd, lambda: Shaft(name, length, v("mass_per_length"), eic, v("bending_rigidity_uncoupled", ei if ei is not None else eic),
+                                        v("torsional_rigidity"), v("polar_inertia_per_length"), **bearings, theory=theory,
+                                        **timoshenko), {("shafts", name): p})  # fmt: skip
     # section properties given next to a round section override it (e.g. a stiffer plane)
     changes = {k: v(k) for k in ("mass_per_length", "bending_rigidity_coupled", "bending_rigidity_uncoupled",
-                                 "torsional_rigidity", "polar_inertia_per_length") if k in t}  # fmt: skip
+                                 "torsional_rigidity", "polar_inertia_per_length") if k in t} | timoshenko  # fmt: skip
     if "bending_rigidity" in t:
         changes.setdefault("bending_rigidity_coupled", v("bending_rigidity"))
         changes.setdefault("bending_rigidity_uncoupled", v("bending_rigidity"))
-    return base.with_(**changes) if changes else base
+    return _build(rd, lambda: base.with_(**changes), {("shafts", name): p}) if changes else base
 
 
 def _bearing(rd: _Reader, raw: Any, where: str) -> Bearing | None:
@@ -568,7 +593,9 @@ def _bearing(rd: _Reader, raw: Any, where: str) -> Bearing | None:
     kc, ku = v("stiffness_coupled", k), v("stiffness_uncoupled", k)
     if kc is None or ku is None:
         raise rd.missing(f"{where}.stiffness", "a flexible bearing needs stiffness (both planes) or stiffness_coupled and _uncoupled")
-    return _build(rd, lambda: Bearing("flexible", ku, kc, v("tilt_stiffness_uncoupled", kt), v("tilt_stiffness_coupled", kt)), {})
+    return _build(
+        rd, lambda: Bearing("flexible", ku, kc, v("tilt_stiffness_uncoupled", kt), v("tilt_stiffness_coupled", kt), v("angle_deg", 0.0)), {}
+    )
 
 
 def _disk(rd: _Reader, t: dict, p: str, name: str, shafts: list[Shaft]) -> Disk:
@@ -605,6 +632,9 @@ def _build(rd: _Reader, make: Callable[[], Any], paths: dict[tuple[str, str], st
         return make()
     except ConfigError:
         raise
+    except ArithmeticError as e:  # overflow in derived section properties of extreme inputs
+        where = next(iter(paths.values()), "<document>")
+        raise rd.fail(where, f"<{type(e).__name__}>", "inputs whose derived properties are finite") from None
     except InputError as e:
         parts = e.field.split(".")
         field = e.field
@@ -665,16 +695,59 @@ def _fmt(value: float, unit: str) -> str:
     raise AssertionError(unit)
 
 
+def _toml(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    return repr(float(value))  # repr round-trips a float exactly
+
+
+def _fields_toml(part: Any, skip: tuple[str, ...] = ()) -> list[str]:
+    """``key = value`` for every dataclass field of a part (None left out): the loader's keys are the field names."""
+    return [f"{f.name} = {_toml(getattr(part, f.name))}" for f in fields(part) if f.name not in skip and getattr(part, f.name) is not None]
+
+
+def _bearing_toml(b: Bearing | None) -> str:
+    if b is None:
+        return '"free"'
+    if b.kind == "rigid":
+        return '"rigid"'
+    return "{ " + ", ".join(_fields_toml(b, skip=("kind",))) + " }"
+
+
+def system_toml(system: DriveSystem, header: str = "") -> str:
+    """A TOML parts file (SI numbers, exact to the last bit) that loads back to ``system``.
+
+    Works for any :class:`DriveSystem`; :func:`preset_template` writes the more readable commented
+    form for the dissertation's presets.
+    """
+    out = [f"# {ln}" if ln else "#" for ln in header.splitlines()]
+    out += ["# All values in SI units (m, kg, N, Pa, rad/s); units may be written as strings, e.g. \"45 mm\".",
+            f"name = {_toml(system.name)}"]  # fmt: skip
+    for s in system.shafts:
+        out += ["", "[[shafts]]", *_fields_toml(s, skip=("left_bearing", "right_bearing"))]
+        out += [f"left_bearing = {_bearing_toml(s.left_bearing)}", f"right_bearing = {_bearing_toml(s.right_bearing)}"]
+    for d in system.disks:
+        out += ["", "[[disks]]", *_fields_toml(d)]
+    for c in system.couplings:
+        out += ["", "[[meshes]]" if isinstance(c, GearMesh) else "[[belts]]", *_fields_toml(c)]
+    return "\n".join(out) + "\n"
+
+
 def preset_template(name: str) -> str:
     """A commented TOML parts file that builds the same drive as preset ``name``."""
     preset = PRESETS[name]
+    if name not in ("spur-ch2", "helical-ch3", "belt-ch4"):
+        head = f"drivedyn system file: preset {name} ({preset.source}).\nEdit freely; check with `drivedyn check FILE`."
+        return system_toml(preset.build(), head)
     tab = preset.table
     p = {k: v[0] for k, v in tab.items()}
     tip = name != "spur-ch2"
 
     def line(key: str, symbol: str) -> str:
         value, unit, what = tab[symbol]
-        return f"{key + ' = ' + _fmt(value, unit):<44}# {symbol}: {what}"
+        return f"{key + ' = ' + _fmt(value, unit):<42}  # {symbol}: {what}"
 
     titles = {
         "spur-ch2": "spur gear pair mid-span on two clamped-clamped shafts (Chapter 2, Table 2.3)",
@@ -689,7 +762,7 @@ def preset_template(name: str) -> str:
         "# 'uncoupled' the other bending plane (u, y).  Tables of an array count from 1 in messages.",
         "",
         f'name = "{name}"',
-        f'{"formulation = " + chr(34) + "inertial" + chr(34):<44}# or "dissertation": rotating-frame equations as printed',
+        f'{"formulation = " + chr(34) + "inertial" + chr(34):<42}  # or "dissertation": rotating-frame equations as printed',
         '# speed = "3000 rpm"                        # shaft-1 speed; or omega = 0.2 (dimensionless)',
         "",
         "# [basis]                                   # basis functions per field and shaft segment",
@@ -707,8 +780,8 @@ def preset_template(name: str) -> str:
             line("youngs_modulus", f"E{i}"),
             line("shear_modulus", f"G{i}"),
             line("density", "rho"),
-            f'{"left_bearing = " + chr(34) + "rigid" + chr(34):<44}# rigid: clamped in bending, free in torsion',
-            f'{"right_bearing = " + chr(34) + ("free" if tip else "rigid") + chr(34):<44}# "free" for a cantilever',
+            f'{"left_bearing = " + chr(34) + "rigid" + chr(34):<42}  # rigid: clamped in bending, free in torsion',
+            f'{"right_bearing = " + chr(34) + ("free" if tip else "rigid") + chr(34):<42}  # "free" for a cantilever',
         ]
     for i in (1, 2):
         pos = '"tip"' if tip else _fmt(p["a" if i == 1 else "b"], "m")
@@ -718,7 +791,7 @@ def preset_template(name: str) -> str:
             "[[disks]]",
             f'name = "{disk_word}{i}"',
             f'shaft = "shaft{i}"',
-            f"{'position = ' + pos:<44}# {where}",
+            f"{'position = ' + pos:<42}  # {where}",
             line("thickness", f"h{i}"),
             line("com_offset", f"hc{i}"),
             line("mass", f"m{i}"),
@@ -735,5 +808,5 @@ def preset_template(name: str) -> str:
         if name == "helical-ch3":
             out += [line("helix_angle_deg", "beta_deg") + " (not stated in the text)", line("tilt_stiffness", "KT")]
         else:
-            out += [f"{'helix_angle_deg = 0':<44}# spur", f"{'tilt_stiffness = 0':<44}# N m/rad"]
+            out += [f"{'helix_angle_deg = 0':<42}  # spur", f"{'tilt_stiffness = 0':<42}  # N m/rad"]
     return "\n".join(out) + "\n"
