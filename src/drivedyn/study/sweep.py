@@ -1,0 +1,523 @@
+"""Parameter sweeps: modes at many parameter values, followed by shape (MAC), with veering.
+
+A sweep rebuilds the drive at each value through a *system factory* — any callable
+``factory(**{param: value}) -> DriveSystem`` — so that it works for presets (``Preset.build``,
+or :func:`preset_factory`, which adds ``lengths_scale``) and for TOML system files alike.
+
+Branches are followed by the MAC of kinetic-energy signatures (:mod:`drivedyn.study.tracking`)
+and *named by their sorted rank at a reference value* (by default the nominal value of the
+parameter when it lies inside the swept range), so that "mode 22" of a K1 sweep is the branch
+that is the nominal drive's mode 22 — the dissertation's usage in §2.5.1.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..analysis import Drive, Modes
+from ..assemble import BasisSizes
+from ..errors import InputError
+from ..model import DriveSystem
+from ..presets import GROUPS, Preset
+from ..scales import dimensionless_groups
+from .tracking import Veering, find_veerings, signature, track
+
+__all__ = [
+    "TABLE_2_4",
+    "SweepResult",
+    "command_factory",
+    "nominal_value",
+    "parse_values",
+    "preset_factory",
+    "sweep",
+    "sweep_command",
+]
+
+# The seven normalised modal strain energies of Table 2.4, in the table's order.
+TABLE_2_4 = (
+    "bending_1_uncoupled",
+    "bending_1_coupled",
+    "bending_2_uncoupled",
+    "bending_2_coupled",
+    "torsion_1",
+    "torsion_2",
+    "mesh",
+)
+
+# Veering thresholds.  A veering is an interior minimum of the gap between two tracked branches
+# that is small but not zero, with the branches' shapes exchanged across it.  Exactly degenerate
+# u/v pairs (gap ~1e-12) are excluded by tracking.find_veerings' zero-gap test; pairs of
+# branches that merely pass close (different shafts, different planes) keep their shapes and
+# are rejected by the exchange test.  The dissertation's 22↔26 veerings in K1 and K8 have a
+# minimum gap of 3–5 % of the frequency, so 8 % leaves room without admitting distant pairs.
+VEERING_MAX_RELATIVE_GAP = 0.15
+VEERING_MIN_EXCHANGE = 0.6
+
+
+@dataclass
+class SweepResult:
+    """Modes of a drive over the values of one parameter.
+
+    ``frequencies[j, k]`` is the k-th *sorted* dimensionless frequency at ``values[j]``;
+    ``labels[j, k]`` the tracked branch it belongs to (branch n = sorted mode n at
+    ``reference``); ``fractions[c][j, k]`` its normalised strain energy in category c;
+    ``energies[c][j, k]`` the absolute strain energy of the mass-normalised mode (½φᵀK_cφ, so
+    that the energies of a mode sum to ω²/2).
+    """
+
+    param: str
+    values: np.ndarray
+    frequencies: np.ndarray
+    frequencies_hz: np.ndarray
+    labels: np.ndarray
+    fractions: dict[str, np.ndarray]
+    energies: dict[str, np.ndarray]
+    veerings: list[Veering]
+    reference: float
+    system: str = ""
+    rigid: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), dtype=bool))
+    # everything that was solved and tracked (count + margin modes): labels and signatures
+    labels_solved: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), dtype=int), repr=False)
+    signatures: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)), repr=False)
+
+    @property
+    def count(self) -> int:
+        return self.frequencies.shape[1]
+
+    def _where(self, label: int) -> tuple[np.ndarray, np.ndarray]:
+        """(point index, sorted column) of a branch at the points where it is in the window."""
+        j, k = np.nonzero(self.labels == label)
+        return j, k
+
+    def branch(self, label: int) -> np.ndarray:
+        """Dimensionless frequencies of tracked branch ``label`` (NaN where outside the window)."""
+        out = np.full(self.values.size, np.nan)
+        j, k = self._where(label)
+        out[j] = self.frequencies[j, k]
+        return out
+
+    def branch_fractions(self, label: int) -> dict[str, np.ndarray]:
+        """Normalised strain energies of a branch, per category (NaN outside the window)."""
+        j, k = self._where(label)
+        out = {}
+        for c, v in self.fractions.items():
+            a = np.full(self.values.size, np.nan)
+            a[j] = v[j, k]
+            out[c] = a
+        return out
+
+    def branch_energies(self, label: int) -> dict[str, np.ndarray]:
+        """Absolute strain energies (mass-normalised mode) of a branch, per category."""
+        j, k = self._where(label)
+        out = {}
+        for c, v in self.energies.items():
+            a = np.full(self.values.size, np.nan)
+            a[j] = v[j, k]
+            out[c] = a
+        return out
+
+    def sorted_rank(self, label: int) -> np.ndarray:
+        """1-based sorted mode number of a branch at each point (0 outside the window)."""
+        out = np.zeros(self.values.size, dtype=int)
+        j, k = self._where(label)
+        out[j] = k + 1
+        return out
+
+    def veerings_between(self, a: int, b: int) -> list[Veering]:
+        return [v for v in self.veerings if set(v.branches) == {a, b}]
+
+    def branch_signature(self, label: int, j: int) -> np.ndarray | None:
+        """Kinetic-energy signature of branch ``label`` at point j (None if it was not solved)."""
+        k = np.flatnonzero(self.labels_solved[j] == label)
+        return self.signatures[j][:, k[0]] if k.size else None
+
+    def exchange_interval(self, veering: Veering, level: float = 0.1) -> tuple[float, float]:
+        """The parameter range over which two veering branches exchange their character.
+
+        With a, b the branches' shapes at the low end of the veering window, branch a at point j
+        has exchanged the fraction e = MAC(a_j, b) / (MAC(a_j, a) + MAC(a_j, b)) of its character
+        (likewise branch b).  The interval runs from the last point below ``level`` before the
+        closest approach to the first point above 1 − ``level`` after it (10 %…90 % by default),
+        the sense in which the dissertation states veering ranges ("as K1 is increased from 1.40
+        to 2.02 the mode 26 becomes a combined torsional-spring mode").
+        """
+        from .tracking import mac_matrix
+
+        a, b = veering.branches
+        x = self.values
+        j0 = int(np.flatnonzero(np.isclose(x, veering.interval[0]))[0])
+        j1 = int(np.flatnonzero(np.isclose(x, veering.interval[1]))[-1])
+        jm = int(np.argmin(np.abs(x - veering.value)))
+        sa, sb = self.branch_signature(a, j0), self.branch_signature(b, j0)
+        e = np.full(x.size, np.nan)
+        for j in range(j0, j1 + 1):
+            parts = []
+            for own, other, lab in ((sa, sb, a), (sb, sa, b)):
+                s = self.branch_signature(lab, j)
+                if s is None:
+                    continue
+                m_own = mac_matrix(s[:, None], own[:, None])[0, 0]
+                m_other = mac_matrix(s[:, None], other[:, None])[0, 0]
+                parts.append(m_other / max(m_own + m_other, 1e-300))
+            if parts:
+                e[j] = np.mean(parts)
+        lo = jm
+        while lo > j0 and not e[lo] < level:
+            lo -= 1
+        hi = jm
+        while hi < j1 and not e[hi] > 1 - level:
+            hi += 1
+        return float(x[lo]), float(x[hi])
+
+    def to_dict(self) -> dict:
+        """The ``sweep --json`` object: per value, the modes in sorted order with their tracked label."""
+        cats = list(self.fractions)
+        modes = []
+        for j in range(self.values.size):
+            row = []
+            for k in range(self.count):
+                d = {
+                    "index": k + 1,
+                    "frequency_dimensionless": float(self.frequencies[j, k]),
+                    "frequency_hz": float(self.frequencies_hz[j, k]),
+                    "energy_fractions": {c: float(self.fractions[c][j, k]) for c in cats},
+                    "tracked_index": int(self.labels[j, k]),
+                }
+                if self.rigid.size and self.rigid[j, k]:
+                    d["rigid_body"] = True
+                row.append(d)
+            modes.append(row)
+        return {
+            "system": self.system,
+            "param": self.param,
+            "values": [float(v) for v in self.values],
+            "reference": float(self.reference),
+            "modes": modes,
+            "veerings": [v.to_dict() for v in self.veerings],
+        }
+
+
+# ------------------------------------------------------------------------------------------------
+# factories and nominal values
+# ------------------------------------------------------------------------------------------------
+LENGTHS_SCALE = "lengths_scale"
+
+
+def preset_factory(preset: Preset, **fixed: float) -> Callable[..., DriveSystem]:
+    """A system factory for a preset, with ``fixed`` overrides applied at every point.
+
+    Besides the preset's symbols (SI) and K1…K8 it accepts ``lengths_scale`` s: both shaft
+    lengths become s·L and each mid-span disk keeps its centre at the same *relative* station
+    (centre s·(a + h/2), thickness unchanged) — the gears stay mid-span as in Fig. 2.11.
+    """
+
+    def build(**over: float) -> DriveSystem:
+        p = {**fixed, **over}
+        if LENGTHS_SCALE in p:
+            s = p.pop(LENGTHS_SCALE)
+            if not (isinstance(s, (int, float)) and math.isfinite(s) and s > 0):
+                raise InputError(LENGTHS_SCALE, s, "a finite number > 0")
+            base = preset.parameters(p)
+            for key in ("L1", "L2"):
+                p[key] = s * base[key]
+            for pos, h in (("a", "h1"), ("b", "h2")):
+                if pos in base:  # mid-span disks (tip disks follow the shaft end by themselves)
+                    p[pos] = s * (base[pos] + base[h] / 2) - base[h] / 2
+        return preset.build(**p)
+
+    build.preset = preset  # type: ignore[attr-defined]  # lets nominal_value find the table
+    build.fixed = dict(fixed)  # type: ignore[attr-defined]
+    return build
+
+
+def nominal_value(system_factory: Callable[..., DriveSystem], param: str) -> float | None:
+    """The parameter's value in the factory's nominal system, when it can be known.
+
+    Works for :func:`preset_factory` factories and bound ``Preset.build`` methods (table
+    symbols), and for any factory for K1…K8 (computed from the nominal system) and
+    ``lengths_scale`` (1).
+    """
+    if param == LENGTHS_SCALE:
+        return 1.0
+    preset = getattr(system_factory, "preset", None) or getattr(system_factory, "__self__", None)
+    fixed = getattr(system_factory, "fixed", {})
+    if param in fixed:
+        return float(fixed[param])
+    if param in GROUPS:
+        try:
+            return float(dimensionless_groups(system_factory())[param])
+        except (KeyError, InputError, TypeError):
+            return None
+    if isinstance(preset, Preset) and param in preset.table:
+        return float(preset.table[param][0])
+    return None
+
+
+# ------------------------------------------------------------------------------------------------
+# the sweep
+# ------------------------------------------------------------------------------------------------
+def _progress(n: int, label: str, enabled: bool):
+    """A click progress bar on stderr (a no-op context when disabled)."""
+    import contextlib
+
+    import click
+
+    if not enabled:
+        return contextlib.nullcontext(None)
+    return click.progressbar(length=n, label=label, file=sys.stderr, show_pos=True)
+
+
+def sweep(
+    system_factory: Callable[..., DriveSystem],
+    param: str,
+    values: Sequence[float] | np.ndarray,
+    count: int = 30,
+    basis: BasisSizes | None = None,
+    formulation: str = "inertial",
+    speed: float = 0.0,
+    progress: bool = True,
+    reference: float | None = None,
+    margin: int | None = None,
+    max_relative_gap: float = VEERING_MAX_RELATIVE_GAP,
+    min_exchange: float = VEERING_MIN_EXCHANGE,
+) -> SweepResult:
+    """Modes of ``system_factory(**{param: v})`` for each v in ``values``, tracked by MAC.
+
+    Parameters
+    ----------
+    system_factory:
+        Builds the drive for one value, e.g. ``preset_factory(PRESETS["spur-ch2"])``.
+    param:
+        Keyword passed to the factory (a preset symbol in SI, K1…K8, ``lengths_scale``, …).
+    values:
+        At least two finite parameter values, in the order the sweep walks them.
+    count:
+        Number of modes reported per value (rigid-body mode included, as mode 1).
+    margin:
+        Extra modes solved and tracked above ``count`` so that branches near the top of the
+        window are not lost or confused (default max(8, count // 3)).
+    reference:
+        Parameter value at which branches are named by their sorted rank; default the nominal
+        value (:func:`nominal_value`) if inside the range, else the first value.
+    max_relative_gap, min_exchange:
+        Veering thresholds (see :func:`drivedyn.study.tracking.find_veerings`).
+    """
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+        raise InputError("count", count, "an integer >= 1")
+    try:
+        x = np.asarray(values, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise InputError("values", values, "a list of numbers") from None
+    if x.size < 2:
+        raise InputError("values", list(x), "at least two values")
+    if not np.all(np.isfinite(x)):
+        raise InputError("values", list(x), "finite numbers")
+    margin = max(8, int(count) // 3) if margin is None else int(margin)
+    solve = int(count) + margin
+
+    freqs, sigs, fr_rows, en_rows, rigid_rows, hz_rows = [], [], [], [], [], []
+    name = ""
+    with _progress(x.size, f"sweep {param}", progress) as bar:
+        for v in x:
+            system = system_factory(**{param: float(v)})
+            drive = Drive(system, basis, formulation)
+            n = min(solve, drive.dof + drive.red.rigid_count)
+            if n < count:
+                raise InputError("count", count, f"<= {n} for this basis (increase the basis sizes)")
+            modes: Modes = drive.modes(n, speed)
+            name = system.name
+            freqs.append(modes.frequencies_dimensionless)
+            hz_rows.append(modes.frequencies_hz)
+            sigs.append(signature(modes))
+            fr_rows.append(modes.energy_fractions())
+            en_rows.append({c: np.abs(e) for c, e in modes.energies.items()})
+            rigid_rows.append(modes.rigid)
+            if bar is not None:
+                bar.update(1)
+    n = min(f.size for f in freqs)  # the same at every point unless the basis size changed
+    F = np.array([f[:n] for f in freqs])
+    sigs = [s[:, :n] for s in sigs]
+    raw = track(sigs, F)
+
+    # name the branches by their sorted rank at the reference point
+    if reference is None:
+        nom = nominal_value(system_factory, param)
+        inside = nom is not None and x.min() <= nom <= x.max()
+        reference = nom if inside else float(x[0])
+    jr = int(np.argmin(np.abs(x - reference)))
+    rename = np.zeros(raw.max() + 1, dtype=int)
+    rename[raw[jr]] = np.arange(1, n + 1)
+    labels = rename[raw]
+
+    veerings = _clean_veerings(find_veerings(x, F, labels, sigs, max_relative_gap, min_exchange), x, F, labels, count)
+
+    cats = list(fr_rows[0])
+    return SweepResult(
+        param=param,
+        values=x,
+        frequencies=F[:, :count],
+        frequencies_hz=np.array([h[:count] for h in hz_rows]),
+        labels=labels[:, :count],
+        fractions={c: np.array([r[c][:count] for r in fr_rows]) for c in cats},
+        energies={c: np.array([r[c][:count] for r in en_rows]) for c in cats},
+        veerings=veerings,
+        reference=float(x[jr]),
+        system=name,
+        rigid=np.array([r[:count] for r in rigid_rows]),
+        labels_solved=labels,
+        signatures=np.stack(sigs),
+    )
+
+
+def _clean_veerings(found: list[Veering], x: np.ndarray, F: np.ndarray, labels: np.ndarray, count: int) -> list[Veering]:
+    """Drop spurious veerings and duplicates.
+
+    Kept: pairs of branches inside the reported window somewhere, whose gap at least doubles
+    from its minimum within the sweep (a nearly degenerate pair whose shapes rotate within the
+    pair stays close throughout and shows no approach), one veering per pair and region (the
+    smallest gap; shallow gap minima from round-off inside its window are the same veering).
+    """
+    seen = set(np.unique(labels[:, :count]).tolist())
+    order = np.argsort(labels, axis=1)
+    branch_f = np.take_along_axis(F, order, axis=1)  # column m = branch m + 1
+    kept: list[Veering] = []
+    for v in sorted(found, key=lambda v: v.gap):
+        a, b = v.branches
+        if not {a, b} <= seen:
+            continue
+        gap = np.abs(branch_f[:, a - 1] - branch_f[:, b - 1])
+        if gap.max() < 2 * v.gap:
+            continue
+        if any(set(k.branches) == {a, b} and k.interval[0] <= v.value <= k.interval[1] for k in kept):
+            continue
+        kept.append(v)
+    return sorted(kept, key=lambda v: (v.value, v.branches))
+
+
+# ------------------------------------------------------------------------------------------------
+# command line (registered in drivedyn.cli.LAZY_COMMANDS; options and SYSTEM handling from there)
+# ------------------------------------------------------------------------------------------------
+def parse_values(text: str) -> np.ndarray:
+    """``START:STOP:N`` (N ≥ 2 evenly spaced values, finite START < STOP) or a comma list of ≥ 2 numbers."""
+    from ..cli import parse_range
+
+    vals = np.asarray(parse_range(text, "--values", minimum=None), dtype=float)
+    if vals.size < 2:
+        raise InputError("--values", text, "START:STOP:N with N >= 2, or at least two comma-separated values")
+    if ":" in text and not vals[0] < vals[-1]:
+        raise InputError("--values", text, "START:STOP:N with START < STOP")
+    return vals
+
+
+def command_factory(
+    system: str, sets: Sequence[str], param: str, formulation=None, bending=None, torsion=None, omega=None, rpm=None
+):
+    """(factory, first Setup) for the sweep command: SYSTEM and options as every drivedyn command reads them."""
+    from ..cli import ALIASES, parse_sets, resolve_setup
+    from ..config import preset_overrides
+    from ..presets import PRESETS
+
+    sets = tuple(sets)
+    name = ALIASES.get(system, system)
+    if name in PRESETS and param != LENGTHS_SCALE and param not in PRESETS[name].symbols:
+        import difflib
+
+        hint = difflib.get_close_matches(param, PRESETS[name].symbols, n=1)
+        rule = f"one of the {PRESETS[name].source} symbols, K1..K8 or lengths_scale" + (
+            f" (did you mean {hint[0]!r}?)" if hint else ""
+        )
+        raise InputError("--param", param, rule)
+    if param == LENGTHS_SCALE:
+        name = ALIASES.get(system, system)
+        if name not in PRESETS:
+            raise InputError("--param", param, "a key of the system file (lengths_scale works with presets only)")
+        preset = PRESETS[name]
+        factory = preset_factory(preset, **preset_overrides(preset, parse_sets(sets)))
+        setup = resolve_setup(system, sets, formulation, bending, torsion, omega, rpm)
+        return factory, setup
+
+    def factory(**kw: float) -> DriveSystem:
+        extra = tuple(f"{k}={float(v)!r}" for k, v in kw.items())
+        return resolve_setup(system, sets + extra, formulation, bending, torsion, omega, rpm).system
+
+    if name in PRESETS:  # lets nominal_value() name the branches at the preset's nominal value
+        factory.preset = PRESETS[name]  # type: ignore[attr-defined]
+        factory.fixed = {k: v for k, v in parse_sets(sets).items() if isinstance(v, float)}  # type: ignore[attr-defined]
+    return factory, resolve_setup(system, sets, formulation, bending, torsion, omega, rpm)
+
+
+def _make_command():
+    import click
+
+    @click.command("sweep")
+    @click.argument("system", metavar="SYSTEM")
+    @click.option("--param", required=True, help="Parameter to sweep: a preset symbol (SI), K1..K8 or lengths_scale; "
+                  "for a parts file a key path such as shafts[1].length.")  # fmt: skip
+    @click.option(
+        "--values", "values_text", required=True, metavar="START:STOP:N", help="N evenly spaced values (or a comma list)."
+    )
+    @click.option("--count", type=click.IntRange(min=1), default=30, show_default=True, help="Modes reported per value.")
+    @click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout.")
+    @click.option(
+        "--plot", "plot_file", default=None, metavar="FILE", help="Write a frequency-vs-parameter figure (.png/.pdf/.svg)."
+    )
+    @click.option(
+        "--set", "sets", multiple=True, metavar="NAME=VALUE", help="Override a symbol (SI, or with units) at every point."
+    )
+    @click.option("--formulation", type=click.Choice(["inertial", "dissertation"]), default=None, help="Model formulation.")
+    @click.option("--bending", type=click.IntRange(1, 60), default=None, help="Bending basis functions per segment.")
+    @click.option("--torsion", type=click.IntRange(1, 60), default=None, help="Torsion basis functions per segment.")
+    @click.option("--omega", type=float, default=None, help="Dimensionless speed Ω of shaft 1.")
+    @click.option("--rpm", type=float, default=None, help="Speed of shaft 1 in rpm (converted at the first value).")
+    @click.option("--quiet", is_flag=True, help="No progress bar on stderr.")
+    def sweep_command(
+        system, param, values_text, count, as_json, plot_file, sets, formulation, bending, torsion, omega, rpm, quiet
+    ):
+        """Follow the modes of SYSTEM (preset or TOML file) over a parameter range, by shape (MAC).
+
+        Branches are named by their sorted rank at the nominal value of the parameter (or the
+        first value when the nominal lies outside the range); veerings are listed.
+        """
+        from ..cli import _check_plot_path, echo_json
+
+        values = parse_values(values_text)
+        _check_plot_path(plot_file)
+        factory, setup = command_factory(system, sets, param, formulation, bending, torsion, omega, rpm)
+        factory(**{param: float(values[0])})  # an unknown --param fails here, before the sweep
+        res = sweep(factory, param, values, count, setup.basis, setup.formulation, setup.speed_dimensionless, progress=not quiet)
+        res.system = setup.label
+        if plot_file:
+            from ..plot.sweep import plot_frequencies
+
+            plot_frequencies(res, path=plot_file, title=f"{setup.label}: modes vs {param}")
+        if as_json:
+            echo_json(res.to_dict())
+            return
+        click.echo(f"{res.system}: {count} modes over {param} = {values[0]:g} … {values[-1]:g} ({values.size} values); "
+                   f"branches named by sorted rank at {param} = {res.reference:g}")  # fmt: skip
+        click.echo(f"{param:>12} " + " ".join(f"{k:>9d}" for k in range(1, count + 1)))
+        for j, v in enumerate(res.values):
+            click.echo(f"{v:>12.6g} " + " ".join(f"{f:>9.3f}" for f in res.frequencies[j]))
+        click.echo("tracked branch of each sorted mode:")
+        for j, v in enumerate(res.values):
+            click.echo(f"{v:>12.6g} " + " ".join(f"{lab:>9d}" for lab in res.labels[j]))
+        if res.veerings:
+            click.echo("veerings (tracked branches):")
+            for vr in res.veerings:
+                lo, hi = res.exchange_interval(vr)
+                click.echo(f"  {vr.branches[0]}↔{vr.branches[1]}: closest at {param} = {vr.value:g} (gap {vr.gap:.4g}, "
+                           f"{100 * vr.relative_gap:.2f} %), character exchange over {lo:g} … {hi:g}")  # fmt: skip
+        else:
+            click.echo("no veerings found")
+        if plot_file:
+            click.echo(f"figure written to {plot_file}")
+
+    return sweep_command
+
+
+sweep_command = _make_command()
