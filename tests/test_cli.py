@@ -178,6 +178,17 @@ def test_response_amplitude_units_and_linearity():
     np.testing.assert_allclose(si, 1.25e-3 * np.array(one), rtol=1e-10)
 
 
+def test_response_chooses_the_mesh():
+    base = ["response", "gear-train-2stage", "--frequencies", "1:40:5", "--damping", "0.02"]
+    drive = dd.Drive(dd.get_preset("gear-train-2stage").build())
+    names = [c.name for c in drive.system.couplings]
+    for name in names:
+        doc = run_json(*base, "--mesh", name)
+        ref = drive.response(dd.STE(name), np.linspace(1, 40, 5), 0.02)
+        np.testing.assert_allclose(doc["outputs"][f"mesh_deflection_{name}"]["amplitude"], np.abs(ref.outputs[f"mesh_deflection_{name}"]), rtol=1e-10)
+    assert run_json(*base)["excitation"][0]["mesh"] == names[0]
+
+
 def test_response_modes_subset_and_belt_force():
     doc = run_json("response", "spur-ch2", "--frequencies", "170:230:5", "--damping", "0.04", "--modes", "20,22,26")
     assert doc["modes_used"] == [20, 22, 26]

@@ -102,6 +102,8 @@ BELT = ["response", "belt-ch4", "--frequencies", "0:0.5:5", "--damping", "0.04"]
         ([*BELT, "--force", "plane=diagonal"], ["--force plane", "coupled"]),
         ([*BELT, "--force", "shat=1"], ["--force shat", "did you mean 'shaft'"]),
         ([*BELT, "--force", "shaft"], ["--force", "KEY=VALUE"]),
+        ([*RESPONSE, "--mesh", "msh"], ["--mesh", "did you mean 'mesh'"]),
+        ([*BELT, "--mesh", "mesh"], ["--mesh", "gear meshes []"]),
     ],
 )
 def test_response_errors(args, fragments):

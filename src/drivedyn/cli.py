@@ -31,10 +31,10 @@ __all__ = ["LAZY_COMMANDS", "Setup", "echo_json", "main", "parse_range", "parse_
 
 #: command name -> "module:attribute" of a click command, imported on first use
 LAZY_COMMANDS: dict[str, str] = {
-    "sweep": "drivedyn.study.cli:sweep",
-    "campbell": "drivedyn.study.cli:campbell",
-    "reproduce": "drivedyn.study.cli:reproduce",
-    "report": "drivedyn.study.cli:report",
+    "sweep": "drivedyn.study.sweep:sweep_command",
+    "campbell": "drivedyn.study.campbell:campbell_command",
+    "reproduce": "drivedyn.reproduce:reproduce_command",
+    "report": "drivedyn.report:report_command",
 }
 
 ALIASES = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}
@@ -430,10 +430,11 @@ def _response_table(setup: Setup, resp, hz) -> str:
 @click.option("--amplitude", default="1", show_default=True, metavar="E0",
               help="STE amplitude in units of L1 or force amplitude in units of E1·Isy1/L1² (the dissertation's E0); "
                    "or with units: '1 um' (STE), '10 N' (force).")  # fmt: skip
+@click.option("--mesh", "mesh_name", default=None, metavar="NAME", help="The gear mesh whose STE excites the drive (default: the first).")
 @click.option("--modes", "mode_list", default=None, metavar="LIST", help="Modal superposition over these modes only, e.g. 20,22,26.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
 @click.option("--plot", type=str, default=None, metavar="FILE", help="Write a figure of the amplitudes in dB (.png/.pdf/.svg).")
-def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, ...], amplitude: str,
+def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, ...], amplitude: str, mesh_name: str | None,
              mode_list: str | None, as_json: bool, plot: str | None) -> None:  # fmt: skip
     """Forced response: loaded STE for gear meshes, a harmonic shaft force for belts (or with --force)."""
     from .analysis import STE
@@ -444,7 +445,17 @@ def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, 
         raise InputError("--damping", damping, "a damping ratio within (0, 1)")
     modes_used = _parse_modes(mode_list)
     _check_plot_path(plot)
-    mesh = next((c for c in setup.system.couplings if isinstance(c, GearMesh)), None)
+    meshes = [c for c in setup.system.couplings if isinstance(c, GearMesh)]
+    mesh = meshes[0] if meshes else None
+    if mesh_name is not None:
+        import difflib
+
+        names = [m.name for m in meshes]
+        if forces or mesh_name not in names:
+            hint = difflib.get_close_matches(mesh_name, names, n=1)
+            rule = "given without --force" if forces else f"one of the gear meshes {names}" + (f" (did you mean {hint[0]!r}?)" if hint else "")
+            raise InputError("--mesh", mesh_name, rule)
+        mesh = meshes[names.index(mesh_name)]
     use_ste = not forces and mesh is not None
     e0 = _amplitude(amplitude, setup, "m" if use_ste else "N")
     if use_ste:
