@@ -1,0 +1,186 @@
+"""Parameter sweeps: MAC tracking through crossings, veering detection, JSON schema, command line.
+
+Independent checks: the pure shaft-1 torsion mode has the closed form ω = (π/2)·sqrt(K1/K3)/a
+(both shaft-1 segments have length a, so the quarter-wave twists of the two segments meet at the
+disk), computed here from Table 2.3 by hand; a pure bending mode of shaft 2 does not depend on K1
+at all.  A sweep that followed sorted ranks would put the torsion frequency on the wrong label
+after the crossing.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from drivedyn import PRESETS, InputError
+from drivedyn.cli import main
+from drivedyn.study.sweep import TABLE_2_4, nominal_value, preset_factory, sweep
+
+SPUR = PRESETS["spur-ch2"]
+
+# Table 2.3 by hand: K3 = ρJ1/(ρA1·L1²) = d1²/(8·L1²); a = 0.38/0.8 (dimensionless)
+K3_HAND = 0.045**2 / (8 * 0.8**2)
+A_HAND = 0.38 / 0.8
+
+
+def torsion_closed_form(k1):
+    return (math.pi / 2) * np.sqrt(np.asarray(k1) / K3_HAND) / A_HAND
+
+
+@pytest.fixture(scope="module")
+def k1_sweep():
+    # K1 from 0.9 to 2.1: mode 21 (pure shaft-1 torsion) crosses the pure shaft-2 bending
+    # modes 23, 24, 25, and modes 22 and 26 veer (dissertation: K1 1.40 → 2.02)
+    return sweep(preset_factory(SPUR), "K1", np.linspace(0.9, 2.1, 31), count=30, progress=False)
+
+
+def test_branches_are_named_at_the_nominal_value(k1_sweep):
+    assert nominal_value(preset_factory(SPUR), "K1") == pytest.approx(1.36)
+    j = int(np.argmin(abs(k1_sweep.values - 1.36)))
+    assert k1_sweep.reference == k1_sweep.values[j]
+    np.testing.assert_array_equal(k1_sweep.labels[j], np.arange(1, 31))
+
+
+def test_tracking_follows_a_torsion_mode_through_bending_modes(k1_sweep):
+    r = k1_sweep
+    w21 = r.branch(21)
+    # the tracked branch is the closed-form torsion mode everywhere, on both sides of the crossings
+    np.testing.assert_allclose(w21, torsion_closed_form(r.values), rtol=1e-8)
+    assert np.nanmin(r.branch_fractions(21)["torsion_1"]) > 1 - 1e-9
+    # branch 23 is pure uncoupled-plane bending of shaft 2: constant and unaffected by K1
+    w23 = r.branch(23)
+    assert np.nanmax(w23) - np.nanmin(w23) < 1e-8 * w23[0]
+    assert np.nanmin(r.branch_fractions(23)["bending_2_uncoupled"]) > 1 - 1e-9
+    # ...and the two swap sorted ranks: torsion below the bending mode at the start, above at the end
+    rank21, rank23 = r.sorted_rank(21), r.sorted_rank(23)
+    assert rank21[0] < rank23[0] and rank21[-1] > rank23[-1]
+    # following sorted rank 21 instead would leave the torsion curve after the crossing
+    assert abs(r.frequencies[-1, 20] - torsion_closed_form(r.values[-1])) > 5.0
+    # no veering is reported at a true crossing of uncoupled modes
+    assert not r.veerings_between(21, 23)
+
+
+def test_veering_22_26_in_k1(k1_sweep):
+    found = k1_sweep.veerings_between(22, 26)
+    assert len(found) == 1
+    v = found[0]
+    assert 1.40 <= v.value <= 2.02  # closest approach inside the dissertation's range
+    assert 0 < v.relative_gap < 0.1
+    lo, hi = k1_sweep.exchange_interval(v)
+    assert lo < 2.0 and hi > 1.4  # the exchange overlaps 1.4–2.0
+    # character exchange as described: 26 flexural → torsional, 22 torsional → flexural
+    f26, f22 = k1_sweep.branch_fractions(26), k1_sweep.branch_fractions(22)
+    j0, j1 = int(np.argmin(abs(k1_sweep.values - 1.4))), int(np.argmin(abs(k1_sweep.values - 2.0)))
+    assert f26["torsion_1"][j0] < 0.2 and f26["torsion_1"][j1] > 0.8
+    assert f22["bending_2_coupled"][j0] < 0.3 and f22["bending_2_coupled"][j1] > 0.8
+
+
+def test_no_veering_between_degenerate_pairs(k1_sweep):
+    # antisymmetric bending modes come in exactly degenerate u/v pairs (mid-span disks)
+    r = k1_sweep
+    pairs = [(k, k + 1) for k in range(2, 30) if abs(r.branch(k)[0] - r.branch(k + 1)[0]) < 1e-7 * r.branch(k)[0]]
+    assert pairs, "the nominal drive has degenerate pairs"
+    for a, b in pairs:
+        assert not r.veerings_between(a, b)
+    for v in r.veerings:
+        assert v.gap > 1e-6 * v.value
+
+
+def test_sweep_through_an_exact_degeneracy_keeps_planes_apart():
+    # K8 stiffens the coupled plane of shaft 2 only: the v-plane antisymmetric mode crosses its
+    # u-plane partner exactly at the nominal K8 = K7 = 1.4 (a point of the grid)
+    r = sweep(preset_factory(SPUR), "K8", np.linspace(1.2, 1.6, 11), count=30, progress=False)
+    for b in range(2, 31):
+        fr = r.branch_fractions(b)
+        ends = [0, -1]
+        for c in ("bending_2_uncoupled", "bending_2_coupled"):
+            # a branch that is pure one plane before the crossing is pure the same plane after it
+            if fr[c][0] > 0.999:
+                assert fr[c][-1] > 0.999, (b, c, [fr[c][e] for e in ends])
+    assert not any(set(v.branches) in ({24, 25}, {23, 24}) and v.relative_gap < 1e-3 for v in r.veerings)
+
+
+def test_lengths_scale_keeps_gears_mid_span():
+    f = preset_factory(SPUR)
+    s = f(lengths_scale=0.5)
+    sh1, sh2 = s.shafts
+    g1, g2 = s.disk("gear1"), s.disk("gear2")
+    assert sh1.length == pytest.approx(0.4) and sh2.length == pytest.approx(0.5)
+    assert g1.position + g1.thickness / 2 == pytest.approx(sh1.length / 2)
+    assert g2.position + g2.thickness / 2 == pytest.approx(sh2.length / 2)
+    assert g1.thickness == pytest.approx(0.04)
+
+
+def test_sweep_json_schema():
+    r = sweep(preset_factory(SPUR), "km", [40.0, 47.0, 55.0], count=6, progress=False)
+    d = json.loads(json.dumps(r.to_dict(), allow_nan=False))
+    assert d["param"] == "km"
+    assert d["values"] == [40.0, 47.0, 55.0]
+    assert len(d["modes"]) == 3
+    for row in d["modes"]:
+        assert [m["index"] for m in row] == list(range(1, 7))
+        freqs = [m["frequency_dimensionless"] for m in row]
+        assert freqs == sorted(freqs)
+        for m in row:
+            assert set(m) >= {"index", "frequency_dimensionless", "frequency_hz", "energy_fractions", "tracked_index"}
+            assert isinstance(m["tracked_index"], int)
+            assert set(m["energy_fractions"]) == set(TABLE_2_4)
+        assert sorted(m["tracked_index"] for m in row) == sorted({m["tracked_index"] for m in row})
+    # at the nominal km the tracked labels are the sorted ranks
+    assert [m["tracked_index"] for m in d["modes"][1]] == list(range(1, 7))
+    assert isinstance(d["veerings"], list)
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"values": [1.0]}, "values"),
+        ({"values": [40.0, float("nan")]}, "values"),
+        ({"values": [40.0, 50.0], "count": 0}, "count"),
+    ],
+)
+def test_sweep_rejects_bad_input(kwargs, field):
+    with pytest.raises(InputError) as e:
+        sweep(preset_factory(SPUR), "km", progress=False, **kwargs)
+    assert e.value.field == field
+
+
+def test_sweep_command_json_and_plot(tmp_path):
+    png = tmp_path / "sweep.png"
+    res = CliRunner().invoke(
+        main,
+        ["sweep", "spur-ch2", "--param", "km", "--values", "40:55:3", "--count", "5", "--json", "--plot", str(png), "--quiet"],
+    )
+    assert res.exit_code == 0, res.output
+    d = json.loads(res.stdout)
+    assert d["param"] == "km" and len(d["values"]) == 3 and len(d["modes"][0]) == 5
+    assert png.stat().st_size > 1000
+
+
+@pytest.mark.parametrize(
+    "values, word",
+    [
+        ("40:50:1", "N >= 2"),
+        ("nan:50:3", "finite"),
+        ("50:40:3", "START:STOP:N"),
+        ("40:50", "START:STOP:N"),
+        ("40:50:x", "integer"),
+    ],
+)
+def test_sweep_command_bad_values(values, word):
+    res = CliRunner().invoke(main, ["sweep", "spur-ch2", "--param", "km", "--values", values, "--count", "3", "--quiet"])
+    assert res.exit_code == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "--values" in lines[0] and word in lines[0]
+    assert "Traceback" not in res.output
+
+
+def test_sweep_command_unknown_param():
+    res = CliRunner().invoke(main, ["sweep", "spur-ch2", "--param", "kmm", "--values", "40:50:3", "--quiet"])
+    assert res.exit_code == 2
+    line = res.stderr.strip()
+    assert "\n" not in line and "--param" in line and "'km'" in line
