@@ -58,6 +58,8 @@ def assert_input_error(result, *fragments: str) -> str:
         (["modes", "spur-ch2", "--set", "E1=-5"], ["--set E1", "> 0"]),
         (["modes", "spur-ch2", "--set", "K8=-1"], ["--set K8", "> 0"]),
         (["modes", "belt-ch4", "--set", "kb=-1"], ["--set kb", ">= 0"]),
+        (["modes", "spur-ch2", "--set", "L1=1e40"], ["--set L1", "magnitude"]),
+        (["modes", "spur-ch2", "--set", "km=1e29"], ["dimensionless km", "too extreme"]),
         (["modes", "spur-ch2", "--bending", "0"], ["--bending"]),
         (["modes", "spur-ch2", "--formulation", "rotating"], ["--formulation"]),
         (["modes", "spur-ch2", "--no-such-option"], ["--no-such-option"]),
@@ -188,3 +190,36 @@ def test_installed_entry_point_reports_one_line():
     assert proc.stdout == ""
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     assert "--set a" in proc.stderr
+
+
+# -- fuzz: random option values give a result or one input-error line, never a traceback or a NaN --------
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+_texts = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.integers(-5, 200).map(str),
+    st.sampled_from(["", "nan", "-inf", "1e400", "3 mm", "2 kg", "0x10", "1,2", "=", "1e-320", "  7 "]),
+    st.text(max_size=6),
+)
+_names = st.sampled_from(["km", "kb", "a", "L1", "d2", "m1", "Icy2", "E1", "beta_deg", "K1", "K8", "KT", "C", "zz", ""])
+_option = st.one_of(
+    st.tuples(st.just("--set"), st.builds(lambda n, v: f"{n}={v}", _names, _texts)),
+    st.tuples(st.sampled_from(["--omega", "--rpm", "--count", "--bending", "--torsion", "--formulation"]), _texts),
+)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(system=st.sampled_from(["spur-ch2", "helical-ch3", "belt-ch4"]), options=st.lists(_option, max_size=3))
+def test_fuzz_modes_arguments(system, options):
+    args = ["modes", system, "--bending", "6", "--torsion", "4", "--count", "4"]
+    for opt, value in options:
+        args += [opt, value]
+    result = run(*args, "--json")
+    if result.exit_code == 0:
+        doc = __import__("json").loads(result.stdout)  # valid JSON: no NaN or infinity slipped out
+        assert all(m["frequency_dimensionless"] >= 0 for m in doc["modes"])
+        return
+    assert result.exit_code == 2, (args, result.exit_code, result.exception)
+    assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
+    assert "Out of range float" not in result.stderr, "a NaN result reported as an input error"

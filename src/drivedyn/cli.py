@@ -154,7 +154,7 @@ def resolve_setup(
 ) -> Setup:
     """Turn the SYSTEM argument and the common options into a :class:`Setup` (validated, not solved)."""
     from .assemble import BasisSizes
-    from .config import build_preset, load_system_file, preset_overrides
+    from .config import build_preset, check_conditioning, load_system_file, preset_overrides
     from .presets import PRESETS, get_preset
 
     overrides = parse_sets(sets)
@@ -174,6 +174,7 @@ def resolve_setup(
     else:
         get_preset(system)  # raises with a did-you-mean hint
         raise AssertionError
+    check_conditioning(drive_system)
     base = file_basis or BasisSizes()
     basis = BasisSizes(bending if bending is not None else base.bending, torsion if torsion is not None else base.torsion, base.family)
     setup = Setup(label, drive_system, formulation or file_form or "inertial", basis)

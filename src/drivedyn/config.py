@@ -61,6 +61,7 @@ __all__ = [
     "ConfigError",
     "SystemFile",
     "build_preset",
+    "check_conditioning",
     "load_system_file",
     "parse_system_file",
     "preset_overrides",
@@ -420,7 +421,12 @@ def preset_overrides(preset: Preset, values: dict[str, Any], where: Callable[[st
             x = quantity(raw, unit)
         except ValueError as e:
             raise (InputError(where(k), raw, str(e)) if fail is None else fail(where(k), raw, str(e))) from None
-        rule = "a finite number" if not math.isfinite(x) else "> 0" if k in GROUPS and x <= 0 else None
+        rule = (
+            "a finite number" if not math.isfinite(x)
+            else f"of a physical magnitude (|value| <= {_MAX_MAGNITUDE:g} in SI units)" if abs(x) > _MAX_MAGNITUDE
+            else "> 0" if k in GROUPS and x <= 0
+            else None
+        )  # fmt: skip
         if rule:
             raise InputError(where(k), raw, rule) if fail is None else fail(where(k), raw, rule)
         out[k] = x
@@ -460,6 +466,9 @@ def build_preset(preset: Preset, overrides: dict[str, float], where: Callable[[s
     """``preset.build(**overrides)`` with model errors named by the preset symbol the user set."""
     try:
         return preset.build(**overrides)
+    except ArithmeticError as e:  # overflow in derived properties of extreme (but finite) inputs
+        names = ", ".join(where(k) for k in overrides) or preset.name
+        raise ConfigError(names, None, "finite derived properties", f"{source or preset.name}: {names}: inputs too extreme ({e})") from None
     except InputError as e:
         sym = preset_symbol(preset.name, e.field)
         unit = preset.table[sym][1] if sym in preset.table else _UNIT_OF_ATTR.get(e.field.rsplit(".", 1)[-1], "")
@@ -467,6 +476,24 @@ def build_preset(preset: Preset, overrides: dict[str, float], where: Callable[[s
         value = f"{e.value:g} {unit}".rstrip() if isinstance(e.value, float) else repr(e.value)
         prefix = f"{source}: " if source else f"{preset.name}: "
         raise ConfigError(field, e.value, e.rule, f"{prefix}{field}: must be {e.rule}, got {value}") from None
+
+
+CONDITIONING_RANGE = (1e-15, 1e15)
+
+
+def check_conditioning(system: DriveSystem) -> None:
+    """Refuse drives whose dimensionless groups (eq. 2.1 scales) leave ``CONDITIONING_RANGE``.
+
+    Inputs that are each finite can still combine into a group such as km = 1e31 that no
+    double-precision eigen-solver can take; naming the group beats a linear-algebra failure.
+    """
+    from .scales import dimensionless_groups
+
+    lo, hi = CONDITIONING_RANGE
+    for name, value in dimensionless_groups(system).items():
+        if not math.isfinite(value) or (value != 0 and not lo <= abs(value) <= hi):
+            raise InputError(f"{system.name}: dimensionless {name}", value,
+                             f"within [{lo:g}, {hi:g}] (relative to shaft 1's scales; the inputs are too extreme to solve)")  # fmt: skip
 
 
 def _load_preset(rd: _Reader, doc: dict, cli_overrides: dict[str, Any]) -> SystemFile:
