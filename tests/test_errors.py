@@ -193,8 +193,8 @@ def test_installed_entry_point_reports_one_line():
 
 
 # -- fuzz: random option values give a result or one input-error line, never a traceback or a NaN --------
-from hypothesis import HealthCheck, given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 _texts = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
