@@ -1,0 +1,753 @@
+"""Fast parametric studies: matrices split by parameter, batched eigen-solves over many points.
+
+Most design parameters enter the energies linearly without moving anything: mesh and belt
+stiffnesses, shaft rigidities (K1, K2, K6, K7, K8), disk masses and inertias, ρA and ρJ.  For
+such a parameter the assembled matrices are affine in it,
+
+    M(p) = M0 + Σ (p_i − p0_i)·M_i,   K(p) = K0 + Σ (p_i − p0_i)·K_i   (and G, Kc alike),
+
+so the basis integrals and the constraint elimination are done once per geometry and a point
+costs one linear combination plus one eigen-solve.  The split is *derived from*
+:func:`drivedyn.assemble.assemble` (by assembling at p0 ± Δ), never re-implemented, and a
+parameter is classified as linear only when the parts it changes are proven affine in it
+(:func:`is_linear`).  Parameters that change the geometry or the reference scales (lengths,
+disk positions, diameters, E1, ρ) fall back to a full rebuild per distinct value.
+
+The rigid-body rotation stays rigid at every point (it only depends on the gear radii), but the
+nominal elastic basis T0 is M-orthogonal to it only at p0; at other points the rigid coordinate
+is condensed out exactly (a Schur complement of the mass matrix), which gives the same
+eigenvalues as a fresh :class:`~drivedyn.analysis.Drive` at that point.
+
+The pseudo-parameter ``speed`` (the dimensionless speed Ω of shaft 1) may be swept like any
+other: Ω·G and Ω²·Kc are added per point.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Callable, Mapping, Sequence
+
+import numpy as np
+import scipy.linalg as sla
+
+from ..analysis import Drive
+from ..assemble import BasisSizes, Discretization, Matrices, assemble
+from ..errors import InputError
+from ..model import DriveSystem
+from ..presets import GROUPS, PRESETS, get_preset
+from ..scales import Scales, dimensionless_groups
+from ..solve import gyroscopic_eig, split_pairs
+
+__all__ = [
+    "SystemSpec",
+    "ParametricModel",
+    "BatchResult",
+    "is_linear",
+    "solve_points",
+    "parametric_model",
+    "blas_threads",
+    "SPEED",
+]
+
+#: name of the pseudo-parameter "dimensionless speed Ω of shaft 1"
+SPEED = "speed"
+
+# Fields of the parts that only scale an energy or inertia term (the matrices are linear in each);
+# every other field (lengths, stations, radii, angles, flags) is geometry.
+COEFFICIENT_FIELDS = frozenset(
+    {
+        "mass_per_length",
+        "bending_rigidity_coupled",
+        "bending_rigidity_uncoupled",
+        "torsional_rigidity",
+        "polar_inertia_per_length",
+        "shear_rigidity",
+        "rotary_inertia_per_length",
+        "mass",
+        "polar_inertia",
+        "diametral_inertia_coupled",
+        "diametral_inertia_uncoupled",
+        "stiffness",
+        "tilt_stiffness",
+        "twist_stiffness",
+        "stiffness_uncoupled",
+        "stiffness_coupled",
+        "tilt_stiffness_uncoupled",
+        "tilt_stiffness_coupled",
+    }
+)
+
+
+def blas_threads(n: int | None):
+    """Context manager limiting BLAS/LAPACK threads (``None``: leave as configured).
+
+    The matrices of a drive are small (about 100 × 100): a multi-threaded BLAS spends more time
+    synchronising than computing on them (measured 20–50× slower on 2 cores, docs/performance.md),
+    so batch solves run single-threaded and parallelism comes from processes instead.
+    """
+    import contextlib
+
+    if n is None:
+        return contextlib.nullcontext()
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=n, user_api="blas")
+
+
+# ------------------------------------------------------------------------------------------------
+# what to build
+# ------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SystemSpec:
+    """A drive built from named parameters: a preset (or any picklable builder) plus fixed values.
+
+    Parameters
+    ----------
+    preset:
+        Name of a preset in :data:`drivedyn.presets.PRESETS`; parameters are its table symbols (SI)
+        and the groups K1…K8.
+    builder:
+        Instead of a preset: ``builder(**values) -> DriveSystem`` (module-level, so that worker
+        processes can unpickle it), with ``nominal`` giving every parameter's nominal value.
+    fixed:
+        Values applied to every point (the ``--set`` overrides), as ``((name, value), …)``.
+    """
+
+    preset: str | None = "spur-ch2"
+    fixed: tuple[tuple[str, float], ...] = ()
+    basis: BasisSizes = field(default_factory=BasisSizes)
+    formulation: str = "inertial"
+    disk_lever: str = "printed"
+    builder: Callable[..., DriveSystem] | None = None
+    nominal_values: tuple[tuple[str, float], ...] = ()
+
+    def __post_init__(self) -> None:
+        if (self.preset is None) == (self.builder is None):
+            raise InputError("system", (self.preset, self.builder), "exactly one of a preset name or a builder")
+        if self.preset is not None:
+            get_preset(self.preset)
+        object.__setattr__(self, "fixed", tuple((str(k), float(v)) for k, v in dict(self.fixed).items()))
+        object.__setattr__(self, "nominal_values", tuple((str(k), float(v)) for k, v in dict(self.nominal_values).items()))
+
+    @classmethod
+    def of(cls, preset: str, fixed: Mapping[str, float] | None = None, **kw) -> "SystemSpec":
+        return cls(preset=preset, fixed=tuple((fixed or {}).items()), **kw)
+
+    @property
+    def label(self) -> str:
+        return self.preset if self.preset is not None else getattr(self.builder, "__name__", "custom")
+
+    def with_fixed(self, values: Mapping[str, float]) -> "SystemSpec":
+        return dataclasses.replace(self, fixed=tuple({**dict(self.fixed), **dict(values)}.items()))
+
+    def build(self, values: Mapping[str, float] | None = None) -> DriveSystem:
+        """The system with the fixed values and then ``values`` applied (``speed`` is ignored)."""
+        p = {**dict(self.fixed), **{k: v for k, v in (values or {}).items() if k != SPEED}}
+        if self.preset is not None:
+            return PRESETS[self.preset].build(**p)
+        return self.builder(**p)  # type: ignore[misc]
+
+    def drive(self, values: Mapping[str, float] | None = None) -> Drive:
+        return Drive(self.build(values), self.basis, self.formulation, self.disk_lever)
+
+    def nominal(self, name: str) -> float:
+        """The value of parameter ``name`` at this spec (its fixed value, else the nominal one)."""
+        if name == SPEED:
+            return 0.0
+        fixed = dict(self.fixed)
+        if name in fixed:
+            return fixed[name]
+        if self.preset is not None:
+            preset = PRESETS[self.preset]
+            table = preset.parameters(fixed)
+            if name in table:
+                return table[name]
+            if name in GROUPS:
+                return dimensionless_groups(self.build())[name]
+            preset.parameters({name: 0.0})  # raises with a did-you-mean hint
+        nominal = dict(self.nominal_values)
+        if name not in nominal:
+            raise InputError("--param", name, f"one of {sorted(nominal)}")
+        return nominal[name]
+
+
+# ------------------------------------------------------------------------------------------------
+# linearity of a parameter
+# ------------------------------------------------------------------------------------------------
+def _parts(system: DriveSystem):
+    yield "system", system
+    for s in system.shafts:
+        yield f"shaft {s.name}", s
+        for b in (s.left_bearing, s.right_bearing):
+            if b is not None:
+                yield f"bearing of {s.name}", b
+    for d in system.disks:
+        yield f"disk {d.name}", d
+    for c in system.couplings:
+        yield f"coupling {c.name}", c
+
+
+def _split_fields(system: DriveSystem) -> tuple[tuple, np.ndarray]:
+    """(geometry: everything but the energy coefficients, coefficients as an array)."""
+    geometry: list = []
+    coef: list[float] = []
+    for label, part in _parts(system):
+        geometry.append((label, type(part).__name__))
+        for f in dataclasses.fields(part):
+            v = getattr(part, f.name)
+            if f.name in COEFFICIENT_FIELDS and isinstance(v, (int, float)) and not isinstance(v, bool):
+                coef.append(float(v))
+                geometry.append((f.name, "coefficient"))
+            elif dataclasses.is_dataclass(v) or isinstance(v, tuple):
+                geometry.append((f.name, "part"))  # walked by _parts
+            else:
+                geometry.append((f.name, v if v is None or isinstance(v, (bool, str, int, float)) else repr(v)))
+        # "coefficient present or None" is structure (e.g. Timoshenko or not): part of geometry
+        geometry.append(tuple(f.name for f in dataclasses.fields(part) if getattr(part, f.name) is None))
+    return tuple(geometry), np.array(coef)
+
+
+def _probe_steps(p0: float) -> list[tuple[float, float, float]]:
+    if p0 != 0.0:
+        return [(p0 - d, p0, p0 + d) for d in (0.25 * abs(p0), 0.01 * abs(p0))]
+    return [(0.0, d, 2 * d) for d in (1.0, 0.01)]
+
+
+@lru_cache(maxsize=512)
+def _probe(spec: SystemSpec, name: str) -> tuple[bool, tuple[float, float, float] | None]:
+    """Whether ``name`` enters linearly at this spec, and three probe values proving it."""
+    if name == SPEED:
+        return True, None
+    p0 = spec.nominal(name)
+    for triple in _probe_steps(p0):
+        try:
+            systems = [spec.build({name: v}) for v in triple]
+        except InputError:
+            continue
+        splits = [_split_fields(s) for s in systems]
+        scales = [Scales.of(s) for s in systems]
+        if any(g != splits[0][0] for g, _ in splits) or any(s != scales[0] for s in scales):
+            return False, triple
+        c = [c for _, c in splits]
+        size = max(np.abs(np.concatenate(c)).max(), 1e-300)
+        affine = np.abs(c[0] + c[2] - 2 * c[1]).max() <= 1e-12 * size
+        return bool(affine), triple
+    return False, None
+
+
+def is_linear(spec: SystemSpec, name: str) -> bool:
+    """True when the drive's matrices are affine in parameter ``name`` with the geometry fixed.
+
+    Proven, not assumed: the system is built at three values; the geometry (every non-coefficient
+    field) and the reference scales must not change, and every energy coefficient must be affine
+    in the parameter.  (E.g. ``km``, ``K8``, ``m1`` are linear; ``L2``, ``a``, ``d2``, ``E1`` not.)
+    """
+    return _probe(spec, name)[0]
+
+
+# ------------------------------------------------------------------------------------------------
+# results
+# ------------------------------------------------------------------------------------------------
+@dataclass
+class BatchResult:
+    """Modes at many parameter points; arrays are (points, modes), mode 1 the rigid-body mode.
+
+    ``shapes`` (only when requested) are full-coordinate mode shapes, one (n, modes) array per
+    point, normalised like :meth:`drivedyn.analysis.Drive.modes`.
+    """
+
+    names: tuple[str, ...]
+    values: np.ndarray  # (points, parameters)
+    eigenvalues: np.ndarray  # λ = σ + iω
+    energies: dict[str, np.ndarray]
+    time_scale: np.ndarray  # s, per point (for Hz)
+    rigid_count: np.ndarray  # per point
+    shapes: list[np.ndarray] | None = None
+
+    @property
+    def frequencies_dimensionless(self) -> np.ndarray:
+        return np.abs(self.eigenvalues.imag)
+
+    @property
+    def growth_rates_dimensionless(self) -> np.ndarray:
+        return self.eigenvalues.real
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        return self.frequencies_dimensionless / self.time_scale[:, None] / (2 * math.pi)
+
+    def energy_fractions(self) -> dict[str, np.ndarray]:
+        """Fractions of each mode's strain energy per category (zero for rigid-body modes)."""
+        tot = sum(np.abs(v) for v in self.energies.values())
+        safe = np.where(tot > 0, tot, 1.0)
+        return {c: np.where(tot > 0, np.abs(v) / safe, 0.0) for c, v in self.energies.items()}
+
+
+def _combine(stack: np.ndarray, coef: np.ndarray) -> np.ndarray:
+    """Σ_j coef[:, j]·stack[j]: (J, a, b), (N, J) -> (N, a, b) as one matrix product."""
+    J = stack.shape[0]
+    return (coef @ stack.reshape(J, -1)).reshape((coef.shape[0],) + stack.shape[1:])
+
+
+def _cholesky(K: np.ndarray) -> np.ndarray:
+    """Batched Cholesky factor; LinAlgError where K is (numerically) singular, e.g. when a
+    parameter value uncouples the shafts and a second rigid-body mode appears."""
+    L = np.linalg.cholesky(K)
+    d = np.diagonal(L, axis1=-2, axis2=-1) ** 2
+    if np.any(d.min(axis=-1) <= 1e-10 * d.max(axis=-1)):
+        raise np.linalg.LinAlgError("stiffness matrix is singular at some point")
+    return L
+
+
+def _symmetric_batch(M: np.ndarray, K: np.ndarray, count: int, method: str) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest ``count`` eigenpairs of K x = ω² M x for stacks, K > 0: (ω² (N, k), X (N, m, k)).
+
+    K is factored (well conditioned with the energy-orthonormal bases, see
+    :func:`drivedyn.solve.symmetric_modes`); the lowest frequencies are the largest eigenvalues of
+    L⁻¹ M L⁻ᵀ.  ``stack`` solves every point with one batched numpy eigh (all eigenpairs);
+    ``subset`` calls LAPACK's syevr per point for the wanted pairs only.
+    """
+    N, m, _ = M.shape
+    L = _cholesky(K)
+    eye = np.broadcast_to(np.eye(m), M.shape)
+    if method == "stack":
+        Li = np.linalg.solve(L, eye)
+        Mt = Li @ M @ np.swapaxes(Li, -1, -2)
+        mu, Y = np.linalg.eigh(Mt)
+        mu, Y = mu[:, ::-1][:, :count], Y[:, :, ::-1][:, :, :count]
+    else:
+        Li = np.empty_like(L)
+        mu = np.empty((N, count))
+        Y = np.empty((N, m, count))
+        for i in range(N):
+            Li[i] = sla.solve_triangular(L[i], eye[i], lower=True, check_finite=False)
+            Mt = Li[i] @ M[i] @ Li[i].T
+            w, y = sla.eigh(Mt, subset_by_index=(m - count, m - 1), check_finite=False, driver="evr")
+            mu[i], Y[i] = w[::-1], y[:, ::-1]
+    X = np.swapaxes(Li, -1, -2) @ Y / np.sqrt(mu)[:, None, :]
+    return 1.0 / mu, X
+
+
+def _strain(Kx: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """½ Re(x̄ᵀ K x) per column: (N, m, m) or (m, m) with (N, m, k) -> (N, k)."""
+    return 0.5 * np.einsum("nik,nik->nk", X.conj(), Kx @ X).real
+
+
+@dataclass
+class _Block:
+    """One invariant subspace: coordinates ``index`` (full), elastic basis T, rigid modes R."""
+
+    index: np.ndarray
+    T: np.ndarray  # (len(index), m) local
+    R: np.ndarray  # (len(index), r) local, mass-normalised at p0
+    Mzz: np.ndarray  # (J, m, m): term 0 at p0, then ∂/∂p_i
+    Mzr: np.ndarray
+    Mrr: np.ndarray
+    Kparts: dict[str, np.ndarray]
+    K: np.ndarray
+    G: np.ndarray | None
+    Kc: np.ndarray | None
+    active: dict[str, list[int]]
+    # strain energies by low-rank factors: K_c,j = F diag(s) Fᵀ (a mesh spring is rank one)
+    factors: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (m, R)
+    weights: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (pairs, R)
+    pairs: list[tuple[str, int]] = field(default_factory=list)  # (category, term) per weights row
+
+    @property
+    def dof(self) -> int:
+        return self.T.shape[1]
+
+    def energies(self, coef: np.ndarray, X: np.ndarray, categories: list[str]) -> dict[str, np.ndarray]:
+        """½ Re(x̄ᵀ K_c(p) x) per category for shapes X (N, m, k)."""
+        Y = self.factors.T @ X
+        W = (Y.conj() * Y).real  # (N, R, k)
+        E = self.weights @ W  # (N, pairs, k)
+        out = {c: np.zeros((X.shape[0], X.shape[2])) for c in categories}
+        for row, (c, j) in enumerate(self.pairs):
+            out[c] += 0.5 * coef[:, j, None] * E[:, row]
+        return out
+
+    def factorize(self) -> None:
+        cols, rows, pairs = [], [], []
+        for c, js in self.active.items():
+            for j in js:
+                w, u = np.linalg.eigh(self.Kparts[c][j])
+                keep = np.abs(w) > 1e-13 * max(np.abs(w).max(), 1e-300)
+                cols.append(u[:, keep])
+                rows.append(w[keep])
+                pairs.append((c, j))
+        R = sum(c.shape[1] for c in cols)
+        self.factors = np.hstack(cols) if cols else np.zeros((self.dof, 0))
+        self.weights = np.zeros((len(pairs), R))
+        at = 0
+        for k, w in enumerate(rows):
+            self.weights[k, at : at + w.size] = w
+            at += w.size
+        self.pairs = pairs
+
+    @property
+    def rigid_count(self) -> int:
+        return self.R.shape[1]
+
+
+def _components(terms: list[Matrices], C: np.ndarray, R: np.ndarray, gyro: bool) -> list[np.ndarray]:
+    """Coordinate groups that no matrix, constraint or rigid mode couples (e.g. the uncoupled
+    bending plane of a non-spinning spur drive): each is solved on its own, which cuts the O(n³)
+    cost.  ``gyro``: include the speed terms (disk gyroscopics couple the two tilt planes)."""
+    from scipy.sparse.csgraph import connected_components
+
+    pattern = np.abs(C.T) @ np.abs(C) + np.abs(R) @ np.abs(R.T)
+    for t in terms:
+        pattern = pattern + np.abs(t.M) + sum(np.abs(k) for k in t.K_parts.values())
+        if gyro:
+            pattern = pattern + np.abs(t.G) + np.abs(t.Kc)
+    ncomp, labels = connected_components(pattern > 0, directed=False)
+    return [np.flatnonzero(labels == g) for g in range(ncomp)]
+
+
+def _orth(A: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
+    if A.size == 0:
+        return A.reshape(A.shape[0], 0)
+    u, s, _ = np.linalg.svd(A, full_matrices=False)
+    return u[:, s > rtol * max(s.max(), 1e-300)] if s.size else u[:, :0]
+
+
+class ParametricModel:
+    """The affine split of one geometry's reduced matrices in a set of linear parameters.
+
+    Parameters
+    ----------
+    spec:
+        What to build; its geometry is the one every point shares.
+    names:
+        Linear parameters (see :func:`is_linear`) and optionally ``speed``.
+
+    Examples
+    --------
+    >>> pm = ParametricModel(SystemSpec.of("spur-ch2"), ["km", "K8"])      # doctest: +SKIP
+    >>> res = pm.solve(np.array([[47.0, 1.4], [60.0, 1.2]]), count=30)  # doctest: +SKIP
+    """
+
+    def __init__(self, spec: SystemSpec, names: Sequence[str]):
+        self.spec = spec
+        self.names = tuple(names)
+        if len(set(self.names)) != len(self.names):
+            raise InputError("--param", list(self.names), "distinct names")
+        for n in self.names:
+            if not is_linear(spec, n):
+                raise InputError("--param", n, "a parameter that enters the matrices linearly (rebuild it with solve_points)")
+        self.nominal = np.array([spec.nominal(n) for n in self.names])
+        self.drive = spec.drive()
+        d = self.drive
+        self.scales = d.scales
+        self.categories = list(d.mats.K_parts)
+        self.rigid_count = d.red.rigid_count
+        self.spinning = d.spinning
+        self.n = d.mats.M.shape[0]
+        linear = [n for n in self.names if n != SPEED]
+        self._cols = [self.names.index(n) for n in linear]
+        self._terms = [d.mats] + [self._derivative(n) for n in linear]
+        self.dof = d.dof
+        self._blocks: dict[bool, list[_Block]] = {}
+
+    def blocks(self, gyro: bool = False) -> list[_Block]:
+        """The invariant blocks for non-spinning (``gyro=False``) or spinning points (built once)."""
+        if gyro not in self._blocks:
+            C, R = self.drive.mats.constraints, self.drive.red.rigid
+            blocks = [self._block(I, self._terms, C, R) for I in _components(self._terms, C, R, gyro and self.spinning)]
+            blocks = [b for b in blocks if b is not None]
+            if sum(b.dof for b in blocks) != self.dof or sum(b.rigid_count for b in blocks) != self.rigid_count:
+                raise AssertionError("block reduction does not match the drive's reduction")
+            self._blocks[gyro] = blocks
+        return self._blocks[gyro]
+
+    def _block(self, I: np.ndarray, terms: list[Matrices], C: np.ndarray, R: np.ndarray) -> _Block | None:
+        M0 = terms[0].M[np.ix_(I, I)]
+        rows = np.flatnonzero(np.abs(C[:, I]).sum(axis=1) > 0)
+        D = sla.null_space(C[np.ix_(rows, I)], rcond=1e-12) if rows.size else np.eye(I.size)
+        Rg = _orth(R[I])  # the rigid modes living in this group
+        if Rg.shape[1]:
+            Rg = Rg @ np.linalg.cholesky(np.linalg.inv(Rg.T @ M0 @ Rg))  # mass-normalised
+            T = D @ sla.null_space(Rg.T @ M0 @ D, rcond=1e-12)
+        else:
+            T = D
+        if T.shape[1] == 0:
+            return None
+
+        def red(a: np.ndarray, b: np.ndarray, X: np.ndarray) -> np.ndarray:
+            return a.T @ X[np.ix_(I, I)] @ b
+
+        Kparts = {c: np.array([red(T, T, t.K_parts[c]) for t in terms]) for c in self.categories}
+        # only the (category, term) pairs that a parameter actually changes are combined per point
+        scale = {c: max(np.abs(v).max(), 1e-300) for c, v in Kparts.items()}
+        active = {c: [j for j in range(len(terms)) if j == 0 or np.abs(v[j]).max() > 1e-13 * scale[c]] for c, v in Kparts.items()}
+        blk = _Block(
+            I,
+            T,
+            Rg,
+            np.array([red(T, T, t.M) for t in terms]),
+            np.array([red(T, Rg, t.M) for t in terms]),
+            np.array([red(Rg, Rg, t.M) for t in terms]),
+            Kparts,
+            sum(Kparts.values()),
+            np.array([red(T, T, t.G) for t in terms]) if self.spinning else None,
+            np.array([red(T, T, t.Kc) for t in terms]) if self.spinning else None,
+            active,
+        )
+        blk.factorize()
+        return blk
+
+    def _derivative(self, name: str) -> Matrices:
+        """∂(matrices)/∂p by a difference of two assemblies (exact for an affine dependence)."""
+        _, (lo, mid, hi) = _probe(self.spec, name)
+        a, b = (lo, hi) if self.spec.nominal(name) != 0.0 else (mid, hi)
+        mats = [assemble(Discretization(self.spec.build({name: v}), self.spec.basis), self.spec.formulation, self.spec.disk_lever) for v in (a, b)]
+        h = b - a
+        ma, mb = mats
+        return Matrices(
+            ma.disc,
+            ma.formulation,
+            (mb.M - ma.M) / h,
+            {c: (mb.K_parts[c] - ma.K_parts[c]) / h for c in ma.K_parts},
+            (mb.G - ma.G) / h,
+            (mb.Kc - ma.Kc) / h,
+            ma.constraints,
+        )
+
+    # -- per-point matrices ------------------------------------------------------------------
+    def coefficients(self, values: np.ndarray) -> np.ndarray:
+        """[1, p − p0] per point for the linear (non-speed) parameters: (N, 1 + P)."""
+        v = np.atleast_2d(np.asarray(values, dtype=float))
+        dp = v[:, self._cols] - self.nominal[self._cols]
+        return np.hstack([np.ones((v.shape[0], 1)), dp])
+
+    def speeds(self, values: np.ndarray, speed: float | np.ndarray = 0.0) -> np.ndarray:
+        v = np.atleast_2d(np.asarray(values, dtype=float))
+        if SPEED in self.names:
+            return v[:, self.names.index(SPEED)].copy()
+        return np.broadcast_to(np.asarray(speed, dtype=float), (v.shape[0],)).copy()
+
+    @staticmethod
+    def mass(b: _Block, coef: np.ndarray) -> np.ndarray:
+        """Mass matrices of a block's elastic coordinates with its rigid coordinates condensed out."""
+        Mzz = _combine(b.Mzz, coef)
+        if not b.rigid_count:
+            return Mzz
+        Mzr = _combine(b.Mzr, coef)
+        # rigid rows of the equations: Mrr α̈ + Mrz z̈ = 0 (K, G and Kc annihilate rigid rotations)
+        return Mzz - Mzr @ np.linalg.solve(_combine(b.Mrr, coef), np.swapaxes(Mzr, -1, -2))
+
+    @staticmethod
+    def stiffness(b: _Block, coef: np.ndarray, category: str | None = None) -> np.ndarray:
+        if category is None:
+            return _combine(b.K, coef)
+        j = b.active[category]
+        return _combine(b.Kparts[category][j], coef[:, j])
+
+    # -- solving -----------------------------------------------------------------------------
+    def solve(
+        self,
+        values: np.ndarray,
+        count: int = 30,
+        speed: float = 0.0,
+        energies: bool = True,
+        shapes: bool = False,
+        method: str = "stack",
+        batch: int = 128,
+        threads: int | None = 1,
+    ) -> BatchResult:
+        """Modes at every row of ``values`` (columns in the order of ``names``).
+
+        Returns the lowest ``count`` modes per point, the rigid-body mode(s) first, exactly as
+        :meth:`drivedyn.analysis.Drive.modes` would at that point.  ``method`` is ``"stack"``
+        (batched numpy eigh, all pairs) or ``"subset"`` (LAPACK per point, wanted pairs only);
+        ``threads`` limits BLAS threads during the solve (``None`` leaves them as configured).
+        """
+        v = np.atleast_2d(np.asarray(values, dtype=float))
+        if v.shape[1] != len(self.names):
+            raise InputError("values", v.shape, f"(points, {len(self.names)}) for parameters {list(self.names)}")
+        if not np.all(np.isfinite(v)):
+            raise InputError("values", "non-finite", "finite numbers")
+        if method not in ("stack", "subset"):
+            raise InputError("method", method, "'stack' or 'subset'")
+        r = self.rigid_count
+        n_el = count - r
+        if n_el < 0 or n_el > self.dof:
+            raise InputError("count", count, f"within {r}..{self.dof + r} for this basis")
+        N = v.shape[0]
+        lam = np.zeros((N, count), dtype=complex)
+        en = {c: np.zeros((N, count)) for c in self.categories}
+        rigid_count = np.full(N, r)
+        shp: list = [None] * N
+        om = self.speeds(v, speed)
+        if np.any(om < 0):
+            raise InputError(SPEED, float(om.min()), ">= 0")
+        with blas_threads(threads):
+            for start in range(0, N, batch):
+                idx = np.arange(start, min(start + batch, N))
+                coef = self.coefficients(v[idx])
+                still = om[idx] == 0.0 if self.spinning else np.ones(idx.size, dtype=bool)
+                for mask, gyro in ((still, False), (~still, True)):
+                    if mask.any():
+                        sub = idx[mask]
+                        try:
+                            res = self._solve_points(coef[mask], om[sub], n_el, gyro, energies, shapes, method)
+                        except np.linalg.LinAlgError:
+                            # a point lost positive definiteness (e.g. a coupling stiffness at zero
+                            # adds a rigid mode): rebuild those points one by one
+                            for i in sub:
+                                self._fallback(i, v[i], om[i], count, lam, en, shp, rigid_count)
+                            continue
+                        ev, ee, qq = res
+                        lam[sub, r:] = ev
+                        for c in self.categories:
+                            en[c][sub, r:] = ee[c]
+                        if shapes:
+                            for k, i in enumerate(sub):
+                                shp[i] = qq[k]
+        return BatchResult(self.names, v, lam, en, np.full(N, self.scales.time), rigid_count, shp if shapes else None)
+
+    def _solve_points(self, coef, om, n_el, gyro, energies, shapes, method):
+        """Eigenvalues (N, n_el), energies {cat: (N, n_el)}, full shapes of a set of points."""
+        N = coef.shape[0]
+        evs, ens, xs = [], {c: [] for c in self.categories}, []
+        blocks = self.blocks(gyro)
+        for b in blocks:
+            k = min(n_el, b.dof)
+            M = self.mass(b, coef)
+            K = self.stiffness(b, coef)
+            if gyro:
+                X, ev = self._gyroscopic(b, M, K, coef, om, k)
+            else:
+                w2, X = _symmetric_batch(M, K, k, method)
+                ev = 1j * np.sqrt(np.maximum(w2, 0.0))
+            evs.append(ev)
+            xs.append(X)
+            e = b.energies(coef, X, self.categories) if energies else {c: np.zeros(ev.shape) for c in self.categories}
+            for c in self.categories:
+                ens[c].append(e[c])
+        # merge the blocks: the lowest n_el by frequency, ties kept in block order
+        ev = np.concatenate(evs, axis=1)
+        order = np.argsort(np.abs(ev.imag), axis=1, kind="stable")[:, :n_el]
+        take = np.take_along_axis
+        energies_out = {c: take(np.concatenate(v, axis=1), order, axis=1) for c, v in ens.items()}
+        full = self._full_shapes(blocks, coef, xs, order) if shapes else None
+        return take(ev, order, axis=1), energies_out, full
+
+    def _gyroscopic(self, b: _Block, M, K, coef, om, n_el) -> tuple[np.ndarray, np.ndarray]:
+        _cholesky(K)  # a new rigid-body mode is a fallback case here too
+        G = _combine(b.G, coef) * om[:, None, None]
+        Kw = K - _combine(b.Kc, coef) * (om**2)[:, None, None]
+        lam, V, _ = gyroscopic_eig(M, G, Kw)
+        m = b.dof
+        X = np.empty((M.shape[0], m, n_el), dtype=complex)
+        ev = np.empty((M.shape[0], n_el), dtype=complex)
+        for k in range(M.shape[0]):
+            keep = split_pairs(lam[k])[:n_el]
+            if keep.size < n_el:
+                raise np.linalg.LinAlgError("fewer modes than asked")
+            q = V[k, :m, keep].T
+            # normalise ⟨A φ̄, φ⟩ = 1 (A = diag(M, K)) where positive, else unit M-norm (as Drive)
+            bb = 2 * _strain(M[k][None], q[None])[0]
+            a = np.abs(lam[k, keep]) ** 2 * bb + 2 * _strain(Kw[k][None], q[None])[0]
+            X[k] = q / np.sqrt(np.where(a > 1e-12 * np.abs(bb).max(), a, bb))
+            ev[k] = lam[k, keep]
+        return X, ev
+
+    def _full_shapes(self, blocks: list[_Block], coef: np.ndarray, xs: list[np.ndarray], order: np.ndarray) -> np.ndarray:
+        """Full coordinates: rigid modes first, then q = T x + R α with α condensed out."""
+        N = coef.shape[0]
+        cols, rig = [], []
+        for b, X in zip(blocks, xs):
+            q = np.zeros((N, self.n, X.shape[2]), dtype=X.dtype)
+            q[:, b.index] = b.T @ X
+            if b.rigid_count:
+                Mzr = _combine(b.Mzr, coef)
+                Mrr = _combine(b.Mrr, coef)
+                q[:, b.index] += b.R @ (-np.linalg.solve(Mrr, np.swapaxes(Mzr, -1, -2) @ X))
+                r = np.zeros((N, self.n, b.rigid_count))
+                # rigid modes mass-normalised at this point
+                w, u = np.linalg.eigh(Mrr)
+                r[:, b.index] = b.R @ (u / np.sqrt(w)[:, None, :])
+                rig.append(r)
+            cols.append(q)
+        q = np.take_along_axis(np.concatenate(cols, axis=2), order[:, None, :], axis=2)
+        parts = rig + [q]
+        dtype = np.result_type(*parts)
+        return np.concatenate([p.astype(dtype) for p in parts], axis=2)
+
+    def _fallback(self, i, values, om, count, lam, en, shp, rigid_count) -> None:
+        md = self.spec.drive(dict(zip(self.names, values))).modes(count, float(om))
+        lam[i] = md.eigenvalues
+        for c in self.categories:
+            en[c][i] = md.energies.get(c, 0.0)
+        shp[i] = md.shapes
+        rigid_count[i] = int(md.rigid.sum())
+
+
+# ------------------------------------------------------------------------------------------------
+# any parameters: group by the values of the non-linear ones
+# ------------------------------------------------------------------------------------------------
+@lru_cache(maxsize=16)
+def parametric_model(spec: SystemSpec, names: tuple[str, ...]) -> ParametricModel:
+    """A cached :class:`ParametricModel` (one per process and geometry)."""
+    return ParametricModel(spec, names)
+
+
+def solve_points(
+    spec: SystemSpec,
+    names: Sequence[str],
+    values: np.ndarray,
+    count: int = 30,
+    speed: float = 0.0,
+    energies: bool = True,
+    shapes: bool = False,
+    method: str = "stack",
+    threads: int | None = 1,
+) -> BatchResult:
+    """Modes at parameter points of any parameters (linear ones batched, the others rebuilt).
+
+    Points are grouped by the values of the non-linear parameters; each group shares one
+    geometry and is solved with one :class:`ParametricModel`.
+    """
+    names = tuple(names)
+    v = np.atleast_2d(np.asarray(values, dtype=float))
+    if v.shape[1] != len(names):
+        raise InputError("values", v.shape, f"(points, {len(names)}) for parameters {list(names)}")
+    lin = [j for j, n in enumerate(names) if is_linear(spec, n)]
+    non = [j for j in range(len(names)) if j not in lin]
+    N = v.shape[0]
+    out: BatchResult | None = None
+    keys = [tuple(row) for row in v[:, non]] if non else [()] * N
+    groups: dict[tuple, list[int]] = {}
+    for i, k in enumerate(keys):
+        groups.setdefault(k, []).append(i)
+    lin_names = tuple(names[j] for j in lin)
+    for key, rows in groups.items():
+        sub = spec.with_fixed({names[j]: x for j, x in zip(non, key)}) if non else spec
+        res = parametric_model(sub, lin_names).solve(v[rows][:, lin], count, speed, energies, shapes, method, threads=threads)
+        if out is None:
+            out = BatchResult(
+                names,
+                v,
+                np.zeros((N, count), dtype=complex),
+                {c: np.zeros((N, count)) for c in res.energies},
+                np.zeros(N),
+                np.zeros(N, dtype=int),
+                [None] * N if shapes else None,  # type: ignore[list-item]
+            )
+        out.eigenvalues[rows] = res.eigenvalues
+        for c, e in res.energies.items():
+            if c not in out.energies:
+                out.energies[c] = np.zeros((N, count))
+            out.energies[c][rows] = e
+        out.time_scale[rows] = res.time_scale
+        out.rigid_count[rows] = res.rigid_count
+        if shapes:
+            for k, i in enumerate(rows):
+                out.shapes[i] = res.shapes[k]  # type: ignore[index]
+    assert out is not None
+    return out

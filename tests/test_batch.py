@@ -1,0 +1,108 @@
+"""Batched parametric solves against a fresh Drive at every point (an independent code path)."""
+
+import numpy as np
+import pytest
+
+from drivedyn import BasisSizes, InputError
+from drivedyn.study.batch import ParametricModel, SystemSpec, is_linear, solve_points
+
+SMALL = BasisSizes(8, 6)
+
+
+def _nondegenerate(f: np.ndarray, count: int, rtol: float = 1e-6) -> np.ndarray:
+    """Modes (of the first ``count``) whose frequency is clear of both neighbours."""
+    gap = np.diff(f) < rtol * np.maximum(f[1:], 1.0)
+    ok = np.ones(f.size, dtype=bool)
+    ok[1:] &= ~gap
+    ok[:-1] &= ~gap
+    return ok[:count]
+
+
+def _compare(spec, names, points, count, speed=0.0):
+    res = solve_points(spec, names, points, count=count, speed=speed, shapes=True)
+    fr = res.energy_fractions()
+    for i, p in enumerate(points):
+        drive = spec.drive(dict(zip(names, p)))
+        om = p[list(names).index("speed")] if "speed" in names else speed
+        md = drive.modes(count + 1, om)
+        f = md.frequencies_dimensionless
+        np.testing.assert_allclose(res.frequencies_dimensionless[i], f[:count], rtol=1e-10, atol=1e-12)
+        # a flutter quadruple gives two modes of one frequency (growth ±σ) in either order
+        def pairs(fr, gr):
+            return sorted(zip(np.round(fr, 8), np.round(gr, 8)))
+
+        assert pairs(res.frequencies_dimensionless[i], res.growth_rates_dimensionless[i]) == pairs(f[:count], md.growth_rates_dimensionless[:count])
+        ok_flutter = np.abs(md.growth_rates_dimensionless[:count]) < 1e-9
+        ok = _nondegenerate(f, count) & ok_flutter
+        for c, v in md.energy_fractions().items():
+            np.testing.assert_allclose(fr[c][i][ok], v[:count][ok], atol=1e-8, err_msg=c)
+        # shapes: the same vectors up to a unimodular factor, mass-normalised for the symmetric case
+        S, Q, M = res.shapes[i], md.shapes[:, :count], drive.mats.M
+        mac = np.abs(np.sum(S.conj() * (M @ Q), axis=0)) ** 2 / (
+            np.sum(S.conj() * (M @ S), axis=0).real * np.sum(Q.conj() * (M @ Q), axis=0).real
+        )
+        np.testing.assert_allclose(mac[ok], 1.0, atol=1e-8)
+        if om == 0.0:
+            np.testing.assert_allclose(np.einsum("ik,ij,jk->k", S.conj(), M, S).real, 1.0, atol=1e-10)
+
+
+def test_linear_classification():
+    spec = SystemSpec.of("spur-ch2", basis=SMALL)
+    for name in ("km", "K1", "K8", "m1", "Im2", "Icy1", "K3", "K5"):
+        assert is_linear(spec, name), name
+    # lengths, stations, diameters and the reference modulus/density move the geometry or scales
+    for name in ("L2", "a", "b", "d2", "E1", "rho", "h1", "R1"):
+        assert not is_linear(spec, name), name
+
+
+def test_spur_batch_matches_drive_per_point():
+    spec = SystemSpec.of("spur-ch2", basis=SMALL)
+    pts = np.array([[47.0, 1.4, 3.0], [80.0, 1.0, 4.5], [10.0, 1.9, 2.0], [140.0, 0.4, 3.5]])
+    _compare(spec, ("km", "K8", "m1"), pts, count=30)
+
+
+def test_spur_blocks_split_the_uncoupled_plane():
+    pm = ParametricModel(SystemSpec.of("spur-ch2", basis=SMALL), ("km",))
+    # the uncoupled-plane bending of each shaft is its own block; torsion + coupled plane another
+    assert len(pm.blocks(gyro=False)) == 3
+    assert sum(b.dof for b in pm.blocks(gyro=False)) == pm.drive.dof
+    # with speed, the disks' gyroscopic coupling ties the two tilt planes together
+    assert len(pm.blocks(gyro=True)) == 1
+
+
+def test_geometry_parameter_rebuilds_per_value():
+    spec = SystemSpec.of("spur-ch2", basis=SMALL)
+    pts = np.array([[1.0, 47.0], [0.9, 47.0], [0.9, 70.0], [0.8, 20.0]])
+    _compare(spec, ("L2", "km"), pts, count=24)
+
+
+@pytest.mark.parametrize("formulation", ["inertial", "dissertation"])
+def test_helical_spinning_batch(formulation):
+    spec = SystemSpec.of("helical-ch3", basis=BasisSizes(7, 5), formulation=formulation)
+    pts = np.array([[47e6, 0.2], [30e6, 0.0], [60e6, 0.5], [47e6, 2.0]])
+    _compare(spec, ("km", "speed"), pts, count=12)
+
+
+def test_speed_as_fixed_argument():
+    spec = SystemSpec.of("helical-ch3", basis=BasisSizes(7, 5))
+    _compare(spec, ("KT",), np.array([[5e3], [2e4]]), count=10, speed=0.2)
+
+
+def test_zero_belt_stiffness_falls_back_to_a_rebuild():
+    # kb = 0 uncouples the shafts: a second rigid-body mode appears, which the affine model
+    # (deflated for one) cannot hold; those points are rebuilt and agree with a fresh Drive
+    spec = SystemSpec.of("belt-ch4", basis=BasisSizes(7, 5))
+    res = solve_points(spec, ("kb",), np.array([[47e3], [0.0]]), count=8)
+    assert list(res.rigid_count) == [1, 2]
+    f = spec.drive({"kb": 0.0}).modes(8).frequencies_dimensionless
+    np.testing.assert_allclose(res.frequencies_dimensionless[1], f, rtol=1e-10, atol=1e-12)
+
+
+def test_bad_inputs():
+    spec = SystemSpec.of("spur-ch2", basis=SMALL)
+    with pytest.raises(InputError, match="linearly"):
+        ParametricModel(spec, ("L2",))
+    with pytest.raises(InputError, match="did you mean"):
+        solve_points(spec, ("kmm",), np.array([[1.0]]))
+    with pytest.raises(InputError, match="count"):
+        ParametricModel(spec, ("km",)).solve(np.array([[47.0]]), count=10_000)
