@@ -49,6 +49,25 @@ def _shade_veerings(ax, result: SweepResult, branches: Iterable[int], x_scale: f
     return done
 
 
+def _label_ends(ax, ends: list) -> None:
+    """Write branch numbers at the curves' ends, merging labels that would overlap (e.g. "24/25")."""
+    if not ends:
+        return
+    ys = [e[1] for e in ends]
+    tol = 0.015 * (max(ys) - min(ys) or 1.0)
+    groups: list[list] = []
+    for e in sorted(ends, key=lambda e: e[1]):
+        if groups and abs(e[1] - groups[-1][-1][1]) < tol and abs(e[0] - groups[-1][-1][0]) < 1e-12 + 1e-9 * abs(e[0]):
+            groups[-1].append(e)
+        else:
+            groups.append([e])
+    for g in groups:
+        text = "/".join(str(e[2]) for e in sorted(g, key=lambda e: e[2]))
+        bold = any(e[3] for e in g)
+        ax.annotate(text, (g[0][0], np.mean([e[1] for e in g])), xytext=(3, 0), textcoords="offset points", fontsize=7,
+                    va="center", fontweight="bold" if bold else "normal")  # fmt: skip
+
+
 def energy_bars(ax, fractions: dict[str, float], title: str = "", categories: Sequence[str] = TABLE_2_4) -> None:
     """Bar chart of the normalised strain energies in the Table 2.4 order (1…7)."""
     vals = [fractions.get(c, 0.0) for c in categories]
@@ -103,6 +122,7 @@ def plot_frequencies(
         else:
             fig, ax = figure()
             bar_axes = []
+        ends = []  # (x, y, label, bold) at the right end of each branch
         for b in branches:
             f = result.branch(b)
             bold = b in highlight
@@ -111,8 +131,8 @@ def plot_frequencies(
             )
             if (bold or len(branches) <= 12) and np.any(np.isfinite(f)):
                 j = int(np.flatnonzero(np.isfinite(f))[-1])
-                ax.annotate(f"{b}", (x[j], f[j]), xytext=(3, 0), textcoords="offset points", fontsize=7, va="center",
-                            fontweight="bold" if bold else "normal")  # fmt: skip
+                ends.append((x[j], f[j], b, bold))
+        _label_ends(ax, ends)
         if shade_veerings:
             for v in _shade_veerings(ax, result, highlight or branches, x_scale):
                 ax.annotate(f"{v.branches[0]}↔{v.branches[1]}", (v.value * x_scale, ax.get_ylim()[0]), xytext=(0, 3),

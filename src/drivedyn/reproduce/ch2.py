@@ -169,37 +169,47 @@ def run(out_dir, points: int = 50, quick: bool = False, progress: bool = False) 
                      "Fig. 2.5: natural frequencies vs km (modes 20, 22, 26 bold)", out / FIGURES[1])  # fmt: skip
     plot_energies(r_km, KEY, "mesh", km_conv, "dimensionless mesh stiffness km", "Fig. 2.6: modal mesh energy vs km",
                   path=out / FIGURES[2])  # fmt: skip
-    stated_slope = {20: 1933, 22: 2544, 26: 4070}
+    stated_km = {20: 1933, 22: 2544, 26: 4070}
     rows = []
     for b in KEY:
         wb = r_km.branch(b)
-        e = r_km.branch_energies(b)["mesh"]
+        e = r_km.branch_energies(b)["mesh"]  # ½·km·δ² of the mass-normalised mode
         slope = e / (x * wb)  # dω/dkm = δ²/(2ω), δ² = 2 E_mesh / km for mass-normalised modes
         fd = np.gradient(wb, x)
         k_slope, s_max = _peak(x, slope)
         k_fd, _ = _peak(x, fd)
+        k_lam, _ = _peak(x, 2 * e / x)  # steepest slope of ω², ∂(ω²)/∂km = δ²
         k_frac, f_max = _peak(x, r_km.branch_fractions(b)["mesh"])
         k_abs, _ = _peak(x, e)
-        rows.append((b, k_slope, k_fd, k_frac, k_abs, s_max, f_max))
+        rows.append((b, k_slope, k_fd, k_lam, k_frac, k_abs, s_max, f_max))
+        st = stated_km[b]
         claims.append(Claim(
-            f"mode {b}: km of steepest slope of ω(km)", f"{stated_slope[b]}",
-            f"{k_slope:.0f} (finite differences {k_fd:.0f})", f"{k_slope - stated_slope[b]:+.0f} ({100 * (k_slope / stated_slope[b] - 1):+.0f} %)",
-            "yes" if abs(k_slope / stated_slope[b] - 1) < 0.05 else "no",
+            f"mode {b}: km of steepest slope of ω(km)", f"{st}",
+            f"{k_slope:.0f} (finite differences {k_fd:.0f}; of ω²: {k_lam:.0f})",
+            f"{k_slope - st:+.0f} ({100 * (k_slope / st - 1):+.0f} %)", "yes" if abs(k_slope / st - 1) < 0.05 else "no",
         ))  # fmt: skip
         claims.append(Claim(
-            f"mode {b}: steepest slope at the peak mesh energy", "coincide",
-            f"peak mesh-energy fraction at {k_frac:.0f}; peak ½·km·δ² at {k_abs:.0f}; steepest slope at {k_slope:.0f}",
-            f"fraction peak {k_frac - k_slope:+.0f} from the slope peak",
-            "yes" if abs(k_frac - k_slope) < 0.03 * 7122 else "no",
+            f"mode {b}: km of peak modal mesh energy", f"{st} (said to be the same point)",
+            f"½·km·δ² (mass-normalised mode) peaks at {k_abs:.0f}; mesh-energy fraction at {k_frac:.0f}",
+            f"½·km·δ²: {k_abs - st:+.0f} ({100 * (k_abs / st - 1):+.1f} %); fraction: {100 * (k_frac / st - 1):+.0f} %",
+            "yes" if abs(k_abs / st - 1) < 0.05 else "no",
         ))  # fmt: skip
+    coincide = all(abs(r[1] - r[5]) < 0.03 * 7122 for r in rows)
+    claims.append(Claim(
+        "steepest slope of ω(km) coincides with the peak mesh energy (modes 20, 22, 26)", "coincide",
+        "; ".join(f"{r[0]}: slope {r[1]:.0f} vs energy {r[5]:.0f}" for r in rows),
+        "not exact: dω/dkm = E_mesh/(km·ω)", "yes" if coincide else "no",
+    ))  # fmt: skip
     other = [b for b in range(18, 29) if b not in KEY]
     notes.append("km sweep, other branches 18–28: max mesh fraction "
                  + ", ".join(f"{b}: {np.nanmax(r_km.branch_fractions(b)['mesh']):.1e}" for b in other if b in (21, 23, 24, 25)))  # fmt: skip
-    notes.append("Mass-normalised modes: ∂(ω²)/∂km = δ² exactly, so dω/dkm = δ²/(2ω) = E_mesh/(km·ω) — "
-                 "the slope is the mesh energy *per unit km* divided by ω, not the mesh energy; their maxima "
-                 "differ. Table (dimensionless km): mode, steepest slope (from δ²), steepest slope (finite "
-                 "differences), peak mesh-energy fraction, peak ½kmδ², max dω/dkm, max fraction: "
-                 + "; ".join(f"{b}: {a:.0f}, {c:.0f}, {d:.0f}, {e:.0f}, {s:.4f}, {f:.3f}" for b, a, c, d, e, s, f in rows))  # fmt: skip
+    notes.append("Mass-normalised modes: ∂(ω²)/∂km = δ² exactly, so dω/dkm = δ²/(2ω) = E_mesh/(km·ω): the slope "
+                 "is the mesh energy per unit km divided by ω, not the mesh energy, and their maxima differ. The "
+                 "dissertation's 1933, 2544, 4070 match the peaks of the modal mesh energy ½·km·δ² (within a few %), "
+                 "not the steepest slopes. Dimensionless km of: steepest slope of ω (from δ²), the same by finite "
+                 "differences, steepest slope of ω², peak mesh-energy fraction, peak ½·km·δ²; then max dω/dkm and max "
+                 "fraction: " + "; ".join(f"mode {b}: {a:.0f}, {c:.0f}, {d:.0f}, {e:.0f}, {g:.0f}; {sm:.4f}, {fm:.3f}"
+                                          for b, a, c, d, e, g, sm, fm in rows))  # fmt: skip
     notes.append("Veerings found in the km sweep (not discussed in the text): "
                  + ("; ".join(f"{v.branches[0]}↔{v.branches[1]} at km = {v.value * km_conv:.0f} ({100 * v.relative_gap:.1f} %)"
                               for v in r_km.veerings) or "none"))  # fmt: skip
@@ -207,7 +217,7 @@ def run(out_dir, points: int = 50, quick: bool = False, progress: bool = False) 
 
     # ---- K1 sweep (Figs. 2.7, 2.8) ---------------------------------------------------------
     r_k1 = sweep(factory, "K1", np.linspace(0.2, 2.0, points), count=30, progress=progress)
-    plot_frequencies(r_k1, range(18, 29), KEY, [(b, groups["K1"]) for b in range(20, 27)], 1.0, "K1 (torsional rigidity of shaft 1)",
+    plot_frequencies(r_k1, range(18, 29), KEY, [(20, 0.9), (20, 1.5), (22, 0.9), (22, 1.4), (22, 2.0), (26, 1.4), (26, 2.0), (21, 1.0)], 1.0, "K1 (torsional rigidity of shaft 1)",
                      "Fig. 2.7: natural frequencies vs K1 (modes 20, 22, 26 bold)", out / FIGURES[3])  # fmt: skip
     plot_energies(r_k1, KEY, "torsion_1", 1.0, "K1", "Fig. 2.8: modal torsional energy (shaft 1) vs K1", path=out / FIGURES[4])
     b21 = r_k1.branch(21)
@@ -236,7 +246,7 @@ def run(out_dir, points: int = 50, quick: bool = False, progress: bool = False) 
 
     # ---- K8 sweep (Figs. 2.9, 2.10) --------------------------------------------------------
     r_k8 = sweep(factory, "K8", np.linspace(0.4, 1.8, points), count=30, progress=progress)
-    plot_frequencies(r_k8, range(18, 29), KEY, [(b, 1.0) for b in range(20, 27)], 1.0, "K8 (coupled-plane rigidity of shaft 2)",
+    plot_frequencies(r_k8, range(18, 29), KEY, [(24, 0.6), (20, 0.6), (22, 1.1), (22, 1.8), (26, 1.1), (26, 1.8), (25, 1.0)], 1.0, "K8 (coupled-plane rigidity of shaft 2)",
                      "Fig. 2.9: natural frequencies vs K8 (modes 20, 22, 26 bold)", out / FIGURES[5])  # fmt: skip
     plot_energies(r_k8, KEY, "bending_2_coupled", 1.0, "K8", "Fig. 2.10: modal bending energy (shaft 2, coupled plane) vs K8",
                   path=out / FIGURES[6])  # fmt: skip
@@ -379,7 +389,7 @@ def run(out_dir, points: int = 50, quick: bool = False, progress: bool = False) 
             errs[lab.split(" (")[0]] = float(np.max(np.abs(r.amplitude("mesh_deflection") - full)[near] / full[near]))
         one = ap[next(k for k in ap if k.startswith("1 mode"))].amplitude("mesh_deflection")
         j20 = int(np.argmax(np.where(np.abs(p - w[19]) < 4, full, 0)))
-        approx_txt.append(f"ζ = {100 * z:g} %: max relative error of |δ| within the resonance bands: "
+        approx_txt.append(f"ζ = {100 * z:g} %: max relative error of |δ| within the three resonance bands: "
                           + ", ".join(f"{k} {100 * v:.1f} %" for k, v in errs.items())
                           + f"; 1-mode at the mode-20 peak {100 * abs(one[j20] - full[j20]) / full[j20]:.1f} %")  # fmt: skip
         ok3 &= errs["3 modes"] < min(errs["1 mode"], errs["2 modes"])

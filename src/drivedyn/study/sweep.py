@@ -51,10 +51,10 @@ TABLE_2_4 = (
 
 # Veering thresholds.  A veering is an interior minimum of the gap between two tracked branches
 # that is small but not zero, with the branches' shapes exchanged across it.  Exactly degenerate
-# u/v pairs (gap ~1e-12) are excluded by tracking.find_veerings' zero-gap test; pairs of
-# branches that merely pass close (different shafts, different planes) keep their shapes and
-# are rejected by the exchange test.  The dissertation's 22↔26 veerings in K1 and K8 have a
-# minimum gap of 3–5 % of the frequency, so 8 % leaves room without admitting distant pairs.
+# u/v pairs (gap ~1e-12) are excluded by tracking.find_veerings' zero-gap test, pairs that stay
+# close throughout by _clean_veerings, and branches that merely cross (decoupled shafts or planes)
+# keep their shapes and fail the exchange test.  The dissertation's veerings have minimum gaps of
+# 4.5 % (22↔26 in K1), 6.5 % (22↔26 in K8) and 13.6 % (20↔22 in K1) of the mean frequency.
 VEERING_MAX_RELATIVE_GAP = 0.15
 VEERING_MIN_EXCHANGE = 0.6
 
