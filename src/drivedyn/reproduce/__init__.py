@@ -46,13 +46,10 @@ def run_chapter(chapter: str, out_dir, **options) -> list[str]:
 def reproduce_command(chapter: str, out_dir: str, points: int | None, quiet: bool) -> None:
     """Regenerate the figures of CHAPTER (PNG) and DIR/report.md comparing with the dissertation."""
     options: dict = {"progress": not quiet}
-    try:
-        if points is not None:
-            if points < 6:
-                raise InputError("--points", points, "an integer >= 6")
-            options["points"] = points
-        lines = run_chapter(chapter, out_dir, **options)
-    except InputError as e:
-        click.echo(f"error: {e}", err=True)
-        raise SystemExit(2) from None
+    if points is not None:
+        if points < 6:
+            raise InputError("--points", points, "an integer >= 6")
+        options["points"] = points
+    # input errors leave through the drivedyn group: one line on stderr, exit code 2
+    lines = run_chapter(chapter, out_dir, **options)
     click.echo("\n".join(lines))
