@@ -179,14 +179,14 @@ def test_response_amplitude_units_and_linearity():
 
 
 def test_response_chooses_the_mesh():
-    base = ["response", "gear-train-2stage", "--frequencies", "1:40:5", "--damping", "0.02"]
-    drive = dd.Drive(dd.get_preset("gear-train-2stage").build())
-    names = [c.name for c in drive.system.couplings]
-    for name in names:
-        doc = run_json(*base, "--mesh", name)
-        ref = drive.response(dd.STE(name), np.linspace(1, 40, 5), 0.02)
-        np.testing.assert_allclose(doc["outputs"][f"mesh_deflection_{name}"]["amplitude"], np.abs(ref.outputs[f"mesh_deflection_{name}"]), rtol=1e-10)
-    assert run_json(*base)["excitation"][0]["mesh"] == names[0]
+    base = ["response", "gear-train-2stage", "--frequencies", "1:40:5", "--damping", "0.02", "--bending", "8", "--torsion", "6"]
+    drive = dd.Drive(dd.get_preset("gear-train-2stage").build(), dd.BasisSizes(8, 6))
+    first, second = (c.name for c in drive.system.couplings)
+    assert run_json(*base)["excitation"][0]["mesh"] == first
+    doc = run_json(*base, "--mesh", second)
+    ref = drive.response(dd.STE(second), np.linspace(1, 40, 5), 0.02)
+    for name in (f"mesh_deflection_{first}", f"mesh_deflection_{second}"):
+        np.testing.assert_allclose(doc["outputs"][name]["amplitude"], np.abs(ref.outputs[name]), rtol=1e-10)
 
 
 def test_response_modes_subset_and_belt_force():
@@ -195,7 +195,7 @@ def test_response_modes_subset_and_belt_force():
     ref = dd.Drive(dd.spur_pair_ch2()).response(dd.STE(), np.linspace(170, 230, 5), 0.04, modes=[20, 22, 26])
     np.testing.assert_allclose(doc["outputs"]["mesh_deflection"]["amplitude"], np.abs(ref.outputs["mesh_deflection"]), rtol=1e-10)
 
-    belt = ["response", "belt-ch4", "--frequencies", "0.01:0.5:6", "--damping", "0.04", "--omega", "0.2"]
+    belt = ["response", "belt-ch4", "--frequencies", "0.01:0.5:6", "--damping", "0.04", "--omega", "0.2", "--bending", "10", "--torsion", "6"]
     default = run_json(*belt)
     explicit = run_json(*belt, "--force", "shaft=1,plane=coupled,x=0.5")
     assert explicit["excitation"][0]["x"] == pytest.approx(0.045)  # half of L1 = 90 mm, in metres
