@@ -184,3 +184,15 @@ def test_sweep_command_unknown_param():
     assert res.exit_code == 2
     line = res.stderr.strip()
     assert "\n" not in line and "--param" in line and "'km'" in line
+
+
+def test_branch_slope_equals_mesh_energy_relation():
+    # Hellmann–Feynman for mass-normalised modes: dω/dkm = δ²/(2ω) = E_mesh/(km·ω); checked
+    # against a central difference of the tracked branches (the relation the ch2 report uses)
+    h = 1e-3
+    r = sweep(preset_factory(SPUR), "km", [47.0 - h, 47.0, 47.0 + h], count=30, progress=False)
+    for b in (20, 22, 26):
+        w = r.branch(b)
+        fd = (w[2] - w[0]) / (2 * h)
+        exact = r.branch_energies(b)["mesh"][1] / (47.0 * w[1])  # per N/m: E_mesh ∝ km in any units
+        assert fd == pytest.approx(exact, rel=1e-5)
