@@ -26,9 +26,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Callable, Mapping, Sequence
 
 import numpy as np
 import scipy.linalg as sla
@@ -42,14 +42,14 @@ from ..scales import Scales, dimensionless_groups
 from ..solve import gyroscopic_eig, split_pairs
 
 __all__ = [
-    "SystemSpec",
-    "ParametricModel",
-    "BatchResult",
-    "is_linear",
-    "solve_points",
-    "parametric_model",
-    "blas_threads",
     "SPEED",
+    "BatchResult",
+    "ParametricModel",
+    "SystemSpec",
+    "blas_threads",
+    "is_linear",
+    "parametric_model",
+    "solve_points",
 ]
 
 #: name of the pseudo-parameter "dimensionless speed Ω of shaft 1"
@@ -133,14 +133,14 @@ class SystemSpec:
         object.__setattr__(self, "nominal_values", tuple((str(k), float(v)) for k, v in dict(self.nominal_values).items()))
 
     @classmethod
-    def of(cls, preset: str, fixed: Mapping[str, float] | None = None, **kw) -> "SystemSpec":
+    def of(cls, preset: str, fixed: Mapping[str, float] | None = None, **kw) -> SystemSpec:
         return cls(preset=preset, fixed=tuple((fixed or {}).items()), **kw)
 
     @property
     def label(self) -> str:
         return self.preset if self.preset is not None else getattr(self.builder, "__name__", "custom")
 
-    def with_fixed(self, values: Mapping[str, float]) -> "SystemSpec":
+    def with_fixed(self, values: Mapping[str, float]) -> SystemSpec:
         return dataclasses.replace(self, fixed=tuple({**dict(self.fixed), **dict(values)}.items()))
 
     def build(self, values: Mapping[str, float] | None = None) -> DriveSystem:
@@ -612,7 +612,6 @@ class ParametricModel:
 
     def _solve_points(self, coef, om, n_el, gyro, energies, shapes, method):
         """Eigenvalues (N, n_el), energies {cat: (N, n_el)}, full shapes of a set of points."""
-        N = coef.shape[0]
         evs, ens, xs = [], {c: [] for c in self.categories}, []
         blocks = self.blocks(gyro)
         for b in blocks:
