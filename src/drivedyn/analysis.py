@@ -232,6 +232,7 @@ class Drive:
         self.red: Reduction = reduce(self.mats)
         T = self.red.T
         self.spinning = bool(np.any(self.mats.G) or np.any(self.mats.Kc))
+        self._gyro_cache: tuple | None = None
         self.M = T.T @ self.mats.M @ T
         self.K = T.T @ self.mats.K @ T
         zero = np.zeros_like(self.M)
@@ -275,16 +276,26 @@ class Drive:
         energies = {c: np.concatenate([np.zeros(min(r, count)), self._strain_energy(k, elastic)]) for c, k in self.mats.K_parts.items()}
         # whirl direction is a fixed-frame notion: labelled in the inertial formulation only
         labelled = self.spinning and self.formulation == "inertial" and speed > 0
-        whirl = [self._whirl(shapes[:, k], lam[k]) if labelled and not rigid[k] else None for k in range(lam.size)]
+        whirl = self._whirl_labels(shapes, lam) if labelled else [None] * lam.size
+        whirl = [None if rigid[k] else w for k, w in enumerate(whirl)]
         return Modes(self, float(speed), lam, shapes, energies, rigid, whirl)
 
+    def _gyroscopic_system(self, speed: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(λ, V, W, keep) of the first-order problem at one speed; the last one is cached."""
+        key = float(speed)
+        if self._gyro_cache is not None and self._gyro_cache[0] == key:
+            return self._gyro_cache[1]
+        lam, V, W = gyroscopic_eig(self.M, speed * self.G, self.K - speed**2 * self.Kc)
+        out = (lam, V, W, split_pairs(lam))
+        self._gyro_cache = (key, out)
+        return out
+
     def _gyroscopic_modes(self, speed: float, count: int) -> tuple[np.ndarray, np.ndarray]:
+        lam, V, _, keep = self._gyroscopic_system(speed)
+        keep = keep[:count]
         K = self.K - speed**2 * self.Kc
-        lam, V, _ = gyroscopic_eig(self.M, speed * self.G, K)
-        keep = split_pairs(lam)[:count]
-        m = self.dof
-        q = V[:m, keep]
-        # normalise ⟨A φ̄, φ⟩ = 1 (A = diag(M, K)) where it is positive; otherwise unit M-norm
+        q = V[: self.dof, keep]
+        # normalise ⟨A φ̄, φ⟩ = 1 (A = diag(K, M)) where it is positive; otherwise unit M-norm
         b = 2 * self._strain_energy(self.M, q)
         a = np.abs(lam[keep]) ** 2 * b + 2 * self._strain_energy(K, q)
         q = q / np.sqrt(np.where(a > 1e-12 * np.abs(b).max(), a, b))
@@ -294,19 +305,20 @@ class Drive:
     def _strain_energy(K: np.ndarray, shapes: np.ndarray) -> np.ndarray:
         return 0.5 * np.sum((shapes.conj() * (K @ shapes)).real, axis=0)
 
-    def _whirl(self, q: np.ndarray, lam: complex) -> str | None:
-        """'forward' or 'backward' for the shaft with the largest orbit, relative to its spin."""
-        ratios = self.system.speed_ratios()
-        best, label = 0.0, None
-        for i, J in enumerate(self.mats.whirl):
-            orbit = -np.sign(lam.imag) * (q.conj() @ J @ q).imag  # angular momentum of the orbit about +x
-            size = abs(orbit)
-            if ratios[i] != 0 and size > best:
-                best = size
-                label = "forward" if orbit * ratios[i] > 0 else "backward"
-        if best <= 1e-9 * max(np.abs(q).max() ** 2, 1e-300):
-            return None
-        return label
+    def _whirl_labels(self, shapes: np.ndarray, lam: np.ndarray) -> list[str | None]:
+        """'forward' or 'backward' per mode, for the shaft with the largest orbit, relative to its spin.
+
+        The orbit's angular momentum about +x is −sign(ω)·Im(qᴴ J q) with J the u→v inertia coupling
+        of that shaft; a mode whose orbits are all planar (no angular momentum) gets None.
+        """
+        ratios = np.asarray(self.system.speed_ratios())
+        orbits = np.array([-np.sign(lam.imag) * np.sum(shapes.conj() * (J @ shapes), axis=0).imag for J in self.mats.whirl])
+        orbits[ratios == 0] = 0.0
+        best = np.argmax(np.abs(orbits), axis=0)
+        size = np.abs(orbits[best, np.arange(lam.size)])
+        tiny = 1e-9 * np.maximum(np.max(np.abs(shapes), axis=0) ** 2, 1e-300)
+        sense = orbits[best, np.arange(lam.size)] * ratios[best]
+        return [None if size[k] <= tiny[k] else ("forward" if sense[k] > 0 else "backward") for k in range(lam.size)]
 
     # -- forced response ----------------------------------------------------------------------------
     def load_vector(self, excitation: Excitation) -> np.ndarray:
@@ -393,27 +405,29 @@ class Drive:
             raise InputError("damping", damping, "within [0, 1)")
         exc = [excitation] if isinstance(excitation, (STE, ShaftForce, ShaftTorque)) else list(excitation)
         f = sum(self.load_vector(e) for e in exc)
-        total = self.red.rigid_count + self.dof
-        md = self.modes(total if count is None else count, speed)
-        idx = np.arange(md.count)
+        r = self.red.rigid_count
+        total = r + self.dof if count is None else _check_count(count)
+        idx = np.arange(r, total)
         if modes is not None:
             idx = np.asarray(modes, dtype=int) - 1
-            if np.any(idx < 0) or np.any(idx >= md.count):
-                raise InputError("modes", list(modes), f"mode numbers within 1..{md.count}")
-        idx = idx[~md.rigid[idx]]
-        zeta = np.broadcast_to(zeta_in, (md.count,)) if zeta_in.size in (1, md.count) else None
-        if zeta is None:
-            raise InputError("damping", damping, f"one value or {md.count} values")
+            if np.any(idx < 0) or np.any(idx >= total):
+                raise InputError("modes", list(modes), f"mode numbers within 1..{total}")
+            idx = idx[idx >= r]  # rigid-body modes take no part in the response
+        if zeta_in.size not in (1, total):
+            raise InputError("damping", damping, f"one value or {total} values")
+        zeta = np.broadcast_to(zeta_in, (total,))
         rows, units = self.output_rows()
         R = np.array(list(rows.values()))  # outputs × full coords
         if not self.spinning or speed == 0.0:
-            phi = md.shapes[:, idx].real  # mass-normalised
-            w = md.frequencies_dimensionless[idx]
-            modal_force = phi.T @ f  # (k,)
+            w2, Y = symmetric_modes(self.M, self.K, total - r)
+            sel = idx - r
+            phi = self.red.T @ Y[:, sel]  # mass-normalised
+            w = np.sqrt(w2[sel])
+            modal_force = phi.T @ f
             denom = w[None, :] ** 2 - p[:, None] ** 2 + 2j * zeta[idx][None, :] * w[None, :] * p[:, None]
             out = (R @ phi) @ (modal_force[:, None] / denom.T)
         else:
-            out = self._gyroscopic_response(R, f, p, speed, idx, md, zeta)
+            out = self._gyroscopic_response(R, f, p, speed, idx, zeta)
         outputs = {k: out[j] for j, k in enumerate(rows)}
         for c in self.system.couplings:
             suffix = coupling_categories(self.system, c)["delta"].removeprefix("mesh").removeprefix("belt_longitudinal")
@@ -429,38 +443,32 @@ class Drive:
                 units["belt_tension_newton" + suffix] = "N"
         return Response(p, outputs, units, float(zeta_in[0]), None if modes is None else [int(i) for i in modes])
 
-    def _gyroscopic_response(self, R, f, p, speed, idx, md: Modes, zeta) -> np.ndarray:
+    def _gyroscopic_response(self, R, f, p, speed, idx, zeta) -> np.ndarray:
         """Modal superposition in first-order form with the left eigenvectors (flutter-safe).
 
         A stable pair ±iω is summed as a damped oscillator, [φc(ip + iω) + φ̄c̄(ip − iω)]/(ω² − p² +
         2iζωp), which is the §3.5 modal equation and reduces to the classical formula at Ω = 0;
         a mode with non-zero growth rate is summed undamped in first-order form.
         """
-        K = self.K - speed**2 * self.Kc
-        lam, V, W = gyroscopic_eig(self.M, speed * self.G, K)
+        lam, V, W, keep = self._gyroscopic_system(speed)
         m = self.dof
-        Minv_f = np.linalg.solve(self.M, self.red.T.T @ f)
-        c = W[:, m:] @ Minv_f  # modal participation of each eigenvector (state x = [q; q̇])
+        c = W[:, m:] @ np.linalg.solve(self.M, self.red.T.T @ f)  # participation (state x = [q; q̇])
         Rq = R @ self.red.T
-        keep = split_pairs(lam)
-        # match the requested modes (md numbering) to eigenvalues
+        phis = Rq @ V[:m]  # outputs of every eigenvector
         r = self.red.rigid_count
         out = np.zeros((R.shape[0], p.size), dtype=complex)
         for k in idx:
             j = keep[k - r]
             lj = lam[j]
             partner = int(np.argmin(np.abs(lam - lj.conj()))) if abs(lj.imag) > 0 else None
-            phi = Rq @ V[:m, j]
-            scale = max(abs(lj), 1e-300)
-            if abs(lj.real) <= 1e-8 * scale and partner is not None and partner != j:
+            if abs(lj.real) <= 1e-8 * max(abs(lj), 1e-300) and partner is not None and partner != j:
                 w = lj.imag
-                phib = Rq @ V[:m, partner]
-                num = phi[:, None] * c[j] * (1j * p + 1j * w)[None, :] + phib[:, None] * c[partner] * (1j * p - 1j * w)[None, :]
+                num = phis[:, j, None] * c[j] * (1j * p + 1j * w)[None, :] + phis[:, partner, None] * c[partner] * (1j * p - 1j * w)[None, :]
                 out += num / (w**2 - p**2 + 2j * zeta[k] * w * p)[None, :]
             else:
-                out += phi[:, None] * c[j] / (1j * p - lj)[None, :]
+                out += phis[:, j, None] * c[j] / (1j * p - lj)[None, :]
                 if partner is not None and partner != j:
-                    out += (Rq @ V[:m, partner])[:, None] * c[partner] / (1j * p - lam[partner])[None, :]
+                    out += phis[:, partner, None] * c[partner] / (1j * p - lam[partner])[None, :]
         return out
 
     def direct_response(self, excitation, frequencies, speed: float = 0.0) -> dict[str, np.ndarray]:

@@ -1,0 +1,117 @@
+"""Run-ups: response at engine or mesh orders over a speed sweep (order tracks, waterfall).
+
+At every speed Ω of shaft 1 the excitation acts at p = k·Ω for each order k (crank orders for a
+torque or force on the crankshaft; p = N1·Ω for the mesh order of a gear with N1 teeth).  The
+response at each speed is a modal superposition at that speed's own modes (gyroscopic drives
+change with speed), so a run-up is one modal solve per speed.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from ..analysis import Drive
+from ..errors import InputError
+
+__all__ = ["Runup", "runup"]
+
+
+@dataclass
+class Runup:
+    """Amplitudes ``amplitude[name][i, j]`` of output ``name`` at speed i and order j."""
+
+    speeds_dimensionless: np.ndarray
+    orders: np.ndarray
+    amplitude: dict[str, np.ndarray]
+    units: dict[str, str]
+    rpm_per_unit_speed: float
+    hz_per_unit_frequency: float
+    damping: float
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def rpm(self) -> np.ndarray:
+        return self.speeds_dimensionless * self.rpm_per_unit_speed
+
+    def excitation_hz(self) -> np.ndarray:
+        """(speeds × orders) excitation frequency in Hz."""
+        return np.outer(self.speeds_dimensionless, self.orders) * self.hz_per_unit_frequency
+
+    def peak(self, name: str) -> dict:
+        a = self.amplitude[name]
+        i, j = np.unravel_index(np.argmax(a), a.shape)
+        return {"order": float(self.orders[j]), "rpm": float(self.rpm[i]), "speed_dimensionless": float(self.speeds_dimensionless[i]), "amplitude": float(a[i, j])}
+
+    def to_dict(self) -> dict:
+        return {
+            "speeds_dimensionless": self.speeds_dimensionless.tolist(),
+            "rpm": self.rpm.tolist(),
+            "orders": self.orders.tolist(),
+            "damping_ratio": self.damping,
+            "outputs": {k: {"amplitude": v.tolist(), "unit": self.units[k], "peak": self.peak(k)} for k, v in self.amplitude.items()},
+        }
+
+    def plot(self, name: str, path, db: bool = True) -> None:
+        """Order tracks: amplitude vs rpm per order, and the tracks on a (rpm, Hz) order map."""
+        from ..plot.style import figure, save
+
+        fig, (ax1, ax2) = figure(1, 2, width=10.0, height=4.0)
+        a = self.amplitude[name]
+        val = 20 * np.log10(np.maximum(a, 1e-300)) if db else a
+        for j, k in enumerate(self.orders):
+            ax1.plot(self.rpm, val[:, j], label=f"order {k:g}")
+        ax1.set_xlabel("speed of shaft 1 (rpm)")
+        ax1.set_ylabel(f"{name} ({'dB re 1 ' + self.units[name] if db else self.units[name]})")
+        ax1.legend()
+        hz = self.excitation_hz()
+        rpm = np.broadcast_to(self.rpm[:, None], hz.shape)
+        sc = ax2.scatter(rpm.ravel(), hz.ravel(), c=val.ravel(), s=8, cmap="viridis")
+        fig.colorbar(sc, ax=ax2, label="dB" if db else self.units[name])
+        ax2.set_xlabel("speed of shaft 1 (rpm)")
+        ax2.set_ylabel("excitation frequency (Hz)")
+        ax2.set_title("order map")
+        save(fig, path)
+
+
+def runup(
+    drive: Drive,
+    speeds: Sequence[float],
+    orders: Sequence[float],
+    excitation,
+    outputs: Sequence[str] | None = None,
+    damping: float = 0.02,
+    progress: bool = False,
+) -> Runup:
+    """Response of ``outputs`` to ``excitation`` at p = k·Ω for every order k and speed Ω.
+
+    ``speeds`` are dimensionless speeds of shaft 1 (> 0); ``excitation`` is any drivedyn
+    excitation (STE, ShaftForce, ShaftTorque) or a list of them, with its amplitude per order the
+    same at every speed.
+    """
+    sp = np.asarray(speeds, dtype=float)
+    if sp.ndim != 1 or sp.size < 2 or not np.all(np.isfinite(sp)) or np.any(sp <= 0):
+        raise InputError("speeds", list(np.atleast_1d(speeds)), "at least two finite speeds > 0")
+    od = np.asarray(orders, dtype=float)
+    if od.ndim != 1 or od.size < 1 or not np.all(np.isfinite(od)) or np.any(od <= 0):
+        raise InputError("orders", list(np.atleast_1d(orders)), "one or more finite orders > 0")
+    amp: dict[str, np.ndarray] = {}
+    units: dict[str, str] = {}
+    for i, w in enumerate(sp):
+        r = drive.response(excitation, od * w, damping=damping, speed=float(w))
+        names = outputs or list(r.outputs)
+        for name in names:
+            if name not in r.outputs:
+                raise InputError("output", name, f"one of {sorted(r.outputs)}")
+            amp.setdefault(name, np.zeros((sp.size, od.size)))[i] = np.abs(r.outputs[name])
+            units[name] = r.units[name]
+        if progress:
+            print(f"\rrun-up {i + 1}/{sp.size}", end="", file=sys.stderr)
+    if progress:
+        print(file=sys.stderr)
+    sc = drive.scales
+    rpm_per_unit = 60.0 / (2 * np.pi) / sc.time
+    return Runup(sp, od, amp, units, rpm_per_unit, 1.0 / sc.time / (2 * np.pi), float(damping), {"system": drive.system.name, "formulation": drive.formulation})
