@@ -99,6 +99,16 @@ def from_drive_system(system: DriveSystem) -> RefSystem:
     """Read a drivedyn system's SI data into dimensionless reference data (scales of eq. 2.1)."""
     sc = Scales.of(system)
     L, rho, ei = sc.length, sc.mass_per_length, sc.bending_rigidity
+    # the reference models the dissertation's parts only: refuse anything else rather than mis-model it
+    for s in system.shafts:
+        if getattr(s, "theory", "euler-bernoulli") != "euler-bernoulli":
+            raise NotImplementedError(f"shaft {s.name}: only Euler-Bernoulli shafts")
+        for b in (s.left_bearing, s.right_bearing):
+            if b is not None and getattr(b, "kind", "rigid") != "rigid":
+                raise NotImplementedError(f"shaft {s.name}: only rigid bearings")
+    for c in system.couplings:
+        if getattr(c, "line_angle_deg", 0.0) != 0.0 or not getattr(c, "counter_rotating", True):
+            raise NotImplementedError(f"coupling {c.name}: only the dissertation's layout (line of action in the v plane, counter-rotating)")
     shafts = tuple(
         RefShaft(
             s.length / L,
@@ -169,6 +179,9 @@ def quadratic_element(le: float) -> tuple[np.ndarray, np.ndarray]:
     k = np.array([[7, -8, 1], [-8, 16, -8], [1, -8, 7]]) / (3 * le)
     m = np.array([[4, 2, -1], [2, 16, 2], [-1, 2, 4]]) * (le / 30)
     return k, m
+
+
+TORSION_FACTOR = 2  # torsion elements per bending element
 
 
 class _DofMap:
@@ -257,7 +270,8 @@ class FEModel:
                     self._elems.append((i, fld, dofs, (x1 - x0) / ne))
             prev = None
             theta_start = dm.n_red
-            for k, ((x0, x1), ne) in enumerate(zip(segs, counts)):
+            # torsion (a second-order operator, round-off ~ h⁻² only) gets twice the elements
+            for k, ((x0, x1), ne) in enumerate(zip(segs, [TORSION_FACTOR * c for c in counts])):
                 ids = []
                 for j in range(2 * ne + 1):
                     t = prev if (j == 0 and k > 0) else dm.new()  # theta(s + h) = theta(s)
@@ -420,11 +434,11 @@ def static_modes(fe: FEModel, count: int, shift: float = -1.0, deflate: float = 
     lu = spla.splu((fe.K - shift * fe.M).tocsc())
     U = fe.M @ phi
     Z = lu.solve(U) if r else U
-    cap = np.eye(r) / deflate + U.T @ Z
+    ZC = Z @ np.linalg.inv(np.eye(r) / deflate + U.T @ Z)
 
     def solve(x: np.ndarray) -> np.ndarray:
         z = lu.solve(x)
-        return z - Z @ np.linalg.solve(cap, U.T @ z) if r else z
+        return z - ZC @ (U.T @ z)
 
     opinv = spla.LinearOperator((fe.n, fe.n), matvec=solve, dtype=float)
     k = min(count - r + 6, fe.n - 2)
@@ -480,11 +494,11 @@ def gyroscopic_eigenvalues(fe: FEModel, speed: float, count: int, shift: float =
     U = np.vstack([-deflate * Mphi, np.zeros_like(Mphi)])
     V = np.vstack([np.zeros_like(Mphi), Mphi])
     Z = lu.solve(U) if U.shape[1] else U
-    cap = np.eye(U.shape[1]) + V.T @ Z
+    ZC = Z @ np.linalg.inv(np.eye(U.shape[1]) + V.T @ Z)  # r × r capacitance, r = rigid-mode count
 
     def matvec(x: np.ndarray) -> np.ndarray:
         z = lu.solve(A @ x)
-        return z - Z @ np.linalg.solve(cap, V.T @ z) if U.shape[1] else z
+        return z - ZC @ (V.T @ z)
 
     op = spla.LinearOperator((2 * n, 2 * n), matvec=matvec, dtype=float)
     nev = min(2 * count + 8, 2 * n - 2)
@@ -680,7 +694,9 @@ def torsion_disk_frequencies(length: float, gj: float, rho_j: float, s: float, h
         rows = np.array([[-math.cos(k * a), math.cos(k * b)], [-gj * k * math.sin(k * a) - w**2 * im * math.cos(k * a), -gj * k * math.sin(k * b)]])
         return float(np.linalg.det(rows)) / (1 + k)
 
-    return _roots(det, 1e-6, 1e6, count, step=0.02 * math.pi * c / length)
+    # a heavy disk nearly decouples the two spans, whose roots then come in close pairs (gap ~ 1/ω):
+    # scan finely (the function is cheap) and ask only for the first few roots
+    return _roots(det, 1e-6, 1e6, count, step=0.002 * math.pi * c / length, rel=2e-4)
 
 
 def tip_torsion_frequencies(length: float, gj: float, rho_j: float, im: float, count: int) -> np.ndarray:
@@ -705,17 +721,23 @@ def spinning_cantilever_frequencies(
     """
 
     def det(w: float) -> float:
+        # scalar arithmetic: this runs ~10⁴ times per call
         k = (mass * w**2 / ei) ** 0.25
-        p = _phi(k, length)
-        zc = p[0] + hc * p[1]
-        shear = -ei * p[3] - w**2 * m * zc
+        x = k * length
+        c, s, ch, sh = math.cos(x), math.sin(x), math.cosh(x), math.sinh(x)
+        z0 = (c - ch, s - sh)  # the two clamped functions and their x-derivatives at the tip
+        z1 = (k * (-s - sh), k * (c - ch))
+        z2 = (k**2 * (-c - ch), k**2 * (-s - sh))
+        z3 = (k**3 * (s - sh), k**3 * (-c - ch))
+        zc = (z0[0] + hc * z1[0], z0[1] + hc * z1[1])
+        shear = [-ei * z3[j] - w**2 * m * zc[j] for j in (0, 1)]
         # moment condition multiplied by ω to clear the pole of the gyroscopic inertia
-        moment = ei * w * p[2] - w**3 * m * hc * zc - w**2 * (id_ * w - ip * spin) * p[1]
-        return float(np.linalg.det(np.array([shear, moment]))) / (math.cosh(k * length) ** 2 * (1 + k**3) * (1 + abs(w) ** 3))
+        moment = [ei * w * z2[j] - w**3 * m * hc * zc[j] - w**2 * (id_ * w - ip * spin) * z1[j] for j in (0, 1)]
+        return (shear[0] * moment[1] - shear[1] * moment[0]) / (ch**2 * (1 + k**3) * (1 + abs(w) ** 3))
 
     wmax = 4.0 * (ei / mass) ** 0.5 * (math.pi * (count + 2) / length) ** 2
     st = 0.002 * (ei / mass) ** 0.5 / length**2
     out = []
     for sign in (1.0, -1.0):
-        out.append(_roots(lambda x: det(sign * x), 1e-7, wmax, count, st))
+        out.append(_roots(lambda x: det(sign * x), 1e-7, wmax, count, st, rel=5e-3))
     return np.sort(np.concatenate(out))[:count]
