@@ -108,7 +108,9 @@ def from_drive_system(system: DriveSystem) -> RefSystem:
                 raise NotImplementedError(f"shaft {s.name}: only rigid bearings")
     for c in system.couplings:
         if getattr(c, "line_angle_deg", 0.0) != 0.0 or not getattr(c, "counter_rotating", True):
-            raise NotImplementedError(f"coupling {c.name}: only the dissertation's layout (line of action in the v plane, counter-rotating)")
+            raise NotImplementedError(
+                f"coupling {c.name}: only the dissertation's layout (line of action in the v plane, counter-rotating)"
+            )
     shafts = tuple(
         RefShaft(
             s.length / L,
@@ -142,7 +144,9 @@ def from_drive_system(system: DriveSystem) -> RefSystem:
     for c in system.couplings:
         i, j = dnames.index(c.disk_1), dnames.index(c.disk_2)
         if isinstance(c, GearMesh):
-            couplings.append(RefCoupling("mesh", i, j, c.stiffness * L**3 / ei, c.tilt_stiffness * L / ei, math.radians(c.helix_angle_deg)))
+            couplings.append(
+                RefCoupling("mesh", i, j, c.stiffness * L**3 / ei, c.tilt_stiffness * L / ei, math.radians(c.helix_angle_deg))
+            )
         elif isinstance(c, BeltSpan):
             couplings.append(RefCoupling("belt", i, j, c.stiffness * L**3 / ei, c.twist_stiffness * L / ei))
         else:  # pragma: no cover
@@ -160,9 +164,17 @@ def hermite_element(le: float) -> tuple[np.ndarray, np.ndarray]:
 
     Degrees of freedom (w1, w1', w2, w2').
     """
-    k = np.array(
-        [[12, 6 * le, -12, 6 * le], [6 * le, 4 * le**2, -6 * le, 2 * le**2], [-12, -6 * le, 12, -6 * le], [6 * le, 2 * le**2, -6 * le, 4 * le**2]]
-    ) / le**3
+    k = (
+        np.array(
+            [
+                [12, 6 * le, -12, 6 * le],
+                [6 * le, 4 * le**2, -6 * le, 2 * le**2],
+                [-12, -6 * le, 12, -6 * le],
+                [6 * le, 2 * le**2, -6 * le, 4 * le**2],
+            ]
+        )
+        / le**3
+    )
     m = np.array(
         [
             [156, 22 * le, 54, -13 * le],
@@ -249,7 +261,7 @@ class FEModel:
                 cuts += [d.s, d.s + d.h]
             cuts.append(sh.length)
             segs = [(cuts[k], cuts[k + 1]) for k in range(0, len(cuts), 2)]
-            counts = [refine * max(4, int(math.ceil((x1 - x0) * density - 1e-9))) for x0, x1 in segs]
+            counts = [refine * max(4, math.ceil((x1 - x0) * density - 1e-9)) for x0, x1 in segs]
             for fld in ("u", "v"):
                 prev = None
                 for k, ((x0, x1), ne) in enumerate(zip(segs, counts)):
@@ -295,7 +307,13 @@ class FEModel:
         self.point: list[dict[str, sp.csr_matrix]] = []
         for d in ref.disks:
             e = next(v for (i, x), v in ends.items() if i == d.shaft and math.isclose(x, d.s, rel_tol=1e-12, abs_tol=1e-14))
-            r = {"u": rowvec(e["u"]), "v": rowvec(e["v"]), "psi": rowvec(e["u'"]), "gamma": rowvec(e["v'"]), "theta": rowvec(e["theta"])}
+            r = {
+                "u": rowvec(e["u"]),
+                "v": rowvec(e["v"]),
+                "psi": rowvec(e["u'"]),
+                "gamma": rowvec(e["v'"]),
+                "theta": rowvec(e["theta"]),
+            }
             r["uc"] = r["u"] + d.hc * r["psi"]
             r["vc"] = r["v"] + d.hc * r["gamma"]
             self.point.append(r)
@@ -422,7 +440,9 @@ class FEModel:
 # ---------------------------------------------------------------------------------------------
 
 
-def static_modes(fe: FEModel, count: int, shift: float = -1.0, deflate: float = 1e8, vectors: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+def static_modes(
+    fe: FEModel, count: int, shift: float = -1.0, deflate: float = 1e8, vectors: bool = True
+) -> tuple[np.ndarray, np.ndarray | None]:
     """Lowest ``count`` (ω, mass-normalised shapes) of K x = ω² M x, rigid-body modes first at ω = 0.
 
     The rigid rotations Φ are deflated (K + deflate·MΦΦᵀM moves them to ω² = deflate, Woodbury
@@ -553,7 +573,9 @@ LEVELS = (1, 2, 4)
 
 
 @lru_cache(maxsize=96)
-def fe_model(ref: RefSystem, density: float = DENSITY, refine: int = 1, formulation: str = "static", disk_lever: str = "printed") -> FEModel:
+def fe_model(
+    ref: RefSystem, density: float = DENSITY, refine: int = 1, formulation: str = "static", disk_lever: str = "printed"
+) -> FEModel:
     return FEModel(ref, density, refine, formulation, disk_lever)
 
 
@@ -588,7 +610,12 @@ def fe_static(ref: RefSystem, count: int, density: float = DENSITY) -> tuple[np.
 
 @lru_cache(maxsize=128)
 def fe_gyroscopic(
-    ref: RefSystem, speed: float, count: int, formulation: str = "inertial", disk_lever: str = "printed", density: float = DENSITY_SPIN
+    ref: RefSystem,
+    speed: float,
+    count: int,
+    formulation: str = "inertial",
+    disk_lever: str = "printed",
+    density: float = DENSITY_SPIN,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(extrapolated eigenvalues λ = σ + iω in drivedyn's order, relative error estimate)."""
     f = [gyroscopic_eigenvalues(fe_model(ref, density, r, formulation, disk_lever), speed, count + 4) for r in LEVELS]
@@ -691,7 +718,12 @@ def torsion_disk_frequencies(length: float, gj: float, rho_j: float, s: float, h
         k = w / c
         a, b = s, length - s - h
         # θ_L = A cos kx ; θ_R = C cos k(L − x): continuity and torque balance at the disk
-        rows = np.array([[-math.cos(k * a), math.cos(k * b)], [-gj * k * math.sin(k * a) - w**2 * im * math.cos(k * a), -gj * k * math.sin(k * b)]])
+        rows = np.array(
+            [
+                [-math.cos(k * a), math.cos(k * b)],
+                [-gj * k * math.sin(k * a) - w**2 * im * math.cos(k * a), -gj * k * math.sin(k * b)],
+            ]
+        )
         return float(np.linalg.det(rows)) / (1 + k)
 
     # a heavy disk nearly decouples the two spans, whose roots then come in close pairs (gap ~ 1/ω):
@@ -739,5 +771,5 @@ def spinning_cantilever_frequencies(
     st = 0.002 * (ei / mass) ** 0.5 / length**2
     out = []
     for sign in (1.0, -1.0):
-        out.append(_roots(lambda x: det(sign * x), 1e-7, wmax, count, st, rel=5e-3))
+        out.append(_roots(lambda x, sign=sign: det(sign * x), 1e-7, wmax, count, st, rel=5e-3))
     return np.sort(np.concatenate(out))[:count]

@@ -10,7 +10,7 @@
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -31,7 +31,7 @@ SYSTEMS = {"helical-ch3": (dd.helical_pair_ch3, 20), "belt-ch4": (dd.belt_span_c
 SPEEDS = (0.0, 0.1, 0.3, 1.0)
 
 
-@lru_cache(maxsize=None)
+@cache
 def drive(name: str, formulation: str = "inertial", overrides: tuple = (), disk_lever: str = "printed") -> dd.Drive:
     return dd.Drive(SYSTEMS[name][0](**dict(overrides)), formulation=formulation, disk_lever=disk_lever)
 
@@ -134,7 +134,9 @@ def test_uncoupled_shafts_match_exact_spinning_cantilevers(name, speed):
     count = SYSTEMS[name][1]
     exact = []
     for i, (sh, d) in enumerate(zip(ref.shafts, ref.disks)):
-        exact.append(spinning_cantilever_frequencies(sh.length, sh.ei_v, sh.mass, d.m, d.hc, d.icy, d.im, sigma[i] * speed, count))
+        exact.append(
+            spinning_cantilever_frequencies(sh.length, sh.ei_v, sh.mass, d.m, d.hc, d.icy, d.im, sigma[i] * speed, count)
+        )
         exact.append(tip_torsion_frequencies(sh.length, sh.gj, sh.rho_j, d.im, count))
     exact = np.sort(np.concatenate(exact))[:count]
     md = dd.Drive(system).modes(count + 2, speed)
@@ -171,7 +173,7 @@ def test_undamped_inertial_system_never_flutters(name):
 @pytest.mark.parametrize("name", list(SYSTEMS))
 def test_dissertation_eigenvalues_match_fe(name, speed):
     builder, count = SYSTEMS[name]
-    lam_fe, err = fe_gyroscopic(from_drive_system(builder()), speed, count + 2, "dissertation")
+    lam_fe, _ = fe_gyroscopic(from_drive_system(builder()), speed, count + 2, "dissertation")
     lam = elastic(drive(name, "dissertation").modes(count + 1, speed))
     # flutter pairs ±σ + iω share Im λ, so their order is arbitrary: pair eigenvalues by distance
     _, dist = match_eigenvalues(lam, lam_fe)

@@ -9,7 +9,7 @@ of the seven Table 2.4 categories to 1e-4 absolute (summed over degenerate clust
 from __future__ import annotations
 
 import math
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -39,7 +39,9 @@ def rel(a, b) -> np.ndarray:
 def test_exact_roots_match_tabulated_values():
     # cos βL cosh βL = ±1: the classical values to 12 digits
     np.testing.assert_allclose(clamped_beam_roots(3), [4.730040744862704, 7.853204624095838, 10.995607838001671], rtol=1e-12)
-    np.testing.assert_allclose(clamped_beam_roots(3, "cantilever"), [1.875104068711961, 4.694091132974175, 7.854757438237613], rtol=1e-12)
+    np.testing.assert_allclose(
+        clamped_beam_roots(3, "cantilever"), [1.875104068711961, 4.694091132974175, 7.854757438237613], rtol=1e-12
+    )
 
 
 def test_exact_disk_solutions_reduce_to_plain_shaft():
@@ -58,7 +60,9 @@ def test_fe_uniform_shaft_against_closed_forms(clamp_right):
     w, err, _ = fe_static(ref, COUNT, density=20.0)
     beta = clamped_beam_roots(COUNT, "clamped-clamped" if clamp_right else "cantilever") / length
     c = math.sqrt(gj / rho_j)
-    exact = np.sort(np.concatenate([beta**2 * math.sqrt(ei_v), beta**2 * math.sqrt(ei_u), np.arange(COUNT) * math.pi * c / length]))
+    exact = np.sort(
+        np.concatenate([beta**2 * math.sqrt(ei_v), beta**2 * math.sqrt(ei_u), np.arange(COUNT) * math.pi * c / length])
+    )
     assert np.max(rel(w, exact[:COUNT])) < 3e-8
     assert np.max(err) < 1e-5  # size of the Richardson correction: the mesh is in the asymptotic range
 
@@ -96,7 +100,7 @@ PARAMETER_SETS = {
 }
 
 
-@lru_cache(maxsize=None)
+@cache
 def drive_modes(key: str) -> dd.Modes:
     return dd.Drive(dd.spur_pair_ch2(**PARAMETER_SETS[key])).modes(COUNT + 2)
 
@@ -121,7 +125,15 @@ def test_energy_fractions_match_fe(key):
     system = dd.spur_pair_ch2(**PARAMETER_SETS[key])
     w_fe, _, fr_fe = fe_static(from_drive_system(system), COUNT + 2)
     fr = drive_modes(key).energy_fractions()
-    categories = {"bending_1_uncoupled", "bending_1_coupled", "torsion_1", "bending_2_uncoupled", "bending_2_coupled", "torsion_2", "mesh"}
+    categories = {
+        "bending_1_uncoupled",
+        "bending_1_coupled",
+        "torsion_1",
+        "bending_2_uncoupled",
+        "bending_2_coupled",
+        "torsion_2",
+        "mesh",
+    }
     assert set(fr) == categories == set(fr_fe)
     # exactly degenerate pairs may mix arbitrarily: sum fractions over each cluster (invariant, because
     # every member carries the same total energy ω²/2) and compare clusters that end within COUNT

@@ -9,7 +9,7 @@ forced response by modal superposition against direct solves (undamped and Rayle
 from __future__ import annotations
 
 import math
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -27,8 +27,10 @@ from drivedyn.solve import gyroscopic_eig
 BUILDERS = {"spur-ch2": dd.spur_pair_ch2, "helical-ch3": dd.helical_pair_ch3, "belt-ch4": dd.belt_span_ch4}
 
 
-@lru_cache(maxsize=None)
-def drive(name: str, formulation: str = "inertial", disk_lever: str = "printed", basis: dd.BasisSizes | None = None, **kw) -> dd.Drive:
+@cache
+def drive(
+    name: str, formulation: str = "inertial", disk_lever: str = "printed", basis: dd.BasisSizes | None = None, **kw
+) -> dd.Drive:
     return dd.Drive(BUILDERS[name](**kw), basis=basis, formulation=formulation, disk_lever=disk_lever)
 
 
@@ -49,7 +51,13 @@ def assert_psd(A: np.ndarray, what: str) -> None:
 
 # --- matrices ------------------------------------------------------------------------------------
 
-CASES = [("spur-ch2", "inertial"), ("helical-ch3", "inertial"), ("helical-ch3", "dissertation"), ("belt-ch4", "inertial"), ("belt-ch4", "dissertation")]
+CASES = [
+    ("spur-ch2", "inertial"),
+    ("helical-ch3", "inertial"),
+    ("helical-ch3", "dissertation"),
+    ("belt-ch4", "inertial"),
+    ("belt-ch4", "dissertation"),
+]
 
 
 @pytest.mark.parametrize("name, formulation", CASES)
@@ -72,7 +80,11 @@ def test_matrix_symmetry_and_definiteness(name, formulation):
 
 @pytest.mark.parametrize(
     "name, formulation, speed, flutters",
-    [("helical-ch3", "inertial", 0.5, False), ("helical-ch3", "dissertation", 1.0, True), ("belt-ch4", "dissertation", 0.7, False)],
+    [
+        ("helical-ch3", "inertial", 0.5, False),
+        ("helical-ch3", "dissertation", 1.0, True),
+        ("belt-ch4", "dissertation", 0.7, False),
+    ],
 )
 def test_gyroscopic_spectrum_is_hamiltonian(name, formulation, speed, flutters):
     """M q'' + ΩG q' + K q = 0 with M, K symmetric and G skew: λ, −λ, λ̄ and −λ̄ are all eigenvalues."""
@@ -129,7 +141,7 @@ def test_first_40_frequencies_converged_at_default_basis():
 # --- limits and closed forms -----------------------------------------------------------------
 
 
-@lru_cache(maxsize=None)
+@cache
 def decoupled_exact(count: int = 30) -> np.ndarray:
     """Spur drive without its mesh: two clamped-clamped shafts with a disk each, solved exactly, plane by plane."""
     ref = from_drive_system(dd.spur_pair_ch2())
@@ -257,7 +269,12 @@ def _assert_outputs_equal(a: dict, b: dict, rtol: float) -> None:
 RESPONSE_CASES = {
     "spur-ch2 STE": ("spur-ch2", lambda s: dd.STE(), 0.0, (5.0, 300.0)),
     "helical-ch3 STE": ("helical-ch3", lambda s: dd.STE(), 0.2, (0.01, 0.5)),
-    "belt-ch4 force": ("belt-ch4", lambda s: dd.ShaftForce(shaft=1, plane="coupled", x=0.5 * s.shafts[0].length), 0.2, (0.01, 0.5)),
+    "belt-ch4 force": (
+        "belt-ch4",
+        lambda s: dd.ShaftForce(shaft=1, plane="coupled", x=0.5 * s.shafts[0].length),
+        0.2,
+        (0.01, 0.5),
+    ),
 }
 
 
