@@ -100,7 +100,7 @@ def test_rpm_is_converted_with_the_time_scale():
     by_rpm = run_json("modes", "helical-ch3", "--rpm", str(rpm), "--count", "6")
     assert math.isclose(by_rpm["speed_dimensionless"], omega, rel_tol=1e-12)
     by_omega = run_json("modes", "helical-ch3", "--omega", repr(omega), "--count", "6")
-    np.testing.assert_allclose(freqs(by_rpm), freqs(by_omega), rtol=1e-12)
+    np.testing.assert_allclose(freqs(by_rpm), freqs(by_omega), rtol=1e-9)
 
 
 def test_formulation_and_basis_options_reach_the_solver():

@@ -275,9 +275,16 @@ def _check_plot_path(path: str | None) -> None:
 def main() -> None:
     """Vibration of gear and belt drives on compliant shafts (S. Chowdhury's models, OSU 2010).
 
-    SYSTEM is a preset (spur-ch2, helical-ch3, belt-ch4) or a TOML system file
+    SYSTEM is a preset (spur-ch2, helical-ch3, belt-ch4, gear-train-2stage, serpentine) or a TOML system file
     (start one with `drivedyn init spur > drive.toml`).
     """
+    # The matrices are small: a multi-threaded BLAS only synchronises (10–50× slower on a loaded
+    # 2-core machine).  DRIVEDYN_BLAS_THREADS overrides; parallel studies use processes instead.
+    threads = os.environ.get("DRIVEDYN_BLAS_THREADS", "1")
+    if threads.isdigit() and int(threads) > 0:
+        from threadpoolctl import threadpool_limits
+
+        threadpool_limits(limits=int(threads), user_api="blas")
 
 
 _SHORT = {"uncoupled": "u", "coupled": "c", "bending": "b", "torsion": "t", "longitudinal": "long", "belt": "belt"}
