@@ -230,8 +230,10 @@ def _lin(*terms: tuple[float, dict[int, float]]) -> dict[int, float]:
 class FEModel:
     """Finite-element matrices of a :class:`RefSystem` in independent coordinates.
 
-    Equations of motion M q'' + Omega*G q' + (K - Omega**2*Kc) q = 0, K = sum of ``K_parts``
-    (drivedyn's energy categories).  ``point`` holds sparse rows of disk functionals.
+    Equations of motion M q'' + Ω·G q' + (K − Ω²·Kc) q = 0, K = sum of ``K_parts`` (keyed by
+    drivedyn's energy-category names).  ``point[j]`` holds sparse rows of disk j's functionals
+    (u, v, psi = u', gamma = v', theta, uc, vc at its left face or tip), ``coupling_rows[c]`` the
+    rows of coupling c's deflections ('delta', 'tilt').
 
     Parameters
     ----------
@@ -240,7 +242,7 @@ class FEModel:
     density:
         Elements per unit length (each shaft segment gets at least 4).
     refine:
-        Multiplies every segment's element count (Richardson pairs use 1 and 2).
+        Multiplies every segment's element count (the Romberg levels use 1, 2 and 4).
     formulation:
         'static', 'inertial' or 'dissertation'.
     disk_lever:
