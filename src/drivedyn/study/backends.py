@@ -1,0 +1,349 @@
+"""Run a list of parameter points serially, on local processes or on a Dask cluster.
+
+Points are cut into fixed chunks (the same chunks on every run of the same study); every chunk is
+one task: :func:`drivedyn.study.batch.solve_points` on its rows.  Finished chunks are written to
+the netCDF study file as they arrive (:mod:`drivedyn.study.store`), so an interrupted study keeps
+them and a rerun with the same arguments resumes where it stopped, producing the same dataset as
+an uninterrupted run.  Progress goes to stderr.
+
+Back-ends: ``serial``; ``processes`` (default; ``concurrent.futures`` with ``workers`` processes,
+default all cores); ``dask`` (``scheduler="tcp://host:port"`` of a running Dask scheduler, or a
+local cluster of ``workers`` processes).  Each worker runs BLAS single-threaded: the matrices are
+small, and parallelism over points beats threads inside one solve.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import sys
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+
+import click
+import numpy as np
+
+from .. import __version__
+from ..assemble import BasisSizes
+from ..errors import InputError
+from . import store
+from .batch import SPEED, SystemSpec, solve_points
+
+__all__ = ["BACKENDS", "grid_points", "run_study", "study_command"]
+
+BACKENDS = ("serial", "processes", "dask")
+
+
+def grid_points(names: Sequence[str], values: Sequence[Sequence[float]]) -> np.ndarray:
+    """All combinations of the value lists (the last parameter varies fastest): (N, P)."""
+    if len(names) != len(values):
+        raise InputError("--values", len(values), f"one list per --param ({len(names)})")
+    mesh = np.meshgrid(*[np.asarray(v, dtype=float) for v in values], indexing="ij")
+    return np.column_stack([m.ravel() for m in mesh]) if mesh else np.zeros((1, 0))
+
+
+def _evaluate(task) -> tuple[int, int, dict[str, np.ndarray]]:
+    """One chunk: modes at points start..stop-1 (module level, so workers can unpickle it)."""
+    spec, names, values, start, stop, count, speed, categories = task
+    _single_thread_blas()
+    res = solve_points(spec, names, values, count=count, speed=speed, threads=None)
+    fr = res.energy_fractions()
+    return (
+        start,
+        stop,
+        {
+            "frequency_dimensionless": res.frequencies_dimensionless,
+            "frequency_hz": res.frequencies_hz,
+            "growth_rate_dimensionless": res.growth_rates_dimensionless,
+            "energy_fraction": np.stack([fr.get(c, np.zeros_like(res.frequencies_hz)) for c in categories], axis=-1),
+        },
+    )
+
+
+_LIMITED = []
+
+
+def _single_thread_blas() -> None:
+    if not _LIMITED:
+        from threadpoolctl import threadpool_limits
+
+        _LIMITED.append(threadpool_limits(limits=1, user_api="blas"))  # kept for the process' life
+
+
+def _fingerprint(spec: SystemSpec, names, values: np.ndarray, count: int, speed: float, chunk: int) -> str:
+    h = hashlib.sha256()
+    h.update(repr((spec.label, spec.fixed, spec.basis, spec.formulation, spec.disk_lever, tuple(names), count, float(speed), chunk)).encode())
+    h.update(np.ascontiguousarray(values, dtype=float).tobytes())
+    return h.hexdigest()
+
+
+def _default_chunk(n: int, workers: int) -> int:
+    # enough chunks to balance the workers and to lose little on an interruption, each big
+    # enough for the batched solve to pay off
+    return int(min(256, max(8, math.ceil(n / (8 * max(workers, 1))))))
+
+
+def run_study(
+    spec: SystemSpec,
+    names: Sequence[str],
+    values: np.ndarray,
+    out: str | Path | None = None,
+    count: int = 30,
+    speed: float = 0.0,
+    backend: str = "processes",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    chunk: int | None = None,
+    progress: bool = True,
+    attrs: Mapping[str, object] | None = None,
+    resume: bool = True,
+    on_chunk: Callable[[int, int], None] | None = None,
+):
+    """Compute the modes at every point and return them as an xarray Dataset.
+
+    With ``out`` the results are written to that netCDF file chunk by chunk; if it already holds
+    the same study (same spec, points, count, speed, chunking) only the missing chunks are
+    computed.  ``on_chunk(done_points, total_points)`` is called after each chunk is written.
+    """
+    import tempfile
+
+    names = tuple(names)
+    values = np.atleast_2d(np.asarray(values, dtype=float))
+    if values.ndim != 2 or values.shape[1] != len(names):
+        raise InputError("values", values.shape, f"(points, {len(names)})")
+    if backend not in BACKENDS:
+        raise InputError("--backend", backend, f"one of {list(BACKENDS)}")
+    if scheduler is not None:
+        backend = "dask"
+    workers = (os.cpu_count() or 1) if workers is None else workers
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InputError("--workers", workers, "an integer >= 1")
+    N = values.shape[0]
+    chunk = chunk or _default_chunk(N, 1 if backend == "serial" else workers)
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        raise InputError("--chunk", chunk, "an integer >= 1")
+    # validate before any numerics: every parameter's extreme values must build (the models'
+    # rules are ranges), and one drive at the first point gives the categories and mode count
+    for j, n in enumerate(names):
+        spec.nominal(n)
+        if n != SPEED:
+            for v in {values[:, j].min(), values[:, j].max()}:
+                spec.build({n: float(v)})
+    probe = solve_points(spec, names, values[:1], count=count, speed=speed, energies=False)
+    categories = list(probe.energies)
+    fp = _fingerprint(spec, names, values, count, speed, chunk)
+    meta = {
+        "title": f"drivedyn study of {spec.label}",
+        "system": spec.label,
+        "formulation": spec.formulation,
+        "disk_lever": spec.disk_lever,
+        "basis_bending": spec.basis.bending,
+        "basis_torsion": spec.basis.torsion,
+        "basis_family": spec.basis.family,
+        "speed_dimensionless": float(speed),
+        "modes": count,
+        "parameters": list(names),
+        "fixed": dict(spec.fixed),
+        "chunk": chunk,
+        "drivedyn_version": __version__,
+        "fingerprint": fp,
+        **dict(attrs or {}),
+    }
+    tmpdir = None
+    if out is None:
+        tmpdir = tempfile.TemporaryDirectory()
+        path = Path(tmpdir.name) / "study.nc"
+    else:
+        path = Path(out)
+    if path.exists() and resume and store.fingerprint_of(path) == fp:
+        done = store.completed(path)
+    else:
+        if path.exists() and resume:
+            raise InputError("--out", str(path), "a file of this same study to resume (remove it or pass --overwrite)")
+        store.create(path, names, values, count, categories, meta)
+        done = np.zeros(N, dtype=bool)
+    tasks = [
+        (spec, names, values[s : min(s + chunk, N)], s, min(s + chunk, N), count, speed, categories)
+        for s in range(0, N, chunk)
+        if not done[s : min(s + chunk, N)].all()
+    ]
+    from tqdm import tqdm
+
+    bar = tqdm(total=N, initial=int(done.sum()), file=sys.stderr, disable=not progress, unit="pt", desc=spec.label, dynamic_ncols=True)
+    finished = int(done.sum())
+
+    def record(result) -> None:
+        nonlocal finished
+        start, stop, data = result
+        store.write(path, start, stop, data)
+        finished += stop - start - int(done[start:stop].sum())
+        bar.update(stop - start - int(done[start:stop].sum()))
+        if on_chunk is not None:
+            on_chunk(finished, N)
+
+    try:
+        if backend == "serial" or not tasks:
+            for t in tasks:
+                record(_evaluate(t))
+        elif backend == "processes":
+            _run_processes(tasks, workers, record)
+        else:
+            _run_dask(tasks, workers, scheduler, record)
+    finally:
+        bar.close()
+    ds = store.load(path)
+    if tmpdir is not None:
+        tmpdir.cleanup()
+    return ds
+
+
+def _run_processes(tasks, workers: int, record) -> None:
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    # spawn: clean workers (no inherited BLAS thread pools or open HDF5 handles)
+    with ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=mp.get_context("spawn")) as pool:
+        futures = [pool.submit(_evaluate, t) for t in tasks]
+        for f in as_completed(futures):
+            record(f.result())
+
+
+def _run_dask(tasks, workers: int, scheduler: str | None, record) -> None:
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:  # pragma: no cover - depends on the installation
+        raise InputError("--backend", "dask", "installed: pip install 'drivedyn[dask]'") from None
+    import logging
+
+    if scheduler is not None:
+        client = Client(scheduler)
+        cluster = None
+    else:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
+        client = Client(cluster)
+    try:
+        futures = client.map(_evaluate, tasks, pure=False)
+        for f in as_completed(futures):
+            record(f.result())
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+# ------------------------------------------------------------------------------------------------
+# command line: drivedyn study …
+# ------------------------------------------------------------------------------------------------
+ALIASES = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}
+
+
+def _values(text: str, name: str) -> list[float]:
+    """``START:STOP:N`` (ends included) or a comma list."""
+
+    def num(s: str) -> float:
+        try:
+            x = float(s)
+        except ValueError:
+            raise InputError(f"--values ({name})", text, "START:STOP:N or a comma-separated list of numbers") from None
+        if not math.isfinite(x):
+            raise InputError(f"--values ({name})", text, "finite numbers")
+        return x
+
+    parts = text.split(":")
+    if len(parts) == 3 and "," not in text:
+        try:
+            n = int(parts[2])
+        except ValueError:
+            raise InputError(f"--values ({name})", text, "START:STOP:N with an integer N") from None
+        if not 1 <= n <= 1_000_000:
+            raise InputError(f"--values ({name})", text, "START:STOP:N with 1 <= N <= 1000000")
+        return np.linspace(num(parts[0]), num(parts[1]), n).tolist()
+    return [num(s) for s in text.split(",")]
+
+
+def _pairs(items: Sequence[str], option: str) -> dict[str, str]:
+    out = {}
+    for item in items:
+        k, sep, v = item.partition("=")
+        if not sep or not k.strip() or not v.strip():
+            raise InputError(option, item, "NAME=VALUE")
+        out[k.strip()] = v.strip()
+    return out
+
+
+@click.command("study", context_settings={"help_option_names": ["-h", "--help"]})
+@click.argument("system", metavar="SYSTEM")
+@click.option("--param", "params", multiple=True, metavar="NAME", help="A grid parameter (repeat; pair each with --values).")
+@click.option("--values", "value_lists", multiple=True, metavar="START:STOP:N|LIST", help="Values of the matching --param.")
+@click.option("--samples", type=int, default=None, metavar="N", help="Tolerance study: N random points drawn from --dist.")
+@click.option("--dist", "dists", multiple=True, metavar="NAME=DIST", help="uniform:5%, uniform:0.002, normal:2% or normal:0.5 (repeat).")
+@click.option("--seed", type=int, default=0, show_default=True, help="Random seed of a tolerance study.")
+@click.option("--set", "sets", multiple=True, metavar="NAME=VALUE", help="Fixed preset symbol for every point (SI).")
+@click.option("--count", type=click.IntRange(min=1), default=30, show_default=True, help="Modes per point (mode 1 is the rigid-body mode).")
+@click.option("--omega", type=float, default=0.0, show_default=True, help="Dimensionless speed Ω of shaft 1 (unless swept as --param speed).")
+@click.option("--formulation", type=click.Choice(["inertial", "dissertation"]), default="inertial", show_default=True)
+@click.option("--bending", type=click.IntRange(1, 60), default=None, help="Bending basis functions per segment.")
+@click.option("--torsion", type=click.IntRange(1, 60), default=None, help="Torsion basis functions per segment.")
+@click.option("--out", type=click.Path(dir_okay=False), required=True, metavar="FILE.nc", help="netCDF study file (resumed if it holds this study).")
+@click.option("--overwrite", is_flag=True, help="Start afresh even if FILE.nc holds a study.")
+@click.option("--backend", type=click.Choice(list(BACKENDS)), default="processes", show_default=True)
+@click.option("--workers", type=click.IntRange(min=1), default=None, help="Processes or Dask workers (default: all cores).")
+@click.option("--scheduler", default=None, metavar="ADDR", help="Dask scheduler address, e.g. tcp://10.0.0.5:8786 (implies --backend dask).")
+@click.option("--chunk", type=click.IntRange(min=1), default=None, help="Points per task and per write.")
+@click.option("--modes", "mode_list", default=None, metavar="LIST", help="Summarise these modes (e.g. 20,22,26).")
+@click.option("--rpm", type=float, default=None, help="Running speed of shaft 1 for --orders.")
+@click.option("--orders", default=None, metavar="LIST", help="Excitation orders of --rpm (e.g. 1,2,24).")
+@click.option("--excitation-hz", "excitation_hz", default=None, metavar="LIST", help="Excitation frequencies in Hz.")
+@click.option("--hist", type=click.Path(dir_okay=False), default=None, metavar="FILE", help="Histogram figure of --modes (.png/.pdf/.svg).")
+@click.option("--quiet", is_flag=True, help="No progress bar.")
+def study_command(system, params, value_lists, samples, dists, seed, sets, count, omega, formulation, bending, torsion, out, overwrite,
+                  backend, workers, scheduler, chunk, mode_list, rpm, orders, excitation_hz, hist, quiet) -> None:  # fmt: skip
+    """Modes over a grid of parameters (--param/--values) or random samples (--samples/--dist),
+    written to a netCDF file as they finish; rerun the same command to resume."""
+    from . import tolerance
+
+    name = ALIASES.get(system, system)
+    fixed = {k: float(_values(v, k)[0]) for k, v in _pairs(sets, "--set").items()}
+    base = BasisSizes()
+    spec = SystemSpec.of(name, fixed, basis=BasisSizes(bending or base.bending, torsion or base.torsion), formulation=formulation)
+    if omega is None or not math.isfinite(omega) or omega < 0:
+        raise InputError("--omega", omega, "a finite number >= 0")
+    extra: dict[str, object] = {}
+    if samples is not None:
+        if params:
+            raise InputError("--param", list(params), "not combined with --samples (give --dist NAME=DIST)")
+        d = {k: tolerance.Distribution.parse(v, f"--dist {k}") for k, v in _pairs(dists, "--dist").items()}
+        names, values = tolerance.sample_points(spec, d, samples, seed)
+        extra = {"kind": "samples", "seed": seed, "distributions": {k: str(v) for k, v in d.items()}}
+    else:
+        if not params:
+            raise InputError("--param", [], "at least one --param NAME --values LIST (or --samples N with --dist)")
+        if len(params) != len(value_lists):
+            raise InputError("--values", list(value_lists), f"one --values per --param ({len(params)})")
+        names = tuple(params)
+        lists = [_values(v, n) for n, v in zip(params, value_lists)]
+        values = grid_points(names, lists)
+        extra = {"kind": "grid", "grid_shape": [len(v) for v in lists]}
+    modes = [int(m) for m in mode_list.split(",")] if mode_list else []
+    exc = [float(x) for x in excitation_hz.split(",")] if excitation_hz else []
+    if orders:
+        if rpm is None:
+            raise InputError("--orders", orders, "given with --rpm")
+        exc += tolerance.order_frequencies_hz(rpm, [float(o) for o in orders.split(",")])
+    if any(m < 1 or m > count for m in modes):
+        raise InputError("--modes", mode_list, f"mode numbers within 1..{count}")
+    if hist and not modes:
+        raise InputError("--hist", hist, "given with --modes")
+    ds = run_study(spec, names, values, out, count, omega, backend, workers, scheduler, chunk, not quiet, extra, resume=not overwrite)
+    done = int(ds["completed"].sum())
+    click.echo(f"{out}: {done} of {ds.sizes['point']} points × {count} modes ({', '.join(names)})")
+    if modes:
+        st = tolerance.statistics(ds, modes, exc)
+        for m, row in st["modes"].items():
+            line = f"mode {m:>3}: mean {row['mean_hz']:.6g} Hz, std {row['std_hz']:.3g}, 5–95 % [{row['q05_hz']:.6g}, {row['q95_hz']:.6g}]"
+            if exc:
+                line += f", nearest excitation {row['nearest_excitation_hz']:.6g} Hz, P(separation < 5 %) = {row['probability_within_margin']:.3f}"
+            click.echo(line)
+    if hist:
+        tolerance.histogram(ds, modes, hist, exc)
