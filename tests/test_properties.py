@@ -169,10 +169,6 @@ def test_vanishing_mesh_stiffness_decouples_into_single_shafts():
     np.testing.assert_allclose(2 * w1[2:] - w2[2:], exact[2:], rtol=1e-8)  # ... and its limit is exact
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="drivedyn.solve.symmetric_modes factors K; a near-singular K (km ~ 1e-9 N/m) costs ε·λ_k/λ_soft of accuracy",
-)
 def test_very_soft_mesh_keeps_accuracy():
     exact = decoupled_exact()
     w = dd.Drive(dd.spur_pair_ch2(km=1e-9)).modes(30).frequencies_dimensionless

@@ -93,17 +93,27 @@ def symmetric_modes(M: np.ndarray, K: np.ndarray, count: int | None = None) -> t
 
     The energy-orthonormal bases make K well conditioned (cond ≈ 1e3) while M's condition number
     grows with the basis size, so K is the matrix to factor: the problem is solved as
-    L⁻¹ M L⁻ᵀ y = ω⁻² y with K = L Lᵀ, whose largest eigenvalues are the lowest frequencies.
+    L⁻¹ M L⁻ᵀ y = (ω² + s)⁻¹ y with K + sM = L Lᵀ, whose largest eigenvalues are the lowest
+    frequencies.  The absolute error of that eigenvalue is ε·max (ω² + s)⁻¹, so a near-singular K
+    (a very soft mesh, say) would cost every other mode a relative ε·ω_k²/ω_soft²; when the
+    lowest modes span more than six decades, the solve is repeated with the shift s at their
+    geometric mean, which bounds that loss by ε·sqrt(ω_k²/ω_soft²).
     """
     m = M.shape[0]
     count = m if count is None else min(count, m)
-    L = np.linalg.cholesky(K)
-    Li = sla.solve_triangular(L, np.eye(m), lower=True)
-    Mt = Li @ M @ Li.T
-    mu, Y = sla.eigh(Mt, subset_by_index=(m - count, m - 1))
-    mu, Y = mu[::-1], Y[:, ::-1]
-    X = Li.T @ Y / np.sqrt(mu)
-    return 1.0 / mu, X
+
+    def solve(shift: float) -> tuple[np.ndarray, np.ndarray]:
+        L = np.linalg.cholesky(K + shift * M if shift else K)
+        Li = sla.solve_triangular(L, np.eye(m), lower=True)
+        mu, Y = sla.eigh(Li @ M @ Li.T, subset_by_index=(m - count, m - 1))
+        mu, Y = mu[::-1], Y[:, ::-1]
+        return 1.0 / mu - shift, Li.T @ Y / np.sqrt(mu)
+
+    w2, X = solve(0.0)
+    k = min(count, 40) - 1
+    if k > 0 and w2[0] > 0 and w2[k] > 1e6 * w2[0]:
+        w2, X = solve(float(np.sqrt(w2[0] * w2[k])))
+    return w2, X
 
 
 def gyroscopic_eig(M: np.ndarray, G: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -166,5 +176,8 @@ def split_pairs(lam: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
     im = lam.imag
     keep = np.flatnonzero((im > tol) | ((np.abs(im) <= tol) & (lam.real > tol)))
     # a real pair that is (numerically) zero would be a rigid-body mode; they were deflated
-    order = np.lexsort((-lam.real[keep], np.where(np.abs(im[keep]) <= tol, 0.0, im[keep])))
+    # order by frequency, growing member of a flutter pair first: frequencies equal to round-off
+    # (the two members of a flutter pair) must compare equal, so sort on a rounded key
+    freq_key = np.round(np.where(np.abs(im[keep]) <= tol, 0.0, im[keep]) / tol)
+    order = np.lexsort((-lam.real[keep], freq_key))
     return keep[order]
