@@ -1,0 +1,883 @@
+"""Campbell diagrams: modes of a spinning drive over its speed, with critical speeds and stability.
+
+The drive is discretised once: M, G, K and Kc do not depend on the speed, and the equations at
+the dimensionless speed Ω of shaft 1 are M q̈ + Ω·G q̇ + (K − Ω²·Kc) q = 0.  The sweep therefore
+never rebuilds the drive; it solves all speeds in batches (:func:`drivedyn.solve.gyroscopic_eig`
+on stacks of matrices).
+
+Ritz subspace.  A full first-order eigen-solution of the default discretisation (2 × 99 states
+for the Chapter 3 drive) costs about 12 ms per speed, so 200 speeds could not take well under a
+second.  The solve is instead a Rayleigh–Ritz projection of the *same* matrices onto a subspace
+built to contain the wanted modes at every speed: the lowest undamped modes X of (K, M) plus the
+Krylov blocks K⁻¹G·X and K⁻¹Kc·X (the static response of the structure to the gyroscopic and
+centripetal forces of those modes, which is what the spin adds to a mode's shape), and one more
+level of the same.  For the Chapter 3 and 4 drives this reproduces the full solution to a
+relative 1e-11…1e-9 in both formulations (see tests/test_campbell.py).  Every eigenpair is then
+checked on the full matrices: its backward error ‖(λ²M + λΩG + K − Ω²Kc) q‖ / ((|λ|²‖M‖ +
+|λ|Ω‖G‖ + ‖K‖ + Ω²‖Kc‖)‖q‖) must be below ``tol``, or that speed is solved again without the
+projection.  ``exact=True`` skips the projection altogether.
+
+Critical speeds (§3.6.1 and MODELS.md):
+
+* ``dissertation`` formulation (rotating frame): a critical speed is where a rotating-frame
+  natural frequency reaches zero, i.e. where K − Ω²Kc is singular.  These speeds are the roots of
+  the symmetric-definite problem Kc x = Ω⁻² K x, solved directly (no sweep resolution limit).
+* ``inertial`` formulation (fixed frame): where a branch crosses an excitation line ω = s·Ω, i.e.
+  λ = i·s·Ω, which gives the Hermitian-definite problem (s²M − i·s·G) x = Ω⁻² K x.  The lines are
+  each shaft's 1× line (s = |σ_j|, shaft 2 spins at Ω·R1/R2) and, with the number of teeth N1 of
+  gear 1, the mesh order p = N1·Ω.  A 1× crossing is a critical speed when the crossing mode is a
+  forward whirl of the shaft whose line it crosses (unbalance of a shaft drives a forward orbit of
+  that shaft).
+
+Branches are followed by the MAC of M-weighted eigenvectors (:mod:`drivedyn.study.tracking`);
+veerings by :func:`~drivedyn.study.tracking.find_veerings`; unstable ranges where a growth rate
+exceeds ``growth_tol``, with ends refined by bisection.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg as sla
+
+from ..analysis import Drive
+from ..errors import InputError
+from ..solve import gyroscopic_eig, split_pairs, symmetric_modes
+from .tracking import Veering, _branch_arrays, find_veerings, mac_matrix, track
+
+__all__ = [
+    "CampbellResult",
+    "CriticalSpeed",
+    "campbell",
+    "orbit_momenta",
+    "speeds_from_rpm",
+    "speeds_to_rpm",
+    "whirl_labels",
+]
+
+Progress = Callable[[int, int], None]
+
+
+# ------------------------------------------------------------------------------------------------
+# units
+# ------------------------------------------------------------------------------------------------
+def speeds_from_rpm(drive: Drive, rpm) -> np.ndarray:
+    """Shaft-1 speeds in rpm → the dimensionless Ω (time scale of :mod:`drivedyn.scales`)."""
+    return np.asarray(drive.scales.speed_dimensionless(np.asarray(rpm, dtype=float) * 2 * math.pi / 60))
+
+
+def speeds_to_rpm(drive: Drive, speeds) -> np.ndarray:
+    """Dimensionless Ω of shaft 1 → rpm."""
+    return np.asarray(drive.scales.speed_rad_s(np.asarray(speeds, dtype=float)) * 60 / (2 * math.pi))
+
+
+# ------------------------------------------------------------------------------------------------
+# whirl direction (the logic of Drive.modes, vectorised and public)
+# ------------------------------------------------------------------------------------------------
+def orbit_momenta(whirl_matrices: Sequence[np.ndarray], shapes: np.ndarray, eigenvalues: np.ndarray) -> np.ndarray:
+    """Angular momentum about +x of each shaft's orbit in each mode.
+
+    ``whirl_matrices[i]`` is shaft i's u→v orbit coupling J_i (``drive.mats.whirl``, full
+    coordinates, or projected consistently with ``shapes``); ``shapes`` (n, k) or (..., n, k),
+    ``eigenvalues`` (k,) or (..., k).  For q = a + ib the orbit term Im(qᴴ J q) = aᵀ(J − Jᵀ)b; the
+    sign of Im λ makes the two members of a ± pair agree.  Returns (..., n_shafts, k).
+    """
+    a, b = shapes.real, shapes.imag
+    out = []
+    for J in whirl_matrices:
+        S = J - J.T
+        out.append(np.sum(a * (S @ b), axis=-2))
+    sign = -np.sign(np.asarray(eigenvalues).imag)
+    return np.stack(out, axis=-2) * sign[..., None, :]
+
+
+def whirl_labels(orbits: np.ndarray, ratios: Sequence[float], scale: np.ndarray) -> np.ndarray:
+    """'forward'/'backward' relative to the spin of the shaft with the largest orbit (None if none).
+
+    ``orbits`` (..., n_shafts, k) from :func:`orbit_momenta`; ``ratios`` the signed shaft speeds
+    per unit Ω; ``scale`` (..., k) the squared largest coordinate of each mode (orbits below 1e-9
+    of it count as no orbit), exactly as :meth:`drivedyn.Drive.modes` labels a single mode.
+    """
+    r = np.asarray(ratios, dtype=float)
+    size = np.where((r != 0)[:, None], np.abs(orbits), -1.0)
+    best = np.argmax(size, axis=-2)  # first maximum, like the loop in Drive._whirl
+    o = np.take_along_axis(orbits, best[..., None, :], axis=-2)[..., 0, :]
+    s = np.take_along_axis(size, best[..., None, :], axis=-2)[..., 0, :]
+    lab = np.where(o * r[best] > 0, "forward", "backward").astype(object)
+    lab[s <= 1e-9 * np.maximum(scale, 1e-300)] = None
+    return lab
+
+
+# ------------------------------------------------------------------------------------------------
+# results
+# ------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class CriticalSpeed:
+    """A speed where a branch meets an excitation (or, rotating frame, zero frequency).
+
+    ``kind``: ``"zero_frequency"`` (rotating-frame critical speed), ``"1x"`` (a shaft's 1× line,
+    ``shaft`` 1-based) or ``"mesh_order"`` (p = N1·Ω).
+    """
+
+    speed_dimensionless: float
+    speed_rpm: float
+    frequency_dimensionless: float
+    frequency_hz: float
+    kind: str
+    shaft: int | None
+    mode: int | None  # sorted mode number at that speed (1-based, rigid mode = 1)
+    branch: int | None  # tracked label of the branch
+    whirl: str | None
+
+    def to_dict(self) -> dict:
+        return {
+            "speed_dimensionless": self.speed_dimensionless,
+            "speed_rpm": self.speed_rpm,
+            "frequency_dimensionless": self.frequency_dimensionless,
+            "frequency_hz": self.frequency_hz,
+            "kind": self.kind,
+            "shaft": self.shaft,
+            "mode": self.mode,
+            "tracked_index": self.branch,
+            "whirl": self.whirl,
+        }
+
+
+@dataclass
+class CampbellResult:
+    """Modes of a drive at a sequence of speeds (modes sorted by frequency at each speed).
+
+    Arrays are (n_speeds, count); mode k at speed j is ``eigenvalues[j, k]`` (λ = σ + iω), its
+    tracked branch ``labels[j, k]`` (1-based: the mode number at the first speed).
+    """
+
+    drive: Drive
+    speeds_dimensionless: np.ndarray
+    eigenvalues: np.ndarray
+    rigid: np.ndarray  # (count,) bool
+    energies: dict[str, np.ndarray]
+    whirl: np.ndarray  # object (n_speeds, count): 'forward', 'backward' or None
+    orbits: np.ndarray  # (n_speeds, n_shafts, count)
+    labels: np.ndarray
+    signatures: np.ndarray  # (n_speeds, dof, count) M-weighted unit eigenvectors (for MAC)
+    veerings: list[Veering]
+    critical_speeds: list[CriticalSpeed]
+    crossings: list[CriticalSpeed]  # every crossing of an excitation line, critical or not
+    unstable_ranges: list[dict]
+    teeth: int | None = None
+    backward_error: float = 0.0  # largest over all speeds and modes
+    exact_speeds: int = 0  # speeds solved without the Ritz projection
+    ritz_size: int = 0  # dimension of the Ritz subspace (= dof when exact)
+    interrupted: bool = False
+    coordinates: np.ndarray | None = field(default=None, repr=False)  # (n_speeds, dof, elastic count)
+
+    # -- derived arrays --------------------------------------------------------------------------
+    @property
+    def count(self) -> int:
+        return self.eigenvalues.shape[1]
+
+    @property
+    def frequencies_dimensionless(self) -> np.ndarray:
+        return np.abs(self.eigenvalues.imag)
+
+    @property
+    def growth_rates_dimensionless(self) -> np.ndarray:
+        return self.eigenvalues.real
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        return self.drive.scales.frequency_hz(self.frequencies_dimensionless)
+
+    @property
+    def speeds_rpm(self) -> np.ndarray:
+        return speeds_to_rpm(self.drive, self.speeds_dimensionless)
+
+    @property
+    def critical_speeds_dimensionless(self) -> list[float]:
+        return sorted(c.speed_dimensionless for c in self.critical_speeds)
+
+    def energy_fractions(self) -> dict[str, np.ndarray]:
+        """Fractions of the modal strain energy per category (zero for rigid-body modes)."""
+        tot = sum(np.abs(v) for v in self.energies.values())
+        safe = np.where(tot > 0, tot, 1.0)
+        return {c: np.where(tot > 0, np.abs(v) / safe, 0.0) for c, v in self.energies.items()}
+
+    def tracked(self, values: np.ndarray) -> np.ndarray:
+        """Reorder (n_speeds, count) sorted-mode data into branch order: column b−1 is branch b."""
+        return _branch_arrays(self.labels, np.asarray(values))
+
+    def branch(self, label: int, values: np.ndarray | None = None) -> np.ndarray:
+        """One tracked branch (default: its frequencies) over the speeds."""
+        v = self.frequencies_dimensionless if values is None else np.asarray(values)
+        return self.tracked(v)[:, label - 1]
+
+    def shapes(self, j: int) -> np.ndarray:
+        """Full-coordinate mode shapes (n, count) at speed index j (rigid-body modes first)."""
+        red = self.drive.red
+        return np.hstack([red.rigid.astype(complex), red.T @ self.coordinates[j]])[:, : self.count]
+
+    def to_dict(self) -> dict:
+        fr = self.energy_fractions()
+        hz = self.frequencies_hz
+        modes = []
+        for j in range(self.speeds_dimensionless.size):
+            row = []
+            for k in range(self.count):
+                d = {
+                    "index": k + 1,
+                    "frequency_dimensionless": float(self.frequencies_dimensionless[j, k]),
+                    "frequency_hz": float(hz[j, k]),
+                    "growth_rate_dimensionless": float(self.growth_rates_dimensionless[j, k]),
+                    "energy_fractions": {c: float(v[j, k]) for c, v in fr.items()},
+                    "whirl": self.whirl[j, k],
+                    "tracked_index": int(self.labels[j, k]),
+                }
+                if self.rigid[k]:
+                    d["rigid_body"] = True
+                row.append(d)
+            modes.append(row)
+        return {
+            "system": self.drive.system.name,
+            "formulation": self.drive.formulation,
+            "speeds_dimensionless": self.speeds_dimensionless.tolist(),
+            "speeds_rpm": self.speeds_rpm.tolist(),
+            "modes": modes,
+            "critical_speeds_dimensionless": self.critical_speeds_dimensionless,
+            "critical_speeds": [c.to_dict() for c in sorted(self.critical_speeds, key=lambda c: c.speed_dimensionless)],
+            "unstable_ranges": [dict(u) for u in self.unstable_ranges],
+            "veerings": [v.to_dict() for v in self.veerings],
+            "teeth": self.teeth,
+            "interrupted": self.interrupted,
+        }
+
+
+# ------------------------------------------------------------------------------------------------
+# the solver
+# ------------------------------------------------------------------------------------------------
+class _Subspace:
+    """A Ritz subspace of the drive's independent coordinates, with the projected matrices."""
+
+    def __init__(self, drive: Drive, n_el: int, exact: bool = False):
+        m = drive.dof
+        P = None
+        if not exact and m > 2 * n_el + 10:
+            r = min(m, n_el + 10)
+            _, X = symmetric_modes(drive.M, drive.K, r)
+            blocks, Y, size = [X], X[:, :n_el], r
+            spin = [A for A in (drive.G, drive.Kc) if np.any(A)]
+            if spin:
+                cho = sla.cho_factor(drive.K)
+                for level in range(3):
+                    # K⁻¹G·Y, K⁻¹Kc·Y: the static response to the spin forces of Y; from the second
+                    # level also K⁻¹M·Y, the next term of (K − ω²M)⁻¹ = K⁻¹ + ω²K⁻¹MK⁻¹ + …
+                    ops = spin + ([drive.M] if level else [])
+                    Y = _orth(np.hstack([sla.cho_solve(cho, A @ Y) for A in ops]))
+                    if size + Y.shape[1] > 0.75 * m:
+                        break
+                    blocks.append(Y)
+                    size += Y.shape[1]
+            P = _orth(np.hstack(blocks))
+            if P.shape[1] >= 0.8 * m:
+                P = None  # little to gain: solve in full
+        self.exact = P is None
+        self.P = np.eye(m) if P is None else P
+        P = self.P
+        self.M, self.G, self.K, self.Kc = (P.T @ A @ P for A in (drive.M, drive.G, drive.K, drive.Kc))
+        T = drive.red.T @ P  # full coordinates of the subspace
+        self.K_parts = {c: T.T @ A @ T for c, A in drive.mats.K_parts.items()}
+        self.whirl = [T.T @ J @ T for J in drive.mats.whirl]
+        self.T = T
+        # full-matrix products for the backward-error check
+        self.AP = [A @ P for A in (drive.M, drive.G, drive.K, drive.Kc)]
+        self.norms = [np.linalg.norm(A, 2) for A in (drive.M, drive.G, drive.K, drive.Kc)]
+
+    @property
+    def size(self) -> int:
+        return self.M.shape[0]
+
+
+def _orth(Y: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
+    """Orthonormal basis of the span of Y's columns (rank-revealing SVD of the column-scaled Y)."""
+    Y = Y / np.maximum(np.linalg.norm(Y, axis=0), 1e-300)
+    U, s, _ = np.linalg.svd(Y, full_matrices=False)
+    return U[:, s > rtol * s[0]]
+
+
+def _solve(sub: _Subspace, speeds: np.ndarray, n_el: int) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (S, n_el) and normalised subspace eigenvectors (S, n, n_el) at these speeds."""
+    S, n = speeds.size, sub.size
+    lam_out = np.zeros((S, n_el), dtype=complex)
+    y_out = np.zeros((S, n, n_el), dtype=complex)
+    Kw = sub.K[None] - speeds[:, None, None] ** 2 * sub.Kc[None]
+    Gw = speeds[:, None, None] * sub.G[None]
+    # the Hermitian solver needs K − Ω²Kc > 0: solve those speeds together, the others generally
+    pd = _definite(sub, Kw)
+    for mask in (pd, ~pd):
+        idx = np.flatnonzero(mask)
+        if idx.size == 0:
+            continue
+        lam, V, _ = gyroscopic_eig(sub.M, Gw[idx], Kw[idx])
+        for jj, j in enumerate(idx):
+            keep = split_pairs(lam[jj])[:n_el]
+            if keep.size < n_el:  # pragma: no cover - the subspace always holds n_el pairs
+                raise RuntimeError("Ritz subspace too small")
+            lam_out[j] = lam[jj, keep]
+            y_out[j] = V[jj, :n, keep].T
+    # normalise as Drive.modes does: ⟨Aφ̄, φ⟩ = 1 where positive, else unit M-norm
+    b = np.einsum("sik,sik->sk", y_out.conj(), sub.M @ y_out).real
+    a = np.abs(lam_out) ** 2 * b + np.einsum("sik,sik->sk", y_out.conj(), Kw @ y_out).real
+    bmax = np.abs(b).max(axis=1, keepdims=True)
+    y_out /= np.sqrt(np.where(a > 1e-12 * bmax, a, b))[:, None, :]
+    return lam_out, y_out
+
+
+def _definite(sub: _Subspace, Kw: np.ndarray) -> np.ndarray:
+    """Which K − Ω²Kc of the stack are positive definite (all of them when Kc = 0)."""
+    if not np.any(sub.Kc):
+        return np.ones(Kw.shape[0], dtype=bool)
+    return np.linalg.eigvalsh(Kw)[:, 0] > 0
+
+
+def _backward_error(sub: _Subspace, speeds: np.ndarray, lam: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Backward error of each eigenpair on the drive's full matrices: (S, n_el)."""
+    MP, GP, KP, KcP = sub.AP
+    nM, nG, nK, nKc = sub.norms
+    W = speeds[:, None]
+    res = MP @ (y * (lam**2)[:, None, :]) + GP @ (y * (lam * W)[:, None, :]) + KP @ y - (KcP @ y) * (W**2)[:, None, :]
+    qn = np.linalg.norm(y, axis=1)  # P has orthonormal columns
+    scale = (np.abs(lam) ** 2 * nM + np.abs(lam) * W * nG + nK + W**2 * nKc) * np.maximum(qn, 1e-300)
+    return np.linalg.norm(res, axis=1) / scale
+
+
+@dataclass
+class _Chunk:
+    lam: np.ndarray
+    coords: np.ndarray  # drive independent coordinates (S, dof, n_el)
+    energies: np.ndarray  # (C, S, n_el)
+    orbits: np.ndarray  # (S, n_shafts, n_el)
+    scale: np.ndarray  # (S, n_el) squared largest full coordinate
+    berr: np.ndarray
+
+
+def _derive(sub: _Subspace, speeds: np.ndarray, lam: np.ndarray, y: np.ndarray) -> _Chunk:
+    """Energies, orbits and coordinates of solved modes, in the subspace that solved them."""
+    a, b = y.real, y.imag
+    energies = np.array([0.5 * (np.sum(a * (K @ a), axis=1) + np.sum(b * (K @ b), axis=1)) for K in sub.K_parts.values()])
+    orbits = orbit_momenta(sub.whirl, y, lam)
+    scale = np.abs(sub.T @ y).max(axis=1) ** 2
+    return _Chunk(lam, sub.P @ y, energies, orbits, scale, _backward_error(sub, speeds, lam, y))
+
+
+def _check_speeds(speeds) -> np.ndarray:
+    try:
+        s = np.atleast_1d(np.asarray(speeds, dtype=float))
+    except (TypeError, ValueError):
+        raise InputError("speeds", speeds, "a list of finite numbers >= 0") from None
+    if s.ndim != 1 or s.size == 0:
+        raise InputError("speeds", speeds, "a non-empty 1-D list of speeds")
+    if not np.all(np.isfinite(s)):
+        raise InputError("speeds", [float(x) for x in s[~np.isfinite(s)][:3]], "finite numbers")
+    if np.any(s < 0):
+        raise InputError("speeds", float(s.min()), ">= 0 (Ω is the speed of shaft 1)")
+    if s.size > 1 and np.any(np.diff(s) <= 0):
+        raise InputError("speeds", "not increasing", "strictly increasing (branches are followed speed to speed)")
+    return s
+
+
+def _int(name: str, value, lo: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
+        raise InputError(name, value, f"an integer >= {lo}")
+    return int(value)
+
+
+class _Solver:
+    """Solves batches of speeds: Ritz projection, backward-error check, exact fallback."""
+
+    def __init__(self, drive: Drive, n_el: int, tol: float, exact: bool):
+        self.drive, self.n_el, self.tol = drive, n_el, tol
+        self.sub = _Subspace(drive, n_el, exact)
+        self._full = self.sub if self.sub.exact else None
+        self.exact_speeds = 0
+
+    @property
+    def full(self) -> _Subspace:
+        if self._full is None:
+            self._full = _Subspace(self.drive, self.n_el, exact=True)
+        return self._full
+
+    def __call__(self, speeds: np.ndarray) -> _Chunk:
+        ch = _derive(self.sub, speeds, *_solve(self.sub, speeds, self.n_el))
+        bad = np.flatnonzero(ch.berr.max(axis=1) > self.tol)
+        if bad.size and not self.sub.exact:  # the projection missed something: solve those in full
+            fx = _derive(self.full, speeds[bad], *_solve(self.full, speeds[bad], self.n_el))
+            for name in ("lam", "coords", "orbits", "scale", "berr"):
+                getattr(ch, name)[bad] = getattr(fx, name)
+            ch.energies[:, bad] = fx.energies
+            self.exact_speeds += bad.size
+        return ch
+
+    def eigenvalues(self, speeds: np.ndarray) -> np.ndarray:
+        """Eigenvalues only (S, n_el), ordered as :func:`split_pairs` orders them."""
+        return _eigenvalues(self.sub, speeds, self.n_el)
+
+    def growth(self, speeds: np.ndarray) -> np.ndarray:
+        """Largest growth rate at each speed (for the ends of unstable ranges)."""
+        return self.eigenvalues(speeds).real.max(axis=1)
+
+
+def _eigenvalues(sub: _Subspace, speeds: np.ndarray, n_el: int) -> np.ndarray:
+    """Eigenvalues without eigenvectors (refinements need many speeds and only frequencies).
+
+    With K − Ω²Kc = L_K L_Kᵀ > 0 and M = L_M L_Mᵀ, the first-order problem is similar to the
+    real skew matrix S = [[0, −Nᵀ], [N, L_M⁻¹ Ω G L_M⁻ᵀ]], N = L_M⁻¹ L_K, whose eigenvalues are
+    ±iμ with μ the eigenvalues of the Hermitian iS: the system is stable and only μ > 0 is kept.
+    The other speeds take the general eigenvalues of the companion matrix.
+    """
+    n = sub.size
+    Kw = sub.K[None] - speeds[:, None, None] ** 2 * sub.Kc[None]
+    out = np.zeros((speeds.size, n_el), dtype=complex)
+    pd = _definite(sub, Kw)
+    LM = np.linalg.cholesky(sub.M)
+    LMi = sla.solve_triangular(LM, np.eye(n), lower=True)
+    idx = np.flatnonzero(pd)
+    if idx.size:
+        N = LMi[None] @ np.linalg.cholesky(Kw[idx])
+        S = np.zeros((idx.size, 2 * n, 2 * n))
+        S[:, :n, n:] = -np.swapaxes(N, 1, 2)
+        S[:, n:, :n] = N
+        S[:, n:, n:] = speeds[idx, None, None] * (LMi @ sub.G @ LMi.T)[None]
+        mu = np.linalg.eigvalsh(1j * S)
+        out[idx] = 1j * mu[:, n : n + n_el]  # ascending positive half
+    idx = np.flatnonzero(~pd)
+    if idx.size:
+        Minv = LMi.T @ LMi
+        H = np.zeros((idx.size, 2 * n, 2 * n))
+        H[:, :n, n:] = np.eye(n)
+        H[:, n:, :n] = -Minv @ Kw[idx]
+        H[:, n:, n:] = -speeds[idx, None, None] * (Minv @ sub.G)
+        lam = np.linalg.eigvals(H)
+        for jj, j in enumerate(idx):
+            out[j] = lam[jj, split_pairs(lam[jj])[:n_el]]
+    return out
+
+
+def campbell(
+    drive: Drive,
+    speeds: Sequence[float] | np.ndarray,
+    count: int = 20,
+    progress: Progress | None = None,
+    *,
+    teeth: int | None = None,
+    tol: float = 1e-8,
+    growth_tol: float = 1e-8,
+    chunk: int = 64,
+    exact: bool = False,
+) -> CampbellResult:
+    """Campbell diagram of ``drive`` over the dimensionless speeds Ω of shaft 1.
+
+    Parameters
+    ----------
+    drive:
+        A :class:`~drivedyn.Drive` (``inertial`` or ``dissertation`` formulation).
+    speeds:
+        Strictly increasing dimensionless speeds Ω ≥ 0 (see :func:`speeds_from_rpm`).
+    count:
+        Modes per speed, rigid-body modes included (mode numbering as :meth:`Drive.modes`).
+    progress:
+        Called as ``progress(done, total)`` after each batch of speeds.  A KeyboardInterrupt
+        between batches returns the speeds finished so far (``interrupted=True``).
+    teeth:
+        Number of teeth N1 of gear 1: adds the mesh-order line p = N1·Ω and its crossings.
+    tol:
+        Largest backward error accepted from the Ritz projection before a speed is solved again
+        on the full matrices.
+    growth_tol:
+        A mode whose growth rate exceeds this is unstable.
+    chunk:
+        Speeds per batched eigen-solve.
+    exact:
+        Solve the full first-order problem at every speed (no Ritz projection).
+    """
+    if not isinstance(drive, Drive):
+        raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")
+    s = _check_speeds(speeds)
+    count = _int("count", count, 1)
+    chunk = _int("chunk", chunk, 1)
+    if teeth is not None:
+        teeth = _int("teeth", teeth, 1)
+    nr = drive.red.rigid_count
+    n_el = count - nr
+    if n_el < 1:
+        raise InputError("count", count, f"> {nr} (the rigid-body modes)")
+    if n_el > drive.dof:
+        raise InputError("count", count, f"<= {drive.dof + nr} for this basis (increase the basis sizes)")
+
+    solver = _Solver(drive, n_el, tol, exact)
+    chunks: list[_Chunk] = []
+    done, interrupted = 0, False
+    try:
+        for start in range(0, s.size, chunk):
+            sl = slice(start, min(start + chunk, s.size))
+            chunks.append(solver(s[sl]))
+            done = sl.stop
+            if progress is not None:
+                progress(done, s.size)
+    except KeyboardInterrupt:
+        if done == 0:
+            raise
+        interrupted = True
+    s = s[:done]
+    ch = _Chunk(
+        *(np.concatenate([getattr(c, f) for c in chunks], axis=1 if f == "energies" else 0) for f in _Chunk.__dataclass_fields__)
+    )
+    return _result(drive, solver, s, ch, teeth, growth_tol, interrupted)
+
+
+# ------------------------------------------------------------------------------------------------
+# assembling the result: rigid modes, labels, tracking, critical speeds, stability
+# ------------------------------------------------------------------------------------------------
+def _signatures(drive: Drive, coords: np.ndarray) -> np.ndarray:
+    """M-weighted unit eigenvectors Lᵀq (M = L·Lᵀ): their MAC is the mass-weighted MAC of q."""
+    L = _chol_M(drive)
+    sig = np.swapaxes(L.T @ coords, 0, 0)
+    return sig / np.maximum(np.linalg.norm(sig, axis=-2, keepdims=True), 1e-300)
+
+
+def _chol_M(drive: Drive) -> np.ndarray:
+    L = getattr(drive, "_campbell_chol_M", None)
+    if L is None:
+        L = np.linalg.cholesky(drive.M)
+        drive._campbell_chol_M = L  # cached on the drive: M never changes
+    return L
+
+
+def _result(drive: Drive, solver: _Solver, s: np.ndarray, ch: _Chunk, teeth, growth_tol, interrupted) -> CampbellResult:
+    nr = drive.red.rigid_count
+    S, n_el = ch.lam.shape
+    count = nr + n_el
+    lam = np.hstack([np.zeros((S, nr), dtype=complex), ch.lam])
+    cats = list(drive.mats.K_parts)
+    energies = {c: np.hstack([np.zeros((S, nr)), ch.energies[i]]) for i, c in enumerate(cats)}
+    orbits = np.concatenate([np.zeros((S, ch.orbits.shape[1], nr)), ch.orbits], axis=2)
+    ratios = drive.system.speed_ratios()
+    whirl = np.full((S, count), None, dtype=object)
+    if drive.spinning and drive.formulation == "inertial":
+        moving = s > 0
+        whirl[moving, nr:] = whirl_labels(ch.orbits[moving], ratios, ch.scale[moving])
+    sig = _signatures(drive, ch.coords)
+    freqs = np.abs(ch.lam.imag)
+    labels_el = track([sig[j] for j in range(S)], freqs) if S > 1 else np.arange(1, n_el + 1)[None]
+    labels = np.hstack([np.tile(np.arange(1, nr + 1), (S, 1)), labels_el + nr])
+    veer = _veerings(solver, s, freqs, sig, nr) if S > 2 else []
+    res = CampbellResult(
+        drive=drive,
+        speeds_dimensionless=s,
+        eigenvalues=lam,
+        rigid=np.arange(count) < nr,
+        energies=energies,
+        whirl=whirl,
+        orbits=orbits,
+        labels=labels,
+        signatures=sig,
+        veerings=veer,
+        critical_speeds=[],
+        crossings=[],
+        unstable_ranges=[],
+        teeth=teeth,
+        backward_error=float(ch.berr.max()) if ch.berr.size else 0.0,
+        exact_speeds=solver.exact_speeds,
+        ritz_size=solver.sub.size,
+        interrupted=interrupted,
+        coordinates=ch.coords,
+    )
+    if S and drive.spinning:
+        _critical(res, solver, teeth)
+        res.unstable_ranges = _unstable(res, solver, growth_tol)
+    return res
+
+
+def _veerings(solver: _Solver, s: np.ndarray, freqs: np.ndarray, sig: np.ndarray, nr: int) -> list[Veering]:
+    """Veerings of adjacent *sorted* modes (curves that approach, do not cross, exchange shapes).
+
+    :func:`~drivedyn.study.tracking.find_veerings` on the sorted curves finds each interior
+    minimum of the gap between adjacent modes across which their shapes exchange.  A sampled
+    crossing looks the same, so every candidate is refined: the gap is resolved on a grid eight
+    times finer around its minimum (then four times finer again) and g² fitted by a parabola, g² = g0² + c²(Ω − Ω0)² (exact for two
+    coupled branches near their closest approach).  A crossing has g0 ≈ 0; a veering keeps a
+    finite gap g0, reported with its refined location Ω0.
+    """
+    S, n_el = freqs.shape
+    cands = []
+    for a in range(n_el - 1):
+        pair = [a, a + 1]
+        for v in find_veerings(s, freqs[:, pair], np.tile([1, 2], (S, 1)), [sig[j][:, pair] for j in range(S)]):
+            j = int(np.searchsorted(s, v.value))
+            cands.append((a, v, s[max(j - 1, 0)], s[min(j + 1, S - 1)]))
+    if not cands:
+        return []
+    lo = np.array([c[2] for c in cands])
+    hi = np.array([c[3] for c in cands])
+    rows = np.arange(len(cands))
+    a_idx = np.array([c[0] for c in cands])
+    t = np.linspace(0.0, 1.0, 9)
+    for rnd in range(2):
+        x = lo[:, None] + (hi - lo)[:, None] * t[None, :]
+        lam = solver.eigenvalues(x.ravel())
+        f = np.abs(lam.imag).reshape(x.shape + (n_el,))
+        gap = f[rows, :, a_idx + 1] - f[rows, :, a_idx]
+        k = np.argmin(gap, axis=1)
+        if rnd == 1:
+            break
+        lo = x[rows, np.maximum(k - 1, 0)]
+        hi = x[rows, np.minimum(k + 1, t.size - 1)]
+    out = []
+    for i, (a, v, _, _) in enumerate(cands):
+        xi, g2 = x[i] - x[i, k[i]], gap[i] ** 2
+        c2, c1, c0 = np.polyfit(xi, g2, 2)
+        g0sq = c0 - c1 * c1 / (4 * c2) if c2 > 0 else g2.min()
+        if g0sq <= 0.01 * g2.max():  # no finite gap left: a crossing, not a veering
+            continue
+        w0 = float(x[i, k[i]] - c1 / (2 * c2)) if c2 > 0 else float(x[i, k[i]])
+        g0 = math.sqrt(g0sq)
+        mean = float(0.5 * (f[i, k[i], a] + f[i, k[i], a + 1]))
+        out.append(Veering((a + 1 + nr, a + 2 + nr), w0, g0, g0 / max(mean, 1e-300), v.interval, v.exchange))
+    return sorted(out, key=lambda v: v.value)
+
+
+def _locate(res: CampbellResult, solver: _Solver, found: list[tuple[float, np.ndarray, float]]) -> list[tuple[int, int]]:
+    """Sorted mode number and tracked branch of each (speed, eigenvector x (dof,), frequency)."""
+    if not found:
+        return []
+    nr = res.drive.red.rigid_count
+    w = np.array([f[0] for f in found])
+    lam = solver.eigenvalues(w)  # one batch for all of them
+    out = []
+    for i, (speed, x, freq) in enumerate(found):
+        k = int(np.argmin(np.abs(np.abs(lam[i].imag) - freq)))
+        j = int(np.argmin(np.abs(res.speeds_dimensionless - speed)))
+        mac = mac_matrix(_signatures(res.drive, x[:, None]), res.signatures[j])[0]
+        out.append((nr + k + 1, int(res.labels[j, nr + int(np.argmax(mac))])))
+    return out
+
+
+def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
+    drive = res.drive
+    lo, hi = float(res.speeds_dimensionless[0]), float(res.speeds_dimensionless[-1])
+    ratios = drive.system.speed_ratios()
+    found: list[tuple] = []  # (speed, x, frequency, kind, shaft, slope)
+    if drive.formulation == "dissertation" and np.any(drive.Kc):
+        # rotating frame: ω = 0 where K − Ω²Kc is singular, i.e. Kc x = Ω⁻² K x
+        mu, X = sla.eigh(drive.Kc, drive.K)
+        for i in np.flatnonzero(mu > 0):
+            w = 1.0 / math.sqrt(mu[i])
+            if lo <= w <= hi:
+                found.append((w, X[:, i], 0.0, "zero_frequency", None))
+    lines = [("1x", i + 1, abs(r)) for i, r in enumerate(ratios) if r != 0]
+    if teeth is not None:
+        lines.append(("mesh_order", None, float(teeth)))
+    for kind, shaft, slope in lines:
+        # λ = i·s·Ω on a branch:  (s²M − i·s·G + Kc) x = Ω⁻² K x  (Kc = 0 in the inertial frame)
+        nu, X = sla.eigh(slope**2 * drive.M - 1j * slope * drive.G + drive.Kc, drive.K)
+        for i in np.flatnonzero(nu > 0):
+            w = 1.0 / math.sqrt(nu[i])
+            if lo <= w <= hi and w > 0:
+                found.append((w, X[:, i], slope * w, kind, shaft))
+    crit, cross = [], []
+    for (w, x, f, kind, shaft), (mode, branch) in zip(found, _locate(res, solver, [(w, x, f) for w, x, f, *_ in found])):
+        wl, is_critical = None, kind != "1x"
+        if drive.formulation == "inertial" and kind != "zero_frequency":
+            q = (drive.red.T @ x)[:, None]
+            orb = orbit_momenta(drive.mats.whirl, q, np.array([1j * f]))
+            wl = whirl_labels(orb, ratios, np.abs(q).max(axis=0) ** 2)[0]
+            if kind == "1x":
+                # unbalance of shaft j drives a forward orbit of shaft j: the crossing mode must be a
+                # forward whirl whose largest orbit is on the shaft whose line it crosses
+                size = np.where(np.asarray(ratios) != 0, np.abs(orb[:, 0]), -1.0)
+                is_critical = wl == "forward" and int(np.argmax(size)) == shaft - 1
+        c = CriticalSpeed(
+            w, float(speeds_to_rpm(drive, w)), f, float(drive.scales.frequency_hz(f)), kind, shaft, mode, branch, wl
+        )
+        (cross if kind != "zero_frequency" else crit).append(c)
+        if kind != "zero_frequency" and is_critical and (kind == "mesh_order" or drive.formulation == "inertial"):
+            crit.append(c)
+    res.crossings = sorted(cross, key=lambda c: c.speed_dimensionless)
+    res.critical_speeds = sorted(crit, key=lambda c: c.speed_dimensionless)
+
+
+def _unstable(res: CampbellResult, solver: _Solver, tol: float) -> list[dict]:
+    """Speed ranges with a growth rate above ``tol``.
+
+    Narrow divergence zones can fall between sweep points; they lie between consecutive
+    zero-frequency critical speeds, which are known exactly, so those and their midpoints are
+    tested too.  A range that ends at such a critical speed ends there exactly; other ends
+    (flutter onsets) are refined by batched multisection.
+    """
+    s = res.speeds_dimensionless
+    g = res.growth_rates_dimensionless.max(axis=1)
+    zc = sorted(c.speed_dimensionless for c in res.critical_speeds if c.kind == "zero_frequency")
+    extra = np.array(zc + [0.5 * (a + b) for a, b in itertools.pairwise(zc)])
+    pts, gs, exact_pt = s, g, np.zeros(s.size, dtype=bool)
+    if extra.size:
+        pts = np.concatenate([s, extra])
+        gs = np.concatenate([g, solver.growth(extra)])
+        exact_pt = np.concatenate([exact_pt, np.arange(extra.size) < len(zc)])
+        order = np.argsort(pts, kind="stable")
+        pts, gs, exact_pt = pts[order], gs[order], exact_pt[order]
+    bad = gs > tol
+    runs, j = [], 0
+    while j < pts.size:
+        if bad[j]:
+            k = j
+            while k + 1 < pts.size and bad[k + 1]:
+                k += 1
+            runs.append((j, k))
+            j = k + 1
+        else:
+            j += 1
+    # ends: (stable neighbour, unstable end point) pairs that need refining
+    edges = []
+    for j, k in runs:
+        for stable, inner in ((j - 1, j), (k + 1, k)):
+            if 0 <= stable < pts.size and not exact_pt[stable]:
+                edges.append((pts[stable], pts[inner]))
+    refined = dict(zip(edges, _edges(solver, edges, tol))) if edges else {}
+    out = []
+    for j, k in runs:
+        start = pts[j] if j == 0 else refined.get((pts[j - 1], pts[j]), pts[j - 1])
+        end = pts[k] if k == pts.size - 1 else refined.get((pts[k + 1], pts[k]), pts[k + 1])
+        inside = (s >= pts[j]) & (s <= pts[k])
+        lam = res.eigenvalues[inside]
+        un = lam.real > tol
+        kinds = {"divergence" if abs(z.imag) <= 1e-9 * max(abs(z), 1e-300) else "flutter" for z in lam[un]} or {"divergence"}
+        out.append(
+            {
+                "start": float(start),
+                "end": float(end),
+                "max_growth_rate": float(gs[j : k + 1].max()),
+                "branches": sorted({int(b) for b in res.labels[inside][un]}),
+                "kind": "+".join(sorted(kinds)),
+            }
+        )
+    return out
+
+
+def _edges(solver: _Solver, edges: list[tuple[float, float]], tol: float, rounds: int = 3, points: int = 7) -> list[float]:
+    """Stability boundaries between (stable, unstable) speed pairs: multisection, all edges at once."""
+    a = np.array([e[0] for e in edges], dtype=float)
+    b = np.array([e[1] for e in edges], dtype=float)
+    t = np.linspace(0, 1, points + 2)[1:-1]
+    for _ in range(rounds):
+        x = a[:, None] + (b - a)[:, None] * t[None, :]  # from the stable side towards the unstable
+        un = (solver.growth(x.ravel()) > tol).reshape(x.shape)
+        first = np.where(un.any(axis=1), np.argmax(un, axis=1), points)
+        rows = np.arange(a.size)
+        new_a = np.where(first > 0, x[rows, np.maximum(first - 1, 0)], a)
+        new_b = np.where(first < points, x[rows, np.minimum(first, points - 1)], b)
+        a, b = new_a, new_b
+    return list(0.5 * (a + b))
+
+
+# ------------------------------------------------------------------------------------------------
+# command line: drivedyn campbell
+# ------------------------------------------------------------------------------------------------
+def _table(label: str, res: CampbellResult, in_rpm: bool) -> str:
+    nr = int(res.rigid.sum())
+    cols = range(nr, res.count)
+    head = f"{'Ω':>9} {'rpm':>10} " + " ".join(f"{'ω' + str(k + 1):>9}" for k in cols)
+    title = (
+        f"{label}: Campbell diagram, formulation {res.drive.formulation}, {res.count} modes (mode 1 = rigid-body rotation),"
+        f" ω dimensionless (× {float(res.drive.scales.frequency_hz(1.0)):.6g} Hz)"
+    )
+    lines = [title, head]
+    for j, w in enumerate(res.speeds_dimensionless):
+        row = f"{w:>9.5g} {res.speeds_rpm[j]:>10.5g} " + " ".join(f"{res.frequencies_dimensionless[j, k]:>9.5g}" for k in cols)
+        lines.append(row)
+    if res.critical_speeds:
+        lines.append("critical speeds:")
+        for c in res.critical_speeds:
+            what = {"zero_frequency": "rotating-frame frequency reaches zero", "1x": f"forward whirl crosses the 1× line of shaft {c.shaft}",
+                    "mesh_order": f"mode crosses the mesh order {res.teeth}×Ω"}[c.kind]  # fmt: skip
+            lines.append(
+                f"  Ω = {c.speed_dimensionless:.6g} ({c.speed_rpm:.6g} rpm): mode {c.mode} (branch {c.branch}) at ω = {c.frequency_dimensionless:.5g}: {what}"
+            )
+    else:
+        lines.append("critical speeds: none in the range")
+    for u in res.unstable_ranges:
+        lines.append(f"unstable ({u['kind']}): Ω {u['start']:.6g} … {u['end']:.6g}, growth rate up to {u['max_growth_rate']:.4g}")
+    for v in res.veerings:
+        lines.append(
+            f"veering: modes {v.branches[0]} and {v.branches[1]} at Ω = {v.value:.5g}, gap {v.gap:.4g} ({100 * v.relative_gap:.3g} %)"
+        )
+    if res.interrupted:
+        lines.append(f"interrupted: {res.speeds_dimensionless.size} speeds done")
+    return "\n".join(lines)
+
+
+def _make_command():
+    import sys
+    from pathlib import Path
+
+    import click
+
+    from ..cli import echo_json, parse_range, system_options
+
+    @click.command("campbell")
+    @system_options(speed=False)
+    @click.option("--speeds", "speed_text", required=True, metavar="START:STOP:N",
+                  help="Shaft-1 speeds: N evenly spaced values (N >= 2), dimensionless Ω unless --rpm.")  # fmt: skip
+    @click.option(
+        "--count",
+        type=click.IntRange(min=2),
+        default=20,
+        show_default=True,
+        help="Modes per speed (mode 1 = rigid-body rotation).",
+    )
+    @click.option("--rpm", "in_rpm", is_flag=True, help="--speeds are in rpm of shaft 1.")
+    @click.option(
+        "--teeth", type=click.IntRange(min=1), default=None, help="Teeth N1 of gear 1: adds the mesh-order line p = N1·Ω."
+    )
+    @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
+    @click.option("--plot", default=None, metavar="FILE", help="Write the Campbell diagram (.png/.pdf/.svg).")
+    def campbell_command(
+        setup, speed_text: str, count: int, in_rpm: bool, teeth: int | None, as_json: bool, plot: str | None
+    ) -> None:
+        """Campbell diagram of SYSTEM: modes over speed, critical speeds, stability, veering."""
+        values = parse_range(speed_text, "--speeds")
+        if len(values) < 2:
+            raise InputError("--speeds", speed_text, "START:STOP:N with N >= 2 (or a list of two or more speeds)")
+        if plot is not None:
+            p = Path(plot)
+            if p.suffix.lower() not in (".png", ".pdf", ".svg"):
+                raise InputError("--plot", plot, "a file ending in .png, .pdf or .svg")
+            if not p.resolve().parent.is_dir():
+                raise InputError("--plot", plot, "a path in an existing directory")
+        drive = setup.drive()
+        speeds = speeds_from_rpm(drive, values) if in_rpm else np.asarray(values)
+        show = sys.stderr.isatty() and not as_json
+        progress = (lambda d, n: click.echo(f"\r{d}/{n} speeds", err=True, nl=d == n)) if show else None
+        res = campbell(drive, speeds, count, progress, teeth=teeth)
+        if plot:
+            from ..plot.campbell import plot_campbell
+
+            plot_campbell(res, plot, hz=in_rpm, title=f"{setup.label}: Campbell diagram ({setup.formulation})")
+        if as_json:
+            echo_json({"system": setup.label, **res.to_dict()})
+        else:
+            click.echo(_table(setup.label, res, in_rpm))
+            if plot:
+                click.echo(f"figure written to {plot}")
+
+    return campbell_command
+
+
+def __getattr__(name: str):
+    # the click command is built on first use, so that importing the library does not import the CLI
+    if name == "campbell_command":
+        cmd = _make_command()
+        globals()[name] = cmd
+        return cmd
+    raise AttributeError(name)
