@@ -184,7 +184,7 @@ def test_gear_train_rigid_shaft_limit_matches_discrete_torsional_model():
 def test_serpentine_rigid_shaft_limit_matches_discrete_pulley_model():
     """Seven pulleys with rigid shafts: the classical model of pulley rotations coupled by span
     springs, plus the tensioner's translation across (soft) and along (stiff) its arm."""
-    from drivedyn.serpentine import LAYOUT, TENSIONER_PIVOT, SERPENTINE_TABLE, span_geometry
+    from drivedyn.serpentine import LAYOUT, SERPENTINE_TABLE, TENSIONER_PIVOT, span_geometry
 
     system = dd.get_preset("serpentine").build()
     rigid_shafts = []
@@ -201,7 +201,7 @@ def test_serpentine_rigid_shaft_limit_matches_discrete_pulley_model():
     rigid = system.with_(shafts=tuple(rigid_shafts))
 
     n = len(LAYOUT)
-    t = [k for k, p in enumerate(LAYOUT) if p.name == "tensioner"][0]
+    t = next(k for k, p in enumerate(LAYOUT) if p.name == "tensioner")
     ndof = n + 2  # rotations, then the tensioner centre (y, z)
     Mass = np.zeros((ndof, ndof))
     K = np.zeros((ndof, ndof))

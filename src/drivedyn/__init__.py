@@ -14,6 +14,8 @@ from .scales import Scales, dimensionless_groups
 __version__ = "0.1.0"
 
 __all__ = [
+    "PRESETS",
+    "STE",
     "BasisSizes",
     "Bearing",
     "BeltSpan",
@@ -23,9 +25,7 @@ __all__ = [
     "GearMesh",
     "InputError",
     "Modes",
-    "PRESETS",
     "Response",
-    "STE",
     "Scales",
     "Shaft",
     "ShaftForce",

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import Literal, Sequence
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -13,7 +14,7 @@ from .errors import InputError, require_finite
 from .model import BeltSpan, DriveSystem, GearMesh
 from .solve import Reduction, gyroscopic_eig, reduce, split_pairs, symmetric_modes
 
-__all__ = ["Drive", "Modes", "STE", "ShaftForce", "ShaftTorque", "Response", "FORMULATIONS"]
+__all__ = ["FORMULATIONS", "STE", "Drive", "Modes", "Response", "ShaftForce", "ShaftTorque"]
 
 FORMULATIONS = ("inertial", "dissertation")
 
@@ -33,7 +34,7 @@ class Modes:
     :meth:`energy_fractions` normalises them to sum to one.
     """
 
-    drive: "Drive"
+    drive: Drive
     speed_dimensionless: float
     eigenvalues: np.ndarray  # λ = σ + iω, dimensionless
     shapes: np.ndarray

@@ -19,7 +19,7 @@ from .basis import SegmentBasis
 from .model import Disk, DriveSystem, GearMesh
 from .scales import Scales
 
-__all__ = ["BasisSizes", "Discretization", "Matrices", "assemble", "PLANES", "FIELDS"]
+__all__ = ["FIELDS", "PLANES", "BasisSizes", "Discretization", "Matrices", "assemble"]
 
 FIELDS = ("u", "v", "theta")
 PLANES = {"u": "uncoupled", "v": "coupled"}
@@ -370,7 +370,7 @@ def _timoshenko_segment(disc, seg, shaft, sc, cats, rig, M, G, K, add_k, sigma: 
     rho_i = shaft.rotary_inertia_per_length / (sc.mass_per_length * L**2)
     rho_j = shaft.polar_inertia_per_length / (sc.mass_per_length * L**2)
     for f in ("u", "v"):
-        sw, sp = seg.slices[f], seg.slices["phi_" + f]
+        sp = seg.slices["phi_" + f]
         K.setdefault(cats[f], np.zeros_like(M))[sp, sp] += ei[f] * seg.bases["phi_" + f].gram(1)
         w, dw = disc.sample(seg, f, 1)
         _, ph = disc.sample(seg, "phi_" + f, 0)

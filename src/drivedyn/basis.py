@@ -28,7 +28,7 @@ from typing import Literal
 import numpy as np
 from numpy.polynomial import legendre as npleg
 
-__all__ = ["SegmentBasis", "Family"]
+__all__ = ["Family", "SegmentBasis"]
 
 Family = Literal["energy", "l2"]
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["InputError", "require_positive", "require_finite", "require_nonnegative", "require_range"]
+__all__ = ["InputError", "require_finite", "require_nonnegative", "require_positive", "require_range"]
 
 
 class InputError(ValueError):

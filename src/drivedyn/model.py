@@ -17,7 +17,7 @@ from typing import Literal
 
 from .errors import InputError, require_finite, require_nonnegative, require_positive, require_range
 
-__all__ = ["Shaft", "Disk", "GearMesh", "BeltSpan", "Bearing", "DriveSystem", "Coupling"]
+__all__ = ["Bearing", "BeltSpan", "Coupling", "Disk", "DriveSystem", "GearMesh", "Shaft"]
 
 
 @dataclass(frozen=True)
@@ -53,7 +53,7 @@ class Bearing:
         return self.kind == "rigid"
 
     @classmethod
-    def flexible(cls, stiffness: float, tilt_stiffness: float = 0.0) -> "Bearing":
+    def flexible(cls, stiffness: float, tilt_stiffness: float = 0.0) -> Bearing:
         """Isotropic flexible bearing (the same springs in both planes)."""
         return cls("flexible", stiffness, stiffness, tilt_stiffness, tilt_stiffness)
 
@@ -114,7 +114,7 @@ class Shaft:
         clamped_left: bool = True,
         clamped_right: bool = True,
         theory: Literal["euler-bernoulli", "timoshenko"] = "euler-bernoulli",
-    ) -> "Shaft":
+    ) -> Shaft:
         """Solid circular shaft: I = πd⁴/64, J = πd⁴/32, A = πd²/4.
 
         For Timoshenko theory the shear coefficient is Cowper's κ = 6(1 + ν)/(7 + 6ν) for a solid
@@ -142,7 +142,7 @@ class Shaft:
             rotary_inertia_per_length=rho * inertia,
         )
 
-    def with_(self, **changes) -> "Shaft":
+    def with_(self, **changes) -> Shaft:
         return replace(self, **changes)
 
 
@@ -348,7 +348,7 @@ class DriveSystem:
                         changed = True
         return tuple(ratios.get(s.name, 0.0) for s in self.shafts)
 
-    def with_(self, **changes) -> "DriveSystem":
+    def with_(self, **changes) -> DriveSystem:
         return replace(self, **changes)
 
 

@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import difflib
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 from .errors import InputError, require_finite
 from .model import BeltSpan, Disk, DriveSystem, GearMesh, Shaft
 
-__all__ = ["Preset", "PRESETS", "get_preset", "spur_pair_ch2", "helical_pair_ch3", "belt_span_ch4", "gear_train_two_stage"]
+__all__ = ["PRESETS", "Preset", "belt_span_ch4", "gear_train_two_stage", "get_preset", "helical_pair_ch3", "spur_pair_ch2"]
 
 GROUPS = ("K1", "K2", "K3", "K4", "K5", "K6", "K7", "K8")
 

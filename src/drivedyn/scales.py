@@ -21,7 +21,7 @@ class Scales:
     bending_rigidity: float  # N m²
 
     @classmethod
-    def of(cls, system: DriveSystem) -> "Scales":
+    def of(cls, system: DriveSystem) -> Scales:
         s = system.shafts[0]
         return cls(s.length, s.mass_per_length, s.bending_rigidity_coupled)
 

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .model import BeltSpan, Bearing, Disk, DriveSystem, Shaft
+from .model import Bearing, BeltSpan, Disk, DriveSystem, Shaft
 
-__all__ = ["Pulley", "LAYOUT", "span_geometry", "serpentine_drive", "SERPENTINE_TABLE"]
+__all__ = ["LAYOUT", "SERPENTINE_TABLE", "Pulley", "serpentine_drive", "span_geometry"]
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ import scipy.linalg as sla
 
 from .assemble import Matrices
 
-__all__ = ["Reduction", "reduce", "symmetric_modes", "gyroscopic_eig", "split_pairs"]
+__all__ = ["Reduction", "gyroscopic_eig", "reduce", "split_pairs", "symmetric_modes"]
 
 
 @dataclass

@@ -6,9 +6,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
-__all__ = ["figure", "save", "COLORS", "STYLE"]
+__all__ = ["COLORS", "STYLE", "figure", "save"]
 
 STYLE = {
     "figure.dpi": 110,

@@ -9,8 +9,8 @@ change with speed), so a run-up is one modal solve per speed.
 from __future__ import annotations
 
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
 

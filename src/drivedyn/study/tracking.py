@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-__all__ = ["signature", "mac_matrix", "track", "Veering", "find_veerings"]
+__all__ = ["Veering", "find_veerings", "mac_matrix", "signature", "track"]
 
 
 def signature(modes, stations: int = 48) -> np.ndarray:
