@@ -32,7 +32,7 @@ def draw_campbell(
     modes: Iterable[int] | None = None,
     *,
     hz: bool = False,
-    lines: bool = True,
+    lines: bool | None = None,
     label_modes: bool = True,
     show_critical: bool = True,
     show_unstable: bool = True,
@@ -75,11 +75,13 @@ def draw_campbell(
                 color="0.35",
             )
     ax.set_xlim(x[0], x[-1])
+    if lines is None:  # 1× lines belong to the fixed frame; the mesh order to both
+        lines = inertial
     top = np.nanmax(f[:, [b - 1 for b in _branches(result, modes)]]) if _branches(result, modes) else 1.0
+    xs = np.array([x[0], x[-1]])
+    ws = np.array([result.speeds_dimensionless[0], result.speeds_dimensionless[-1]])
     if lines:
         spin = [abs(r) for r in result.drive.system.speed_ratios()]
-        xs = np.array([x[0], x[-1]])
-        ws = np.array([result.speeds_dimensionless[0], result.speeds_dimensionless[-1]])
         for i, r in enumerate(spin):
             if r == 0:
                 continue
@@ -92,31 +94,35 @@ def draw_campbell(
                 color=COLORS["excitation"],
                 label=f"1× shaft {i + 1}" if i == 0 else f"1× shaft {i + 1} (Ω·{r:.3g})",
             )
-        if result.teeth:
-            ax.plot(
-                xs,
-                _freq(result, result.teeth * ws, hz),
-                ls="-.",
-                lw=0.9,
-                color=COLORS["excitation"],
-                label=f"mesh order {result.teeth}×",
-            )
+    if result.teeth:
+        ax.plot(
+            xs,
+            _freq(result, result.teeth * ws, hz),
+            ls="-.",
+            lw=0.9,
+            color=COLORS["excitation"],
+            label=f"mesh order {result.teeth}×",
+        )
     if inertial:
         ax.plot([], [], color=COLORS["forward"], label="forward whirl")
         ax.plot([], [], color=COLORS["backward"], label="backward whirl")
     if show_critical and result.critical_speeds:
-        cs = [c for c in result.critical_speeds if c.speed_dimensionless >= result.speeds_dimensionless[0]]
+        cs = result.critical_speeds
         xs = [c.speed_rpm if hz else c.speed_dimensionless for c in cs]
         ys = [c.frequency_hz if hz else c.frequency_dimensionless for c in cs]
-        unit = "rpm" if hz else ""
-        text = ", ".join(f"{v:.5g}{(' ' + unit) if unit else ''}" for v in sorted(set(np.round(xs, 6))))
-        ax.plot(xs, ys, "o", ms=4, mfc="none", color=COLORS["highlight"], label=f"critical: {text}")
+        ax.plot(xs, ys, "o", ms=4, mfc="none", color=COLORS["highlight"], label=f"critical speeds ({len(cs)})")
         for v in xs:
             ax.axvline(v, color=COLORS["highlight"], lw=0.6, ls=":")
+        kind = {"zero_frequency": "ω = 0", "1x": "1× fwd, shaft {}", "mesh_order": "mesh order"}
+        rows = [f"{x:.5g}{' rpm' if hz else ''}: mode {c.mode}, " + kind[c.kind].format(c.shaft) for x, c in zip(xs, cs)]
+        if len(rows) > 8:
+            rows = rows[:7] + [f"… {len(rows) - 7} more"]
+        ax.text(0.99, 0.02, "critical speeds\n" + "\n".join(rows), transform=ax.transAxes, ha="right", va="bottom", fontsize=6,
+                bbox={"boxstyle": "round", "fc": "white", "ec": "0.8", "alpha": 0.9})  # fmt: skip
     ax.set_ylim(0, top * 1.05)
     ax.set_xlabel("shaft-1 speed (rpm)" if hz else "dimensionless speed Ω")
     ax.set_ylabel("natural frequency (Hz)" if hz else "dimensionless natural frequency ω")
-    ax.legend(loc="best")
+    ax.legend(loc="upper left", fontsize=7)
 
 
 def draw_growth_rates(ax, result, modes: Iterable[int] | None = None, *, hz: bool = False) -> None:
@@ -139,10 +145,16 @@ def plot_campbell(
     *,
     modes: Iterable[int] | None = None,
     hz: bool = False,
-    growth: bool = True,
+    growth: bool | None = None,
     title: str | None = None,
 ):
-    """A Campbell diagram (with a growth-rate panel below when ``growth``); saved if ``path``."""
+    """A Campbell diagram, saved if ``path``.
+
+    ``growth``: add the growth-rate panel (Fig. 3.6); by default when any mode is unstable or the
+    formulation is the dissertation's.
+    """
+    if growth is None:
+        growth = bool(result.unstable_ranges) or result.drive.formulation == "dissertation"
     if growth:
         fig, (ax, axg) = figure(2, 1, width=6.4, height=6.4, sharex=True, gridspec_kw={"height_ratios": [3, 1]})
     else:

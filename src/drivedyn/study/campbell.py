@@ -648,16 +648,24 @@ def _veerings(solver: _Solver, s: np.ndarray, freqs: np.ndarray, sig: np.ndarray
     return sorted(out, key=lambda v: v.value)
 
 
-def _locate(res: CampbellResult, solver: _Solver, found: list[tuple[float, np.ndarray, float]]) -> list[tuple[int, int]]:
-    """Sorted mode number and tracked branch of each (speed, eigenvector x (dof,), frequency)."""
+def _locate(res: CampbellResult, solver: _Solver, found: list[tuple[float, np.ndarray, float]]) -> list[tuple[int, int] | None]:
+    """Sorted mode number and tracked branch of each (speed, eigenvector x (dof,), frequency).
+
+    None where no computed mode has that frequency (the crossing belongs to a mode above
+    ``count``: the conditions are solved on the whole discretisation).
+    """
     if not found:
         return []
     nr = res.drive.red.rigid_count
     w = np.array([f[0] for f in found])
     lam = solver.eigenvalues(w)  # one batch for all of them
-    out = []
+    out: list[tuple[int, int] | None] = []
     for i, (speed, x, freq) in enumerate(found):
-        k = int(np.argmin(np.abs(np.abs(lam[i].imag) - freq)))
+        dev = np.abs(np.abs(lam[i].imag) - freq)
+        k = int(np.argmin(dev))
+        if dev[k] > 1e-6 * max(freq, np.abs(lam[i]).max() * 1e-6, 1e-12):
+            out.append(None)
+            continue
         j = int(np.argmin(np.abs(res.speeds_dimensionless - speed)))
         mac = mac_matrix(_signatures(res.drive, x[:, None]), res.signatures[j])[0]
         out.append((nr + k + 1, int(res.labels[j, nr + int(np.argmax(mac))])))
@@ -687,7 +695,10 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
             if lo <= w <= hi and w > 0:
                 found.append((w, X[:, i], slope * w, kind, shaft))
     crit, cross = [], []
-    for (w, x, f, kind, shaft), (mode, branch) in zip(found, _locate(res, solver, [(w, x, f) for w, x, f, *_ in found])):
+    for (w, x, f, kind, shaft), where in zip(found, _locate(res, solver, [(w, x, f) for w, x, f, *_ in found])):
+        if where is None:
+            continue
+        mode, branch = where
         wl, is_critical = None, kind != "1x"
         if drive.formulation == "inertial" and kind != "zero_frequency":
             q = (drive.red.T @ x)[:, None]

@@ -1,0 +1,254 @@
+"""Campbell diagrams: the batched sweep against per-speed solves, critical speeds against
+independent bisections and closed conditions, the dissertation's Chapter 3/4 speed results, and
+the command line."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from drivedyn import Drive, InputError, belt_span_ch4, helical_pair_ch3
+from drivedyn.cli import main
+from drivedyn.study.campbell import campbell, speeds_from_rpm, speeds_to_rpm
+
+
+@pytest.fixture(scope="module")
+def drives():
+    return {
+        (name, form): Drive(build(), formulation=form)
+        for name, build in (("ch3", helical_pair_ch3), ("ch4", belt_span_ch4))
+        for form in ("inertial", "dissertation")
+    }
+
+
+def _sorted_eigenvalues(lam: np.ndarray) -> np.ndarray:
+    # flutter pairs share a frequency: compare as sets
+    return np.sort_complex(np.round(lam, 9))
+
+
+@pytest.mark.parametrize("form", ["inertial", "dissertation"])
+@pytest.mark.parametrize("name", ["ch3", "ch4"])
+def test_batched_campbell_equals_per_speed_modes(drives, name, form):
+    """Ritz-projected batches reproduce Drive.modes: eigenvalues, energy split, whirl labels."""
+    d = drives[(name, form)]
+    speeds = np.linspace(0.0, 2.0, 41)
+    res = campbell(d, speeds, 20)
+    assert res.backward_error < 1e-8
+    for j in (0, 3, 17, 29, 40):
+        md = d.modes(20, speeds[j])
+        ref, got = md.eigenvalues, res.eigenvalues[j]
+        scale = np.maximum(np.abs(ref), 1e-2)
+        assert np.max(np.abs(_sorted_eigenvalues(ref) - _sorted_eigenvalues(got)) / np.sort(scale)) < 1e-8
+        stable = np.all(np.abs(ref.real) < 1e-9)
+        if stable:  # modes in the same order: compare per mode
+            fr, fr2 = md.energy_fractions(), res.energy_fractions()
+            for c in fr:
+                # near-degenerate pairs (gap ~1e-4) mix by ~ backward error / gap
+                np.testing.assert_allclose(fr2[c][j], fr[c], atol=1e-6)
+            assert list(res.whirl[j]) == list(md.whirl)
+
+
+def test_exact_fallback_gives_the_same_result(drives):
+    """With an impossible backward-error tolerance every speed is re-solved in full."""
+    d = drives[("ch3", "inertial")]
+    speeds = np.linspace(0.1, 1.0, 6)
+    ritz = campbell(d, speeds, 12)
+    full = campbell(d, speeds, 12, tol=0.0)
+    assert ritz.exact_speeds == 0 and full.exact_speeds == speeds.size
+    np.testing.assert_allclose(full.frequencies_dimensionless, ritz.frequencies_dimensionless, rtol=1e-10)
+    exact = campbell(d, speeds, 12, exact=True)
+    assert exact.ritz_size == d.dof
+    np.testing.assert_allclose(exact.frequencies_dimensionless, ritz.frequencies_dimensionless, rtol=1e-10)
+
+
+@pytest.mark.parametrize("name", ["ch3", "ch4"])
+def test_inertial_never_flutters(drives, name):
+    """M > 0, K ≥ 0, G skew: undamped growth rates are zero (round-off) at every speed."""
+    res = campbell(drives[(name, "inertial")], np.linspace(0, 3, 61), 20)
+    lam = res.eigenvalues
+    assert np.max(np.abs(lam.real)) <= 1e-10 * np.max(np.abs(lam))
+    assert res.unstable_ranges == []
+
+
+@pytest.mark.parametrize("name", ["ch3", "ch4"])
+def test_forward_whirl_rises_backward_falls(drives, name):
+    """Disk gyroscopics stiffen forward whirl and soften backward whirl (first modes, away from veerings)."""
+    # modes 2–9: the bending families (mode 10 of Ch. 3 is a shaft-torsion mode with a vanishing orbit)
+    res = campbell(drives[(name, "inertial")], np.linspace(0, 2, 81), 9)
+    f = res.tracked(res.frequencies_dimensionless)
+    w = res.tracked(res.whirl)
+    df = np.diff(f, axis=0)
+    fw = (w[1:] == "forward") & (w[:-1] == "forward")
+    bw = (w[1:] == "backward") & (w[:-1] == "backward")
+    assert fw.sum() > 100 and bw.sum() > 100
+    assert np.all(df[fw] > 0) and np.all(df[bw] < 0)
+
+
+def test_inertial_1x_critical_speeds_are_forward_synchronous_modes(drives):
+    """At each reported 1× critical speed a forward mode of Drive.modes has ω = |σ_j|·Ω."""
+    d = drives[("ch3", "inertial")]
+    res = campbell(d, np.linspace(0, 2, 51), 20)
+    ratios = d.system.speed_ratios()
+    crit = [c for c in res.critical_speeds if c.kind == "1x"]
+    assert {c.shaft for c in crit} == {1, 2}
+    for c in crit:
+        md = d.modes(20, c.speed_dimensionless)
+        line = abs(ratios[c.shaft - 1]) * c.speed_dimensionless
+        k = int(np.argmin(np.abs(md.frequencies_dimensionless - line)))
+        assert abs(md.frequencies_dimensionless[k] - line) < 1e-9 * line
+        assert md.whirl[k] == "forward" and k + 1 == c.mode
+    # every crossing of a 1× line is listed, the critical ones among them
+    assert len(res.crossings) > len(crit)
+    # the mesh-order line appears with the number of teeth
+    res_t = campbell(d, np.linspace(0, 0.2, 21), 12, teeth=25)
+    mesh = [c for c in res_t.critical_speeds if c.kind == "mesh_order"]
+    assert mesh
+    for c in mesh:
+        md = d.modes(12, c.speed_dimensionless)
+        assert np.min(np.abs(md.frequencies_dimensionless - 25 * c.speed_dimensionless)) < 1e-9 * 25 * c.speed_dimensionless
+
+
+def _bisect(pred, a: float, b: float, tol: float = 1e-10) -> float:
+    """Boundary between pred False at a and True at b."""
+    assert not pred(a) and pred(b)
+    while b - a > tol:
+        m = 0.5 * (a + b)
+        a, b = (a, m) if pred(m) else (m, b)
+    return 0.5 * (a + b)
+
+
+def test_dissertation_critical_speed_fig_3_5(drives):
+    """Fig. 3.5: critical speed 0.3578; our reading gives it within 1 %, confirmed by bisection on Drive.modes."""
+    d = drives[("ch3", "dissertation")]
+    res = campbell(d, np.linspace(0.3, 0.42, 25), 8)
+    crit = res.critical_speeds_dimensionless
+    assert len(crit) == 4  # two narrow divergence zones (shaft 1, then shaft 2 at Ω·R1/R2)
+    assert abs(crit[0] / 0.3578 - 1) < 0.01 and abs(crit[1] / 0.3578 - 1) < 0.01
+
+    def diverges(w: float) -> bool:  # the lowest elastic mode has become a real pair
+        lam = d.modes(3, w).eigenvalues[1]
+        return lam.real > 1e-9
+
+    # λ = 0 is a double root there: eigenvalues near it carry ~sqrt(ε) errors, which limits the
+    # bisection (not the singular-K condition the module solves) to about 1e-7
+    onset = _bisect(diverges, 0.35, 0.3555)
+    assert abs(onset - crit[0]) < 1e-6
+    end = _bisect(lambda w: not diverges(w), 0.3555, 0.36)
+    assert abs(end - crit[1]) < 1e-6
+    # the zone between them is reported unstable (divergence), though no sweep point falls inside
+    zone = [u for u in res.unstable_ranges if u["kind"] == "divergence" and u["start"] < 0.356 < u["end"]]
+    assert zone and abs(zone[0]["start"] - crit[0]) < 1e-12
+
+
+def test_dissertation_flutter_fig_3_6(drives):
+    """Fig. 3.6: flutter at high speed, growth rates up to about 0.25 by Ω = 2."""
+    res = campbell(drives[("ch3", "dissertation")], np.linspace(0.5, 2.0, 31), 13)
+    g = res.growth_rates_dimensionless
+    assert 0.2 < g[-1].max() < 0.3
+    flutter = [u for u in res.unstable_ranges if "flutter" in u["kind"]]
+    assert flutter and flutter[-1]["end"] == 2.0
+    # the refined onset is a stability boundary of Drive.modes
+    onset = flutter[-1]["start"]
+    assert np.max(drives[("ch3", "dissertation")].modes(13, onset - 1e-3).growth_rates_dimensionless) < 1e-8
+    assert np.max(drives[("ch3", "dissertation")].modes(13, onset + 1e-3).growth_rates_dimensionless) > 1e-6
+
+
+def test_dissertation_veerings_fig_3_5(drives):
+    """Fig. 3.5 boxes V1 (modes 8, 9 at Ω ≈ 0.13–0.14, ω ≈ 3.9) and V2 (modes 11, 12 at Ω ≈ 0.018–0.021)."""
+    res = campbell(drives[("ch3", "dissertation")], np.linspace(0, 0.2, 81), 13)
+    found = {v.branches: v for v in res.veerings}
+    v1, v2 = found[(8, 9)], found[(11, 12)]
+    assert 0.13 <= v1.value <= 0.14 and v1.gap > 0
+    assert 3.85 < res.frequencies_dimensionless[np.searchsorted(res.speeds_dimensionless, v1.value), 7] < 3.95
+    assert 0.015 <= v2.value <= 0.025 and v2.gap > 0
+
+
+def test_belt_fig_4_3(drives):
+    """Fig. 4.3: the belt mode at 0.035 at every speed; modes 3, 4, 6 = 0.103, 0.114, 0.277 at Ω = 0.2."""
+    res = campbell(drives[("ch4", "dissertation")], np.linspace(0, 2, 101), 7)
+    belt = res.energy_fractions()["belt_longitudinal"]
+    k = np.argmax(belt, axis=1)
+    f = res.frequencies_dimensionless[np.arange(k.size), k]
+    assert np.all(np.abs(f - 0.035) < 0.002)
+    j = int(np.argmin(np.abs(res.speeds_dimensionless - 0.2)))
+    w = res.frequencies_dimensionless[j]
+    assert abs(w[1] - 0.035) < 0.002
+    for mode, value in ((3, 0.103), (4, 0.114), (6, 0.277)):
+        assert abs(w[mode - 1] - value) < 0.002
+
+
+def test_rpm_round_trip(drives):
+    d = drives[("ch3", "inertial")]
+    w = np.array([0.0, 0.36, 2.0])
+    np.testing.assert_allclose(speeds_from_rpm(d, speeds_to_rpm(d, w)), w, rtol=1e-14)
+    # Ω = 0.36 of the Chapter 3 drive is about 96 000 rpm (MODELS.md)
+    assert 9.0e4 < float(speeds_to_rpm(d, 0.36)) < 1.0e5
+
+
+@pytest.mark.parametrize(
+    "speeds, count",
+    [([-0.1, 0.2], 10), ([0.0, np.nan], 10), ([0.0, np.inf], 10), ([0.2, 0.1], 10), ([], 10), ([0.1, 0.2], 0), ([0.1, 0.2], 1000)],
+)
+def test_bad_input(drives, speeds, count):
+    with pytest.raises(InputError):
+        campbell(drives[("ch3", "inertial")], speeds, count)
+
+
+def test_interrupt_returns_finished_speeds(drives):
+    calls = []
+
+    def progress(done, total):
+        calls.append(done)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+
+    res = campbell(drives[("ch3", "inertial")], np.linspace(0, 1, 30), 8, progress, chunk=10)
+    assert res.interrupted and res.speeds_dimensionless.size == 20  # both finished batches kept
+    assert calls == [10, 20]
+
+
+def test_cli_json_schema():
+    r = CliRunner().invoke(main, ["campbell", "helical-ch3", "--speeds", "0:0.5:6", "--count", "6", "--json", "--formulation", "dissertation"])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.output)
+    assert d["speeds_dimensionless"] == pytest.approx(np.linspace(0, 0.5, 6))
+    assert len(d["modes"]) == 6 and all(len(row) == 6 for row in d["modes"])
+    m = d["modes"][2][3]
+    assert set(m) >= {"index", "frequency_dimensionless", "frequency_hz", "growth_rate_dimensionless", "energy_fractions", "whirl", "tracked_index"}
+    assert m["index"] == 4 and set(m["energy_fractions"]) >= {"mesh", "mesh_tilt", "torsion_1", "bending_2_coupled"}
+    assert d["modes"][0][0].get("rigid_body") is True
+    crit = d["critical_speeds_dimensionless"]
+    assert len(crit) == 4 and abs(crit[0] / 0.3578 - 1) < 0.01
+    assert all(isinstance(u["start"], float) for u in d["unstable_ranges"])
+    assert isinstance(d["veerings"], list)
+
+
+def test_cli_rpm_table_and_plot(tmp_path):
+    out = tmp_path / "c.png"
+    r = CliRunner().invoke(main, ["campbell", "belt-ch4", "--speeds", "0:150000:5", "--rpm", "--count", "7", "--plot", str(out), "--teeth", "30"])
+    assert r.exit_code == 0, r.output
+    assert "critical speeds" in r.output and out.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["--speeds", "-1:1:5"],
+        ["--speeds", "0:inf:5"],
+        ["--speeds", "0:nan:5"],
+        ["--speeds", "0:1:1"],
+        ["--speeds", "0.5:0.5:1"],
+        ["--speeds", "1:0:5"],
+        ["--speeds", "0:1:5", "--count", "1"],
+        ["--speeds", "0:1:5", "--teeth", "0"],
+        ["--speeds", "0:1:5", "--plot", "x.txt"],
+    ],
+)
+def test_cli_bad_input_exits_2_with_one_line(args):
+    r = CliRunner().invoke(main, ["campbell", "helical-ch3", *args])
+    assert r.exit_code == 2
+    err = r.stderr if r.stderr_bytes is not None else r.output
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
