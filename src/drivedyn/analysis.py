@@ -106,6 +106,45 @@ class Modes:
             )
         return "\n".join(lines)
 
+    # -- tables and plots (drivedyn.results) --------------------------------------------------------
+    def to_dataframe(self):
+        """A pandas DataFrame, one row per mode (index ``mode``, 1-based): frequencies, growth
+        rate, whirl and the energy fractions (``energy_fraction_<category>``); options in ``attrs``."""
+        from .results import modes_dataframe
+
+        return modes_dataframe(self)
+
+    def to_xarray(self):
+        """An xarray Dataset over ``mode`` and ``category`` (frequencies, energies, fractions)."""
+        from .results import modes_dataset
+
+        return modes_dataset(self)
+
+    def plot(self, target=None, *, kind: str = "energies", modes: Sequence[int] | None = None):
+        """Plot the modes: ``kind="energies"`` stacked energy-fraction bars (on an Axes, to a file
+        or a new figure), ``kind="shapes"`` the mode shapes of ``modes`` (to a file or a new figure).
+
+        ``modes`` are 1-based mode numbers (default: every elastic mode; for shapes the first four).
+        Returns the figure when ``target`` is None.
+        """
+        from .results import draw_energy_fractions, finish, phase_aligned, plot_target
+
+        if kind == "shapes":
+            from matplotlib.axes import Axes
+
+            from .plot.modeshape import plot_mode_shapes
+
+            if isinstance(target, Axes):
+                raise InputError("target", "Axes", "a file path or None for kind='shapes' (one panel per mode and shaft)")
+            numbers = list(modes) if modes is not None else [n for n in range(1, self.count + 1) if not self.rigid[n - 1]][:4]
+            return plot_mode_shapes(phase_aligned(self), numbers, path=target)
+        if kind != "energies":
+            raise InputError("kind", kind, "'energies' or 'shapes'")
+        fig, ax, path = plot_target(target, width=7.4, height=3.4)
+        draw_energy_fractions(ax, self, modes)
+        ax.set_title(f"{self.drive.system.name}: modal strain energy, Ω = {self.speed_dimensionless:g}")
+        return finish(fig, path)
+
 
 @dataclass(frozen=True)
 class STE:
@@ -178,6 +217,7 @@ class Response:
     units: dict[str, str]
     damping: float
     modes_used: list[int] | None = None
+    hz_per_unit: float | None = None  # Hz per unit of dimensionless frequency (1/(2π·T0)), when known
 
     def amplitude(self, name: str) -> np.ndarray:
         return np.abs(self.outputs[name])
@@ -192,6 +232,59 @@ class Response:
             "modes_used": self.modes_used,
             "outputs": {k: {"amplitude": np.abs(v).tolist(), "phase_deg": np.degrees(np.angle(v)).tolist(), "unit": self.units[k]} for k, v in self.outputs.items()},
         }
+
+    @property
+    def frequencies_hz(self) -> np.ndarray | None:
+        """Excitation frequencies in Hz (None when the response was built without the drive's scales)."""
+        return None if self.hz_per_unit is None else self.frequencies_dimensionless * self.hz_per_unit
+
+    def __repr__(self) -> str:  # a readable summary: the peak of every output
+        p = self.frequencies_dimensionless
+        hz = self.frequencies_hz
+        span = f"p = {p.min():g} … {p.max():g}" + (f" ({hz.min():.4g} … {hz.max():.4g} Hz)" if hz is not None else "")
+        used = "all modes" if self.modes_used is None else f"modes {self.modes_used}"
+        lines = [f"Response at {p.size} frequencies, {span}, damping ratio {self.damping:g}, {used}",
+                 f"{'output':<34} {'unit':>12} {'peak |amplitude|':>17} {'at p':>11}" + (f" {'at f (Hz)':>11}" if hz is not None else "")]  # fmt: skip
+        for name, v in self.outputs.items():
+            j = int(np.argmax(np.abs(v)))
+            row = f"{name:<34} {self.units[name]:>12} {abs(v[j]):>17.6g} {p[j]:>11.6g}"
+            lines.append(row + (f" {hz[j]:>11.6g}" if hz is not None else ""))
+        return "\n".join(lines)
+
+    # -- tables and plots (drivedyn.results) --------------------------------------------------------
+    def to_dataframe(self):
+        """A pandas DataFrame, one row per frequency: ``<output>_amplitude`` and ``<output>_phase_deg``."""
+        from .results import response_dataframe
+
+        return response_dataframe(self)
+
+    def to_xarray(self):
+        """An xarray Dataset over ``frequency`` with one complex variable per output (``units`` attribute)."""
+        from .results import response_dataset
+
+        return response_dataset(self)
+
+    def plot(self, target=None, *, outputs: Sequence[str] | None = None):
+        """Amplitudes in dB of ``outputs`` (default: every output the excitation reaches) on one Axes.
+
+        ``target``: a matplotlib Axes, a file path (.png/.pdf/.svg) or None (returns the figure).
+        The abscissa is in Hz when the response knows the drive's time scale.
+        """
+        from .results import draw_response, finish, plot_target
+
+        if outputs is None:
+            peaks = {n: float(self.amplitude(n).max()) for n in self.outputs}
+            top = max(peaks.values(), default=0.0)
+            outputs = [n for n, v in peaks.items() if v > 1e-9 * top] or list(self.outputs)
+        for n in outputs:
+            if n not in self.outputs:
+                raise InputError("outputs", n, f"one of {sorted(self.outputs)}")
+        fig, ax, path = plot_target(target)
+        hz = self.frequencies_hz
+        x, label = (hz, "excitation frequency (Hz)") if hz is not None else (self.frequencies_dimensionless, "excitation frequency p (dimensionless)")
+        draw_response(ax, x, {n: self.outputs[n] for n in outputs}, self.units, label)
+        ax.set_title(f"forced response, damping ratio {self.damping:g}")
+        return finish(fig, path)
 
 
 class Drive:
@@ -442,7 +535,8 @@ class Drive:
                 # dimensional dynamic belt tension kb × stretch, for the excitation as given
                 outputs["belt_tension_newton" + suffix] = outputs["belt_tension" + suffix] * self.scales.force
                 units["belt_tension_newton" + suffix] = "N"
-        return Response(p, outputs, units, float(zeta_in[0]), None if modes is None else [int(i) for i in modes])
+        return Response(p, outputs, units, float(zeta_in[0]), None if modes is None else [int(i) for i in modes],
+                        hz_per_unit=float(self.scales.frequency_hz(1.0)))  # fmt: skip
 
     def _gyroscopic_response(self, R, f, p, speed, idx, zeta) -> np.ndarray:
         """Modal superposition in first-order form with the left eigenvectors (flutter-safe).

@@ -55,6 +55,29 @@ class Runup:
             "outputs": {k: {"amplitude": v.tolist(), "unit": self.units[k], "peak": self.peak(k)} for k, v in self.amplitude.items()},
         }
 
+    def __repr__(self) -> str:  # a readable summary: the peak of every output
+        lines = [
+            (f"Run-up of {self.meta.get('system', 'drive')!r}: {self.rpm.size} speeds {self.rpm[0]:.5g} … {self.rpm[-1]:.5g} rpm,"
+            f" orders {', '.join(f'{k:g}' for k in self.orders)}, damping ratio {self.damping:g}"),
+            f"{'output':<44} {'unit':>12} {'peak':>12} {'order':>6} {'at rpm':>9}",
+        ]
+        for name in self.amplitude:
+            pk = self.peak(name)
+            lines.append(f"{name:<44} {self.units[name]:>12} {pk['amplitude']:>12.5g} {pk['order']:>6g} {pk['rpm']:>9.5g}")
+        return "\n".join(lines)
+
+    def to_dataframe(self):
+        """A long pandas DataFrame indexed by (speed, order): rpm, excitation Hz and each output's amplitude."""
+        from ..results import runup_dataframe
+
+        return runup_dataframe(self)
+
+    def to_xarray(self):
+        """An xarray Dataset over (``speed``, ``order``), with rpm and excitation Hz as coordinates."""
+        from ..results import runup_dataset
+
+        return runup_dataset(self)
+
     def plot(self, name: str, path, db: bool = True) -> None:
         """Order tracks: amplitude vs rpm per order, and the tracks on a (rpm, Hz) order map."""
         from ..plot.style import figure, save

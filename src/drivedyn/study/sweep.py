@@ -201,6 +201,57 @@ class SweepResult:
             "veerings": [v.to_dict() for v in self.veerings],
         }
 
+    def __repr__(self) -> str:  # a readable summary: range, reference, veerings, frequencies at the ends
+        x = self.values
+        lines = [
+            (f"Sweep of {self.system!r} over {self.param} = {x[0]:g} … {x[-1]:g} ({x.size} values), {self.count} modes;"
+            f" branches named by sorted rank at {self.param} = {self.reference:g}"),
+        ]
+        if self.veerings:
+            for v in self.veerings:
+                lo, hi = self.exchange_interval(v)
+                lines.append(f"  veering {v.branches[0]}↔{v.branches[1]} closest at {self.param} = {v.value:g}"
+                             f" (gap {100 * v.relative_gap:.2f} %), exchange over {lo:g} … {hi:g}")  # fmt: skip
+        else:
+            lines.append("  no veerings")
+        lines.append(f"{'mode':>6} {'ω at ' + format(x[0], 'g'):>14} {'ω at ' + format(x[-1], 'g'):>14}")
+        for k in range(self.count):
+            lines.append(f"{k + 1:>6} {self.frequencies[0, k]:>14.6g} {self.frequencies[-1, k]:>14.6g}")
+        return "\n".join(lines)
+
+    # -- tables and plots (drivedyn.results) --------------------------------------------------------
+    def to_dataframe(self):
+        """A long pandas DataFrame indexed by (parameter value, sorted mode): branch, frequencies, energy fractions."""
+        from ..results import sweep_dataframe
+
+        return sweep_dataframe(self)
+
+    def to_xarray(self):
+        """An xarray Dataset over (``value``, ``mode``, ``category``)."""
+        from ..results import sweep_dataset
+
+        return sweep_dataset(self)
+
+    def plot(self, target=None, *, highlight: Sequence[int] = ()):
+        """Frequencies of the tracked branches against the parameter, veerings shaded.
+
+        ``target``: a matplotlib Axes (branches drawn there), a file path or None (returns the
+        figure, as :func:`drivedyn.plot.sweep.plot_frequencies`).
+        """
+        from matplotlib.axes import Axes
+
+        if isinstance(target, Axes):
+            rigid = set(self.labels[self.rigid].tolist()) if self.rigid.size else set()
+            for b in range(1, self.count + 1):
+                if b not in rigid:
+                    target.plot(self.values, self.branch(b), lw=2.0 if b in highlight else 0.8)
+            target.set_xlabel(self.param)
+            target.set_ylabel("dimensionless natural frequency")
+            return None
+        from ..plot.sweep import plot_frequencies
+
+        return plot_frequencies(self, highlight=highlight, path=target, title=f"{self.system}: modes vs {self.param}")
+
 
 # ------------------------------------------------------------------------------------------------
 # factories and nominal values
