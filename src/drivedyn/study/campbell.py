@@ -291,6 +291,8 @@ class _Subspace:
         self.K_parts = {c: T.T @ A @ T for c, A in drive.mats.K_parts.items()}
         self.whirl = [T.T @ J @ T for J in drive.mats.whirl]
         self.T = T
+        self.LMi = sla.solve_triangular(np.linalg.cholesky(self.M), np.eye(self.M.shape[0]), lower=True)
+        self.Ghat = self.LMi @ self.G @ self.LMi.T
         # full-matrix products for the backward-error check
         self.AP = [A @ P for A in (drive.M, drive.G, drive.K, drive.Kc)]
         self.norms = [np.linalg.norm(A, 2) for A in (drive.M, drive.G, drive.K, drive.Kc)]
@@ -308,23 +310,30 @@ def _orth(Y: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
 
 
 def _solve(sub: _Subspace, speeds: np.ndarray, n_el: int) -> tuple[np.ndarray, np.ndarray]:
-    """Eigenvalues (S, n_el) and normalised subspace eigenvectors (S, n, n_el) at these speeds."""
+    """Eigenvalues (S, n_el) and normalised subspace eigenvectors (S, n, n_el) at these speeds.
+
+    Where K − Ω²Kc > 0 the problem is Hermitian (:func:`_hermitian`), solved in one batched
+    ``eigh``; the displacement part of the state eigenvector is recovered by one triangular solve
+    per speed for the wanted modes only.  Elsewhere (the rotating frame beyond a critical speed)
+    :func:`drivedyn.solve.gyroscopic_eig` solves the general problem.
+    """
     S, n = speeds.size, sub.size
     lam_out = np.zeros((S, n_el), dtype=complex)
     y_out = np.zeros((S, n, n_el), dtype=complex)
     Kw = sub.K[None] - speeds[:, None, None] ** 2 * sub.Kc[None]
-    Gw = speeds[:, None, None] * sub.G[None]
-    # the Hermitian solver needs K − Ω²Kc > 0: solve those speeds together, the others generally
     pd = _definite(sub, Kw)
-    for mask in (pd, ~pd):
-        idx = np.flatnonzero(mask)
-        if idx.size == 0:
-            continue
-        lam, V, _ = gyroscopic_eig(sub.M, Gw[idx], Kw[idx])
+    idx = np.flatnonzero(pd)
+    if idx.size:
+        H, LK = _hermitian(sub, speeds[idx], Kw[idx])
+        mu, Z = np.linalg.eigh(H)
+        lam_out[idx] = 1j * mu[:, n : n + n_el]
+        # state x = C⁻ᵀz with C = diag(L_K, L_M): displacements q = L_K⁻ᵀ z[:n]
+        y_out[idx] = np.linalg.solve(np.swapaxes(LK, 1, 2).astype(complex), Z[:, :n, n : n + n_el])
+    idx = np.flatnonzero(~pd)
+    if idx.size:
+        lam, V, _ = gyroscopic_eig(sub.M, speeds[idx, None, None] * sub.G[None], Kw[idx])
         for jj, j in enumerate(idx):
             keep = split_pairs(lam[jj])[:n_el]
-            if keep.size < n_el:  # pragma: no cover - the subspace always holds n_el pairs
-                raise RuntimeError("Ritz subspace too small")
             lam_out[j] = lam[jj, keep]
             y_out[j] = V[jj, :n, keep].T
     # normalise as Drive.modes does: ⟨Aφ̄, φ⟩ = 1 where positive, else unit M-norm
@@ -333,6 +342,24 @@ def _solve(sub: _Subspace, speeds: np.ndarray, n_el: int) -> tuple[np.ndarray, n
     bmax = np.abs(b).max(axis=1, keepdims=True)
     y_out /= np.sqrt(np.where(a > 1e-12 * bmax, a, b))[:, None, :]
     return lam_out, y_out
+
+
+def _hermitian(sub: _Subspace, speeds: np.ndarray, Kw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The Hermitian form of the first-order problem where K − Ω²Kc = L_K L_Kᵀ > 0.
+
+    With M = L_M L_Mᵀ and C = diag(L_K, L_M), C⁻¹BC⁻ᵀ is the real skew matrix
+    S = [[0, −Nᵀ], [N, Ω·L_M⁻¹ G L_M⁻ᵀ]], N = L_M⁻¹ L_K (the form
+    :func:`drivedyn.solve.gyroscopic_eig` solves, built block by block); λ = iμ with μ the
+    eigenvalues of the Hermitian iS, in ± pairs: the system is stable.  Returns (iS, L_K).
+    """
+    n = sub.size
+    LK = np.linalg.cholesky(Kw)
+    N = sub.LMi[None] @ LK
+    H = np.zeros((speeds.size, 2 * n, 2 * n), dtype=complex)
+    H[:, :n, n:] = -1j * np.swapaxes(N, 1, 2)
+    H[:, n:, :n] = 1j * N
+    H[:, n:, n:] = 1j * speeds[:, None, None] * sub.Ghat[None]
+    return H, LK
 
 
 def _definite(sub: _Subspace, Kw: np.ndarray) -> np.ndarray:
@@ -432,29 +459,20 @@ class _Solver:
 def _eigenvalues(sub: _Subspace, speeds: np.ndarray, n_el: int) -> np.ndarray:
     """Eigenvalues without eigenvectors (refinements need many speeds and only frequencies).
 
-    With K − Ω²Kc = L_K L_Kᵀ > 0 and M = L_M L_Mᵀ, the first-order problem is similar to the
-    real skew matrix S = [[0, −Nᵀ], [N, L_M⁻¹ Ω G L_M⁻ᵀ]], N = L_M⁻¹ L_K, whose eigenvalues are
-    ±iμ with μ the eigenvalues of the Hermitian iS: the system is stable and only μ > 0 is kept.
-    The other speeds take the general eigenvalues of the companion matrix.
+    Hermitian speeds (:func:`_hermitian`) keep μ > 0; the others take the general eigenvalues of
+    the companion matrix, ordered by :func:`split_pairs`.
     """
     n = sub.size
     Kw = sub.K[None] - speeds[:, None, None] ** 2 * sub.Kc[None]
     out = np.zeros((speeds.size, n_el), dtype=complex)
     pd = _definite(sub, Kw)
-    LM = np.linalg.cholesky(sub.M)
-    LMi = sla.solve_triangular(LM, np.eye(n), lower=True)
     idx = np.flatnonzero(pd)
     if idx.size:
-        N = LMi[None] @ np.linalg.cholesky(Kw[idx])
-        S = np.zeros((idx.size, 2 * n, 2 * n))
-        S[:, :n, n:] = -np.swapaxes(N, 1, 2)
-        S[:, n:, :n] = N
-        S[:, n:, n:] = speeds[idx, None, None] * (LMi @ sub.G @ LMi.T)[None]
-        mu = np.linalg.eigvalsh(1j * S)
-        out[idx] = 1j * mu[:, n : n + n_el]  # ascending positive half
+        H, _ = _hermitian(sub, speeds[idx], Kw[idx])
+        out[idx] = 1j * np.linalg.eigvalsh(H)[:, n : n + n_el]  # ascending positive half
     idx = np.flatnonzero(~pd)
     if idx.size:
-        Minv = LMi.T @ LMi
+        Minv = sub.LMi.T @ sub.LMi
         H = np.zeros((idx.size, 2 * n, 2 * n))
         H[:, :n, n:] = np.eye(n)
         H[:, n:, :n] = -Minv @ Kw[idx]
@@ -661,9 +679,10 @@ def _locate(res: CampbellResult, solver: _Solver, found: list[tuple[float, np.nd
     lam = solver.eigenvalues(w)  # one batch for all of them
     out: list[tuple[int, int] | None] = []
     for i, (speed, x, freq) in enumerate(found):
-        dev = np.abs(np.abs(lam[i].imag) - freq)
+        dev = np.abs(lam[i] - 1j * freq)
         k = int(np.argmin(dev))
-        if dev[k] > 1e-6 * max(freq, np.abs(lam[i]).max() * 1e-6, 1e-12):
+        # a zero frequency is a double root (errors ~ sqrt(ε)) and always the lowest mode
+        if freq > 0 and dev[k] > 1e-6 * freq:
             out.append(None)
             continue
         j = int(np.argmin(np.abs(res.speeds_dimensionless - speed)))

@@ -1,0 +1,337 @@
+"""Regenerate the Chapter 4 figures (4.3–4.8) in both formulations and compare with the text.
+
+``run(out_dir)`` writes PNG figures and ``report.md`` into ``out_dir`` and returns the report's
+lines.  As for Chapter 3, every figure has the dissertation's rotating-frame formulation beside
+the fixed-frame (inertial) one.  The response figures 4.5–4.7 are at Ω = 0.2, the speed the text
+names ("half the critical speed"); the dynamic belt tension is given in newtons for a stated
+force amplitude.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis import Drive, ShaftForce
+from ..presets import PRESETS
+from ..scales import dimensionless_groups
+from ..study.campbell import CampbellResult, campbell
+from .ch3 import FORMS, TITLE, Claim, _bending, _fig_response, _pct
+
+__all__ = ["FIGURES", "FORCE_N", "run"]
+
+FIGURES = (
+    "fig4_03_campbell.png",
+    "fig4_04_energies_modes_3_6.png",
+    "fig4_05_disk_response.png",
+    "fig4_06_torsion_response.png",
+    "fig4_07_belt_response.png",
+    "fig4_07_belt_tension_newton.png",
+    "fig4_08_mode2_energies.png",
+)
+
+SPEED = 0.2  # the text's "half the critical speed", where Fig. 4.3 gives 0.103, 0.114, 0.277
+DAMPING = 0.04
+FORCE_N = 100.0  # force amplitude (N) for the dimensional belt-tension figure
+
+
+def _say(progress: bool, msg: str) -> None:
+    if progress:
+        print(f"reproduce ch4: {msg}", file=sys.stderr, flush=True)
+
+
+def _fig_campbell(camp: dict[str, CampbellResult], path: Path) -> None:
+    from ..plot.campbell import draw_campbell
+    from ..plot.style import figure, save
+
+    fig, axes = figure(1, 2, width=12.0, height=4.8)
+    for ax, f in zip(axes, FORMS):
+        draw_campbell(ax, camp[f], range(2, 7))
+        ax.set_ylim(0, 1.0)
+        ax.axvline(SPEED, color="0.6", lw=0.6, ls="--")
+        ax.set_title(f"Fig. 4.3, {TITLE[f]}: modes 2–6")
+    save(fig, path)
+
+
+def _fig_energies_3_6(res: dict[str, CampbellResult], path: Path) -> None:
+    from ..plot.energy import draw_energies
+    from ..plot.style import figure, save
+
+    fig, axes = figure(2, 4, width=14.0, height=6.4, squeeze=False)
+    for row, f in zip(axes, FORMS):
+        r = res[f]
+        s = r.speeds_dimensionless
+        fr = r.energy_fractions()
+        for ax, m in zip(row, (3, 4, 5, 6)):
+            e = {c: v[:, m - 1] for c, v in fr.items()}
+            draw_energies(ax, s, {"bending_1": _bending(e, 1), "bending_2": _bending(e, 2),
+                                  "belt_longitudinal": e["belt_longitudinal"], "belt_twist": e["belt_twist"]})  # fmt: skip
+            ax.set_title(f"Fig. 4.4: mode {m}, {f}", fontsize=8)
+            ax.set_xlabel("dimensionless speed Ω")
+            ax.legend(fontsize=6)
+    save(fig, path)
+
+
+def _fig_mode2(res: dict[str, CampbellResult], path: Path) -> None:
+    from ..plot.energy import draw_energies
+    from ..plot.style import figure, save
+
+    fig, axes = figure(1, 2, width=10.0, height=3.6, squeeze=False)
+    for ax, f in zip(axes[0], FORMS):
+        r = res[f]
+        fr = r.energy_fractions()
+        e = {c: v[:, 1] for c, v in fr.items()}
+        e = {"bending_1": _bending(e, 1), "bending_2": _bending(e, 2), "torsion_1": e["torsion_1"], "torsion_2": e["torsion_2"],
+             "belt_longitudinal": e["belt_longitudinal"], "belt_twist": e["belt_twist"]}  # fmt: skip
+        draw_energies(ax, r.speeds_dimensionless, e, threshold=0.0)
+        ax.set_yscale("symlog", linthresh=1e-6)
+        ax.set_ylim(0, 1.5)
+        ax.set_title(f"Fig. 4.8: mode 2, {f}", fontsize=8)
+        ax.set_xlabel("dimensionless speed Ω")
+        ax.legend(fontsize=6)
+    save(fig, path)
+
+
+def _fig_tension(resp: dict, drives: dict, path: Path) -> None:
+    from ..plot.style import figure, save
+
+    fig, axes = figure(1, 2, width=10.0, height=3.6, squeeze=False)
+    for ax, f in zip(axes[0], FORMS):
+        sc = drives[f].scales
+        r = resp[f]["newton"]
+        p = r.frequencies_dimensionless
+        ax.plot(sc.frequency_hz(p), r.amplitude("belt_tension_newton"), color="0.1")
+        ax.set_yscale("log")
+        ax.set_xlabel("excitation frequency (Hz)")
+        ax.set_ylabel("dynamic belt tension kb·stretch (N)")
+        ax.set_title(f"belt tension for a {FORCE_N:g} N force at x0 = L1/2, Ω = {SPEED:g}: {f}", fontsize=8)
+    save(fig, path)
+
+
+def run(out_dir, quick: bool = False, progress: bool = False) -> list[str]:
+    """Write Figs. 4.3–4.8 (PNG, both formulations side by side) and report.md into ``out_dir``."""
+    t0 = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    preset = PRESETS["belt-ch4"]
+    nominal = preset.build()
+    drives = {f: Drive(nominal, formulation=f) for f in FORMS}
+    groups = dimensionless_groups(nominal)
+    sc = drives["dissertation"].scales
+    claims: list[Claim] = []
+    notes: list[str] = []
+
+    stated = {"K1": 0.84, "K2": 0.84, "K6": 1.0, "K7": 1.0, "K8": 1.0, "K3": 31.25e-3, "K4": 31.25e-3, "K5": 1.0}
+    worst = max(abs(groups[k] - v) / v for k, v in stated.items())
+    claims.append(Claim("Table 4.2 dimensionless groups", ", ".join(f"{k} = {v:g}" for k, v in stated.items()),
+                        ", ".join(f"{k} = {groups[k]:.4g}" for k in stated), "same", f"max relative {worst:.1e}",
+                        "yes" if worst < 0.01 else "no"))  # fmt: skip
+
+    # ---- Fig. 4.3: Campbell 0…2 -------------------------------------------------------------------
+    n = 81 if quick else 401
+    camp = {f: campbell(drives[f], np.linspace(0.0, 2.0, n), 7) for f in FORMS}
+    _fig_campbell(camp, out / FIGURES[0])
+    cd, ci = camp["dissertation"], camp["inertial"]
+    # the belt mode: the mode with the largest belt-longitudinal energy at each speed
+    belt = {}
+    for f in FORMS:
+        r = camp[f]
+        k = np.argmax(r.energy_fractions()["belt_longitudinal"], axis=1)
+        belt[f] = r.frequencies_dimensionless[np.arange(k.size), k]
+    claims.append(Claim(
+        "Fig. 4.3: mode 2 constant at ~0.035 (all speeds)", "0.035",
+        f"belt-longitudinal mode {belt['dissertation'].min():.4f}…{belt['dissertation'].max():.4f} over Ω 0…2",
+        f"{belt['inertial'].min():.4f}…{belt['inertial'].max():.4f}",
+        _pct(float(np.median(belt["dissertation"])), 0.035),
+        "yes" if np.all(np.abs(belt["dissertation"] - 0.035) < 0.002) else "no",
+    ))  # fmt: skip
+    w_d = drives["dissertation"].modes(7, SPEED).frequencies_dimensionless
+    w_i = drives["inertial"].modes(7, SPEED).frequencies_dimensionless
+    for m, v in ((3, 0.103), (4, 0.114), (6, 0.277)):
+        claims.append(Claim(f"Fig. 4.3: mode {m} at Ω = 0.2", f"{v}", f"{w_d[m - 1]:.4f}", f"{w_i[m - 1]:.4f}",
+                            _pct(w_d[m - 1], v), "yes" if abs(w_d[m - 1] - v) < 0.002 else "no"))  # fmt: skip
+    notes.append(
+        f"Mode 5 at Ω = 0.2 (not labelled in Fig. 4.3): {w_d[4]:.4f} (dissertation formulation), {w_i[4]:.4f} (inertial)."
+    )
+    zc = [c.speed_dimensionless for c in cd.critical_speeds if c.kind == "zero_frequency"]
+    fx = [c for c in ci.critical_speeds if c.kind == "1x"]
+    claims.append(Claim(
+        "§4.4.2: Ω = 0.2 is half the critical speed", "critical speed 0.4",
+        f"divergence zones {zc[0]:.4f}…{zc[1]:.4f} (shaft 1), {zc[2]:.4f}…{zc[3]:.4f} (shaft 2): half = {zc[0] / 2:.4f}",
+        "forward 1× crossings " + ", ".join(f"{c.speed_dimensionless:.4f} (shaft {c.shaft})" for c in fx),
+        _pct(zc[0], 0.4), "partly (+8 %)" if abs(zc[0] / 0.4 - 1) < 0.1 else "no",
+    ))  # fmt: skip
+    w0 = cd.frequencies_dimensionless[0]
+    split = cd.frequencies_dimensionless[int(np.argmin(np.abs(cd.speeds_dimensionless - SPEED)))]
+    claims.append(Claim(
+        "Fig. 4.3: degenerate pairs (3, 4) and (5, 6) split with speed", "split",
+        f"Ω = 0: {w0[2]:.4f}/{w0[3]:.4f}, {w0[4]:.4f}/{w0[5]:.4f}; Ω = 0.2: {split[2]:.4f}/{split[3]:.4f}, {split[4]:.4f}/{split[5]:.4f}",
+        "split by the disk gyroscopics (forward/backward)", "—", "yes",
+    ))  # fmt: skip
+    unst = [u for u in cd.unstable_ranges]
+    notes.append("Dissertation formulation, unstable ranges over Ω 0…2 (modes 1–7): "
+                 + "; ".join(f"{u['kind']} {u['start']:.4f}…{u['end']:.4f} (growth ≤ {u['max_growth_rate']:.2g})" for u in unst)
+                 + f". Inertial formulation: largest |growth rate| {np.abs(ci.growth_rates_dimensionless).max():.1e}.")  # fmt: skip
+    _say(progress, "Fig. 4.3 done")
+
+    # ---- Figs. 4.4, 4.8: energies --------------------------------------------------------------------
+    sub = {f: campbell(drives[f], np.linspace(0.05, 0.35, 31 if quick else 151), 7) for f in FORMS}
+    _fig_energies_3_6(sub, out / FIGURES[1])
+    low = {f: campbell(drives[f], np.linspace(0.0, 0.1, 21 if quick else 101), 7) for f in FORMS}
+    _fig_mode2(low, out / FIGURES[6])
+    j = int(np.argmin(np.abs(sub["dissertation"].speeds_dimensionless - SPEED)))
+    fr = sub["dissertation"].energy_fractions()
+    shaft = {}
+    for m in (3, 4, 5, 6):
+        e = {c: v[j, m - 1] for c, v in fr.items()}
+        shaft[m] = (float(_bending(e, 1)), float(_bending(e, 2)))
+    ok = shaft[3][0] > shaft[3][1] and shaft[6][0] > shaft[6][1] and shaft[4][1] > shaft[4][0] and shaft[5][1] > shaft[5][0]
+    fri = sub["inertial"].energy_fractions()
+    shaft_i = {m: (float(_bending({c: v[j, m - 1] for c, v in fri.items()}, 1)), float(_bending({c: v[j, m - 1] for c, v in fri.items()}, 2)))
+               for m in (3, 4, 5, 6)}  # fmt: skip
+    claims.append(Claim(
+        "Fig. 4.4: outer split modes 3, 6 bend shaft 1; inner modes 4, 5 bend shaft 2", "3, 6: shaft 1; 4, 5: shaft 2",
+        "Ω = 0.2, bending fractions shaft 1/2: " + ", ".join(f"mode {m} {a:.2f}/{b:.2f}" for m, (a, b) in shaft.items()),
+        ", ".join(f"mode {m} {a:.2f}/{b:.2f}" for m, (a, b) in shaft_i.items()), "—", "yes" if ok else "no",
+    ))  # fmt: skip
+    fl = low["dissertation"].energy_fractions()
+    belt2 = fl["belt_longitudinal"][:, 1]
+    claims.append(Claim(
+        "Fig. 4.8: mode 2 energy mainly in the longitudinal belt spring (Ω 0…0.1)", "mainly belt longitudinal",
+        f"belt-longitudinal fraction {belt2.min():.4f}…{belt2.max():.4f}",
+        f"{low['inertial'].energy_fractions()['belt_longitudinal'][:, 1].min():.4f}…", "—", "yes" if belt2.min() > 0.9 else "no",
+    ))  # fmt: skip
+    notes.append(
+        "Fig. 4.4 shows modes 3, 4 'becoming rigid-body-like' (energies → 0) near the critical speed. With mass-normalised modes the "
+        "net strain energy ½qᴴ(K − Ω²Kc)q equals ω²/2, which vanishes with the rotating-frame frequency at the critical speed; "
+        "the energy fractions plotted here stay finite."
+    )
+    _say(progress, "Figs. 4.4, 4.8 done")
+
+    # ---- Figs. 4.5–4.7: force on shaft 1 --------------------------------------------------------------
+    L1 = nominal.shafts[0].length
+    force = ShaftForce(1, "coupled", 0.5 * L1, 1.0)
+    force_n = ShaftForce(1, "coupled", 0.5 * L1, amplitude_newton=FORCE_N)
+    p = np.linspace(0.001, 0.5, 250 if quick else 1000)
+    resp = {}
+    for f in FORMS:
+        d = drives[f]
+        r = {"full": d.response(force, p, DAMPING, SPEED)}
+        for m in (2, 3, 4, 6):
+            r[m] = d.response(force, p, DAMPING, SPEED, modes=[m])
+        r["5,6"] = d.response(force, p, DAMPING, SPEED, modes=[5, 6])
+        r["newton"] = d.response(force_n, p, DAMPING, SPEED)
+        resp[f] = r
+    _fig_response(resp, out / FIGURES[2], [
+        ("disk1_deflection_uncoupled", "(a) pulley 1, uncoupled plane", [3, 6]),
+        ("disk1_deflection_coupled", "(b) pulley 1, coupled plane", [3, 6]),
+        ("disk2_deflection_uncoupled", "(c) pulley 2, uncoupled plane", [2, 3, 4, "5,6"]),
+        ("disk2_deflection_coupled", "(d) pulley 2, coupled plane", [2, 3, 4, "5,6"]),
+    ], True, f"Fig. 4.5: unit force on shaft 1 at x0 = L1/2 (ζ = 4 %, Ω = {SPEED:g})")  # fmt: skip
+    _fig_response(resp, out / FIGURES[3], [
+        ("disk1_torsion", "(a) torsion, pulley 1", [2, 3, 6]),
+        ("disk2_torsion", "(b) torsion, pulley 2", [2, 3, 6]),
+    ], True, f"Fig. 4.6: pulley torsion (ζ = 4 %, Ω = {SPEED:g})")  # fmt: skip
+    _fig_response(resp, out / FIGURES[4], [
+        ("belt_stretch", "(a) longitudinal belt spring", [2, 3, 6]),
+        ("belt_twist", "(b) torsional belt spring", [3, 6]),
+    ], False, f"Fig. 4.7: belt responses (ζ = 4 %, Ω = {SPEED:g})")  # fmt: skip
+    _fig_tension(resp, drives, out / FIGURES[5])
+    claims += _response_claims(resp, drives, w_d, sc)
+    _say(progress, "Figs. 4.5–4.7 done")
+
+    elapsed = time.perf_counter() - t0
+    notes.append(
+        f"The unit force of Figs. 4.5–4.7 is E0 = 1 in units of E1·Isy1/L1² = {sc.force:.4g} N for Table 4.2 (d = 45 mm steel, "
+        f"L1 = 90 mm): a {sc.force / 1e6:.3g} MN load. The dimensional tension figure uses {FORCE_N:g} N; the response is linear, so tension "
+        f"scales with the force: {resp['dissertation']['full'].amplitude('belt_tension_newton').max() / sc.force:.4g} N of peak "
+        "dynamic tension per newton of force (dissertation formulation)."
+    )
+    notes.append(
+        "Energies are fractions of each mode's strain energy (the dissertation's normalisation of Figs. 4.4/4.8 is not stated)."
+    )
+    lines = [
+        "# Chapter 4 reproduction (belt span between pulleys at the tips of spinning cantilevers, Table 4.2)",
+        "",
+        f"Generated by `drivedyn reproduce ch4`{' (quick)' if quick else ''} in {elapsed:.1f} s; response at Ω = {SPEED:g}, "
+        f"ζ = {100 * DAMPING:g} %; basis {drives['dissertation'].basis.bending}/{drives['dissertation'].basis.torsion}. "
+        "Figures: " + ", ".join(FIGURES) + ".",
+        "",
+        "| claim | dissertation | ours (dissertation formulation) | inertial formulation | difference | holds? |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for c in claims:
+        lines.append(f"| {c.claim} | {c.dissertation} | {c.ours} | {c.inertial} | {c.difference} | {c.holds} |")
+    lines += ["", "## Notes", ""] + [f"- {n}" for n in notes]
+    (out / "report.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return lines
+
+
+def _peak(p: np.ndarray, a: np.ndarray, near: float, width: float) -> tuple[float, float]:
+    sel = np.abs(p - near) <= width
+    j = int(np.argmax(np.where(sel, a, -np.inf)))
+    return float(p[j]), float(a[j])
+
+
+def _response_claims(resp: dict, drives: dict, w_d: np.ndarray, sc) -> list[Claim]:
+    out = []
+    rd, ri = resp["dissertation"], resp["inertial"]
+    p = rd["full"].frequencies_dimensionless
+    st = rd["full"].amplitude("belt_stretch")
+    tw = rd["full"].amplitude("belt_twist")
+    j = int(np.argmax(st))
+    out.append(Claim(
+        "Fig. 4.7(a): longitudinal belt peak at p = 0.035 (mode 2), up to ~2", "p = 0.035, ~2",
+        f"peak at p = {p[j]:.4f}, amplitude {st[j]:.3f} (ratio {st[j] / 2:.2f})",
+        f"peak at p = {p[int(np.argmax(ri['full'].amplitude('belt_stretch')))]:.4f}, {ri['full'].amplitude('belt_stretch').max():.3f}",
+        f"{20 * math.log10(st[j] / 2):+.1f} dB", "yes, up to the ~2× (6 dB) factor of MODELS.md" if abs(p[j] - 0.035) < 0.002 else "no",
+    ))  # fmt: skip
+    pk3 = _peak(p, tw, w_d[2], 0.01)
+    pk6 = _peak(p, tw, w_d[5], 0.02)
+    out.append(Claim(
+        "Fig. 4.7(b): belt twist peaks at p = 0.103 and 0.277 (modes 3, 6), up to ~0.9", "0.103, 0.277; ~0.9",
+        f"peaks at {pk3[0]:.4f} ({pk3[1]:.3f}) and {pk6[0]:.4f} ({pk6[1]:.3f})",
+        f"max {ri['full'].amplitude('belt_twist').max():.3f} at p = {p[int(np.argmax(ri['full'].amplitude('belt_twist')))]:.4f}",
+        f"{20 * math.log10(max(pk3[1], pk6[1]) / 0.9):+.1f} dB (largest peak vs 0.9)",
+        "yes" if abs(pk3[0] - 0.103) < 0.003 and abs(pk6[0] - 0.277) < 0.003 else "partly",
+    ))  # fmt: skip
+    d1 = rd["full"].amplitude("disk1_deflection_coupled")
+    a3, a6 = _peak(p, d1, w_d[2], 0.01), _peak(p, d1, w_d[5], 0.02)
+    out.append(Claim(
+        "Fig. 4.5(a, b): shaft-1 flexure peaks at p = 0.103 and 0.277 (modes 3, 6)", "0.103, 0.277",
+        f"pulley 1 coupled plane: {a3[0]:.4f} ({20 * math.log10(a3[1]):.1f} dB), {a6[0]:.4f} ({20 * math.log10(a6[1]):.1f} dB)",
+        "see figure", "—", "yes" if abs(a3[0] - 0.103) < 0.003 and abs(a6[0] - 0.277) < 0.003 else "partly",
+    ))  # fmt: skip
+    d2 = rd["full"].amplitude("disk2_deflection_coupled")
+    k2 = int(np.argmax(np.where(p > 0.06, d2, -np.inf)))
+    out.append(Claim(
+        "Fig. 4.5(c, d): shaft 2 excited mainly at mode 4 (0.114)", "mode 4",
+        f"pulley 2 coupled-plane flexure peaks at p = {p[k2]:.4f} (mode 4 = {w_d[3]:.4f}) above the belt mode",
+        "see figure", "—", "yes" if abs(p[k2] - w_d[3]) < 0.003 else "no",
+    ))  # fmt: skip
+    t1 = rd["full"].amplitude("disk1_torsion")
+    out.append(Claim(
+        "Fig. 4.6: pulley torsion peaks at the mode-2 frequency", "p = 0.035",
+        f"pulley 1 torsion peak at p = {p[int(np.argmax(t1))]:.4f}; pulley 2 at {p[int(np.argmax(rd['full'].amplitude('disk2_torsion')))]:.4f}",
+        f"{p[int(np.argmax(ri['full'].amplitude('disk1_torsion')))]:.4f}", "—", "yes" if abs(p[int(np.argmax(t1))] - 0.035) < 0.002 else "no",
+    ))  # fmt: skip
+    tn = rd["newton"].amplitude("belt_tension_newton")
+    tni = ri["newton"].amplitude("belt_tension_newton")
+    kb = drives["dissertation"].system.couplings[0].stiffness
+    out.append(Claim(
+        f"dynamic belt tension kb·stretch in N (force amplitude {FORCE_N:g} N at x0 = L1/2)", "not given (dimensionless only)",
+        f"peak {tn.max():.4g} N at {float(sc.frequency_hz(p[int(np.argmax(tn))])):.4g} Hz (p = {p[int(np.argmax(tn))]:.4f}); "
+        f"kb = {kb:.3g} N/m", f"peak {tni.max():.4g} N", "—", "—",
+    ))  # fmt: skip
+    # one/two-mode approximations near the peaks
+    one = rd[2].amplitude("belt_stretch")[j]
+    out.append(Claim(
+        "Figs. 4.5–4.7: the peaks are matched by one- or two-mode approximations", "matched",
+        f"belt stretch at p = {p[j]:.4f}: mode 2 alone {100 * (one / st[j] - 1):+.1f} % of the total", "see figure", "—",
+        "yes" if abs(one / st[j] - 1) < 0.1 else "partly",
+    ))  # fmt: skip
+    return out
