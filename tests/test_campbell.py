@@ -190,7 +190,15 @@ def test_rpm_round_trip(drives):
 
 @pytest.mark.parametrize(
     "speeds, count",
-    [([-0.1, 0.2], 10), ([0.0, np.nan], 10), ([0.0, np.inf], 10), ([0.2, 0.1], 10), ([], 10), ([0.1, 0.2], 0), ([0.1, 0.2], 1000)],
+    [
+        ([-0.1, 0.2], 10),
+        ([0.0, np.nan], 10),
+        ([0.0, np.inf], 10),
+        ([0.2, 0.1], 10),
+        ([], 10),
+        ([0.1, 0.2], 0),
+        ([0.1, 0.2], 1000),
+    ],
 )
 def test_bad_input(drives, speeds, count):
     with pytest.raises(InputError):
@@ -211,13 +219,23 @@ def test_interrupt_returns_finished_speeds(drives):
 
 
 def test_cli_json_schema():
-    r = CliRunner().invoke(main, ["campbell", "helical-ch3", "--speeds", "0:0.5:6", "--count", "6", "--json", "--formulation", "dissertation"])
+    r = CliRunner().invoke(
+        main, ["campbell", "helical-ch3", "--speeds", "0:0.5:6", "--count", "6", "--json", "--formulation", "dissertation"]
+    )
     assert r.exit_code == 0, r.output
     d = json.loads(r.output)
     assert d["speeds_dimensionless"] == pytest.approx(np.linspace(0, 0.5, 6))
     assert len(d["modes"]) == 6 and all(len(row) == 6 for row in d["modes"])
     m = d["modes"][2][3]
-    assert set(m) >= {"index", "frequency_dimensionless", "frequency_hz", "growth_rate_dimensionless", "energy_fractions", "whirl", "tracked_index"}
+    assert set(m) >= {
+        "index",
+        "frequency_dimensionless",
+        "frequency_hz",
+        "growth_rate_dimensionless",
+        "energy_fractions",
+        "whirl",
+        "tracked_index",
+    }
     assert m["index"] == 4 and set(m["energy_fractions"]) >= {"mesh", "mesh_tilt", "torsion_1", "bending_2_coupled"}
     assert d["modes"][0][0].get("rigid_body") is True
     crit = d["critical_speeds_dimensionless"]
@@ -228,7 +246,9 @@ def test_cli_json_schema():
 
 def test_cli_rpm_table_and_plot(tmp_path):
     out = tmp_path / "c.png"
-    r = CliRunner().invoke(main, ["campbell", "belt-ch4", "--speeds", "0:150000:5", "--rpm", "--count", "7", "--plot", str(out), "--teeth", "30"])
+    r = CliRunner().invoke(
+        main, ["campbell", "belt-ch4", "--speeds", "0:150000:5", "--rpm", "--count", "7", "--plot", str(out), "--teeth", "30"]
+    )
     assert r.exit_code == 0, r.output
     assert "critical speeds" in r.output and out.stat().st_size > 10_000
 

@@ -65,6 +65,15 @@ class Claim:
     holds: str
 
 
+_SCALE = [1.0]  # figure-size factor: quick runs (smoke tests) draw at half size, which halves their time
+
+
+def _figure(nrows: int, ncols: int, *, width: float, height: float, **kw):
+    from ..plot.style import figure
+
+    return figure(nrows, ncols, width=width * _SCALE[0], height=height * _SCALE[0], **kw)
+
+
 def _say(progress: bool, msg: str) -> None:
     if progress:
         print(f"reproduce ch3: {msg}", file=sys.stderr, flush=True)
@@ -155,9 +164,9 @@ def _reach(res: CampbellResult, mode: int, value: float) -> float:
 # ------------------------------------------------------------------------------------------------
 def _fig_campbell(camp: dict[str, CampbellResult], path: Path) -> None:
     from ..plot.campbell import draw_campbell
-    from ..plot.style import figure, save
+    from ..plot.style import save
 
-    fig, axes = figure(1, 2, width=12.0, height=4.8)
+    fig, axes = _figure(1, 2, width=12.0, height=4.8)
     for ax, f in zip(axes, FORMS):
         draw_campbell(ax, camp[f], range(2, 13))
         ax.set_ylim(0, 7.0)
@@ -167,9 +176,9 @@ def _fig_campbell(camp: dict[str, CampbellResult], path: Path) -> None:
 
 def _fig_growth(camp: dict[str, CampbellResult], path: Path) -> None:
     from ..plot.campbell import draw_growth_rates
-    from ..plot.style import figure, save
+    from ..plot.style import save
 
-    fig, axes = figure(1, 2, width=12.0, height=3.8)
+    fig, axes = _figure(1, 2, width=12.0, height=3.8)
     for ax, f in zip(axes, FORMS):
         draw_growth_rates(ax, camp[f], range(2, 13))
         ax.set_title(f"Fig. 3.6, {TITLE[f]}")
@@ -179,9 +188,9 @@ def _fig_growth(camp: dict[str, CampbellResult], path: Path) -> None:
 
 def _fig_modes_8_9(zoom: dict[str, CampbellResult], path: Path) -> None:
     from ..plot.energy import draw_energies
-    from ..plot.style import COLORS, figure, save
+    from ..plot.style import COLORS, save
 
-    fig, axes = figure(2, 4, width=14.0, height=6.4, squeeze=False)
+    fig, axes = _figure(2, 4, width=14.0, height=6.4, squeeze=False)
     for row, f in zip(axes, FORMS):
         res = zoom[f]
         s = res.speeds_dimensionless
@@ -209,9 +218,9 @@ def _fig_modes_8_9(zoom: dict[str, CampbellResult], path: Path) -> None:
 
 def _fig_sweep_frequency(sw: dict, key: str, path: Path, title: str, xlabel: str, panels: list[tuple]) -> None:
     """ω6 vs log10(parameter) for the three speeds; one panel per (formulation, variant)."""
-    from ..plot.style import figure, save
+    from ..plot.style import save
 
-    fig, axes = figure(len(FORMS), len(panels), width=5.6 * len(panels), height=6.4, squeeze=False)
+    fig, axes = _figure(len(FORMS), len(panels), width=5.6 * len(panels), height=6.4, squeeze=False)
     for row, f in zip(axes, FORMS):
         for ax, (variant, label) in zip(row, panels):
             for w, ls in zip(SPEEDS_3_8, ("-", "--", ":")):
@@ -226,10 +235,10 @@ def _fig_sweep_frequency(sw: dict, key: str, path: Path, title: str, xlabel: str
 
 def _fig_sweep_energies(sw: dict, path: Path, title: str, xlabel: str, panels: list[tuple]) -> None:
     """Coupled-plane bending energies (both shafts) and mesh / tilt-mesh energies of mode 6."""
-    from ..plot.style import COLORS, figure, save
+    from ..plot.style import COLORS, save
 
     ncol = 2 * len(panels)
-    fig, axes = figure(len(FORMS), ncol, width=3.6 * ncol, height=6.4, squeeze=False)
+    fig, axes = _figure(len(FORMS), ncol, width=3.6 * ncol, height=6.4, squeeze=False)
     for row, f in zip(axes, FORMS):
         for i, (variant, label) in enumerate(panels):
             ab, am = row[2 * i], row[2 * i + 1]
@@ -252,9 +261,9 @@ def _fig_sweep_energies(sw: dict, path: Path, title: str, xlabel: str, panels: l
 
 
 def _fig_response(resp: dict, path: Path, names: list[tuple[str, str, list[int]]], db: bool, title: str) -> None:
-    from ..plot.style import figure, save
+    from ..plot.style import save
 
-    fig, axes = figure(len(FORMS), len(names), width=3.6 * len(names), height=6.4, squeeze=False)
+    fig, axes = _figure(len(FORMS), len(names), width=3.6 * len(names), height=6.4, squeeze=False)
     styles = ("--", "-.", ":", (0, (5, 1)), (0, (1, 1)))
     for row, f in zip(axes, FORMS):
         r = resp[f]
@@ -283,9 +292,9 @@ def _fig_response(resp: dict, path: Path, names: list[tuple[str, str, list[int]]
 
 def _fig_modes_5_6(zoom: dict[str, CampbellResult], path: Path) -> None:
     from ..plot.energy import draw_energies
-    from ..plot.style import figure, save
+    from ..plot.style import save
 
-    fig, axes = figure(2, 2, width=9.0, height=6.4, squeeze=False)
+    fig, axes = _figure(2, 2, width=9.0, height=6.4, squeeze=False)
     for row, f in zip(axes, FORMS):
         res = zoom[f]
         s = res.speeds_dimensionless
@@ -300,10 +309,10 @@ def _fig_modes_5_6(zoom: dict[str, CampbellResult], path: Path) -> None:
 
 
 def _fig_beta(rows: list[dict], path: Path) -> None:
-    from ..plot.style import COLORS, figure, save
+    from ..plot.style import COLORS, save
 
     b = [r["beta_deg"] for r in rows]
-    fig, axes = figure(1, 3, width=13.0, height=3.8)
+    fig, axes = _figure(1, 3, width=13.0, height=3.8)
     axes[0].plot(b, [r["critical_speeds"][0] for r in rows], "o-", label="onset of divergence")
     axes[0].plot(b, [r["critical_speeds"][1] for r in rows], "s--", label="end of divergence")
     axes[0].axhline(0.3578, color=COLORS["excitation"], ls=":", label="Fig. 3.5: 0.3578")
@@ -329,7 +338,18 @@ def _fig_beta(rows: list[dict], path: Path) -> None:
 # the reproduction
 # ------------------------------------------------------------------------------------------------
 def run(out_dir, quick: bool = False, progress: bool = False) -> list[str]:
-    """Write Figs. 3.5–3.14 (PNG, both formulations side by side), a β study and report.md."""
+    """Write Figs. 3.5–3.14 (PNG, both formulations side by side), a β study and report.md.
+
+    ``quick``: coarse grids and half-size figures, for smoke tests (about 10 s).
+    """
+    _SCALE[0] = 0.5 if quick else 1.0
+    try:
+        return _run(out_dir, quick, progress)
+    finally:
+        _SCALE[0] = 1.0
+
+
+def _run(out_dir, quick: bool, progress: bool) -> list[str]:
     t0 = time.perf_counter()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -369,7 +389,7 @@ def run(out_dir, quick: bool = False, progress: bool = False) -> list[str]:
         "Fig. 3.6: real parts up to ~0.25 by Ω = 2 (flutter at high speed; stable below)", "~0.25 at Ω = 2",
         f"max growth rate {gmax['dissertation']:.3f} at Ω = 2; flutter from Ω = {flut[-1]['start']:.4f}"
         + (f" (and a narrow zone {flut[0]['start']:.4f}…{flut[0]['end']:.4f})" if len(flut) > 1 else ""),
-        f"max |growth rate| {np.abs(ci.growth_rates_dimensionless).max():.1e} (no flutter: M > 0, K ≥ 0, G skew)",
+        f"largest growth-rate magnitude {np.abs(ci.growth_rates_dimensionless).max():.1e} (no flutter: M > 0, K ≥ 0, G skew)",
         f"{_pct(gmax['dissertation'], 0.25)}", "yes" if abs(gmax["dissertation"] / 0.25 - 1) < 0.1 else "no",
     ))  # fmt: skip
     w0 = {f: camp[f].frequencies_dimensionless[0] for f in FORMS}
@@ -490,7 +510,7 @@ def run(out_dir, quick: bool = False, progress: bool = False) -> list[str]:
     # ---- helix angle -------------------------------------------------------------------------------
     rows = beta_study(veer_points=21 if quick else 81)
     _fig_beta(rows, out / FIGURES[10])
-    notes += _beta_notes(rows, beta0)
+    beta_table, beta_notes = _beta_notes(rows, beta0)
     _say(progress, "β study done")
 
     # ---- report ------------------------------------------------------------------------------------
@@ -519,6 +539,7 @@ def run(out_dir, quick: bool = False, progress: bool = False) -> list[str]:
     ]
     for c in claims:
         lines.append(f"| {c.claim} | {c.dissertation} | {c.ours} | {c.inertial} | {c.difference} | {c.holds} |")
+    lines += ["", "## Helix angle β (not given in the text)", "", *beta_table, ""] + [f"- {n}" for n in beta_notes]
     lines += ["", "## Notes", ""] + [f"- {n}" for n in notes]
     (out / "report.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     return lines
@@ -661,7 +682,8 @@ def _response_claims(resp: dict, w_best: float, mis: float, table: list[dict], d
     return out
 
 
-def _beta_notes(rows: list[dict], beta0: float) -> list[str]:
+def _beta_notes(rows: list[dict], beta0: float) -> tuple[list[str], list[str]]:
+    """(table lines, notes) of the β study."""
     b = [r["beta_deg"] for r in rows]
     cs = [r["critical_speeds"][0] for r in rows]
     cand_d = [r["dissertation_1x_crossings"][2] for r in rows]
@@ -685,7 +707,6 @@ def _beta_notes(rows: list[dict], beta0: float) -> list[str]:
     ref = b.index(beta0)
     var = max(max(abs(v[k] / v[ref] - 1) for k in range(len(b)) if b[k] >= 10) for v in (m2, mm, m2i, mmi))
     in_boxes = all(0.125 <= x <= 0.145 for x in v1) and all(0.013 <= x <= 0.026 for x in v2)
-    table = "Helix angle β (not given in the text), Ω = 0 values and speeds:\n\n" + "\n".join("  " + t for t in tab) + "\n"
     critical = (
         f"β does not move the rotating-frame critical speed (spread {spread:.1e} over 0–30°): it is a bending property of each "
         "shaft-disk unit (K − Ω²Kc singular), and the mesh spring lies in the coupled plane only, so Fig. 3.5's 0.3578 cannot "
@@ -707,4 +728,4 @@ def _beta_notes(rows: list[dict], beta0: float) -> list[str]:
         f"helix angle of industrial helical gears (15–30°), and over 10–30° β moves mode 2 and the mesh mode by at most "
         f"{100 * var:.1f} % from their 20° values. Users with a real gear set β."
     )
-    return [table, critical, point_c, advice]
+    return tab, [critical, point_c, advice]

@@ -20,7 +20,7 @@ from ..analysis import Drive, ShaftForce
 from ..presets import PRESETS
 from ..scales import dimensionless_groups
 from ..study.campbell import CampbellResult, campbell
-from .ch3 import FORMS, TITLE, Claim, _bending, _fig_response, _pct
+from .ch3 import _SCALE, FORMS, TITLE, Claim, _bending, _fig_response, _figure, _pct
 
 __all__ = ["FIGURES", "FORCE_N", "run"]
 
@@ -46,9 +46,9 @@ def _say(progress: bool, msg: str) -> None:
 
 def _fig_campbell(camp: dict[str, CampbellResult], path: Path) -> None:
     from ..plot.campbell import draw_campbell
-    from ..plot.style import figure, save
+    from ..plot.style import save
 
-    fig, axes = figure(1, 2, width=12.0, height=4.8)
+    fig, axes = _figure(1, 2, width=12.0, height=4.8)
     for ax, f in zip(axes, FORMS):
         draw_campbell(ax, camp[f], range(2, 7))
         ax.set_ylim(0, 1.0)
@@ -59,9 +59,9 @@ def _fig_campbell(camp: dict[str, CampbellResult], path: Path) -> None:
 
 def _fig_energies_3_6(res: dict[str, CampbellResult], path: Path) -> None:
     from ..plot.energy import draw_energies
-    from ..plot.style import figure, save
+    from ..plot.style import save
 
-    fig, axes = figure(2, 4, width=14.0, height=6.4, squeeze=False)
+    fig, axes = _figure(2, 4, width=14.0, height=6.4, squeeze=False)
     for row, f in zip(axes, FORMS):
         r = res[f]
         s = r.speeds_dimensionless
@@ -78,9 +78,9 @@ def _fig_energies_3_6(res: dict[str, CampbellResult], path: Path) -> None:
 
 def _fig_mode2(res: dict[str, CampbellResult], path: Path) -> None:
     from ..plot.energy import draw_energies
-    from ..plot.style import figure, save
+    from ..plot.style import save
 
-    fig, axes = figure(1, 2, width=10.0, height=3.6, squeeze=False)
+    fig, axes = _figure(1, 2, width=10.0, height=3.6, squeeze=False)
     for ax, f in zip(axes[0], FORMS):
         r = res[f]
         fr = r.energy_fractions()
@@ -97,9 +97,9 @@ def _fig_mode2(res: dict[str, CampbellResult], path: Path) -> None:
 
 
 def _fig_tension(resp: dict, drives: dict, path: Path) -> None:
-    from ..plot.style import figure, save
+    from ..plot.style import save
 
-    fig, axes = figure(1, 2, width=10.0, height=3.6, squeeze=False)
+    fig, axes = _figure(1, 2, width=10.0, height=3.6, squeeze=False)
     for ax, f in zip(axes[0], FORMS):
         sc = drives[f].scales
         r = resp[f]["newton"]
@@ -113,7 +113,18 @@ def _fig_tension(resp: dict, drives: dict, path: Path) -> None:
 
 
 def run(out_dir, quick: bool = False, progress: bool = False) -> list[str]:
-    """Write Figs. 4.3–4.8 (PNG, both formulations side by side) and report.md into ``out_dir``."""
+    """Write Figs. 4.3–4.8 (PNG, both formulations side by side) and report.md into ``out_dir``.
+
+    ``quick``: coarse grids and half-size figures, for smoke tests (a few seconds).
+    """
+    _SCALE[0] = 0.5 if quick else 1.0
+    try:
+        return _run(out_dir, quick, progress)
+    finally:
+        _SCALE[0] = 1.0
+
+
+def _run(out_dir, quick: bool, progress: bool) -> list[str]:
     t0 = time.perf_counter()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -175,7 +186,7 @@ def run(out_dir, quick: bool = False, progress: bool = False) -> list[str]:
     unst = [u for u in cd.unstable_ranges]
     notes.append("Dissertation formulation, unstable ranges over Ω 0…2 (modes 1–7): "
                  + "; ".join(f"{u['kind']} {u['start']:.4f}…{u['end']:.4f} (growth ≤ {u['max_growth_rate']:.2g})" for u in unst)
-                 + f". Inertial formulation: largest |growth rate| {np.abs(ci.growth_rates_dimensionless).max():.1e}.")  # fmt: skip
+                 + f". Inertial formulation: largest growth-rate magnitude {np.abs(ci.growth_rates_dimensionless).max():.1e}.")  # fmt: skip
     _say(progress, "Fig. 4.3 done")
 
     # ---- Figs. 4.4, 4.8: energies --------------------------------------------------------------------
