@@ -106,3 +106,11 @@ def test_bad_inputs():
         solve_points(spec, ("kmm",), np.array([[1.0]]))
     with pytest.raises(InputError, match="count"):
         ParametricModel(spec, ("km",)).solve(np.array([[47.0]]), count=10_000)
+
+
+def test_frequencies_only_solve_agrees():
+    pm = ParametricModel(SystemSpec.of("spur-ch2", basis=SMALL), ("km",))
+    pts = np.array([[30.0], [60.0]])
+    full = pm.solve(pts, 20).frequencies_dimensionless
+    for method in ("stack", "subset"):
+        np.testing.assert_allclose(pm.solve(pts, 20, energies=False, method=method).frequencies_dimensionless, full, rtol=1e-12, atol=1e-12)

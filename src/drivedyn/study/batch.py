@@ -302,8 +302,10 @@ def _cholesky(K: np.ndarray) -> np.ndarray:
     return L
 
 
-def _symmetric_batch(M: np.ndarray, K: np.ndarray, count: int, method: str) -> tuple[np.ndarray, np.ndarray]:
+def _symmetric_batch(M: np.ndarray, K: np.ndarray, count: int, method: str, vectors: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
     """Lowest ``count`` eigenpairs of K x = ω² M x for stacks, K > 0: (ω² (N, k), X (N, m, k)).
+
+    Without ``vectors`` only the eigenvalues are computed (X is None), several times cheaper.
 
     K is factored (well conditioned with the energy-orthonormal bases, see
     :func:`drivedyn.solve.symmetric_modes`); the lowest frequencies are the largest eigenvalues of
@@ -316,6 +318,8 @@ def _symmetric_batch(M: np.ndarray, K: np.ndarray, count: int, method: str) -> t
     if method == "stack":
         Li = np.linalg.solve(L, eye)
         Mt = Li @ M @ np.swapaxes(Li, -1, -2)
+        if not vectors:
+            return 1.0 / np.linalg.eigvalsh(Mt)[:, ::-1][:, :count], None
         mu, Y = np.linalg.eigh(Mt)
         mu, Y = mu[:, ::-1][:, :count], Y[:, :, ::-1][:, :, :count]
     else:
@@ -325,8 +329,13 @@ def _symmetric_batch(M: np.ndarray, K: np.ndarray, count: int, method: str) -> t
         for i in range(N):
             Li[i] = sla.solve_triangular(L[i], eye[i], lower=True, check_finite=False)
             Mt = Li[i] @ M[i] @ Li[i].T
+            if not vectors:
+                mu[i] = sla.eigh(Mt, subset_by_index=(m - count, m - 1), check_finite=False, driver="evr", eigvals_only=True)[::-1]
+                continue
             w, y = sla.eigh(Mt, subset_by_index=(m - count, m - 1), check_finite=False, driver="evr")
             mu[i], Y[i] = w[::-1], y[:, ::-1]
+    if not vectors:
+        return 1.0 / mu, None
     X = np.swapaxes(Li, -1, -2) @ Y / np.sqrt(mu)[:, None, :]
     return 1.0 / mu, X
 
@@ -621,7 +630,7 @@ class ParametricModel:
             if gyro:
                 X, ev = self._gyroscopic(b, M, K, coef, om, k)
             else:
-                w2, X = _symmetric_batch(M, K, k, method)
+                w2, X = _symmetric_batch(M, K, k, method, vectors=energies or shapes)
                 ev = 1j * np.sqrt(np.maximum(w2, 0.0))
             evs.append(ev)
             xs.append(X)
