@@ -23,6 +23,7 @@ import scipy.linalg as sla
 from scipy.signal import find_peaks
 
 from ..analysis import STE, Drive
+from ..plot.style import save
 from ..presets import PRESETS, helical_pair_ch3
 from ..scales import dimensionless_groups
 from ..study.campbell import CampbellResult, campbell
@@ -164,7 +165,6 @@ def _reach(res: CampbellResult, mode: int, value: float) -> float:
 # ------------------------------------------------------------------------------------------------
 def _fig_campbell(camp: dict[str, CampbellResult], path: Path) -> None:
     from ..plot.campbell import draw_campbell
-    from ..plot.style import save
 
     fig, axes = _figure(1, 2, width=12.0, height=4.8)
     for ax, f in zip(axes, FORMS):
@@ -176,7 +176,6 @@ def _fig_campbell(camp: dict[str, CampbellResult], path: Path) -> None:
 
 def _fig_growth(camp: dict[str, CampbellResult], path: Path) -> None:
     from ..plot.campbell import draw_growth_rates
-    from ..plot.style import save
 
     fig, axes = _figure(1, 2, width=12.0, height=3.8)
     for ax, f in zip(axes, FORMS):
@@ -188,10 +187,10 @@ def _fig_growth(camp: dict[str, CampbellResult], path: Path) -> None:
 
 def _fig_modes_8_9(zoom: dict[str, CampbellResult], path: Path) -> None:
     from ..plot.energy import draw_energies
-    from ..plot.style import COLORS, save
+    from ..plot.style import COLORS
 
-    fig, axes = _figure(2, 4, width=14.0, height=6.4, squeeze=False)
-    for row, f in zip(axes, FORMS):
+    fig, axes = _figure(4, 2, width=9.0, height=11.0, squeeze=False)
+    for row, f in zip(axes.T, FORMS):  # left column: dissertation, right: inertial
         res = zoom[f]
         s = res.speeds_dimensionless
         sel = s <= 0.2 + 1e-12
@@ -216,17 +215,15 @@ def _fig_modes_8_9(zoom: dict[str, CampbellResult], path: Path) -> None:
     save(fig, path)
 
 
-def _fig_sweep_frequency(sw: dict, key: str, path: Path, title: str, xlabel: str, panels: list[tuple]) -> None:
-    """ω6 vs log10(parameter) for the three speeds; one panel per (formulation, variant)."""
-    from ..plot.style import save
-
-    fig, axes = _figure(len(FORMS), len(panels), width=5.6 * len(panels), height=6.4, squeeze=False)
-    for row, f in zip(axes, FORMS):
-        for ax, (variant, label) in zip(row, panels):
+def _fig_sweep_frequency(sw: dict, path: Path, title: str, xlabel: str, panels: list[tuple]) -> None:
+    """ω6 vs log10(parameter) for the three speeds: one row per variant, formulations side by side."""
+    fig, axes = _figure(len(panels), len(FORMS), width=11.0, height=3.8 * len(panels), squeeze=False)
+    for row, (variant, label) in zip(axes, panels):
+        for ax, f in zip(row, FORMS):
             for w, ls in zip(SPEEDS_3_8, ("-", "--", ":")):
                 r = sw[(f, variant, w)]
                 ax.plot(np.log10(r.values), r.branch(6), ls=ls, color="0.2", label=f"Ω = {w:g}")
-            ax.set_title(f"{title}, {label}: {f}")
+            ax.set_title(f"{title}{', ' + label if label else ''}: {f}")
             ax.set_xlabel(xlabel)
             ax.set_ylabel("ω6")
             ax.legend()
@@ -234,14 +231,16 @@ def _fig_sweep_frequency(sw: dict, key: str, path: Path, title: str, xlabel: str
 
 
 def _fig_sweep_energies(sw: dict, path: Path, title: str, xlabel: str, panels: list[tuple]) -> None:
-    """Coupled-plane bending energies (both shafts) and mesh / tilt-mesh energies of mode 6."""
-    from ..plot.style import COLORS, save
+    """Coupled-plane bending energies (both shafts) and mesh / tilt-mesh energies of mode 6.
 
-    ncol = 2 * len(panels)
-    fig, axes = _figure(len(FORMS), ncol, width=3.6 * ncol, height=6.4, squeeze=False)
-    for row, f in zip(axes, FORMS):
-        for i, (variant, label) in enumerate(panels):
-            ab, am = row[2 * i], row[2 * i + 1]
+    Rows: per variant, bending then mesh; columns: the two formulations.
+    """
+    from ..plot.style import COLORS
+
+    fig, axes = _figure(2 * len(panels), len(FORMS), width=11.0, height=3.4 * 2 * len(panels), squeeze=False)
+    for i, (variant, label) in enumerate(panels):
+        for k, f in enumerate(FORMS):
+            ab, am = axes[2 * i, k], axes[2 * i + 1, k]
             for w, ls in zip(SPEEDS_3_8, ("-", "--", ":")):
                 r = sw[(f, variant, w)]
                 x = np.log10(r.values)
@@ -250,8 +249,9 @@ def _fig_sweep_energies(sw: dict, path: Path, title: str, xlabel: str, panels: l
                 ab.plot(x, e["bending_2_coupled"], ls=ls, color=COLORS["backward"], label=f"shaft 2, Ω = {w:g}")
                 am.plot(x, e["mesh"], ls=ls, color=COLORS["highlight"], label=f"mesh, Ω = {w:g}")
                 am.plot(x, e["mesh_tilt"], ls=ls, color="#b9770e", label=f"tilt mesh, Ω = {w:g}")
-            ab.set_title(f"{title} {label}, {f}: bending (coupled plane)", fontsize=8)
-            am.set_title(f"{title} {label}, {f}: mesh, tilt mesh", fontsize=8)
+            tag = f"{title}{' ' + label if label else ''}, {f}"
+            ab.set_title(f"{tag}: bending (coupled plane)", fontsize=8)
+            am.set_title(f"{tag}: mesh, tilt mesh", fontsize=8)
             for ax in (ab, am):
                 ax.set_xlabel(xlabel)
                 ax.set_ylabel("fraction of strain energy of mode 6")
@@ -261,11 +261,10 @@ def _fig_sweep_energies(sw: dict, path: Path, title: str, xlabel: str, panels: l
 
 
 def _fig_response(resp: dict, path: Path, names: list[tuple[str, str, list[int]]], db: bool, title: str) -> None:
-    from ..plot.style import save
 
-    fig, axes = _figure(len(FORMS), len(names), width=3.6 * len(names), height=6.4, squeeze=False)
+    fig, axes = _figure(len(names), len(FORMS), width=9.0, height=2.9 * len(names) + 0.6, squeeze=False)
     styles = ("--", "-.", ":", (0, (5, 1)), (0, (1, 1)))
-    for row, f in zip(axes, FORMS):
+    for row, f in zip(axes.T, FORMS):  # left column: dissertation, right: inertial
         r = resp[f]
         p = r["full"].frequencies_dimensionless
         for ax, (name, label, approx) in zip(row, names):
@@ -292,10 +291,9 @@ def _fig_response(resp: dict, path: Path, names: list[tuple[str, str, list[int]]
 
 def _fig_modes_5_6(zoom: dict[str, CampbellResult], path: Path) -> None:
     from ..plot.energy import draw_energies
-    from ..plot.style import save
 
     fig, axes = _figure(2, 2, width=9.0, height=6.4, squeeze=False)
-    for row, f in zip(axes, FORMS):
+    for row, f in zip(axes.T, FORMS):  # left column: dissertation, right: inertial
         res = zoom[f]
         s = res.speeds_dimensionless
         fr = res.energy_fractions()
@@ -309,7 +307,7 @@ def _fig_modes_5_6(zoom: dict[str, CampbellResult], path: Path) -> None:
 
 
 def _fig_beta(rows: list[dict], path: Path) -> None:
-    from ..plot.style import COLORS, save
+    from ..plot.style import COLORS
 
     b = [r["beta_deg"] for r in rows]
     fig, axes = _figure(1, 3, width=13.0, height=3.8)
@@ -473,10 +471,10 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
                 sw[(f, f"K8={k8:g}", w)] = sweep(
                     fac, "KT", kt_vals, count=8, formulation=f, speed=w, progress=False, reference=1e4
                 )
-    _fig_sweep_frequency(sw, "km", out / FIGURES[3], "Fig. 3.8: ω6 vs km", "log10 km (N/m)", [("km", "")])
+    _fig_sweep_frequency(sw, out / FIGURES[3], "Fig. 3.8: ω6 vs km", "log10 km (N/m)", [("km", "")])
     _fig_sweep_energies(sw, out / FIGURES[4], "Fig. 3.9", "log10 km (N/m)", [("km", "")])
     kt_panels = [("K8=1", "K8 = 1"), ("K8=10", "K8 = 10")]
-    _fig_sweep_frequency(sw, "KT", out / FIGURES[5], "Fig. 3.10: ω6 vs KT", "log10 KT (N m/rad)", kt_panels)
+    _fig_sweep_frequency(sw, out / FIGURES[5], "Fig. 3.10: ω6 vs KT", "log10 KT (N m/rad)", kt_panels)
     _fig_sweep_energies(sw, out / FIGURES[6], "Fig. 3.11", "log10 KT (N m/rad)", kt_panels)
     claims += _sweep_claims(sw)
     _say(progress, "Figs. 3.8–3.11 done")

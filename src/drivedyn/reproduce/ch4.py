@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis import Drive, ShaftForce
+from ..plot.style import save
 from ..presets import PRESETS
 from ..scales import dimensionless_groups
 from ..study.campbell import CampbellResult, campbell
@@ -46,7 +47,6 @@ def _say(progress: bool, msg: str) -> None:
 
 def _fig_campbell(camp: dict[str, CampbellResult], path: Path) -> None:
     from ..plot.campbell import draw_campbell
-    from ..plot.style import save
 
     fig, axes = _figure(1, 2, width=12.0, height=4.8)
     for ax, f in zip(axes, FORMS):
@@ -59,10 +59,9 @@ def _fig_campbell(camp: dict[str, CampbellResult], path: Path) -> None:
 
 def _fig_energies_3_6(res: dict[str, CampbellResult], path: Path) -> None:
     from ..plot.energy import draw_energies
-    from ..plot.style import save
 
-    fig, axes = _figure(2, 4, width=14.0, height=6.4, squeeze=False)
-    for row, f in zip(axes, FORMS):
+    fig, axes = _figure(4, 2, width=9.0, height=11.0, squeeze=False)
+    for row, f in zip(axes.T, FORMS):  # left column: dissertation, right: inertial
         r = res[f]
         s = r.speeds_dimensionless
         fr = r.energy_fractions()
@@ -78,7 +77,6 @@ def _fig_energies_3_6(res: dict[str, CampbellResult], path: Path) -> None:
 
 def _fig_mode2(res: dict[str, CampbellResult], path: Path) -> None:
     from ..plot.energy import draw_energies
-    from ..plot.style import save
 
     fig, axes = _figure(1, 2, width=10.0, height=3.6, squeeze=False)
     for ax, f in zip(axes[0], FORMS):
@@ -97,7 +95,6 @@ def _fig_mode2(res: dict[str, CampbellResult], path: Path) -> None:
 
 
 def _fig_tension(resp: dict, drives: dict, path: Path) -> None:
-    from ..plot.style import save
 
     fig, axes = _figure(1, 2, width=10.0, height=3.6, squeeze=False)
     for ax, f in zip(axes[0], FORMS):

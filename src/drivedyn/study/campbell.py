@@ -741,23 +741,28 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
 def _unstable(res: CampbellResult, solver: _Solver, tol: float) -> list[dict]:
     """Speed ranges with a growth rate above ``tol``.
 
-    Narrow divergence zones can fall between sweep points; they lie between consecutive
-    zero-frequency critical speeds, which are known exactly, so those and their midpoints are
-    tested too.  A range that ends at such a critical speed ends there exactly; other ends
-    (flutter onsets) are refined by batched multisection.
+    Narrow instability zones can fall between sweep points; in the rotating frame they lie next
+    to the zero-frequency critical speeds, which are known exactly, so those speeds and the
+    midpoints between them are tested too.  A divergence zone begins and ends exactly at such
+    critical speeds; other ends (flutter onsets) are refined by batched multisection.
     """
     s = res.speeds_dimensionless
-    g = res.growth_rates_dimensionless.max(axis=1)
     zc = sorted(c.speed_dimensionless for c in res.critical_speeds if c.kind == "zero_frequency")
     extra = np.array(zc + [0.5 * (a + b) for a, b in itertools.pairwise(zc)])
-    pts, gs, exact_pt = s, g, np.zeros(s.size, dtype=bool)
+    pts, lam, exact_pt = s, res.eigenvalues, np.zeros(s.size, dtype=bool)
     if extra.size:
+        lam_x = np.hstack([np.zeros((extra.size, res.drive.red.rigid_count), dtype=complex), solver.eigenvalues(extra)])
         pts = np.concatenate([s, extra])
-        gs = np.concatenate([g, solver.growth(extra)])
+        lam = np.vstack([lam, lam_x])
         exact_pt = np.concatenate([exact_pt, np.arange(extra.size) < len(zc)])
         order = np.argsort(pts, kind="stable")
-        pts, gs, exact_pt = pts[order], gs[order], exact_pt[order]
-    bad = gs > tol
+        pts, lam, exact_pt = pts[order], lam[order], exact_pt[order]
+    un = lam.real > tol
+    bad = un.any(axis=1)
+    gs = lam.real.max(axis=1)
+    divergent = np.array(
+        [bool(un[j].any()) and bool(np.all(np.abs(lam[j, un[j]].imag) <= 1e-9 * np.abs(lam[j]).max())) for j in range(pts.size)]
+    )
     runs, j = [], 0
     while j < pts.size:
         if bad[j]:
@@ -768,11 +773,11 @@ def _unstable(res: CampbellResult, solver: _Solver, tol: float) -> list[dict]:
             j = k + 1
         else:
             j += 1
-    # ends: (stable neighbour, unstable end point) pairs that need refining
+    # ends: (stable neighbour, unstable end point); a divergence next to a critical speed ends there
     edges = []
     for j, k in runs:
         for stable, inner in ((j - 1, j), (k + 1, k)):
-            if 0 <= stable < pts.size and not exact_pt[stable]:
+            if 0 <= stable < pts.size and not (exact_pt[stable] and divergent[inner]):
                 edges.append((pts[stable], pts[inner]))
     refined = dict(zip(edges, _edges(solver, edges, tol))) if edges else {}
     out = []
@@ -780,15 +785,14 @@ def _unstable(res: CampbellResult, solver: _Solver, tol: float) -> list[dict]:
         start = pts[j] if j == 0 else refined.get((pts[j - 1], pts[j]), pts[j - 1])
         end = pts[k] if k == pts.size - 1 else refined.get((pts[k + 1], pts[k]), pts[k + 1])
         inside = (s >= pts[j]) & (s <= pts[k])
-        lam = res.eigenvalues[inside]
-        un = lam.real > tol
-        kinds = {"divergence" if abs(z.imag) <= 1e-9 * max(abs(z), 1e-300) else "flutter" for z in lam[un]} or {"divergence"}
+        zs = lam[j : k + 1][un[j : k + 1]]
+        kinds = {"divergence" if abs(z.imag) <= 1e-9 * max(abs(z), 1e-300) else "flutter" for z in zs}
         out.append(
             {
                 "start": float(start),
                 "end": float(end),
                 "max_growth_rate": float(gs[j : k + 1].max()),
-                "branches": sorted({int(b) for b in res.labels[inside][un]}),
+                "branches": sorted({int(b) for b in res.labels[inside][res.eigenvalues[inside].real > tol]}),
                 "kind": "+".join(sorted(kinds)),
             }
         )
