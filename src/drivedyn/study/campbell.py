@@ -2,20 +2,23 @@
 
 The drive is discretised once: M, G, K and Kc do not depend on the speed, and the equations at
 the dimensionless speed Ω of shaft 1 are M q̈ + Ω·G q̇ + (K − Ω²·Kc) q = 0.  The sweep therefore
-never rebuilds the drive; it solves all speeds in batches (:func:`drivedyn.solve.gyroscopic_eig`
-on stacks of matrices).
+never rebuilds the drive; it solves all speeds in batches (stacks of matrices, one ``eigh`` or
+``eig`` call per batch).
 
 Ritz subspace.  A full first-order eigen-solution of the default discretisation (2 × 99 states
 for the Chapter 3 drive) costs about 12 ms per speed, so 200 speeds could not take well under a
 second.  The solve is instead a Rayleigh–Ritz projection of the *same* matrices onto a subspace
 built to contain the wanted modes at every speed: the lowest undamped modes X of (K, M) plus the
 Krylov blocks K⁻¹G·X and K⁻¹Kc·X (the static response of the structure to the gyroscopic and
-centripetal forces of those modes, which is what the spin adds to a mode's shape), and one more
-level of the same.  For the Chapter 3 and 4 drives this reproduces the full solution to a
-relative 1e-11…1e-9 in both formulations (see tests/test_campbell.py).  Every eigenpair is then
-checked on the full matrices: its backward error ‖(λ²M + λΩG + K − Ω²Kc) q‖ / ((|λ|²‖M‖ +
-|λ|Ω‖G‖ + ‖K‖ + Ω²‖Kc‖)‖q‖) must be below ``tol``, or that speed is solved again without the
-projection.  ``exact=True`` skips the projection altogether.
+centripetal forces of those modes, which is what the spin adds to a mode's shape) and, at the
+next levels, K⁻¹[G, Kc, M] of those (the next terms of (K − ω²M)⁻¹).  For the Chapter 3 and 4
+drives this reproduces the full solution to a relative 1e-11…1e-9 in both formulations (see
+tests/test_campbell.py).  Every eigenpair is then checked on the full matrices: its backward error
+‖(λ²M + λΩG + K − Ω²Kc) q‖ / ((|λ|²‖M‖ + |λ|Ω‖G‖ + ‖K‖ + Ω²‖Kc‖)‖q‖) must be below ``tol``, or that
+speed is solved again without the projection.  ``exact=True`` skips the projection altogether.
+Where K − Ω²Kc > 0 the problem is Hermitian and solved as such (the form of
+:func:`drivedyn.solve.gyroscopic_eig`, built block by block); elsewhere ``gyroscopic_eig`` solves
+the general problem.
 
 Critical speeds (§3.6.1 and MODELS.md):
 
@@ -29,9 +32,13 @@ Critical speeds (§3.6.1 and MODELS.md):
   forward whirl of the shaft whose line it crosses (unbalance of a shaft drives a forward orbit of
   that shaft).
 
-Branches are followed by the MAC of M-weighted eigenvectors (:mod:`drivedyn.study.tracking`);
-veerings by :func:`~drivedyn.study.tracking.find_veerings`; unstable ranges where a growth rate
-exceeds ``growth_tol``, with ends refined by bisection.
+Branches are followed by the MAC of M-weighted eigenvectors (:mod:`drivedyn.study.tracking`).
+Veerings are found on the *sorted* curves (adjacent modes whose gap has a finite minimum and whose
+shapes exchange across it, :func:`~drivedyn.study.tracking.find_veerings`), refined to reject
+sampled crossings; ``Veering.branches`` are therefore the two sorted mode numbers ("modes 8 and 9
+veer", the dissertation's usage).  Unstable ranges are where a growth rate exceeds ``growth_tol``:
+divergence zones end exactly at zero-frequency critical speeds, flutter onsets are refined by
+multisection; a flutter zone narrower than the sweep step may be missed.
 """
 
 from __future__ import annotations
@@ -411,7 +418,8 @@ def _check_speeds(speeds) -> np.ndarray:
     if np.any(s < 0):
         raise InputError("speeds", float(s.min()), ">= 0 (Ω is the speed of shaft 1)")
     if s.size > 1 and np.any(np.diff(s) <= 0):
-        raise InputError("speeds", "not increasing", "strictly increasing (branches are followed speed to speed)")
+        j = int(np.argmax(np.diff(s) <= 0))
+        raise InputError("speeds", f"{s[j]:g} then {s[j + 1]:g}", "strictly increasing (branches are followed speed to speed)")
     return s
 
 
