@@ -39,6 +39,14 @@ def test_serial_study_is_the_batch_solution(tmp_path):
     assert g.sizes["km"] == 6 and g.sizes["K8"] == 5
 
 
+def test_study_stores_sensitivities_beside_energies(tmp_path):
+    ds = run_study(SPEC, NAMES, POINTS[:6], tmp_path / "s.nc", count=12, backend="serial", progress=False, sensitivities=True)
+    ref = solve_points(SPEC, NAMES, POINTS[:6], count=12, sensitivities=True)
+    hz = 1 / (2 * np.pi * ref.time_scale[:, None])
+    for n in NAMES:
+        np.testing.assert_array_equal(ds["frequency_hz_sensitivity"].sel(parameter=n).values, ref.d_omega[n] * hz)
+
+
 def test_processes_and_dask_give_the_serial_dataset(tmp_path):
     serial = run_study(SPEC, NAMES, POINTS, tmp_path / "a.nc", count=12, backend="serial", chunk=5, progress=False)
     procs = run_study(SPEC, NAMES, POINTS, tmp_path / "b.nc", count=12, backend="processes", workers=2, chunk=5, progress=False)

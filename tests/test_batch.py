@@ -114,3 +114,19 @@ def test_frequencies_only_solve_agrees():
     full = pm.solve(pts, 20).frequencies_dimensionless
     for method in ("stack", "subset"):
         np.testing.assert_allclose(pm.solve(pts, 20, energies=False, method=method).frequencies_dimensionless, full, rtol=1e-12, atol=1e-12)
+
+
+def test_batch_sensitivities_match_the_point_sensitivities():
+    # away from the nominal point the condensed mass has Schur-complement derivative terms
+    from drivedyn.study.sensitivity import frequency_sensitivities
+
+    spec = SystemSpec.of("spur-ch2", basis=SMALL)
+    names = ("km", "K8", "Im1", "speed")
+    pts = np.array([[80.0, 1.1, 0.05, 0.0], [20.0, 1.7, 0.02, 0.0]])
+    res = solve_points(spec, names, pts, count=24, sensitivities=True)
+    for i, p in enumerate(pts):
+        s = frequency_sensitivities(spec.with_fixed(dict(zip(names[:3], p[:3]))), names[:3], count=24)
+        nd = ~s.degenerate
+        for n in names[:3]:
+            np.testing.assert_allclose(res.d_omega[n][i][nd], s.d_frequency_dimensionless(n)[nd], rtol=1e-7, atol=1e-9 * np.abs(s.d_frequency_dimensionless(n)).max())
+    assert "speed" not in res.d_omega

@@ -45,20 +45,21 @@ def grid_points(names: Sequence[str], values: Sequence[Sequence[float]]) -> np.n
 
 def _evaluate(task) -> tuple[int, int, dict[str, np.ndarray]]:
     """One chunk: modes at points start..stop-1 (module level, so workers can unpickle it)."""
-    spec, names, values, start, stop, count, speed, categories = task
+    spec, names, values, start, stop, count, speed, categories, sens = task
     _single_thread_blas()
-    res = solve_points(spec, names, values, count=count, speed=speed, threads=None)
+    res = solve_points(spec, names, values, count=count, speed=speed, threads=None, sensitivities=sens)
     fr = res.energy_fractions()
-    return (
-        start,
-        stop,
-        {
-            "frequency_dimensionless": res.frequencies_dimensionless,
-            "frequency_hz": res.frequencies_hz,
-            "growth_rate_dimensionless": res.growth_rates_dimensionless,
-            "energy_fraction": np.stack([fr.get(c, np.zeros_like(res.frequencies_hz)) for c in categories], axis=-1),
-        },
-    )
+    data = {
+        "frequency_dimensionless": res.frequencies_dimensionless,
+        "frequency_hz": res.frequencies_hz,
+        "growth_rate_dimensionless": res.growth_rates_dimensionless,
+        "energy_fraction": np.stack([fr.get(c, np.zeros_like(res.frequencies_hz)) for c in categories], axis=-1),
+    }
+    if sens:
+        hz = 1.0 / (2 * math.pi * res.time_scale[:, None])
+        nan = np.full_like(res.frequencies_hz, np.nan)
+        data["frequency_hz_sensitivity"] = np.stack([res.d_omega.get(n, nan) * hz for n in names], axis=-1)
+    return start, stop, data
 
 
 _LIMITED = []
@@ -99,12 +100,14 @@ def run_study(
     attrs: Mapping[str, object] | None = None,
     resume: bool = True,
     on_chunk: Callable[[int, int], None] | None = None,
+    sensitivities: bool = False,
 ):
     """Compute the modes at every point and return them as an xarray Dataset.
 
     With ``out`` the results are written to that netCDF file chunk by chunk; if it already holds
     the same study (same spec, points, count, speed, chunking) only the missing chunks are
     computed.  ``on_chunk(done_points, total_points)`` is called after each chunk is written.
+    ``sensitivities`` adds ∂f/∂p (Hz per unit) of the linear parameters at non-spinning points.
     """
     import tempfile
 
@@ -132,7 +135,7 @@ def run_study(
                 spec.build({n: float(v)})
     probe = solve_points(spec, names, values[:1], count=count, speed=speed, energies=False)
     categories = list(probe.energies)
-    fp = _fingerprint(spec, names, values, count, speed, chunk)
+    fp = _fingerprint(spec, names, values, count, speed, chunk) + ("+sensitivities" if sensitivities else "")
     meta = {
         "title": f"drivedyn study of {spec.label}",
         "system": spec.label,
@@ -161,10 +164,10 @@ def run_study(
     else:
         if path.exists() and resume:
             raise InputError("--out", str(path), "a file of this same study to resume (remove it or pass --overwrite)")
-        store.create(path, names, values, count, categories, meta)
+        store.create(path, names, values, count, categories, meta, sensitivities)
         done = np.zeros(N, dtype=bool)
     tasks = [
-        (spec, names, values[s : min(s + chunk, N)], s, min(s + chunk, N), count, speed, categories)
+        (spec, names, values[s : min(s + chunk, N)], s, min(s + chunk, N), count, speed, categories, sensitivities)
         for s in range(0, N, chunk)
         if not done[s : min(s + chunk, N)].all()
     ]
@@ -296,9 +299,10 @@ def _pairs(items: Sequence[str], option: str) -> dict[str, str]:
 @click.option("--orders", default=None, metavar="LIST", help="Excitation orders of --rpm (e.g. 1,2,24).")
 @click.option("--excitation-hz", "excitation_hz", default=None, metavar="LIST", help="Excitation frequencies in Hz.")
 @click.option("--hist", type=click.Path(dir_okay=False), default=None, metavar="FILE", help="Histogram figure of --modes (.png/.pdf/.svg).")
+@click.option("--sensitivities", is_flag=True, help="Also store ∂f/∂p (Hz per unit) of the linear parameters.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 def study_command(system, params, value_lists, samples, dists, seed, sets, count, omega, formulation, bending, torsion, out, overwrite,
-                  backend, workers, scheduler, chunk, mode_list, rpm, orders, excitation_hz, hist, quiet) -> None:  # fmt: skip
+                  backend, workers, scheduler, chunk, mode_list, rpm, orders, excitation_hz, hist, sensitivities, quiet) -> None:  # fmt: skip
     """Modes over a grid of parameters (--param/--values) or random samples (--samples/--dist),
     written to a netCDF file as they finish; rerun the same command to resume."""
     from . import tolerance
@@ -335,7 +339,7 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
         raise InputError("--modes", mode_list, f"mode numbers within 1..{count}")
     if hist and not modes:
         raise InputError("--hist", hist, "given with --modes")
-    ds = run_study(spec, names, values, out, count, omega, backend, workers, scheduler, chunk, not quiet, extra, resume=not overwrite)
+    ds = run_study(spec, names, values, out, count, omega, backend, workers, scheduler, chunk, not quiet, extra, resume=not overwrite, sensitivities=sensitivities)
     done = int(ds["completed"].sum())
     click.echo(f"{out}: {done} of {ds.sizes['point']} points × {count} modes ({', '.join(names)})")
     if modes:

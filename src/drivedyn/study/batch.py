@@ -266,6 +266,9 @@ class BatchResult:
     time_scale: np.ndarray  # s, per point (for Hz)
     rigid_count: np.ndarray  # per point
     shapes: list[np.ndarray] | None = None
+    #: ∂ω/∂p (dimensionless ω per unit of p) for the linear parameters, non-spinning points only
+    #: (NaN elsewhere); for a frequency repeated within one block the split is basis-dependent
+    d_omega: dict[str, np.ndarray] | None = None
 
     @property
     def frequencies_dimensionless(self) -> np.ndarray:
@@ -457,6 +460,7 @@ class ParametricModel:
         self.spinning = d.spinning
         self.n = d.mats.M.shape[0]
         linear = [n for n in self.names if n != SPEED]
+        self.linear = tuple(linear)
         self._cols = [self.names.index(n) for n in linear]
         self._terms = [d.mats] + [self._derivative(n) for n in linear]
         self.dof = d.dof
@@ -567,6 +571,7 @@ class ParametricModel:
         method: str = "stack",
         batch: int = 128,
         threads: int | None = 1,
+        sensitivities: bool = False,
     ) -> BatchResult:
         """Modes at every row of ``values`` (columns in the order of ``names``).
 
@@ -574,6 +579,8 @@ class ParametricModel:
         :meth:`drivedyn.analysis.Drive.modes` would at that point.  ``method`` is ``"stack"``
         (batched numpy eigh, all pairs) or ``"subset"`` (LAPACK per point, wanted pairs only);
         ``threads`` limits BLAS threads during the solve (``None`` leaves them as configured).
+        ``sensitivities``: also ∂ω/∂p of every linear parameter at every non-spinning point,
+        φᵀ(∂K − ω²∂M)φ/(2ω) with the exact matrix derivatives of the split (no extra solve).
         """
         v = np.atleast_2d(np.asarray(values, dtype=float))
         if v.shape[1] != len(self.names):
@@ -591,6 +598,10 @@ class ParametricModel:
         en = {c: np.zeros((N, count)) for c in self.categories}
         rigid_count = np.full(N, r)
         shp: list = [None] * N
+        dw = {n: np.full((N, count), np.nan) for n in self.linear} if sensitivities else None
+        if dw is not None:
+            for n in self.linear:
+                dw[n][:, :r] = 0.0  # rigid-body modes stay at zero frequency
         om = self.speeds(v, speed)
         if np.any(om < 0):
             raise InputError(SPEED, float(om.min()), ">= 0")
@@ -603,25 +614,30 @@ class ParametricModel:
                     if mask.any():
                         sub = idx[mask]
                         try:
-                            res = self._solve_points(coef[mask], om[sub], n_el, gyro, energies, shapes, method)
+                            res = self._solve_points(coef[mask], om[sub], n_el, gyro, energies, shapes, method, sensitivities)
                         except np.linalg.LinAlgError:
                             # a point lost positive definiteness (e.g. a coupling stiffness at zero
                             # adds a rigid mode): rebuild those points one by one
                             for i in sub:
                                 self._fallback(i, v[i], om[i], count, lam, en, shp, rigid_count)
                             continue
-                        ev, ee, qq = res
+                        ev, ee, qq, dd = res
                         lam[sub, r:] = ev
+                        if dw is not None and dd is not None:
+                            for n in self.linear:
+                                dw[n][sub, r:] = dd[n]
                         for c in self.categories:
                             en[c][sub, r:] = ee[c]
                         if shapes:
                             for k, i in enumerate(sub):
                                 shp[i] = qq[k]
-        return BatchResult(self.names, v, lam, en, np.full(N, self.scales.time), rigid_count, shp if shapes else None)
+        return BatchResult(self.names, v, lam, en, np.full(N, self.scales.time), rigid_count, shp if shapes else None, dw)
 
-    def _solve_points(self, coef, om, n_el, gyro, energies, shapes, method):
-        """Eigenvalues (N, n_el), energies {cat: (N, n_el)}, full shapes of a set of points."""
+    def _solve_points(self, coef, om, n_el, gyro, energies, shapes, method, sensitivities=False):
+        """Eigenvalues (N, n_el), energies {cat: (N, n_el)}, full shapes, ∂ω/∂p of a set of points."""
         evs, ens, xs = [], {c: [] for c in self.categories}, []
+        sens = sensitivities and not gyro
+        ds: dict[str, list[np.ndarray]] = {n: [] for n in self.linear}
         blocks = self.blocks(gyro)
         for b in blocks:
             k = min(n_el, b.dof)
@@ -630,8 +646,11 @@ class ParametricModel:
             if gyro:
                 X, ev = self._gyroscopic(b, M, K, coef, om, k)
             else:
-                w2, X = _symmetric_batch(M, K, k, method, vectors=energies or shapes)
+                w2, X = _symmetric_batch(M, K, k, method, vectors=energies or shapes or sens)
                 ev = 1j * np.sqrt(np.maximum(w2, 0.0))
+                if sens:
+                    for j, n in enumerate(self.linear, start=1):
+                        ds[n].append(self._d_omega(b, coef, j, X, w2))
             evs.append(ev)
             xs.append(X)
             e = b.energies(coef, X, self.categories) if energies else {c: np.zeros(ev.shape) for c in self.categories}
@@ -643,7 +662,27 @@ class ParametricModel:
         take = np.take_along_axis
         energies_out = {c: take(np.concatenate(v, axis=1), order, axis=1) for c, v in ens.items()}
         full = self._full_shapes(blocks, coef, xs, order) if shapes else None
-        return take(ev, order, axis=1), energies_out, full
+        d_out = {n: take(np.concatenate(v, axis=1), order, axis=1) for n, v in ds.items()} if sens else None
+        return take(ev, order, axis=1), energies_out, full, d_out
+
+    @staticmethod
+    def _d_omega(b: _Block, coef: np.ndarray, j: int, X: np.ndarray, w2: np.ndarray) -> np.ndarray:
+        """∂ω/∂p_j = xᵀ(K_j − ω² ∂M_eff/∂p_j)x / (2ω) for mass-normalised x (N, m, k).
+
+        M_eff = Mzz − Mzr Mrr⁻¹ Mrz is the condensed mass (see :meth:`mass`); its derivative
+        carries the Schur-complement terms, which vanish at the nominal point (Mzr = 0 there).
+        """
+        KX = b.K[j] @ X
+        MX = b.Mzz[j] @ X
+        if b.rigid_count:
+            Mzr = _combine(b.Mzr, coef)
+            S = _combine(b.Mrr, coef)
+            a = np.linalg.solve(S, np.swapaxes(Mzr, -1, -2) @ X)  # S⁻¹ Mrz x
+            c = np.linalg.solve(S, b.Mzr[j].T @ X)  # S⁻¹ Mrz_j x
+            MX = MX - b.Mzr[j] @ a - Mzr @ c + Mzr @ np.linalg.solve(S, b.Mrr[j] @ a)
+        d2 = np.einsum("nik,nik->nk", X, KX) - w2 * np.einsum("nik,nik->nk", X, MX)
+        w = np.sqrt(np.maximum(w2, 0.0))
+        return d2 / (2 * np.where(w > 0, w, np.nan))
 
     def _gyroscopic(self, b: _Block, M, K, coef, om, n_el) -> tuple[np.ndarray, np.ndarray]:
         _cholesky(K)  # a new rigid-body mode is a fallback case here too
@@ -715,11 +754,14 @@ def solve_points(
     shapes: bool = False,
     method: str = "stack",
     threads: int | None = 1,
+    sensitivities: bool = False,
 ) -> BatchResult:
     """Modes at parameter points of any parameters (linear ones batched, the others rebuilt).
 
     Points are grouped by the values of the non-linear parameters; each group shares one
-    geometry and is solved with one :class:`ParametricModel`.
+    geometry and is solved with one :class:`ParametricModel`.  With ``sensitivities``,
+    ``d_omega`` holds ∂ω/∂p for every parameter (NaN for non-linear ones: use
+    :func:`drivedyn.study.sensitivity.frequency_sensitivities` at a point for those).
     """
     names = tuple(names)
     v = np.atleast_2d(np.asarray(values, dtype=float))
@@ -736,7 +778,7 @@ def solve_points(
     lin_names = tuple(names[j] for j in lin)
     for key, rows in groups.items():
         sub = spec.with_fixed({names[j]: x for j, x in zip(non, key)}) if non else spec
-        res = parametric_model(sub, lin_names).solve(v[rows][:, lin], count, speed, energies, shapes, method, threads=threads)
+        res = parametric_model(sub, lin_names).solve(v[rows][:, lin], count, speed, energies, shapes, method, threads=threads, sensitivities=sensitivities)
         if out is None:
             out = BatchResult(
                 names,
@@ -746,8 +788,12 @@ def solve_points(
                 np.zeros(N),
                 np.zeros(N, dtype=int),
                 [None] * N if shapes else None,  # type: ignore[list-item]
+                {n: np.full((N, count), np.nan) for n in names if n != SPEED} if sensitivities else None,
             )
         out.eigenvalues[rows] = res.eigenvalues
+        if sensitivities and res.d_omega is not None:
+            for n, d in res.d_omega.items():
+                out.d_omega[n][rows] = d  # type: ignore[index]
         for c, e in res.energies.items():
             if c not in out.energies:
                 out.energies[c] = np.zeros((N, count))

@@ -37,8 +37,12 @@ def create(
     count: int,
     categories: list[str],
     attrs: Mapping[str, object],
+    sensitivities: bool = False,
 ) -> None:
-    """Write an empty study file (all NaN, nothing completed); atomic (temporary file + rename)."""
+    """Write an empty study file (all NaN, nothing completed); atomic (temporary file + rename).
+
+    With ``sensitivities`` the file also holds ``frequency_hz_sensitivity`` (point, mode,
+    parameter): ∂f/∂p in Hz per unit of each parameter (NaN for non-linear parameters)."""
     path = Path(path)
     N = values.shape[0]
     nan = np.full((N, count), np.nan)
@@ -61,6 +65,10 @@ def create(
     ds["growth_rate_dimensionless"].attrs = {"long_name": "growth rate σ = Re λ (dimensionless)"}
     ds["energy_fraction"].attrs = {"long_name": "fraction of the modal strain energy per category"}
     ds["completed"].attrs = {"long_name": "1 where the point has been computed"}
+    if sensitivities:
+        ds["frequency_hz_sensitivity"] = (("point", "mode", "parameter"), np.full((N, count, len(names)), np.nan))
+        ds = ds.assign_coords(parameter=np.array(names, dtype=object))
+        ds["frequency_hz_sensitivity"].attrs = {"long_name": "∂f/∂p: Hz per unit of the parameter (linear parameters, non-spinning points)"}
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".part")
     ds.to_netcdf(tmp, engine=ENGINE)
