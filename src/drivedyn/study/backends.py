@@ -186,7 +186,7 @@ def run_study(
             on_chunk(finished, N)
 
     try:
-        if backend == "serial" or not tasks:
+        if backend == "serial" or len(tasks) <= 1:  # one task: not worth starting workers
             for t in tasks:
                 record(_evaluate(t))
         elif backend == "processes":

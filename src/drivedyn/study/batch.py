@@ -167,7 +167,10 @@ class SystemSpec:
                 return table[name]
             if name in GROUPS:
                 return dimensionless_groups(self.build())[name]
-            preset.parameters({name: 0.0})  # raises with a did-you-mean hint
+            try:
+                preset.parameters({name: 0.0})  # raises with a did-you-mean hint
+            except InputError as e:
+                raise InputError("--param", name, e.rule) from None
         nominal = dict(self.nominal_values)
         if name not in nominal:
             raise InputError("--param", name, f"one of {sorted(nominal)}")
