@@ -130,3 +130,12 @@ def test_batch_sensitivities_match_the_point_sensitivities():
         for n in names[:3]:
             np.testing.assert_allclose(res.d_omega[n][i][nd], s.d_frequency_dimensionless(n)[nd], rtol=1e-7, atol=1e-9 * np.abs(s.d_frequency_dimensionless(n)).max())
     assert "speed" not in res.d_omega
+
+
+def test_gyroscopic_methods_agree():
+    pm = ParametricModel(SystemSpec.of("helical-ch3", basis=BasisSizes(7, 5)), ("speed",))
+    s = np.array([[0.1], [0.7], [1.5]])
+    a = pm.solve(s, 12, method="stack")
+    b = pm.solve(s, 12, method="subset")
+    np.testing.assert_allclose(a.frequencies_dimensionless, b.frequencies_dimensionless, rtol=1e-11)
+    np.testing.assert_allclose(a.energy_fractions()["mesh"], b.energy_fractions()["mesh"], atol=1e-8)

@@ -346,6 +346,39 @@ def _symmetric_batch(M: np.ndarray, K: np.ndarray, count: int, method: str, vect
     return 1.0 / mu, X
 
 
+def _hermitian_gyroscopic(M: np.ndarray, G: np.ndarray, K: np.ndarray, count: int, method: str) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest ``count`` modes of M q̈ + G q̇ + K q = 0 for stacks with M, K > 0 (G skew).
+
+    The Hermitian form of :func:`drivedyn.solve.gyroscopic_eig` (i·C⁻¹BC⁻ᵀ with A = C Cᵀ,
+    eigenvalues ±ω), restricted to what a sweep needs: the ``count`` smallest positive ω and the
+    displacement part of their eigenvectors, without the left eigenvectors.  ``subset`` asks
+    LAPACK (zheevr) for those pairs only; ``stack`` runs one batched numpy eigh.  Returns
+    (λ = iω (N, count), q (N, m, count)); LinAlgError if K is not positive definite.
+    """
+    N, m, _ = M.shape
+    LK = np.linalg.cholesky(K)
+    LM = np.linalg.cholesky(M)
+    eye = np.broadcast_to(np.eye(m), M.shape)
+    LKi = np.linalg.solve(LK, eye)
+    LMi = np.linalg.solve(LM, eye)
+    P = LMi @ LK  # the off-diagonal block LM⁻¹ K LK⁻ᵀ
+    H = np.zeros((N, 2 * m, 2 * m), dtype=complex)
+    H[:, :m, m:] = -1j * np.swapaxes(P, -1, -2)
+    H[:, m:, :m] = 1j * P
+    H[:, m:, m:] = 1j * (LMi @ G @ np.swapaxes(LMi, -1, -2))
+    if method == "stack":
+        mu, Z = np.linalg.eigh(H)
+        mu, Z = mu[:, m : m + count], Z[:, :, m : m + count]
+    else:
+        mu = np.empty((N, count))
+        Z = np.empty((N, 2 * m, count), dtype=complex)
+        for k in range(N):
+            mu[k], Z[k] = sla.eigh(H[k], subset_by_index=(m, m + count - 1), driver="evr", check_finite=False)
+    if np.any(mu <= 0):
+        raise np.linalg.LinAlgError("not a stable gyroscopic system")
+    return 1j * mu, np.swapaxes(LKi, -1, -2) @ Z[:, :m]
+
+
 def _strain(Kx: np.ndarray, X: np.ndarray) -> np.ndarray:
     """½ Re(x̄ᵀ K x) per column: (N, m, m) or (m, m) with (N, m, k) -> (N, k)."""
     return 0.5 * np.einsum("nik,nik->nk", X.conj(), Kx @ X).real
@@ -571,7 +604,7 @@ class ParametricModel:
         speed: float = 0.0,
         energies: bool = True,
         shapes: bool = False,
-        method: str = "stack",
+        method: str = "auto",
         batch: int = 128,
         threads: int | None = 1,
         sensitivities: bool = False,
@@ -582,7 +615,8 @@ class ParametricModel:
         :meth:`drivedyn.analysis.Drive.modes` would at that point.  ``method`` is ``"stack"``
         (batched numpy eigh, all pairs) or ``"subset"`` (LAPACK per point, wanted pairs only);
         ``threads`` limits BLAS threads during the solve (``None`` leaves them as configured).
-        ``sensitivities``: also ∂ω/∂p of every linear parameter at every non-spinning point,
+        ``"auto"`` (default) takes the faster of the two per problem: stack for
+        non-spinning points, subset for spinning ones.  ``sensitivities``: also ∂ω/∂p of every linear parameter at every non-spinning point,
         φᵀ(∂K − ω²∂M)φ/(2ω) with the exact matrix derivatives of the split (no extra solve).
         """
         v = np.atleast_2d(np.asarray(values, dtype=float))
@@ -590,8 +624,8 @@ class ParametricModel:
             raise InputError("values", v.shape, f"(points, {len(self.names)}) for parameters {list(self.names)}")
         if not np.all(np.isfinite(v)):
             raise InputError("values", "non-finite", "finite numbers")
-        if method not in ("stack", "subset"):
-            raise InputError("method", method, "'stack' or 'subset'")
+        if method not in ("auto", "stack", "subset"):
+            raise InputError("method", method, "'auto', 'stack' or 'subset'")
         r = self.rigid_count
         n_el = count - r
         if n_el < 0 or n_el > self.dof:
@@ -647,9 +681,9 @@ class ParametricModel:
             M = self.mass(b, coef)
             K = self.stiffness(b, coef)
             if gyro:
-                X, ev = self._gyroscopic(b, M, K, coef, om, k)
+                X, ev = self._gyroscopic(b, M, K, coef, om, k, "subset" if method == "auto" else method)
             else:
-                w2, X = _symmetric_batch(M, K, k, method, vectors=energies or shapes or sens)
+                w2, X = _symmetric_batch(M, K, k, "stack" if method == "auto" else method, vectors=energies or shapes or sens)
                 ev = 1j * np.sqrt(np.maximum(w2, 0.0))
                 if sens:
                     for j, n in enumerate(self.linear, start=1):
@@ -687,25 +721,25 @@ class ParametricModel:
         w = np.sqrt(np.maximum(w2, 0.0))
         return d2 / (2 * np.where(w > 0, w, np.nan))
 
-    def _gyroscopic(self, b: _Block, M, K, coef, om, n_el) -> tuple[np.ndarray, np.ndarray]:
+    def _gyroscopic(self, b: _Block, M, K, coef, om, n_el, method: str = "subset") -> tuple[np.ndarray, np.ndarray]:
         _cholesky(K)  # a new rigid-body mode is a fallback case here too
         G = _combine(b.G, coef) * om[:, None, None]
         Kw = K - _combine(b.Kc, coef) * (om**2)[:, None, None]
-        lam, V, _ = gyroscopic_eig(M, G, Kw)
-        m = b.dof
-        X = np.empty((M.shape[0], m, n_el), dtype=complex)
-        ev = np.empty((M.shape[0], n_el), dtype=complex)
-        for k in range(M.shape[0]):
-            keep = split_pairs(lam[k])[:n_el]
-            if keep.size < n_el:
-                raise np.linalg.LinAlgError("fewer modes than asked")
-            q = V[k, :m, keep].T
-            # normalise ⟨A φ̄, φ⟩ = 1 (A = diag(M, K)) where positive, else unit M-norm (as Drive)
-            bb = 2 * _strain(M[k][None], q[None])[0]
-            a = np.abs(lam[k, keep]) ** 2 * bb + 2 * _strain(Kw[k][None], q[None])[0]
-            X[k] = q / np.sqrt(np.where(a > 1e-12 * np.abs(bb).max(), a, bb))
-            ev[k] = lam[k, keep]
-        return X, ev
+        try:
+            lam, Q = _hermitian_gyroscopic(M, G, Kw, n_el, method)
+        except np.linalg.LinAlgError:
+            # K − Ω²Kc indefinite (rotating frame past a critical speed): general first-order solve
+            lam_all, V, _ = gyroscopic_eig(M, G, Kw)
+            keeps = [split_pairs(lam_all[k])[:n_el] for k in range(M.shape[0])]
+            if any(k.size < n_el for k in keeps):
+                raise np.linalg.LinAlgError("fewer modes than asked") from None
+            lam = np.array([lam_all[k, keep] for k, keep in enumerate(keeps)])
+            Q = np.array([V[k, : b.dof, keep].T for k, keep in enumerate(keeps)])
+        # normalise ⟨A φ̄, φ⟩ = 1 (A = diag(K − Ω²Kc, M)) where positive, else unit M-norm (as Drive)
+        bb = 2 * _strain(M, Q)
+        a = np.abs(lam) ** 2 * bb + 2 * _strain(Kw, Q)
+        ok = a > 1e-12 * np.abs(bb).max(axis=1, keepdims=True)
+        return Q / np.sqrt(np.where(ok, a, bb))[:, None, :], lam
 
     def _full_shapes(self, blocks: list[_Block], coef: np.ndarray, xs: list[np.ndarray], order: np.ndarray) -> np.ndarray:
         """Full coordinates: rigid modes first, then q = T x + R α with α condensed out."""
@@ -755,7 +789,7 @@ def solve_points(
     speed: float = 0.0,
     energies: bool = True,
     shapes: bool = False,
-    method: str = "stack",
+    method: str = "auto",
     threads: int | None = 1,
     sensitivities: bool = False,
 ) -> BatchResult:
