@@ -11,7 +11,8 @@ import numpy as np
 
 from .assemble import PLANES, BasisSizes, Discretization, Matrices, assemble, coupling_categories, coupling_rows
 from .errors import InputError, require_finite
-from .model import BeltSpan, DriveSystem, GearMesh
+from .model import Bearing, BeltSpan, DriveSystem, GearMesh
+from .scales import Scales
 from .solve import Reduction, gyroscopic_eig, reduce, split_pairs, symmetric_modes
 
 __all__ = ["FORMULATIONS", "STE", "Drive", "Modes", "Response", "ShaftForce", "ShaftTorque"]
@@ -23,6 +24,90 @@ def _check_count(count) -> int:
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise InputError("count", count, "an integer >= 1")
     return int(count)
+
+
+# Beyond these the first-order problem has no correct digits left (Ω²·Kc and p²·M swamp K), and
+# Ω² or p² overflow long before 1e308; no drive comes near them (Ω = 1e6 is 4e5 rpm even for the
+# softest preset).
+MAX_SPEED_DIMENSIONLESS = 1e6
+MAX_FREQUENCY_DIMENSIONLESS = 1e12
+
+
+def _check_speed(speed) -> float:
+    """A dimensionless shaft-1 speed: finite, >= 0 and of a physical magnitude."""
+    speed = require_finite("speed", speed)
+    if speed < 0:
+        raise InputError("speed", speed, ">= 0")
+    if speed > MAX_SPEED_DIMENSIONLESS:
+        raise InputError("speed", speed, f"<= {MAX_SPEED_DIMENSIONLESS:g} (dimensionless Ω of shaft 1; far beyond any drive)")
+    return speed
+
+
+# reference scale of every dimensional field of the parts (eq. 2.1: shaft 1's L1, ρs1, E1·Isy1);
+# angles and flags are not scaled
+_FIELD_SCALE = {
+    "length": "length", "position": "length", "thickness": "length", "com_offset": "length", "radius": "length",
+    "center_distance": "length", "mass_per_length": "mass_per_length", "bending_rigidity_coupled": "bending_rigidity",
+    "bending_rigidity_uncoupled": "bending_rigidity", "torsional_rigidity": "bending_rigidity",
+    "polar_inertia_per_length": "inertia_per_length", "rotary_inertia_per_length": "inertia_per_length",
+    "shear_rigidity": "force", "mass": "mass", "polar_inertia": "inertia", "diametral_inertia_coupled": "inertia",
+    "diametral_inertia_uncoupled": "inertia", "stiffness": "translational_stiffness", "stiffness_coupled": "translational_stiffness",
+    "stiffness_uncoupled": "translational_stiffness", "tilt_stiffness": "rotational_stiffness",
+    "tilt_stiffness_coupled": "rotational_stiffness", "tilt_stiffness_uncoupled": "rotational_stiffness",
+    "twist_stiffness": "rotational_stiffness",
+}  # fmt: skip
+SCALE_RANGE = (1e-15, 1e15)
+_SCALE_UNIT = {"length": "m", "mass_per_length": "kg/m", "bending_rigidity": "N·m²", "inertia_per_length": "kg·m", "force": "N",
+               "mass": "kg", "inertia": "kg·m²", "translational_stiffness": "N/m", "rotational_stiffness": "N·m/rad", "time": "s"}  # fmt: skip
+# a bearing spring may be stiffer, to pin a shaft end (tests/test_extensions.py uses 1.6e15); the
+# eigen-solvers fail from about 1e16 (couplings) and 1e17 (bearings) on
+BEARING_SPRING_MAX = 1e16
+
+
+def check_scales(system: DriveSystem) -> None:
+    """Refuse a drive with any part property outside ``SCALE_RANGE`` times its reference scale.
+
+    Finite inputs can still combine into matrices that no double-precision eigen-solver can
+    take (a disk 1e20 times heavier than the shaft, a mesh 1e-20 times softer than it); naming
+    the property beats a NaN.  Zero is allowed where the part allows it.
+    """
+    from dataclasses import fields as dc_fields
+
+    sc = Scales.of(system)
+    lo, hi = SCALE_RANGE
+    names = ("length", "mass_per_length", "bending_rigidity", "mass", "inertia", "time", "translational_stiffness",
+             "rotational_stiffness", "force")  # fmt: skip
+    try:
+        refs = {n: float(getattr(sc, n)) for n in names} | {"inertia_per_length": sc.mass_per_length * sc.length**2}
+    except ArithmeticError:
+        refs = {"time": math.nan}
+    for n, ref in refs.items():  # the scales themselves must leave room for the parts' ratios
+        if not (math.isfinite(ref) and 1e-100 <= ref <= 1e100):
+            s1 = system.shafts[0]
+            raise InputError(f"shafts.{s1.name}", s1.length,
+                             f"a reference shaft whose scales are of a physical size (its {n} scale is {ref:.3g} {_SCALE_UNIT.get(n, '')})")  # fmt: skip
+    parts = [(f"shafts.{s.name}", s) for s in system.shafts] + [(f"disks.{d.name}", d) for d in system.disks]
+    parts += [(f"{'meshes' if isinstance(c, GearMesh) else 'belts'}.{c.name}", c) for c in system.couplings]
+    parts += [(f"shafts.{s.name}.{side}", getattr(s, side)) for s in system.shafts for side in ("left_bearing", "right_bearing")
+              if getattr(s, side) is not None and getattr(s, side).kind != "rigid"]  # fmt: skip
+    for where, part in parts:
+        top = BEARING_SPRING_MAX if isinstance(part, Bearing) else hi
+        for f in dc_fields(part):
+            attr = _FIELD_SCALE.get(f.name)
+            value = getattr(part, f.name)
+            if attr is None or value is None or value == 0:
+                continue
+            ratio = abs(value) / refs[attr]
+            if not (math.isfinite(ratio) and lo <= ratio <= top):
+                raise InputError(f"{where}.{f.name}", value, f"within [{lo:g}, {top:g}] × its reference scale {refs[attr]:.4g} "
+                                 f"{_SCALE_UNIT[attr]} (from shaft 1; inputs this extreme cannot be solved)")  # fmt: skip
+
+
+def _as_floats(name: str, value, rule: str) -> np.ndarray:
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(name, value, rule) from None
 
 
 @dataclass
@@ -317,6 +402,9 @@ class Drive:
             raise InputError("formulation", formulation, f"one of {list(FORMULATIONS)}")
         if disk_lever not in ("printed", "rigid"):
             raise InputError("disk_lever", disk_lever, "'printed' or 'rigid'")
+        if not isinstance(system, DriveSystem):
+            raise InputError("system", type(system).__name__, "a drivedyn.DriveSystem")
+        check_scales(system)
         self.system = system
         self.formulation = formulation
         self.disk_lever = disk_lever
@@ -332,6 +420,8 @@ class Drive:
         zero = np.zeros_like(self.M)
         self.G = T.T @ self.mats.G @ T if self.spinning else zero
         self.Kc = T.T @ self.mats.Kc @ T if self.spinning else zero
+        if not all(np.all(np.isfinite(A)) for A in (self.M, self.K, self.G, self.Kc)):  # a backstop behind check_scales
+            raise InputError("system", system.name, "a drive whose dimensionless matrices are finite (the inputs are too extreme)")
 
     @property
     def basis(self) -> BasisSizes:
@@ -345,15 +435,13 @@ class Drive:
     def modes(self, count: int = 30, speed: float = 0.0) -> Modes:
         """The lowest ``count`` modes at dimensionless speed Ω of shaft 1 (rigid-body modes first)."""
         count = _check_count(count)
-        speed = require_finite("speed", speed)
-        if speed < 0:
-            raise InputError("speed", speed, ">= 0")
+        speed = _check_speed(speed)
         r = self.red.rigid_count
         n_el = max(count - r, 0)
         reduced = None
         if n_el > self.dof:
             raise InputError("count", count, f"<= {self.dof + r} for this basis (increase the basis sizes)")
-        if speed == 0.0 or not self.spinning:
+        if n_el == 0 or speed == 0.0 or not self.spinning:  # (no elastic mode asked for: nothing to solve)
             w2, reduced = symmetric_modes(self.M, self.K, n_el) if n_el else (np.zeros(0), np.zeros((self.dof, 0)))
             lam = np.concatenate([np.zeros(r), 1j * np.sqrt(np.maximum(w2, 0.0))])
         else:
@@ -491,19 +579,28 @@ class Drive:
         by :meth:`modes`) restricts the superposition to those modes (one-, two-, three-mode
         approximations); by default all elastic modes of the basis are used.
         """
-        p = np.asarray(frequencies, dtype=float)
+        rule = "a non-empty list of finite values >= 0"
+        p = _as_floats("frequencies", frequencies, rule)
         if p.ndim != 1 or p.size == 0 or not np.all(np.isfinite(p)) or np.any(p < 0):
-            raise InputError("frequencies", frequencies, "a non-empty list of finite values >= 0")
-        zeta_in = np.atleast_1d(np.asarray(damping, dtype=float))
+            raise InputError("frequencies", frequencies, rule)
+        if np.any(p > MAX_FREQUENCY_DIMENSIONLESS):
+            raise InputError("frequencies", float(p.max()), f"<= {MAX_FREQUENCY_DIMENSIONLESS:g} (dimensionless)")
+        zeta_in = np.atleast_1d(_as_floats("damping", damping, "within [0, 1)"))
         if not np.all(np.isfinite(zeta_in)) or np.any(zeta_in < 0) or np.any(zeta_in >= 1):
             raise InputError("damping", damping, "within [0, 1)")
+        speed = _check_speed(speed)
         exc = [excitation] if isinstance(excitation, (STE, ShaftForce, ShaftTorque)) else list(excitation)
         f = sum(self.load_vector(e) for e in exc)
         r = self.red.rigid_count
         total = r + self.dof if count is None else _check_count(count)
+        if total > r + self.dof:
+            raise InputError("count", count, f"<= {self.dof + r} for this basis (increase the basis sizes)")
         idx = np.arange(r, total)
         if modes is not None:
-            idx = np.asarray(modes, dtype=int) - 1
+            numbers = list(np.atleast_1d(modes)) if not isinstance(modes, (str, bytes)) else [modes]
+            if not numbers or any(isinstance(m, bool) or not isinstance(m, (int, np.integer)) for m in numbers):
+                raise InputError("modes", modes, "a non-empty list of integer mode numbers")
+            idx = np.asarray(numbers, dtype=int) - 1
             if np.any(idx < 0) or np.any(idx >= total):
                 raise InputError("modes", list(modes), f"mode numbers within 1..{total}")
             idx = idx[idx >= r]  # rigid-body modes take no part in the response

@@ -20,13 +20,19 @@ class InputError(ValueError):
         super().__init__(f"{field}: must be {rule}, got {value!r}")
 
 
+#: no input of any drive comes near it; powers of larger values (d⁴, R²·h) would overflow
+MAX_MAGNITUDE = 1e30
+
+
 def require_finite(field: str, value) -> float:
     try:
         x = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InputError(field, value, "a finite number") from None
     if not math.isfinite(x):
         raise InputError(field, value, "a finite number")
+    if abs(x) > MAX_MAGNITUDE:
+        raise InputError(field, value, f"of a physical magnitude (|value| <= {MAX_MAGNITUDE:g})")
     return x
 
 

@@ -68,7 +68,7 @@ def modes_dataframe(modes: Modes) -> pd.DataFrame:
         "frequency_hz": modes.frequencies_hz,
         "growth_rate_dimensionless": modes.growth_rates_dimensionless,
         "rigid_body": np.asarray(modes.rigid, dtype=bool),
-        "whirl": list(modes.whirl),  # None where a mode has no whirl label
+        "whirl": pd.Series(modes.whirl, dtype=object),  # None where a mode has no whirl label (not a str column)
     }
     for c, v in fr.items():
         data[f"energy_fraction_{c}"] = v
