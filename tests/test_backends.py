@@ -99,6 +99,13 @@ def test_killed_study_resumes_to_the_same_dataset(tmp_path):
     xr.testing.assert_identical(store.load(out), fresh)
 
 
+def test_resume_with_other_workers_and_default_chunks(tmp_path):
+    out = tmp_path / "s.nc"
+    first = run_study(SPEC, NAMES, POINTS, out, count=8, backend="serial", chunk=4, progress=False)
+    again = run_study(SPEC, NAMES, POINTS, out, count=8, backend="processes", workers=2, progress=False)  # nothing left to do
+    xr.testing.assert_identical(first, again)
+
+
 def test_resume_refuses_another_study(tmp_path):
     out = tmp_path / "s.nc"
     run_study(SPEC, NAMES, POINTS[:4], out, count=8, backend="serial", progress=False)

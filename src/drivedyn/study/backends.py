@@ -79,10 +79,11 @@ def _fingerprint(spec: SystemSpec, names, values: np.ndarray, count: int, speed:
     return h.hexdigest()
 
 
-def _default_chunk(n: int, workers: int) -> int:
+def _default_chunk(n: int) -> int:
     # enough chunks to balance the workers and to lose little on an interruption, each big
-    # enough for the batched solve to pay off
-    return int(min(256, max(8, math.ceil(n / (8 * max(workers, 1))))))
+    # enough for the batched solve to pay off; independent of the back-end and worker count, so
+    # that a study resumes with other workers to the same file
+    return int(min(256, max(8, math.ceil(n / 64))))
 
 
 def run_study(
@@ -123,7 +124,9 @@ def run_study(
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise InputError("--workers", workers, "an integer >= 1")
     N = values.shape[0]
-    chunk = chunk or _default_chunk(N, 1 if backend == "serial" else workers)
+    if chunk is None and out is not None and Path(out).is_file() and resume:
+        chunk = store.chunk_of(out)  # resume with the chunking the file was made with
+    chunk = chunk or _default_chunk(N)
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise InputError("--chunk", chunk, "an integer >= 1")
     # validate before any numerics: every parameter's extreme values must build (the models'

@@ -109,6 +109,18 @@ def fingerprint_of(path: str | Path) -> str | None:
         return None
 
 
+def chunk_of(path: str | Path) -> int | None:
+    """The chunk size a study file was written with (None if unreadable)."""
+    import h5netcdf
+
+    try:
+        with h5netcdf.File(path, "r") as f:
+            c = f.attrs.get("chunk")
+            return int(c) if c is not None else None
+    except (OSError, ValueError, TypeError):
+        return None
+
+
 def load(path: str | Path) -> xr.Dataset:
     """The study as an in-memory Dataset (the file is closed again)."""
     if not Path(path).is_file():
