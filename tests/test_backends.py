@@ -56,6 +56,14 @@ def test_processes_and_dask_give_the_serial_dataset(tmp_path):
         xr.testing.assert_identical(ds, serial)
 
 
+def test_dask_scheduler_address(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None, silence_logs=40) as cluster:
+        ds = run_study(SPEC, NAMES, POINTS[:12], tmp_path / "d.nc", count=8, scheduler=cluster.scheduler_address, chunk=3, progress=False)
+    ref = run_study(SPEC, NAMES, POINTS[:12], tmp_path / "s.nc", count=8, backend="serial", chunk=3, progress=False)
+    xr.testing.assert_identical(ds, ref)
+
+
 KILLED = textwrap.dedent(
     """
     import sys, time
