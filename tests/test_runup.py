@@ -36,3 +36,19 @@ def test_runup_rejects_bad_speeds(belt):
         runup(belt, [0.1], [1.0], dd.ShaftTorque(1, 0.09))
     with pytest.raises(dd.InputError, match="orders"):
         runup(belt, [0.1, 0.2], [-1.0], dd.ShaftTorque(1, 0.09))
+
+
+def test_runup_command(tmp_path):
+    import json
+
+    from click.testing import CliRunner
+
+    from drivedyn.cli import main
+
+    run = CliRunner().invoke(main, ["runup", "belt-ch4", "--rpm", "2000:4000:4", "--orders", "1,2", "--amplitude", "100", "--json", "--bending", "8", "--torsion", "6", "--output", "belt_tension_newton"])
+    assert run.exit_code == 0, run.output
+    data = json.loads(run.output)
+    assert data["excitation"] == "torque" and len(data["rpm"]) == 4
+    assert len(data["outputs"]["belt_tension_newton"]["amplitude"]) == 4
+    bad = CliRunner().invoke(main, ["runup", "belt-ch4", "--rpm", "0:10:3"])
+    assert bad.exit_code == 2 and "--rpm" in bad.output

@@ -35,6 +35,8 @@ LAZY_COMMANDS: dict[str, str] = {
     "campbell": "drivedyn.study.campbell:campbell_command",
     "reproduce": "drivedyn.reproduce:reproduce_command",
     "report": "drivedyn.report:report_command",
+    "study": "drivedyn.study.backends:study_command",
+    "runup": "drivedyn.study.runup:runup_command",
 }
 
 ALIASES = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}

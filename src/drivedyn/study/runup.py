@@ -117,10 +117,10 @@ def runup(
     """
     sp = np.asarray(speeds, dtype=float)
     if sp.ndim != 1 or sp.size < 2 or not np.all(np.isfinite(sp)) or np.any(sp <= 0):
-        raise InputError("speeds", list(np.atleast_1d(speeds)), "at least two finite speeds > 0")
+        raise InputError("speeds", [float(v) for v in np.atleast_1d(speeds)], "at least two finite speeds > 0")
     od = np.asarray(orders, dtype=float)
     if od.ndim != 1 or od.size < 1 or not np.all(np.isfinite(od)) or np.any(od <= 0):
-        raise InputError("orders", list(np.atleast_1d(orders)), "one or more finite orders > 0")
+        raise InputError("orders", [float(v) for v in np.atleast_1d(orders)], "one or more finite orders > 0")
     amp: dict[str, np.ndarray] = {}
     units: dict[str, str] = {}
     for i, w in enumerate(sp):
@@ -138,3 +138,69 @@ def runup(
     sc = drive.scales
     rpm_per_unit = 60.0 / (2 * np.pi) / sc.time
     return Runup(sp, od, amp, units, rpm_per_unit, 1.0 / sc.time / (2 * np.pi), float(damping), {"system": drive.system.name, "formulation": drive.formulation})
+
+
+def _make_command():
+    import click
+
+    from ..analysis import STE, ShaftForce, ShaftTorque
+    from ..cli import echo_json, parse_range, system_options
+
+    @click.command("runup")
+    @system_options(speed=False)
+    @click.option("--rpm", "rpm_text", required=True, metavar="START:STOP:N", help="Speeds of shaft 1 in rpm (> 0).")
+    @click.option("--orders", "orders_text", default="1", show_default=True, help="Orders of shaft-1 speed, e.g. 2,4 (crank) or 23 (teeth).")
+    @click.option("--excitation", type=click.Choice(["torque", "force", "ste"]), default=None,
+                  help="torque or force on a shaft, or the mesh's STE (default: ste for gear drives, torque otherwise).")  # fmt: skip
+    @click.option("--shaft", type=click.IntRange(min=1), default=1, show_default=True, help="Shaft carrying the torque or force.")
+    @click.option("--x", "x_frac", type=click.FloatRange(0.0, 1.0), default=1.0, show_default=True, help="Station as a fraction of that shaft's length.")
+    @click.option("--plane", type=click.Choice(["coupled", "uncoupled"]), default="coupled", show_default=True, help="Plane of a force.")
+    @click.option("--amplitude", type=float, default=1.0, show_default=True, help="Amplitude in SI: N·m (torque), N (force), m (STE).")
+    @click.option("--damping", type=click.FloatRange(0.0, 1.0, max_open=True), default=0.02, show_default=True, help="Modal damping ratio.")
+    @click.option("--output", "outputs", multiple=True, help="Output(s) to track (default: all).")
+    @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+    @click.option("--plot", default=None, metavar="FILE", help="Order tracks and order map of the first output (.png/.pdf/.svg).")
+    def runup_command(setup, rpm_text, orders_text, excitation, shaft, x_frac, plane, amplitude, damping, outputs, as_json, plot):
+        """Run-up of SYSTEM: response at engine or mesh orders over a speed sweep (order tracks)."""
+        rpm = np.asarray(parse_range(rpm_text, "--rpm"))
+        if rpm.size < 2 or np.any(rpm <= 0):
+            raise InputError("--rpm", rpm_text, "START:STOP:N with N >= 2 and speeds > 0")
+        orders = parse_range(orders_text, "--orders")
+        if any(k <= 0 for k in orders):
+            raise InputError("--orders", orders_text, "orders > 0")
+        drive = setup.drive()
+        sc = drive.scales
+        gears = [c.name for c in drive.system.couplings if type(c).__name__ == "GearMesh"]
+        kind = excitation or ("ste" if gears else "torque")
+        if kind == "ste":
+            if not gears:
+                raise InputError("--excitation", "ste", "torque or force: this drive has no gear mesh")
+            exc = STE(gears[0], amplitude_m=amplitude)
+        else:
+            if shaft > len(drive.system.shafts):
+                raise InputError("--shaft", shaft, f"in 1..{len(drive.system.shafts)}")
+            x = x_frac * drive.system.shafts[shaft - 1].length
+            exc = ShaftTorque(shaft, x, amplitude_newton_metre=amplitude) if kind == "torque" else ShaftForce(shaft, plane, x, amplitude_newton=amplitude)
+        speeds = sc.speed_dimensionless(rpm * 2 * np.pi / 60)
+        res = runup(drive, speeds, orders, exc, list(outputs) or None, damping, progress=sys.stderr.isatty() and not as_json)
+        if plot:
+            res.plot(next(iter(res.amplitude)), plot)
+        if as_json:
+            echo_json({"system": setup.label, "excitation": kind, **res.to_dict()})
+        else:
+            for name in res.amplitude:
+                pk = res.peak(name)
+                click.echo(f"{name}: peak {pk['amplitude']:.6g} {res.units[name]} at order {pk['order']:g}, {pk['rpm']:.1f} rpm")
+            if plot:
+                click.echo(f"figure written to {plot}")
+
+    return runup_command
+
+
+def __getattr__(name: str):
+    # the click command is built on first use, so that importing the library does not import the CLI
+    if name == "runup_command":
+        cmd = _make_command()
+        globals()[name] = cmd
+        return cmd
+    raise AttributeError(name)
