@@ -11,6 +11,9 @@
 from __future__ import annotations
 
 import math
+import re
+import shlex
+import shutil
 import sys
 import warnings
 from functools import cache
@@ -477,3 +480,104 @@ def test_parse_system_file_error_is_an_input_error():
 if __name__ == "__main__":  # regenerate docs/errors.md
     ERRORS_DOC.write_text(errors_doc(), encoding="utf-8")
     print(f"wrote {ERRORS_DOC}", file=sys.stderr)
+
+
+# -- the documentation's commands and code run as written -------------------------------------------------
+_FENCE = re.compile(r"```(\w+)\n(.*?)```", re.DOTALL)
+
+
+def _doc_blocks(name: str) -> list[tuple[str, str, int, int]]:
+    text = (ROOT / "docs" / name).read_text(encoding="utf-8")
+    return [(m.group(1), m.group(2), m.start(), m.end()) for m in _FENCE.finditer(text)], text
+
+
+def _workdir(tmp_path: Path, monkeypatch) -> None:
+    (tmp_path / "examples").symlink_to(ROOT / "examples", target_is_directory=True)
+    monkeypatch.chdir(tmp_path)
+
+
+def _run_line(line: str, fast: tuple[str, ...] = ()) -> str:
+    """One documented shell line: `drivedyn ...` (optionally `> FILE`), `cp A B`; `pip ...` is skipped."""
+    line = line.split("  #")[0].strip()
+    if not line or line.startswith(("pip ", "#")):
+        return ""
+    args = shlex.split(line)
+    if args[0] == "cp":
+        shutil.copy(args[1], args[2])
+        return ""
+    assert args[0] == "drivedyn", line
+    target = None
+    if ">" in args:
+        i = args.index(">")
+        args, target = args[:i], args[i + 1]
+    extra = list(fast) if args[1] not in ("init", "check", "--help") and "--bending" not in args else []
+    if fast and args[1] == "report":
+        extra += ["--shapes", "1", "--count", "6"]  # the last of a repeated option wins
+    result = CliRunner().invoke(main, args[1:] + extra, prog_name="drivedyn")
+    assert result.exit_code == 0, (line, result.stderr, result.exception)
+    if target:
+        Path(target).write_text(result.stdout, encoding="utf-8")
+    return result.stdout
+
+
+def test_getting_started_runs_as_written(tmp_path, monkeypatch):
+    """Every command of docs/getting-started.md, in order; each output shown must be what the command prints."""
+    _workdir(tmp_path, monkeypatch)
+    blocks, text = _doc_blocks("getting-started.md")
+    ran = 0
+    for n, (lang, body, _, end) in enumerate(blocks):
+        if lang != "bash":
+            continue
+        out = "".join(_run_line(ln) for ln in body.splitlines())
+        ran += 1
+        nxt = blocks[n + 1] if n + 1 < len(blocks) else None
+        if nxt and nxt[0] == "text" and not text[end : nxt[2]].strip():  # the block right below shows the output
+            squash = " ".join(out.split())
+            for shown in nxt[1].splitlines():
+                if shown.strip() and "..." not in shown and "…" not in shown:
+                    assert " ".join(shown.split()) in squash, f"docs/getting-started.md shows {shown!r}, the command prints\n{out}"
+    assert ran >= 6 and (tmp_path / "campbell.png").is_file() and (tmp_path / "report" / "report.html").is_file()
+
+
+def test_user_guide_python_runs(tmp_path, monkeypatch):
+    _workdir(tmp_path, monkeypatch)
+    blocks, _ = _doc_blocks("user-guide.md")
+    code = [body for lang, body, *_ in blocks if lang == "python"]
+    assert len(code) >= 4
+    for body in code:
+        exec(compile(body, "docs/user-guide.md", "exec"), {"__name__": "user_guide"})  # noqa: S102 -- the documentation's own code
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
+
+
+def test_user_guide_commands_run(tmp_path, monkeypatch):
+    """The guide's shell lines, on small bases (the options are what is under test, not the numbers)."""
+    _workdir(tmp_path, monkeypatch)
+    blocks, _ = _doc_blocks("user-guide.md")
+    lines = [ln for lang, body, *_ in blocks if lang == "bash" for ln in body.splitlines() if ln.strip()]
+    assert len(lines) >= 15
+    for ln in lines:
+        _run_line(ln, fast=("--bending", "6", "--torsion", "4"))
+
+
+_LINK = re.compile(r"\]\(([^)\s]+)\)")
+
+
+def _slug(heading: str) -> str:
+    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+
+
+def test_documentation_links_resolve():
+    """Every relative link of README.md, docs/ and examples/README.md points at a file (and heading) that exists."""
+    pages = [ROOT / "README.md", ROOT / "examples" / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    for page in pages:
+        for target in _LINK.findall(page.read_text(encoding="utf-8")):
+            if target.startswith(("http://", "https://", "mailto:")):
+                continue
+            path, _, anchor = target.partition("#")
+            dest = (page.parent / path).resolve() if path else page
+            assert dest.exists(), f"{page.relative_to(ROOT)}: broken link {target}"
+            if anchor and dest.suffix == ".md":
+                heads = {_slug(h) for h in re.findall(r"^#+ (.+)$", dest.read_text(encoding="utf-8"), re.MULTILINE)}
+                assert anchor in heads, f"{page.relative_to(ROOT)}: no heading for #{anchor} in {dest.name}"
