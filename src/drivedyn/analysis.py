@@ -14,6 +14,7 @@ from .errors import InputError, require_finite
 from .model import Bearing, BeltSpan, DriveSystem, GearMesh
 from .scales import Scales
 from .solve import Reduction, gyroscopic_eig, reduce, split_pairs, symmetric_modes
+from .whirl import orbit_momenta, whirl_labels
 
 __all__ = ["FORMULATIONS", "STE", "Drive", "Modes", "Response", "ShaftForce", "ShaftTorque"]
 
@@ -488,19 +489,10 @@ class Drive:
         return 0.5 * np.sum((shapes.conj() * (K @ shapes)).real, axis=0)
 
     def _whirl_labels(self, shapes: np.ndarray, lam: np.ndarray) -> list[str | None]:
-        """'forward' or 'backward' per mode, for the shaft with the largest orbit, relative to its spin.
-
-        The orbit's angular momentum about +x is −sign(ω)·Im(qᴴ J q) with J the u→v inertia coupling
-        of that shaft; a mode whose orbits are all planar (no angular momentum) gets None.
-        """
-        ratios = np.asarray(self.system.speed_ratios())
-        orbits = np.array([-np.sign(lam.imag) * np.sum(shapes.conj() * (J @ shapes), axis=0).imag for J in self.mats.whirl])
-        orbits[ratios == 0] = 0.0
-        best = np.argmax(np.abs(orbits), axis=0)
-        size = np.abs(orbits[best, np.arange(lam.size)])
-        tiny = 1e-9 * np.maximum(np.max(np.abs(shapes), axis=0) ** 2, 1e-300)
-        sense = orbits[best, np.arange(lam.size)] * ratios[best]
-        return [None if size[k] <= tiny[k] else ("forward" if sense[k] > 0 else "backward") for k in range(lam.size)]
+        """'forward', 'backward' or None per mode (see :mod:`drivedyn.whirl`)."""
+        orbits = orbit_momenta(self.mats.whirl, shapes, lam)
+        mass = np.real(np.sum(shapes.conj() * (self.mats.M @ shapes), axis=0))
+        return list(whirl_labels(orbits, self.system.speed_ratios(), mass))
 
     # -- forced response ----------------------------------------------------------------------------
     def load_vector(self, excitation: Excitation) -> np.ndarray:

@@ -54,6 +54,7 @@ import scipy.linalg as sla
 from ..analysis import Drive
 from ..errors import InputError
 from ..solve import gyroscopic_eig, split_pairs, symmetric_modes
+from ..whirl import orbit_momenta, whirl_labels
 from .tracking import Veering, _branch_arrays, find_veerings, mac_matrix, track
 
 __all__ = [
@@ -80,43 +81,6 @@ def speeds_from_rpm(drive: Drive, rpm) -> np.ndarray:
 def speeds_to_rpm(drive: Drive, speeds) -> np.ndarray:
     """Dimensionless Ω of shaft 1 → rpm."""
     return np.asarray(drive.scales.speed_rad_s(np.asarray(speeds, dtype=float)) * 60 / (2 * math.pi))
-
-
-# ------------------------------------------------------------------------------------------------
-# whirl direction (the logic of Drive.modes, vectorised and public)
-# ------------------------------------------------------------------------------------------------
-def orbit_momenta(whirl_matrices: Sequence[np.ndarray], shapes: np.ndarray, eigenvalues: np.ndarray) -> np.ndarray:
-    """Angular momentum about +x of each shaft's orbit in each mode.
-
-    ``whirl_matrices[i]`` is shaft i's u→v orbit coupling J_i (``drive.mats.whirl``, full
-    coordinates, or projected consistently with ``shapes``); ``shapes`` (n, k) or (..., n, k),
-    ``eigenvalues`` (k,) or (..., k).  For q = a + ib the orbit term Im(qᴴ J q) = aᵀ(J − Jᵀ)b; the
-    sign of Im λ makes the two members of a ± pair agree.  Returns (..., n_shafts, k).
-    """
-    a, b = shapes.real, shapes.imag
-    out = []
-    for J in whirl_matrices:
-        S = J - J.T
-        out.append(np.sum(a * (S @ b), axis=-2))
-    sign = -np.sign(np.asarray(eigenvalues).imag)
-    return np.stack(out, axis=-2) * sign[..., None, :]
-
-
-def whirl_labels(orbits: np.ndarray, ratios: Sequence[float], scale: np.ndarray) -> np.ndarray:
-    """'forward'/'backward' relative to the spin of the shaft with the largest orbit (None if none).
-
-    ``orbits`` (..., n_shafts, k) from :func:`orbit_momenta`; ``ratios`` the signed shaft speeds
-    per unit Ω; ``scale`` (..., k) the squared largest coordinate of each mode (orbits below 1e-9
-    of it count as no orbit), exactly as :meth:`drivedyn.Drive.modes` labels a single mode.
-    """
-    r = np.asarray(ratios, dtype=float)
-    size = np.where((r != 0)[:, None], np.abs(orbits), -1.0)
-    best = np.argmax(size, axis=-2)  # first maximum, like the loop in Drive._whirl
-    o = np.take_along_axis(orbits, best[..., None, :], axis=-2)[..., 0, :]
-    s = np.take_along_axis(size, best[..., None, :], axis=-2)[..., 0, :]
-    lab = np.where(o * r[best] > 0, "forward", "backward").astype(object)
-    lab[s <= 1e-9 * np.maximum(scale, 1e-300)] = None
-    return lab
 
 
 # ------------------------------------------------------------------------------------------------
@@ -393,7 +357,7 @@ class _Chunk:
     coords: np.ndarray  # drive independent coordinates (S, dof, n_el)
     energies: np.ndarray  # (C, S, n_el)
     orbits: np.ndarray  # (S, n_shafts, n_el)
-    scale: np.ndarray  # (S, n_el) squared largest full coordinate
+    scale: np.ndarray  # (S, n_el) modal mass qᴴMq
     berr: np.ndarray
 
 
@@ -402,7 +366,7 @@ def _derive(sub: _Subspace, speeds: np.ndarray, lam: np.ndarray, y: np.ndarray) 
     a, b = y.real, y.imag
     energies = np.array([0.5 * (np.sum(a * (K @ a), axis=1) + np.sum(b * (K @ b), axis=1)) for K in sub.K_parts.values()])
     orbits = orbit_momenta(sub.whirl, y, lam)
-    scale = np.abs(sub.T @ y).max(axis=1) ** 2
+    scale = np.real(np.sum(y.conj() * (sub.M @ y), axis=1))
     return _Chunk(lam, sub.P @ y, energies, orbits, scale, _backward_error(sub, speeds, lam, y))
 
 
@@ -730,7 +694,7 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
         if drive.formulation == "inertial" and kind != "zero_frequency":
             q = (drive.red.T @ x)[:, None]
             orb = orbit_momenta(drive.mats.whirl, q, np.array([1j * f]))
-            wl = whirl_labels(orb, ratios, np.abs(q).max(axis=0) ** 2)[0]
+            wl = whirl_labels(orb, ratios, np.real(q.conj().T @ drive.mats.M @ q)[0])[0]
             if kind == "1x":
                 # unbalance of shaft j drives a forward orbit of shaft j: the crossing mode must be a
                 # forward whirl whose largest orbit is on the shaft whose line it crosses
