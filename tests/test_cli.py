@@ -285,3 +285,20 @@ def test_cli_import_does_not_load_matplotlib_or_pint():
     code = "import sys, drivedyn.cli; print(any(m.split('.')[0] in ('matplotlib', 'pint') for m in sys.modules))"
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False)
     assert proc.stdout.strip() == "False"
+
+
+def test_sweep_with_a_grid_or_an_output_file_runs_as_a_study(tmp_path):
+    """`drivedyn sweep` keeps the issue's interface for studies at scale: it dispatches to `study`."""
+    from drivedyn.cli import _is_study
+
+    assert _is_study(["spur", "--param", "km", "--values", "1:2:2", "--param", "K8", "--values", "1:2:2"])
+    assert _is_study(["spur", "--param", "km", "--values", "1:2:2", "--out", "x.nc"])
+    assert not _is_study(["spur", "--param", "km", "--values", "1:2:2", "--json"])
+    out = tmp_path / "grid.nc"
+    run = CliRunner().invoke(
+        main,
+        ["sweep", "spur-ch2", "--param", "km", "--values", "20:60:2", "--param", "K8", "--values", "1:1.4:2",
+         "--out", str(out), "--backend", "serial", "--bending", "8", "--torsion", "6", "--count", "5", "--quiet"],
+    )  # fmt: skip
+    assert run.exit_code == 0, run.output
+    assert out.exists()

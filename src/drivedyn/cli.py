@@ -42,6 +42,14 @@ LAZY_COMMANDS: dict[str, str] = {
 ALIASES = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}
 
 
+STUDY_OPTIONS = ("--samples", "--dist", "--out", "--workers", "--scheduler", "--backend", "--seed", "--chunk", "--overwrite", "--hist", "--sensitivities")
+
+
+def _is_study(args: list[str]) -> bool:
+    names = [a.split("=", 1)[0] for a in args]
+    return names.count("--param") > 1 or any(n in STUDY_OPTIONS for n in names)
+
+
 def _fail(message: str, code: int = 2) -> None:
     click.echo(f"drivedyn: error: {' '.join(str(message).split())}", err=True)
     sys.exit(code)
@@ -57,6 +65,13 @@ class DrivedynGroup(click.Group):
 
     def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
         return super().get_command(ctx, name) or self._lazy(name)
+
+    def resolve_command(self, ctx: click.Context, args: list[str]):
+        # `drivedyn sweep` with a grid (--param twice), a tolerance study or a netCDF/back-end
+        # option is a study at scale: it runs as `drivedyn study`, whose options these are
+        if args and args[0] == "sweep" and _is_study(args[1:]):
+            args = ["study", *args[1:]]
+        return super().resolve_command(ctx, args)
 
     @staticmethod
     def _lazy(name: str) -> click.Command | None:

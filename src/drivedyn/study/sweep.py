@@ -533,6 +533,10 @@ def _make_command():
 
         Branches are named by their sorted rank at the nominal value of the parameter (or the
         first value when the nominal lies outside the range); veerings are listed.
+
+        With --param given twice or more (a grid), or --samples/--dist (a tolerance study), or
+        --out/--workers/--scheduler/--backend, the sweep runs as `drivedyn study` (netCDF output,
+        resumable, local processes or Dask): see `drivedyn study --help`.
         """
         from ..cli import _check_plot_path, echo_json
 
