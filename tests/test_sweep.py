@@ -196,3 +196,22 @@ def test_branch_slope_equals_mesh_energy_relation():
         fd = (w[2] - w[0]) / (2 * h)
         exact = r.branch_energies(b)["mesh"][1] / (47.0 * w[1])  # per N/m: E_mesh ∝ km in any units
         assert fd == pytest.approx(exact, rel=1e-5)
+
+
+def test_interrupted_sweep_keeps_the_finished_points():
+    """Ctrl-C during a sweep returns the values already solved, tracked, flagged interrupted."""
+    import drivedyn as dd
+    from drivedyn.study.sweep import sweep
+
+    calls = []
+
+    def factory(**kw):
+        calls.append(kw)
+        if len(calls) == 4:
+            raise KeyboardInterrupt
+        return dd.spur_pair_ch2(**kw)
+
+    res = sweep(factory, "km", [20.0, 30.0, 40.0, 50.0, 60.0], count=6, basis=dd.BasisSizes(8, 6), progress=False, reference=20.0)
+    assert res.interrupted
+    assert list(res.values) == [20.0, 30.0, 40.0]
+    assert res.frequencies.shape == (3, 6)

@@ -84,6 +84,7 @@ class SweepResult:
     # everything that was solved and tracked (count + margin modes): labels and signatures
     labels_solved: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), dtype=int), repr=False)
     signatures: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)), repr=False)
+    interrupted: bool = False  # stopped by Ctrl-C: ``values`` holds the points finished
 
     @property
     def count(self) -> int:
@@ -323,6 +324,37 @@ def _progress(n: int, label: str, enabled: bool):
     return click.progressbar(length=n, label=label, file=sys.stderr, show_pos=True)
 
 
+@dataclass
+class _Rows:
+    """Per-point results of a sweep, appended as points finish (an interrupt keeps them)."""
+
+    name: str = ""
+    freqs: list = field(default_factory=list)
+    hz: list = field(default_factory=list)
+    sigs: list = field(default_factory=list)
+    fractions: list = field(default_factory=list)
+    energies: list = field(default_factory=list)
+    rigid: list = field(default_factory=list)
+
+    def solve(self, x, system_factory, param, basis, formulation, speed, solve, count, bar) -> None:
+        for v in x:
+            system = system_factory(**{param: float(v)})
+            drive = Drive(system, basis, formulation)
+            n = min(solve, drive.dof + drive.red.rigid_count)
+            if n < count:
+                raise InputError("count", count, f"<= {n} for this basis (increase the basis sizes)")
+            modes: Modes = drive.modes(n, speed)
+            self.name = system.name
+            self.freqs.append(modes.frequencies_dimensionless)
+            self.hz.append(modes.frequencies_hz)
+            self.sigs.append(signature(modes))
+            self.fractions.append(modes.energy_fractions())
+            self.energies.append({c: np.abs(e) for c, e in modes.energies.items()})
+            self.rigid.append(modes.rigid)
+            if bar is not None:
+                bar.update(1)
+
+
 def sweep(
     system_factory: Callable[..., DriveSystem],
     param: str,
@@ -371,25 +403,19 @@ def sweep(
     margin = max(8, int(count) // 3) if margin is None else int(margin)
     solve = int(count) + margin
 
-    freqs, sigs, fr_rows, en_rows, rigid_rows, hz_rows = [], [], [], [], [], []
-    name = ""
+    rows = _Rows()
+    interrupted = False
     with _progress(x.size, f"sweep {param}", progress) as bar:
-        for v in x:
-            system = system_factory(**{param: float(v)})
-            drive = Drive(system, basis, formulation)
-            n = min(solve, drive.dof + drive.red.rigid_count)
-            if n < count:
-                raise InputError("count", count, f"<= {n} for this basis (increase the basis sizes)")
-            modes: Modes = drive.modes(n, speed)
-            name = system.name
-            freqs.append(modes.frequencies_dimensionless)
-            hz_rows.append(modes.frequencies_hz)
-            sigs.append(signature(modes))
-            fr_rows.append(modes.energy_fractions())
-            en_rows.append({c: np.abs(e) for c, e in modes.energies.items()})
-            rigid_rows.append(modes.rigid)
-            if bar is not None:
-                bar.update(1)
+        try:
+            rows.solve(x, system_factory, param, basis, formulation, speed, solve, count, bar)
+        except KeyboardInterrupt:
+            # keep what was finished; fewer than two points cannot be tracked
+            if len(rows.freqs) < 2:
+                raise
+            interrupted = True
+            x = x[: len(rows.freqs)]
+    freqs, sigs, fr_rows, en_rows, rigid_rows, hz_rows = rows.freqs, rows.sigs, rows.fractions, rows.energies, rows.rigid, rows.hz
+    name = rows.name
     n = min(f.size for f in freqs)  # the same at every point unless the basis size changed
     F = np.array([f[:n] for f in freqs])
     sigs = [s[:, :n] for s in sigs]
@@ -422,6 +448,7 @@ def sweep(
         rigid=np.array([r[:count] for r in rigid_rows]),
         labels_solved=labels,
         signatures=np.stack(sigs),
+        interrupted=interrupted,
     )
 
 
@@ -546,6 +573,8 @@ def _make_command():
         factory(**{param: float(values[0])})  # an unknown --param fails here, before the sweep
         res = sweep(factory, param, values, count, setup.basis, setup.formulation, setup.speed_dimensionless, progress=not quiet)
         res.system = setup.label
+        if res.interrupted:
+            click.echo(f"interrupted: keeping the {res.values.size} values finished", err=True)
         if plot_file:
             from ..plot.sweep import plot_frequencies
 
