@@ -140,27 +140,30 @@ def find_veerings(
     sig = np.stack([s[:, np.argsort(labels[j])] for j, s in enumerate(signatures)])  # (pts, samples, modes)
     npts, nm = f.shape
     out: list[Veering] = []
-    for a in range(nm):
-        for b in range(a + 1, nm):
-            gap = np.abs(f[:, a] - f[:, b])
-            mean = 0.5 * (f[:, a] + f[:, b])
-            for j in range(1, npts - 1):
-                if not (gap[j] <= gap[j - 1] and gap[j] < gap[j + 1]):
-                    continue
-                rel = gap[j] / max(mean[j], 1e-300)
-                if rel > max_relative_gap or gap[j] <= 1e-9 * mean[j]:
-                    continue
-                lo = j
-                while lo > 0 and gap[lo] < 3 * gap[j]:
-                    lo -= 1
-                hi = j
-                while hi < npts - 1 and gap[hi] < 3 * gap[j]:
-                    hi += 1
-                sa0, sb0 = sig[lo, :, a][:, None], sig[lo, :, b][:, None]
-                sa1, sb1 = sig[hi, :, a][:, None], sig[hi, :, b][:, None]
-                cross = mac_matrix(sa0, sb1)[0, 0] + mac_matrix(sb0, sa1)[0, 0]
-                keep = mac_matrix(sa0, sa1)[0, 0] + mac_matrix(sb0, sb1)[0, 0]
-                exch = cross / max(cross + keep, 1e-300)
-                if exch >= min_exchange:
-                    out.append(Veering((a + 1, b + 1), float(x[j]), float(gap[j]), float(rel), (float(x[lo]), float(x[hi])), float(exch)))
+    if npts < 3:
+        return out
+    # candidate closest approaches of every pair at once: small interior local minima of the gap
+    a_idx, b_idx = np.triu_indices(nm, 1)
+    gaps = np.abs(f[:, a_idx] - f[:, b_idx])  # (pts, pairs)
+    means = 0.5 * (f[:, a_idx] + f[:, b_idx])
+    inner = gaps[1:-1]
+    is_min = (inner <= gaps[:-2]) & (inner < gaps[2:])
+    small = (inner <= max_relative_gap * means[1:-1]) & (inner > 1e-9 * means[1:-1])
+    for jj, pair in zip(*np.nonzero(is_min & small)):
+        j, a, b = int(jj) + 1, int(a_idx[pair]), int(b_idx[pair])
+        gap, mean = gaps[:, pair], means[:, pair]
+        rel = gap[j] / max(mean[j], 1e-300)
+        lo = j
+        while lo > 0 and gap[lo] < 3 * gap[j]:
+            lo -= 1
+        hi = j
+        while hi < npts - 1 and gap[hi] < 3 * gap[j]:
+            hi += 1
+        sa0, sb0 = sig[lo, :, a][:, None], sig[lo, :, b][:, None]
+        sa1, sb1 = sig[hi, :, a][:, None], sig[hi, :, b][:, None]
+        cross = mac_matrix(sa0, sb1)[0, 0] + mac_matrix(sb0, sa1)[0, 0]
+        keep = mac_matrix(sa0, sa1)[0, 0] + mac_matrix(sb0, sb1)[0, 0]
+        exch = cross / max(cross + keep, 1e-300)
+        if exch >= min_exchange:
+            out.append(Veering((a + 1, b + 1), float(x[j]), float(gap[j]), float(rel), (float(x[lo]), float(x[hi])), float(exch)))
     return sorted(out, key=lambda v: v.value)
