@@ -2,16 +2,49 @@
 
 Hybrid discrete–continuous models (S. Chowdhury, Ohio State University, 2010): continuous shafts
 in bending and torsion expanded in global bases, rigid gears and pulleys, mesh and belt springs.
+
+Build a drive from parts (:class:`Shaft`, :class:`Disk`, :class:`GearMesh`, :class:`BeltSpan`,
+:class:`Bearing` in a :class:`DriveSystem`), from a preset (:func:`spur_pair_ch2`, …,
+:func:`get_preset`) or from a TOML file (:func:`load_system`); analyse it with :class:`Drive`
+(``modes()``, ``response()``) and the studies :func:`campbell`, :func:`sweep`, :func:`runup`.
 """
 
 from .analysis import STE, Drive, Modes, Response, ShaftForce, ShaftTorque
 from .assemble import BasisSizes
 from .errors import InputError
 from .model import Bearing, BeltSpan, Disk, DriveSystem, GearMesh, Shaft
-from .presets import PRESETS, belt_span_ch4, get_preset, helical_pair_ch3, spur_pair_ch2
+from .presets import PRESETS, belt_span_ch4, gear_train_two_stage, get_preset, helical_pair_ch3, spur_pair_ch2
 from .scales import Scales, dimensionless_groups
 
 __version__ = "0.1.0"
+
+# studies and the file loader are imported on first use: they pull in more (pint, tracking, ...)
+_LAZY = {
+    "campbell": ("drivedyn.study.campbell", "campbell"),
+    "sweep": ("drivedyn.study.sweep", "sweep"),
+    "runup": ("drivedyn.study.runup", "runup"),
+    "load_system_file": ("drivedyn.config", "load_system_file"),
+    "serpentine_drive": ("drivedyn.serpentine", "serpentine_drive"),
+}
+
+
+def load_system(path, overrides=None) -> DriveSystem:
+    """The drive described by a TOML system file (see docs/user-guide.md); ``overrides`` as ``--set``."""
+    from .config import load_system_file
+
+    return load_system_file(path, overrides).system
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        module, attr = _LAZY[name]
+        value = getattr(importlib.import_module(module), attr)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'drivedyn' has no attribute {name!r}")
+
 
 __all__ = [
     "PRESETS",
@@ -31,8 +64,15 @@ __all__ = [
     "ShaftForce",
     "ShaftTorque",
     "belt_span_ch4",
+    "campbell",
     "dimensionless_groups",
+    "gear_train_two_stage",
     "get_preset",
     "helical_pair_ch3",
+    "load_system",
+    "load_system_file",
+    "runup",
+    "serpentine_drive",
     "spur_pair_ch2",
+    "sweep",
 ]

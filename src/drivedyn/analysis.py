@@ -63,6 +63,10 @@ _SCALE_UNIT = {"length": "m", "mass_per_length": "kg/m", "bending_rigidity": "N�
 # a bearing spring may be stiffer, to pin a shaft end (tests/test_extensions.py uses 1.6e15); the
 # eigen-solvers fail from about 1e16 (couplings) and 1e17 (bearings) on
 BEARING_SPRING_MAX = 1e16
+# a mesh or belt spring far stiffer than its shafts is a constraint in all but name: beyond about
+# 1e12 × the reference stiffness the other frequencies drift (1e-4 at 1e12 for helical-ch3)
+# before any solver fails, so couplings stop at 1e10 (real drives sit near 1e0…1e4)
+COUPLING_SPRING_MAX = 1e10
 
 
 def check_scales(system: DriveSystem) -> None:
@@ -92,7 +96,7 @@ def check_scales(system: DriveSystem) -> None:
     parts += [(f"shafts.{s.name}.{side}", getattr(s, side)) for s in system.shafts for side in ("left_bearing", "right_bearing")
               if getattr(s, side) is not None and getattr(s, side).kind != "rigid"]  # fmt: skip
     for where, part in parts:
-        top = BEARING_SPRING_MAX if isinstance(part, Bearing) else hi
+        top = BEARING_SPRING_MAX if isinstance(part, Bearing) else COUPLING_SPRING_MAX if isinstance(part, (GearMesh, BeltSpan)) else hi
         for f in dc_fields(part):
             attr = _FIELD_SCALE.get(f.name)
             value = getattr(part, f.name)

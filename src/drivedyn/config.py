@@ -254,8 +254,9 @@ class _Reader:
         self.source = source
 
     def fail(self, path: str, value: Any, rule: str, unit: str = "") -> ConfigError:
-        # a quantity string is shown as written ("got -0.2 m"); other strings quoted
-        plain = isinstance(value, str) and (value.startswith("<") or unit in _SHOW_UNIT)
+        # a quantity string is shown as written ("got -0.2 m"); other strings quoted; a string
+        # with line breaks or other control characters is quoted so the message stays one line
+        plain = isinstance(value, str) and (value.startswith("<") or unit in _SHOW_UNIT) and value.isprintable()
         shown = value if plain else _shown(value, unit)
         return ConfigError(path, value, rule, f"{self.source}: {path}: must be {rule}, got {shown}")
 
