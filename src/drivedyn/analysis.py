@@ -115,8 +115,34 @@ def _as_floats(name: str, value, rule: str) -> np.ndarray:
         raise InputError(name, value, rule) from None
 
 
+def energy_fractions(energies: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Per-category fractions of each mode's strain energy (zero where a mode has none)."""
+    tot = sum(np.abs(v) for v in energies.values())
+    safe = np.where(tot > 0, tot, 1.0)
+    return {c: np.where(tot > 0, np.abs(v) / safe, 0.0) for c, v in energies.items()}
+
+
+class EigenvalueView:
+    """Derived views shared by every result that holds ``eigenvalues`` λ = σ + iω and ``energies``."""
+
+    eigenvalues: np.ndarray
+    energies: dict[str, np.ndarray]
+
+    @property
+    def frequencies_dimensionless(self) -> np.ndarray:
+        return np.abs(self.eigenvalues.imag)
+
+    @property
+    def growth_rates_dimensionless(self) -> np.ndarray:
+        return self.eigenvalues.real
+
+    def energy_fractions(self) -> dict[str, np.ndarray]:
+        """Fractions of the modal strain energy per category (zero for rigid-body modes)."""
+        return energy_fractions(self.energies)
+
+
 @dataclass
-class Modes:
+class Modes(EigenvalueView):
     """Natural modes of a drive at one speed, in ascending frequency (rigid-body modes first).
 
     ``shapes[:, k]`` are full coordinates (real for non-spinning drives, complex otherwise).
@@ -137,14 +163,6 @@ class Modes:
         return self.eigenvalues.size
 
     @property
-    def frequencies_dimensionless(self) -> np.ndarray:
-        return np.abs(self.eigenvalues.imag)
-
-    @property
-    def growth_rates_dimensionless(self) -> np.ndarray:
-        return self.eigenvalues.real
-
-    @property
     def frequencies_hz(self) -> np.ndarray:
         return self.drive.scales.frequency_hz(self.frequencies_dimensionless)
 
@@ -153,10 +171,8 @@ class Modes:
         return list(self.energies)
 
     def energy_fractions(self, k: int | None = None) -> dict[str, np.ndarray] | dict[str, float]:
-        """Fractions of the modal strain energy per category (zero for rigid-body modes)."""
-        tot = sum(np.abs(v) for v in self.energies.values())
-        safe = np.where(tot > 0, tot, 1.0)
-        fr = {c: np.where(tot > 0, np.abs(v) / safe, 0.0) for c, v in self.energies.items()}
+        """Fractions of the modal strain energy per category (zero for rigid-body modes); of mode k if given."""
+        fr = energy_fractions(self.energies)
         if k is None:
             return fr
         return {c: float(v[k]) for c, v in fr.items()}

@@ -33,7 +33,7 @@ from functools import lru_cache
 import numpy as np
 import scipy.linalg as sla
 
-from ..analysis import Drive
+from ..analysis import Drive, EigenvalueView
 from ..assemble import BasisSizes, Discretization, Matrices, assemble
 from ..errors import InputError
 from ..model import DriveSystem
@@ -255,7 +255,7 @@ def is_linear(spec: SystemSpec, name: str) -> bool:
 # results
 # ------------------------------------------------------------------------------------------------
 @dataclass
-class BatchResult:
+class BatchResult(EigenvalueView):
     """Modes at many parameter points; arrays are (points, modes), mode 1 the rigid-body mode.
 
     ``shapes`` (only when requested) are full-coordinate mode shapes, one (n, modes) array per
@@ -273,23 +273,11 @@ class BatchResult:
     #: (NaN elsewhere); for a frequency repeated within one block the split is basis-dependent
     d_omega: dict[str, np.ndarray] | None = None
 
-    @property
-    def frequencies_dimensionless(self) -> np.ndarray:
-        return np.abs(self.eigenvalues.imag)
-
-    @property
-    def growth_rates_dimensionless(self) -> np.ndarray:
-        return self.eigenvalues.real
 
     @property
     def frequencies_hz(self) -> np.ndarray:
         return self.frequencies_dimensionless / self.time_scale[:, None] / (2 * math.pi)
 
-    def energy_fractions(self) -> dict[str, np.ndarray]:
-        """Fractions of each mode's strain energy per category (zero for rigid-body modes)."""
-        tot = sum(np.abs(v) for v in self.energies.values())
-        safe = np.where(tot > 0, tot, 1.0)
-        return {c: np.where(tot > 0, np.abs(v) / safe, 0.0) for c, v in self.energies.items()}
 
 
 def _combine(stack: np.ndarray, coef: np.ndarray) -> np.ndarray:

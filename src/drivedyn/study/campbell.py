@@ -51,7 +51,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as sla
 
-from ..analysis import Drive
+from ..analysis import Drive, EigenvalueView
 from ..errors import InputError
 from ..solve import gyroscopic_eig, split_pairs, symmetric_modes
 from ..whirl import orbit_momenta, whirl_labels
@@ -119,7 +119,7 @@ class CriticalSpeed:
 
 
 @dataclass
-class CampbellResult:
+class CampbellResult(EigenvalueView):
     """Modes of a drive at a sequence of speeds (modes sorted by frequency at each speed).
 
     Arrays are (n_speeds, count); mode k at speed j is ``eigenvalues[j, k]`` (λ = σ + iω), its
@@ -151,13 +151,6 @@ class CampbellResult:
     def count(self) -> int:
         return self.eigenvalues.shape[1]
 
-    @property
-    def frequencies_dimensionless(self) -> np.ndarray:
-        return np.abs(self.eigenvalues.imag)
-
-    @property
-    def growth_rates_dimensionless(self) -> np.ndarray:
-        return self.eigenvalues.real
 
     @property
     def frequencies_hz(self) -> np.ndarray:
@@ -171,11 +164,6 @@ class CampbellResult:
     def critical_speeds_dimensionless(self) -> list[float]:
         return sorted(c.speed_dimensionless for c in self.critical_speeds)
 
-    def energy_fractions(self) -> dict[str, np.ndarray]:
-        """Fractions of the modal strain energy per category (zero for rigid-body modes)."""
-        tot = sum(np.abs(v) for v in self.energies.values())
-        safe = np.where(tot > 0, tot, 1.0)
-        return {c: np.where(tot > 0, np.abs(v) / safe, 0.0) for c, v in self.energies.items()}
 
     def tracked(self, values: np.ndarray) -> np.ndarray:
         """Reorder (n_speeds, count) sorted-mode data into branch order: column b−1 is branch b."""
