@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import best_of, machine  # noqa: E402
+from _timing import best_of, machine
 
-import drivedyn as dd  # noqa: E402
-from drivedyn.study.campbell import campbell  # noqa: E402
+import drivedyn as dd
+from drivedyn.study.campbell import campbell
 
 
 def main() -> None:
@@ -31,7 +31,7 @@ def main() -> None:
         helical = dd.Drive(dd.helical_pair_ch3(), formulation=form)
         for n in (200, 1000):
             speeds = np.linspace(0.0, 2.0, n)
-            wall, cpu = best_of(lambda: campbell(helical, speeds, 20), repeat=3)
+            wall, cpu = best_of(lambda d=helical, s=speeds: campbell(d, s, 20), repeat=3)
             print(f"helical-ch3 {form}: {n}-speed Campbell of 20 modes (energies, whirl, tracking, critical speeds): "
                   f"{wall:.2f} s wall, {cpu:.2f} s cpu")  # fmt: skip
 
