@@ -592,7 +592,7 @@ def _veerings(solver: _Solver, s: np.ndarray, freqs: np.ndarray, sig: np.ndarray
     cands = []
     for a in range(n_el - 1):
         pair = [a, a + 1]
-        for v in find_veerings(s, freqs[:, pair], np.tile([1, 2], (S, 1)), [sig[j][:, pair] for j in range(S)]):
+        for v in find_veerings(s, freqs[:, pair], np.tile([1, 2], (S, 1)), np.asarray(sig)[:, :, pair]):
             j = int(np.searchsorted(s, v.value))
             cands.append((a, v, s[max(j - 1, 0)], s[min(j + 1, S - 1)]))
     if not cands:

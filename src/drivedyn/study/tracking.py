@@ -124,7 +124,7 @@ def find_veerings(
     parameter: np.ndarray,
     frequencies: np.ndarray,
     labels: np.ndarray,
-    signatures: list[np.ndarray],
+    signatures: list[np.ndarray] | np.ndarray,
     max_relative_gap: float = 0.05,
     min_exchange: float = 0.6,
 ) -> list[Veering]:
@@ -137,7 +137,8 @@ def find_veerings(
     """
     x = np.asarray(parameter, dtype=float)
     f = _branch_arrays(labels, np.asarray(frequencies, dtype=float))
-    sig = np.stack([s[:, np.argsort(labels[j])] for j, s in enumerate(signatures)])  # (pts, samples, modes)
+    order = np.argsort(labels, axis=1)
+    sig = np.take_along_axis(np.asarray(signatures), order[:, None, :], axis=2)  # (pts, samples, modes) by branch
     npts, nm = f.shape
     out: list[Veering] = []
     if npts < 3:
