@@ -224,7 +224,11 @@ class _Subspace:
         m = drive.dof
         P = None
         if not exact and m > 2 * n_el + 10:
-            r = min(m, n_el + 10)
+            # the wanted number of undamped modes is enough: the spin corrections below carry what
+            # the speed adds, and every eigenpair's backward error is checked on the full matrices
+            # (a speed that fails is solved in full), so a larger start only costs (27 vs 37
+            # coordinates for helical-ch3: 1000 speeds in 0.8 s instead of 1.3 s, same 4e-12)
+            r = min(m, n_el)
             _, X = symmetric_modes(drive.M, drive.K, r)
             blocks, Y, size = [X], X[:, :n_el], r
             spin = [A for A in (drive.G, drive.Kc) if np.any(A)]
