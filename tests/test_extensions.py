@@ -241,3 +241,53 @@ def test_serpentine_rigid_shaft_limit_matches_discrete_pulley_model():
     modes = dd.Drive(rigid, dd.BasisSizes(8, 6)).modes(30)
     ours = modes.frequencies_hz[1 : 1 + len(discrete)]
     np.testing.assert_allclose(ours, discrete, rtol=1e-6)
+
+
+def damped_shaft(c):
+    k = 5e6
+    return single_shaft(1.0, dd.Bearing.flexible(k, damping=c), dd.Bearing.flexible(k, damping=c))
+
+
+def test_light_bearing_damping_matches_first_order_perturbation():
+    """σ_k = −½ φ_kᵀ C φ_k (mass-normalised undamped φ_k) to first order in the damping."""
+    undamped = dd.Drive(damped_shaft(0.0))
+    und = undamped.modes(8)
+    for c in (2.0, 20.0):
+        drive = dd.Drive(damped_shaft(c))
+        assert drive.damped and np.allclose(drive.C, drive.C.T)
+        md = drive.modes(8)
+        phi = und.shapes[:, 1:].real
+        predicted = -0.5 * np.einsum("ik,ij,jk->k", phi, drive.mats.C, phi)
+        sigma = md.growth_rates_dimensionless[1:]
+        # pairs of equal frequency (u, v) make the comparison order-independent: compare sorted values
+        np.testing.assert_allclose(np.sort(sigma), np.sort(predicted), rtol=2e-3 * c / 2.0, atol=1e-14)
+        np.testing.assert_allclose(md.frequencies_dimensionless, und.frequencies_dimensionless, rtol=1e-5 * c)
+        assert np.all(sigma < 0)
+
+
+def test_damped_response_superposition_equals_direct_solve():
+    shaft = damped_shaft(200.0).shafts[0]
+    disk = dd.Disk("rotor", "s", 0.4, 0.05, 0.025, 8.0, 0.05, 0.03, 0.03, 0.12)
+    drive = dd.Drive(dd.DriveSystem("damped rotor", (shaft,), (disk,)))
+    force = dd.ShaftForce(1, "coupled", 0.37)
+    p = np.linspace(1.0, 40.0, 23)
+    modal = drive.response(force, p, damping=0.0)
+    direct = drive.direct_response(force, p)
+    assert direct
+    # the damped u/v pairs are exactly degenerate, so the general eigen-solver's V is only as well
+    # conditioned as that allows (W V = I to ~1e-9, amplified near a lightly damped resonance):
+    # compare against the largest response (measured leakage 3.5e-6 into the unexcited plane)
+    scale = max(np.abs(v).max() for v in direct.values())
+    for k in direct:
+        np.testing.assert_allclose(modal.outputs[k], direct[k], rtol=0, atol=1e-5 * scale)
+
+
+def test_studies_refuse_damped_drives_and_files_carry_dampers(tmp_path):
+    from drivedyn.config import load_system_file, system_toml
+
+    drive = dd.Drive(damped_shaft(50.0))
+    with pytest.raises(dd.InputError, match="undamped"):
+        dd.campbell(drive, [0.0, 0.1], 4)
+    path = tmp_path / "damped.toml"
+    path.write_text(system_toml(damped_shaft(50.0)))
+    assert load_system_file(path).system == damped_shaft(50.0)

@@ -55,11 +55,12 @@ _FIELD_SCALE = {
     "diametral_inertia_uncoupled": "inertia", "stiffness": "translational_stiffness", "stiffness_coupled": "translational_stiffness",
     "stiffness_uncoupled": "translational_stiffness", "tilt_stiffness": "rotational_stiffness",
     "tilt_stiffness_coupled": "rotational_stiffness", "tilt_stiffness_uncoupled": "rotational_stiffness",
-    "twist_stiffness": "rotational_stiffness",
+    "twist_stiffness": "rotational_stiffness", "damping_coupled": "damping", "damping_uncoupled": "damping",
 }  # fmt: skip
 SCALE_RANGE = (1e-15, 1e15)
 _SCALE_UNIT = {"length": "m", "mass_per_length": "kg/m", "bending_rigidity": "N·m²", "inertia_per_length": "kg·m", "force": "N",
-               "mass": "kg", "inertia": "kg·m²", "translational_stiffness": "N/m", "rotational_stiffness": "N·m/rad", "time": "s"}  # fmt: skip
+               "mass": "kg", "inertia": "kg·m²", "translational_stiffness": "N/m", "rotational_stiffness": "N·m/rad", "time": "s",
+               "damping": "N·s/m"}  # fmt: skip
 # a bearing spring may be stiffer, to pin a shaft end (tests/test_extensions.py uses 1.6e15); the
 # eigen-solvers fail from about 1e16 (couplings) and 1e17 (bearings) on
 BEARING_SPRING_MAX = 1e16
@@ -83,7 +84,10 @@ def check_scales(system: DriveSystem) -> None:
     names = ("length", "mass_per_length", "bending_rigidity", "mass", "inertia", "time", "translational_stiffness",
              "rotational_stiffness", "force")  # fmt: skip
     try:
-        refs = {n: float(getattr(sc, n)) for n in names} | {"inertia_per_length": sc.mass_per_length * sc.length**2}
+        refs = {n: float(getattr(sc, n)) for n in names} | {
+            "inertia_per_length": sc.mass_per_length * sc.length**2,
+            "damping": sc.translational_stiffness * sc.time,
+        }
     except ArithmeticError:
         refs = {"time": math.nan}
     for n, ref in refs.items():  # the scales themselves must leave room for the parts' ratios
@@ -192,7 +196,7 @@ class Modes(EigenvalueView):
                 "frequency_hz": float(self.frequencies_hz[k]),
                 "energy_fractions": {c: float(v[k]) for c, v in fr.items()},
             }
-            if self.drive.spinning:
+            if self.drive.first_order:
                 d["growth_rate_dimensionless"] = float(self.growth_rates_dimensionless[k])
                 d["whirl"] = self.whirl[k]
             if self.rigid[k]:
@@ -441,6 +445,10 @@ class Drive:
         zero = np.zeros_like(self.M)
         self.G = T.T @ self.mats.G @ T if self.spinning else zero
         self.Kc = T.T @ self.mats.Kc @ T if self.spinning else zero
+        # bearing dampers make every solve first order (at rest too); their modes decay (σ < 0)
+        self.damped = self.mats.C is not None and bool(np.any(self.mats.C))
+        self.C = T.T @ self.mats.C @ T if self.damped else zero
+        self.first_order = self.spinning or self.damped
         if not all(np.all(np.isfinite(A)) for A in (self.M, self.K, self.G, self.Kc)):  # a backstop behind check_scales
             raise InputError("system", system.name, "a drive whose dimensionless matrices are finite (the inputs are too extreme)")
 
@@ -462,7 +470,7 @@ class Drive:
         reduced = None
         if n_el > self.dof:
             raise InputError("count", count, f"<= {self.dof + r} for this basis (increase the basis sizes)")
-        if n_el == 0 or speed == 0.0 or not self.spinning:  # (no elastic mode asked for: nothing to solve)
+        if n_el == 0 or not self._first_order_at(speed):  # (no elastic mode asked for: nothing to solve)
             w2, reduced = symmetric_modes(self.M, self.K, n_el) if n_el else (np.zeros(0), np.zeros((self.dof, 0)))
             lam = np.concatenate([np.zeros(r), 1j * np.sqrt(np.maximum(w2, 0.0))])
         else:
@@ -471,7 +479,7 @@ class Drive:
         lam = lam[:count]
         reduced = reduced[:, : max(count - r, 0)]
         shapes = np.hstack([self.red.rigid, self.red.T @ reduced])
-        if self.spinning:
+        if self.first_order:
             shapes = shapes.astype(complex)
         rigid = np.arange(lam.size) < r
         # strain energy per category (rigid-body modes carry none)
@@ -483,12 +491,21 @@ class Drive:
         whirl = [None if rigid[k] else w for k, w in enumerate(whirl)]
         return Modes(self, float(speed), lam, shapes, energies, rigid, whirl)
 
+    def require_undamped(self, what: str) -> None:
+        """Studies built on undamped (gyroscopic) eigen-solutions refuse drives with bearing dampers."""
+        if self.damped:
+            raise InputError("bearings", self.system.name, f"undamped for {what} (bearing dampers: use Drive.modes and Drive.response)")
+
+    def _first_order_at(self, speed: float) -> bool:
+        """Whether the modes at this speed need the first-order solver (spin or dampers)."""
+        return self.damped or (self.spinning and speed != 0.0)
+
     def _gyroscopic_system(self, speed: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(λ, V, W, keep) of the first-order problem at one speed; the last one is cached."""
         key = float(speed)
         if self._gyro_cache is not None and self._gyro_cache[0] == key:
             return self._gyro_cache[1]
-        lam, V, W = gyroscopic_eig(self.M, speed * self.G, self.K - speed**2 * self.Kc)
+        lam, V, W = gyroscopic_eig(self.M, speed * self.G + self.C, self.K - speed**2 * self.Kc)
         out = (lam, V, W, split_pairs(lam))
         self._gyro_cache = (key, out)
         return out
@@ -620,8 +637,8 @@ class Drive:
             raise InputError("damping", damping, f"one value or {total} values")
         zeta = np.broadcast_to(zeta_in, (total,))
         rows, units = self.output_rows()
-        R = np.array(list(rows.values()))  # outputs × full coords
-        if not self.spinning or speed == 0.0:
+        R = np.array(list(rows.values())) if rows else np.zeros((0, self.disc.n))  # outputs × full coords
+        if not self._first_order_at(speed):
             w2, Y = symmetric_modes(self.M, self.K, total - r)
             sel = idx - r
             phi = self.red.T @ Y[:, sel]  # mass-normalised
@@ -630,7 +647,7 @@ class Drive:
             denom = w[None, :] ** 2 - p[:, None] ** 2 + 2j * zeta[idx][None, :] * w[None, :] * p[:, None]
             out = (R @ phi) @ (modal_force[:, None] / denom.T)
         else:
-            out = self._gyroscopic_response(R, f, p, speed, idx, zeta)
+            out = self._gyroscopic_response(R, f, p, speed, idx, zeta, complete=modes is None and count is None)
         outputs = {k: out[j] for j, k in enumerate(rows)}
         for c in self.system.couplings:
             suffix = coupling_categories(self.system, c)["delta"].removeprefix("mesh").removeprefix("belt_longitudinal")
@@ -647,44 +664,65 @@ class Drive:
         return Response(p, outputs, units, float(zeta_in[0]), None if modes is None else [int(i) for i in modes],
                         hz_per_unit=float(self.scales.frequency_hz(1.0)))  # fmt: skip
 
-    def _gyroscopic_response(self, R, f, p, speed, idx, zeta) -> np.ndarray:
+    def _gyroscopic_response(self, R, f, p, speed, idx, zeta, complete: bool) -> np.ndarray:
         """Modal superposition in first-order form with the left eigenvectors (flutter-safe).
 
         A stable pair ±iω is summed as a damped oscillator, [φc(ip + iω) + φ̄c̄(ip − iω)]/(ω² − p² +
         2iζωp), which is the §3.5 modal equation and reduces to the classical formula at Ω = 0;
-        a mode with non-zero growth rate is summed undamped in first-order form.
+        a mode with non-zero growth rate (flutter, divergence, bearing dampers) is summed without
+        modal damping in first-order form, v c/(ip − λ), together with its complex conjugate.  The
+        conjugate of an eigenvector of the real first-order matrix is the eigenvector of λ̄, so
+        partners are formed by conjugation, never searched for (equal eigenvalues of u/v pairs
+        would be ambiguous).  ``complete`` sums every eigenvalue (exact, the default response);
+        otherwise only the modes ``idx``.
         """
         lam, V, W, keep = self._gyroscopic_system(speed)
         m = self.dof
-        c = W[:, m:] @ np.linalg.solve(self.M, self.red.T.T @ f)  # participation (state x = [q; q̇])
-        Rq = R @ self.red.T
-        phis = Rq @ V[:m]  # outputs of every eigenvector
+        Mf = np.linalg.solve(self.M, self.red.T.T @ f)
+        c = W[:, m:] @ Mf  # participation of each eigenvector (state x = [q; q̇])
+        c_bar = W[:, m:].conj() @ Mf  # … of its complex conjugate
+        phis = (R @ self.red.T) @ V[:m]
         r = self.red.rigid_count
+        stable = np.abs(lam.real) <= 1e-8 * np.maximum(np.abs(lam), 1e-300)
+        mode_of = {int(j): r + pos for pos, j in enumerate(keep)}
         out = np.zeros((R.shape[0], p.size), dtype=complex)
+
+        def oscillator(j: int, z: float) -> None:
+            w = lam[j].imag
+            num = phis[:, j, None] * c[j] * (1j * p + 1j * w)[None, :] + phis[:, j, None].conj() * c_bar[j] * (1j * p - 1j * w)[None, :]
+            out[...] += num / (w**2 - p**2 + 2j * z * w * p)[None, :]
+
+        def first_order(j: int, with_conjugate: bool) -> None:
+            out[...] += phis[:, j, None] * c[j] / (1j * p - lam[j])[None, :]
+            if with_conjugate:
+                out[...] += phis[:, j, None].conj() * c_bar[j] / (1j * p - lam[j].conj())[None, :]
+
+        if complete:
+            for j in range(lam.size):
+                if stable[j]:
+                    if lam[j].imag > 0:
+                        oscillator(j, zeta[mode_of[j]] if j in mode_of else 0.0)
+                else:
+                    first_order(j, with_conjugate=False)  # every eigenvalue is its own term
+            return out
         for k in idx:
-            j = keep[k - r]
-            lj = lam[j]
-            partner = int(np.argmin(np.abs(lam - lj.conj()))) if abs(lj.imag) > 0 else None
-            if abs(lj.real) <= 1e-8 * max(abs(lj), 1e-300) and partner is not None and partner != j:
-                w = lj.imag
-                num = phis[:, j, None] * c[j] * (1j * p + 1j * w)[None, :] + phis[:, partner, None] * c[partner] * (1j * p - 1j * w)[None, :]
-                out += num / (w**2 - p**2 + 2j * zeta[k] * w * p)[None, :]
+            j = int(keep[k - r])
+            if stable[j] and lam[j].imag > 0:
+                oscillator(j, zeta[k])
             else:
-                out += phis[:, j, None] * c[j] / (1j * p - lj)[None, :]
-                if partner is not None and partner != j:
-                    out += phis[:, partner, None] * c[partner] / (1j * p - lam[partner])[None, :]
+                first_order(j, with_conjugate=lam[j].imag != 0)
         return out
 
     def direct_response(self, excitation, frequencies, speed: float = 0.0) -> dict[str, np.ndarray]:
-        """Undamped response by a direct solve of (K − Ω²Kc − p²M + ipΩG) q = f (for checks)."""
+        """Response by a direct solve of (K − Ω²Kc − p²M + ip(ΩG + C)) q = f, without modal damping (for checks)."""
         exc = [excitation] if isinstance(excitation, (STE, ShaftForce, ShaftTorque)) else list(excitation)
         f = self.red.T.T @ sum(self.load_vector(e) for e in exc)
         rows, _ = self.output_rows()
-        R = np.array(list(rows.values())) @ self.red.T
+        R = (np.array(list(rows.values())) if rows else np.zeros((0, self.disc.n))) @ self.red.T
         K = self.K - speed**2 * self.Kc
         out = []
         for pk in np.asarray(frequencies, dtype=float):
-            q = np.linalg.solve(K - pk**2 * self.M + 1j * pk * speed * self.G, f)
+            q = np.linalg.solve(K - pk**2 * self.M + 1j * pk * (speed * self.G + self.C), f)
             out.append(R @ q)
         out = np.array(out).T
         return {k: out[j] for j, k in enumerate(rows)}

@@ -205,6 +205,7 @@ class Matrices:
     Kc: np.ndarray
     constraints: np.ndarray
     whirl: list[np.ndarray] = field(default_factory=list)  # per shaft, orbit coupling u→v
+    C: np.ndarray | None = None  # viscous damping (bearing dampers); None when undamped
 
     @property
     def K(self) -> np.ndarray:
@@ -251,6 +252,7 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
             Kc[...] += sigma**2 * (b * wts[:, None]).T @ b
 
     whirl = []
+    damping = None
     for i, shaft in enumerate(system.shafts):
         mA = shaft.mass_per_length / sc.mass_per_length
         rig = {
@@ -319,13 +321,18 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
             u, v = disc.row(i, "u", x_end), disc.row(i, "v", x_end)
             du, dv = disc.rotation_row(i, "u", x_end), disc.rotation_row(i, "v", x_end)
             # principal directions n = (sin a, cos a) ("coupled") and m = (cos a, −sin a) ("uncoupled")
-            for k, kt, cy, cz in (
-                (bearing.stiffness_coupled, bearing.tilt_stiffness_coupled, math.sin(a), math.cos(a)),
-                (bearing.stiffness_uncoupled, bearing.tilt_stiffness_uncoupled, math.cos(a), -math.sin(a)),
+            for k, kt, c, cy, cz in (
+                (bearing.stiffness_coupled, bearing.tilt_stiffness_coupled, bearing.damping_coupled, math.sin(a), math.cos(a)),
+                (bearing.stiffness_uncoupled, bearing.tilt_stiffness_uncoupled, bearing.damping_uncoupled, math.cos(a), -math.sin(a)),
             ):
                 add_k(cat, k / sc.translational_stiffness, cy * u + cz * v)
                 if kt:
                     add_k(cat, kt / sc.rotational_stiffness, cy * du + cz * dv)
+                if c:
+                    # a damper force c·ẇ: dimensionless c / (E1·Isy1/L1³ · T0)
+                    row = cy * u + cz * v
+                    damping = np.zeros((n, n)) if damping is None else damping
+                    damping += c / (sc.translational_stiffness * sc.time) * np.outer(row, row)
 
     for c in system.couplings:
         rows = coupling_rows(disc, c.name)
@@ -354,7 +361,7 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
     if not spinning:
         G[...] = 0.0
         Kc[...] = 0.0
-    return Matrices(disc, formulation, M, K, G, Kc, C, whirl)
+    return Matrices(disc, formulation, M, K, G, Kc, C, whirl, damping)
 
 
 def _timoshenko_segment(disc, seg, shaft, sc, cats, rig, M, G, K, add_k, sigma: float) -> None:

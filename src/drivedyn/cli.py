@@ -314,7 +314,7 @@ def _short(cat: str) -> str:
 def _modes_table(setup: Setup, modes) -> str:
     d = modes.to_dict()["modes"]
     cats = modes.categories
-    spin = modes.drive.spinning and setup.speed_dimensionless > 0
+    spin = modes.drive.first_order and (setup.speed_dimensionless > 0 or modes.drive.damped)
     head = f"{'mode':>4} {'omega':>13} {'f [Hz]':>12}" + (f" {'growth':>10} {'whirl':>8}" if spin else "")
     head += "".join(f" {_short(c):>10}" for c in cats)
     lines = [

@@ -161,6 +161,9 @@ BEARING_KEYS: dict[str, Key] = {
     "tilt_stiffness_coupled": _q("N*m/rad", ">= 0"),
     "tilt_stiffness_uncoupled": _q("N*m/rad", ">= 0"),
     "angle_deg": _q("deg", "range", -180.0, 180.0),
+    "damping": _q("N*s/m", ">= 0"),
+    "damping_coupled": _q("N*s/m", ">= 0"),
+    "damping_uncoupled": _q("N*s/m", ">= 0"),
 }
 
 CIRCULAR = ("diameter", "youngs_modulus", "shear_modulus", "density")
@@ -233,7 +236,7 @@ PRESET_TOP = {**COMMON_TOP, "preset": Key("choice", choices=tuple(PRESETS)), "se
 
 # SI unit shown after a bare number in messages
 _SHOW_UNIT = {"m": "m", "Pa": "Pa", "kg/m^3": "kg/m^3", "kg/m": "kg/m", "N*m^2": "N m^2", "kg*m": "kg m", "kg": "kg",
-              "kg*m^2": "kg m^2", "N/m": "N/m", "N*m/rad": "N m/rad", "deg": "deg", "rad/s": "rad/s"}  # fmt: skip
+              "kg*m^2": "kg m^2", "N/m": "N/m", "N*m/rad": "N m/rad", "deg": "deg", "rad/s": "rad/s", "N*s/m": "N s/m"}  # fmt: skip
 
 
 def _shown(value: Any, unit: str = "") -> str:
@@ -621,8 +624,14 @@ def _bearing(rd: _Reader, raw: Any, where: str) -> Bearing | None:
     kc, ku = v("stiffness_coupled", k), v("stiffness_uncoupled", k)
     if kc is None or ku is None:
         raise rd.missing(f"{where}.stiffness", "a flexible bearing needs stiffness (both planes) or stiffness_coupled and _uncoupled")
+    c = v("damping", 0.0)
     return _build(
-        rd, lambda: Bearing("flexible", ku, kc, v("tilt_stiffness_uncoupled", kt), v("tilt_stiffness_coupled", kt), v("angle_deg", 0.0)), {}
+        rd,
+        lambda: Bearing(
+            "flexible", ku, kc, v("tilt_stiffness_uncoupled", kt), v("tilt_stiffness_coupled", kt), v("angle_deg", 0.0),
+            v("damping_uncoupled", c), v("damping_coupled", c),
+        ),  # fmt: skip
+        {},
     )
 
 

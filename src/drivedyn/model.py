@@ -26,7 +26,8 @@ class Bearing:
 
     ``rigid``: bending clamped (w = w' = 0), the dissertation's bearings.
     ``flexible``: linear springs on the end deflection in each plane (N/m) and, optionally, on
-    the end slope (N m/rad) — the bearing flexibility of the dissertation's §5.2.1.  With
+    the end slope (N m/rad) and viscous dampers beside the translational springs (N s/m) — the
+    bearing flexibility of the dissertation's §5.2.1.  With
     ``angle_deg`` the "coupled" springs act along n = (sin a, cos a) in the y–z plane and the
     "uncoupled" ones along (cos a, −sin a), e.g. a tensioner arm stiff along the arm only.
     """
@@ -37,6 +38,8 @@ class Bearing:
     tilt_stiffness_uncoupled: float = 0.0  # N m/rad, on u'
     tilt_stiffness_coupled: float = 0.0  # N m/rad, on v'
     angle_deg: float = 0.0  # principal axes turned from (y, z) by this angle (from z towards y)
+    damping_uncoupled: float = 0.0  # N s/m, viscous damper beside the "uncoupled" spring
+    damping_coupled: float = 0.0  # N s/m, viscous damper beside the "coupled" spring
 
     def __post_init__(self) -> None:
         if self.kind not in ("rigid", "flexible"):
@@ -47,15 +50,22 @@ class Bearing:
             require_nonnegative("bearing.tilt_stiffness_uncoupled", self.tilt_stiffness_uncoupled)
             require_nonnegative("bearing.tilt_stiffness_coupled", self.tilt_stiffness_coupled)
         require_range("bearing.angle_deg", self.angle_deg, -180.0, 180.0)
+        for attr in ("damping_uncoupled", "damping_coupled"):
+            if require_nonnegative(f"bearing.{attr}", getattr(self, attr)) and self.kind != "flexible":
+                raise InputError(f"bearing.{attr}", getattr(self, attr), "0 for a rigid bearing (dampers sit on flexible ones)")
 
     @property
     def clamps(self) -> bool:
         return self.kind == "rigid"
 
     @classmethod
-    def flexible(cls, stiffness: float, tilt_stiffness: float = 0.0) -> Bearing:
-        """Isotropic flexible bearing (the same springs in both planes)."""
-        return cls("flexible", stiffness, stiffness, tilt_stiffness, tilt_stiffness)
+    def flexible(cls, stiffness: float, tilt_stiffness: float = 0.0, damping: float = 0.0) -> Bearing:
+        """Isotropic flexible bearing (the same springs, and dampers, in both planes)."""
+        return cls("flexible", stiffness, stiffness, tilt_stiffness, tilt_stiffness, 0.0, damping, damping)
+
+    @property
+    def damped(self) -> bool:
+        return bool(self.damping_uncoupled or self.damping_coupled)
 
 
 @dataclass(frozen=True)

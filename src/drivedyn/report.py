@@ -79,6 +79,8 @@ FIELD_UNITS: dict[str, str | None] = {
     "tilt_stiffness_uncoupled": "N·m/rad",
     "tilt_stiffness_coupled": "N·m/rad",
     "angle_deg": "deg",
+    "damping_uncoupled": "N·s/m",
+    "damping_coupled": "N·s/m",
 }
 
 #: the dimensionless groups of eq. 2.1 (and their extensions) in words
@@ -345,7 +347,7 @@ def _modes_section(setup: Setup, modes, shapes: int) -> str:
 
     fr = modes.energy_fractions()
     cats = list(fr)
-    spin = modes.drive.spinning and modes.speed_dimensionless > 0
+    spin = modes.drive.first_order and (modes.speed_dimensionless > 0 or modes.drive.damped)
     wide = len(cats) <= 8
     head = ["mode", "ω (dimensionless)", "f (Hz)"] + (["growth rate", "whirl"] if spin else [])
     head += [f"{c} (%)" for c in cats] if wide else ["dominant strain energy"]
@@ -549,7 +551,10 @@ def write_report(
     conv_html, worst = _convergence(setup, modes, count)
     modes_html = _modes_section(setup, modes, shapes)
     ncamp = campbell_count or min(count, 10)
-    camp_html, crit, unstable = _campbell_section(setup, drive, modes, ncamp, campbell_speeds, teeth)
+    if drive.damped:  # Campbell diagrams are built on undamped solutions
+        camp_html, crit, unstable = "<h2>Campbell diagram</h2><p>Not drawn: the drive has bearing dampers.</p>", [], []
+    else:
+        camp_html, crit, unstable = _campbell_section(setup, drive, modes, ncamp, campbell_speeds, teeth)
     resp_html, what = _response_section(setup, drive, modes, damping)
 
     el = ~np.asarray(modes.rigid)

@@ -124,10 +124,11 @@ def gyroscopic_eig(M: np.ndarray, G: np.ndarray, K: np.ndarray) -> tuple[np.ndar
     eigenvectors V (…, 2m, 2m) and left eigenvectors W with W V = I, so that the modal expansion
     x = Σ v_k (w_k·x) needs no further normalisation.
 
-    With K positive definite (every non-spinning or inertial-frame drive after rigid-body
-    deflation) the system is stable and the problem is Hermitian: with A = C Cᵀ,
+    With G skew and K positive definite (every undamped non-spinning or inertial-frame drive after
+    rigid-body deflation) the system is stable and the problem is Hermitian: with A = C Cᵀ,
     i·C⁻¹BC⁻ᵀ has real eigenvalues ω (λ = iω) and orthonormal eigenvectors, i.e. ⟨Aφ̄, φ⟩ = 1.
-    Otherwise (the rotating-frame model beyond a critical speed) a general eigen-solution of
+    Otherwise (the rotating-frame model beyond a critical speed, or G with a damping part) a
+    general eigen-solution of
     ẋ = −A⁻¹B x is used and W = V⁻¹ (valid for flutter modes too).
     """
     m = M.shape[-1]
@@ -137,10 +138,13 @@ def gyroscopic_eig(M: np.ndarray, G: np.ndarray, K: np.ndarray) -> tuple[np.ndar
     B[..., :m, m:] = -K
     B[..., m:, :m] = K
     B[..., m:, m:] = G
-    try:
-        LK = np.linalg.cholesky(K)
-    except np.linalg.LinAlgError:
-        LK = None
+    LK = None
+    # the Hermitian form needs G skew (gyroscopic); a damping part (dampers) makes it general
+    if np.allclose(G, -np.swapaxes(G, -1, -2), rtol=0.0, atol=1e-13 * max(float(np.abs(G).max(initial=0.0)), 1e-300)):
+        try:
+            LK = np.linalg.cholesky(K)
+        except np.linalg.LinAlgError:
+            LK = None
     if LK is not None:
         LM = np.linalg.cholesky(M)
         Ci = np.zeros_like(B)

@@ -477,6 +477,7 @@ class ParametricModel:
                 raise InputError("--param", n, "a parameter that enters the matrices linearly (rebuild it with solve_points)")
         self.nominal = np.array([spec.nominal(n) for n in self.names])
         self.drive = spec.drive()
+        self.drive.require_undamped("a batched study")
         d = self.drive
         self.scales = d.scales
         self.categories = list(d.mats.K_parts)

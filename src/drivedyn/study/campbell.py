@@ -484,6 +484,7 @@ def campbell(
     exact:
         Solve the full first-order problem at every speed (no Ritz projection).
     """
+    drive.require_undamped("a Campbell diagram")
     if not isinstance(drive, Drive):
         raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")
     s = _check_speeds(speeds)

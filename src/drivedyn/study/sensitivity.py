@@ -167,6 +167,7 @@ def frequency_sensitivities(
     if not params:
         raise InputError("parameters", [], "at least one parameter name")
     drive = spec.drive()
+    drive.require_undamped("sensitivities")
     r = drive.red.rigid_count
     wanted = np.arange(1, count + 1) if modes is None else np.asarray(list(modes), dtype=int)
     if wanted.size == 0 or wanted.min() < 1:
