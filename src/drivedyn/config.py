@@ -625,14 +625,9 @@ def _bearing(rd: _Reader, raw: Any, where: str) -> Bearing | None:
     if kc is None or ku is None:
         raise rd.missing(f"{where}.stiffness", "a flexible bearing needs stiffness (both planes) or stiffness_coupled and _uncoupled")
     c = v("damping", 0.0)
-    return _build(
-        rd,
-        lambda: Bearing(
-            "flexible", ku, kc, v("tilt_stiffness_uncoupled", kt), v("tilt_stiffness_coupled", kt), v("angle_deg", 0.0),
-            v("damping_uncoupled", c), v("damping_coupled", c),
-        ),  # fmt: skip
-        {},
-    )
+    tilt = (v("tilt_stiffness_uncoupled", kt), v("tilt_stiffness_coupled", kt))
+    damping = (v("damping_uncoupled", c), v("damping_coupled", c))
+    return _build(rd, lambda: Bearing("flexible", ku, kc, *tilt, v("angle_deg", 0.0), *damping), {})
 
 
 def _disk(rd: _Reader, t: dict, p: str, name: str, shafts: list[Shaft]) -> Disk:
