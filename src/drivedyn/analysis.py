@@ -9,7 +9,7 @@ from typing import Literal
 
 import numpy as np
 
-from .assemble import PLANES, BasisSizes, Discretization, Matrices, assemble, coupling_categories, coupling_rows
+from .assemble import BasisSizes, Discretization, Matrices, assemble, coupling_categories, coupling_rows
 from .errors import InputError, require_finite
 from .model import Bearing, BeltSpan, DriveSystem, GearMesh
 from .scales import Scales
@@ -727,6 +727,3 @@ class Drive:
         out = np.array(out).T
         return {k: out[j] for j, k in enumerate(rows)}
 
-
-def plane_name(fld: str) -> str:
-    return PLANES[fld]

@@ -316,8 +316,7 @@ class DriveSystem:
                     p, d.position, f"such that the disk fits on shaft {shaft.name!r}: position + thickness < {shaft.length:g} m"
                 )
             edge = d.position + d.thickness
-        if shaft.right_bearing is None and not (disks and math.isclose(disks[-1].position, shaft.length)):
-            pass  # a free end without a tip disk is allowed (plain cantilever)
+        # a free end without a tip disk is allowed (a plain cantilever)
 
     # -- look-ups -----------------------------------------------------------------------------
     def shaft(self, name: str) -> Shaft:
