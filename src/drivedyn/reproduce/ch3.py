@@ -12,6 +12,7 @@ keeps 20°) and the speed of the response figures 3.12–3.13 (searched for, see
 
 from __future__ import annotations
 
+import contextlib
 import math
 import sys
 import time
@@ -67,6 +68,16 @@ class Claim:
 
 
 _SCALE = [1.0]  # figure-size factor: quick runs (smoke tests) draw at half size, which halves their time
+
+
+@contextlib.contextmanager
+def figure_scale(quick: bool):
+    """Draw at half size inside a quick run (Chapters 3 and 4 share the factor); restore after."""
+    _SCALE[0] = 0.5 if quick else 1.0
+    try:
+        yield
+    finally:
+        _SCALE[0] = 1.0
 
 
 def _figure(nrows: int, ncols: int, *, width: float, height: float, **kw):
@@ -340,11 +351,8 @@ def run(out_dir, quick: bool = False, progress: bool = False) -> list[str]:
 
     ``quick``: coarse grids and half-size figures, for smoke tests (about 10 s).
     """
-    _SCALE[0] = 0.5 if quick else 1.0
-    try:
+    with figure_scale(quick):
         return _run(out_dir, quick, progress)
-    finally:
-        _SCALE[0] = 1.0
 
 
 def _run(out_dir, quick: bool, progress: bool) -> list[str]:

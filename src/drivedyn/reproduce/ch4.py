@@ -21,7 +21,7 @@ from ..plot.style import save
 from ..presets import PRESETS
 from ..scales import dimensionless_groups
 from ..study.campbell import CampbellResult, campbell
-from .ch3 import _SCALE, FORMS, TITLE, Claim, _bending, _fig_response, _figure, _pct
+from .ch3 import FORMS, TITLE, Claim, _bending, _fig_response, _figure, _pct, figure_scale
 
 __all__ = ["FIGURES", "FORCE_N", "run"]
 
@@ -114,11 +114,8 @@ def run(out_dir, quick: bool = False, progress: bool = False) -> list[str]:
 
     ``quick``: coarse grids and half-size figures, for smoke tests (a few seconds).
     """
-    _SCALE[0] = 0.5 if quick else 1.0
-    try:
+    with figure_scale(quick):
         return _run(out_dir, quick, progress)
-    finally:
-        _SCALE[0] = 1.0
 
 
 def _run(out_dir, quick: bool, progress: bool) -> list[str]:
