@@ -32,11 +32,11 @@ __all__ = ["LAZY_COMMANDS", "Setup", "echo_json", "main", "parse_range", "parse_
 #: command name -> "module:attribute" of a click command, imported on first use
 LAZY_COMMANDS: dict[str, str] = {
     "sweep": "drivedyn.study.sweep:sweep_command",
-    "campbell": "drivedyn.study.campbell:campbell_command",
+    "campbell": "drivedyn.study.campbell:make_command",
     "reproduce": "drivedyn.reproduce:reproduce_command",
     "report": "drivedyn.report:report_command",
     "study": "drivedyn.study.backends:study_command",
-    "runup": "drivedyn.study.runup:runup_command",
+    "runup": "drivedyn.study.runup:make_command",
 }
 
 ALIASES = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}
@@ -74,15 +74,18 @@ class DrivedynGroup(click.Group):
         return super().resolve_command(ctx, args)
 
     @staticmethod
+    @functools.cache
     def _lazy(name: str) -> click.Command | None:
         target = LAZY_COMMANDS.get(name)
         if target is None:
             return None
         module, _, attr = target.partition(":")
         try:
-            return getattr(importlib.import_module(module), attr)
+            obj = getattr(importlib.import_module(module), attr)
         except (ImportError, AttributeError):
             return None  # that module is not written yet
+        # a module may name a factory instead, so that importing the library builds no CLI
+        return obj if isinstance(obj, click.Command) else obj()
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):  # type: ignore[override]
         debug = os.environ.get("DRIVEDYN_DEBUG") == "1"

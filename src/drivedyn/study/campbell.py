@@ -816,7 +816,7 @@ def _table(label: str, res: CampbellResult, in_rpm: bool) -> str:
     return "\n".join(lines)
 
 
-def _make_command():
+def make_command():
     import sys
     from pathlib import Path
 
@@ -871,12 +871,3 @@ def _make_command():
                 click.echo(f"figure written to {plot}")
 
     return campbell_command
-
-
-def __getattr__(name: str):
-    # the click command is built on first use, so that importing the library does not import the CLI
-    if name == "campbell_command":
-        cmd = _make_command()
-        globals()[name] = cmd
-        return cmd
-    raise AttributeError(name)

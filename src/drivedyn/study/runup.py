@@ -140,7 +140,7 @@ def runup(
     return Runup(sp, od, amp, units, rpm_per_unit, 1.0 / sc.time / (2 * np.pi), float(damping), {"system": drive.system.name, "formulation": drive.formulation})
 
 
-def _make_command():
+def make_command():
     import click
 
     from ..analysis import STE, ShaftForce, ShaftTorque
@@ -195,12 +195,3 @@ def _make_command():
                 click.echo(f"figure written to {plot}")
 
     return runup_command
-
-
-def __getattr__(name: str):
-    # the click command is built on first use, so that importing the library does not import the CLI
-    if name == "runup_command":
-        cmd = _make_command()
-        globals()[name] = cmd
-        return cmd
-    raise AttributeError(name)
