@@ -13,7 +13,7 @@ from .assemble import BasisSizes, Discretization, Matrices, assemble, coupling_c
 from .errors import InputError, require_finite
 from .model import Bearing, BeltSpan, DriveSystem, GearMesh
 from .scales import Scales
-from .solve import Reduction, gyroscopic_eig, reduce, split_pairs, symmetric_modes
+from .solve import Reduction, gyroscopic_eig, reduce, reduced_stiffness, split_pairs, strain_energies, symmetric_modes
 from .whirl import orbit_momenta, whirl_labels
 
 __all__ = ["FORMULATIONS", "STE", "Drive", "Modes", "Response", "ShaftForce", "ShaftTorque"]
@@ -441,7 +441,7 @@ class Drive:
         self.spinning = bool(np.any(self.mats.G) or np.any(self.mats.Kc))
         self._gyro_cache: tuple | None = None
         self.M = T.T @ self.mats.M @ T
-        self.K = T.T @ self.mats.K @ T
+        self.K = reduced_stiffness(self.mats, self.red)
         zero = np.zeros_like(self.M)
         self.G = T.T @ self.mats.G @ T if self.spinning else zero
         self.Kc = T.T @ self.mats.Kc @ T if self.spinning else zero
@@ -484,7 +484,7 @@ class Drive:
         rigid = np.arange(lam.size) < r
         # strain energy per category (rigid-body modes carry none)
         elastic = shapes[:, min(r, count):]
-        energies = {c: np.concatenate([np.zeros(min(r, count)), self._strain_energy(k, elastic)]) for c, k in self.mats.K_parts.items()}
+        energies = {c: np.concatenate([np.zeros(min(r, count)), e]) for c, e in strain_energies(self.mats, self.red, elastic).items()}
         # whirl direction is a fixed-frame notion: labelled in the inertial formulation only
         labelled = self.spinning and self.formulation == "inertial" and speed > 0
         whirl = self._whirl_labels(shapes, lam) if labelled else [None] * lam.size

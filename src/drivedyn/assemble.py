@@ -206,6 +206,8 @@ class Matrices:
     constraints: np.ndarray
     whirl: list[np.ndarray] = field(default_factory=list)  # per shaft, orbit coupling u→v
     C: np.ndarray | None = None  # viscous damping (bearing dampers); None when undamped
+    # springs (bearings, couplings) as factors F with K_parts[c] = Fᵀ F: rows √k·c of ½·k·(c·q)²
+    factors: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def K(self) -> np.ndarray:
@@ -230,6 +232,7 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
     G = np.zeros((n, n))
     Kc = np.zeros((n, n))
     K: dict[str, np.ndarray] = {}
+    factors: dict[str, list[np.ndarray]] = {}
     ratios = system.speed_ratios()
     spinning = formulation != "static"
 
@@ -238,6 +241,7 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
         wts = np.broadcast_to(np.asarray(weight, dtype=float), rows.shape[:1])
         K.setdefault(cat, np.zeros((n, n)))
         K[cat] += (rows * wts[:, None]).T @ rows
+        factors.setdefault(cat, []).append(np.sqrt(np.maximum(wts, 0.0))[:, None] * rows)
 
     def add_kinetic(weight, a, b=None, sigma: float = 0.0) -> None:
         """½·w·(a·q̇ + Ω·σ·b·q)² summed over rows."""
@@ -361,7 +365,8 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
     if not spinning:
         G[...] = 0.0
         Kc[...] = 0.0
-    return Matrices(disc, formulation, M, K, G, Kc, C, whirl, damping)
+    springs = {c: np.vstack(f) for c, f in factors.items() if not c.startswith(("bending", "torsion"))}
+    return Matrices(disc, formulation, M, K, G, Kc, C, whirl, damping, springs)
 
 
 def _timoshenko_segment(disc, seg, shaft, sc, cats, rig, M, G, K, add_k, sigma: float) -> None:

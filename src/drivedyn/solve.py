@@ -8,14 +8,14 @@ and projected out (M-orthogonal complement Z), so it never shows up as a tiny ne
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg as sla
 
 from .assemble import Matrices
 
-__all__ = ["Reduction", "gyroscopic_eig", "reduce", "split_pairs", "symmetric_modes"]
+__all__ = ["Reduction", "gyroscopic_eig", "reduce", "reduced_parts", "reduced_stiffness", "split_pairs", "stiff_springs", "strain_energies", "symmetric_modes"]
 
 
 @dataclass
@@ -25,6 +25,9 @@ class Reduction:
     D: np.ndarray  # null space of the constraints (full → constrained)
     rigid: np.ndarray  # rigid-body modes in full coordinates, mass-normalised (n × r)
     T: np.ndarray  # full coordinates of the deflated elastic subspace (n × m)
+    # factors F (K_c = Fᵀ F) of the springs far stiffer than the shafts, by energy category; the
+    # last columns of T span their directions (see stiff_springs)
+    stiff: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def rigid_count(self) -> int:
@@ -71,7 +74,10 @@ def reduce(mats: Matrices, K: np.ndarray | None = None) -> Reduction:
     # (torsion strain of a constant twist is exactly zero), so a combination is rigid when its
     # energy is round-off relative to the couplings' own scale; when nothing couples the
     # rotations at all (kc is round-off relative to K), every shaft rotation is rigid.
-    k_scale = np.abs(K).max() * max(float(np.max(np.sum(cand**2, axis=0))), 1.0)
+    # (the scale is that of the coordinates the rotations move: a stiff bearing spring, which
+    # acts on bending coordinates only, must not make the couplings look like round-off)
+    on = np.flatnonzero(np.any(cand != 0, axis=1))
+    k_scale = np.abs(K[np.ix_(on, on)]).max(initial=0.0) * max(float(np.max(np.sum(cand**2, axis=0))), 1.0)
     w_max = max(float(w.max()), 0.0)
     null = v if w_max <= 1e-13 * k_scale else v[:, w <= 1e-9 * w_max]
     rigid = cand @ null
@@ -85,7 +91,94 @@ def reduce(mats: Matrices, K: np.ndarray | None = None) -> Reduction:
         T = D @ Z
     else:
         T = D
-    return Reduction(D, rigid, T)
+    stiff = stiff_springs(mats)
+    if stiff:
+        T = _separate(T, np.vstack(list(stiff.values())))
+    return Reduction(D, rigid, T, stiff)
+
+
+#: a spring category whose stiffness exceeds this multiple of the shafts' is kept apart (see stiff_springs)
+STIFF_RATIO = 1e4
+
+
+def stiff_springs(mats: Matrices) -> dict[str, np.ndarray]:
+    """Factors F (K_c = Fᵀ F) of the spring categories far stiffer than the shafts.
+
+    A spring of stiffness k ≫ the shafts' (a bearing of 1e13 N/m on a steel shaft) added to K as
+    it stands spreads k over every coordinate it touches; the round-off ε·k of that sum then
+    swamps the shafts' own stiffness, and the lowest frequencies come out wrong (even falling as
+    k rises).  Kept as factors, the springs can be added in coordinates where they act on a few
+    directions of their own (:func:`_separate`): there the stiff block and the rest are graded,
+    the Cholesky factorisation resolves both, and the result stays exact for any k, the clamped
+    limit included.  A category is taken only when its assembled factor reproduces it (a part
+    added otherwise, e.g. a cross-coupled bearing, is left as it is).
+    """
+    shaft = max((float(np.abs(A).max()) for c, A in mats.K_parts.items() if c.startswith(("bending", "torsion"))), default=0.0)
+    out = {}
+    for c, F in mats.factors.items():
+        A = mats.K_parts.get(c)
+        if A is None or not np.abs(A).max(initial=0.0) > STIFF_RATIO * shaft:
+            continue
+        if np.abs(F.T @ F - A).max() <= 1e-12 * np.abs(A).max():
+            out[c] = F
+    return out
+
+
+def _separate(T: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """T turned so that its last columns are the singular directions of the spring factors F T.
+
+    In those coordinates the springs' stiffness is diagonal (the squared singular values), each
+    direction graded on its own, so that a soft spring among stiff ones (a mesh beside stiff
+    bearings) is not swamped by them either.
+    """
+    _, s, vt = np.linalg.svd(F @ T, full_matrices=True)
+    rank = int(np.sum(s > 1e-13 * s[0])) if s.size else 0
+    if rank == 0:
+        return T
+    return T @ np.hstack([vt[rank:].T, vt[:rank].T])
+
+
+def reduced_parts(mats: Matrices, red: Reduction, T: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """Tᵀ K_c T per energy category (T: red.T by default), stiff springs from their factors.
+
+    Formed from the assembled matrix, a stiff part carries the round-off ε·k into every entry,
+    which would swamp the energy of the other directions; from its factor F it is (FT)ᵀ(FT).
+    """
+    T = red.T if T is None else T
+    out = {}
+    for c, A in mats.K_parts.items():
+        F = red.stiff.get(c)
+        if F is None:
+            out[c] = T.T @ A @ T
+        else:
+            FT = F @ T
+            out[c] = FT.T @ FT
+    return out
+
+
+def reduced_stiffness(mats: Matrices, red: Reduction) -> np.ndarray:
+    """Tᵀ K T with the stiff springs added from their factors, so that no round-off of theirs reaches the rest."""
+    T = red.T
+    if not red.stiff:
+        return T.T @ mats.K @ T
+    soft = [A for c, A in mats.K_parts.items() if c not in red.stiff]
+    K = T.T @ sum(soft) @ T if soft else np.zeros((T.shape[1],) * 2)
+    for F in red.stiff.values():
+        FT = F @ T
+        K += FT.T @ FT
+    return K
+
+
+def strain_energies(mats: Matrices, red: Reduction, shapes: np.ndarray) -> dict[str, np.ndarray]:
+    """Time-averaged strain energy ½·Re(q̄ᵀ K_c q) per category of full-coordinate shapes (columns)."""
+    out = {}
+    for c, A in mats.K_parts.items():
+        F = red.stiff.get(c)
+        if F is None:
+            out[c] = 0.5 * np.sum((shapes.conj() * (A @ shapes)).real, axis=0)
+        else:
+            out[c] = 0.5 * np.sum(np.abs(F @ shapes) ** 2, axis=0)
+    return out
 
 
 def symmetric_modes(M: np.ndarray, K: np.ndarray, count: int | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -169,19 +262,31 @@ def gyroscopic_eig(M: np.ndarray, G: np.ndarray, K: np.ndarray) -> tuple[np.ndar
     return lam, V, np.linalg.inv(V)
 
 
-def split_pairs(lam: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
+def split_pairs(lam: np.ndarray, rtol: float | None = None) -> np.ndarray:
     """Indices of one representative per ± pair, ordered by frequency |Im λ|.
 
-    For λ = σ ± iω the representative has Im λ > 0; a real pair ±σ (divergence, frequency zero)
-    is represented by +σ; a flutter quadruple ±σ ± iω gives two entries (growth +σ and −σ).
+    The eigenvalues of a real first-order problem of size 2m describe m modes: for λ = σ ± iω
+    the representative has Im λ > 0; a real pair ±σ (divergence, frequency zero) is represented
+    by +σ; a flutter quadruple ±σ ± iω gives two entries (growth +σ and −σ); two real decay
+    rates (an overdamped mode) give the slower one.  The rule is a count, not a cut: the m
+    eigenvalues of largest Im λ are kept (Im λ within round-off of zero counted as zero, ties by
+    the larger real part), so a mode of low frequency beside very high ones (the slow
+    precession of a fast spinning disk) is never dropped, whatever the spread of the spectrum.
+    Round-off is ``rtol`` × max |λ| (default 64·ε, the backward error of the eigen-solvers).
     """
-    scale = max(np.abs(lam).max(), 1.0)
-    tol = rtol * scale
-    im = lam.imag
-    keep = np.flatnonzero((im > tol) | ((np.abs(im) <= tol) & (lam.real > tol)))
-    # a real pair that is (numerically) zero would be a rigid-body mode; they were deflated
-    # order by frequency, growing member of a flutter pair first: frequencies equal to round-off
-    # (the two members of a flutter pair) must compare equal, so sort on a rounded key
-    freq_key = np.round(np.where(np.abs(im[keep]) <= tol, 0.0, im[keep]) / tol)
-    order = np.lexsort((-lam.real[keep], freq_key))
-    return keep[order]
+    lam = np.asarray(lam)
+    m = lam.size // 2
+    scale = max(float(np.abs(lam).max(initial=0.0)), 1e-300)
+    tol = (64 * np.finfo(float).eps if rtol is None else rtol) * scale
+    im = np.where(np.abs(lam.imag) <= tol, 0.0, lam.imag)
+    keep = np.lexsort((-lam.real, -im))[:m]
+    # order by frequency; the two members of a flutter pair (equal frequency up to round-off)
+    # growing first
+    freq = im[keep]
+    order = np.lexsort((-lam.real[keep], freq))
+    out = keep[order]
+    f = freq[order]
+    for i in range(out.size - 1):
+        if abs(f[i + 1] - f[i]) <= 1e-9 * max(abs(f[i]), tol) and lam.real[out[i + 1]] > lam.real[out[i]]:
+            out[i], out[i + 1] = out[i + 1], out[i]
+    return out

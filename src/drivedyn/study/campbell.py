@@ -53,7 +53,7 @@ import scipy.linalg as sla
 
 from ..analysis import Drive, EigenvalueView
 from ..errors import InputError
-from ..solve import gyroscopic_eig, split_pairs, symmetric_modes
+from ..solve import gyroscopic_eig, reduced_parts, split_pairs, symmetric_modes
 from ..whirl import orbit_momenta, whirl_labels
 from .tracking import Veering, _branch_arrays, find_veerings, mac_matrix, track
 
@@ -251,7 +251,7 @@ class _Subspace:
         P = self.P
         self.M, self.G, self.K, self.Kc = (P.T @ A @ P for A in (drive.M, drive.G, drive.K, drive.Kc))
         T = drive.red.T @ P  # full coordinates of the subspace
-        self.K_parts = {c: T.T @ A @ T for c, A in drive.mats.K_parts.items()}
+        self.K_parts = reduced_parts(drive.mats, drive.red, T)  # stiff springs from their factors
         self.whirl = [T.T @ J @ T for J in drive.mats.whirl]
         self.T = T
         self.LMi = sla.solve_triangular(np.linalg.cholesky(self.M), np.eye(self.M.shape[0]), lower=True)
