@@ -110,7 +110,6 @@ def run_study(
     computed.  ``on_chunk(done_points, total_points)`` is called after each chunk is written.
     ``sensitivities`` adds ∂f/∂p (Hz per unit) of the linear parameters at non-spinning points.
     """
-    import tempfile
 
     names = tuple(names)
     values = np.atleast_2d(np.asarray(values, dtype=float))
@@ -123,6 +122,20 @@ def run_study(
     workers = (os.cpu_count() or 1) if workers is None else workers
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise InputError("--workers", workers, "an integer >= 1")
+    lock = store.StudyLock(out) if out is not None else None
+    if lock is not None:
+        lock.acquire()  # held to the end: no second study writes this file meanwhile
+    try:
+        return _run_locked(spec, names, values, out, count, speed, backend, workers, scheduler, chunk, progress, attrs, resume,
+                           on_chunk, sensitivities)  # fmt: skip
+    finally:
+        if lock is not None:
+            lock.release()
+
+
+def _run_locked(spec, names, values, out, count, speed, backend, workers, scheduler, chunk, progress, attrs, resume, on_chunk, sensitivities):
+    import tempfile
+
     N = values.shape[0]
     if chunk is None and out is not None and Path(out).is_file() and resume:
         chunk = store.chunk_of(out)  # resume with the chunking the file was made with
@@ -182,7 +195,7 @@ def run_study(
     def record(result) -> None:
         nonlocal finished
         start, stop, data = result
-        store.write(path, start, stop, data)
+        store.write(path, start, stop, data, fingerprint=fp)
         finished += stop - start - int(done[start:stop].sum())
         bar.update(stop - start - int(done[start:stop].sum()))
         if on_chunk is not None:

@@ -10,21 +10,36 @@ Layout: dims ``point``, ``mode`` (1-based; mode 1 the rigid-body mode) and ``cat
 study parameter is a coordinate on ``point``; attributes record the system, formulation, basis
 sizes, speed, the drivedyn version and a fingerprint of the study (to refuse resuming a
 different one).  :func:`as_grid` turns a grid study into one dimension per parameter.
+
+A study holds :class:`StudyLock` (a lock file ``<study>.lock`` beside it) for as long as it runs,
+so that a second study on the same file, with or without ``--overwrite``, is refused instead of
+writing into it.  The lock is drivedyn's own, independent of HDF5's file locking (which network
+file systems often lack and which ``HDF5_USE_FILE_LOCKING=FALSE`` turns off): the lock file is
+created atomically by a hard link (NFS-safe) or ``O_EXCL`` and records the holder's PID, host
+and start time; a lock whose process is gone (same host, PID not running or reused) is stale and
+taken over.  Each chunk write also checks the file's fingerprint, so a file replaced behind the
+study's back is never written into.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import socket
+import sys
+import time
+import uuid
 from collections.abc import Mapping
+from datetime import UTC, datetime
 from pathlib import Path
+from typing import Self
 
 import numpy as np
 import xarray as xr
 
 from ..errors import InputError
 
-__all__ = ["ENGINE", "as_grid", "completed", "create", "fingerprint_of", "load", "write"]
+__all__ = ["ENGINE", "StudyLock", "as_grid", "completed", "create", "fingerprint_of", "load", "write"]
 
 ENGINE = "h5netcdf"
 FLOAT_VARIABLES = ("frequency_dimensionless", "frequency_hz", "growth_rate_dimensionless")
@@ -81,11 +96,15 @@ def _attr(v):
     return json.dumps(v)
 
 
-def write(path: str | Path, start: int, stop: int, data: Mapping[str, np.ndarray]) -> None:
-    """Write points start..stop-1 (arrays keyed like the variables) and then flag them done."""
+def write(path: str | Path, start: int, stop: int, data: Mapping[str, np.ndarray], fingerprint: str | None = None) -> None:
+    """Write points start..stop-1 (arrays keyed like the variables) and then flag them done.
+
+    With ``fingerprint``, refuse to write into a file that no longer holds that study."""
     import h5netcdf
 
     with h5netcdf.File(path, "r+") as f:
+        if fingerprint is not None and f.attrs.get("fingerprint") != fingerprint:
+            raise InputError("--out", str(path), "the file this study is writing (another process replaced it while the study ran)")
         for name, arr in data.items():
             f.variables[name][start:stop, ...] = arr
         f.flush()
@@ -134,3 +153,150 @@ def as_grid(ds: xr.Dataset) -> xr.Dataset:
     combination was not part of the study)."""
     names = json.loads(ds.attrs["parameters"])
     return ds.drop_vars("point").set_index(point=names).unstack("point")
+
+
+# ------------------------------------------------------------------------------------------------
+# the study lock
+# ------------------------------------------------------------------------------------------------
+def lock_path(path: str | Path) -> Path:
+    return Path(str(path) + ".lock")
+
+
+def _process_start(pid: int) -> str | None:
+    """The kernel's start time of process ``pid`` (clock ticks since boot; None where unknown):
+    tells a running holder from a new process that got the same PID."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    return stat.rpartition(")")[2].split()[19]  # field 22; the name before ")" may hold spaces
+
+
+def _alive(holder: Mapping) -> bool | None:
+    """Whether the lock's holder still runs: None when it cannot be told (another host)."""
+    if holder.get("host") != socket.gethostname():
+        return None
+    pid = int(holder.get("pid", -1))
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        pass  # it exists, owned by someone else
+    started, now = holder.get("process_start"), _process_start(pid)
+    return not (started and now and started != now)
+
+
+def _read_holder(lock: Path) -> dict | None:
+    try:
+        h = json.loads(lock.read_text())
+        return h if isinstance(h, dict) else {}
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError):
+        return {}  # unreadable: its holder is unknown
+
+
+def _describe(holder: Mapping) -> str:
+    if not holder:
+        return "an unknown process"
+    return f"PID {holder.get('pid')} on host {holder.get('host')} since {holder.get('started')}"
+
+
+class StudyLock:
+    """Exclusive right to write one study file, held from start to end of a study.
+
+    ``with StudyLock(path): ...``; a held lock raises :class:`~drivedyn.errors.InputError`
+    naming its holder."""
+
+    def __init__(self, path: str | Path, field: str = "--out"):
+        self.path = Path(path)
+        self.lock = lock_path(path)
+        self.field = field
+        self.token = uuid.uuid4().hex
+        self.held = False
+
+    def _create(self) -> bool:
+        """Create the lock file atomically with its full content; False if it exists."""
+        me = {
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+            "started": datetime.now(UTC).strftime("%Y-%m-%d %H:%M:%S UTC"),
+            "process_start": _process_start(os.getpid()),
+            "token": self.token,
+            "command": " ".join(sys.argv),
+        }
+        text = json.dumps(me)
+        tmp = self.lock.with_name(f"{self.lock.name}.{self.token}")
+        tmp.write_text(text)
+        try:
+            os.link(tmp, self.lock)  # atomic, fails if the lock exists; safe on NFS
+            return True
+        except FileExistsError:
+            return False
+        except OSError:  # a file system without hard links
+            try:
+                fd = os.open(self.lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            except FileExistsError:
+                return False
+            with os.fdopen(fd, "w") as f:
+                f.write(text)
+            return True
+        finally:
+            tmp.unlink(missing_ok=True)
+
+    def _break(self, stale: Mapping) -> None:
+        """Remove a stale lock, unless someone else replaced it meanwhile (under a breaker lock,
+        so that two processes that both found it stale cannot remove each other's fresh lock)."""
+        breaker = self.lock.with_name(self.lock.name + ".break")
+        try:
+            fd = os.open(breaker, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileExistsError:
+            try:  # a breaker left by a process killed within these few lines
+                if time.time() - breaker.stat().st_mtime > 10:
+                    breaker.unlink(missing_ok=True)
+            except FileNotFoundError:
+                pass
+            time.sleep(0.05)
+            return
+        os.close(fd)
+        try:
+            now = _read_holder(self.lock)
+            if now is not None and now.get("token") == stale.get("token"):
+                self.lock.unlink(missing_ok=True)
+                print(f"drivedyn: note: took over the stale lock {self.lock} of {_describe(stale)} (no longer running)", file=sys.stderr)
+        finally:
+            breaker.unlink(missing_ok=True)
+
+    def acquire(self) -> Self:
+        self.lock.parent.mkdir(parents=True, exist_ok=True)
+        for _ in range(100):
+            if self._create():
+                self.held = True
+                return self
+            holder = _read_holder(self.lock)
+            if holder is None:
+                continue  # released meanwhile
+            if holder and _alive(holder) is False:
+                self._break(holder)
+                continue
+            how = "wait for it to finish or stop it" if holder else f"remove {self.lock.name} if no study runs"
+            if holder and _alive(holder) is None:
+                how = f"remove {self.lock.name} only if that process is gone"
+            raise InputError(self.field, str(self.path), f"a study file no other study is writing (held by {_describe(holder)}; {how})")
+        raise InputError(self.field, str(self.path), f"a study file whose lock {self.lock} can be taken")
+
+    def release(self) -> None:
+        if self.held:
+            h = _read_holder(self.lock)
+            if h is not None and h.get("token") == self.token:
+                self.lock.unlink(missing_ok=True)
+            self.held = False
+
+    def __enter__(self) -> Self:
+        return self.acquire()
+
+    def __exit__(self, *exc) -> None:
+        self.release()

@@ -1,0 +1,209 @@
+"""Fault injection for studies, with real processes: concurrency, interrupts, kills, damaged files.
+
+Each test drives the installed CLI (``python -m drivedyn``-equivalent through a harness script)
+in subprocesses and synchronises on files the processes write, never on sleeps.  The harness
+pauses a study after a chosen chunk until the test releases it, so "a second study starts while
+the first one writes" happens every time, not by chance of timing.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from drivedyn import BasisSizes
+from drivedyn.study import store
+from drivedyn.study.batch import SystemSpec, solve_points
+
+SPEC = SystemSpec.of("spur-ch2", basis=BasisSizes(7, 5))
+COMMON = ["--bending", "7", "--torsion", "5", "--count", "8", "--chunk", "2", "--quiet"]
+
+# A study run through the CLI in this process, paused after chunk PAUSE_AFTER is written: it
+# creates <out>.paused and waits for <out>.go (the test's signal to go on).
+HARNESS = textwrap.dedent(
+    """
+    import os, sys, time
+    from pathlib import Path
+    from drivedyn.study import store
+    from drivedyn import cli
+
+    pause_after = int(os.environ.get("PAUSE_AFTER", "1"))
+    out = Path(os.environ["STUDY_OUT"])
+    written = [0]
+    _write = store.write
+
+    def write(*args, **kw):
+        _write(*args, **kw)
+        written[0] += 1
+        if written[0] == pause_after:
+            Path(str(out) + ".paused").write_text(str(os.getpid()))
+            go = Path(str(out) + ".go")
+            t0 = time.monotonic()
+            while not go.exists() and time.monotonic() - t0 < 60:
+                time.sleep(0.01)
+
+    store.write = write
+    cli.main(sys.argv[1:])
+    """
+)
+
+
+def _env(locking: bool = True, **extra) -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).parents[1] / "src"), env.get("PYTHONPATH", "")])
+    env["HDF5_USE_FILE_LOCKING"] = "TRUE" if locking else "FALSE"
+    env.update(extra)
+    return env
+
+
+def _wait_for(path: Path, proc: subprocess.Popen | None = None, timeout: float = 60.0) -> None:
+    t0 = time.monotonic()
+    while not path.exists():
+        if proc is not None and proc.poll() is not None:
+            raise AssertionError(f"process ended (rc {proc.returncode}) before {path.name} appeared: {proc.stderr.read() if proc.stderr else ''}")
+        if time.monotonic() - t0 > timeout:
+            raise AssertionError(f"{path} did not appear in {timeout} s")
+        time.sleep(0.01)
+
+
+def _paused_study(tmp_path: Path, out: Path, args: list[str], locking: bool = True, pause_after: int = 1) -> subprocess.Popen:
+    script = tmp_path / "harness.py"
+    script.write_text(HARNESS)
+    env = _env(locking, STUDY_OUT=str(out), PAUSE_AFTER=str(pause_after))
+    return subprocess.Popen([sys.executable, str(script), *args], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _cli(args: list[str], locking: bool = True, timeout: float = 60) -> subprocess.CompletedProcess:
+    code = "import sys; from drivedyn import cli; cli.main(sys.argv[1:])"
+    return subprocess.run([sys.executable, "-c", code, *args], env=_env(locking), capture_output=True, check=False, text=True, timeout=timeout)
+
+
+def _assert_consistent(path: Path) -> int:
+    """Every completed point of the file holds the modes of the km stored at that point."""
+    ds = store.load(path)
+    done = ds["completed"].values.astype(bool)
+    km = ds["km"].values[done]
+    ref = solve_points(SPEC, ("km",), km[:, None], count=ds.sizes["mode"])
+    np.testing.assert_allclose(ds["frequency_hz"].values[done], ref.frequencies_hz, rtol=1e-9)
+    return int(done.sum())
+
+
+@pytest.mark.parametrize(("overwrite", "locking"), [(True, False), (True, True), (False, False)],
+                         ids=["overwrite-no-hdf5-locking", "overwrite-hdf5-locking", "resume-no-hdf5-locking"])  # fmt: skip
+def test_second_study_on_a_running_one_is_refused(tmp_path, locking, overwrite):
+    """The issue's mixed-data case: a second study (--overwrite) on a file a first one writes."""
+    out = tmp_path / "S.nc"
+    first = _paused_study(tmp_path, out, ["study", "spur", "--param", "km", "--values", "20:80:8", *COMMON,
+                                          "--backend", "serial", "--out", str(out)], locking)  # fmt: skip
+    try:
+        _wait_for(Path(str(out) + ".paused"), first)
+        second = _cli(["study", "spur", "--param", "km", "--values", "30:90:8", *COMMON, "--backend", "serial",
+                       "--out", str(out), *(["--overwrite"] if overwrite else [])], locking)  # fmt: skip
+    finally:
+        Path(str(out) + ".go").write_text("")
+        _, err1 = first.communicate(timeout=60)
+    assert first.returncode == 0, err1
+    assert _assert_consistent(out) == 8  # before the study lock: B's km under A's frequencies
+    assert second.returncode == 2, second.stderr
+    lines = second.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in second.stderr, second.stderr
+    assert f"PID {first.pid}" in lines[0] and os.uname().nodename in lines[0]
+    assert "--overwrite" not in lines[0]  # never advise destroying a running study
+    ds = store.load(out)
+    np.testing.assert_allclose(ds["km"].values, np.linspace(20, 80, 8))
+    assert not Path(str(out) + ".lock").exists()
+
+
+def _dead_pid() -> int:
+    p = subprocess.Popen([sys.executable, "-c", "pass"])
+    p.wait()
+    return p.pid
+
+
+def _write_lock(out: Path, **holder) -> None:
+    import json
+
+    Path(str(out) + ".lock").write_text(json.dumps({"host": os.uname().nodename, "started": "2026-01-01 00:00:00 UTC", **holder}))
+
+
+def _small_study(out: Path):
+    from drivedyn.study.backends import run_study
+
+    return run_study(SPEC, ("km",), np.array([[30.0], [60.0]]), out, count=6, backend="serial", progress=False)
+
+
+@pytest.mark.parametrize("holder", ["dead-pid", "reused-pid"])
+def test_stale_lock_is_taken_over(tmp_path, holder, capfd):
+    out = tmp_path / "S.nc"
+    if holder == "dead-pid":
+        _write_lock(out, pid=_dead_pid(), token="x")
+    else:  # a running process (this one) that is not the one that took the lock: other start time
+        _write_lock(out, pid=os.getpid(), process_start="1", token="x")
+    ds = _small_study(out)
+    assert ds["completed"].values.all()
+    assert "stale lock" in capfd.readouterr().err
+    assert not Path(str(out) + ".lock").exists()
+
+
+def test_lock_of_another_host_or_a_live_process_is_refused(tmp_path):
+    from drivedyn import InputError
+
+    out = tmp_path / "S.nc"
+    _write_lock(out, pid=12345, host="elsewhere", token="x")
+    with pytest.raises(InputError, match=r"PID 12345 on host elsewhere .*remove S\.nc\.lock only if that process is gone"):
+        _small_study(out)
+    _write_lock(out, pid=os.getppid(), token="x")  # alive, on this host
+    with pytest.raises(InputError, match=f"PID {os.getppid()} on host {os.uname().nodename}"):
+        _small_study(out)
+    assert not out.exists() and Path(str(out) + ".lock").exists()  # refused before touching anything
+
+
+RACE = textwrap.dedent(
+    """
+    import sys, time
+    from pathlib import Path
+    from drivedyn import InputError
+    from drivedyn.study.store import StudyLock
+
+    out = Path(sys.argv[1])
+    while not Path(str(out) + ".start").exists():  # all contenders released at once
+        time.sleep(0.001)
+    try:
+        lock = StudyLock(out).acquire()
+    except InputError:
+        sys.exit(2)
+    Path(str(out) + f".winner{sys.argv[2]}").write_text("")
+    t0 = time.monotonic()
+    while not Path(str(out) + ".go").exists() and time.monotonic() - t0 < 60:
+        time.sleep(0.01)
+    lock.release()
+    """
+)
+
+
+def test_contenders_for_a_stale_lock_get_it_once(tmp_path):
+    out = tmp_path / "S.nc"
+    _write_lock(out, pid=_dead_pid(), token="x")
+    script = tmp_path / "race.py"
+    script.write_text(RACE)
+    procs = [subprocess.Popen([sys.executable, str(script), str(out), str(i)], env=_env(), stderr=subprocess.DEVNULL) for i in range(4)]
+    try:
+        Path(str(out) + ".start").write_text("")
+        t0 = time.monotonic()
+        while sum(p.poll() is not None for p in procs) + len(list(tmp_path.glob("S.nc.winner*"))) < 4:
+            assert time.monotonic() - t0 < 60
+            time.sleep(0.01)
+        assert len(list(tmp_path.glob("S.nc.winner*"))) == 1
+        assert sorted(p.poll() if p.poll() is not None else -1 for p in procs) == [-1, 2, 2, 2]
+    finally:
+        Path(str(out) + ".go").write_text("")
+        for p in procs:
+            p.wait(timeout=60)
+    assert not Path(str(out) + ".lock").exists()
