@@ -140,6 +140,22 @@ class EigenvalueView:
     def growth_rates_dimensionless(self) -> np.ndarray:
         return self.eigenvalues.real
 
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        """ζ = −σ/|λ| per mode (λ = σ ± iω_d; 0 for rigid-body modes, negative for growing ones)."""
+        mag = np.abs(self.eigenvalues)
+        return np.where(mag > 0, -self.eigenvalues.real / np.where(mag > 0, mag, 1.0), 0.0)
+
+    @property
+    def log_decrements(self) -> np.ndarray:
+        """Logarithmic decrement δ = −2πσ/ω_d = 2πζ/√(1 − ζ²) per mode: ln of the ratio of
+        successive peaks of the free decay (negative: unstable; ±inf for a non-oscillating root,
+        0 for rigid-body modes)."""
+        lam = self.eigenvalues
+        w = np.abs(lam.imag)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(w > 0, -2 * np.pi * lam.real / np.where(w > 0, w, 1.0), np.where(lam.real == 0, 0.0, -np.sign(lam.real) * np.inf))
+
     def energy_fractions(self) -> dict[str, np.ndarray]:
         """Fractions of the modal strain energy per category (zero for rigid-body modes)."""
         return energy_fractions(self.energies)
@@ -198,6 +214,8 @@ class Modes(EigenvalueView):
             }
             if self.drive.first_order:
                 d["growth_rate_dimensionless"] = float(self.growth_rates_dimensionless[k])
+                d["damping_ratio"] = float(self.damping_ratios[k])
+                d["log_decrement"] = float(self.log_decrements[k])
                 d["whirl"] = self.whirl[k]
             if self.rigid[k]:
                 d["rigid_body"] = True
@@ -501,12 +519,13 @@ class Drive:
         return self.damped or (self.spinning and speed != 0.0)
 
     def _gyroscopic_system(self, speed: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(λ, V, W, keep) of the first-order problem at one speed; the last one is cached."""
+        """(λ, V, P, keep) of the first-order problem at one speed (P: force → modal participation,
+        see :func:`drivedyn.solve.gyroscopic_eig`); the last one is cached."""
         key = float(speed)
         if self._gyro_cache is not None and self._gyro_cache[0] == key:
             return self._gyro_cache[1]
-        lam, V, W = gyroscopic_eig(self.M, speed * self.G + self.C, self.K - speed**2 * self.Kc)
-        out = (lam, V, W, split_pairs(lam))
+        lam, V, _, P = gyroscopic_eig(self.M, speed * self.G + self.C, self.K - speed**2 * self.Kc, participation=True)
+        out = (lam, V, P, split_pairs(lam))
         self._gyro_cache = (key, out)
         return out
 
@@ -676,11 +695,11 @@ class Drive:
         would be ambiguous).  ``complete`` sums every eigenvalue (exact, the default response);
         otherwise only the modes ``idx``.
         """
-        lam, V, W, keep = self._gyroscopic_system(speed)
+        lam, V, P, keep = self._gyroscopic_system(speed)
         m = self.dof
-        Mf = np.linalg.solve(self.M, self.red.T.T @ f)
-        c = W[:, m:] @ Mf  # participation of each eigenvector (state x = [q; q̇])
-        c_bar = W[:, m:].conj() @ Mf  # … of its complex conjugate
+        fr = self.red.T.T @ f
+        c = P @ fr  # participation of each eigenvector (state x = [q; q̇])
+        c_bar = P.conj() @ fr  # … of its complex conjugate (M is real)
         phis = (R @ self.red.T) @ V[:m]
         r = self.red.rigid_count
         stable = np.abs(lam.real) <= 1e-8 * np.maximum(np.abs(lam), 1e-300)

@@ -116,20 +116,28 @@ def symmetric_modes(M: np.ndarray, K: np.ndarray, count: int | None = None) -> t
     return w2, X
 
 
-def gyroscopic_eig(M: np.ndarray, G: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def gyroscopic_eig(M: np.ndarray, G: np.ndarray, K: np.ndarray, *, participation: bool = False) -> tuple[np.ndarray, ...]:
     """Eigen-solution of M q̈ + G q̇ + K q = 0 in first-order form.
 
-    State x = [q; q̇], A ẋ + B x = 0 with A = diag(K, M) symmetric and B = [[0, −K], [K, G]] skew.
+    State x = [q; q̇], A ẋ + B x = 0 with A = diag(K, M) symmetric and B = [[0, −K], [K, G]].
     Works on stacks (leading batch dimensions).  Returns eigenvalues λ (…, 2m), right
     eigenvectors V (…, 2m, 2m) and left eigenvectors W with W V = I, so that the modal expansion
-    x = Σ v_k (w_k·x) needs no further normalisation.
+    x = Σ v_k (w_k·x) needs no further normalisation.  With ``participation`` a fourth array P
+    (…, 2m, m) maps a generalised force f (M q̈ + G q̇ + K q = f) to the modal participations
+    c = P f = W [0; M⁻¹f] of the state equation ẋ = −A⁻¹B x + [0; M⁻¹f], without forming M⁻¹.
 
     With G skew and K positive definite (every undamped non-spinning or inertial-frame drive after
     rigid-body deflation) the system is stable and the problem is Hermitian: with A = C Cᵀ,
     i·C⁻¹BC⁻ᵀ has real eigenvalues ω (λ = iω) and orthonormal eigenvectors, i.e. ⟨Aφ̄, φ⟩ = 1.
-    Otherwise (the rotating-frame model beyond a critical speed, or G with a damping part) a
-    general eigen-solution of
-    ẋ = −A⁻¹B x is used and W = V⁻¹ (valid for flutter modes too).
+    Otherwise (the rotating-frame model beyond a critical speed, or G with a damping part) the
+    pencil (−B, A) is solved as a generalized eigenproblem (QZ, scipy.linalg.eig(a, b) on
+    LAPACK's ggev).  M is never inverted: its
+    condition number grows with the basis (5e9 … 9e12 at 12 … 30 functions), and ẋ = −A⁻¹B x
+    with M⁻¹ explicit loses that many digits in the damped roots (relative errors 1e-7 in the
+    decay rate of a lightly damped mode, where QZ keeps 1e-11; tests/test_damped.py).  The
+    left eigenvectors u (uᴴ(λA + B) = 0) are A-bi-orthogonal to V; W = (UᴴAV)⁻¹UᴴA = V⁻¹,
+    which also covers exactly repeated roots (the u/v planes of an isotropic rotor), where
+    UᴴAV is block diagonal rather than diagonal.
     """
     m = M.shape[-1]
     shape = np.broadcast_shapes(M.shape, G.shape, K.shape)
@@ -138,6 +146,9 @@ def gyroscopic_eig(M: np.ndarray, G: np.ndarray, K: np.ndarray) -> tuple[np.ndar
     B[..., :m, m:] = -K
     B[..., m:, :m] = K
     B[..., m:, m:] = G
+    A = np.zeros_like(B)
+    A[..., :m, :m] = K
+    A[..., m:, m:] = M
     LK = None
     # the Hermitian form needs G skew (gyroscopic); a damping part (dampers) makes it general
     if np.allclose(G, -np.swapaxes(G, -1, -2), rtol=0.0, atol=1e-13 * max(float(np.abs(G).max(initial=0.0)), 1e-300)):
@@ -155,18 +166,27 @@ def gyroscopic_eig(M: np.ndarray, G: np.ndarray, K: np.ndarray) -> tuple[np.ndar
         mu, Zv = np.linalg.eigh(1j * S)  # iS Hermitian; S z = −λ z gives λ = iμ
         lam = 1j * mu
         V = np.swapaxes(Ci, -1, -2) @ Zv
-        A = np.zeros_like(B)
-        A[..., :m, :m] = K
-        A[..., m:, m:] = M
-        W = np.swapaxes(V.conj(), -1, -2) @ A
-        return lam, V, W
-    H = np.zeros_like(B)
-    Minv = np.linalg.inv(M)
-    H[..., :m, m:] = np.eye(m)
-    H[..., m:, :m] = -Minv @ K
-    H[..., m:, m:] = -Minv @ G
-    lam, V = np.linalg.eig(H)
-    return lam, V, np.linalg.inv(V)
+        Vh = np.swapaxes(V.conj(), -1, -2)
+        W = Vh @ A
+        return (lam, V, W, Vh[..., m:]) if participation else (lam, V, W)
+    lam = np.empty(shape[:-2] + (2 * m,), dtype=complex)
+    V = np.empty(B.shape, dtype=complex)
+    W = np.empty(B.shape, dtype=complex)
+    P = np.empty(shape[:-2] + (2 * m, m), dtype=complex)
+    for idx in np.ndindex(*shape[:-2]):
+        if np.linalg.cond(K[idx]) < 1e10:
+            a, b, force_rows = A[idx], B[idx], slice(m, None)  # F = [0; f]
+        else:
+            # diag(K, M) is singular with K (a rotating-frame critical speed): the companion pencil
+            # [[G, M], [M, 0]], [[K, 0], [0, −M]] of the same state stays regular, F = [f; 0]
+            z = np.zeros((m, m))
+            a, b, force_rows = np.block([[G[idx], M[idx]], [M[idx], z]]), np.block([[K[idx], z], [z, -M[idx]]]), slice(None, m)
+        lam[idx], U, V[idx] = sla.eig(-b, a, left=True, right=True)
+        Uh = U.conj().T
+        N = Uh @ a @ V[idx]  # block diagonal (diagonal for simple roots)
+        W[idx] = np.linalg.solve(N, Uh @ a)
+        P[idx] = np.linalg.solve(N, Uh[:, force_rows])
+    return (lam, V, W, P) if participation else (lam, V, W)
 
 
 def split_pairs(lam: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
