@@ -11,6 +11,7 @@ import numpy as np
 
 from .assemble import BasisSizes, Discretization, Matrices, assemble, coupling_categories, coupling_rows
 from .errors import InputError, require_finite
+from .guards import check_speed
 from .model import Bearing, BeltSpan, DriveSystem, GearMesh
 from .scales import Scales
 from .solve import Reduction, gyroscopic_eig, reduce, reduced_stiffness, split_pairs, strain_energies, symmetric_modes
@@ -27,21 +28,14 @@ def _check_count(count) -> int:
     return int(count)
 
 
-# Beyond these the first-order problem has no correct digits left (Ω²·Kc and p²·M swamp K), and
-# Ω² or p² overflow long before 1e308; no drive comes near them (Ω = 1e6 is 4e5 rpm even for the
-# softest preset).
-MAX_SPEED_DIMENSIONLESS = 1e6
+# Beyond this p²·M swamps K and p² overflows long before 1e308 (the speed limit is
+# guards.MAX_SPEED_DIMENSIONLESS, one rule for every command)
 MAX_FREQUENCY_DIMENSIONLESS = 1e12
 
 
 def _check_speed(speed) -> float:
-    """A dimensionless shaft-1 speed: finite, >= 0 and of a physical magnitude."""
-    speed = require_finite("speed", speed)
-    if speed < 0:
-        raise InputError("speed", speed, ">= 0")
-    if speed > MAX_SPEED_DIMENSIONLESS:
-        raise InputError("speed", speed, f"<= {MAX_SPEED_DIMENSIONLESS:g} (dimensionless Ω of shaft 1; far beyond any drive)")
-    return speed
+    """A dimensionless shaft-1 speed: finite, >= 0 and of a physical magnitude (:func:`drivedyn.guards.check_speed`)."""
+    return check_speed(speed, "speed")
 
 
 # reference scale of every dimensional field of the parts (eq. 2.1: shaft 1's L1, ρs1, E1·Isy1);

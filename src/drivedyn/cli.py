@@ -204,6 +204,11 @@ def resolve_setup(
         setup.speed_dimensionless = omega
     elif file_speed is not None:
         setup.speed_dimensionless = file_speed
+    from .guards import check_speed
+
+    rpm_per_unit = setup.scales.speed_rad_s(1.0) * 60 / (2 * math.pi)
+    field = "--rpm" if rpm is not None else "--omega" if omega is not None else "speed"
+    check_speed(setup.speed_dimensionless, field, rpm_per_unit, rpm)
     return setup
 
 
@@ -277,14 +282,10 @@ def echo_json(obj: Any) -> None:
     click.echo(json.dumps(obj, allow_nan=False))
 
 
-def _check_plot_path(path: str | None) -> None:
-    if path is None:
-        return
-    p = Path(path)
-    if p.suffix.lower().lstrip(".") not in ("png", "pdf", "svg", "jpg", "jpeg", "eps", "ps", "tif", "tiff", "webp"):
-        raise InputError("--plot", path, "a file ending in .png, .pdf or .svg")
-    if not p.resolve().parent.is_dir():
-        raise InputError("--plot", path, "a path in an existing directory")
+def _check_plot_path(path: str | None, option: str = "--plot") -> None:
+    from .guards import check_output_file
+
+    check_output_file(option, path, (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff", ".webp"))
 
 
 # --------------------------------------------------------------------------------------------

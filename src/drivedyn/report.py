@@ -619,6 +619,9 @@ def report_command(setup: Setup, out_dir: str, count: int, shapes: int, damping:
     Inputs with units, dimensionless groups, convergence check, modes with energies, mode shapes,
     Campbell diagram and frequency response (STE for gears, a 1 N force on shaft 1 for belts).
     """
+    from .guards import check_output_dir
+
+    check_output_dir("--out", out_dir)
     params = click.get_current_context().params
     speeds = None
     if campbell_rpm is not None:

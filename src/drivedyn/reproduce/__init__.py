@@ -45,6 +45,9 @@ def run_chapter(chapter: str, out_dir, **options) -> list[str]:
 @click.option("--quiet", is_flag=True, help="No progress on stderr.")
 def reproduce_command(chapter: str, out_dir: str, points: int | None, quiet: bool) -> None:
     """Regenerate the figures of CHAPTER (PNG) and DIR/report.md comparing with the dissertation."""
+    from ..guards import check_output_dir
+
+    check_output_dir("--out", out_dir)
     options: dict = {"progress": not quiet}
     if points is not None:
         if points < 6:

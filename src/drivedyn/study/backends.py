@@ -27,6 +27,7 @@ import numpy as np
 from .. import __version__
 from ..assemble import BasisSizes
 from ..errors import InputError
+from ..guards import check_speed, check_speeds
 from . import store
 from .batch import SPEED, SystemSpec, solve_points
 
@@ -327,8 +328,7 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
     fixed = {k: float(_values(v, k)[0]) for k, v in _pairs(sets, "--set").items()}
     base = BasisSizes()
     spec = SystemSpec.of(name, fixed, basis=BasisSizes(bending or base.bending, torsion or base.torsion), formulation=formulation)
-    if omega is None or not math.isfinite(omega) or omega < 0:
-        raise InputError("--omega", omega, "a finite number >= 0")
+    check_speed(omega, "--omega")
     extra: dict[str, object] = {}
     if samples is not None:
         if params:
@@ -343,6 +343,9 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
             raise InputError("--values", list(value_lists), f"one --values per --param ({len(params)})")
         names = tuple(params)
         lists = [_values(v, n) for n, v in zip(params, value_lists)]
+        for n, lst in zip(params, lists):
+            if n == "speed":
+                check_speeds(lst, "--values (speed)")
         values = grid_points(names, lists)
         extra = {"kind": "grid", "grid_shape": [len(v) for v in lists]}
     modes = [int(m) for m in mode_list.split(",")] if mode_list else []

@@ -36,6 +36,7 @@ import scipy.linalg as sla
 from ..analysis import Drive, EigenvalueView
 from ..assemble import BasisSizes, Discretization, Matrices, assemble
 from ..errors import InputError
+from ..guards import check_speeds
 from ..model import DriveSystem
 from ..presets import GROUPS, PRESETS, get_preset
 from ..scales import Scales, dimensionless_groups
@@ -793,6 +794,9 @@ def solve_points(
     v = np.atleast_2d(np.asarray(values, dtype=float))
     if v.shape[1] != len(names):
         raise InputError("values", v.shape, f"(points, {len(names)}) for parameters {list(names)}")
+    check_speeds(speed, "speed")
+    if SPEED in names:
+        check_speeds(v[:, names.index(SPEED)], "speed")
     lin = [j for j, n in enumerate(names) if is_linear(spec, n)]
     non = [j for j in range(len(names)) if j not in lin]
     N = v.shape[0]

@@ -53,6 +53,7 @@ import scipy.linalg as sla
 
 from ..analysis import Drive, EigenvalueView
 from ..errors import InputError
+from ..guards import check_output_file, check_speeds
 from ..solve import gyroscopic_eig, reduced_parts, split_pairs, symmetric_modes
 from ..whirl import orbit_momenta, whirl_labels
 from .tracking import Veering, _branch_arrays, find_veerings, mac_matrix, track
@@ -373,6 +374,7 @@ def _check_speeds(speeds) -> np.ndarray:
         raise InputError("speeds", [float(x) for x in s[~np.isfinite(s)][:3]], "finite numbers")
     if np.any(s < 0):
         raise InputError("speeds", float(s.min()), ">= 0 (Ω is the speed of shaft 1)")
+    check_speeds(s, "speeds")
     if s.size > 1 and np.any(np.diff(s) <= 0):
         j = int(np.argmax(np.diff(s) <= 0))
         raise InputError("speeds", f"{s[j]:g} then {s[j + 1]:g}", "strictly increasing (branches are followed speed to speed)")
@@ -818,7 +820,6 @@ def _table(label: str, res: CampbellResult, in_rpm: bool) -> str:
 
 def make_command():
     import sys
-    from pathlib import Path
 
     import click
 
@@ -848,14 +849,10 @@ def make_command():
         values = parse_range(speed_text, "--speeds")
         if len(values) < 2:
             raise InputError("--speeds", speed_text, "START:STOP:N with N >= 2 (or a list of two or more speeds)")
-        if plot is not None:
-            p = Path(plot)
-            if p.suffix.lower() not in (".png", ".pdf", ".svg"):
-                raise InputError("--plot", plot, "a file ending in .png, .pdf or .svg")
-            if not p.resolve().parent.is_dir():
-                raise InputError("--plot", plot, "a path in an existing directory")
+        check_output_file("--plot", plot)
         drive = setup.drive()
         speeds = speeds_from_rpm(drive, values) if in_rpm else np.asarray(values)
+        check_speeds(speeds, "--speeds", drive.scales.speed_rad_s(1.0) * 60 / (2 * math.pi))
         show = sys.stderr.isatty() and not as_json
         progress = (lambda d, n: click.echo(f"\r{d}/{n} speeds", err=True, nl=d == n)) if show else None
         res = campbell(drive, speeds, count, progress, teeth=teeth)

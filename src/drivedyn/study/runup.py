@@ -162,6 +162,9 @@ def make_command():
     @click.option("--plot", default=None, metavar="FILE", help="Order tracks and order map of the first output (.png/.pdf/.svg).")
     def runup_command(setup, rpm_text, orders_text, excitation, shaft, x_frac, plane, amplitude, damping, outputs, as_json, plot):
         """Run-up of SYSTEM: response at engine or mesh orders over a speed sweep (order tracks)."""
+        from ..guards import check_output_file
+
+        check_output_file("--plot", plot)
         rpm = np.asarray(parse_range(rpm_text, "--rpm"))
         if rpm.size < 2 or np.any(rpm <= 0):
             raise InputError("--rpm", rpm_text, "START:STOP:N with N >= 2 and speeds > 0")
