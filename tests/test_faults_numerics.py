@@ -115,3 +115,184 @@ def test_cli_stiff_bearing_file(tmp_path):
 
     f = [m["frequency_dimensionless"] for m in json.loads(out)["modes"]]
     assert f[1] > 1.0 and f[3] == pytest.approx(8.16452912, rel=1e-8)
+
+
+# -- one speed guard for every command ---------------------------------------------------------
+@pytest.mark.parametrize(
+    ("args", "field"),
+    [
+        (["modes", "spur", "--omega", "1e30"], "--omega"),
+        (["modes", "spur", "--rpm", "1e12"], "--rpm"),
+        (["campbell", "helical-ch3", "--speeds", "0:1e30:3"], "--speeds"),
+        (["study", "spur", "--omega", "1e30", "--param", "km", "--values", "1:100:3", "--out", "S.nc"], "--omega"),
+        (["study", "spur", "--param", "speed", "--values", "0:1e20:3", "--out", "S.nc"], "--values (speed)"),
+        (["response", "spur", "--frequencies", "0:10:5", "--damping", "0.02", "--omega", "1e9"], "--omega"),
+    ],
+)
+def test_one_speed_guard_names_the_option(args, field, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, out = run_cli(args)
+    assert code == 2
+    assert f"error: {field}: must be <= 1e+06" in out and "Traceback" not in out
+    assert not (tmp_path / "S.nc").exists()
+
+
+def test_speed_guard_in_the_api():
+    drive = dd.Drive(dd.spur_pair_ch2(), dd.BasisSizes(6, 4))
+    for call in (lambda: drive.modes(5, 1e7), lambda: dd.campbell(drive, [0.0, 1e30]),
+                 lambda: drive.response(dd.STE(), [1.0], speed=1e9)):  # fmt: skip
+        with pytest.raises(dd.InputError, match="speed"):
+            call()
+
+
+# -- messages that name the field --------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["modes", "spur", "--set", "K8=1:2:3"], "--set K8"),
+        (["study", "spur", "--param", "km", "--values", "1:100:3", "--set", "K8=1:2:3", "--out", "S.nc"], "--set K8"),
+        (["study", "spur", "--param", "km", "--values", "1:100:3", "--modes", "abc", "--out", "S.nc"], "--modes"),
+        (["study", "spur", "--param", "km", "--values", "1:100:3", "--modes", "2", "--excitation-hz", "nan", "--out", "S.nc"],
+         "--excitation-hz"),
+        (["response", "spur", "--frequencies", "0:10:5", "--damping", "0.02", "--modes", "abc"], "--modes"),
+    ],
+)
+def test_bad_values_are_refused_by_name(args, needle, tmp_path, monkeypatch):
+    """`--set K8=1:2:3` used to run with K8 = 1 (study) or 6 (pint's reading of '1:2:3');
+    `--excitation-hz nan` used to print a false all-clear."""
+    monkeypatch.chdir(tmp_path)
+    code, out = run_cli(args)
+    assert code == 2 and f"error: {needle}:" in out and len(out.strip().splitlines()) == 1
+    assert not (tmp_path / "S.nc").exists()
+
+
+def test_two_couplings_of_one_name_are_refused():
+    system = dd.spur_pair_ch2()
+    mesh = system.couplings[0]
+    with pytest.raises(dd.InputError, match="couplings: must be uniquely named"):
+        system.with_(couplings=(mesh, mesh))
+
+
+# -- files read: bounded, never a device -------------------------------------------------------
+def test_check_refuses_devices_directories_and_huge_files(tmp_path):
+    big = tmp_path / "big.toml"
+    big.write_text("#" * (5 * 1024**2))
+    for path, needle in (("/dev/zero", "regular file"), (str(tmp_path), "not a directory"), (str(big), "at most")):
+        code, out = run_cli(["check", path])
+        assert code == 2 and needle in out, out
+
+
+def test_deeply_nested_toml_is_one_line(tmp_path):
+    for text in ("a = " + "[" * 50_000 + "]" * 50_000, "a = " + "{b = " * 20_000 + "1" + "}" * 20_000):
+        (tmp_path / "deep.toml").write_text(text)
+        code, out = run_cli(["check", str(tmp_path / "deep.toml")])
+        assert code == 2 and "deep.toml: invalid TOML" in out and "Recursion" not in out
+
+
+# -- sizes and memory estimated before allocating ----------------------------------------------
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["study", "spur", "--param", "km", "--values", "1:100:1000000", "--param", "K8", "--values", "1:2:1000000", "--out", "S.nc"],
+         "--values: must be small enough for memory"),
+        (["study", "spur", "--samples", "1000000000", "--dist", "km=uniform:5%", "--out", "S.nc"], "--samples: must be small enough"),
+        (["study", "spur", "--param", "km", "--values", "1:100:1000000", "--count", "200", "--out", "S.nc"], "1e+06 points × 200 modes"),
+    ],
+)
+def test_huge_studies_are_refused_before_allocating(args, needle, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("DRIVEDYN_MAX_MEMORY", "2 GiB")
+    code, out = run_cli(args)
+    assert code == 2 and needle in out, out
+    assert not (tmp_path / "S.nc").exists()
+
+
+def test_many_shafts_are_refused_with_the_memory_they_would_need(monkeypatch):
+    monkeypatch.setenv("DRIVEDYN_MAX_MEMORY", "2 GiB")
+    shafts = tuple(dd.Shaft.circular(f"s{i}", 0.5, 0.04, E, G, RHO) for i in range(20_000))
+    with pytest.raises(dd.InputError, match=r"system: must be small enough for memory.*TiB"):
+        dd.Drive(dd.DriveSystem("many", shafts, ()))
+
+
+def test_response_memory_does_not_grow_with_work_arrays(monkeypatch):
+    """10⁷ frequencies: refused when the outputs themselves do not fit; blocks otherwise."""
+    drive = dd.Drive(dd.spur_pair_ch2(), dd.BasisSizes(6, 4))
+    monkeypatch.setenv("DRIVEDYN_MAX_MEMORY", "512 MiB")
+    with pytest.raises(dd.InputError, match="frequencies: must be small enough for memory"):
+        drive.response(dd.STE(), np.linspace(0.0, 10.0, 10_000_000))
+    # 20 000 frequencies in blocks equal the direct solve at a few of them
+    p = np.linspace(0.5, 40.0, 20_000)
+    resp = drive.response(dd.STE(), p, damping=0.0)
+    direct = drive.direct_response(dd.STE(), p[[7, 9999, 19_993]])
+    np.testing.assert_allclose(resp.outputs["mesh_deflection"][[7, 9999, 19_993]], direct["mesh_deflection"], rtol=1e-6)
+
+
+# -- output paths checked before the work ------------------------------------------------------
+@pytest.mark.parametrize("kind", ["directory", "missing", "read-only"])
+@pytest.mark.parametrize("command", ["response", "campbell", "runup"])
+def test_plot_paths_are_checked_before_the_work(kind, command, tmp_path):
+    import os
+
+    if kind == "read-only":
+        ro = tmp_path / "ro"
+        ro.mkdir()
+        ro.chmod(0o555)
+        if os.access(ro, os.W_OK) and os.geteuid() == 0:
+            target = "/proc/fig.png"  # root writes through permission bits, not into /proc
+        else:
+            target = str(ro / "fig.png")
+    else:
+        target = str(tmp_path) if kind == "directory" else str(tmp_path / "nope" / "fig.png")
+    args = {
+        "response": ["response", "spur", "--frequencies", "0:10:5", "--damping", "0.02"],
+        "campbell": ["campbell", "spur", "--speeds", "0:1:3"],
+        "runup": ["runup", "spur", "--rpm", "100:200:3", "--orders", "1"],
+    }[command]
+    code, out = run_cli([*args, "--plot", target])
+    assert code == 2 and "error: --plot: must be" in out and "Traceback" not in out, out
+
+
+def test_report_and_reproduce_out_dirs_are_checked(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    for out_dir in (f, f / "sub"):
+        for args in (["report", "spur", "--out", str(out_dir)], ["reproduce", "ch2", "--out", str(out_dir)]):
+            code, out = run_cli(args)
+            assert code == 2 and "--out" in out and "is a file" in out or "is not a directory" in out, out
+            assert len(out.strip().splitlines()) == 1
+
+
+# -- public API: InputError (field, value, rule) -----------------------------------------------
+def _api_cases():
+    drive = dd.Drive(dd.spur_pair_ch2(), dd.BasisSizes(6, 4))
+    md = drive.modes(6)
+    resp = drive.response(dd.STE(), [1.0, 2.0])
+    return {
+        "energy_fractions(999)": lambda: md.energy_fractions(999),
+        "energy_fractions('a')": lambda: md.energy_fractions("a"),
+        "field(999, ...)": lambda: md.field(999, 0, "u", [0.1]),
+        "field(shaft=9)": lambda: md.field(1, 9, "u", [0.1]),
+        "field(fld='q')": lambda: md.field(1, 0, "q", [0.1]),
+        "response(frequencies=[])": lambda: drive.response(dd.STE(), []),
+        "response(None)": lambda: drive.response(None, [1.0]),
+        "response([])": lambda: drive.response([], [1.0]),
+        "direct_response([])": lambda: drive.direct_response(dd.STE(), []),
+        "amplitude('zz')": lambda: resp.amplitude("zz"),
+        "Drive(basis='x')": lambda: dd.Drive(dd.spur_pair_ch2(), "x"),
+        "DriveSystem(None)": lambda: dd.DriveSystem("x", None, None),
+        "DriveSystem([1])": lambda: dd.DriveSystem("x", [1], []),
+        "Scales.of(None)": lambda: dd.Scales.of(None),
+        "get_preset(3)": lambda: dd.get_preset(3),
+        "load_system(None)": lambda: dd.load_system(None),
+        "campbell(None)": lambda: dd.campbell(None, [0.0, 1.0]),
+        "runup(None)": lambda: dd.runup(None, [1.0, 2.0], [1.0], dd.STE()),
+        "sweep(None)": lambda: dd.sweep(None, "km", [1.0, 2.0]),
+        "plot to a missing dir": lambda: md.plot("/nonexistent-dir/x.png"),
+    }
+
+
+@pytest.mark.parametrize("name", list(_api_cases()))
+def test_public_api_raises_input_error(name):
+    with pytest.raises(dd.InputError) as e:
+        _api_cases()[name]()
+    assert e.value.field and e.value.rule and "\n" not in str(e.value)

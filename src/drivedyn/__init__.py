@@ -30,8 +30,12 @@ _LAZY = {
 
 def load_system(path, overrides=None) -> DriveSystem:
     """The drive described by a TOML system file (see docs/user-guide.md); ``overrides`` as ``--set``."""
+    import os
+
     from .config import load_system_file
 
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError("path", type(path).__name__, "a file path (str or os.PathLike)")
     return load_system_file(path, overrides).system
 
 

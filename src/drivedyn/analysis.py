@@ -11,7 +11,7 @@ import numpy as np
 
 from .assemble import BasisSizes, Discretization, Matrices, assemble, coupling_categories, coupling_rows
 from .errors import InputError, require_finite
-from .guards import check_speed
+from .guards import check_memory, check_speed
 from .model import Bearing, BeltSpan, DriveSystem, GearMesh
 from .scales import Scales
 from .solve import Reduction, gyroscopic_eig, reduce, reduced_stiffness, split_pairs, strain_energies, symmetric_modes
@@ -189,11 +189,26 @@ class Modes(EigenvalueView):
         fr = energy_fractions(self.energies)
         if k is None:
             return fr
+        k = self._index(k, "k")
         return {c: float(v[k]) for c, v in fr.items()}
+
+    def _index(self, k, name: str) -> int:
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not -self.count <= k < self.count:
+            raise InputError(name, k, f"a mode index within 0..{self.count - 1}")
+        return int(k)
 
     def field(self, k: int, shaft: int, fld: str, x, deriv: int = 0) -> np.ndarray:
         """Mode k's field ('u', 'v', 'theta') on shaft index ``shaft`` at stations x (m)."""
-        xs = np.asarray(x, dtype=float) / self.drive.scales.length
+        k = self._index(k, "k")
+        n = len(self.drive.system.shafts)
+        if isinstance(shaft, bool) or not isinstance(shaft, (int, np.integer)) or not 0 <= shaft < n:
+            raise InputError("shaft", shaft, f"a shaft index within 0..{n - 1}")
+        fields = [f for f in self.drive.disc.segments[shaft][0].bases]
+        if fld not in fields:
+            raise InputError("fld", fld, f"one of {fields}")
+        if deriv not in (0, 1, 2, 3):
+            raise InputError("deriv", deriv, "0, 1, 2 or 3")
+        xs = _as_floats("x", x, "stations in m (numbers)") / self.drive.scales.length
         return self.drive.disc.field_values(self.shapes[:, k], shaft, fld, xs, deriv)
 
     def to_dict(self) -> dict:
@@ -330,6 +345,20 @@ class ShaftTorque:
 Excitation = STE | ShaftForce | ShaftTorque
 
 
+def _excitations(excitation) -> list:
+    """One excitation or a non-empty list of them."""
+    if isinstance(excitation, (STE, ShaftForce, ShaftTorque)):
+        return [excitation]
+    try:
+        exc = list(excitation)
+    except TypeError:
+        raise InputError("excitation", type(excitation).__name__, "an STE, ShaftForce or ShaftTorque, or a list of them") from None
+    if not exc or not all(isinstance(e, (STE, ShaftForce, ShaftTorque)) for e in exc):
+        raise InputError("excitation", excitation if not exc else [type(e).__name__ for e in exc],
+                         "an STE, ShaftForce or ShaftTorque, or a non-empty list of them")  # fmt: skip
+    return exc
+
+
 @dataclass
 class Response:
     """Complex amplitudes of named outputs over excitation frequencies (dimensionless)."""
@@ -342,6 +371,8 @@ class Response:
     hz_per_unit: float | None = None  # Hz per unit of dimensionless frequency (1/(2π·T0)), when known
 
     def amplitude(self, name: str) -> np.ndarray:
+        if name not in self.outputs:
+            raise InputError("output", name, f"one of {sorted(self.outputs)}")
         return np.abs(self.outputs[name])
 
     def db(self, name: str) -> np.ndarray:
@@ -441,12 +472,18 @@ class Drive:
             raise InputError("disk_lever", disk_lever, "'printed' or 'rigid'")
         if not isinstance(system, DriveSystem):
             raise InputError("system", type(system).__name__, "a drivedyn.DriveSystem")
+        if basis is not None and not isinstance(basis, BasisSizes):
+            raise InputError("basis", type(basis).__name__, "a drivedyn.BasisSizes or None")
         check_scales(system)
         self.system = system
         self.formulation = formulation
         self.disk_lever = disk_lever
         self.disc = Discretization(system, basis)
         self.scales = self.disc.scales
+        # assembly keeps M, G, Kc, C, the whirl couplings and one K per energy category, all n × n
+        n, cats = self.disc.n, 4 * len(system.shafts) + 2 * len(system.couplings)
+        check_memory("system", f"{system.name!r}: {len(system.shafts)} shafts, {n} coordinates", 8.0 * n * n * (4 + 2 * len(system.shafts) + cats),
+                     "the matrices of its discretisation")  # fmt: skip
         self.mats: Matrices = assemble(self.disc, formulation, disk_lever)
         self.red: Reduction = reduce(self.mats)
         T = self.red.T
@@ -572,7 +609,7 @@ class Drive:
                 fld = "theta"
             amp = excitation.amplitude(sc) * np.exp(1j * math.radians(require_finite(f"{key}.phase_deg", excitation.phase_deg)))
             return amp * self.disc.row(excitation.shaft - 1, fld, x / sc.length)
-        raise TypeError(excitation)
+        raise InputError("excitation", type(excitation).__name__, "an STE, ShaftForce or ShaftTorque")
 
     def output_rows(self) -> tuple[dict[str, np.ndarray], dict[str, str]]:
         """Rows of the standard outputs: disk centre deflections, twists, coupling deflections.
@@ -631,7 +668,7 @@ class Drive:
         if not np.all(np.isfinite(zeta_in)) or np.any(zeta_in < 0) or np.any(zeta_in >= 1):
             raise InputError("damping", damping, "within [0, 1)")
         speed = _check_speed(speed)
-        exc = [excitation] if isinstance(excitation, (STE, ShaftForce, ShaftTorque)) else list(excitation)
+        exc = _excitations(excitation)
         f = sum(self.load_vector(e) for e in exc)
         r = self.red.rigid_count
         total = r + self.dof if count is None else _check_count(count)
@@ -650,6 +687,10 @@ class Drive:
             raise InputError("damping", damping, f"one value or {total} values")
         zeta = np.broadcast_to(zeta_in, (total,))
         rows, units = self.output_rows()
+        # the outputs (and the forces of every coupling) at every frequency are what is kept;
+        # the work arrays below are bounded by a block of frequencies
+        check_memory("frequencies", p.size, 16.0 * p.size * (len(rows) + 2 * len(self.system.couplings) + 2),
+                     "the outputs at every frequency")  # fmt: skip
         R = np.array(list(rows.values())) if rows else np.zeros((0, self.disc.n))  # outputs × full coords
         if not self._first_order_at(speed):
             w2, Y = symmetric_modes(self.M, self.K, total - r)
@@ -657,8 +698,11 @@ class Drive:
             phi = self.red.T @ Y[:, sel]  # mass-normalised
             w = np.sqrt(w2[sel])
             modal_force = phi.T @ f
-            denom = w[None, :] ** 2 - p[:, None] ** 2 + 2j * zeta[idx][None, :] * w[None, :] * p[:, None]
-            out = (R @ phi) @ (modal_force[:, None] / denom.T)
+            Rphi, z = R @ phi, zeta[idx][None, :]
+            out = np.empty((R.shape[0], p.size), dtype=complex)
+            for s in range(0, p.size, 4096):  # frequency blocks: memory independent of their number
+                ps = p[s : s + 4096, None]
+                out[:, s : s + 4096] = Rphi @ (modal_force[:, None] / (w[None, :] ** 2 - ps**2 + 2j * z * w[None, :] * ps).T)
         else:
             out = self._gyroscopic_response(R, f, p, speed, idx, zeta, complete=modes is None and count is None)
         outputs = {k: out[j] for j, k in enumerate(rows)}
@@ -728,13 +772,17 @@ class Drive:
 
     def direct_response(self, excitation, frequencies, speed: float = 0.0) -> dict[str, np.ndarray]:
         """Response by a direct solve of (K − Ω²Kc − p²M + ip(ΩG + C)) q = f, without modal damping (for checks)."""
-        exc = [excitation] if isinstance(excitation, (STE, ShaftForce, ShaftTorque)) else list(excitation)
+        exc = _excitations(excitation)
+        p = _as_floats("frequencies", frequencies, "a non-empty list of finite values >= 0")
+        if p.ndim != 1 or p.size == 0 or not np.all(np.isfinite(p)):
+            raise InputError("frequencies", frequencies, "a non-empty list of finite values >= 0")
+        speed = _check_speed(speed)
         f = self.red.T.T @ sum(self.load_vector(e) for e in exc)
         rows, _ = self.output_rows()
         R = (np.array(list(rows.values())) if rows else np.zeros((0, self.disc.n))) @ self.red.T
         K = self.K - speed**2 * self.Kc
         out = []
-        for pk in np.asarray(frequencies, dtype=float):
+        for pk in p:
             q = np.linalg.solve(K - pk**2 * self.M + 1j * pk * (speed * self.G + self.C), f)
             out.append(R @ q)
         out = np.array(out).T

@@ -116,6 +116,8 @@ def quantity(value: Any, unit: str) -> float:
         return float(text)  # "0.8" without a unit: an SI number
     except ValueError:
         pass
+    if any(ch in text for ch in ":,;"):  # pint would read "1:2:3" as 6: a range or list is not a value
+        raise ValueError(f"a single number{' in ' + unit if unit else ''} or quantity (a range or list is not one value)")
     ureg = _ureg()
     try:
         q = ureg.Quantity(text)
@@ -364,14 +366,17 @@ def load_system_file(path: str | Path, overrides: dict[str, Any] | None = None) 
     ``overrides`` (``--set`` on the command line) are applied before validation: preset symbols
     for a preset file, key paths such as ``shafts[1].length`` or ``speed`` for a parts file.
     """
+    import os
+
+    from .guards import read_text
+
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError("SYSTEM", type(path).__name__, "a file path (str or os.PathLike)")
     path = Path(path)
     source = path.name
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("SYSTEM", str(path), f"an existing .toml file or one of {sorted(PRESETS)}") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise ConfigError("SYSTEM", str(path), "a readable UTF-8 file", f"{source}: cannot read: {e}") from None
+    if not path.exists() and not path.is_symlink():
+        raise InputError("SYSTEM", str(path), f"an existing .toml file or one of {sorted(PRESETS)}")
+    text = read_text(path, "SYSTEM")  # a regular file of bounded size: never a device or a pipe
     return parse_system_file(text, source, overrides)
 
 
@@ -381,6 +386,8 @@ def parse_system_file(text: str, source: str = "<string>", overrides: dict[str, 
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ConfigError("<document>", None, "valid TOML", f"{source}: invalid TOML: {e}") from None
+    except RecursionError:  # arrays or inline tables nested thousands deep: no drive needs that
+        raise ConfigError("<document>", None, "TOML nested to a sane depth", f"{source}: invalid TOML: nested too deeply") from None
     rd = _Reader(source)
     if "preset" in doc:
         return _load_preset(rd, doc, overrides or {})

@@ -74,7 +74,8 @@ _UNITS = {"": 1, "b": 1, "k": 1024, "kb": 1000, "kib": 1024, "m": 1024**2, "mb":
 
 
 def memory_limit() -> int:
-    """Bytes one request may allocate: ``DRIVEDYN_MAX_MEMORY`` (e.g. ``"4 GiB"``), else half the RAM."""
+    """Bytes one request may allocate: ``DRIVEDYN_MAX_MEMORY`` (e.g. ``"4 GiB"``), else half the
+    RAM or, under an address-space limit (``ulimit -v``), half of what it leaves."""
     text = os.environ.get("DRIVEDYN_MAX_MEMORY", "").strip().lower().replace(" ", "")
     if text:
         num = text.rstrip("abcdefghijklmnopqrstuvwxyz")
@@ -84,10 +85,23 @@ def memory_limit() -> int:
         except (ValueError, KeyError):
             raise InputError("DRIVEDYN_MAX_MEMORY", os.environ["DRIVEDYN_MAX_MEMORY"], "a size such as '4 GiB' or 4e9") from None
     try:
-        ram = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+        page = os.sysconf("SC_PAGE_SIZE")
+        ram = page * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):
-        ram = 8 * 1024**3
-    return int(ram // 2)
+        page, ram = 4096, 8 * 1024**3
+    limit = ram
+    try:
+        import resource
+
+        for which in (resource.RLIMIT_AS, resource.RLIMIT_DATA):
+            soft = resource.getrlimit(which)[0]
+            if soft != resource.RLIM_INFINITY:
+                with open("/proc/self/statm") as fh:
+                    used = int(fh.read().split()[0]) * page
+                limit = min(limit, max(soft - used, 0))
+    except (ImportError, OSError, ValueError):
+        pass
+    return int(limit // 2)
 
 
 def _size(nbytes: float) -> str:

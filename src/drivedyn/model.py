@@ -91,6 +91,8 @@ class Shaft:
     rotary_inertia_per_length: float | None = None  # kg m, ρI of one bending plane (Timoshenko only)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise InputError("shafts.name", self.name, "a non-empty string")
         p = f"shafts.{self.name}"
         if self.theory not in ("euler-bernoulli", "timoshenko"):
             raise InputError(f"{p}.theory", self.theory, "'euler-bernoulli' or 'timoshenko'")
@@ -273,9 +275,16 @@ class DriveSystem:
     couplings: tuple[Coupling, ...] = ()
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "shafts", tuple(self.shafts))
-        object.__setattr__(self, "disks", tuple(self.disks))
-        object.__setattr__(self, "couplings", tuple(self.couplings))
+        for attr, kinds, rule in (("shafts", Shaft, "Shaft"), ("disks", Disk, "Disk"), ("couplings", (GearMesh, BeltSpan), "GearMesh or BeltSpan")):
+            items = getattr(self, attr)
+            try:
+                items = tuple(items)
+            except TypeError:
+                raise InputError(attr, type(items).__name__, f"a list of {rule} parts") from None
+            bad = [type(x).__name__ for x in items if not isinstance(x, kinds)]
+            if bad:
+                raise InputError(attr, bad, f"a list of {rule} parts")
+            object.__setattr__(self, attr, items)
         if not self.shafts:
             raise InputError("shafts", [], "a non-empty list")
         names = [s.name for s in self.shafts]
@@ -289,6 +298,9 @@ class DriveSystem:
                 raise InputError(f"disks.{d.name}.shaft", d.shaft, f"one of {names}")
         for s in self.shafts:
             self._check_layout(s)
+        cnames = [c.name for c in self.couplings]
+        if len(set(cnames)) != len(cnames):  # their energies and outputs are keyed by name
+            raise InputError("couplings", cnames, "uniquely named (meshes and belts share one set of names)")
         for c in self.couplings:
             for attr in ("disk_1", "disk_2"):
                 if getattr(c, attr) not in dnames:

@@ -279,6 +279,8 @@ PRESETS["serpentine"] = Preset("serpentine", _serpentine_table(), _serpentine, "
 
 
 def get_preset(name: str) -> Preset:
+    if not isinstance(name, str):
+        raise InputError("SYSTEM", name, f"one of {sorted(PRESETS)} (a name)")
     try:
         return PRESETS[name]
     except KeyError:

@@ -290,8 +290,10 @@ def plot_target(target, **figure_kw):
         return target.figure, target, None
     if target is not None and not isinstance(target, (str, Path)):
         raise InputError("target", type(target).__name__, "a matplotlib Axes, a file path or None")
-    if target is not None and Path(target).suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise InputError("path", str(target), "a file ending in .png, .pdf or .svg")
+    if target is not None:
+        from .guards import check_output_file
+
+        check_output_file("path", target)
     from .plot.style import figure
 
     fig, ax = figure(**figure_kw)

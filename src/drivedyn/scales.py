@@ -22,6 +22,10 @@ class Scales:
 
     @classmethod
     def of(cls, system: DriveSystem) -> Scales:
+        if not isinstance(system, DriveSystem):
+            from .errors import InputError
+
+            raise InputError("system", type(system).__name__, "a drivedyn.DriveSystem")
         s = system.shafts[0]
         return cls(s.length, s.mass_per_length, s.bending_rigidity_coupled)
 

@@ -27,7 +27,7 @@ import numpy as np
 from .. import __version__
 from ..assemble import BasisSizes
 from ..errors import InputError
-from ..guards import check_speed, check_speeds
+from ..guards import check_memory, check_speed, check_speeds
 from . import store
 from .batch import SPEED, SystemSpec, solve_points
 
@@ -40,6 +40,8 @@ def grid_points(names: Sequence[str], values: Sequence[Sequence[float]]) -> np.n
     """All combinations of the value lists (the last parameter varies fastest): (N, P)."""
     if len(names) != len(values):
         raise InputError("--values", len(values), f"one list per --param ({len(names)})")
+    n = math.prod(len(v) for v in values)  # exact (a Python int): 10⁶ × 10⁶ does not overflow
+    check_memory("--values", " × ".join(str(len(v)) for v in values), 16.0 * n * max(len(names), 1), f"a grid of {n:.3g} points")
     mesh = np.meshgrid(*[np.asarray(v, dtype=float) for v in values], indexing="ij")
     return np.column_stack([m.ravel() for m in mesh]) if mesh else np.zeros((1, 0))
 
@@ -138,6 +140,9 @@ def _run_locked(spec, names, values, out, count, speed, backend, workers, schedu
     import tempfile
 
     N = values.shape[0]
+    # the file and the returned dataset hold frequencies, growth rates and energies per mode
+    check_memory("--values" if (attrs or {}).get("kind") != "samples" else "--samples", N, 8.0 * N * count * 24,
+                 f"the results of {N:.3g} points × {count} modes")  # fmt: skip
     if chunk is None and out is not None and Path(out).is_file() and resume:
         chunk = store.chunk_of(out)  # resume with the chunking the file was made with
     chunk = chunk or _default_chunk(N)
@@ -282,6 +287,20 @@ def _values(text: str, name: str) -> list[float]:
     return [num(s) for s in text.split(",")]
 
 
+def _numbers(text: str, option: str, rule: str, integer: bool = False) -> list:
+    """A comma list of finite numbers > 0 (integers >= 1 with ``integer``), or one line naming the option."""
+    out = []
+    for s in text.split(","):
+        try:
+            x = int(s) if integer else float(s)
+        except ValueError:
+            raise InputError(option, text, rule) from None
+        if not (math.isfinite(x) and x > 0):
+            raise InputError(option, text, rule)
+        out.append(x)
+    return out
+
+
 def _pairs(items: Sequence[str], option: str) -> dict[str, str]:
     out = {}
     for item in items:
@@ -325,7 +344,12 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
     from . import tolerance
 
     name = ALIASES.get(system, system)
-    fixed = {k: float(_values(v, k)[0]) for k, v in _pairs(sets, "--set").items()}
+    fixed = {}
+    for k, v in _pairs(sets, "--set").items():
+        vals = _values(v, k)
+        if len(vals) != 1:  # a range here would silently keep its first value
+            raise InputError(f"--set {k}", v, "a single value (sweep a range with --param and --values)")
+        fixed[k] = float(vals[0])
     base = BasisSizes()
     spec = SystemSpec.of(name, fixed, basis=BasisSizes(bending or base.bending, torsion or base.torsion), formulation=formulation)
     check_speed(omega, "--omega")
@@ -348,12 +372,15 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
                 check_speeds(lst, "--values (speed)")
         values = grid_points(names, lists)
         extra = {"kind": "grid", "grid_shape": [len(v) for v in lists]}
-    modes = [int(m) for m in mode_list.split(",")] if mode_list else []
-    exc = [float(x) for x in excitation_hz.split(",")] if excitation_hz else []
+    modes = _numbers(mode_list, "--modes", "comma-separated mode numbers like 20,22,26", integer=True) if mode_list else []
+    exc = _numbers(excitation_hz, "--excitation-hz", "comma-separated frequencies in Hz, each finite and > 0") if excitation_hz else []
     if orders:
         if rpm is None:
             raise InputError("--orders", orders, "given with --rpm")
-        exc += tolerance.order_frequencies_hz(rpm, [float(o) for o in orders.split(",")])
+        rpm = check_speed(rpm, "--rpm")
+        if rpm <= 0:
+            raise InputError("--rpm", rpm, "> 0 (the running speed of the --orders)")
+        exc += tolerance.order_frequencies_hz(rpm, _numbers(orders, "--orders", "comma-separated orders, each finite and > 0"))
     if any(m < 1 or m > count for m in modes):
         raise InputError("--modes", mode_list, f"mode numbers within 1..{count}")
     if hist and not modes:

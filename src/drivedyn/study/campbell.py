@@ -486,6 +486,8 @@ def campbell(
     exact:
         Solve the full first-order problem at every speed (no Ritz projection).
     """
+    if not isinstance(drive, Drive):
+        raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")
     drive.require_undamped("a Campbell diagram")
     if not isinstance(drive, Drive):
         raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")

@@ -115,10 +115,16 @@ def runup(
     excitation (STE, ShaftForce, ShaftTorque) or a list of them, with its amplitude per order the
     same at every speed.
     """
-    sp = np.asarray(speeds, dtype=float)
+    from ..analysis import Drive
+
+    if not isinstance(drive, Drive):
+        raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")
+    try:
+        sp, od = np.asarray(speeds, dtype=float), np.asarray(orders, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("speeds, orders", (speeds, orders), "lists of numbers") from None
     if sp.ndim != 1 or sp.size < 2 or not np.all(np.isfinite(sp)) or np.any(sp <= 0):
         raise InputError("speeds", [float(v) for v in np.atleast_1d(speeds)], "at least two finite speeds > 0")
-    od = np.asarray(orders, dtype=float)
     if od.ndim != 1 or od.size < 1 or not np.all(np.isfinite(od)) or np.any(od <= 0):
         raise InputError("orders", [float(v) for v in np.atleast_1d(orders)], "one or more finite orders > 0")
     amp: dict[str, np.ndarray] = {}

@@ -61,6 +61,9 @@ def sample_points(
         raise InputError("--samples", samples, "an integer >= 1")
     if not distributions:
         raise InputError("--dist", [], "at least one NAME=DISTRIBUTION")
+    from ..guards import check_memory
+
+    check_memory("--samples", samples, 16.0 * samples * len(distributions), f"{samples:.3g} random points")
     rng = np.random.default_rng(seed)
     names = tuple(distributions)
     cols = []
