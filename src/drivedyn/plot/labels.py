@@ -51,6 +51,10 @@ def _recording_texts():
 
 
 def _drawn_texts(fig) -> tuple[list[Text], object]:
+    if not hasattr(fig.canvas, "get_renderer"):  # a closed (saved) figure keeps only a base canvas
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        FigureCanvasAgg(fig)
     with _recording_texts() as drawn:
         fig.canvas.draw()
     seen: set[int] = set()

@@ -179,8 +179,7 @@ def _fig_campbell(camp: dict[str, CampbellResult], path: Path) -> None:
 
     fig, axes = _figure(1, 2, width=12.0, height=4.8)
     for ax, f in zip(axes, FORMS):
-        draw_campbell(ax, camp[f], range(2, 13))
-        ax.set_ylim(0, 7.0)
+        draw_campbell(ax, camp[f], range(2, 13), dimensionless=True, frequency_limit_value=7.0)
         ax.set_title(f"Fig. 3.5, {TITLE[f]}: modes 2–12")
     save(fig, path)
 

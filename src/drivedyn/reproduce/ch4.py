@@ -50,8 +50,7 @@ def _fig_campbell(camp: dict[str, CampbellResult], path: Path) -> None:
 
     fig, axes = _figure(1, 2, width=12.0, height=4.8)
     for ax, f in zip(axes, FORMS):
-        draw_campbell(ax, camp[f], range(2, 7))
-        ax.set_ylim(0, 1.0)
+        draw_campbell(ax, camp[f], range(2, 7), dimensionless=True, frequency_limit_value=1.0)
         ax.axvline(SPEED, color="0.6", lw=0.6, ls="--")
         ax.set_title(f"Fig. 4.3, {TITLE[f]}: modes 2–6")
     save(fig, path)

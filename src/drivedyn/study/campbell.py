@@ -862,7 +862,9 @@ def make_command():
         if plot:
             from ..plot.campbell import plot_campbell
 
-            plot_campbell(res, plot, hz=in_rpm, title=f"{setup.label}: Campbell diagram ({setup.formulation})")
+            # rpm and Hz; the file's speed, when it states one, is the operating speed (API 684 margins drawn)
+            op = float(speeds_to_rpm(drive, setup.speed_dimensionless)) if setup.speed_dimensionless > 0 else None
+            plot_campbell(res, plot, operating_speed=op, title=f"{setup.label}: Campbell diagram ({setup.formulation})")
         if as_json:
             echo_json({"system": setup.label, **res.to_dict()})
         else:
