@@ -12,6 +12,7 @@ Build a drive from parts (:class:`Shaft`, :class:`Disk`, :class:`GearMesh`, :cla
 from .analysis import STE, Drive, Modes, Response, ShaftForce, ShaftTorque
 from .assemble import BasisSizes
 from .errors import InputError
+from .geometry import Gear, Pulley, belt_free_length, belt_span_stiffness, gear_mesh, mesh_stiffness
 from .model import Bearing, BeltSpan, Disk, DriveSystem, GearMesh, Shaft
 from .presets import PRESETS, belt_span_ch4, gear_train_two_stage, get_preset, helical_pair_ch3, spur_pair_ch2
 from .scales import Scales, dimensionless_groups
@@ -55,22 +56,28 @@ __all__ = [
     "Disk",
     "Drive",
     "DriveSystem",
+    "Gear",
     "GearMesh",
     "InputError",
     "Modes",
+    "Pulley",
     "Response",
     "Scales",
     "Shaft",
     "ShaftForce",
     "ShaftTorque",
+    "belt_free_length",
     "belt_span_ch4",
+    "belt_span_stiffness",
     "campbell",
     "dimensionless_groups",
+    "gear_mesh",
     "gear_train_two_stage",
     "get_preset",
     "helical_pair_ch3",
     "load_system",
     "load_system_file",
+    "mesh_stiffness",
     "runup",
     "serpentine_drive",
     "spur_pair_ch2",

@@ -98,7 +98,7 @@ def check_scales(system: DriveSystem) -> None:
     parts = [(f"shafts.{s.name}", s) for s in system.shafts] + [(f"disks.{d.name}", d) for d in system.disks]
     parts += [(f"{'meshes' if isinstance(c, GearMesh) else 'belts'}.{c.name}", c) for c in system.couplings]
     parts += [(f"shafts.{s.name}.{side}", getattr(s, side)) for s in system.shafts for side in ("left_bearing", "right_bearing")
-              if getattr(s, side) is not None and getattr(s, side).kind != "rigid"]  # fmt: skip
+              if getattr(s, side) is not None and getattr(s, side).kind == "flexible"]  # fmt: skip
     for where, part in parts:
         top = BEARING_SPRING_MAX if isinstance(part, Bearing) else COUPLING_SPRING_MAX if isinstance(part, (GearMesh, BeltSpan)) else hi
         for f in dc_fields(part):

@@ -87,14 +87,18 @@ class Discretization:
             segs = []
             for k in range(0, len(cuts), 2):
                 x0, x1 = cuts[k], cuts[k + 1]
-                clamp_l = k == 0 and shaft.left_bearing is not None and shaft.left_bearing.clamps
-                clamp_r = k + 2 == len(cuts) and shaft.right_bearing is not None and shaft.right_bearing.clamps
+                left = shaft.left_bearing if k == 0 else None
+                right = shaft.right_bearing if k + 2 == len(cuts) else None
+                clamp_l, clamp_r = (b is not None and b.clamps for b in (left, right))
+                pins = {"pin_left": left is not None and left.pins, "pin_right": right is not None and right.pins}
                 bases, slices = {}, {}
                 for f in fields:
                     if f == "theta":
                         b = SegmentBasis(x0, x1 - x0, self.sizes.torsion, order=1, family=self.sizes.family)
                     else:
-                        b = SegmentBasis(x0, x1 - x0, self.sizes.bending, clamp_l, clamp_r, bending_order, self.sizes.family)
+                        # a Timoshenko section rotation is free at a pin (only the deflection is held)
+                        pin = {} if f.startswith("phi_") else pins
+                        b = SegmentBasis(x0, x1 - x0, self.sizes.bending, clamp_l, clamp_r, bending_order, self.sizes.family, **pin)
                     bases[f] = b
                     slices[f] = slice(n, n + b.size)
                     n += b.size
@@ -111,7 +115,8 @@ class Discretization:
             for s in segs:
                 if s.x0 - tol <= x <= s.x1 + tol and (x > s.x0 + tol or s is segs[0]):
                     return s
-        for s in segs:
+        # right side: the segment that starts at a shared end (the far side of a point disk)
+        for s in reversed(segs) if side == "right" else segs:
             if s.x0 - tol <= x <= s.x1 + tol:
                 return s
         raise ValueError(f"station {x} is not on shaft {shaft}")
@@ -128,10 +133,11 @@ class Discretization:
             return self.row(shaft, "phi_" + fld, x, 0, side)
         return self.row(shaft, fld, x, 1, side)
 
-    def sample(self, seg: Segment, fld: str, deriv: int = 0) -> tuple[np.ndarray, np.ndarray]:
-        """(weights, rows) of the field's ``deriv``-th derivative at the segment's Gauss points."""
+    def sample(self, seg: Segment, fld: str, deriv: int = 0, quadrature=None) -> tuple[np.ndarray, np.ndarray]:
+        """(weights, rows) of the field's ``deriv``-th derivative at the segment's Gauss points
+        (the field basis's own, or ``quadrature`` = (x, w) shared with another field)."""
         b = seg.bases[fld]
-        x, w = b.quadrature
+        x, w = b.quadrature if quadrature is None else quadrature
         rows = np.zeros((x.size, self.n))
         rows[:, seg.slices[fld]] = b.values(x, deriv)
         return w, rows
@@ -313,7 +319,7 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
             J += m * np.outer(r["uc"], r["vc"]) + 0.5 * (icy + icz) * np.outer(r["psi"], r["gamma"])
         whirl.append(J)
         for side, bearing, x_end in (("left", shaft.left_bearing, 0.0), ("right", shaft.right_bearing, shaft.length / L)):
-            if bearing is None or bearing.clamps:
+            if bearing is None or bearing.kind != "flexible":
                 continue
             # flexible support: springs on the end deflection and slope in each plane
             cat = f"bearing_{i + 1}_{side}"
@@ -379,8 +385,10 @@ def _timoshenko_segment(disc, seg, shaft, sc, cats, rig, M, G, K, add_k, sigma: 
     for f in ("u", "v"):
         sp = seg.slices["phi_" + f]
         K.setdefault(cats[f], np.zeros_like(M))[sp, sp] += ei[f] * seg.bases["phi_" + f].gram(1)
-        w, dw = disc.sample(seg, f, 1)
-        _, ph = disc.sample(seg, "phi_" + f, 0)
+        # w and φ differ in degree at a pin (w held, φ free): sample both on the finer rule
+        quad = max((seg.bases[f].quadrature, seg.bases["phi_" + f].quadrature), key=lambda q: q[0].size)
+        w, dw = disc.sample(seg, f, 1, quad)
+        _, ph = disc.sample(seg, "phi_" + f, 0, quad)
         add_k(cats[f], kga * w, dw - ph)
         M[sp, sp] += rho_i * seg.bases["phi_" + f].gram(0)
     if sigma:

@@ -2,7 +2,8 @@
 
 Every field (bending u or v, torsion θ) on every shaft segment is expanded in polynomials that
 satisfy the geometric boundary conditions there: bending functions vanish with their slope at an
-end held by a rigid bearing; torsion functions are free everywhere.  Two orthonormal families
+end held by a rigid bearing, and vanish (slope free) at a pinned one; torsion functions are free
+everywhere.  Two orthonormal families
 span the same space (so they converge identically in exact arithmetic):
 
 ``energy`` (default)
@@ -55,9 +56,52 @@ def _integrated(k: int, order: int, lbnd: float) -> np.ndarray:
     return npleg.legint(c, m=order, lbnd=lbnd)
 
 
+def _pinned_template(size: int, left: str, right: str) -> tuple[list[np.ndarray], int]:
+    """Columns for second-order fields with a pinned end (w = 0, w' free): (columns, number rigid).
+
+    Every elastic column has an L2-orthonormal second derivative, as in the clamped/free cases:
+    pin–free keeps the rigid rotation about the pin, (1 ± t)·√(3/8), and the second integrals of
+    P_k from the pin; pin–pin subtracts the chord (1 + t)/2·w(1) (second derivative unchanged);
+    pin–clamp integrates from the clamp the second derivatives orthogonal to the distance from
+    the pin, ∫(1 ± s) q ds = 0: (P0 ∓ 3P1)/√8 and P_k, k ≥ 2.
+    """
+    norm = [np.sqrt((2 * k + 1) / 2.0) for k in range(size + 2)]
+    cols: list[np.ndarray] = []
+    if "free" in (left, right):
+        sign = 1.0 if left == "pin" else -1.0
+        cols.append(np.array([1.0, sign]) * np.sqrt(3.0 / 8.0))  # (1 ± t), L2-normalised: ∫(1 + t)² dt = 8/3
+        lbnd = -1.0 if left == "pin" else 1.0
+        k = 0
+        while len(cols) < size:
+            cols.append(_integrated(k, 2, lbnd) * norm[k])
+            k += 1
+        return cols, 1
+    if left == right == "pin":
+        for k in range(size):
+            c = _integrated(k, 2, -1.0) * norm[k]
+            end = npleg.legval(1.0, c)
+            c[:2] -= 0.5 * end  # (1 + t)/2 in Legendre: [½, ½]
+            cols.append(c)
+        return cols, 0
+    # one end pinned, the other clamped: integrate from the clamp
+    lbnd = 1.0 if right == "clamp" else -1.0
+    sign = -3.0 if right == "clamp" else 3.0
+    cols.append(npleg.legint(np.array([1.0, sign]) / np.sqrt(8.0), m=2, lbnd=lbnd))
+    k = 2
+    while len(cols) < size:
+        cols.append(_integrated(k, 2, lbnd) * norm[k])
+        k += 1
+    return cols, 0
+
+
 @lru_cache(maxsize=256)
-def _energy_template(size: int, clamp_left: bool, clamp_right: bool, order: int) -> tuple[np.ndarray, np.ndarray]:
+def _energy_template(size: int, clamp_left: bool, clamp_right: bool, order: int, pin_left: bool = False,
+                     pin_right: bool = False) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """Energy-orthonormal functions on t ∈ [−1, 1] and a flag per column: elastic (True) or rigid."""
+    if pin_left or pin_right:
+        end = lambda clamp, pin: "clamp" if clamp else "pin" if pin else "free"
+        cols, rigid = _pinned_template(size, end(clamp_left, pin_left), end(clamp_right, pin_right))
+        return _pack(cols, size, rigid)
     clamps = int(clamp_left) + int(clamp_right)
     cols: list[np.ndarray] = []
     if clamps == 0:
@@ -72,6 +116,10 @@ def _energy_template(size: int, clamp_left: bool, clamp_right: bool, order: int)
         # the order-th derivative is P_k normalised: ∫ P_k² dt = 2/(2k + 1)
         cols.append(_integrated(k, order, lbnd) * np.sqrt((2 * k + 1) / 2.0))
         k += 1
+    return _pack(cols, size, rigid)
+
+
+def _pack(cols: list[np.ndarray], size: int, rigid: int) -> tuple[np.ndarray, np.ndarray]:
     deg = max(len(c) for c in cols) - 1
     out = np.zeros((deg + 1, size))
     for j, c in enumerate(cols[:size]):
@@ -95,6 +143,9 @@ class SegmentBasis:
         Impose the geometric conditions of a clamp at that end: the function and its first
         ``order − 1`` derivatives vanish (w = w' = 0 for Euler–Bernoulli bending; w = 0 or φ = 0
         for the first-order fields of a Timoshenko shaft).
+    pin_left, pin_right:
+        Impose a pin at that end: the function vanishes, its slope is free (for ``order`` 1 the
+        same as a clamp).
     order:
         Order of the derivative in the strain energy: 2 for Euler–Bernoulli bending, 1 for
         torsion and for the deflection and rotation fields of a Timoshenko shaft.
@@ -109,6 +160,17 @@ class SegmentBasis:
     clamp_right: bool = False
     order: int = 2
     family: Family = "energy"
+    pin_left: bool = False
+    pin_right: bool = False
+
+    def __post_init__(self) -> None:
+        # a pin on a first-order field is a clamp (the value vanishes); a clamp overrides a pin
+        if self.order == 1 or self.clamp_left:
+            object.__setattr__(self, "clamp_left", self.clamp_left or self.pin_left)
+            object.__setattr__(self, "pin_left", False)
+        if self.order == 1 or self.clamp_right:
+            object.__setattr__(self, "clamp_right", self.clamp_right or self.pin_right)
+            object.__setattr__(self, "pin_right", False)
 
     @cached_property
     def coefficients(self) -> np.ndarray:
@@ -116,7 +178,7 @@ class SegmentBasis:
         return self._energy_coefficients() if self.family == "energy" else self._l2_coefficients()
 
     def _energy_coefficients(self) -> np.ndarray:
-        coef, elastic = _energy_template(self.size, self.clamp_left, self.clamp_right, self.order)
+        coef, elastic = _energy_template(self.size, self.clamp_left, self.clamp_right, self.order, self.pin_left, self.pin_right)
         # template normalised for l = 2 (x = t); for length l the r-th x-derivative scales by (2/l)^r
         # and dx = (l/2)·dt, so elastic columns scale by (l/2)^(r − ½), rigid (L2) ones by (l/2)^(−½)
         half = 0.5 * self.length
@@ -127,10 +189,10 @@ class SegmentBasis:
         clamp = np.polynomial.Legendre([1.0])
         half = np.polynomial.Legendre([1.0, 1.0])  # (1 + t) ∝ ξ
         halfr = np.polynomial.Legendre([1.0, -1.0])  # (1 - t) ∝ l - ξ
-        if self.clamp_left:
-            clamp = clamp * half**self.order
-        if self.clamp_right:
-            clamp = clamp * halfr**self.order
+        if self.clamp_left or self.pin_left:
+            clamp = clamp * half ** (self.order if self.clamp_left else 1)
+        if self.clamp_right or self.pin_right:
+            clamp = clamp * halfr ** (self.order if self.clamp_right else 1)
         raw = [(clamp * np.polynomial.Legendre(np.eye(k + 1)[k])).coef for k in range(n)]
         deg = max(len(c) for c in raw) - 1
         coef = np.zeros((deg + 1, n))

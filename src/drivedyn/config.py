@@ -47,7 +47,7 @@ import math
 import re
 import tomllib
 from collections.abc import Callable
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -152,7 +152,7 @@ def _q(unit: str, rule: str = "> 0", lo: float = -math.inf, hi: float = math.inf
 
 
 _STR = Key("str")
-_BEARING = Key("bearing")  # "rigid", "free" or a table of springs (a flexible bearing)
+_BEARING = Key("bearing")  # "rigid", "pinned", "free" or a table of springs (a flexible bearing)
 BEARING_KEYS: dict[str, Key] = {
     "stiffness": _q("N/m"),
     "stiffness_coupled": _q("N/m"),
@@ -190,7 +190,7 @@ DISK_KEYS: dict[str, Key] = {
     "name": _STR,
     "shaft": _STR,
     "position": _q("m", ">= 0"),  # or "tip"
-    "thickness": _q("m"),
+    "thickness": _q("m", ">= 0"),  # 0: a point disk
     "com_offset": _q("m", ">= 0"),
     "mass": _q("kg"),
     "polar_inertia": _q("kg*m^2"),
@@ -198,7 +198,32 @@ DISK_KEYS: dict[str, Key] = {
     "diametral_inertia_coupled": _q("kg*m^2"),
     "diametral_inertia_uncoupled": _q("kg*m^2"),
     "radius": _q("m"),
+    # by geometry (src/drivedyn/geometry.py): kind = "gear", "pulley" or "disk" instead of mass and inertias
+    "kind": Key("choice", choices=("gear", "pulley", "disk")),
+    "module": _q("m"),
+    "teeth": Key("int", rule="range", lo=5, hi=100000),
+    "face_width": _q("m"),
+    "pressure_angle": _q("deg", "range", 10.0, 35.0),
+    "helix_angle": _q("deg", "range", 0.0, 45.0),
+    "profile_shift": _q("", "range", -1.0, 2.0),
+    "addendum_coefficient": _q("", "range", 0.5, 1.5),
+    "dedendum_coefficient": _q("", "range", 1.0, 1.6),
+    "bore": _q("m", ">= 0"),
+    "diameter": _q("m"),
+    "outer_diameter": _q("m"),
+    "inner_diameter": _q("m", ">= 0"),
+    "width": _q("m"),
+    "material": Key("choice", choices=("steel", "cast-iron", "aluminium")),
+    "density": _q("kg/m^3"),
+    "youngs_modulus": _q("Pa"),
 }
+#: the keys each geometric kind takes (besides name, shaft, position, thickness, com_offset)
+GEOMETRY_KEYS = {
+    "gear": ("module", "teeth", "face_width", "pressure_angle", "helix_angle", "profile_shift", "addendum_coefficient",
+             "dedendum_coefficient", "bore", "material", "density", "youngs_modulus"),
+    "pulley": ("diameter", "width", "bore", "material", "density"),
+    "disk": ("outer_diameter", "inner_diameter", "width", "material", "density"),
+}  # fmt: skip
 MESH_KEYS: dict[str, Key] = {
     "name": _STR,
     "disk_1": _STR,
@@ -207,6 +232,8 @@ MESH_KEYS: dict[str, Key] = {
     "helix_angle_deg": _q("deg", "range", 0.0, 45.0),
     "tilt_stiffness": _q("N*m/rad", ">= 0"),
     "line_angle_deg": _q("deg", "range", -180.0, 180.0),
+    "line_load": _q("N/m"),  # Ft·KA/b for the ISO 6336-1 load correction (gears by geometry)
+    "center_distance": _q("m"),  # gears by geometry; default: zero backlash from the profile shifts
 }
 BELT_KEYS: dict[str, Key] = {
     "name": _STR,
@@ -217,6 +244,8 @@ BELT_KEYS: dict[str, Key] = {
     "center_distance": _q("m"),
     "counter_rotating": Key("bool"),
     "line_angle_deg": _q("deg", "range", -180.0, 180.0),
+    "axial_rigidity": _q("N"),  # belt EA: stiffness = EA / free_length
+    "free_length": _q("m"),  # default: the tangent length from center_distance and the pulley radii
 }
 BASIS_KEYS: dict[str, Key] = {
     "bending": Key("int", rule="range", lo=1, hi=60),
@@ -255,6 +284,8 @@ class _Reader:
 
     def __init__(self, source: str):
         self.source = source
+        self.geometry: dict[str, Any] = {}  # disk name -> Gear / Pulley of a disk given by geometry
+        self.radii: dict[str, float | None] = {}  # disk name -> pulley radius (belt spans)
 
     def fail(self, path: str, value: Any, rule: str, unit: str = "") -> ConfigError:
         # a quantity string is shown as written ("got -0.2 m"); other strings quoted; a string
@@ -541,6 +572,7 @@ def _load_parts(rd: _Reader, doc: dict) -> SystemFile:
         name = rd.value(t, "name", p, DISK_KEYS, f"disk{i}")
         paths[("disks", name)] = p
         disks.append(_disk(rd, t, p, name, shafts))
+        rd.radii[name] = disks[-1].radius if "kind" not in t or t["kind"] != "gear" else None
     couplings: list[GearMesh | BeltSpan] = []
     for group, tables, schema in (("meshes", meshes_t, MESH_KEYS), ("belts", belts_t, BELT_KEYS)):
         stem = "mesh" if group == "meshes" else "belt"
@@ -561,9 +593,38 @@ def _coupling(rd: _Reader, group: str, t: dict, p: str, name: str, paths: dict) 
     def v(k: str, d: Any = ...) -> Any:
         return rd.value(t, k, p, schema, d)
 
-    d1, d2, k, angle = v("disk_1"), v("disk_2"), v("stiffness"), v("line_angle_deg", 0.0)
+    d1, d2, angle = v("disk_1"), v("disk_2"), v("line_angle_deg", 0.0)
     if group == "meshes":
-        return _build(rd, lambda: GearMesh(name, d1, d2, k, v("helix_angle_deg", 0.0), v("tilt_stiffness", 0.0), angle), paths)
+        gears = [rd.geometry.get(d) for d in (d1, d2)]
+        if all(type(g).__name__ == "Gear" for g in gears) and "stiffness" not in t:
+            # ISO 6336-1 method B from the two gears' geometry (drivedyn.geometry.gear_mesh)
+            from .geometry import gear_mesh
+
+            if "helix_angle_deg" in t:
+                raise rd.fail(f"{p}.helix_angle_deg", t["helix_angle_deg"], "absent: the gears' helix_angle sets it")
+            return _build(rd, lambda: gear_mesh(name, d1, d2, *gears, line_load=v("line_load", None), center_distance=v("center_distance", None),
+                                                tilt_stiffness=v("tilt_stiffness", None), line_angle_deg=angle), paths)  # fmt: skip
+        for k in ("line_load", "center_distance"):
+            if k in t:
+                raise rd.fail(f"{p}.{k}", t[k], "absent unless both disks are gears by geometry (kind = \"gear\") and stiffness is not given")
+        return _build(rd, lambda: GearMesh(name, d1, d2, v("stiffness"), v("helix_angle_deg", 0.0), v("tilt_stiffness", 0.0), angle), paths)
+    if "axial_rigidity" in t:
+        from .geometry import belt_free_length, belt_span_stiffness
+
+        if "stiffness" in t:
+            raise rd.fail(f"{p}.stiffness", t["stiffness"], "absent when axial_rigidity is given (stiffness = EA / free_length)")
+        if "free_length" in t:
+            length = v("free_length")
+        else:
+            radii = [rd.radii.get(d) for d in (d1, d2)]
+            if None in radii:
+                raise rd.missing(f"{p}.free_length", "give it, or center_distance between two disks of this file")
+            if "center_distance" not in t:
+                raise rd.missing(f"{p}.center_distance", "the free span length follows from it and the pulley radii (or give free_length)")
+            length = _build(rd, lambda: belt_free_length(v("center_distance"), *radii, crossed=v("counter_rotating", True)), paths)
+        k = _build(rd, lambda: belt_span_stiffness(v("axial_rigidity"), length), paths)
+    else:
+        k = v("stiffness")
     return _build(
         rd, lambda: BeltSpan(name, d1, d2, k, v("twist_stiffness", 0.0), v("center_distance", None), v("counter_rotating", True), angle), paths
     )
@@ -607,13 +668,14 @@ def _shaft(rd: _Reader, t: dict, p: str, name: str) -> Shaft:
 
 
 def _bearing(rd: _Reader, raw: Any, where: str) -> Bearing | None:
-    """``"rigid"`` (clamped in bending), ``"free"`` (no bearing) or a table of springs (flexible)."""
-    if raw == "rigid":
-        return Bearing()
+    """``"rigid"`` (clamped in bending), ``"pinned"`` (deflection held, slope free), ``"free"`` (no
+    bearing) or a table of springs (flexible)."""
+    if raw in ("rigid", "pinned"):
+        return Bearing(raw)
     if raw == "free":
         return None
     if not isinstance(raw, dict):
-        raise rd.fail(where, raw, "'rigid', 'free' or a table of springs such as { stiffness = \"100 MN/m\" }")
+        raise rd.fail(where, raw, "'rigid', 'pinned', 'free' or a table of springs such as { stiffness = \"100 MN/m\" }")
     rd.check_keys(raw, where, BEARING_KEYS)
 
     def v(k: str, d: Any = ...) -> Any:
@@ -641,6 +703,8 @@ def _disk(rd: _Reader, t: dict, p: str, name: str, shafts: list[Shaft]) -> Disk:
         position = next(s.length for s in shafts if s.name == shaft)
     else:
         position = v("position")
+    if "kind" in t:
+        return _geometric_disk(rd, t, p, name, shaft, position)
     thickness = v("thickness")
     both = v("diametral_inertia", None)
     icy = v("diametral_inertia_coupled", both)
@@ -650,6 +714,36 @@ def _disk(rd: _Reader, t: dict, p: str, name: str, shafts: list[Shaft]) -> Disk:
         raise rd.missing(f"{p}.{side}", "give diametral_inertia (both planes) or this key")
     return _build(rd, lambda: Disk(name, shaft, position, thickness, v("com_offset", thickness / 2), v("mass"),
                                    v("polar_inertia"), icy, icz, v("radius")), {("disks", name): p})  # fmt: skip
+
+
+def _geometric_disk(rd: _Reader, t: dict, p: str, name: str, shaft: str, position: float) -> Disk:
+    """A ``kind = "gear" | "pulley" | "disk"`` table: mass and inertias from the geometry."""
+    from .geometry import MATERIALS, Gear, Pulley
+
+    v = lambda k, d=...: rd.value(t, k, p, DISK_KEYS, d)
+    kind = v("kind")
+    allowed = {"name", "shaft", "position", "thickness", "com_offset", "kind", *GEOMETRY_KEYS[kind]}
+    for k, raw in t.items():
+        if k not in allowed:
+            raise rd.fail(f"{p}.{k}", raw, f"absent with kind = {kind!r} (it follows from the geometry; allowed: {', '.join(GEOMETRY_KEYS[kind])})")
+    if "material" in t and "density" in t:
+        raise rd.fail(f"{p}.density", t["density"], "absent when material is given (or drop material)")
+    mat = MATERIALS[v("material", "steel")]
+    rho = v("density", mat.density)
+    paths = {("disks", name): p}
+    if kind == "gear":
+        geo = _build(rd, lambda: Gear(v("module"), v("teeth"), v("face_width"), v("pressure_angle", 20.0), v("helix_angle", 0.0),
+                                      v("profile_shift", 0.0), v("bore", 0.0), rho, v("youngs_modulus", mat.youngs_modulus),
+                                      v("addendum_coefficient", 1.0), v("dedendum_coefficient", 1.25), name), paths)  # fmt: skip
+    elif kind == "pulley":
+        geo = _build(rd, lambda: Pulley(v("diameter"), v("width"), v("bore", 0.0), rho, name), paths)
+    else:
+        geo = _build(rd, lambda: Pulley(v("outer_diameter"), v("width"), v("inner_diameter", 0.0), rho, name), paths)
+    disk = _build(rd, lambda: geo.disk(name, shaft, position, v("thickness", None)), paths)
+    if "com_offset" in t:
+        disk = _build(rd, lambda: replace(disk, com_offset=v("com_offset")), paths)
+    rd.geometry[name] = geo
+    return disk
 
 
 _UNIT_OF_ATTR = {
@@ -743,8 +837,8 @@ def _fields_toml(part: Any, skip: tuple[str, ...] = ()) -> list[str]:
 def _bearing_toml(b: Bearing | None) -> str:
     if b is None:
         return '"free"'
-    if b.kind == "rigid":
-        return '"rigid"'
+    if b.kind in ("rigid", "pinned"):
+        return f'"{b.kind}"'
     return "{ " + ", ".join(_fields_toml(b, skip=("kind",))) + " }"
 
 

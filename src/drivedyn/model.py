@@ -25,6 +25,8 @@ class Bearing:
     """A support at a shaft end; torsion is always free.
 
     ``rigid``: bending clamped (w = w' = 0), the dissertation's bearings.
+    ``pinned``: deflection held, slope free (w = 0): a simple support, imposed exactly by the
+    basis functions (no penalty spring).
     ``flexible``: linear springs on the end deflection in each plane (N/m) and, optionally, on
     the end slope (N m/rad) and viscous dampers beside the translational springs (N s/m) — the
     bearing flexibility of the dissertation's §5.2.1.  With
@@ -32,7 +34,7 @@ class Bearing:
     "uncoupled" ones along (cos a, −sin a), e.g. a tensioner arm stiff along the arm only.
     """
 
-    kind: Literal["rigid", "flexible"] = "rigid"
+    kind: Literal["rigid", "pinned", "flexible"] = "rigid"
     stiffness_uncoupled: float = 0.0  # N/m, on u (y direction)
     stiffness_coupled: float = 0.0  # N/m, on v (z direction)
     tilt_stiffness_uncoupled: float = 0.0  # N m/rad, on u'
@@ -42,8 +44,12 @@ class Bearing:
     damping_coupled: float = 0.0  # N s/m, viscous damper beside the "coupled" spring
 
     def __post_init__(self) -> None:
-        if self.kind not in ("rigid", "flexible"):
-            raise InputError("bearing.kind", self.kind, "'rigid' or 'flexible'")
+        if self.kind not in ("rigid", "pinned", "flexible"):
+            raise InputError("bearing.kind", self.kind, "'rigid', 'pinned' or 'flexible'")
+        if self.kind != "flexible":
+            for attr in ("stiffness_uncoupled", "stiffness_coupled", "tilt_stiffness_uncoupled", "tilt_stiffness_coupled"):
+                if getattr(self, attr):
+                    raise InputError(f"bearing.{attr}", getattr(self, attr), f"0 for a {self.kind} bearing (springs sit on flexible ones)")
         if self.kind == "flexible":
             require_positive("bearing.stiffness_uncoupled", self.stiffness_uncoupled)
             require_positive("bearing.stiffness_coupled", self.stiffness_coupled)
@@ -57,6 +63,11 @@ class Bearing:
     @property
     def clamps(self) -> bool:
         return self.kind == "rigid"
+
+    @property
+    def pins(self) -> bool:
+        """Deflection held, slope free."""
+        return self.kind == "pinned"
 
     @classmethod
     def flexible(cls, stiffness: float, tilt_stiffness: float = 0.0, damping: float = 0.0) -> Bearing:
@@ -108,6 +119,10 @@ class Shaft:
             require_positive(f"{p}.{attr}", getattr(self, attr))
         if self.left_bearing is None and self.right_bearing is None:
             raise InputError(f"{p}.bearings", None, "at least one bearing (a free-free shaft has rigid bending modes)")
+        for side, other in (("left_bearing", self.right_bearing), ("right_bearing", self.left_bearing)):
+            b = getattr(self, side)
+            if b is not None and b.pins and other is None:
+                raise InputError(f"{p}.{side}", "pinned", "'rigid' or 'flexible' when the other end is free (a pinned-free shaft swings about the pin)")
 
     @classmethod
     def circular(
@@ -186,7 +201,8 @@ class Disk:
 
     def __post_init__(self) -> None:
         p = f"disks.{self.name}"
-        for attr in ("thickness", "mass", "polar_inertia", "diametral_inertia_coupled", "diametral_inertia_uncoupled", "radius"):
+        require_nonnegative(f"{p}.thickness", self.thickness)  # 0: a point disk (the shaft continuous under it)
+        for attr in ("mass", "polar_inertia", "diametral_inertia_coupled", "diametral_inertia_uncoupled", "radius"):
             require_positive(f"{p}.{attr}", getattr(self, attr))
         require_nonnegative(f"{p}.position", self.position)
         hc = require_nonnegative(f"{p}.com_offset", self.com_offset)

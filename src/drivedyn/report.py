@@ -222,6 +222,8 @@ def _bearing_text(b) -> str:
         return "free (no bearing)"
     if b.kind == "rigid":
         return "rigid (clamped in bending, free in torsion)"
+    if b.kind == "pinned":
+        return "pinned (deflection held, slope free, free in torsion)"
     parts = [f"{f.name} = {format_quantity(getattr(b, f.name), FIELD_UNITS[f.name])}" for f in fields(b) if f.name != "kind"]
     return "flexible: " + ", ".join(parts)
 
