@@ -76,14 +76,17 @@ def test_response_knows_hz_and_converts_to_tables():
 
 
 def test_si_outputs_obey_the_mesh_spring_law():
-    """In SI, the dynamic mesh force is km (N/m) times the mesh deflection (m) — unit conversion checked by physics."""
+    """In SI, the dynamic mesh force is km (N/m) times the spring's stretch δ − e (m) — unit conversion checked by physics."""
     from drivedyn.results import response_si
 
     d = drive("spur-ch2")
     r = d.response(dd.STE(amplitude_m=1e-6), np.linspace(150, 250, 11), 0.02)
     si, units = response_si(r, d.scales)
     assert units["mesh_force"] == "N" and units["mesh_deflection"] == "m" and units["disk1_torsion"] == "rad"
-    np.testing.assert_allclose(si["mesh_force"], 47.0 * si["mesh_deflection"], rtol=1e-12)
+    np.testing.assert_allclose(si["mesh_force"], 47.0 * (si["mesh_deflection"] - 1e-6), rtol=1e-12)
+    named, named_units = r.si()  # the same, each output named with its unit
+    assert named_units["mesh_force_N"] == "N" and named_units["mesh_deflection_m"] == "m"
+    np.testing.assert_allclose(named["mesh_force_N"], si["mesh_force"], rtol=1e-15)
 
 
 def test_belt_tension_in_newtons_at_low_frequency():
@@ -285,7 +288,7 @@ def test_fuzz_preset_overrides(target, factor, value):
         (lambda: dd.Drive(dd.belt_span_ch4(L1=1e-320)), "reference shaft"),
         (lambda: dd.Drive(dd.spur_pair_ch2(m1=1e25)), "disks.gear1.mass"),
         (lambda: dd.spur_pair_ch2(d1=1e155), "d1: must be of a physical magnitude"),
-        (lambda: dd.Drive("spur-ch2"), "system"),
+        (lambda: dd.Drive("spur-ch9"), "SYSTEM"),  # a name neither a preset nor a file
     ],
 )
 def test_regressions_found_by_the_fuzz(call, fragment):

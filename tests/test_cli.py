@@ -155,31 +155,41 @@ def test_response_json_schema_and_peak_at_mode_20():
     assert doc["system"] == "spur-ch2" and doc["damping_ratio"] == 0.01
     p = np.array(doc["frequencies_dimensionless"])
     np.testing.assert_allclose(p, np.linspace(160, 250, n))
-    assert len(doc["frequencies_hz"]) == n
-    expected = {"disk1_deflection_coupled", "disk1_torsion", "disk2_deflection_coupled", "disk2_torsion", "mesh_deflection", "mesh_force"}
+    t0 = math.sqrt(7800 * math.pi * 0.045**2 / 4 * 0.8**4 / (50e3 * math.pi * 0.045**4 / 64))  # time scale of Table 2.3
+    np.testing.assert_allclose(doc["frequency_hz"], p / (2 * math.pi * t0), rtol=1e-12)
+    # SI by default, each output named with its unit
+    expected = {"disk1_deflection_coupled_m", "disk1_torsion_rad", "disk2_deflection_coupled_m", "disk2_torsion_rad", "mesh_deflection_m", "mesh_force_N"}
     assert expected <= set(doc["outputs"])
-    for o in doc["outputs"].values():
-        assert len(o["amplitude"]) == n and len(o["phase_deg"]) == n and isinstance(o["unit"], str)
+    for name, o in doc["outputs"].items():
+        assert len(o["amplitude"]) == n and len(o["phase_deg"]) == n and name.endswith("_" + o["unit"])
         assert all(v >= 0 and math.isfinite(v) for v in o["amplitude"])
+    # the bare --amplitude 1 is E0 = 1 in units of L1 = 0.8 m
+    assert doc["excitation"][0]["amplitude_m"] == pytest.approx(0.8, rel=1e-12)
     # Fig. 2.12: the highest mesh-deflection peak is at mode 20
     w20 = dd.Drive(dd.spur_pair_ch2()).modes(21).frequencies_dimensionless[19]
-    peak = p[int(np.argmax(doc["outputs"]["mesh_deflection"]["amplitude"]))]
+    peak = p[int(np.argmax(doc["outputs"]["mesh_deflection_m"]["amplitude"]))]
     assert abs(peak - w20) <= 0.5 + 1e-9  # grid spacing 0.5
-    # mesh force = km * mesh deflection
-    km = 47.0 / (50e3 * math.pi * 0.045**4 / 64 / 0.8**3)
-    np.testing.assert_allclose(doc["outputs"]["mesh_force"]["amplitude"], km * np.array(doc["outputs"]["mesh_deflection"]["amplitude"]), rtol=1e-12)
+
+    def cplx(o):
+        return np.array(o["amplitude"]) * np.exp(1j * np.radians(o["phase_deg"]))
+
+    # mesh force = km (47 N/m, Table 2.3) times the spring's stretch δ − e, in N
+    np.testing.assert_allclose(cplx(doc["outputs"]["mesh_force_N"]), 47.0 * (cplx(doc["outputs"]["mesh_deflection_m"]) - 0.8), rtol=1e-9)
 
 
 def test_response_amplitude_units_and_linearity():
     base = ["response", "spur-ch2", "--frequencies", "170:230:7", "--damping", "0.02"]
-    one = run_json(*base)["outputs"]["mesh_deflection"]["amplitude"]
+    one = run_json(*base)["outputs"]["mesh_deflection_m"]["amplitude"]
     # E0 in metres: 1 mm on L1 = 0.8 m is the dimensionless 1.25e-3
-    si = run_json(*base, "--amplitude", "1 mm")["outputs"]["mesh_deflection"]["amplitude"]
+    si = run_json(*base, "--amplitude", "1 mm")["outputs"]["mesh_deflection_m"]["amplitude"]
     np.testing.assert_allclose(si, 1.25e-3 * np.array(one), rtol=1e-10)
+    dimless = run_json(*base, "--amplitude", "1 mm", "--dimensionless")["outputs"]["mesh_deflection"]
+    assert dimless["unit"] == "L1"
+    np.testing.assert_allclose(np.array(dimless["amplitude"]) * 0.8, si, rtol=1e-12)
 
 
 def test_response_chooses_the_mesh():
-    base = ["response", "gear-train-2stage", "--frequencies", "1:40:5", "--damping", "0.02", "--bending", "8", "--torsion", "6"]
+    base = ["response", "gear-train-2stage", "--frequencies", "1:40:5", "--damping", "0.02", "--bending", "8", "--torsion", "6", "--dimensionless"]
     drive = dd.Drive(dd.get_preset("gear-train-2stage").build(), dd.BasisSizes(8, 6))
     first, second = (c.name for c in drive.system.couplings)
     assert run_json(*base)["excitation"][0]["mesh"] == first
@@ -190,15 +200,16 @@ def test_response_chooses_the_mesh():
 
 
 def test_response_modes_subset_and_belt_force():
-    doc = run_json("response", "spur-ch2", "--frequencies", "170:230:5", "--damping", "0.04", "--modes", "20,22,26")
+    doc = run_json("response", "spur-ch2", "--frequencies", "170:230:5", "--damping", "0.04", "--modes", "20,22,26", "--dimensionless")
     assert doc["modes_used"] == [20, 22, 26]
     ref = dd.Drive(dd.spur_pair_ch2()).response(dd.STE(), np.linspace(170, 230, 5), 0.04, modes=[20, 22, 26])
     np.testing.assert_allclose(doc["outputs"]["mesh_deflection"]["amplitude"], np.abs(ref.outputs["mesh_deflection"]), rtol=1e-10)
 
-    belt = ["response", "belt-ch4", "--frequencies", "0.01:0.5:6", "--damping", "0.04", "--omega", "0.2", "--bending", "10", "--torsion", "6"]
+    belt = ["response", "belt-ch4", "--frequencies", "0.01:0.5:6", "--damping", "0.04", "--omega", "0.2", "--bending", "10", "--torsion", "6", "--dimensionless"]
     default = run_json(*belt)
     explicit = run_json(*belt, "--force", "shaft=1,plane=coupled,x=0.5")
-    assert explicit["excitation"][0]["x"] == pytest.approx(0.045)  # half of L1 = 90 mm, in metres
+    assert explicit["excitation"][0]["x_m"] == pytest.approx(0.045)  # half of L1 = 90 mm, in metres
+    assert run_json(*belt, "--force", "shaft=1,x=45 mm")["excitation"][0]["x_m"] == pytest.approx(0.045)
     for name in ("belt_stretch", "belt_tension_newton", "disk1_deflection_coupled"):
         np.testing.assert_allclose(default["outputs"][name]["amplitude"], explicit["outputs"][name]["amplitude"], rtol=1e-12)
     # a force given in newtons is divided by the force scale E1 I1 / L1^2

@@ -137,7 +137,7 @@ def test_timoshenko_spinning_shaft_splits_whirl():
     drive = dd.Drive(system, formulation="inertial")
     assert np.allclose(drive.G, -drive.G.T)
     m = drive.modes(6, speed=20.0)
-    bend = [k for k in range(1, m.count) if m.energy_fractions(k)["torsion_1"] < 0.5][:2]
+    bend = [k for k in range(1, m.count) if m.energy_fractions(k + 1)["torsion_1"] < 0.5][:2]
     w = m.frequencies_dimensionless[bend]
     labels = [m.whirl[k] for k in bend]
     assert set(labels) == {"forward", "backward"}

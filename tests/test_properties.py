@@ -187,10 +187,11 @@ def test_pure_shaft1_torsion_mode_closed_form(K1):
     md = dd.Drive(system).modes(30)
     k = int(np.argmin(np.abs(md.frequencies_dimensionless - closed)))
     assert md.frequencies_dimensionless[k] == pytest.approx(closed, rel=1e-10)
-    fr = md.energy_fractions(k)
+    fr = md.energy_fractions(k + 1)  # mode numbers are 1-based (mode 1: the rigid-body rotation)
     assert fr["torsion_1"] > 1 - 1e-9 and fr["mesh"] < 1e-12
+    assert md[k + 1].energy_fractions == fr and md[k + 1].frequency_dimensionless == md.frequencies_dimensionless[k]
     if K1 is None:
-        assert k == 20  # mode 21 in the dissertation's numbering (rigid mode = mode 1)
+        assert k + 1 == 21  # mode 21 in the dissertation's numbering (rigid mode = mode 1)
         np.testing.assert_allclose(closed, 193.918, rtol=1e-5)
 
 

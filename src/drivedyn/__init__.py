@@ -5,11 +5,11 @@ in bending and torsion expanded in global bases, rigid gears and pulleys, mesh a
 
 Build a drive from parts (:class:`Shaft`, :class:`Disk`, :class:`GearMesh`, :class:`BeltSpan`,
 :class:`Bearing` in a :class:`DriveSystem`), from a preset (:func:`spur_pair_ch2`, …,
-:func:`get_preset`) or from a TOML file (:func:`load_system`); analyse it with :class:`Drive`
-(``modes()``, ``response()``) and the studies :func:`campbell`, :func:`sweep`, :func:`runup`.
+:func:`get_preset`) or from a TOML file (:func:`load`, ``Drive(path)``); analyse it with :class:`Drive`
+(``modes()``, ``response()``; modes numbered from 1) and the studies :func:`campbell`, :func:`sweep`, :func:`runup`.
 """
 
-from .analysis import STE, Drive, Modes, Response, ShaftForce, ShaftTorque
+from .analysis import STE, Drive, Mode, Modes, Response, ShaftForce, ShaftTorque
 from .assemble import BasisSizes
 from .errors import InputError
 from .model import Bearing, BeltSpan, Disk, DriveSystem, GearMesh, Shaft
@@ -35,6 +35,14 @@ def load_system(path, overrides=None) -> DriveSystem:
     return load_system_file(path, overrides).system
 
 
+def load(path, overrides=None, **kw) -> Drive:
+    """The :class:`Drive` of a TOML system file, with the file's speed, basis and formulation
+    (``kw`` as :class:`Drive` overrides them: ``basis=``, ``formulation=``, ``speed="1500 rpm"``)."""
+    from .config import load_system_file
+
+    return Drive(load_system_file(path, overrides), **kw)
+
+
 def __getattr__(name: str):
     if name in _LAZY:
         import importlib
@@ -57,6 +65,7 @@ __all__ = [
     "DriveSystem",
     "GearMesh",
     "InputError",
+    "Mode",
     "Modes",
     "Response",
     "Scales",
@@ -69,6 +78,7 @@ __all__ = [
     "gear_train_two_stage",
     "get_preset",
     "helical_pair_ch3",
+    "load",
     "load_system",
     "load_system_file",
     "runup",

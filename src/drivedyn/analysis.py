@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from dataclasses import field as dc_field
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
@@ -16,7 +18,7 @@ from .scales import Scales
 from .solve import Reduction, gyroscopic_eig, reduce, split_pairs, symmetric_modes
 from .whirl import orbit_momenta, whirl_labels
 
-__all__ = ["FORMULATIONS", "STE", "Drive", "Modes", "Response", "ShaftForce", "ShaftTorque"]
+__all__ = ["FORMULATIONS", "STE", "Drive", "Mode", "Modes", "Response", "ShaftForce", "ShaftTorque"]
 
 FORMULATIONS = ("inertial", "dissertation")
 
@@ -145,6 +147,28 @@ class EigenvalueView:
         return energy_fractions(self.energies)
 
 
+_SHORT = {"uncoupled": "u", "coupled": "c", "bending": "b", "torsion": "t", "longitudinal": "long", "belt": "belt"}
+
+
+def _short(cat: str) -> str:
+    """Column header of an energy category: ``bending_1_uncoupled`` -> ``b1u`` (the table's legend line spells it out)."""
+    return "".join(_SHORT.get(w, w) for w in cat.split("_")) if cat.startswith(("bending", "torsion")) else cat
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One mode of a :class:`Modes` result, by its 1-based number (``modes[20]``)."""
+
+    number: int
+    frequency_hz: float
+    frequency_dimensionless: float
+    growth_rate_dimensionless: float
+    whirl: str | None
+    rigid_body: bool
+    energy_fractions: dict[str, float]
+    shape: np.ndarray = dc_field(repr=False)  # full coordinates, mass-normalised
+
+
 @dataclass
 class Modes(EigenvalueView):
     """Natural modes of a drive at one speed, in ascending frequency (rigid-body modes first).
@@ -174,17 +198,46 @@ class Modes(EigenvalueView):
     def categories(self) -> list[str]:
         return list(self.energies)
 
-    def energy_fractions(self, k: int | None = None) -> dict[str, np.ndarray] | dict[str, float]:
-        """Fractions of the modal strain energy per category (zero for rigid-body modes); of mode k if given."""
+    def _number(self, n, name: str = "mode") -> int:
+        """Check a 1-based mode number (mode 1 is the rigid-body rotation where there is one)."""
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= self.count:
+            raise InputError(name, n, f"a mode number within 1..{self.count} (modes are numbered from 1)")
+        return int(n)
+
+    def energy_fractions(self, n: int | None = None) -> dict[str, np.ndarray] | dict[str, float]:
+        """Fractions of the modal strain energy per category (zero for rigid-body modes); of mode n (1-based) if given."""
         fr = energy_fractions(self.energies)
-        if k is None:
+        if n is None:
             return fr
+        k = self._number(n) - 1
         return {c: float(v[k]) for c, v in fr.items()}
 
-    def field(self, k: int, shaft: int, fld: str, x, deriv: int = 0) -> np.ndarray:
-        """Mode k's field ('u', 'v', 'theta') on shaft index ``shaft`` at stations x (m)."""
+    def __getitem__(self, n: int) -> Mode:
+        """Mode ``n`` (1-based, as in the CLI table: ``modes[1]`` is the rigid-body rotation where there is one)."""
+        k = self._number(n) - 1
+        return Mode(n, float(self.frequencies_hz[k]), float(self.frequencies_dimensionless[k]), float(self.growth_rates_dimensionless[k]),
+                    self.whirl[k], bool(self.rigid[k]), self.energy_fractions(n), self.shapes[:, k])  # fmt: skip
+
+    def __len__(self) -> int:
+        return self.count
+
+    def __iter__(self):
+        return (self[n] for n in range(1, self.count + 1))
+
+    def field(self, n: int, shaft: int, fld: str, x, deriv: int = 0) -> np.ndarray:
+        """Mode n's (1-based) field ('u', 'v', 'theta') on shaft ``shaft`` (1-based) at stations x (m), mass-normalised."""
+        k = self._number(n) - 1
+        nshafts = len(self.drive.system.shafts)
+        if isinstance(shaft, bool) or not isinstance(shaft, (int, np.integer)) or not 1 <= shaft <= nshafts:
+            raise InputError("shaft", shaft, f"a shaft number within 1..{nshafts}")
+        if fld not in ("u", "v", "theta"):
+            raise InputError("field", fld, "'u', 'v' or 'theta'")
         xs = np.asarray(x, dtype=float) / self.drive.scales.length
-        return self.drive.disc.field_values(self.shapes[:, k], shaft, fld, xs, deriv)
+        return self.drive.disc.field_values(self.shapes[:, k], int(shaft) - 1, fld, xs, deriv)
+
+    @property
+    def speed_rpm(self) -> float:
+        return float(self.drive.scales.speed_rad_s(self.speed_dimensionless) * 60 / (2 * math.pi))
 
     def to_dict(self) -> dict:
         fr = self.energy_fractions()
@@ -198,23 +251,43 @@ class Modes(EigenvalueView):
             }
             if self.drive.first_order:
                 d["growth_rate_dimensionless"] = float(self.growth_rates_dimensionless[k])
+                d["growth_rate_per_s"] = float(self.drive.scales.speed_rad_s(self.growth_rates_dimensionless[k]))
                 d["whirl"] = self.whirl[k]
             if self.rigid[k]:
                 d["rigid_body"] = True
             modes.append(d)
-        return {"system": self.drive.system.name, "modes": modes}
+        return {"system": self.drive.system.name, "speed_rpm": self.speed_rpm, "modes": modes}
 
-    def __repr__(self) -> str:  # a readable table
+    def table(self) -> str:
+        """The table ``drivedyn modes`` prints (``print(modes)`` shows the same)."""
+        d = self.drive
+        cats = self.categories
+        spin = d.first_order and (self.speed_dimensionless > 0 or d.damped)
+        head = f"{'mode':>4} {'omega':>13} {'f [Hz]':>12}" + (f" {'growth':>10} {'whirl':>8}" if spin else "")
+        head += "".join(f" {_short(c):>10}" for c in cats)
+        lines = [
+            (f"{d.system.name}: {self.count} modes, formulation {d.formulation}, Ω = {self.speed_dimensionless:g}"
+             f" ({self.speed_rpm:.6g} rpm), basis {d.basis.bending}/{d.basis.torsion}"),
+            ("omega: dimensionless frequency; columns after f: fractions of modal strain energy"
+             f" ({', '.join(f'{_short(c)}={c}' for c in cats if _short(c) != c) or 'as named'})"),
+            head,
+        ]
         fr = self.energy_fractions()
-        cats = list(fr)
-        head = f"{'mode':>4} {'ω (dimless)':>13} {'f (Hz)':>12}" + "".join(f" {c[:14]:>14}" for c in cats)
-        lines = [f"Modes of {self.drive.system.name!r} ({self.drive.formulation}, Ω = {self.speed_dimensionless:g})", head]
         for k in range(self.count):
-            lines.append(
-                f"{k + 1:>4} {self.frequencies_dimensionless[k]:>13.6f} {self.frequencies_hz[k]:>12.6g}"
-                + "".join(f" {fr[c][k]:>14.4f}" for c in cats)
-            )
+            row = f"{k + 1:>4} {self.frequencies_dimensionless[k]:>13.6f} {self.frequencies_hz[k]:>12.6g}"
+            if spin:
+                row += f" {self.growth_rates_dimensionless[k]:>10.3g} {self.whirl[k] or '-':>8}"
+            row += "".join(f" {fr[c][k]:>10.4f}" for c in cats)
+            if self.rigid[k]:
+                row += "  rigid-body rotation"
+            lines.append(row)
         return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.table()
+
+    def __repr__(self) -> str:
+        return self.table()
 
     # -- tables and plots (drivedyn.results) --------------------------------------------------------
     def to_dataframe(self):
@@ -258,10 +331,12 @@ class Modes(EigenvalueView):
 
 @dataclass(frozen=True)
 class STE:
-    """Loaded static transmission error e = E0·e^{ipt} inside the deflection of a gear mesh.
+    """Loaded static transmission error e = E0·e^{ipt} of a gear mesh.
 
-    E0 is ``amplitude_dimensionless`` (in units of L1, as in the dissertation) unless
-    ``amplitude_m`` (metres) is given.
+    The mesh spring carries the deflection less the error, so its energy is ½·km·(δ − e)² and the
+    mesh force is km·(δ − e): gears that turn freely (δ = e) carry none.  (The dissertation writes
+    e inside δ with the opposite sign; only phases differ.)  E0 is ``amplitude_dimensionless`` (in
+    units of L1, as in the dissertation) unless ``amplitude_m`` (metres) is given.
     """
 
     mesh: str = "mesh"
@@ -328,6 +403,7 @@ class Response:
     damping: float
     modes_used: list[int] | None = None
     hz_per_unit: float | None = None  # Hz per unit of dimensionless frequency (1/(2π·T0)), when known
+    scales: Scales | None = None  # the drive's reference scales (SI outputs), when known
 
     def amplitude(self, name: str) -> np.ndarray:
         return np.abs(self.outputs[name])
@@ -335,12 +411,27 @@ class Response:
     def db(self, name: str) -> np.ndarray:
         return 20 * np.log10(np.maximum(self.amplitude(name), 1e-300))
 
-    def to_dict(self) -> dict:
-        return {
-            "frequencies_dimensionless": self.frequencies_dimensionless.tolist(),
+    def si(self) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+        """The outputs in SI, each named with its unit: ``mesh_deflection_m``, ``mesh_force_N``,
+        ``disk1_torsion_rad``, ``belt_tension_N`` (complex amplitudes, as :attr:`outputs`)."""
+        from .results import response_si
+
+        if self.scales is None:
+            raise InputError("response", "without scales", "a response computed by Drive.response (it knows the drive's scales)")
+        vals, units = response_si(self, self.scales)
+        return ({f"{n}_{units[n]}": v for n, v in vals.items()}, {f"{n}_{units[n]}": units[n] for n in vals})
+
+    def to_dict(self, dimensionless: bool = False) -> dict:
+        """What ``drivedyn response --json`` prints: outputs in SI named with their unit
+        (``mesh_force_N``), or the dissertation's dimensionless outputs with ``dimensionless=True``."""
+        vals, units = (self.outputs, self.units) if dimensionless or self.scales is None else self.si()
+        out = {"frequencies_dimensionless": self.frequencies_dimensionless.tolist()}
+        if self.hz_per_unit is not None:
+            out["frequency_hz"] = self.frequencies_hz.tolist()
+        return out | {
             "damping_ratio": self.damping,
             "modes_used": self.modes_used,
-            "outputs": {k: {"amplitude": np.abs(v).tolist(), "phase_deg": np.degrees(np.angle(v)).tolist(), "unit": self.units[k]} for k, v in self.outputs.items()},
+            "outputs": {k: {"amplitude": np.abs(v).tolist(), "phase_deg": np.degrees(np.angle(v)).tolist(), "unit": units[k]} for k, v in vals.items()},
         }
 
     @property
@@ -403,7 +494,10 @@ class Drive:
     Parameters
     ----------
     system:
-        The parts (see :mod:`drivedyn.model` and :mod:`drivedyn.presets`).
+        The parts (see :mod:`drivedyn.model` and :mod:`drivedyn.presets`), a preset name
+        (``"spur-ch2"``), or a TOML system file (a path, or a loaded
+        :class:`~drivedyn.config.SystemFile`): the file's speed, basis and formulation are kept
+        unless given here.
     basis:
         Basis sizes per field and segment; the defaults converge the first 40 frequencies of the
         Chapter 2 drive to a relative 1e-8.
@@ -411,6 +505,9 @@ class Drive:
         ``"inertial"`` (default, physically consistent fixed-frame model) or ``"dissertation"``
         (the rotating-frame equations printed in Chapters 3–4).  Identical for drives that do not
         spin.
+    speed:
+        The drive's default shaft-1 speed for :meth:`modes` and :meth:`response`: a quantity
+        (``"1500 rpm"``, ``"157 rad/s"``) or the dimensionless Ω (default: the file's, else 0).
     disk_lever:
         Dissertation formulation only: ``"printed"`` lever ℓ = L + hc on tip-disk velocities (as
         printed; reproduces the figures) or ``"rigid"`` (ℓ = 0).
@@ -418,17 +515,35 @@ class Drive:
 
     def __init__(
         self,
-        system: DriveSystem,
+        system: DriveSystem | str | Path,
         basis: BasisSizes | None = None,
-        formulation: str = "inertial",
+        formulation: str | None = None,
         disk_lever: str = "printed",
+        speed: float | str | None = None,
     ):
+        file_speed = None
+        if isinstance(system, (str, Path)):  # a system file, or a preset name as on the command line
+            from .config import load_system_file
+            from .presets import PRESETS, get_preset
+
+            name = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}.get(str(system), str(system))
+            if name in PRESETS:
+                system = PRESETS[name].build()
+            elif str(system).endswith(".toml") or Path(system).is_file():
+                system = load_system_file(system)
+            else:
+                get_preset(name)  # raises with a did-you-mean hint
+        if type(system).__name__ == "SystemFile":  # (config is imported only for files)
+            basis = basis if basis is not None else system.basis
+            formulation = formulation or system.formulation
+            file_speed, system = system.speed(), system.system
+        formulation = formulation or "inertial"
         if formulation not in FORMULATIONS:
             raise InputError("formulation", formulation, f"one of {list(FORMULATIONS)}")
         if disk_lever not in ("printed", "rigid"):
             raise InputError("disk_lever", disk_lever, "'printed' or 'rigid'")
         if not isinstance(system, DriveSystem):
-            raise InputError("system", type(system).__name__, "a drivedyn.DriveSystem")
+            raise InputError("system", type(system).__name__, "a drivedyn.DriveSystem or the path of a TOML system file")
         check_scales(system)
         self.system = system
         self.formulation = formulation
@@ -451,6 +566,32 @@ class Drive:
         self.first_order = self.spinning or self.damped
         if not all(np.all(np.isfinite(A)) for A in (self.M, self.K, self.G, self.Kc)):  # a backstop behind check_scales
             raise InputError("system", system.name, "a drive whose dimensionless matrices are finite (the inputs are too extreme)")
+        self.speed_dimensionless = file_speed or 0.0
+        if speed is not None:
+            self.speed_dimensionless = self.speed_of(speed)
+
+    def speed_of(self, speed=None, rpm: float | None = None) -> float:
+        """A shaft-1 speed as the dimensionless Ω: ``speed`` a quantity (``"1500 rpm"``) or Ω itself,
+        or ``rpm`` a number in rpm; neither: the drive's default speed (the file's, else 0)."""
+        if speed is not None and rpm is not None:
+            raise InputError("rpm", rpm, "given without speed (they set the same speed)")
+        if rpm is not None:
+            return _check_speed(self.scales.speed_dimensionless(require_finite("rpm", rpm) * 2 * math.pi / 60))
+        if speed is None:
+            return self.speed_dimensionless
+        from .units import dimensionless
+
+        return _check_speed(dimensionless(speed, "speed", self.scales, "speed") if isinstance(speed, str) else speed)
+
+    def frequencies_of(self, frequencies) -> np.ndarray:
+        """Excitation frequencies as the dimensionless p: numbers as they are, or a string with a unit
+        (``"100:2000:400 Hz"``, ``"50,60 Hz"``, ``"0:3000:31 rpm"``)."""
+        if not isinstance(frequencies, str):
+            return frequencies
+        from .units import from_si, parse_values
+
+        values, si = parse_values(frequencies, "frequency", "frequencies")
+        return np.asarray(from_si(values, "frequency", self.scales) if si else values, dtype=float)
 
     @property
     def basis(self) -> BasisSizes:
@@ -461,10 +602,14 @@ class Drive:
         return self.M.shape[0]
 
     # -- modes ------------------------------------------------------------------------------------
-    def modes(self, count: int = 30, speed: float = 0.0) -> Modes:
-        """The lowest ``count`` modes at dimensionless speed Ω of shaft 1 (rigid-body modes first)."""
+    def modes(self, count: int = 30, speed: float | str | None = None, *, rpm: float | None = None) -> Modes:
+        """The lowest ``count`` modes (mode 1 first: rigid-body modes, then ascending frequency).
+
+        ``speed`` of shaft 1: a quantity (``"1500 rpm"``) or the dimensionless Ω; or ``rpm=``;
+        default: the drive's speed (the file's, else 0).
+        """
         count = _check_count(count)
-        speed = _check_speed(speed)
+        speed = self.speed_of(speed, rpm)
         r = self.red.rigid_count
         n_el = max(count - r, 0)
         reduced = None
@@ -541,7 +686,8 @@ class Drive:
                 names = [c.name for c in self.system.couplings if isinstance(c, GearMesh)]
                 raise InputError("excitation.mesh", excitation.mesh, f"one of the gear meshes {names}")
             km = mesh.stiffness / sc.translational_stiffness
-            return -km * excitation.amplitude(sc) * coupling_rows(self.disc, mesh.name)["delta"]
+            # mesh energy ½·km·(δ − e)²: the generalised force is +km·e·∂δ/∂q (δ = e without load)
+            return km * excitation.amplitude(sc) * coupling_rows(self.disc, mesh.name)["delta"]
         if isinstance(excitation, (ShaftForce, ShaftTorque)):
             key = "force" if isinstance(excitation, ShaftForce) else "torque"
             nshafts = len(self.system.shafts)
@@ -598,16 +744,20 @@ class Drive:
         excitation: Excitation | Sequence[Excitation],
         frequencies: Sequence[float] | np.ndarray,
         damping: float | Sequence[float] = 0.02,
-        speed: float = 0.0,
+        speed: float | str | None = None,
         modes: Sequence[int] | None = None,
         count: int | None = None,
+        *,
+        rpm: float | None = None,
     ) -> Response:
         """Steady harmonic response by modal superposition with modal damping ratios.
 
-        ``frequencies`` are dimensionless excitation frequencies p; ``modes`` (1-based, as reported
-        by :meth:`modes`) restricts the superposition to those modes (one-, two-, three-mode
-        approximations); by default all elastic modes of the basis are used.
+        ``frequencies`` are dimensionless excitation frequencies p, or a string with a unit
+        (``"100:2000:400 Hz"``); ``speed``/``rpm`` as in :meth:`modes`; ``modes`` (1-based, as
+        reported by :meth:`modes`) restricts the superposition to those modes (one-, two-,
+        three-mode approximations); by default all elastic modes of the basis are used.
         """
+        frequencies = self.frequencies_of(frequencies)
         rule = "a non-empty list of finite values >= 0"
         p = _as_floats("frequencies", frequencies, rule)
         if p.ndim != 1 or p.size == 0 or not np.all(np.isfinite(p)) or np.any(p < 0):
@@ -617,7 +767,7 @@ class Drive:
         zeta_in = np.atleast_1d(_as_floats("damping", damping, "within [0, 1)"))
         if not np.all(np.isfinite(zeta_in)) or np.any(zeta_in < 0) or np.any(zeta_in >= 1):
             raise InputError("damping", damping, "within [0, 1)")
-        speed = _check_speed(speed)
+        speed = self.speed_of(speed, rpm)
         exc = [excitation] if isinstance(excitation, (STE, ShaftForce, ShaftTorque)) else list(excitation)
         f = sum(self.load_vector(e) for e in exc)
         r = self.red.rigid_count
@@ -653,7 +803,10 @@ class Drive:
             suffix = coupling_categories(self.system, c)["delta"].removeprefix("mesh").removeprefix("belt_longitudinal")
             k = c.stiffness / self.scales.translational_stiffness
             if isinstance(c, GearMesh):
-                outputs["mesh_force" + suffix] = k * outputs["mesh_deflection" + suffix]
+                # the spring carries the deflection less the transmission error: km·(δ − e), zero for
+                # gears that turn freely to absorb e (a rigid-body rotation at p = 0)
+                e = sum(x.amplitude(self.scales) for x in exc if isinstance(x, STE) and x.mesh == c.name)
+                outputs["mesh_force" + suffix] = k * (outputs["mesh_deflection" + suffix] - e)
                 units["mesh_force" + suffix] = "E1·Isy1/L1²"
             else:
                 outputs["belt_tension" + suffix] = k * outputs["belt_stretch" + suffix]
@@ -662,7 +815,7 @@ class Drive:
                 outputs["belt_tension_newton" + suffix] = outputs["belt_tension" + suffix] * self.scales.force
                 units["belt_tension_newton" + suffix] = "N"
         return Response(p, outputs, units, float(zeta_in[0]), None if modes is None else [int(i) for i in modes],
-                        hz_per_unit=float(self.scales.frequency_hz(1.0)))  # fmt: skip
+                        hz_per_unit=float(self.scales.frequency_hz(1.0)), scales=self.scales)  # fmt: skip
 
     def _gyroscopic_response(self, R, f, p, speed, idx, zeta, complete: bool) -> np.ndarray:
         """Modal superposition in first-order form with the left eigenvectors (flutter-safe).

@@ -171,16 +171,22 @@ def resolve_setup(
     torsion: int | None = None,
     omega: float | None = None,
     rpm: float | None = None,
+    speed: str | None = None,
 ) -> Setup:
-    """Turn the SYSTEM argument and the common options into a :class:`Setup` (validated, not solved)."""
+    """Turn the SYSTEM argument and the common options into a :class:`Setup` (validated, not solved).
+
+    The speed is one of ``speed`` (``"1500 rpm"``, ``"157 rad/s"`` or a bare dimensionless Ω),
+    ``omega`` (Ω) or ``rpm``; none: the file's speed, else 0.
+    """
     from .assemble import BasisSizes
     from .config import build_preset, check_conditioning, load_system_file, preset_overrides
     from .presets import PRESETS, get_preset
 
     overrides = parse_sets(sets)
     omega, rpm = _speed("--omega", omega), _speed("--rpm", rpm)
-    if omega is not None and rpm is not None:
-        raise InputError("--rpm", rpm, "given without --omega (they set the same speed)")
+    given = [n for n, v in (("--speed", speed), ("--omega", omega), ("--rpm", rpm)) if v is not None]
+    if len(given) > 1:
+        raise InputError(given[1], {"--omega": omega, "--rpm": rpm}.get(given[1]), f"given without {given[0]} (they set the same speed)")
     name = ALIASES.get(system, system)
     file_speed = None
     if name in PRESETS:
@@ -198,7 +204,13 @@ def resolve_setup(
     base = file_basis or BasisSizes()
     basis = BasisSizes(bending if bending is not None else base.bending, torsion if torsion is not None else base.torsion, base.family)
     setup = Setup(label, drive_system, formulation or file_form or "inertial", basis)
-    if rpm is not None:
+    if speed is not None:
+        from .units import to_si
+
+        x, si = to_si(speed, "speed", "--speed")
+        setup.speed_dimensionless = setup.scales.speed_dimensionless(x) if si else x
+        _speed("--speed", setup.speed_dimensionless)
+    elif rpm is not None:
         setup.speed_dimensionless = setup.scales.speed_dimensionless(rpm * 2 * math.pi / 60)
     elif omega is not None:
         setup.speed_dimensionless = omega
@@ -213,8 +225,9 @@ def system_options(speed: bool = True) -> Callable:
 
     def deco(f: Callable) -> Callable:
         @functools.wraps(f)
-        def wrapper(system, sets, formulation, bending, torsion, omega=None, rpm=None, **kw):
-            setup = resolve_setup(system, sets, formulation, bending, torsion, omega, rpm)
+        def wrapper(system, sets, formulation, bending, torsion, strict_units=False, omega=None, rpm=None, speed_value=None, **kw):
+            with strict(strict_units):
+                setup = resolve_setup(system, sets, formulation, bending, torsion, omega, rpm, speed_value)
             return f(setup=setup, **kw)
 
         opts = [
@@ -225,17 +238,31 @@ def system_options(speed: bool = True) -> Callable:
                          help="inertial (default): fixed-frame model; dissertation: the printed rotating-frame equations."),
             click.option("--bending", type=click.IntRange(1, 60), default=None, help="Bending basis functions per segment."),
             click.option("--torsion", type=click.IntRange(1, 60), default=None, help="Torsion basis functions per segment."),
+            STRICT_UNITS_OPTION,
         ]  # fmt: skip
         if speed:
             opts += [
-                click.option("--omega", type=float, default=None, help="Dimensionless speed Ω of shaft 1."),
-                click.option("--rpm", type=float, default=None, help="Speed of shaft 1 in rpm."),
-            ]
+                click.option("--speed", "speed_value", default=None, metavar="SPEED",
+                             help="Speed of shaft 1 with a unit: '1500 rpm', '157 rad/s' (a bare number is the dimensionless Ω)."),
+                click.option("--omega", type=float, default=None, help="Dimensionless speed Ω of shaft 1 (same as a bare --speed)."),
+                click.option("--rpm", type=float, default=None, help="Speed of shaft 1 in rpm (same as --speed 'N rpm')."),
+            ]  # fmt: skip
         for opt in reversed(opts):
             wrapper = opt(wrapper)
         return wrapper
 
     return deco
+
+
+STRICT_UNITS_OPTION = click.option("--strict-units", "strict_units", is_flag=True,
+                                   help="Refuse a bare number for a dimensional value in a system file (ask for a unit).")  # fmt: skip
+
+
+def strict(on: bool):
+    """Context in which system files must give every dimensional value with a unit (``--strict-units``)."""
+    from .units import strict_units
+
+    return strict_units(on)
 
 
 def parse_range(text: str, name: str = "--values", minimum: float | None = 0.0) -> list[float]:
@@ -307,42 +334,6 @@ def main() -> None:
         threadpool_limits(limits=int(threads), user_api="blas")
 
 
-_SHORT = {"uncoupled": "u", "coupled": "c", "bending": "b", "torsion": "t", "longitudinal": "long", "belt": "belt"}
-
-
-def _short(cat: str) -> str:
-    return "".join(_SHORT.get(w, w) for w in cat.split("_")) if cat.startswith(("bending", "torsion")) else cat
-
-
-def _modes_table(setup: Setup, modes) -> str:
-    d = modes.to_dict()["modes"]
-    cats = modes.categories
-    spin = modes.drive.first_order and (setup.speed_dimensionless > 0 or modes.drive.damped)
-    head = f"{'mode':>4} {'omega':>13} {'f [Hz]':>12}" + (f" {'growth':>10} {'whirl':>8}" if spin else "")
-    head += "".join(f" {_short(c):>10}" for c in cats)
-    lines = [
-        (
-            f"{setup.label}: {modes.count} modes, formulation {setup.formulation}, Ω = {setup.speed_dimensionless:g}"
-            f" ({setup.scales.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi):.6g} rpm),"
-            f" basis {setup.basis.bending}/{setup.basis.torsion}"
-        ),
-        (
-            "omega: dimensionless frequency; columns after f: fractions of modal strain energy"
-            f" ({', '.join(f'{_short(c)}={c}' for c in cats if _short(c) != c) or 'as named'})"
-        ),
-        head,
-    ]
-    for m in d:
-        row = f"{m['index']:>4} {m['frequency_dimensionless']:>13.6f} {m['frequency_hz']:>12.6g}"
-        if spin:
-            row += f" {m.get('growth_rate_dimensionless', 0.0):>10.3g} {m.get('whirl') or '-':>8}"
-        row += "".join(f" {m['energy_fractions'][c]:>10.4f}" for c in cats)
-        if m.get("rigid_body"):
-            row += "  rigid-body rotation"
-        lines.append(row)
-    return "\n".join(lines)
-
-
 @main.command()
 @system_options(speed=True)
 @click.option("--count", type=click.IntRange(min=1), default=30, show_default=True, help="Number of modes (the rigid-body mode counts as mode 1).")
@@ -360,17 +351,22 @@ def modes(setup: Setup, count: int, as_json: bool) -> None:
         out["speed_dimensionless"] = setup.speed_dimensionless
         echo_json(out)
     else:
-        click.echo(_modes_table(setup, md))
+        click.echo(md.table())
 
 
 _FORCE_KEYS = ("shaft", "plane", "x", "phase", "amplitude")
 
 
 def parse_force(spec: str, setup: Setup, amplitude: float):
-    """``shaft=1,plane=coupled,x=0.5`` -> ShaftForce; x is a fraction of the shaft's length, phase in degrees."""
+    """``shaft=1,plane=coupled,x=0.5,amplitude=100 N`` -> ShaftForce.
+
+    ``x`` is a fraction of the shaft's length, or a position with a unit (``x=200 mm``); ``phase``
+    in degrees; ``amplitude`` as ``--amplitude`` (a force with a unit, or the dimensionless E0).
+    """
     import difflib
 
     from .analysis import ShaftForce
+    from .units import to_si
 
     vals: dict[str, str] = {}
     for item in spec.split(","):
@@ -399,32 +395,22 @@ def parse_force(spec: str, setup: Setup, amplitude: float):
     plane = vals.get("plane", "coupled")
     if plane not in ("coupled", "uncoupled"):
         raise InputError("--force plane", plane, "'coupled' or 'uncoupled'")
-    x = number("x", 0.5)
-    if not 0 <= x <= 1:
-        raise InputError("--force x", vals["x"], "a fraction of the shaft length within [0, 1]")
     length = setup.system.shafts[int(shaft) - 1].length
-    return ShaftForce(int(shaft), plane, x * length, number("amplitude", amplitude), number("phase", 0.0))
+    x, si = to_si(vals.get("x", 0.5), "length", "--force x")
+    if not si and not 0 <= x <= 1:
+        raise InputError("--force x", vals["x"], "a fraction of the shaft length within [0, 1], or a position with a unit ('200 mm')")
+    if si and not 0 <= x <= length:
+        raise InputError("--force x", vals["x"], f"a position within [0, {length:g}] m on shaft {int(shaft)}")
+    amp = _amplitude(vals["amplitude"], setup, "force", "--force amplitude") if "amplitude" in vals else amplitude
+    return ShaftForce(int(shaft), plane, x if si else x * length, amp, number("phase", 0.0))
 
 
-def _amplitude(text: str, setup: Setup, si_unit: str) -> float:
-    """--amplitude as the dimensionless E0: a bare number is E0 itself; a quantity is converted by the scales."""
-    from .config import quantity
+def _amplitude(text: str, setup: Setup, kind: str, name: str = "--amplitude") -> float:
+    """An excitation amplitude as the dimensionless E0: a bare number is E0 itself; a quantity
+    (``"1 um"``, ``"100 N"``, ``"20 N m"``) is converted by the drive's scales."""
+    from .units import dimensionless
 
-    what = "an STE amplitude (a length)" if si_unit == "m" else "a force amplitude"
-    try:
-        x = float(text)
-        si = False
-    except ValueError:
-        try:
-            x, si = quantity(text, si_unit), True
-        except ValueError:
-            raise InputError("--amplitude", text, f"a number (dimensionless E0) or {what} with units, e.g. '1 um' or '10 N'") from None
-    if not math.isfinite(x):
-        raise InputError("--amplitude", text, "a finite number")
-    if not si:
-        return x
-    sc = setup.scales
-    return x / (sc.length if si_unit == "m" else sc.force)
+    return dimensionless(text, kind, setup.scales, name)
 
 
 def _parse_modes(text: str | None) -> list[int] | None:
@@ -439,36 +425,47 @@ def _parse_modes(text: str | None) -> list[int] | None:
     return out
 
 
-def _response_table(setup: Setup, resp, hz) -> str:
-    names = list(resp.outputs)
-    head = f"{'p':>11} {'f [Hz]':>11}" + "".join(f" {n[:18]:>18}" for n in names)
-    lines = [f"{setup.label}: |amplitude| per output, damping ratio {resp.damping:g}, Ω = {setup.speed_dimensionless:g}", head]
+def _response_table(setup: Setup, resp, dimensionless: bool) -> str:
+    hz = resp.frequencies_hz
+    vals, units = (resp.outputs, resp.units) if dimensionless else resp.si()
+    names = list(vals)
+    width = {n: max(12, len(n)) for n in names}
+    head = (f"{'p':>11} " if dimensionless else "") + f"{'f [Hz]':>11}" + "".join(f" {n:>{width[n]}}" for n in names)
+    reading = "dimensionless (the dissertation's units)" if dimensionless else "SI, each output named with its unit"
+    rpm = setup.scales.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi)
+    title = f"{setup.label}: |amplitude| per output ({reading}), damping ratio {resp.damping:g}, Ω = {setup.speed_dimensionless:g} ({rpm:.6g} rpm)"
+    lines = [title, head]
     for i, p in enumerate(resp.frequencies_dimensionless):
-        lines.append(f"{p:>11.6g} {hz[i]:>11.6g}" + "".join(f" {abs(resp.outputs[n][i]):>18.6g}" for n in names))
-    lines.append("units: " + ", ".join(f"{n} [{resp.units[n]}]" for n in names))
+        row = (f"{p:>11.6g} " if dimensionless else "") + f"{hz[i]:>11.6g}"
+        lines.append(row + "".join(f" {abs(vals[n][i]):>{width[n]}.6g}" for n in names))
+    lines.append("units: " + ", ".join(f"{n} [{units[n]}]" for n in names))
     return "\n".join(lines)
 
 
 @main.command()
 @system_options(speed=True)
-@click.option("--frequencies", required=True, metavar="START:STOP:N", help="Dimensionless excitation frequencies.")
+@click.option("--frequencies", required=True, metavar="START:STOP:N [UNIT]",
+              help="Excitation frequencies: '100:2000:400 Hz' (or rpm, rad/s); bare numbers are the dimensionless p.")  # fmt: skip
 @click.option("--damping", type=float, required=True, metavar="ZETA", help="Modal damping ratio, e.g. 0.04.")
 @click.option("--force", "forces", multiple=True, metavar="SPEC",
-              help="Harmonic shaft force, e.g. shaft=1,plane=coupled,x=0.5 (x as a fraction of the shaft length); repeatable.")  # fmt: skip
-@click.option("--amplitude", default="1", show_default=True, metavar="E0",
-              help="STE amplitude in units of L1 or force amplitude in units of E1·Isy1/L1² (the dissertation's E0); "
-                   "or with units: '1 um' (STE), '10 N' (force).")  # fmt: skip
+              help="Harmonic shaft force, e.g. 'shaft=1,plane=coupled,x=0.5,amplitude=100 N' (x a fraction of the shaft length or '200 mm'); repeatable.")  # fmt: skip
+@click.option("--amplitude", default="1", show_default=True, metavar="VALUE",
+              help="STE amplitude ('1 um') or force amplitude ('100 N'); a bare number is the dissertation's dimensionless E0 "
+                   "(units of L1 for STE, of E1·Isy1/L1² for a force).")  # fmt: skip
 @click.option("--mesh", "mesh_name", default=None, metavar="NAME", help="The gear mesh whose STE excites the drive (default: the first).")
 @click.option("--modes", "mode_list", default=None, metavar="LIST", help="Modal superposition over these modes only, e.g. 20,22,26.")
+@click.option("--dimensionless", is_flag=True, help="Outputs in the dissertation's dimensionless units instead of SI.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
 @click.option("--plot", type=str, default=None, metavar="FILE", help="Write a figure of the amplitudes in dB (.png/.pdf/.svg).")
 def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, ...], amplitude: str, mesh_name: str | None,
-             mode_list: str | None, as_json: bool, plot: str | None) -> None:  # fmt: skip
+             mode_list: str | None, dimensionless: bool, as_json: bool, plot: str | None) -> None:  # fmt: skip
     """Forced response: loaded STE for gear meshes, a harmonic shaft force for belts (or with --force)."""
     from .analysis import STE
     from .model import GearMesh
+    from .units import from_si, parse_values
 
-    p = parse_range(frequencies, "--frequencies")
+    values, si = parse_values(frequencies, "frequency", "--frequencies")
+    p = from_si(values, "frequency", setup.scales) if si else values
     if not (math.isfinite(damping) and 0 < damping < 1):
         raise InputError("--damping", damping, "a damping ratio within (0, 1)")
     modes_used = _parse_modes(mode_list)
@@ -485,31 +482,38 @@ def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, 
             raise InputError("--mesh", mesh_name, rule)
         mesh = meshes[names.index(mesh_name)]
     use_ste = not forces and mesh is not None
-    e0 = _amplitude(amplitude, setup, "m" if use_ste else "N")
+    e0 = _amplitude(amplitude, setup, "length" if use_ste else "force")
     if use_ste:
         exc = [STE(mesh.name, e0)]
     else:
         exc = [parse_force(s, setup, e0) for s in forces or ("shaft=1,plane=coupled,x=0.5",)]
     resp = setup.drive().response(exc, p, damping, setup.speed_dimensionless, modes=modes_used)
-    hz = setup.scales.frequency_hz(resp.frequencies_dimensionless)
     if plot:
         from .plot_response import plot_response
 
         plot_response(resp, plot, title=f"{setup.label}, ζ = {damping:g}, Ω = {setup.speed_dimensionless:g}")
     if as_json:
         out = {"system": setup.label, "formulation": setup.formulation, "speed_dimensionless": setup.speed_dimensionless,
-               "excitation": [_describe(e) for e in exc], **resp.to_dict(), "frequencies_hz": hz.tolist()}  # fmt: skip
+               "speed_rpm": float(setup.scales.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi)),
+               "excitation": [_describe(e, setup.scales) for e in exc], **resp.to_dict(dimensionless)}  # fmt: skip
         echo_json(out)
     else:
-        click.echo(_response_table(setup, resp, hz))
+        click.echo(_response_table(setup, resp, dimensionless))
         if plot:
             click.echo(f"figure written to {plot}")
 
 
-def _describe(e) -> dict:
-    from dataclasses import asdict
+def _describe(e, scales) -> dict:
+    """An excitation for JSON: its amplitude in SI with the unit in the key, and the dimensionless E0."""
+    from .analysis import STE, ShaftForce
 
-    return {"kind": type(e).__name__, **asdict(e)}
+    amp = e.amplitude(scales)
+    if isinstance(e, STE):
+        return {"kind": "STE", "mesh": e.mesh, "amplitude_m": amp * scales.length, "amplitude_dimensionless": amp}
+    d = {"kind": type(e).__name__, "shaft": e.shaft, "x_m": e.x, "phase_deg": e.phase_deg}
+    if isinstance(e, ShaftForce):
+        return d | {"plane": e.plane, "amplitude_N": amp * scales.force, "amplitude_dimensionless": amp}
+    return d | {"amplitude_N_m": amp * scales.rotational_stiffness, "amplitude_dimensionless": amp}
 
 
 @main.command()
@@ -531,11 +535,13 @@ def init(kind: str) -> None:
 
 @main.command()
 @click.argument("file", metavar="FILE")
-def check(file: str) -> None:
+@STRICT_UNITS_OPTION
+def check(file: str, strict_units: bool) -> None:
     """Validate a TOML system file without solving."""
     from .config import load_system_file
 
-    sf = load_system_file(file)
+    with strict(strict_units):
+        sf = load_system_file(file)
     s = sf.system
     parts = f"{len(s.shafts)} shaft(s), {len(s.disks)} disk(s), {len(s.couplings)} coupling(s)"
     extra = f"; preset {sf.preset}" if sf.preset else ""

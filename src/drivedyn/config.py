@@ -55,6 +55,7 @@ from .assemble import BasisSizes
 from .errors import InputError
 from .model import Bearing, BeltSpan, Disk, DriveSystem, GearMesh, Shaft
 from .presets import GROUPS, PRESETS, Preset
+from .units import check_bare
 
 __all__ = [
     "FORMULATION_CHOICES",
@@ -88,17 +89,11 @@ class ConfigError(InputError):
 # --------------------------------------------------------------------------------------------
 # units
 # --------------------------------------------------------------------------------------------
-_UREG = None
-
-
 def _ureg():
-    """The unit registry, created on first use (importing pint costs ~0.3 s; plain numbers skip it)."""
-    global _UREG
-    if _UREG is None:
-        import pint
+    """The unit registry of :mod:`drivedyn.units` (one for the files, the options and the API)."""
+    from .units import registry
 
-        _UREG = pint.UnitRegistry()
-    return _UREG
+    return registry()
 
 
 def quantity(value: Any, unit: str) -> float:
@@ -250,6 +245,17 @@ def _shown(value: Any, unit: str = "") -> str:
 _MAX_MAGNITUDE = 1e30
 
 
+def _is_bare(raw: Any) -> bool:
+    """A number without a unit (TOML number, or a string holding only a number)."""
+    if isinstance(raw, (int, float)) and not isinstance(raw, bool):
+        return True
+    try:
+        float(raw)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
 class _Reader:
     """Validates one parsed TOML document; every error names ``source: key.path``."""
 
@@ -311,6 +317,8 @@ class _Reader:
     def number(self, raw: Any, where: str, spec: Key) -> float:
         try:
             x = quantity(raw, spec.unit)
+            if spec.unit not in ("", "deg") and _is_bare(raw):
+                check_bare(x, spec.unit, f"{self.source}: {where}")  # --strict-units, plausibility
         except ValueError as e:
             raise self.fail(where, raw, str(e), spec.unit) from None
         if not math.isfinite(x):

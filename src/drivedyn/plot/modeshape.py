@@ -38,7 +38,7 @@ def plot_mode_shapes(modes: Modes, numbers: Sequence[int], path=None, stations: 
     for row, n in enumerate(numbers):
         k = n - 1
         xs = [np.linspace(0, s.length, stations) for s in system.shafts]
-        vals = {(i, f): np.real(modes.field(k, i, f, xs[i])) for i in range(nshaft) for f in ("u", "v", "theta")}
+        vals = {(i, f): np.real(modes.field(n, i + 1, f, xs[i])) for i in range(nshaft) for f in ("u", "v", "theta")}
         trans = max(np.abs(vals[(i, f)]).max() for i in range(nshaft) for f in ("u", "v")) or 1.0
         tors = max(np.abs(vals[(i, "theta")]).max() for i in range(nshaft)) or 1.0
         for i, shaft in enumerate(system.shafts):
