@@ -296,3 +296,59 @@ def test_public_api_raises_input_error(name):
     with pytest.raises(dd.InputError) as e:
         _api_cases()[name]()
     assert e.value.field and e.value.rule and "\n" not in str(e.value)
+
+
+# -- singular or unresolvable stiffness: named, never a LinAlgError ----------------------------
+def _cantilever_toml(left: str, right: str = '"free"') -> str:
+    return f"""
+[[shafts]]
+name = "a"
+length = "0.8 m"
+diameter = "45 mm"
+youngs_modulus = "200 GPa"
+shear_modulus = "80 GPa"
+density = "7800 kg/m^3"
+left_bearing = {left}
+right_bearing = {right}
+"""
+
+
+@pytest.mark.parametrize(
+    ("left", "needle"),
+    [
+        ('{ stiffness = "1e-9 N/m" }', "shafts.a.left_bearing.stiffness_uncoupled: must be within [1e-12"),
+        ('{ stiffness = "1e3 N/m" }', "shafts.a: must be supported against rigid motion"),  # swings about it
+    ],
+)
+def test_free_end_on_a_soft_or_tiltless_bearing_is_named(left, needle, tmp_path):
+    (tmp_path / "c.toml").write_text(_cantilever_toml(left))
+    code, out = run_cli(["modes", str(tmp_path / "c.toml"), "--count", "4"])
+    assert code == 2 and needle in out and "LinAlgError" not in out, out
+
+
+def test_cantilever_on_a_spring_with_tilt_stiffness_solves():
+    """The same free end with a tilt spring is supported: its lowest bending mode lies between the
+    pinned-free rocking (0) and the clamped-free cantilever, (1.8751)²·sqrt(EI/ρA)/L²."""
+    b = dd.Bearing.flexible(1e12, 1e12)
+    md = dd.Drive(dd.DriveSystem("c", (dd.Shaft.circular("a", L, D, E, G, RHO, left_bearing=b, clamped_right=False),), ())).modes(3)
+    ei, ra = E * math.pi * D**4 / 64, RHO * math.pi * D**2 / 4
+    clamped = 1.8751040687119611**2 / L**2 * math.sqrt(ei / ra) / (2 * math.pi)
+    assert md.frequencies_hz[1] == pytest.approx(clamped, rel=1e-3) and md.frequencies_hz[1] < clamped
+
+
+def test_huge_gear_radius_solves_or_names_the_field():
+    """`--set R2=1.875e6` used to end in 'LinAlgError: Matrix is not positive definite'."""
+    code, out = run_cli(["modes", "spur", "--set", "R2=1.875e6", "--count", "4"])
+    assert "LinAlgError" not in out and "Traceback" not in out
+    assert code == 0 or (code == 2 and "R2" in out), out
+
+
+def test_speed_beside_fast_modes_warns_with_the_estimated_error():
+    drive = dd.Drive(dd.get_preset("helical-ch3").build(), dd.BasisSizes(8, 6))
+    with pytest.warns(dd.errors.AccuracyWarning, match=r"resolved to about .* relative"):
+        drive.modes(4, 1e6)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        drive.modes(4, 1e2)

@@ -57,9 +57,12 @@ SCALE_RANGE = (1e-15, 1e15)
 _SCALE_UNIT = {"length": "m", "mass_per_length": "kg/m", "bending_rigidity": "N·m²", "inertia_per_length": "kg·m", "force": "N",
                "mass": "kg", "inertia": "kg·m²", "translational_stiffness": "N/m", "rotational_stiffness": "N·m/rad", "time": "s",
                "damping": "N·s/m"}  # fmt: skip
-# a bearing spring may be stiffer, to pin a shaft end (tests/test_extensions.py uses 1.6e15); the
-# eigen-solvers fail from about 1e16 (couplings) and 1e17 (bearings) on
+# a bearing spring may be stiffer, to pin a shaft end: stiff springs are solved exactly (kept apart
+# from the rest, solve.stiff_springs), so this only bounds the gyroscopic solver's round-off
+# ε·sqrt(k) (1e-8 of the frequencies at 1e16).  Below BEARING_SPRING_MIN a bearing spring is
+# round-off beside the shaft: the rigid motion it holds has no resolvable stiffness.
 BEARING_SPRING_MAX = 1e16
+BEARING_SPRING_MIN = 1e-12
 # a mesh or belt spring far stiffer than its shafts is a constraint in all but name: beyond about
 # 1e12 × the reference stiffness the other frequencies drift (1e-4 at 1e12 for helical-ch3)
 # before any solver fails, so couplings stop at 1e10 (real drives sit near 1e0…1e4)
@@ -103,8 +106,9 @@ def check_scales(system: DriveSystem) -> None:
             if attr is None or value is None or value == 0:
                 continue
             ratio = abs(value) / refs[attr]
-            if not (math.isfinite(ratio) and lo <= ratio <= top):
-                raise InputError(f"{where}.{f.name}", value, f"within [{lo:g}, {top:g}] × its reference scale {refs[attr]:.4g} "
+            low = BEARING_SPRING_MIN if isinstance(part, Bearing) and attr.endswith("_stiffness") else lo
+            if not (math.isfinite(ratio) and low <= ratio <= top):
+                raise InputError(f"{where}.{f.name}", value, f"within [{low:g}, {top:g}] × its reference scale {refs[attr]:.4g} "
                                  f"{_SCALE_UNIT[attr]} (from shaft 1; inputs this extreme cannot be solved)")  # fmt: skip
 
 
@@ -656,6 +660,7 @@ class Drive:
             lam = np.concatenate([np.zeros(r), 1j * np.sqrt(np.maximum(w2, 0.0))])
         else:
             lam, reduced = self._gyroscopic_modes(speed, n_el)
+            self._warn_accuracy(speed, lam, r)
             lam = np.concatenate([np.zeros(r), lam])
         lam = lam[:count]
         reduced = reduced[:, : max(count - r, 0)]
@@ -671,6 +676,23 @@ class Drive:
         whirl = self._whirl_labels(shapes, lam) if labelled else [None] * lam.size
         whirl = [None if rigid[k] else w for k, w in enumerate(whirl)]
         return Modes(self, float(speed), lam, shapes, energies, rigid, whirl)
+
+    def _warn_accuracy(self, speed: float, lam: np.ndarray, r: int) -> None:
+        """Speed against the drive's frequencies: the eigen-solver resolves every eigenvalue to about
+        ε·max|λ| (the fastest ones grow with Ω), so slow modes beside fast ones lose digits."""
+        top = float(np.abs(self._gyroscopic_system(speed)[0]).max())
+        f = np.abs(lam)
+        if not f.size or not np.all(f > 0):
+            return
+        est = np.finfo(float).eps * top / f
+        k = int(np.argmax(est))
+        if est[k] > 1e-4:
+            import warnings
+
+            from .errors import AccuracyWarning
+
+            warnings.warn(AccuracyWarning(f"speed Ω = {speed:g}: mode {k + 1 + r} (ω = {f[k]:.4g}) is resolved to about {est[k]:.0e} "
+                                          f"relative only, beside eigenvalues of {top:.3g} (lower the speed)"), stacklevel=3)  # fmt: skip
 
     def require_undamped(self, what: str) -> None:
         """Studies built on undamped (gyroscopic) eigen-solutions refuse drives with bearing dampers."""

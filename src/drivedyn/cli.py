@@ -89,6 +89,12 @@ class DrivedynGroup(click.Group):
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):  # type: ignore[override]
         debug = os.environ.get("DRIVEDYN_DEBUG") == "1"
+        import warnings
+
+        def one_line(message, category, *_args, **_kw) -> None:  # warnings of drivedyn: one line on stderr
+            click.echo(f"drivedyn: warning: {' '.join(str(message).split())}", err=True)
+
+        warnings.showwarning = one_line
         try:
             rv = super().main(args, prog_name or "drivedyn", complete_var, standalone_mode=False, **extra)
         except click.exceptions.Abort:

@@ -528,22 +528,12 @@ def build_preset(preset: Preset, overrides: dict[str, float], where: Callable[[s
         raise ConfigError(field, e.value, e.rule, f"{prefix}{field}: must be {e.rule}, got {value}") from None
 
 
-CONDITIONING_RANGE = (1e-15, 1e15)
-
-
 def check_conditioning(system: DriveSystem) -> None:
-    """Refuse drives whose dimensionless groups (eq. 2.1 scales) leave ``CONDITIONING_RANGE``.
+    """Refuse drives whose parts are too extreme to solve: one check for files, presets and the API
+    (:func:`drivedyn.analysis.check_scales`, which :class:`~drivedyn.Drive` runs on every drive)."""
+    from .analysis import check_scales
 
-    Inputs that are each finite can still combine into a group such as km = 1e31 that no
-    double-precision eigen-solver can take; naming the group beats a linear-algebra failure.
-    """
-    from .scales import dimensionless_groups
-
-    lo, hi = CONDITIONING_RANGE
-    for name, value in dimensionless_groups(system).items():
-        if not math.isfinite(value) or (value != 0 and not lo <= abs(value) <= hi):
-            raise InputError(f"{system.name}: dimensionless {name}", value,
-                             f"within [{lo:g}, {hi:g}] (relative to shaft 1's scales; the inputs are too extreme to solve)")  # fmt: skip
+    check_scales(system)
 
 
 def _load_preset(rd: _Reader, doc: dict, cli_overrides: dict[str, Any]) -> SystemFile:

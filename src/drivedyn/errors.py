@@ -4,7 +4,11 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["InputError", "require_finite", "require_nonnegative", "require_positive", "require_range"]
+__all__ = ["AccuracyWarning", "InputError", "require_finite", "require_nonnegative", "require_positive", "require_range"]
+
+
+class AccuracyWarning(UserWarning):
+    """A result computed, but with fewer correct digits than usual; the message gives the estimate."""
 
 
 class InputError(ValueError):

@@ -61,8 +61,70 @@ def _rigid_candidates(mats: Matrices) -> np.ndarray:
     return np.array(cols).T
 
 
+def _bending_candidates(mats: Matrices) -> tuple[np.ndarray, list[tuple[int, str, str]]]:
+    """Rigid bending motions w = 1 and w = x of each shaft and plane that its bases can represent
+    exactly (none where a rigid bearing clamps an end, only w = x beside a pin): (n × c, labels)."""
+    disc = mats.disc
+    cols, labels = [], []
+    for i, segs in enumerate(disc.segments):
+        for f in ("u", "v"):
+            for kind, g, dg in (("translation", np.ones_like, np.zeros_like), ("tilt", lambda x: x, np.ones_like)):
+                h = np.zeros(disc.n)
+                exact = True
+                for seg in segs:
+                    parts = [(f, g)] + ([("phi_" + f, dg)] if "phi_" + f in seg.bases else [])
+                    for fld, fun in parts:
+                        b = seg.bases[fld]
+                        x, w = b.quadrature
+                        A, t = b.values(x) * np.sqrt(w)[:, None], fun(x) * np.sqrt(w)
+                        c, *_ = np.linalg.lstsq(A, t, rcond=None)
+                        exact &= bool(np.linalg.norm(A @ c - t) <= 1e-8 * max(np.linalg.norm(t), 1e-300))
+                        h[seg.slices[fld]] = c
+                if exact:
+                    cols.append(h)
+                    labels.append((i, f, kind))
+    return (np.array(cols).T if cols else np.zeros((disc.n, 0))), labels
+
+
+def check_supported(mats: Matrices) -> None:
+    """Refuse a drive with a rigid bending motion that no spring resists (a mechanism).
+
+    Such a motion (a shaft on one bearing without tilt stiffness swinging about it, say) makes K
+    singular: the solvers would fail with a bare "not positive definite", or return a zero
+    frequency made of round-off.  Each candidate's stiffness is taken from the springs' factors
+    and the matrix is scaled by its diagonal, so very stiff and very soft supports are told
+    apart from a missing one.
+    """
+    H, labels = _bending_candidates(mats)
+    if not labels:
+        return
+    kb = H.T @ sum(A for c, A in mats.K_parts.items() if c not in mats.factors) @ H
+    for F in mats.factors.values():
+        FH = F @ H
+        kb += FH.T @ FH
+    d = np.diag(kb).copy()
+    # round-off is relative to the shafts' own stiffness (springs are >= 1e-12 of it, check_scales)
+    shaft = max((float(np.abs(A).max()) for c, A in mats.K_parts.items() if c.startswith(("bending", "torsion"))), default=1.0)
+    free = d <= 1e-13 * shaft * np.sum(H**2, axis=0)
+    if not free.any():
+        s = 1.0 / np.sqrt(d)
+        w, v = np.linalg.eigh(kb * s[:, None] * s[None, :])
+        if w[0] > 1e-14:
+            return
+        free = np.abs(v[:, 0]) ** 2 > 0.1
+    i, f, kind = labels[int(np.flatnonzero(free)[0])]
+    shaft = mats.disc.system.shafts[i]
+    from .errors import InputError
+
+    plane = "coupled" if f == "v" else "uncoupled"
+    raise InputError(f"shafts.{shaft.name}", "bearings",
+                     f"supported against rigid motion: its bearings and couplings leave a rigid {kind} in the {plane} plane "
+                     "with no stiffness (add a bearing, a tilt_stiffness or a rigid bearing)")  # fmt: skip
+
+
 def reduce(mats: Matrices, K: np.ndarray | None = None) -> Reduction:
-    """Eliminate the constraints and deflate the rigid-body modes."""
+    """Eliminate the constraints and deflate the rigid-body modes (a drive with a bending mechanism is refused)."""
+    check_supported(mats)
     n = mats.disc.n
     C = mats.constraints
     D = _null_space(C) if C.size else np.eye(n)
@@ -196,7 +258,13 @@ def symmetric_modes(M: np.ndarray, K: np.ndarray, count: int | None = None) -> t
     count = m if count is None else min(count, m)
 
     def solve(shift: float) -> tuple[np.ndarray, np.ndarray]:
-        L = np.linalg.cholesky(K + shift * M if shift else K)
+        try:
+            L = np.linalg.cholesky(K + shift * M if shift else K)
+        except np.linalg.LinAlgError:
+            from .errors import InputError
+
+            raise InputError("system", "stiffness matrix", "positive definite: some motion of the drive is held by no spring "
+                             "(a mechanism), or its supports are too soft beside the shafts to resolve") from None  # fmt: skip
         Li = sla.solve_triangular(L, np.eye(m), lower=True)
         mu, Y = sla.eigh(Li @ M @ Li.T, subset_by_index=(m - count, m - 1))
         mu, Y = mu[::-1], Y[:, ::-1]
