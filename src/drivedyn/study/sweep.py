@@ -404,6 +404,11 @@ def sweep(
         raise InputError("values", list(x), "finite numbers")
     margin = max(8, int(count) // 3) if margin is None else int(margin)
     solve = int(count) + margin
+    from ..guards import check_memory
+
+    # kept per point and mode: frequencies, energies and fractions, and a tracking signature of
+    # 3 fields × 48 stations per shaft (complex): ~6 kB for a two-shaft drive
+    check_memory("values", x.size, 6e3 * x.size * solve, f"a sweep of {x.size} values × {solve} modes")
 
     rows = _Rows()
     interrupted = False
