@@ -9,6 +9,7 @@ the first one writes" happens every time, not by chance of timing.
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 import textwrap
@@ -43,14 +44,16 @@ HARNESS = textwrap.dedent(
         _write(*args, **kw)
         written[0] += 1
         if written[0] == pause_after:
-            Path(str(out) + ".paused").write_text(str(os.getpid()))
+            import multiprocessing  # the paused file lists the worker processes
+            Path(str(out) + ".paused").write_text(" ".join(str(p.pid) for p in multiprocessing.active_children()))
             go = Path(str(out) + ".go")
             t0 = time.monotonic()
             while not go.exists() and time.monotonic() - t0 < 60:
                 time.sleep(0.01)
 
-    store.write = write
-    cli.main(sys.argv[1:])
+    if __name__ == "__main__":  # not in the spawned workers, which import this module
+        store.write = write
+        cli.main(sys.argv[1:])
     """
 )
 
@@ -73,11 +76,11 @@ def _wait_for(path: Path, proc: subprocess.Popen | None = None, timeout: float =
         time.sleep(0.01)
 
 
-def _paused_study(tmp_path: Path, out: Path, args: list[str], locking: bool = True, pause_after: int = 1) -> subprocess.Popen:
+def _paused_study(tmp_path: Path, out: Path, args: list[str], locking: bool = True, pause_after: int = 1, **kw) -> subprocess.Popen:
     script = tmp_path / "harness.py"
     script.write_text(HARNESS)
     env = _env(locking, STUDY_OUT=str(out), PAUSE_AFTER=str(pause_after))
-    return subprocess.Popen([sys.executable, str(script), *args], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen([sys.executable, str(script), *args], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
 
 
 def _cli(args: list[str], locking: bool = True, timeout: float = 60) -> subprocess.CompletedProcess:
@@ -207,3 +210,103 @@ def test_contenders_for_a_stale_lock_get_it_once(tmp_path):
         for p in procs:
             p.wait(timeout=60)
     assert not Path(str(out) + ".lock").exists()
+
+
+def _running(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")  # a zombie has exited (its reaper may be slow or absent)
+
+
+def _wait_gone(pids: list[int], timeout: float = 20.0) -> list[int]:
+    t0 = time.monotonic()
+    while (alive := [p for p in pids if _running(p)]) and time.monotonic() - t0 < timeout:
+        time.sleep(0.02)
+    return alive
+
+
+PROCESS_STUDY = ["study", "spur", "--param", "km", "--values", "20:80:16", *COMMON, "--backend", "processes", "--workers", "2"]
+
+
+def test_ctrl_c_stops_workers_and_keeps_finished_chunks(tmp_path):
+
+    out = tmp_path / "S.nc"
+    # its own session, so that Ctrl-C reaches the whole process group as from a terminal
+    proc = _paused_study(tmp_path, out, [*PROCESS_STUDY, "--out", str(out)], start_new_session=True)
+    try:
+        _wait_for(Path(str(out) + ".paused"), proc)
+        workers = [int(p) for p in Path(str(out) + ".paused").read_text().split()]
+        assert workers
+        os.killpg(proc.pid, signal.SIGINT)  # arrives while chunk 1 is being written: it is kept
+    finally:
+        Path(str(out) + ".go").write_text("")
+        _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 128 + signal.SIGINT, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert "interrupted by SIGINT: 2 of 16 points kept" in err and "rerun the same command" in err
+    assert _wait_gone(workers) == []
+    assert _assert_consistent(out) == 2 and not Path(str(out) + ".lock").exists()
+    r = _cli([*PROCESS_STUDY, "--out", str(out)])  # resumes to the whole study
+    assert r.returncode == 0, r.stderr
+    assert _assert_consistent(out) == 16
+
+
+def test_workers_exit_when_the_study_is_killed(tmp_path):
+
+    out = tmp_path / "S.nc"
+    proc = _paused_study(tmp_path, out, [*PROCESS_STUDY, "--out", str(out)])
+    try:
+        _wait_for(Path(str(out) + ".paused"), proc)
+        workers = [int(p) for p in Path(str(out) + ".paused").read_text().split()]
+        assert workers and all(_running(p) for p in workers)
+        proc.kill()  # SIGKILL: no handler runs in the main process
+        proc.communicate(timeout=30)
+        assert _wait_gone(workers) == [], "workers outlived their study"
+    finally:
+        Path(str(out) + ".go").write_text("")
+    # the killed study's lock is stale: the rerun takes it over and completes the study
+    r = _cli([*PROCESS_STUDY, "--out", str(out)])
+    assert r.returncode == 0, r.stderr
+    assert "stale lock" in r.stderr and _assert_consistent(out) == 16
+
+
+def _grid_args(out: Path) -> list[str]:
+    return ["study", "spur", "--param", "km", "--values", "20:80:8", *COMMON, "--backend", "serial", "--out", str(out)]
+
+
+@pytest.mark.parametrize("damage", ["truncated", "garbage", "empty"])
+def test_damaged_study_file_is_named_damaged(tmp_path, damage):
+    out = tmp_path / "S.nc"
+    assert _cli(_grid_args(out)).returncode == 0
+    raw = out.read_bytes()
+    out.write_bytes({"truncated": raw[: len(raw) // 2], "garbage": b"x" * 4096, "empty": b""}[damage])
+    r = _cli(_grid_args(out))
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr, r.stderr
+    assert "damaged" in r.stderr and "S.nc" in r.stderr
+    r = _cli([*_grid_args(out), "--overwrite"])  # what the message advises: start afresh
+    assert r.returncode == 0, r.stderr
+    assert _assert_consistent(out) == 8
+
+
+def test_zeroed_chunks_are_recomputed_not_taken_as_complete(tmp_path):
+    import h5py
+
+    out = tmp_path / "S.nc"
+    assert _cli(_grid_args(out)).returncode == 0
+    fresh = store.load(out)
+    with h5py.File(out, "r") as f:  # where the frequencies of points 2..5 (chunks 2, 3) lie in the file
+        d = f["frequency_hz"]
+        offset, row = d.id.get_offset(), d.dtype.itemsize * d.shape[1]
+    assert offset is not None  # contiguous storage
+    with open(out, "r+b") as fh:  # zeroes on disk, flags untouched (a lost block, a bad copy)
+        fh.seek(offset + 2 * row)
+        fh.write(bytes(4 * row))
+    assert store.completed(out).tolist() == [True] * 2 + [False] * 4 + [True] * 2
+    assert int(store.load(out)["completed"].sum()) == 4
+    r = _cli(_grid_args(out))
+    assert r.returncode == 0 and "8 of 8 points" in r.stdout, r.stderr
+    again = store.load(out)
+    np.testing.assert_array_equal(again["frequency_hz"].values, fresh["frequency_hz"].values)
+    assert _assert_consistent(out) == 8

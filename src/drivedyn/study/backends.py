@@ -14,11 +14,16 @@ small, and parallelism over points beats threads inside one solve.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import math
 import os
+import signal
 import sys
+import threading
+import time
 from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import click
@@ -30,7 +35,7 @@ from ..errors import InputError
 from . import store
 from .batch import SPEED, SystemSpec, solve_points
 
-__all__ = ["BACKENDS", "grid_points", "run_study", "study_command"]
+__all__ = ["BACKENDS", "StudyInterrupted", "StudyStopped", "grid_points", "run_study", "study_command"]
 
 BACKENDS = ("serial", "processes", "dask")
 
@@ -126,11 +131,80 @@ def run_study(
     if lock is not None:
         lock.acquire()  # held to the end: no second study writes this file meanwhile
     try:
-        return _run_locked(spec, names, values, out, count, speed, backend, workers, scheduler, chunk, progress, attrs, resume,
-                           on_chunk, sensitivities)  # fmt: skip
+        with _interrupts() as signum:
+            try:
+                return _run_locked(spec, names, values, out, count, speed, backend, workers, scheduler, chunk, progress, attrs,
+                                   resume, on_chunk, sensitivities)  # fmt: skip
+            except KeyboardInterrupt:
+                signame = signal.Signals(signum[0] or signal.SIGINT).name
+                raise StudyInterrupted(f"interrupted by {signame}", out, _kept(out), values.shape[0], 128 + (signum[0] or signal.SIGINT)) from None
+            except BrokenProcessPool:
+                raise StudyStopped("a worker process died (killed, or out of memory?)", out, _kept(out), values.shape[0], 1) from None
     finally:
         if lock is not None:
             lock.release()
+
+
+class StudyStopped(RuntimeError):
+    """A study that stopped before its end; every finished chunk is kept in its file."""
+
+    def __init__(self, why: str, out, kept: int, total: int, exit_code: int):
+        self.out, self.kept, self.total, self.exit_code = out, kept, total, exit_code
+        where = f"{kept} of {total} points kept in {out}; rerun the same command to resume" if out else "nothing kept (no --out)"
+        super().__init__(f"{why}: {where}")
+
+
+class StudyInterrupted(StudyStopped, KeyboardInterrupt):
+    """A study stopped by Ctrl-C or SIGTERM: its workers are stopped, every finished chunk is kept."""
+
+
+def _kept(out) -> int:
+    try:
+        return int(store.completed(out).sum()) if out is not None and Path(out).is_file() else 0
+    except InputError:
+        return 0
+
+
+#: the main thread's state while a study runs: whether a chunk is being written, and a signal
+#: that arrived meanwhile (raised as KeyboardInterrupt once the chunk is on disk)
+_SIGNALS = {"writing": False, "pending": 0}
+
+
+@contextlib.contextmanager
+def _interrupts():
+    """Ctrl-C and SIGTERM raise KeyboardInterrupt in the main thread, but never in the middle of
+    a chunk write (see :func:`_writing`).  Yields a one-element list: the signal that stopped it."""
+    got = [0]
+
+    def handler(signum, frame):
+        got[0] = signum
+        if _SIGNALS["writing"]:
+            _SIGNALS["pending"] = signum
+        else:
+            raise KeyboardInterrupt
+
+    old = {}
+    if threading.current_thread() is threading.main_thread():
+        for s in (signal.SIGINT, signal.SIGTERM):
+            if signal.getsignal(s) is not signal.SIG_IGN:  # a caller that ignores it keeps ignoring it
+                old[s] = signal.signal(s, handler)
+    try:
+        yield got
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+
+@contextlib.contextmanager
+def _writing():
+    _SIGNALS["writing"] = True
+    try:
+        yield
+    finally:
+        _SIGNALS["writing"] = False
+        if _SIGNALS["pending"]:
+            _SIGNALS["pending"] = 0
+            raise KeyboardInterrupt
 
 
 def _run_locked(spec, names, values, out, count, speed, backend, workers, scheduler, chunk, progress, attrs, resume, on_chunk, sensitivities):
@@ -195,7 +269,8 @@ def _run_locked(spec, names, values, out, count, speed, backend, workers, schedu
     def record(result) -> None:
         nonlocal finished
         start, stop, data = result
-        store.write(path, start, stop, data, fingerprint=fp)
+        with _writing():
+            store.write(path, start, stop, data, fingerprint=fp)
         finished += stop - start - int(done[start:stop].sum())
         bar.update(stop - start - int(done[start:stop].sum()))
         if on_chunk is not None:
@@ -221,11 +296,44 @@ def _run_processes(tasks, workers: int, record) -> None:
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    # spawn: clean workers (no inherited BLAS thread pools or open HDF5 handles)
-    with ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=mp.get_context("spawn")) as pool:
-        futures = [pool.submit(_evaluate, t) for t in tasks]
+    # spawn: clean workers (no inherited BLAS thread pools or open HDF5 handles).  They start
+    # with SIGINT ignored (a disposition that survives exec, so a Ctrl-C at the terminal, which
+    # reaches the whole process group, never prints a worker traceback): the main process stops
+    # them.  Each watches its parent and exits when the parent is gone (killed with SIGKILL).
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=mp.get_context("spawn"),
+                               initializer=_worker_init, initargs=(os.getpid(),))  # fmt: skip
+    futures = []
+    try:
+        old = signal.signal(signal.SIGINT, signal.SIG_IGN) if threading.current_thread() is threading.main_thread() else None
+        try:  # workers are spawned by submit
+            futures = [pool.submit(_evaluate, t) for t in tasks]
+        finally:
+            if old is not None:
+                signal.signal(signal.SIGINT, old)
         for f in as_completed(futures):
             record(f.result())
+    except BaseException:
+        for f in futures:
+            f.cancel()
+        procs = list((getattr(pool, "_processes", None) or {}).values())
+        for p in procs:
+            p.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        for p in procs:
+            p.join(timeout=5)
+        raise
+    pool.shutdown()
+
+
+def _worker_init(parent: int) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="drivedyn-parent-watch").start()
+
+
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(0.2)
+    os._exit(3)  # the study that started this worker is gone: nobody would read its results
 
 
 def _run_dask(tasks, workers: int, scheduler: str | None, record) -> None:
@@ -355,7 +463,12 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
         raise InputError("--modes", mode_list, f"mode numbers within 1..{count}")
     if hist and not modes:
         raise InputError("--hist", hist, "given with --modes")
-    ds = run_study(spec, names, values, out, count, omega, backend, workers, scheduler, chunk, not quiet, extra, resume=not overwrite, sensitivities=sensitivities)
+    try:
+        ds = run_study(spec, names, values, out, count, omega, backend, workers, scheduler, chunk, not quiet, extra,
+                       resume=not overwrite, sensitivities=sensitivities)  # fmt: skip
+    except StudyStopped as e:
+        click.echo(f"drivedyn study: {e}", err=True)
+        raise click.exceptions.Exit(e.exit_code) from None
     done = int(ds["completed"].sum())
     click.echo(f"{out}: {done} of {ds.sizes['point']} points × {count} modes ({', '.join(names)})")
     if modes:

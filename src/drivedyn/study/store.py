@@ -29,6 +29,7 @@ import socket
 import sys
 import time
 import uuid
+import zlib
 from collections.abc import Mapping
 from datetime import UTC, datetime
 from pathlib import Path
@@ -43,6 +44,9 @@ __all__ = ["ENGINE", "StudyLock", "as_grid", "completed", "create", "fingerprint
 
 ENGINE = "h5netcdf"
 FLOAT_VARIABLES = ("frequency_dimensionless", "frequency_hz", "growth_rate_dimensionless")
+#: the variables a chunk checksum covers (with the completed flags and, if present, sensitivities)
+_CHECKED = (*FLOAT_VARIABLES, "energy_fraction")
+_SENSITIVITY = "frequency_hz_sensitivity"
 
 
 def create(
@@ -80,6 +84,9 @@ def create(
     ds["growth_rate_dimensionless"].attrs = {"long_name": "growth rate σ = Re λ (dimensionless)"}
     ds["energy_fraction"].attrs = {"long_name": "fraction of the modal strain energy per category"}
     ds["completed"].attrs = {"long_name": "1 where the point has been computed"}
+    chunk = int(attrs.get("chunk", N) or N)  # type: ignore[call-overload]
+    ds["checksum"] = (("chunk",), np.zeros(-(-N // chunk), dtype=np.int64))
+    ds["checksum"].attrs = {"long_name": f"CRC-32 of each chunk's {', '.join(_CHECKED)} (0: not written)"}
     if sensitivities:
         ds["frequency_hz_sensitivity"] = (("point", "mode", "parameter"), np.full((N, count, len(names)), np.nan))
         ds = ds.assign_coords(parameter=np.array(names, dtype=object))
@@ -107,25 +114,68 @@ def write(path: str | Path, start: int, stop: int, data: Mapping[str, np.ndarray
             raise InputError("--out", str(path), "the file this study is writing (another process replaced it while the study ran)")
         for name, arr in data.items():
             f.variables[name][start:stop, ...] = arr
+        if "checksum" in f.variables:
+            chunk = int(f.attrs["chunk"])
+            f.variables["checksum"][start // chunk] = _crc({k: f.variables[k].dtype for k in data}, data, stop - start)
         f.flush()
         f.variables["completed"][start:stop] = 1
 
 
+def _crc(dtypes: Mapping[str, np.dtype], data: Mapping[str, np.ndarray], n: int) -> int:
+    """CRC-32 of a chunk's values as the file stores them; never 0 (0 marks "not written")."""
+    crc = zlib.crc32(np.int64(n).tobytes())
+    for k in (*_CHECKED, _SENSITIVITY):
+        if k in data:
+            crc = zlib.crc32(np.ascontiguousarray(data[k], dtype=dtypes[k]).tobytes(), crc)
+    return crc or 1
+
+
+def _verified(f) -> np.ndarray:
+    """Completed flags of an open study file, cleared for every chunk whose checksum fails (its
+    data were zeroed or damaged after it was written): such chunks are not taken as complete."""
+    done = np.asarray(f.variables["completed"][...]).astype(bool)
+    if "checksum" not in f.variables:  # a file from before checksums: trust the flags
+        return done
+    chunk, sums = int(f.attrs["chunk"]), np.asarray(f.variables["checksum"][...])
+    keys = [k for k in (*_CHECKED, _SENSITIVITY) if k in f.variables]
+    for c, s in enumerate(sums):
+        sl = slice(c * chunk, min((c + 1) * chunk, done.size))
+        if done[sl].any():
+            data = {k: np.asarray(f.variables[k][sl, ...]) for k in keys}
+            if s != _crc({k: v.dtype for k, v in data.items()}, data, sl.stop - sl.start) or not done[sl].all():
+                done[sl] = False
+    return done
+
+
+def _damaged(path: str | Path, why: object) -> InputError:
+    return InputError("--out", str(path), f"a readable study file (it is damaged: {' '.join(str(why).split())}; "
+                                          "move it away or start afresh with --overwrite)")  # fmt: skip
+
+
 def completed(path: str | Path) -> np.ndarray:
-    import h5netcdf
-
-    with h5netcdf.File(path, "r") as f:
-        return np.asarray(f.variables["completed"][...]).astype(bool)
-
-
-def fingerprint_of(path: str | Path) -> str | None:
+    """Which points the file holds, verified by the chunk checksums."""
     import h5netcdf
 
     try:
         with h5netcdf.File(path, "r") as f:
-            return f.attrs.get("fingerprint")
-    except OSError:
-        return None
+            return _verified(f)
+    except (OSError, KeyError, ValueError) as e:
+        raise _damaged(path, e) from None
+
+
+def fingerprint_of(path: str | Path) -> str | None:
+    """The fingerprint of the study in ``path`` (None for a netCDF file that holds no study);
+    a file that cannot be read as netCDF/HDF5 (truncated, overwritten, not a study) is named damaged."""
+    import h5netcdf
+
+    try:
+        with h5netcdf.File(path, "r") as f:
+            fp = f.attrs.get("fingerprint")
+            if fp is not None and "completed" not in f.variables:
+                raise _damaged(path, "no 'completed' variable")
+            return fp
+    except (OSError, KeyError, ValueError) as e:
+        raise _damaged(path, e) from None
 
 
 def chunk_of(path: str | Path) -> int | None:
@@ -144,8 +194,17 @@ def load(path: str | Path) -> xr.Dataset:
     """The study as an in-memory Dataset (the file is closed again)."""
     if not Path(path).is_file():
         raise InputError("--out", str(path), "an existing study file")
-    with xr.open_dataset(path, engine=ENGINE) as ds:
-        return ds.load()
+    import h5netcdf
+
+    try:
+        with h5netcdf.File(path, "r") as f:
+            done = _verified(f)
+        with xr.open_dataset(path, engine=ENGINE) as ds:
+            ds = ds.load()
+    except (OSError, KeyError, ValueError) as e:
+        raise _damaged(path, e) from None
+    ds["completed"].values[:] = done  # a chunk that fails its checksum is not complete
+    return ds
 
 
 def as_grid(ds: xr.Dataset) -> xr.Dataset:
