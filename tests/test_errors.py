@@ -59,7 +59,7 @@ def assert_input_error(result, *fragments: str) -> str:
         (["modes", "spur-ch2", "--set", "K8=-1"], ["--set K8", "> 0"]),
         (["modes", "belt-ch4", "--set", "kb=-1"], ["--set kb", ">= 0"]),
         (["modes", "spur-ch2", "--set", "L1=1e40"], ["--set L1", "magnitude"]),
-        (["modes", "spur-ch2", "--set", "km=1e29"], ["dimensionless km", "too extreme"]),
+        (["modes", "spur-ch2", "--set", "km=1e29"], ["meshes.mesh.stiffness", "cannot be solved"]),
         (["modes", "spur-ch2", "--bending", "0"], ["--bending"]),
         (["modes", "spur-ch2", "--formulation", "rotating"], ["--formulation"]),
         (["modes", "spur-ch2", "--no-such-option"], ["--no-such-option"]),

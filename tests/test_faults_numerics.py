@@ -225,6 +225,12 @@ def test_response_memory_does_not_grow_with_work_arrays(monkeypatch):
     resp = drive.response(dd.STE(), p, damping=0.0)
     direct = drive.direct_response(dd.STE(), p[[7, 9999, 19_993]])
     np.testing.assert_allclose(resp.outputs["mesh_deflection"][[7, 9999, 19_993]], direct["mesh_deflection"], rtol=1e-6)
+    # and spinning (first-order superposition, also in blocks)
+    hel = dd.Drive(dd.helical_pair_ch3(), dd.BasisSizes(8, 6))
+    p = np.linspace(0.01, 3.0, 10_000)
+    resp = hel.response(dd.STE(), p, damping=0.0, speed=0.3)
+    direct = hel.direct_response(dd.STE(), p[[5, 4100, 9000]], speed=0.3)
+    np.testing.assert_allclose(resp.outputs["mesh_deflection"][[5, 4100, 9000]], direct["mesh_deflection"], rtol=1e-8)
 
 
 # -- output paths checked before the work ------------------------------------------------------
@@ -288,6 +294,11 @@ def _api_cases():
         "runup(None)": lambda: dd.runup(None, [1.0, 2.0], [1.0], dd.STE()),
         "sweep(None)": lambda: dd.sweep(None, "km", [1.0, 2.0]),
         "plot to a missing dir": lambda: md.plot("/nonexistent-dir/x.png"),
+        "plot(modes=[999])": lambda: md.plot(modes=[999]),
+        "sweep(param=3)": lambda: dd.sweep(dd.spur_pair_ch2, 3, [1.0, 2.0]),
+        "Disk(name=None)": lambda: dd.Disk(None, "s", 0.1, 0.01, 0.0, 1, 1, 1, 1, 0.1),
+        "GearMesh(disk_1=None)": lambda: dd.GearMesh("m", None, "b", 1.0),
+        "Drive('/dev/zero')": lambda: dd.Drive("/dev/zero"),
     }
 
 

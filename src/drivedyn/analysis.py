@@ -863,7 +863,9 @@ class Drive:
                 ps = p[s : s + 4096, None]
                 out[:, s : s + 4096] = Rphi @ (modal_force[:, None] / (w[None, :] ** 2 - ps**2 + 2j * z * w[None, :] * ps).T)
         else:
-            out = self._gyroscopic_response(R, f, p, speed, idx, zeta, complete=modes is None and count is None)
+            out = np.empty((R.shape[0], p.size), dtype=complex)
+            for s in range(0, p.size, 4096):  # frequency blocks, as above
+                out[:, s : s + 4096] = self._gyroscopic_response(R, f, p[s : s + 4096], speed, idx, zeta, complete=modes is None and count is None)
         outputs = {k: out[j] for j, k in enumerate(rows)}
         for c in self.system.couplings:
             suffix = coupling_categories(self.system, c)["delta"].removeprefix("mesh").removeprefix("belt_longitudinal")

@@ -202,6 +202,9 @@ class Disk:
     radius: float  # m, base-circle (gear) or pitch (pulley) radius
 
     def __post_init__(self) -> None:
+        for attr in ("name", "shaft"):
+            if not isinstance(getattr(self, attr), str) or not getattr(self, attr):
+                raise InputError(f"disks.{attr}", getattr(self, attr), "a non-empty string")
         p = f"disks.{self.name}"
         require_nonnegative(f"{p}.thickness", self.thickness)  # 0: a point disk (the shaft continuous under it)
         for attr in ("mass", "polar_inertia", "diametral_inertia_coupled", "diametral_inertia_uncoupled", "radius"):
@@ -235,6 +238,9 @@ class GearMesh:
     line_angle_deg: float = 0.0  # α
 
     def __post_init__(self) -> None:
+        for attr in ("name", "disk_1", "disk_2"):
+            if not isinstance(getattr(self, attr), str) or not getattr(self, attr):
+                raise InputError(f"meshes.{attr}", getattr(self, attr), "a non-empty string")
         p = f"meshes.{self.name}"
         require_positive(f"{p}.stiffness", self.stiffness)
         require_range(f"{p}.helix_angle_deg", self.helix_angle_deg, 0.0, 45.0)
@@ -270,6 +276,9 @@ class BeltSpan:
     line_angle_deg: float = 0.0  # α
 
     def __post_init__(self) -> None:
+        for attr in ("name", "disk_1", "disk_2"):
+            if not isinstance(getattr(self, attr), str) or not getattr(self, attr):
+                raise InputError(f"belts.{attr}", getattr(self, attr), "a non-empty string")
         p = f"belts.{self.name}"
         require_nonnegative(f"{p}.stiffness", self.stiffness)
         require_nonnegative(f"{p}.twist_stiffness", self.twist_stiffness)

@@ -315,7 +315,7 @@ CATEGORY_COLORS = ("#2471a3", "#5dade2", "#c0392b", "#f1948a", "#117a65", "#76d7
 
 def draw_energy_fractions(ax, modes: Modes, numbers: Sequence[int] | None = None) -> None:
     """Stacked bars: each elastic mode's strain energy split by category (Table 2.4's idea)."""
-    numbers = [n for n in range(1, modes.count + 1) if not modes.rigid[n - 1]] if numbers is None else list(numbers)
+    numbers = [n for n in range(1, modes.count + 1) if not modes.rigid[n - 1]] if numbers is None else [modes._number(n, "modes") for n in numbers]
     fr = modes.energy_fractions()
     x = np.arange(len(numbers))
     bottom = np.zeros(len(numbers))

@@ -67,21 +67,25 @@ def _bending_candidates(mats: Matrices) -> tuple[np.ndarray, list[tuple[int, str
     disc = mats.disc
     cols, labels = [], []
     for i, segs in enumerate(disc.segments):
+        if any(b.clamps for b in (disc.system.shafts[i].left_bearing, disc.system.shafts[i].right_bearing) if b is not None):
+            continue  # a clamped end holds every rigid bending motion
         for f in ("u", "v"):
-            for kind, g, dg in (("translation", np.ones_like, np.zeros_like), ("tilt", lambda x: x, np.ones_like)):
-                h = np.zeros(disc.n)
-                exact = True
-                for seg in segs:
-                    parts = [(f, g)] + ([("phi_" + f, dg)] if "phi_" + f in seg.bases else [])
-                    for fld, fun in parts:
-                        b = seg.bases[fld]
-                        x, w = b.quadrature
-                        A, t = b.values(x) * np.sqrt(w)[:, None], fun(x) * np.sqrt(w)
-                        c, *_ = np.linalg.lstsq(A, t, rcond=None)
-                        exact &= bool(np.linalg.norm(A @ c - t) <= 1e-8 * max(np.linalg.norm(t), 1e-300))
-                        h[seg.slices[fld]] = c
-                if exact:
-                    cols.append(h)
+            h = np.zeros((disc.n, 2))  # w = 1 (φ = 0) and w = x (φ = 1)
+            exact = np.ones(2, dtype=bool)
+            for seg in segs:
+                for fld in (f, "phi_" + f):
+                    if fld not in seg.bases:
+                        continue
+                    b = seg.bases[fld]
+                    x, w = b.quadrature
+                    t = np.column_stack([np.ones_like(x), x] if fld == f else [np.zeros_like(x), np.ones_like(x)]) * np.sqrt(w)[:, None]
+                    A = b.values(x) * np.sqrt(w)[:, None]
+                    c, *_ = np.linalg.lstsq(A, t, rcond=None)
+                    exact &= np.linalg.norm(A @ c - t, axis=0) <= 1e-8 * np.maximum(np.linalg.norm(t, axis=0), 1e-300)
+                    h[seg.slices[fld]] = c
+            for j, kind in enumerate(("translation", "tilt")):
+                if exact[j]:
+                    cols.append(h[:, j])
                     labels.append((i, f, kind))
     return (np.array(cols).T if cols else np.zeros((disc.n, 0))), labels
 
@@ -98,7 +102,7 @@ def check_supported(mats: Matrices) -> None:
     H, labels = _bending_candidates(mats)
     if not labels:
         return
-    kb = H.T @ sum(A for c, A in mats.K_parts.items() if c not in mats.factors) @ H
+    kb = sum(H.T @ (A @ H) for c, A in mats.K_parts.items() if c not in mats.factors)
     for F in mats.factors.values():
         FH = F @ H
         kb += FH.T @ FH

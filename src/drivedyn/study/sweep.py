@@ -392,6 +392,8 @@ def sweep(
     """
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise InputError("count", count, "an integer >= 1")
+    if not isinstance(param, str) or not param:
+        raise InputError("param", param, "a parameter name (a preset symbol, K1…K8, lengths_scale, …)")
     if not callable(system_factory):
         raise InputError("system_factory", type(system_factory).__name__, "a callable building the drive for one value, e.g. a preset")
     try:
