@@ -310,7 +310,7 @@ STE_ARGS = ["--frequencies", "160:250:5", "--damping", "0.02"]
 #: (what was done, the command line or Python call shown, how to run it, what to do)
 CLI_CASES = [
     ("a preset name misspelt", ["modes", "spur-ch3"], "use a preset name or the path of a .toml file"),
-    ("an unknown --set symbol", ["modes", "spur-ch2", "--set", "kmm=3"], "the preset's symbols are listed in `drivedyn init PRESET`"),
+    ("an unknown --set symbol", ["modes", "spur-ch2", "--set", "kmm=3"], "the preset's symbols are listed in `drivedyn init --dissertation spur`"),
     ("--set without a value", ["modes", "spur-ch2", "--set", "km"], "write NAME=VALUE"),
     ("a non-finite value", ["modes", "spur-ch2", "--set", "km=nan"], ""),
     ("a value in the wrong unit", ["modes", "spur-ch2", "--set", "km=60 kg"], "a stiffness is N/m, MN/m, ..."),
@@ -446,7 +446,7 @@ def errors_doc() -> str:
                 shown = "drivedyn " + " ".join(f"'{a}'" if " " in a else a for a in args)
                 lines.append(f"| {what}: {_cell(shown)} | {_cell(_cli_message(args, Path(tmp)))} | {hint} |")
             lines += ["", "## System files", "",
-                      "Each case is one edit of `drivedyn init spur > drive.toml`, then `drivedyn check drive.toml`.", "",
+                      "Each case is one edit of `drivedyn init --dissertation spur > drive.toml`, then `drivedyn check drive.toml`.", "",
                       "| you wrote | drivedyn says | what to do |", "| --- | --- | --- |"]  # fmt: skip
             for what, text, hint in FILE_CASES:
                 diff = [ln.split("  #")[0].rstrip() for ln in text.splitlines() if ln not in SPUR.splitlines()] if text.strip() else ["(nothing)"]

@@ -219,7 +219,7 @@ def test_response_plot_and_table(tmp_path):
 # -- init / check / files -----------------------------------------------------------------------------
 @pytest.mark.parametrize(("kind", "preset", "speed"), [("spur", "spur-ch2", 0.0), ("helical", "helical-ch3", 0.2), ("belt", "belt-ch4", 0.2)])
 def test_init_template_round_trip(tmp_path, kind, preset, speed):
-    text = run("init", kind).stdout
+    text = run("init", "--dissertation", kind).stdout
     assert text.startswith("# drivedyn system file")
     path = tmp_path / f"{kind}.toml"
     path.write_text(text)
@@ -232,7 +232,7 @@ def test_init_template_round_trip(tmp_path, kind, preset, speed):
 
 def test_parts_file_set_key_path(tmp_path):
     path = tmp_path / "spur.toml"
-    path.write_text(run("init", "spur").stdout)
+    path.write_text(run("init", "--dissertation", "spur").stdout)
     a = freqs(run_json("modes", str(path), "--count", "25", "--set", "meshes[1].stiffness=60 N/m"))
     b = dd.Drive(dd.spur_pair_ch2(km=60.0)).modes(25).frequencies_dimensionless
     np.testing.assert_allclose(a, b, rtol=1e-10)

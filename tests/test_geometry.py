@@ -200,7 +200,7 @@ def test_toml_gears_by_geometry_match_the_api():
     ("edit", "message"),
     [
         (('teeth = 31', 'teeth = 4'), "disks[1].teeth: must be within [5, 100000]"),
-        (('bore = "40 mm"', 'bore = "95 mm"'), "disks[1].bore_diameter: must be < the root diameter"),
+        (('bore = "40 mm"', 'bore = "95 mm"'), "disks[1].bore: must be < the root diameter"),
         (('face_width = "30 mm"\npressure', 'face_width = "-30 mm"\npressure'), "disks[1].face_width: must be > 0"),
         (('material = "steel"', 'mass = 3'), "disks[1].mass: must be absent with kind = 'gear'"),
         (('disk_2 = "wheel"', 'disk_2 = "wheel"\nhelix_angle_deg = 10'), "meshes[1].helix_angle_deg: must be absent"),
@@ -348,3 +348,43 @@ def test_pinned_free_shaft_is_refused():
         Shaft.circular("s", L, D, E, G, RHO, left_bearing=dd.Bearing("pinned"), clamped_right=False)
     with pytest.raises(InputError, match="0 for a pinned bearing"):
         dd.Bearing("pinned", stiffness_coupled=1e6)
+
+
+# --------------------------------------------------------------------------------------------
+# drivedyn init: realistic steel drives from the geometry inputs
+# --------------------------------------------------------------------------------------------
+def _cli(*args: str):
+    import json
+
+    from click.testing import CliRunner
+
+    from drivedyn.cli import main
+
+    r = CliRunner().invoke(main, list(args))
+    assert r.exit_code == 0, r.output
+    return json.loads(r.output) if "--json" in args else r.output
+
+
+@pytest.mark.parametrize(("kind", "source"), [("spur", "ISO 14635-1"), ("helical", "ISO/TR 6336-30"), ("belt", "SYNCHROFLEX")])
+def test_init_templates_are_realistic_steel_drives(tmp_path, kind, source):
+    text = _cli("init", kind)
+    assert source in text and "kind = " in text and "50 kPa" not in text
+    path = tmp_path / f"{kind}.toml"
+    path.write_text(text)
+    assert "OK" in _cli("check", str(path))
+    hz = [m["frequency_hz"] for m in _cli("modes", str(path), "--count", "10", "--json")["modes"]]
+    assert hz[0] == 0.0  # the drive's rigid rotation
+    assert 50.0 < hz[1] < 3000.0 and hz[-1] < 20000.0, hz  # tens of Hz to kHz
+    doc = _cli("campbell", str(path), "--speeds", "0:3000:3", "--rpm", "--count", "6", "--json")
+    assert doc  # runs through the Campbell engine
+    # --dissertation keeps the dissertation's data
+    assert "Chowdhury" in _cli("init", "--dissertation", kind)
+
+
+def test_helical_template_mesh_is_the_tr_example():
+    sf = parse_system_file(_cli("init", "helical"), "helical.toml")
+    g1, g2 = _tr_pair()
+    ref = gear_mesh("mesh", "pinion", "wheel", g1, g2, center_distance=0.5)
+    assert sf.system.couplings[0].stiffness == pytest.approx(ref.stiffness, rel=1e-12)
+    s = mesh_stiffness(g1, g2, center_distance=0.5)
+    assert (round(s.single, 2), round(s.mesh_alpha, 2)) == (12.37, 17.47)  # as the template's comment says

@@ -513,19 +513,28 @@ def _describe(e) -> dict:
 
 
 @main.command()
-@click.argument("kind", metavar="PRESET")
-def init(kind: str) -> None:
-    """Print a commented TOML system file equal to a preset: spur, helical, belt (or any preset name)."""
+@click.argument("kind", metavar="KIND")
+@click.option("--dissertation", is_flag=True, help="The dissertation's nominal data (Tables 2.3, 3.2, 4.2) instead of a realistic steel drive.")
+def init(kind: str, dissertation: bool) -> None:
+    """Print a commented TOML system file to start from.
+
+    KIND spur, helical or belt: a realistic steel drive built from gear/pulley geometry (its source
+    named in the file); with --dissertation, or for any preset name, the dissertation's data.
+    """
     import difflib
 
     from .config import preset_template
     from .presets import PRESETS
+    from .templates import TEMPLATES
 
+    if kind in TEMPLATES and not dissertation:
+        click.echo(TEMPLATES[kind], nl=False)
+        return
     name = ALIASES.get(kind, kind)
     if name not in PRESETS:
         names = [*ALIASES, *PRESETS]
         hint = difflib.get_close_matches(kind, names, n=1)
-        raise InputError("PRESET", kind, f"one of {names}" + (f" (did you mean {hint[0]!r}?)" if hint else ""))
+        raise InputError("KIND", kind, f"one of {names}" + (f" (did you mean {hint[0]!r}?)" if hint else ""))
     click.echo(preset_template(name), nl=False)
 
 

@@ -731,14 +731,27 @@ def _geometric_disk(rd: _Reader, t: dict, p: str, name: str, shaft: str, positio
     mat = MATERIALS[v("material", "steel")]
     rho = v("density", mat.density)
     paths = {("disks", name): p}
+    # the geometry classes name their fields in SI-suffixed Python; messages name the file's keys
+    keys = {"bore_diameter": "inner_diameter" if kind == "disk" else "bore", "pressure_angle_deg": "pressure_angle",
+            "helix_angle_deg": "helix_angle", "diameter": "outer_diameter" if kind == "disk" else "diameter"}  # fmt: skip
+
+    def make(build: Callable[[], Any]) -> Any:
+        try:
+            return build()
+        except ConfigError:
+            raise
+        except InputError as e:
+            attr = e.field.rsplit(".", 1)[-1]
+            raise rd.fail(f"{p}.{keys.get(attr, attr)}", e.value, e.rule, DISK_KEYS.get(keys.get(attr, attr), _STR).unit) from None
+
     if kind == "gear":
-        geo = _build(rd, lambda: Gear(v("module"), v("teeth"), v("face_width"), v("pressure_angle", 20.0), v("helix_angle", 0.0),
-                                      v("profile_shift", 0.0), v("bore", 0.0), rho, v("youngs_modulus", mat.youngs_modulus),
-                                      v("addendum_coefficient", 1.0), v("dedendum_coefficient", 1.25), name), paths)  # fmt: skip
+        geo = make(lambda: Gear(v("module"), v("teeth"), v("face_width"), v("pressure_angle", 20.0), v("helix_angle", 0.0),
+                                v("profile_shift", 0.0), v("bore", 0.0), rho, v("youngs_modulus", mat.youngs_modulus),
+                                v("addendum_coefficient", 1.0), v("dedendum_coefficient", 1.25), name))  # fmt: skip
     elif kind == "pulley":
-        geo = _build(rd, lambda: Pulley(v("diameter"), v("width"), v("bore", 0.0), rho, name), paths)
+        geo = make(lambda: Pulley(v("diameter"), v("width"), v("bore", 0.0), rho, name))
     else:
-        geo = _build(rd, lambda: Pulley(v("outer_diameter"), v("width"), v("inner_diameter", 0.0), rho, name), paths)
+        geo = make(lambda: Pulley(v("outer_diameter"), v("width"), v("inner_diameter", 0.0), rho, name))
     disk = _build(rd, lambda: geo.disk(name, shaft, position, v("thickness", None)), paths)
     if "com_offset" in t:
         disk = _build(rd, lambda: replace(disk, com_offset=v("com_offset")), paths)

@@ -1,0 +1,222 @@
+"""Starting points for `drivedyn init`: realistic steel drives built from the geometry inputs.
+
+Each template names the source of its gear or belt data in its comments; what the source does not
+give (shaft sizes, bearing layout, a belt's EA) is marked as this template's choice.  The
+dissertation's nominal drives stay available as ``drivedyn init --dissertation spur|helical|belt``
+(:func:`drivedyn.config.preset_template`).
+"""
+
+from __future__ import annotations
+
+__all__ = ["TEMPLATES", "template"]
+
+_HEAD = """\
+# Values are SI numbers or quantities with units ("45 mm", "206 GPa", "3000 rpm").
+# Plane convention: 'coupled' is the plane of the mesh line of action / belt strand (v, z),
+# 'uncoupled' the other bending plane (u, y).  Tables of an array count from 1 in messages.
+# Bearings: "rigid" (clamped in bending), "pinned" (deflection held, slope free), "free", or a table
+# of springs { stiffness = "200 MN/m" }.  Torsion is free at every bearing.
+# A gear's bore is 0 here: the model drops the shaft under a disk, so the disk carries that core.
+# Check with `drivedyn check FILE`, then `drivedyn modes FILE` and `drivedyn campbell FILE`.
+"""
+
+_STEEL = """\
+youngs_modulus = "206 GPa"
+shear_modulus = "79.3 GPa"
+density = "7850 kg/m^3"
+"""
+
+SPUR = f"""\
+# drivedyn system file: a steel spur gear stage, the FZG type C test gears on two shafts.
+# Gear data: ISO 14635-1 (FZG test method, gear type C): m = 4.5 mm, z = 16/24, alpha = 20 deg,
+#   x = 0.1817/0.1715, b = 14 mm, centre distance 91.5 mm (what the profile shifts give here).
+# Shafts and bearings are this template's choice, not the source's: diameter 40 mm, 200 mm
+#   between pinned (rolling-element) bearings, gears mid-span.
+# Mesh stiffness: ISO 6336-1 method B from the gear geometry (see docs/theory.md).
+{_HEAD}
+name = "FZG type C spur stage"
+speed = "1500 rpm"                           # shaft-1 (pinion) speed: this template's choice
+
+[[shafts]]
+name = "input"
+length = "200 mm"
+diameter = "40 mm"
+{_STEEL}left_bearing = "pinned"
+right_bearing = "pinned"
+
+[[shafts]]
+name = "output"
+length = "200 mm"
+diameter = "40 mm"
+{_STEEL}left_bearing = "pinned"
+right_bearing = "pinned"
+
+[[disks]]
+name = "pinion"
+shaft = "input"
+position = "93 mm"                           # left face: the gear is mid-span
+kind = "gear"
+module = "4.5 mm"
+teeth = 16
+face_width = "14 mm"
+pressure_angle = "20 deg"
+profile_shift = 0.1817
+bore = "0 mm"
+material = "steel"
+
+[[disks]]
+name = "wheel"
+shaft = "output"
+position = "93 mm"
+kind = "gear"
+module = "4.5 mm"
+teeth = 24
+face_width = "14 mm"
+pressure_angle = "20 deg"
+profile_shift = 0.1715
+bore = "0 mm"
+material = "steel"
+
+[[meshes]]
+name = "mesh"
+disk_1 = "pinion"
+disk_2 = "wheel"
+# stiffness, helix angle and tilt stiffness follow from the two gears (ISO 6336-1);
+# give stiffness = "... N/m" to override, line_load = "... N/mm" below 100 N/mm
+"""
+
+HELICAL = f"""\
+# drivedyn system file: a steel helical gear stage, the gear pair of ISO/TR 6336-30:2017 example 1.
+# Gear data: ISO/TR 6336-30:2017, example 1: mn = 8 mm, z = 17/103, alpha_n = 20 deg, beta = 15.8 deg,
+#   x = 0.145/0, b = 100 mm, centre distance 500 mm, basic rack hfP = 1.4 mn; T1 = 9000 N m at 360 rpm.
+# Shafts and bearings are this template's choice, not the source's: pinion shaft diameter 110 mm,
+#   wheel shaft 200 mm, 500 mm between pinned bearings, gears mid-span.
+# Mesh stiffness: ISO 6336-1 method B (for this pair c' = 12.37, c_gamma_alpha = 17.47 N/(mm um)).
+{_HEAD}
+name = "ISO/TR 6336-30 helical stage"
+speed = "360 rpm"                            # the example's pinion speed
+
+[[shafts]]
+name = "input"
+length = "500 mm"
+diameter = "110 mm"
+{_STEEL}left_bearing = "pinned"
+right_bearing = "pinned"
+
+[[shafts]]
+name = "output"
+length = "500 mm"
+diameter = "200 mm"
+{_STEEL}left_bearing = "pinned"
+right_bearing = "pinned"
+
+[[disks]]
+name = "pinion"
+shaft = "input"
+position = "200 mm"                          # left face: the gear is mid-span
+kind = "gear"
+module = "8 mm"
+teeth = 17
+face_width = "100 mm"
+pressure_angle = "20 deg"
+helix_angle = "15.8 deg"
+profile_shift = 0.145
+dedendum_coefficient = 1.4                   # hfP / mn of the basic rack
+bore = "0 mm"
+material = "steel"
+
+[[disks]]
+name = "wheel"
+shaft = "output"
+position = "200 mm"
+kind = "gear"
+module = "8 mm"
+teeth = 103
+face_width = "100 mm"
+pressure_angle = "20 deg"
+helix_angle = "15.8 deg"
+profile_shift = 0.0
+dedendum_coefficient = 1.4
+bore = "0 mm"
+material = "steel"
+
+[[meshes]]
+name = "mesh"
+disk_1 = "pinion"
+disk_2 = "wheel"
+center_distance = "500 mm"                   # as in the example (default: from the profile shifts)
+"""
+
+BELT = f"""\
+# drivedyn system file: a steel-cord timing belt drive, 1:1, with overhung pulleys.
+# Belt data: the ContiTech CONTI SYNCHROFLEX calculation example (belt-pilot.com, "Calculation example"):
+#   AT10 timing belt 100 mm wide, z = 25 on both pulleys (pitch diameter 79.58 mm), centre distance
+#   625 mm, 10 kW at 800 rpm.
+# The belt's EA is this template's assumption (the example does not give it): 4 MN, about 40 kN per mm
+#   of width, the order of steel-cord AT10 belts; take c_spec x b from the belt maker's catalogue.
+# Shafts are this template's choice: diameter 40 mm, pulleys overhung 120 mm from a stiff bearing
+#   pair (modelled as a clamp), pulleys of steel, 110 mm wide.
+# The two strands are two [[belts]] tables (line_angle_deg 0 and 180: the lower strand); each spring
+#   is EA / free length, the free length from the tangent geometry (here the centre distance).
+{_HEAD}
+name = "AT10 timing belt drive"
+speed = "800 rpm"
+
+[[shafts]]
+name = "input"
+length = "120 mm"
+diameter = "40 mm"
+{_STEEL}left_bearing = "rigid"
+right_bearing = "free"
+
+[[shafts]]
+name = "output"
+length = "120 mm"
+diameter = "40 mm"
+{_STEEL}left_bearing = "rigid"
+right_bearing = "free"
+
+[[disks]]
+name = "driver"
+shaft = "input"
+position = "tip"
+kind = "pulley"
+diameter = "79.58 mm"                        # pitch diameter, z = 25 x 10 mm / pi
+width = "110 mm"
+bore = "0 mm"
+material = "steel"
+
+[[disks]]
+name = "driven"
+shaft = "output"
+position = "tip"
+kind = "pulley"
+diameter = "79.58 mm"
+width = "110 mm"
+bore = "0 mm"
+material = "steel"
+
+[[belts]]
+name = "upper"
+disk_1 = "driver"
+disk_2 = "driven"
+axial_rigidity = "4 MN"                      # EA (assumed, see above)
+center_distance = "625 mm"
+counter_rotating = false                     # an open belt: the pulleys turn alike
+
+[[belts]]
+name = "lower"
+disk_1 = "driver"
+disk_2 = "driven"
+axial_rigidity = "4 MN"
+center_distance = "625 mm"
+counter_rotating = false
+line_angle_deg = 180                         # the strand on the other side of the centre line
+"""
+
+TEMPLATES = {"spur": SPUR, "helical": HELICAL, "belt": BELT}
+
+
+def template(kind: str) -> str:
+    """The realistic template ``kind`` (``spur``, ``helical`` or ``belt``) as TOML text."""
+    return TEMPLATES[kind]
