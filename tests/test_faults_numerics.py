@@ -104,17 +104,22 @@ def run_cli(args: list[str]) -> tuple[int, str]:
 
 
 def test_cli_stiff_bearing_file(tmp_path):
-    """`drivedyn init spur` with four bearings of 1e13 N/m: mode 4 at the converged 8.1645."""
-    code, text = run_cli(["init", "spur"])
-    assert code == 0
-    text = text.replace('= "rigid" ', '= { stiffness = "1e13 N/m" } ')
-    (tmp_path / "d.toml").write_text(text)
-    code, out = run_cli(["modes", str(tmp_path / "d.toml"), "--count", "5", "--json"])
-    assert code == 0, out
+    """`drivedyn init spur` (pinned bearings, imposed exactly by the bases) with the bearings
+    turned into springs: frequencies rise with the stiffness and reach the pinned ones."""
     import json
 
-    f = [m["frequency_dimensionless"] for m in json.loads(out)["modes"]]
-    assert f[1] > 1.0 and f[3] == pytest.approx(8.16452912, rel=1e-8)
+    code, text = run_cli(["init", "spur"])
+    assert code == 0 and '= "pinned"' in text
+    freqs = {}
+    for k in ("1e9", "1e13", "1e16", "1e18", "pinned"):
+        body = text if k == "pinned" else text.replace('= "pinned"', f'= {{ stiffness = "{k} N/m" }}')
+        (tmp_path / "d.toml").write_text(body)
+        code, out = run_cli(["modes", str(tmp_path / "d.toml"), "--count", "8", "--json"])
+        assert code == 0, out
+        freqs[k] = np.array([m["frequency_hz"] for m in json.loads(out)["modes"]])
+    f = np.array(list(freqs.values()))
+    assert np.all(np.diff(f, axis=0) >= -1e-9 * f[-1])
+    np.testing.assert_allclose(freqs["1e18"], freqs["pinned"], rtol=1e-9)
 
 
 # -- one speed guard for every command ---------------------------------------------------------
@@ -363,3 +368,23 @@ def test_speed_beside_fast_modes_warns_with_the_estimated_error():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         drive.modes(4, 1e2)
+
+
+def spur_on_stiff_bearings(k_bearing: float = 1e13, km: float = 47.0) -> dd.DriveSystem:
+    """A study builder (module level, picklable): the spur template on four flexible bearings."""
+    system = dd.spur_pair_ch2(km=km)
+    b = dd.Bearing.flexible(k_bearing)
+    return system.with_(shafts=tuple(s.with_(left_bearing=b, right_bearing=b) for s in system.shafts))
+
+
+def test_batched_study_on_very_stiff_bearings_is_exact():
+    """The batched study engine on bearings 5e14 × the shaft scale agrees with the exact Drive."""
+    from drivedyn.study.batch import SystemSpec, solve_points
+
+    spec = SystemSpec(preset=None, builder=spur_on_stiff_bearings, nominal_values=(("k_bearing", 1e13), ("km", 47.0)),
+                      basis=dd.BasisSizes(10, 6))  # fmt: skip
+    res = solve_points(spec, ("km",), np.array([[40.0], [60.0]]), count=8)
+    for j, km in enumerate((40.0, 60.0)):
+        ref = dd.Drive(spur_on_stiff_bearings(1e13, km), dd.BasisSizes(10, 6)).modes(8).frequencies_dimensionless
+        np.testing.assert_allclose(res.frequencies_dimensionless[j], ref, rtol=1e-9, atol=1e-12)
+        assert ref[3] == pytest.approx(8.1645, rel=1e-3)
