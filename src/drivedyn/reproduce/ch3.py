@@ -1,7 +1,8 @@
 """Regenerate the Chapter 3 figures (3.5–3.14) in both formulations and compare with the text.
 
-``run(out_dir)`` writes PNG figures and ``report.md`` into ``out_dir`` and returns the report's
-lines.  Every figure has the dissertation's rotating-frame formulation (``dissertation``: the
+``run(out_dir)`` writes PNG figures, ``claims.json`` and ``report.md`` (rendered from the claims)
+into ``out_dir`` and returns the report's lines; every verdict is computed by
+:func:`drivedyn.reproduce.claims.verdict`, for both formulations.  Every figure has the dissertation's rotating-frame formulation (``dissertation``: the
 printed equations, which reproduce its figures) beside the physically consistent fixed-frame one
 (``inertial``), same axes, same modes.  The dissertation's values are quoted from its text (see
 ../shared/CLAIMS.md, Chapter 3); every other number is computed here.
@@ -16,7 +17,6 @@ import contextlib
 import math
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -29,8 +29,9 @@ from ..presets import PRESETS, helical_pair_ch3
 from ..scales import dimensionless_groups
 from ..study.campbell import CampbellResult, campbell
 from ..study.sweep import preset_factory, sweep
+from .claims import Claim, printed, read_off, render, write
 
-__all__ = ["FIGURES", "beta_study", "response_speed", "run"]
+__all__ = ["FIGURES", "READINGS", "beta_study", "landmarks", "point_c_candidates", "response_search", "run"]
 
 FIGURES = (
     "fig3_05_campbell.png",
@@ -47,24 +48,14 @@ FIGURES = (
 )
 
 FORMS = ("dissertation", "inertial")
-TITLE = {
-    "dissertation": "dissertation formulation (rotating frame, as printed)",
-    "inertial": "inertial formulation (fixed frame)",
+TITLE = {  # the panels differ in two things: the frame and the printed disk lever (≈2× the tilt inertia at Ω = 0)
+    "dissertation": "dissertation formulation (rotating frame, printed lever ℓ = L + hc)",
+    "inertial": "inertial formulation (fixed frame, rigid disks: ℓ = 0)",
 }
 SPEEDS_3_8 = (0.0, 0.25, 0.5)  # Figs. 3.8–3.11
 PEAKS = (0.154, 0.201, 0.287)  # Figs. 3.12–3.13, single-mode approximations of modes 2, 4, 5
 BETAS = (0.0, 10.0, 15.0, 20.0, 25.0, 30.0)
 DAMPING = 0.04
-
-
-@dataclass
-class Claim:
-    claim: str
-    dissertation: str
-    ours: str
-    inertial: str
-    difference: str
-    holds: str
 
 
 _SCALE = [1.0]  # figure-size factor: quick runs (smoke tests) draw at half size, which halves their time
@@ -137,27 +128,44 @@ def beta_study(betas=BETAS, veer_points: int = 81) -> list[dict]:
     return rows
 
 
-def response_speed(drive: Drive, speeds: np.ndarray, p: np.ndarray, targets=PEAKS) -> tuple[float, float, list[dict]]:
-    """The speed whose STE response peaks lie closest to ``targets``.
+READINGS = {  # candidate readings of the model behind Figs. 3.12/3.13: formulation and disk lever
+    "dissertation formulation, printed lever ℓ = L + hc": {"formulation": "dissertation", "disk_lever": "printed"},
+    "dissertation formulation, rigid lever ℓ = 0": {"formulation": "dissertation", "disk_lever": "rigid"},
+    "inertial formulation": {"formulation": "inertial"},
+}
 
-    At each speed the response peaks of the disk-1 coupled deflection, the mesh and the tilt-mesh
-    deflections are collected; each target is matched to the nearest peak; the mismatch is the
-    largest relative distance.  Returns (best speed, its mismatch, per-speed table).
+
+def response_search(system, speeds: np.ndarray, p: np.ndarray, targets=PEAKS) -> dict:
+    """Search speed × reading for the STE response whose peaks lie closest to ``targets``.
+
+    For every reading of ``READINGS`` (the mass model through the disk lever, and the frame) and every
+    speed, the response peaks of the disk-1 coupled deflection, the mesh and the tilt-mesh deflections
+    are collected, each target is matched to the nearest peak and the residual is the largest absolute
+    distance.  The normalisation of the eigenvectors scales amplitudes only and cannot move a peak, so
+    it is not searched.  Returns the best row overall, the best row per reading and every row.
     """
-    table = []
-    for w in speeds:
-        r = drive.response(STE(), p, DAMPING, float(w))
-        found = []
-        for name in ("disk1_deflection_coupled", "mesh_deflection", "mesh_tilt_deflection"):
-            a = r.amplitude(name)
-            pk, _ = find_peaks(a, prominence=0.02 * a.max())
-            found += list(p[pk])
-        found = np.array(sorted(set(np.round(found, 4))))
-        near = [float(found[np.argmin(np.abs(found - t))]) if found.size else math.nan for t in targets]
-        mis = max(abs(n / t - 1) for n, t in zip(near, targets))
-        table.append({"speed": float(w), "peaks": found.tolist(), "nearest": near, "mismatch": mis})
-    best = min(table, key=lambda r: r["mismatch"])
-    return best["speed"], best["mismatch"], table
+    rows = []
+    for reading, kw in READINGS.items():
+        drive = Drive(system, **kw)
+        for w in speeds:
+            r = drive.response(STE(), p, DAMPING, float(w))
+            found = []
+            for name in ("disk1_deflection_coupled", "mesh_deflection", "mesh_tilt_deflection"):
+                a = r.amplitude(name)
+                pk, _ = find_peaks(a, prominence=0.02 * a.max())
+                found += list(p[pk])
+            found = np.array(sorted(set(np.round(found, 4))))
+            near = [float(found[np.argmin(np.abs(found - t))]) if found.size else math.nan for t in targets]
+            res = max(abs(n - t) for n, t in zip(near, targets))
+            rows.append({"reading": reading, "speed": float(w), "peaks": found.tolist(), "nearest": near, "residual": res})
+    best = {k: min((r for r in rows if r["reading"] == k), key=lambda r: r["residual"]) for k in READINGS}
+    return {
+        "best": min(rows, key=lambda r: r["residual"]),
+        "per_reading": best,
+        "best_inertial": best["inertial formulation"],
+        "rows": rows,
+        "description": f"{len(READINGS)} readings × Ω = {speeds[0]:g}…{speeds[-1]:g} step {speeds[1] - speeds[0]:g}",
+    }
 
 
 def _reach(res: CampbellResult, mode: int, value: float) -> float:
@@ -174,14 +182,84 @@ def _reach(res: CampbellResult, mode: int, value: float) -> float:
 # ------------------------------------------------------------------------------------------------
 # figures
 # ------------------------------------------------------------------------------------------------
-def _fig_campbell(camp: dict[str, CampbellResult], path: Path) -> None:
-    from ..plot.campbell import draw_campbell
+def point_c_candidates(drives: dict[str, Drive], camp: dict[str, CampbellResult]) -> list[dict]:
+    """Events on the Campbell diagram that could be the unexplained point C (Ω = 0.2167) of Fig. 3.5.
 
-    fig, axes = _figure(1, 2, width=12.0, height=4.8)
+    The text does not say what C is.  Searched: (i) speeds where a dissertation-formulation branch meets
+    ω = Ω (a space-fixed load, e.g. the static mesh force, is resonant in the rotating frame there),
+    (ii) speeds where an inertial-formulation branch crosses shaft 1's 1× line ω = Ω, (iii) the closest
+    approaches (veerings) between branches of either formulation.  Each candidate: name, speed, frequency.
+    """
+    out = []
+    for form, what in (("dissertation", "a branch meets ω = Ω (rotating frame)"), ("inertial", "a branch crosses 1× of shaft 1")):
+        d = drives[form]
+        # λ = iΩ on the line ω = Ω: (M − iG + Kc) x = Ω⁻² K x
+        nu = sla.eigh(d.M - 1j * d.G + d.Kc, d.K, eigvals_only=True)
+        for v in nu:
+            if v > 1e-12 and 1 / math.sqrt(v) <= 2.0:
+                out.append({"name": f"{form}: {what}", "speed": 1 / math.sqrt(v), "frequency": 1 / math.sqrt(v)})
+        for x in camp[form].veerings:
+            out.append({"name": f"{form}: veering of modes {x.branches[0]}, {x.branches[1]}", "speed": x.value,
+                        "frequency": _freq_at(camp[form], x.branches[0], x.value)})  # fmt: skip
+    return sorted(out, key=lambda c: abs(c["speed"] - 0.2167))
+
+
+def landmarks(full: CampbellResult, zoom: CampbellResult, c_candidates: list[dict]) -> dict[str, dict]:
+    """Where drivedyn finds the landmarks of Fig. 3.5 (dissertation formulation).
+
+    A, B, G: the degenerate pairs at Ω = 0 (modes 7/8, 9/10, 3/4); V1, V2: the closest approaches of
+    modes 8/9 and 11/12; the critical speed: the onset of divergence of mode 2; C: the candidate event
+    of :func:`point_c_candidates` nearest the text's Ω = 0.2167.
+    """
+    w0 = full.frequencies_dimensionless[0]
+    out = {}
+    for key, (i, j) in (("G", (3, 4)), ("A", (7, 8)), ("B", (9, 10))):
+        out[key] = {"what": f"degenerate pair of modes {i}, {j} at Ω = 0 (Ω of the split)", "speed": 0.0,
+                    "frequency": float(0.5 * (w0[i - 1] + w0[j - 1])), "seed": 0.0, "tolerance": 0.0}  # fmt: skip
+    for key, pair in (("V1", (8, 9)), ("V2", (11, 12))):
+        v = [x for x in zoom.veerings if x.branches == pair]
+        if v:
+            out[key] = {"what": f"veering of modes {pair[0]}, {pair[1]}", "speed": v[0].value,
+                        "frequency": _freq_at(zoom, pair[0], v[0].value)}  # fmt: skip
+    zc = [c.speed_dimensionless for c in full.critical_speeds if c.kind == "zero_frequency"]
+    if zc:
+        out["critical speed"] = {"what": "onset of divergence of mode 2", "speed": zc[0], "frequency": 0.0}
+    best = c_candidates[0]
+    out["C"] = {"what": f"nearest candidate event ({best['name']})", "speed": best["speed"], "frequency": best["frequency"],
+                "seed": 0.2167, "tolerance": printed("0.2167")}  # fmt: skip
+    return out
+
+
+def _fig_campbell(camp: dict[str, CampbellResult], path: Path, marks: dict[str, dict]) -> None:
+    from matplotlib.patches import Patch
+
+    from ..plot.campbell import draw_campbell
+    from ..plot.labels import place_labels
+    from ..plot.style import COLORS
+
+    fig, axes = _figure(1, 2, width=12.0, height=5.2)
     for ax, f in zip(axes, FORMS):
-        draw_campbell(ax, camp[f], range(2, 13))
-        ax.set_ylim(0, 7.0)
-        ax.set_title(f"Fig. 3.5, {TITLE[f]}: modes 2–12")
+        res = camp[f]
+        draw_campbell(ax, res, range(2, 13), label_modes=False)
+        ax.set_ylim(0, 4.5)  # the seed's axis (modes 2-12 lie below 4.5 at low speed)
+        ax.set_title(f"Fig. 3.5, {TITLE[f]}: modes 2–12", fontsize=8)
+        handles, labels = ax.get_legend_handles_labels()
+        if res.unstable_ranges:
+            handles.append(Patch(color=COLORS["unstable"], alpha=0.6, lw=0))
+            labels.append("unstable (divergence / flutter)")
+        ax.legend(handles, labels, fontsize=6, loc="upper right")
+    for ax, f in zip(axes, FORMS):
+        res = camp[f]
+        s, w = res.speeds_dimensionless, res.frequencies_dimensionless
+        j = int(np.argmin(np.abs(s - 1.0)))
+        pts = [(s[j], w[j, m - 1]) for m in range(2, 13) if w[j, m - 1] < 4.5]
+        txt = [str(m) for m in range(2, 13) if w[j, m - 1] < 4.5]
+        if f == "dissertation":
+            for key, m in marks.items():
+                pts.append((m["speed"], m["frequency"]))
+                txt.append(f"{key} (Ω = {m['speed']:.4g})" if key != "critical speed" else f"critical speed Ω = {m['speed']:.4f}")
+                ax.plot(m["speed"], m["frequency"], "o", ms=3, color="k", zorder=5)
+        place_labels(ax, pts, txt, fontsize=6)
     save(fig, path)
 
 
@@ -368,65 +446,59 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
     notes: list[str] = []
 
     # ---- Table 3.2 -----------------------------------------------------------------------------
-    stated = {"K1": 0.84, "K2": 0.84, "K6": 1.0, "K7": 1.0, "K8": 1.0, "K3": 0.125, "K4": 0.125, "K5": 1.0}
-    worst = max(abs(groups[k] - v) / v for k, v in stated.items())
-    claims.append(Claim("Table 3.2 dimensionless groups", ", ".join(f"{k} = {v:g}" for k, v in stated.items()),
-                        ", ".join(f"{k} = {groups[k]:.4g}" for k in stated), "same", f"max relative {worst:.1e}",
-                        "yes" if worst < 0.01 else "no"))  # fmt: skip
+    stated = {"K1": "0.84", "K2": "0.84", "K6": "1", "K7": "1", "K8": "1", "K3": "0.125", "K4": "0.125", "K5": "1"}
+    for k, v in stated.items():
+        claims.append(Claim(f"table3.2-{k}", "Table 3.2", f"dimensionless group {k}", float(v), groups[k], printed(v),
+                            "tolerance: half a unit of the printed last digit"))  # fmt: skip
 
     # ---- Figs. 3.5, 3.6: Campbell 0…2 -----------------------------------------------------------
     n_full = 81 if quick else 401
     camp = {f: campbell(drives[f], np.linspace(0.0, 2.0, n_full), 13) for f in FORMS}
-    _fig_campbell(camp, out / FIGURES[0])
-    _fig_growth(camp, out / FIGURES[1])
     cd, ci = camp["dissertation"], camp["inertial"]
+    zoom_n = 51 if quick else 251
+    zoom = {f: campbell(drives[f], np.linspace(0.0, 0.25, zoom_n), 13) for f in FORMS}
+    c_cands = point_c_candidates(drives, camp)
+    marks = landmarks(cd, zoom["dissertation"], c_cands)
+    _fig_campbell(camp, out / FIGURES[0], marks)
+    _fig_growth(camp, out / FIGURES[1])
     zc = [c.speed_dimensionless for c in cd.critical_speeds if c.kind == "zero_frequency"]
     fx = [c for c in ci.critical_speeds if c.kind == "1x"]
-    inertial_crit = ", ".join(f"{c.speed_dimensionless:.4f} (mode {c.mode}, 1× shaft {c.shaft})" for c in fx) or "none"
-    claims.append(Claim(
-        "Fig. 3.5 critical speed (rotating-frame frequency of mode 2 reaches zero)", "Ω = 0.3578",
-        f"mode 2 diverges on Ω = {zc[0]:.4f}…{zc[1]:.4f} (second zone {zc[2]:.4f}…{zc[3]:.4f}, shaft 2)",
-        f"forward whirl meets its 1× line at {inertial_crit}",
-        f"{_pct(zc[0], 0.3578)} / {_pct(zc[1], 0.3578)}", "yes (within 1 %)" if abs(zc[0] / 0.3578 - 1) < 0.01 else "no",
-    ))  # fmt: skip
+    claims.append(Claim("fig3.5-point-C", "Fig. 3.5", "Ω of the candidate event nearest point C", 0.2167, c_cands[0]["speed"],
+                        printed("0.2167"), f"best reading: {c_cands[0]['name']}; next: "
+                        + "; ".join(f"{c['name']} at Ω = {c['speed']:.4f}" for c in c_cands[1:4]),
+                        extra={"candidates": [{k: (round(v, 6) if isinstance(v, float) else v) for k, v in c.items()} for c in c_cands[:8]]}))  # fmt: skip
+    claims.append(Claim("fig3.5-critical-speed", "Fig. 3.5", "critical speed Ω (rotating-frame frequency of mode 2 reaches zero)",
+                        0.3578, zc[0], printed("0.3578"),
+                        f"mode 2 diverges on Ω = {zc[0]:.4f}…{zc[1]:.4f} (second zone {zc[2]:.4f}…{zc[3]:.4f}, shaft 2); inertial: "
+                        "forward whirl meets its 1× line at " + (", ".join(f"{c.speed_dimensionless:.4f} (mode {c.mode}, shaft {c.shaft})"
+                                                                            for c in fx) or "none"),
+                        extra={"inertial": fx[0].speed_dimensionless if fx else None}))  # fmt: skip
     gmax = {f: float(camp[f].growth_rates_dimensionless[-1].max()) for f in FORMS}
     flut = [u for u in cd.unstable_ranges if "flutter" in u["kind"]]
-    claims.append(Claim(
-        "Fig. 3.6: real parts up to ~0.25 by Ω = 2 (flutter at high speed; stable below)", "~0.25 at Ω = 2",
-        f"max growth rate {gmax['dissertation']:.3f} at Ω = 2; flutter from Ω = {flut[-1]['start']:.4f}"
-        + (f" (and a narrow zone {flut[0]['start']:.4f}…{flut[0]['end']:.4f})" if len(flut) > 1 else ""),
-        f"largest growth-rate magnitude {np.abs(ci.growth_rates_dimensionless).max():.1e} (no flutter: M > 0, K ≥ 0, G skew)",
-        f"{_pct(gmax['dissertation'], 0.25)}", "yes" if abs(gmax["dissertation"] / 0.25 - 1) < 0.1 else "no",
-    ))  # fmt: skip
+    claims.append(Claim("fig3.6-growth-at-2", "Fig. 3.6", "largest real part of the eigenvalues at Ω = 2 against the axis top", 0.25,
+                        gmax["dissertation"], 0.05, "tolerance: one tick step; flutter from Ω = "
+                        + (f"{flut[-1]['start']:.4f}" if flut else "—") + "; inertial: no flutter (M > 0, K ≥ 0, G skew)",
+                        extra={"inertial": gmax["inertial"]}))  # fmt: skip
     w0 = {f: camp[f].frequencies_dimensionless[0] for f in FORMS}
-    claims.append(Claim(
-        "Fig. 3.5 at Ω = 0: degenerate pairs A (modes 7, 8) and G (modes 3, 4) split with speed",
-        "A, G (and B) degenerate at Ω = 0",
-        f"ω3, ω4 = {w0['dissertation'][2]:.4f}, {w0['dissertation'][3]:.4f}; ω7, ω8 = {w0['dissertation'][6]:.4f},"
-        f" {w0['dissertation'][7]:.4f}; ω9, ω10 = {w0['dissertation'][8]:.4f}, {w0['dissertation'][9]:.4f} (B?)",
-        f"ω3, ω4 = {w0['inertial'][2]:.4f}, {w0['inertial'][3]:.4f}; ω7, ω8 = {w0['inertial'][6]:.4f}, {w0['inertial'][7]:.4f}",
-        "near-degenerate (not exact: the mesh couples one plane)", "yes",
-    ))  # fmt: skip
+    for label, (i, j) in (("G", (3, 4)), ("A", (7, 8)), ("B", (9, 10))):
+        claims.append(Claim(f"fig3.5-{label}-degenerate", "Fig. 3.5", f"ω{j} − ω{i} at Ω = 0 (pair {label}, coincident in the figure)",
+                            0.0, w0["dissertation"][j - 1] - w0["dissertation"][i - 1], read_off(0, 4.5),
+                            f"ω{i}, ω{j} = {w0['dissertation'][i - 1]:.4f}, {w0['dissertation'][j - 1]:.4f}; tolerance 2 % of the ω axis",
+                            extra={"inertial": w0["inertial"][j - 1] - w0["inertial"][i - 1], "landmark": marks[label]}))  # fmt: skip
     _say(progress, "Figs. 3.5, 3.6 done")
 
     # ---- Figs. 3.7, 3.14: zoom 0…0.25 -------------------------------------------------------
-    n_zoom = 51 if quick else 251
-    zoom = {f: campbell(drives[f], np.linspace(0.0, 0.25, n_zoom), 13) for f in FORMS}
     _fig_modes_8_9(zoom, out / FIGURES[2])
     _fig_modes_5_6(zoom, out / FIGURES[9])
-    for pair, stated_rng, label in (((8, 9), (0.13, 0.14), "V1"), ((11, 12), (0.018, 0.021), "V2")):
+    step = float(np.diff(zoom["dissertation"].speeds_dimensionless)[0])
+    for pair, rng, label in (((8, 9), ("0.13", "0.14"), "V1"), ((11, 12), ("0.018", "0.021"), "V2")):
         vd = [v for v in zoom["dissertation"].veerings if v.branches == pair]
         vi = [v for v in zoom["inertial"].veerings if v.branches == pair]
-        ours = (
-            f"Ω = {vd[0].value:.4f}, gap {vd[0].gap:.4f} at ω ≈ {_freq_at(zoom['dissertation'], pair[0], vd[0].value):.3f}"
-            if vd
-            else "not found"
-        )
-        oi = ", ".join(f"Ω = {v.value:.4f} (gap {v.gap:.2g})" for v in vi) or "none between these modes"
-        holds = "yes" if vd and stated_rng[0] - 0.005 <= vd[0].value <= stated_rng[1] + 0.005 else "no"
-        diff = f"{vd[0].value - np.mean(stated_rng):+.4f} from the middle of the box" if vd else "—"
-        claims.append(Claim(f"Fig. 3.5 veering {label}: modes {pair[0]}, {pair[1]} repel", f"Ω ≈ {stated_rng[0]}–{stated_rng[1]}",
-                            ours, oi, diff, holds))  # fmt: skip
+        claims.append(Claim(f"fig3.5-{label}", "Fig. 3.5", f"veering {label}: Ω of the closest approach of modes {pair[0]}, {pair[1]}",
+                            [float(r) for r in rng], vd[0].value if vd else None, printed(rng[1]),
+                            (f"gap {vd[0].gap:.4f} at ω ≈ {_freq_at(zoom['dissertation'], pair[0], vd[0].value):.3f}; " if vd else "")
+                            + "tolerance: half a unit of the printed digit (the closest approach is refined between speeds)",
+                            extra={"inertial": vi[0].value if vi else None}))  # fmt: skip
     zd = zoom["dissertation"]
     s = zd.speeds_dimensionless
     sel = s <= 0.2 + 1e-12
@@ -435,35 +507,29 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
     j = int(np.argmax(mesh89))
     e8 = {c: v[sel, 7][j] for c, v in fr.items()}
     e9 = {c: v[sel, 8][j] for c, v in fr.items()}
-    claims.append(Claim(
-        "Fig. 3.7: strong flexural–mesh coupling of modes 8, 9 (both shafts bending) at Ω = 0.136", "Ω = 0.136",
-        f"mesh fraction of modes 8/9 peaks at Ω = {s[sel][j]:.4f} ({mesh89[j]:.3f}); there mode 8 bends shaft 1/2 "
-        f"{_bending(e8, 1):.2f}/{_bending(e8, 2):.2f}, mode 9 {_bending(e9, 1):.2f}/{_bending(e9, 2):.2f}",
-        "modes 8, 9 are the second bending pair (ω ≈ 2.2–2.4): see the figure", _pct(s[sel][j], 0.136),
-        "yes" if abs(s[sel][j] - 0.136) < 0.01 else "partly",
-    ))  # fmt: skip
+    claims.append(Claim("fig3.7-coupling-speed", "Fig. 3.7", "Ω of the peak mesh fraction of modes 8, 9 (strong flexural–mesh coupling)",
+                        0.136, s[sel][j], printed("0.136") + step / 2,
+                        f"mesh fraction {mesh89[j]:.3f}; mode 8 bends shaft 1/2 {_bending(e8, 1):.2f}/{_bending(e8, 2):.2f}, mode 9 "
+                        f"{_bending(e9, 1):.2f}/{_bending(e9, 2):.2f}"))  # fmt: skip
     # Fig. 3.14 and the §3.6.2 statements about the speeds of the peak frequencies
-    reach = {m: _reach(cd, m, v) for m, v in zip((2, 4, 5), PEAKS)}
-    reach_i = {m: _reach(ci, m, v) for m, v in zip((2, 4, 5), PEAKS)}
-    claims.append(Claim(
-        "§3.6.2: modes 2, 4, 5 reach 0.154, 0.201, 0.287 at Ω ≈ 0.104, 0.230, 0.280", "Ω ≈ 0.104, 0.230, 0.280",
-        ", ".join(f"mode {m}: Ω = {reach[m]:.3f}" for m in reach),
-        ", ".join(f"mode {m}: " + ("never" if math.isnan(reach_i[m]) else f"Ω = {reach_i[m]:.3f}") for m in reach_i),
-        "; ".join(f"{_pct(reach[m], t)}" for m, t in zip(reach, (0.104, 0.230, 0.280)) if not math.isnan(reach[m])),
-        "partly (mode 5 only; our mode 4 reaches 0.201 at the Ω the text gives for mode 2)",
-    ))  # fmt: skip
+    for m, v, at in zip((2, 4, 5), PEAKS, ("0.104", "0.230", "0.280")):
+        r_d, r_i = _reach(cd, m, v), _reach(ci, m, v)
+        claims.append(Claim(f"s3.6.2-mode{m}-reaches-{v}", "§3.6.2", f"Ω where mode {m} reaches ω = {v}", float(at), r_d,
+                            printed(at), "tolerance: half a unit of the printed digit (speed interpolated between grid points)",
+                            extra={"inertial": r_i}))  # fmt: skip
     k28 = int(np.argmin(np.abs(cd.speeds_dimensionless - 0.28)))
     fr_full = cd.energy_fractions()
+    roles = {}
+    for f in FORMS:
+        frf = camp[f].energy_fractions()
+        roles[f] = 5 + int(np.argmax([frf["mesh"][k28, 4], frf["mesh"][k28, 5]]))
     e5 = {c: v[k28, 4] for c, v in fr_full.items()}
     e6 = {c: v[k28, 5] for c, v in fr_full.items()}
-    coupled5 = e5["mesh"] > 0.1 and _bending(e5, 1) + _bending(e5, 2) > 0.1
-    claims.append(Claim(
-        "Fig. 3.14: mode 5 is a coupled flexural–mesh mode at Ω ≈ 0.28, unlike mode 6", "coupled (mode 5), not (mode 6)",
-        f"Ω = {cd.speeds_dimensionless[k28]:.3f}: mode 5 mesh {e5['mesh']:.2f}, bending {_bending(e5, 1) + _bending(e5, 2):.2f};"
-        f" mode 6 mesh {e6['mesh']:.2f}, bending {_bending(e6, 1) + _bending(e6, 2):.2f}",
-        "see figure", "our coupled flexural–mesh mode there is mode 6 (the mesh mode); mode 5 is flexural",
-        "yes" if coupled5 else "no (numbering: our mode 6)",
-    ))  # fmt: skip
+    claims.append(Claim("fig3.14-mode-roles", "Fig. 3.14", "sorted mode (5 or 6) that is the coupled flexural–mesh mode at Ω = 0.28",
+                        5, roles["dissertation"], 0,
+                        f"Ω = {cd.speeds_dimensionless[k28]:.3f}: mode 5 mesh {e5['mesh']:.2f}, bending {_bending(e5, 1) + _bending(e5, 2):.2f};"
+                        f" mode 6 mesh {e6['mesh']:.2f}, bending {_bending(e6, 1) + _bending(e6, 2):.2f}: drivedyn's mode 6 plays the "
+                        "text's mode 5 (the figure labels the roles)", extra={"inertial": roles["inertial"]}))  # fmt: skip
     _say(progress, "Figs. 3.7, 3.14 done")
 
     # ---- Figs. 3.8–3.11: km and KT sweeps ------------------------------------------------------
@@ -490,7 +556,8 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
     # ---- Figs. 3.12, 3.13: STE response ----------------------------------------------------------
     p_search = np.linspace(0.01, 0.5, 246 if quick else 491)
     grid = np.arange(0.0, 0.345, 0.04 if quick else 0.01)
-    w_best, mis, table = response_speed(drives["dissertation"], grid, p_search)
+    search = response_search(nominal, grid, p_search)
+    w_best = search["best"]["speed"]
     p = np.linspace(0.001, 0.5, 250 if quick else 1000)
     resp = {}
     for f in FORMS:
@@ -510,7 +577,10 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
         ("mesh_deflection", "(a) mesh deflection", [5, 2, 4, 6]),
         ("mesh_tilt_deflection", "(b) tilt-mesh deflection", [5, "2,3,4", 6]),
     ], False, f"Fig. 3.13: mesh response (E0 = 1, ζ = 4 %) at Ω = {w_best:g}")  # fmt: skip
-    claims += _response_claims(resp, w_best, mis, table, drives)
+    claims += _response_claims(resp, w_best, search, drives)
+    notes.append("Figs. 3.12/3.13 reading search (best per reading: speed, peaks nearest 0.154/0.201/0.287, residual): "
+                 + "; ".join(f"{k}: Ω = {r['speed']:g}, {', '.join(f'{v:.3f}' for v in r['nearest'])}, {r['residual']:.3f}"
+                             for k, r in search["per_reading"].items()))  # fmt: skip
     _say(progress, "Figs. 3.12, 3.13 done")
 
     # ---- helix angle -------------------------------------------------------------------------------
@@ -540,14 +610,16 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
         f"(not stated in the text); basis {drives['dissertation'].basis.bending}/{drives['dissertation'].basis.torsion}. "
         "Figures: " + ", ".join(FIGURES) + ".",
         "",
-        "| claim | dissertation | ours (dissertation formulation) | inertial formulation | difference | holds? |",
-        "| --- | --- | --- | --- | --- | --- |",
+        (
+            "The rows are claims.json; `holds` is computed for both formulations: every end of the value lies in "
+            "[min(dissertation) − tolerance, max(dissertation) + tolerance]."
+        ),
+        "",
+        *render(claims, inertial=True),
     ]
-    for c in claims:
-        lines.append(f"| {c.claim} | {c.dissertation} | {c.ours} | {c.inertial} | {c.difference} | {c.holds} |")
     lines += ["", "## Helix angle β (not given in the text)", "", *beta_table, ""] + [f"- {n}" for n in beta_notes]
     lines += ["", "## Notes", ""] + [f"- {n}" for n in notes]
-    (out / "report.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write(out, claims, lines)
     return lines
 
 
@@ -558,133 +630,88 @@ def _freq_at(res: CampbellResult, mode: int, speed: float) -> float:
 
 def _sweep_claims(sw: dict) -> list[Claim]:
     out = []
-    rng = {}
-    for f in FORMS:
-        lo = min(np.nanmin(sw[(f, "km", w)].branch(6)) for w in SPEEDS_3_8)
-        hi = max(np.nanmax(sw[(f, "km", w)].branch(6)) for w in SPEEDS_3_8)
-        r = sw[(f, "km", 0.0)]
-        x = np.log10(r.values)
-        g = np.gradient(r.branch(6), x)
-        rng[f] = (lo, hi, float(x[int(np.nanargmax(g))]))
-        order = all(np.all(np.diff([sw[(f, "km", w)].branch(6)[j] for w in SPEEDS_3_8]) > 0) for j in range(x.size))
-        rng[f] += (order,)
-    d, i = rng["dissertation"], rng["inertial"]
-    out.append(Claim(
-        "Fig. 3.8: ω6 vs log10 km: ~0.2…0.5, sharp rise between 10⁷ and 10⁸ N/m, higher for higher Ω",
-        "0.2…0.5; steepest in 7…8; ordered by Ω",
-        f"{d[0]:.3f}…{d[1]:.3f}; steepest at log10 km = {d[2]:.2f} (Ω = 0); ordered by Ω: {'yes' if d[3] else 'no'}",
-        f"{i[0]:.3f}…{i[1]:.3f}; steepest at {i[2]:.2f}; ordered by Ω: {'yes' if i[3] else 'no'}",
-        "—", "yes" if 7.0 <= d[2] <= 8.0 and d[3] else "partly",
-    ))  # fmt: skip
-    r = sw[("dissertation", "km", 0.0)]
-    e = r.branch_fractions(6)
-    bend = e["bending_1_coupled"] + e["bending_2_coupled"]
-    out.append(Claim(
-        "Fig. 3.9: bending energy of mode 6 drops and mesh energy rises at high km",
-        "drop / rise above ~10⁷ N/m",
-        f"Ω = 0: coupled-plane bending {bend[0]:.2f} → {bend[-1]:.2f}, mesh {e['mesh'][0]:.2f} → {e['mesh'][-1]:.2f}"
-        f" (log10 km 2 → 8)",
-        "see figure", "—", "yes" if bend[-1] < bend[0] and e["mesh"][-1] > e["mesh"][0] else "no",
-    ))  # fmt: skip
-    for k8, stated in (("K8=1", "~0.2…1.6; rises for KT 1e5…1e7"), ("K8=10", "~0.2…1.6")):
-        vals = {}
+    for k8, fig, cid, axis in (("km", "Fig. 3.8", "fig3.8-range", (0.2, 0.5)), ("K8=1", "Fig. 3.10(a)", "fig3.10a-range", (0.2, 1.6)),
+                               ("K8=10", "Fig. 3.10(b)", "fig3.10b-range", (0.2, 1.6))):  # fmt: skip
+        rng = {}
         for f in FORMS:
             lo = min(np.nanmin(sw[(f, k8, w)].branch(6)) for w in SPEEDS_3_8)
             hi = max(np.nanmax(sw[(f, k8, w)].branch(6)) for w in SPEEDS_3_8)
-            r = sw[(f, k8, 0.0)]
-            x = np.log10(r.values)
-            b6 = r.branch(6)
-            rise = (
-                float(np.nanmax(b6[(x >= 5) & (x <= 7)]) - np.nanmin(b6[(x >= 5) & (x <= 7)]))
-                if np.any((x >= 5) & (x <= 7))
-                else math.nan
-            )
-            vals[f] = (lo, hi, rise, float(b6[-1] - b6[0]))
-        d, i = vals["dissertation"], vals["inertial"]
-        out.append(Claim(
-            f"Fig. 3.10 ({k8.replace('=', ' = ')}): ω6 vs log10 KT", stated,
-            f"{d[0]:.3f}…{d[1]:.3f}; Ω = 0 rise over KT 1e5…1e7: {d[2]:.3f} (total {d[3]:+.3f})",
-            f"{i[0]:.3f}…{i[1]:.3f}; rise 1e5…1e7: {i[2]:.3f}", "—",
-            "yes" if d[1] <= 1.7 and d[2] > 0.02 else "partly",
-        ))  # fmt: skip
-    r = sw[("dissertation", "K8=10", 0.0)]
-    e = r.branch_fractions(6)
-    out.append(Claim(
-        "Fig. 3.11(c): with K8 = 10 the shaft-2 bending energy of mode 6 exceeds shaft 1's at small KT, shifting to shaft 1 as KT grows",
-        "shaft 2 ≫ shaft 1 at small KT",
-        f"Ω = 0, KT = 10²: shaft 2 {e['bending_2_coupled'][0]:.2f} vs shaft 1 {e['bending_1_coupled'][0]:.2f}; "
-        f"KT = 10⁸: {e['bending_2_coupled'][-1]:.2f} vs {e['bending_1_coupled'][-1]:.2f}",
-        "see figure", "—", "yes" if e["bending_2_coupled"][0] > e["bending_1_coupled"][0] else "no",
-    ))  # fmt: skip
+            rng[f] = [lo, hi]
+        what = "km" if k8 == "km" else f"KT ({k8.replace('=', ' = ')})"
+        out.append(Claim(cid, fig, f"range of ω6 over log10 {what} 2…8, Ω = 0, 0.25, 0.5", list(axis), rng["dissertation"],
+                         read_off(*axis), "the axis range of the figure (read off)", extra={"inertial": rng["inertial"]}))  # fmt: skip
+    steep, order = {}, {}
+    for f in FORMS:
+        r = sw[(f, "km", 0.0)]
+        x = np.log10(r.values)
+        steep[f] = float(x[int(np.nanargmax(np.gradient(r.branch(6), x)))])
+        order[f] = sum(int(not np.all(np.diff([sw[(f, "km", w)].branch(6)[j] for w in SPEEDS_3_8]) > 0)) for j in range(x.size))
+    out.append(Claim("fig3.8-steepest", "Fig. 3.8", "log10 km (N/m) of the steepest rise of ω6 (Ω = 0)", [7.0, 8.0], steep["dissertation"],
+                     0.0, "'sharp change between 10⁷ and 10⁸ N/m'", extra={"inertial": steep["inertial"]}))  # fmt: skip
+    out.append(Claim("fig3.8-ordered-by-speed", "Fig. 3.8", "km values where ω6 is not higher for higher Ω", 0, order["dissertation"], 0,
+                     extra={"inertial": order["inertial"]}))  # fmt: skip
+    bad = {}
+    for f in FORMS:
+        e = sw[(f, "km", 0.0)].branch_fractions(6)
+        bend = e["bending_1_coupled"] + e["bending_2_coupled"]
+        bad[f] = int(not bend[-1] < bend[0]) + int(not e["mesh"][-1] > e["mesh"][0])
+    e = sw[("dissertation", "km", 0.0)].branch_fractions(6)
+    bend = e["bending_1_coupled"] + e["bending_2_coupled"]
+    out.append(Claim("fig3.9-energy-shift", "Fig. 3.9", "of (bending of mode 6 drops, mesh rises) from km = 10² to 10⁸: how many fail",
+                     0, bad["dissertation"], 0, f"Ω = 0: coupled-plane bending {bend[0]:.2f} → {bend[-1]:.2f}, mesh {e['mesh'][0]:.2f} → "
+                     f"{e['mesh'][-1]:.2f}", extra={"inertial": bad["inertial"]}))  # fmt: skip
+    sh = {}
+    for f in FORMS:
+        e = sw[(f, "K8=10", 0.0)].branch_fractions(6)
+        sh[f] = float(e["bending_2_coupled"][0] - e["bending_1_coupled"][0])
+    e = sw[("dissertation", "K8=10", 0.0)].branch_fractions(6)
+    out.append(Claim("fig3.11c-shaft2-dominates", "Fig. 3.11(c)", "shaft-2 minus shaft-1 bending fraction of mode 6, K8 = 10, KT = 10², Ω = 0",
+                     [0.0, 1.0], sh["dissertation"], 0.0, f"'shaft 2 ≫ shaft 1 at small KT'; at KT = 10⁸: {e['bending_2_coupled'][-1]:.2f} "
+                     f"vs {e['bending_1_coupled'][-1]:.2f}", extra={"inertial": sh["inertial"]}))  # fmt: skip
     return out
 
 
-def _response_claims(resp: dict, w_best: float, mis: float, table: list[dict], drives: dict) -> list[Claim]:
+def _response_claims(resp: dict, w_best: float, search: dict, drives: dict) -> list[Claim]:
     out = []
     rd, ri = resp["dissertation"], resp["inertial"]
     p = rd["full"].frequencies_dimensionless
-    fd = drives["dissertation"].modes(7, w_best).frequencies_dimensionless
-    fi = drives["inertial"].modes(7, w_best).frequencies_dimensionless
-    near = min(table, key=lambda r: r["mismatch"])["nearest"]
-    zero = table[0]
-    out.append(Claim(
-        "Figs. 3.12/3.13: three peaks at p ≈ 0.154, 0.201, 0.287 (modes 2, 4, 5); speed not stated",
-        "0.154, 0.201, 0.287",
-        f"no speed puts all three there; best Ω = {w_best:g}: peaks nearest {', '.join(f'{v:.3f}' for v in near)} "
-        f"(worst {100 * mis:.0f} %); at Ω = 0: {', '.join(f'{v:.3f}' for v in zero['peaks'])}. Modes 2–6 at Ω = {w_best:g}: "
-        + ", ".join(f"{v:.3f}" for v in fd[1:6]),
-        "modes 2–6 at the same Ω: " + ", ".join(f"{v:.3f}" for v in fi[1:6]) + " (no mode near 0.154)",
-        f"worst {100 * mis:.0f} %", "partly",
-    ))  # fmt: skip
-    md = rd["full"].amplitude("mesh_deflection").max()
-    mt = rd["full"].amplitude("mesh_tilt_deflection").max()
-    mdi = ri["full"].amplitude("mesh_deflection").max()
-    mti = ri["full"].amplitude("mesh_tilt_deflection").max()
-    out.append(Claim(
-        "Fig. 3.13: mesh deflection up to ~6, tilt-mesh deflection up to ~0.7 (E0 = 1, ζ = 4 %)", "~6 / ~0.7",
-        f"{md:.2f} / {mt:.2f} (ratios {md / 6:.2f}, {mt / 0.7:.2f})", f"{mdi:.2f} / {mti:.2f}",
-        f"≈ {20 * math.log10(md / 6):+.1f} dB / {20 * math.log10(mt / 0.7):+.1f} dB",
-        "yes, up to the ~2× (6 dB) normalisation factor of MODELS.md",
-    ))  # fmt: skip
-    dbs = {
-        n: float(rd["full"].db(n).max())
-        for n in (
-            "disk1_deflection_uncoupled",
-            "disk1_deflection_coupled",
-            "disk2_deflection_uncoupled",
-            "disk2_deflection_coupled",
-        )
-    }
-    out.append(Claim(
-        "Fig. 3.12: disk responses in dB within −60…−5", "−60…−5 dB",
-        ", ".join(f"{n.replace('_deflection', '')} ≤ {v:.1f}" for n, v in dbs.items()),
-        ", ".join(f"≤ {float(ri['full'].db(n).max()):.1f}" for n in dbs),
-        "axes tops are −10 dB (a) and −5 dB (b–d): our peaks are within ~1–2 dB of them", "yes (the 6 dB factor is not visible in axis limits)",
-    ))  # fmt: skip
+    best = search["best"]
+    for t, m, near in zip(PEAKS, (2, 4, 5), best["nearest"]):
+        out.append(Claim(f"fig3.12-peak-{t}", "Figs. 3.12/3.13", f"response peak nearest p = {t} (mode {m}) in the best reading",
+                         t, near, printed(str(t)), f"best reading: {best['reading']}, Ω = {best['speed']:g} (searched: "
+                         f"{search['description']})", extra={"inertial": search["best_inertial"]["nearest"][PEAKS.index(t)]}))  # fmt: skip
+    for name, axis, tick, fig in (
+        ("mesh_deflection", (0.0, 6.0), 1.0, "Fig. 3.13(a)"),
+        ("mesh_tilt_deflection", (0.0, 0.7), 0.1, "Fig. 3.13(b)"),
+    ):
+        out.append(Claim(f"fig3.13-peak-{name}", fig, f"peak {name.replace('_', ' ')} (E0 = 1, ζ = 4 %) against the axis top", axis[1],
+                         float(rd["full"].amplitude(name).max()), tick, f"tolerance: one tick step; Ω = {w_best:g}",
+                         extra={"inertial": float(ri["full"].amplitude(name).max())}))  # fmt: skip
+    for name, top, tag in (("disk1_deflection_uncoupled", -10.0, "a"), ("disk1_deflection_coupled", -5.0, "b"),
+                           ("disk2_deflection_uncoupled", -5.0, "c"), ("disk2_deflection_coupled", -5.0, "d")):  # fmt: skip
+        out.append(Claim(f"fig3.12{tag}-peak", f"Fig. 3.12({tag})", f"peak {name.replace('_', ' ')} (dB) against the axis top", top,
+                         float(rd["full"].db(name).max()), 5.0, "tolerance: one tick step (5 dB)",
+                         extra={"inertial": float(ri["full"].db(name).max())}))  # fmt: skip
     # single-mode approximations at each peak of the total response
     a = rd["full"].amplitude("disk1_deflection_coupled")
     pk, _ = find_peaks(a, prominence=0.02 * a.max())
-    txt = []
-    for j in pk:
-        ratios = {m: rd[m].amplitude("disk1_deflection_coupled")[j] / a[j] for m in (2, 3, 4, 5, 6)}
-        best = max(ratios, key=lambda m: ratios[m])
-        txt.append(f"p = {p[j]:.3f}: mode {best} ({100 * (ratios[best] - 1):+.0f} %)")
-    out.append(Claim(
-        "Figs. 3.12/3.13: each peak closely approximated by a single mode (2, 4, 5; the third peak by mode 5)", "close",
-        "disk-1 coupled deflection, best single mode at each peak (one-mode vs total): " + "; ".join(txt),
-        "see figure", "the third (mesh) peak is our mode 6 (the mesh mode), not 5", "partly",
-    ))  # fmt: skip
+    for t, m in zip(PEAKS, (2, 4, 5)):
+        if not pk.size:
+            break
+        j = int(pk[np.argmin(np.abs(p[pk] - t))])
+        ratios = {k: rd[k].amplitude("disk1_deflection_coupled")[j] / a[j] for k in (2, 3, 4, 5, 6)}
+        top = max(ratios, key=lambda k: ratios[k])
+        out.append(Claim(f"fig3.12-single-mode-{t}", "Figs. 3.12/3.13", f"mode whose one-mode approximation best matches the peak near p = {t}",
+                         m, top, 0, f"peak at p = {p[j]:.3f}; one-mode / total there: "
+                         + ", ".join(f"{k}: {v:.2f}" for k, v in ratios.items())))  # fmt: skip
     # modal superposition against a direct solve (normalisation check, MODELS.md)
     d = drives["dissertation"]
     pp = np.array([0.05, 0.12, 0.33, 0.45])
     modal = d.response(STE(), pp, 0.0, w_best)
     direct = d.direct_response(STE(), pp, w_best)
     err = max(float(np.max(np.abs(modal.outputs[k] - direct[k]) / np.maximum(np.abs(direct[k]), 1e-30))) for k in direct)
-    out.append(Claim(
-        "modal superposition (eigenvectors ⟨Aφ̄, φ⟩ = 1) equals a direct solve of (K − Ω²Kc − p²M + ipΩG) q = f",
-        "eq. 3.41 (no conjugate)", f"max relative difference {err:.1e} at ζ = 0, Ω = {w_best:g}", "same check in tests",
-        "the dissertation's amplitudes are ~2× lower (MODELS.md)", "yes" if err < 1e-6 else "no",
-    ))  # fmt: skip
+    out.append(Claim("eq3.41-modal-vs-direct", "eq. 3.41", "max relative difference, modal superposition ⟨Aφ̄, φ⟩ = 1 vs direct solve "
+                     "of (K − Ω²Kc − p²M + ipΩG) q = f", 0.0, err, 1e-6, f"ζ = 0, Ω = {w_best:g}; round-off tolerance"))  # fmt: skip
     return out
 
 

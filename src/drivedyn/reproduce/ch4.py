@@ -1,7 +1,7 @@
 """Regenerate the Chapter 4 figures (4.3–4.8) in both formulations and compare with the text.
 
 ``run(out_dir)`` writes PNG figures and ``report.md`` into ``out_dir`` and returns the report's
-lines.  As for Chapter 3, every figure has the dissertation's rotating-frame formulation beside
+lines (and claims.json, from which report.md is rendered).  As for Chapter 3, every figure has the dissertation's rotating-frame formulation beside
 the fixed-frame (inertial) one.  The response figures 4.5–4.7 are at Ω = 0.2, the speed the text
 names ("half the critical speed"); the dynamic belt tension is given in newtons for a stated
 force amplitude.
@@ -9,7 +9,6 @@ force amplitude.
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 from pathlib import Path
@@ -21,7 +20,8 @@ from ..plot.style import save
 from ..presets import PRESETS
 from ..scales import dimensionless_groups
 from ..study.campbell import CampbellResult, campbell
-from .ch3 import FORMS, TITLE, Claim, _bending, _fig_response, _figure, _pct, figure_scale
+from .ch3 import FORMS, TITLE, _bending, _fig_response, _figure, figure_scale
+from .claims import Claim, printed, read_off, render, write
 
 __all__ = ["FIGURES", "FORCE_N", "run"]
 
@@ -130,11 +130,10 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
     claims: list[Claim] = []
     notes: list[str] = []
 
-    stated = {"K1": 0.84, "K2": 0.84, "K6": 1.0, "K7": 1.0, "K8": 1.0, "K3": 31.25e-3, "K4": 31.25e-3, "K5": 1.0}
-    worst = max(abs(groups[k] - v) / v for k, v in stated.items())
-    claims.append(Claim("Table 4.2 dimensionless groups", ", ".join(f"{k} = {v:g}" for k, v in stated.items()),
-                        ", ".join(f"{k} = {groups[k]:.4g}" for k in stated), "same", f"max relative {worst:.1e}",
-                        "yes" if worst < 0.01 else "no"))  # fmt: skip
+    stated = {"K1": "0.84", "K2": "0.84", "K6": "1", "K7": "1", "K8": "1", "K3": "31.25e-3", "K4": "31.25e-3", "K5": "1"}
+    for k, v in stated.items():
+        claims.append(Claim(f"table4.2-{k}", "Table 4.2", f"dimensionless group {k}", float(v), groups[k], printed(v),
+                            "tolerance: half a unit of the printed last digit"))  # fmt: skip
 
     # ---- Fig. 4.3: Campbell 0…2 -------------------------------------------------------------------
     n = 81 if quick else 401
@@ -147,36 +146,28 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
         r = camp[f]
         k = np.argmax(r.energy_fractions()["belt_longitudinal"], axis=1)
         belt[f] = r.frequencies_dimensionless[np.arange(k.size), k]
-    claims.append(Claim(
-        "Fig. 4.3: mode 2 constant at ~0.035 (all speeds)", "0.035",
-        f"belt-longitudinal mode {belt['dissertation'].min():.4f}…{belt['dissertation'].max():.4f} over Ω 0…2",
-        f"{belt['inertial'].min():.4f}…{belt['inertial'].max():.4f}",
-        _pct(float(np.median(belt["dissertation"])), 0.035),
-        "yes" if np.all(np.abs(belt["dissertation"] - 0.035) < 0.002) else "no",
-    ))  # fmt: skip
+    claims.append(Claim("fig4.3-belt-mode", "Fig. 4.3", "range of the belt-longitudinal mode (mode 2) over Ω 0…2", 0.035,
+                        [belt["dissertation"].min(), belt["dissertation"].max()], read_off(0, 0.9) / 2,
+                        "'constant at ~0.035'; tolerance: 1 % of the ω axis 0…0.9", extra={"inertial": [belt["inertial"].min(), belt["inertial"].max()]}))  # fmt: skip
     w_d = drives["dissertation"].modes(7, SPEED).frequencies_dimensionless
     w_i = drives["inertial"].modes(7, SPEED).frequencies_dimensionless
-    for m, v in ((3, 0.103), (4, 0.114), (6, 0.277)):
-        claims.append(Claim(f"Fig. 4.3: mode {m} at Ω = 0.2", f"{v}", f"{w_d[m - 1]:.4f}", f"{w_i[m - 1]:.4f}",
-                            _pct(w_d[m - 1], v), "yes" if abs(w_d[m - 1] - v) < 0.002 else "no"))  # fmt: skip
+    for m, v in ((3, "0.103"), (4, "0.114"), (6, "0.277")):
+        claims.append(Claim(f"fig4.3-mode{m}-at-0.2", "Fig. 4.3", f"ω{m} at Ω = 0.2", float(v), w_d[m - 1], printed(v),
+                            "tolerance: half a unit of the printed digit", extra={"inertial": w_i[m - 1]}))  # fmt: skip
     notes.append(
         f"Mode 5 at Ω = 0.2 (not labelled in Fig. 4.3): {w_d[4]:.4f} (dissertation formulation), {w_i[4]:.4f} (inertial)."
     )
     zc = [c.speed_dimensionless for c in cd.critical_speeds if c.kind == "zero_frequency"]
     fx = [c for c in ci.critical_speeds if c.kind == "1x"]
-    claims.append(Claim(
-        "§4.4.2: Ω = 0.2 is half the critical speed", "critical speed 0.4",
-        f"divergence zones {zc[0]:.4f}…{zc[1]:.4f} (shaft 1), {zc[2]:.4f}…{zc[3]:.4f} (shaft 2): half = {zc[0] / 2:.4f}",
-        "forward 1× crossings " + ", ".join(f"{c.speed_dimensionless:.4f} (shaft {c.shaft})" for c in fx),
-        _pct(zc[0], 0.4), "partly (+8 %)" if abs(zc[0] / 0.4 - 1) < 0.1 else "no",
-    ))  # fmt: skip
+    claims.append(Claim("s4.4.2-critical-speed", "§4.4.2", "critical speed (Ω = 0.2 is 'half the critical speed')", 0.4, zc[0], printed("0.4"),
+                        f"divergence zones {zc[0]:.4f}…{zc[1]:.4f} (shaft 1), {zc[2]:.4f}…{zc[3]:.4f} (shaft 2); inertial: forward 1× "
+                        "crossings " + ", ".join(f"{c.speed_dimensionless:.4f} (shaft {c.shaft})" for c in fx),
+                        extra={"inertial": fx[0].speed_dimensionless if fx else None}))  # fmt: skip
     w0 = cd.frequencies_dimensionless[0]
     split = cd.frequencies_dimensionless[int(np.argmin(np.abs(cd.speeds_dimensionless - SPEED)))]
-    claims.append(Claim(
-        "Fig. 4.3: degenerate pairs (3, 4) and (5, 6) split with speed", "split",
-        f"Ω = 0: {w0[2]:.4f}/{w0[3]:.4f}, {w0[4]:.4f}/{w0[5]:.4f}; Ω = 0.2: {split[2]:.4f}/{split[3]:.4f}, {split[4]:.4f}/{split[5]:.4f}",
-        "split by the disk gyroscopics (forward/backward)", "—", "yes",
-    ))  # fmt: skip
+    for i, j in ((3, 4), (5, 6)):
+        claims.append(Claim(f"fig4.3-pair-{i}-{j}-at-0", "Fig. 4.3", f"ω{j} − ω{i} at Ω = 0 (degenerate pair)", 0.0, w0[j - 1] - w0[i - 1],
+                            read_off(0, 0.9), f"at Ω = 0.2 split to {split[i - 1]:.4f}/{split[j - 1]:.4f} (gyroscopic forward/backward)"))  # fmt: skip
     unst = [u for u in cd.unstable_ranges]
     notes.append("Dissertation formulation, unstable ranges over Ω 0…2 (modes 1–7): "
                  + "; ".join(f"{u['kind']} {u['start']:.4f}…{u['end']:.4f} (growth ≤ {u['max_growth_rate']:.2g})" for u in unst)
@@ -194,22 +185,23 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
     for m in (3, 4, 5, 6):
         e = {c: v[j, m - 1] for c, v in fr.items()}
         shaft[m] = (float(_bending(e, 1)), float(_bending(e, 2)))
-    ok = shaft[3][0] > shaft[3][1] and shaft[6][0] > shaft[6][1] and shaft[4][1] > shaft[4][0] and shaft[5][1] > shaft[5][0]
     fri = sub["inertial"].energy_fractions()
     shaft_i = {m: (float(_bending({c: v[j, m - 1] for c, v in fri.items()}, 1)), float(_bending({c: v[j, m - 1] for c, v in fri.items()}, 2)))
                for m in (3, 4, 5, 6)}  # fmt: skip
-    claims.append(Claim(
-        "Fig. 4.4: outer split modes 3, 6 bend shaft 1; inner modes 4, 5 bend shaft 2", "3, 6: shaft 1; 4, 5: shaft 2",
-        "Ω = 0.2, bending fractions shaft 1/2: " + ", ".join(f"mode {m} {a:.2f}/{b:.2f}" for m, (a, b) in shaft.items()),
-        ", ".join(f"mode {m} {a:.2f}/{b:.2f}" for m, (a, b) in shaft_i.items()), "—", "yes" if ok else "no",
-    ))  # fmt: skip
+
+    def wrong(sh):  # modes 3, 6 should bend shaft 1 more, 4, 5 shaft 2
+        return sum(int((sh[m][0] > sh[m][1]) != (m in (3, 6))) for m in sh)
+
+    claims.append(Claim("fig4.4-shaft-roles", "Fig. 4.4", "of modes 3–6 at Ω = 0.2, how many bend the other shaft more than the text says "
+                        "(3, 6: shaft 1; 4, 5: shaft 2)", 0, wrong(shaft), 0,
+                        "bending fractions shaft 1/2: " + ", ".join(f"mode {m} {a:.2f}/{b:.2f}" for m, (a, b) in shaft.items()),
+                        extra={"inertial": wrong(shaft_i)}))  # fmt: skip
     fl = low["dissertation"].energy_fractions()
     belt2 = fl["belt_longitudinal"][:, 1]
-    claims.append(Claim(
-        "Fig. 4.8: mode 2 energy mainly in the longitudinal belt spring (Ω 0…0.1)", "mainly belt longitudinal",
-        f"belt-longitudinal fraction {belt2.min():.4f}…{belt2.max():.4f}",
-        f"{low['inertial'].energy_fractions()['belt_longitudinal'][:, 1].min():.4f}…", "—", "yes" if belt2.min() > 0.9 else "no",
-    ))  # fmt: skip
+    claims.append(Claim("fig4.8-mode2-belt", "Fig. 4.8", "range of the belt-longitudinal fraction of mode 2 over Ω 0…0.1", [0.5, 1.0],
+                        [belt2.min(), belt2.max()], 0.0, "'mainly' read as more than half",
+                        extra={"inertial": [low["inertial"].energy_fractions()["belt_longitudinal"][:, 1].min(),
+                                            low["inertial"].energy_fractions()["belt_longitudinal"][:, 1].max()]}))  # fmt: skip
     notes.append(
         "Fig. 4.4 shows modes 3, 4 'becoming rigid-body-like' (energies → 0) near the critical speed. With mass-normalised modes the "
         "net strain energy ½qᴴ(K − Ω²Kc)q equals ω²/2, which vanishes with the rotating-frame frequency at the critical speed; "
@@ -266,13 +258,12 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
         f"ζ = {100 * DAMPING:g} %; basis {drives['dissertation'].basis.bending}/{drives['dissertation'].basis.torsion}. "
         "Figures: " + ", ".join(FIGURES) + ".",
         "",
-        "| claim | dissertation | ours (dissertation formulation) | inertial formulation | difference | holds? |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "The rows are claims.json; `holds` is computed for both formulations (see the Chapter 2 report for the rule).",
+        "",
+        *render(claims, inertial=True),
     ]
-    for c in claims:
-        lines.append(f"| {c.claim} | {c.dissertation} | {c.ours} | {c.inertial} | {c.difference} | {c.holds} |")
     lines += ["", "## Notes", ""] + [f"- {n}" for n in notes]
-    (out / "report.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write(out, claims, lines)
     return lines
 
 
@@ -286,57 +277,47 @@ def _response_claims(resp: dict, drives: dict, w_d: np.ndarray, sc) -> list[Clai
     out = []
     rd, ri = resp["dissertation"], resp["inertial"]
     p = rd["full"].frequencies_dimensionless
-    st = rd["full"].amplitude("belt_stretch")
-    tw = rd["full"].amplitude("belt_twist")
-    j = int(np.argmax(st))
-    out.append(Claim(
-        "Fig. 4.7(a): longitudinal belt peak at p = 0.035 (mode 2), up to ~2", "p = 0.035, ~2",
-        f"peak at p = {p[j]:.4f}, amplitude {st[j]:.3f} (ratio {st[j] / 2:.2f})",
-        f"peak at p = {p[int(np.argmax(ri['full'].amplitude('belt_stretch')))]:.4f}, {ri['full'].amplitude('belt_stretch').max():.3f}",
-        f"{20 * math.log10(st[j] / 2):+.1f} dB", "yes, up to the ~2× (6 dB) factor of MODELS.md" if abs(p[j] - 0.035) < 0.002 else "no",
-    ))  # fmt: skip
-    pk3 = _peak(p, tw, w_d[2], 0.01)
-    pk6 = _peak(p, tw, w_d[5], 0.02)
-    out.append(Claim(
-        "Fig. 4.7(b): belt twist peaks at p = 0.103 and 0.277 (modes 3, 6), up to ~0.9", "0.103, 0.277; ~0.9",
-        f"peaks at {pk3[0]:.4f} ({pk3[1]:.3f}) and {pk6[0]:.4f} ({pk6[1]:.3f})",
-        f"max {ri['full'].amplitude('belt_twist').max():.3f} at p = {p[int(np.argmax(ri['full'].amplitude('belt_twist')))]:.4f}",
-        f"{20 * math.log10(max(pk3[1], pk6[1]) / 0.9):+.1f} dB (largest peak vs 0.9)",
-        "yes" if abs(pk3[0] - 0.103) < 0.003 and abs(pk6[0] - 0.277) < 0.003 else "partly",
-    ))  # fmt: skip
-    d1 = rd["full"].amplitude("disk1_deflection_coupled")
-    a3, a6 = _peak(p, d1, w_d[2], 0.01), _peak(p, d1, w_d[5], 0.02)
-    out.append(Claim(
-        "Fig. 4.5(a, b): shaft-1 flexure peaks at p = 0.103 and 0.277 (modes 3, 6)", "0.103, 0.277",
-        f"pulley 1 coupled plane: {a3[0]:.4f} ({20 * math.log10(a3[1]):.1f} dB), {a6[0]:.4f} ({20 * math.log10(a6[1]):.1f} dB)",
-        "see figure", "—", "yes" if abs(a3[0] - 0.103) < 0.003 and abs(a6[0] - 0.277) < 0.003 else "partly",
-    ))  # fmt: skip
+
+    def at_peak(r, name, near=None, width=None):
+        a = r["full"].amplitude(name)
+        if near is None:
+            j = int(np.argmax(a))
+            return float(p[j]), float(a[j])
+        return _peak(p, a, near, width)
+
+    for name, fig, cid, targets in (("belt_stretch", "Fig. 4.7(a)", "fig4.7a", (("0.035", None),)),
+                                    ("belt_twist", "Fig. 4.7(b)", "fig4.7b", (("0.103", 2), ("0.277", 5))),
+                                    ("disk1_deflection_coupled", "Fig. 4.5(b)", "fig4.5b", (("0.103", 2), ("0.277", 5))),
+                                    ("disk1_torsion", "Fig. 4.6(a)", "fig4.6a", (("0.035", None),))):  # fmt: skip
+        for t, k in targets:
+            if k is None:
+                pd, pi = at_peak(rd, name)[0], at_peak(ri, name)[0]
+            else:
+                pd = at_peak(rd, name, w_d[k], 0.01 if k == 2 else 0.02)[0]
+                pi = at_peak(ri, name, float(t), 0.02)[0]
+            out.append(Claim(f"{cid}-peak-{t}", fig, f"excitation frequency of the {name.replace('_', ' ')} peak near {t}", float(t), pd,
+                             printed(t) + float(p[1] - p[0]) / 2, "tolerance: half a unit of the printed digit plus half the p step",
+                             extra={"inertial": pi}))  # fmt: skip
+    for name, axis, tick, fig in (
+        ("belt_stretch", (0.0, 2.0), None, "Fig. 4.7(a)"),
+        ("belt_twist", (0.0, 0.9), None, "Fig. 4.7(b)"),
+    ):
+        out.append(Claim(f"fig{fig.split()[1].replace('(', '').replace(')', '')}-{name}-peak-value", fig, f"peak {name.replace('_', ' ')} "
+                         "against the axis top (~)", axis[1], at_peak(rd, name)[1], read_off(*axis) * 5,
+                         "tolerance 10 % of the axis (a '~' value); the ~2× (6 dB) normalisation factor of MODELS.md is not removed",
+                         extra={"inertial": at_peak(ri, name)[1]}))  # fmt: skip
     d2 = rd["full"].amplitude("disk2_deflection_coupled")
     k2 = int(np.argmax(np.where(p > 0.06, d2, -np.inf)))
-    out.append(Claim(
-        "Fig. 4.5(c, d): shaft 2 excited mainly at mode 4 (0.114)", "mode 4",
-        f"pulley 2 coupled-plane flexure peaks at p = {p[k2]:.4f} (mode 4 = {w_d[3]:.4f}) above the belt mode",
-        "see figure", "—", "yes" if abs(p[k2] - w_d[3]) < 0.003 else "no",
-    ))  # fmt: skip
-    t1 = rd["full"].amplitude("disk1_torsion")
-    out.append(Claim(
-        "Fig. 4.6: pulley torsion peaks at the mode-2 frequency", "p = 0.035",
-        f"pulley 1 torsion peak at p = {p[int(np.argmax(t1))]:.4f}; pulley 2 at {p[int(np.argmax(rd['full'].amplitude('disk2_torsion')))]:.4f}",
-        f"{p[int(np.argmax(ri['full'].amplitude('disk1_torsion')))]:.4f}", "—", "yes" if abs(p[int(np.argmax(t1))] - 0.035) < 0.002 else "no",
-    ))  # fmt: skip
+    out.append(Claim("fig4.5d-shaft2-mode4", "Fig. 4.5(d)", "p of the largest pulley-2 coupled-plane peak above the belt mode", 0.114, p[k2],
+                     printed("0.114") + float(p[1] - p[0]) / 2, f"mode 4 = {w_d[3]:.4f}"))  # fmt: skip
     tn = rd["newton"].amplitude("belt_tension_newton")
     tni = ri["newton"].amplitude("belt_tension_newton")
     kb = drives["dissertation"].system.couplings[0].stiffness
-    out.append(Claim(
-        f"dynamic belt tension kb·stretch in N (force amplitude {FORCE_N:g} N at x0 = L1/2)", "not given (dimensionless only)",
-        f"peak {tn.max():.4g} N at {float(sc.frequency_hz(p[int(np.argmax(tn))])):.4g} Hz (p = {p[int(np.argmax(tn))]:.4f}); "
-        f"kb = {kb:.3g} N/m", f"peak {tni.max():.4g} N", "—", "—",
-    ))  # fmt: skip
-    # one/two-mode approximations near the peaks
-    one = rd[2].amplitude("belt_stretch")[j]
-    out.append(Claim(
-        "Figs. 4.5–4.7: the peaks are matched by one- or two-mode approximations", "matched",
-        f"belt stretch at p = {p[j]:.4f}: mode 2 alone {100 * (one / st[j] - 1):+.1f} % of the total", "see figure", "—",
-        "yes" if abs(one / st[j] - 1) < 0.1 else "partly",
-    ))  # fmt: skip
+    out.append(Claim("belt-tension-newton", "—", f"peak dynamic belt tension kb·stretch (N) for {FORCE_N:g} N at x0 = L1/2", None, tn.max(),
+                     None, f"at {float(sc.frequency_hz(p[int(np.argmax(tn))])):.4g} Hz (p = {p[int(np.argmax(tn))]:.4f}); kb = {kb:.3g} N/m",
+                     reason="the dissertation gives dimensionless responses only", extra={"inertial": tni.max()}))  # fmt: skip
+    st = rd["full"].amplitude("belt_stretch")
+    j = int(np.argmax(st))
+    out.append(Claim("fig4.7a-one-mode", "Figs. 4.5–4.7", "mode-2 approximation / total belt stretch at its peak", 1.0, rd[2].amplitude("belt_stretch")[j] / st[j],
+                     0.1, "'matched by one- or two-mode approximations'; tolerance 10 %"))  # fmt: skip
     return out
