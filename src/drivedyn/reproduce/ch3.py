@@ -231,35 +231,21 @@ def landmarks(full: CampbellResult, zoom: CampbellResult, c_candidates: list[dic
 
 
 def _fig_campbell(camp: dict[str, CampbellResult], path: Path, marks: dict[str, dict]) -> None:
-    from matplotlib.patches import Patch
-
     from ..plot.campbell import draw_campbell
     from ..plot.labels import place_labels
-    from ..plot.style import COLORS
 
     fig, axes = _figure(1, 2, width=12.0, height=5.2)
     for ax, f in zip(axes, FORMS):
-        res = camp[f]
-        draw_campbell(ax, res, range(2, 13), label_modes=False)
-        ax.set_ylim(0, 4.5)  # the seed's axis (modes 2-12 lie below 4.5 at low speed)
+        draw_campbell(ax, camp[f], range(2, 13), dimensionless=True, frequency_limit_value=4.5)  # the seed's axis 0…4.5
         ax.set_title(f"Fig. 3.5, {TITLE[f]}: modes 2–12", fontsize=8)
-        handles, labels = ax.get_legend_handles_labels()
-        if res.unstable_ranges:
-            handles.append(Patch(color=COLORS["unstable"], alpha=0.6, lw=0))
-            labels.append("unstable (divergence / flutter)")
-        ax.legend(handles, labels, fontsize=6, loc="upper right")
     for ax, f in zip(axes, FORMS):
-        res = camp[f]
-        s, w = res.speeds_dimensionless, res.frequencies_dimensionless
-        j = int(np.argmin(np.abs(s - 1.0)))
-        pts = [(s[j], w[j, m - 1]) for m in range(2, 13) if w[j, m - 1] < 4.5]
-        txt = [str(m) for m in range(2, 13) if w[j, m - 1] < 4.5]
-        if f == "dissertation":
+        if f == "dissertation":  # the landmarks the text argues from, where drivedyn finds them
+            pts, txt = [], []
             for key, m in marks.items():
                 pts.append((m["speed"], m["frequency"]))
                 txt.append(f"{key} (Ω = {m['speed']:.4g})" if key != "critical speed" else f"critical speed Ω = {m['speed']:.4f}")
                 ax.plot(m["speed"], m["frequency"], "o", ms=3, color="k", zorder=5)
-        place_labels(ax, pts, txt, fontsize=6)
+            place_labels(ax, pts, txt, fontsize=6)
     save(fig, path)
 
 
