@@ -105,7 +105,9 @@ def test_chapter_values(runs):
     assert c3["fig3.5-V1"]["holds"] is True
     assert c3["fig3.5-V2"]["holds"] is False and c3["fig3.5-V2"]["value"] == pytest.approx(0.0218, abs=3e-4)
     assert math.isclose(c3["fig3.5-critical-speed"]["value"], 0.3578, rel_tol=0.01)
-    assert c3["fig3.5-point-C"]["candidates"] and "residual" not in c3["fig3.5-point-C"]["note"]
+    assert c3["fig3.5-point-C"]["candidates"]  # the documented search and its best reading
+    res = c3["fig3.12-best-reading-residual"]
+    assert len(res["per_reading"]) == 3 and res["value"] == min(r["residual"] for r in res["per_reading"].values())
     c4 = {c["id"]: c for c in json.loads((runs["ch4"][0] / "claims.json").read_text(encoding="utf-8"))}
     for m in (3, 4, 6):
         assert c4[f"fig4.3-mode{m}-at-0.2"]["holds"] is True

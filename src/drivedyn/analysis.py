@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -15,7 +16,7 @@ from .assemble import BasisSizes, Discretization, Matrices, assemble, coupling_c
 from .errors import InputError, require_finite
 from .model import Bearing, BeltSpan, DriveSystem, GearMesh
 from .scales import Scales
-from .solve import Reduction, gyroscopic_eig, reduce, split_pairs, symmetric_modes
+from .solve import Reduction, canonical_degenerate, gyroscopic_eig, reduce, split_pairs, symmetric_modes
 from .whirl import orbit_momenta, whirl_labels
 
 __all__ = ["FORMULATIONS", "STE", "Drive", "Mode", "Modes", "Response", "ShaftForce", "ShaftTorque"]
@@ -635,6 +636,8 @@ class Drive:
             raise InputError("count", count, f"<= {self.dof + r} for this basis (increase the basis sizes)")
         if n_el == 0 or not self._first_order_at(speed):  # (no elastic mode asked for: nothing to solve)
             w2, reduced = symmetric_modes(self.M, self.K, n_el) if n_el else (np.zeros(0), np.zeros((self.dof, 0)))
+            if n_el:  # degenerate pairs in one deterministic basis (a u/v pair reads 1.0/0.0)
+                reduced = canonical_degenerate(w2, reduced, self._plane_projection)
             lam = np.concatenate([np.zeros(r), 1j * np.sqrt(np.maximum(w2, 0.0))])
         else:
             lam, reduced = self._gyroscopic_modes(speed, n_el)
@@ -653,6 +656,14 @@ class Drive:
         whirl = self._whirl_labels(shapes, lam) if labelled else [None] * lam.size
         whirl = [None if rigid[k] else w for k, w in enumerate(whirl)]
         return Modes(self, float(speed), lam, shapes, energies, rigid, whirl)
+
+    @functools.cached_property
+    def _plane_projection(self) -> np.ndarray:
+        """Stiffness of the uncoupled-plane bending (reduced coordinates): the projection that names
+        the members of a degenerate pair (see :func:`drivedyn.solve.canonical_degenerate`)."""
+        T = self.red.T
+        Ku = sum((k for c, k in self.mats.K_parts.items() if c.endswith("_uncoupled")), np.zeros_like(self.mats.K))
+        return T.T @ Ku @ T
 
     def require_undamped(self, what: str) -> None:
         """Studies built on undamped (gyroscopic) eigen-solutions refuse drives with bearing dampers."""

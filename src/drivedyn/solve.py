@@ -15,7 +15,7 @@ import scipy.linalg as sla
 
 from .assemble import Matrices
 
-__all__ = ["Reduction", "gyroscopic_eig", "reduce", "split_pairs", "symmetric_modes"]
+__all__ = ["Reduction", "canonical_degenerate", "gyroscopic_eig", "reduce", "split_pairs", "symmetric_modes"]
 
 
 @dataclass
@@ -114,6 +114,35 @@ def symmetric_modes(M: np.ndarray, K: np.ndarray, count: int | None = None) -> t
     if k > 0 and w2[0] > 0 and w2[k] > 1e6 * w2[0]:
         w2, X = solve(float(np.sqrt(w2[0] * w2[k])))
     return w2, X
+
+
+def canonical_degenerate(w2: np.ndarray, X: np.ndarray, P: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
+    """Mass-normalised modes X with every degenerate group rotated to one deterministic basis.
+
+    Where eigenvalues agree to ``rtol`` (relative; degenerate to round-off, e.g. the u/v bending pair
+    of a shaft with a mid-span disk) any orthonormal rotation of the group's vectors is an equally
+    valid solution, and LAPACK returns one that depends on round-off: a u/v pair prints splits such
+    as 0.71/0.29.  Each group is rotated to the basis that diagonalises the projection Xᵍᵀ P Xᵍ
+    (P symmetric, e.g. the stiffness of the uncoupled plane), so a u/v pair reads 0.0/1.0 exactly;
+    members in ascending order of their P-energy, each with its largest entry positive.  Rotations
+    inside a group keep Xᵀ M X = I and K X = M X diag(ω²), so frequencies, energies sums and
+    responses are unchanged.
+    """
+    X = X.copy()
+    n = w2.size
+    j = 0
+    while j < n:
+        k = j + 1
+        while k < n and abs(w2[k] - w2[j]) <= rtol * max(abs(w2[j]), abs(w2[k]), 1e-300):
+            k += 1
+        if k - j > 1:
+            g = X[:, j:k]
+            _, Q = np.linalg.eigh(g.T @ P @ g)  # ascending P-energy
+            g = g @ Q
+            big = np.argmax(np.abs(g), axis=0)
+            X[:, j:k] = g * np.sign(g[big, np.arange(g.shape[1])])
+        j = k
+    return X
 
 
 def gyroscopic_eig(M: np.ndarray, G: np.ndarray, K: np.ndarray, *, participation: bool = False) -> tuple[np.ndarray, ...]:

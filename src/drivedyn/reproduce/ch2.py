@@ -27,7 +27,7 @@ from ..presets import PRESETS
 from ..scales import dimensionless_groups
 from ..study.sweep import SweepResult, preset_factory, sweep
 from ..study.tracking import mac_matrix
-from .claims import Claim, axis_claim, printed, read_off, render, write
+from .claims import Claim, axis_claim, clipped_section, printed, read_off, render, write
 
 __all__ = ["FIGURES", "PANEL_E0", "SEED_AXES", "run"]
 
@@ -447,7 +447,6 @@ def run(out_dir, points: int = 50, quick: bool = False, progress: bool = False) 
 
     # ---- claims.json and report.md -----------------------------------------------------------
     elapsed = time.perf_counter() - t_start
-    clip_lines = [f"- {c.id}: {c.to_dict()['clipped']}" for c in claims if c.extra.get("clipped")]
     lines = [
         "# Chapter 2 reproduction (spur pair on two clamped-clamped shafts, Table 2.3)",
         "",
@@ -462,9 +461,7 @@ def run(out_dir, points: int = 50, quick: bool = False, progress: bool = False) 
         "",
         *render(claims),
         "",
-        "## Data outside the seed's axis ranges (drawn clipped; excitation frequency or parameter intervals)",
-        "",
-        *(clip_lines or ["- none"]),
+        *clipped_section(claims),
         "",
         "## Notes",
         "",

@@ -29,7 +29,7 @@ from ..presets import PRESETS, helical_pair_ch3
 from ..scales import dimensionless_groups
 from ..study.campbell import CampbellResult, campbell
 from ..study.sweep import preset_factory, sweep
-from .claims import Claim, printed, read_off, render, write
+from .claims import Claim, axis_claim, clipped_section, printed, read_off, render, write
 
 __all__ = ["FIGURES", "READINGS", "beta_study", "landmarks", "point_c_candidates", "response_search", "run"]
 
@@ -52,6 +52,8 @@ TITLE = {  # the panels differ in two things: the frame and the printed disk lev
     "dissertation": "dissertation formulation (rotating frame, printed lever ℓ = L + hc)",
     "inertial": "inertial formulation (fixed frame, rigid disks: ℓ = 0)",
 }
+AXIS_3_5 = (0.0, 4.5)  # the seed's frequency axes of Figs. 3.5 and 3.7(a)
+AXIS_3_7 = (3.80, 4.00)
 SPEEDS_3_8 = (0.0, 0.25, 0.5)  # Figs. 3.8–3.11
 PEAKS = (0.154, 0.201, 0.287)  # Figs. 3.12–3.13, single-mode approximations of modes 2, 4, 5
 BETAS = (0.0, 10.0, 15.0, 20.0, 25.0, 30.0)
@@ -236,7 +238,7 @@ def _fig_campbell(camp: dict[str, CampbellResult], path: Path, marks: dict[str, 
 
     fig, axes = _figure(1, 2, width=12.0, height=5.2)
     for ax, f in zip(axes, FORMS):
-        draw_campbell(ax, camp[f], range(2, 13), dimensionless=True, frequency_limit_value=4.5)  # the seed's axis 0…4.5
+        draw_campbell(ax, camp[f], range(2, 13), dimensionless=True, frequency_limit_value=AXIS_3_5[1])
         ax.set_title(f"Fig. 3.5, {TITLE[f]}: modes 2–12", fontsize=8)
     for ax, f in zip(axes, FORMS):
         if f == "dissertation":  # the landmarks the text argues from, where drivedyn finds them
@@ -274,6 +276,7 @@ def _fig_modes_8_9(zoom: dict[str, CampbellResult], path: Path) -> None:
         for m, col in ((8, COLORS["backward"]), (9, COLORS["forward"])):
             row[0].plot(s[sel], res.frequencies_dimensionless[sel, m - 1], color=col, label=f"mode {m}")
         row[0].set_ylabel("ω")
+        row[0].set_ylim(*AXIS_3_7)  # the seed's axis; data outside is listed in claims.json
         row[0].legend()
         row[0].set_title(f"{f}: (a) ω8, ω9")
         for ax, m, tag in ((row[1], 8, "b"), (row[2], 9, "c")):
@@ -475,6 +478,15 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
 
     # ---- Figs. 3.7, 3.14: zoom 0…0.25 -------------------------------------------------------
     _fig_modes_8_9(zoom, out / FIGURES[2])
+    for f in FORMS:
+        r = camp[f]
+        ys = [r.frequencies_dimensionless[:, m - 1] for m in range(2, 13)]
+        claims.append(axis_claim(f"fig3.5-axis-{f}", "Fig. 3.5", f"ω of modes 2–12 over Ω 0…2 ({f} formulation) against the axis",
+                                 r.speeds_dimensionless, ys, AXIS_3_5))  # fmt: skip
+        z = zoom[f]
+        sel = z.speeds_dimensionless <= 0.2 + 1e-12
+        claims.append(axis_claim(f"fig3.7a-axis-{f}", "Fig. 3.7(a)", f"ω8, ω9 over Ω 0…0.2 ({f} formulation) against the axis",
+                                 z.speeds_dimensionless[sel], [z.frequencies_dimensionless[sel, m - 1] for m in (8, 9)], AXIS_3_7))  # fmt: skip
     _fig_modes_5_6(zoom, out / FIGURES[9])
     step = float(np.diff(zoom["dissertation"].speeds_dimensionless)[0])
     for pair, rng, label in (((8, 9), ("0.13", "0.14"), "V1"), ((11, 12), ("0.018", "0.021"), "V2")):
@@ -604,7 +616,7 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
         *render(claims, inertial=True),
     ]
     lines += ["", "## Helix angle β (not given in the text)", "", *beta_table, ""] + [f"- {n}" for n in beta_notes]
-    lines += ["", "## Notes", ""] + [f"- {n}" for n in notes]
+    lines += ["", *clipped_section(claims), "", "## Notes", ""] + [f"- {n}" for n in notes]
     write(out, claims, lines)
     return lines
 
@@ -662,6 +674,12 @@ def _response_claims(resp: dict, w_best: float, search: dict, drives: dict) -> l
     rd, ri = resp["dissertation"], resp["inertial"]
     p = rd["full"].frequencies_dimensionless
     best = search["best"]
+    out.append(Claim("fig3.12-best-reading-residual", "Figs. 3.12/3.13", "largest |peak − stated| of the best reading (speed × reading "
+                     "searched) for p = 0.154, 0.201, 0.287", 0.0, best["residual"], printed("0.154"),
+                     f"best: {best['reading']} at Ω = {best['speed']:g}; searched {search['description']}; the normalisation "
+                     "scales amplitudes only", extra={"per_reading": {k: {"speed": r["speed"], "nearest": r["nearest"],
+                                                                         "residual": float(f"{r['residual']:.6g}")}
+                                                                     for k, r in search["per_reading"].items()}}))  # fmt: skip
     for t, m, near in zip(PEAKS, (2, 4, 5), best["nearest"]):
         out.append(Claim(f"fig3.12-peak-{t}", "Figs. 3.12/3.13", f"response peak nearest p = {t} (mode {m}) in the best reading",
                          t, near, printed(str(t)), f"best reading: {best['reading']}, Ω = {best['speed']:g} (searched: "

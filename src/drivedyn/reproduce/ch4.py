@@ -21,7 +21,7 @@ from ..presets import PRESETS
 from ..scales import dimensionless_groups
 from ..study.campbell import CampbellResult, campbell
 from .ch3 import FORMS, TITLE, _bending, _fig_response, _figure, figure_scale
-from .claims import Claim, printed, read_off, render, write
+from .claims import Claim, axis_claim, clipped_section, printed, read_off, render, write
 
 __all__ = ["FIGURES", "FORCE_N", "run"]
 
@@ -35,6 +35,7 @@ FIGURES = (
     "fig4_08_mode2_energies.png",
 )
 
+AXIS_4_3 = (0.0, 0.9)  # the seed's frequency axis of Fig. 4.3
 SPEED = 0.2  # the text's "half the critical speed", where Fig. 4.3 gives 0.103, 0.114, 0.277
 DAMPING = 0.04
 FORCE_N = 100.0  # force amplitude (N) for the dimensional belt-tension figure
@@ -50,7 +51,7 @@ def _fig_campbell(camp: dict[str, CampbellResult], path: Path) -> None:
 
     fig, axes = _figure(1, 2, width=12.0, height=4.8)
     for ax, f in zip(axes, FORMS):
-        draw_campbell(ax, camp[f], range(2, 7), dimensionless=True, frequency_limit_value=1.0)
+        draw_campbell(ax, camp[f], range(2, 7), dimensionless=True, frequency_limit_value=AXIS_4_3[1])  # the seed's axis
         ax.axvline(SPEED, color="0.6", lw=0.6, ls="--")
         ax.set_title(f"Fig. 4.3, {TITLE[f]}: modes 2–6")
     save(fig, path)
@@ -138,6 +139,10 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
     n = 81 if quick else 401
     camp = {f: campbell(drives[f], np.linspace(0.0, 2.0, n), 7) for f in FORMS}
     _fig_campbell(camp, out / FIGURES[0])
+    for f in FORMS:
+        r = camp[f]
+        claims.append(axis_claim(f"fig4.3-axis-{f}", "Fig. 4.3", f"ω of modes 2–6 over Ω 0…2 ({f} formulation) against the axis",
+                                 r.speeds_dimensionless, [r.frequencies_dimensionless[:, m - 1] for m in range(2, 7)], AXIS_4_3))  # fmt: skip
     cd, ci = camp["dissertation"], camp["inertial"]
     # the belt mode: the mode with the largest belt-longitudinal energy at each speed
     belt = {}
@@ -261,7 +266,7 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
         "",
         *render(claims, inertial=True),
     ]
-    lines += ["", "## Notes", ""] + [f"- {n}" for n in notes]
+    lines += ["", *clipped_section(claims), "", "## Notes", ""] + [f"- {n}" for n in notes]
     write(out, claims, lines)
     return lines
 

@@ -28,7 +28,18 @@ from dataclasses import asdict, dataclass, field
 from decimal import Decimal
 from pathlib import Path
 
-__all__ = ["READ_FRACTION", "Claim", "printed", "read_off", "render", "verdict", "write"]
+__all__ = [
+    "READ_FRACTION",
+    "Claim",
+    "axis_claim",
+    "clipped",
+    "clipped_section",
+    "printed",
+    "read_off",
+    "render",
+    "verdict",
+    "write",
+]
 
 READ_FRACTION = 0.02  # a value read off a printed figure is good to 2 % of the axis span
 
@@ -148,6 +159,13 @@ def _write_text(path: Path, text: str) -> None:
     os.replace(f.name, path)
 
 
+def clipped_section(claims: list[Claim]) -> list[str]:
+    """The report section listing the data drawn clipped at the seed's axis ranges (from the axis claims)."""
+    rows = [f"- {c.id}: {c.extra['clipped']}" for c in claims if c.extra.get("clipped")]
+    head = ["## Data outside the seed's axis ranges (drawn clipped; intervals of the abscissa)", ""]
+    return head + (rows or ["- none"])
+
+
 def write(out: Path, claims: list[Claim], report: list[str]) -> None:
     """Write ``out/claims.json`` (the list of claim objects) and ``out/report.md`` (``report``'s lines)."""
     ids = [c.id for c in claims]
@@ -184,6 +202,10 @@ def axis_claim(cid: str, figure: str, quantity: str, x, ys, axis: tuple[float, f
 
     ys = [np.asarray(y, float) for y in ys]
     lo, hi = float(min(np.nanmin(y) for y in ys)), float(max(np.nanmax(y) for y in ys))
-    clip = sorted({tuple(r) for y in ys for r in clipped(x, y, *axis)})
-    return Claim(cid, figure, quantity, list(axis), [lo, hi], read_off(*axis), note,
-                 extra={"clipped": [list(r) for r in clip]})  # fmt: skip
+    merged: list[list[float]] = []  # the union of every curve's clipped intervals
+    for a, b in sorted(r for y in ys for r in clipped(x, y, *axis)):
+        if merged and a <= merged[-1][1]:
+            merged[-1][1] = max(merged[-1][1], b)
+        else:
+            merged.append([a, b])
+    return Claim(cid, figure, quantity, list(axis), [lo, hi], read_off(*axis), note, extra={"clipped": merged})
