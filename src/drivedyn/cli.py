@@ -489,9 +489,10 @@ def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, 
         exc = [parse_force(s, setup, e0) for s in forces or ("shaft=1,plane=coupled,x=0.5",)]
     resp = setup.drive().response(exc, p, damping, setup.speed_dimensionless, modes=modes_used)
     if plot:
-        from .plot_response import plot_response
+        from .plot.response import plot_frf
 
-        plot_response(resp, plot, title=f"{setup.label}, ζ = {damping:g}, Ω = {setup.speed_dimensionless:g}")
+        rpm = setup.scales.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi)
+        plot_frf(resp, plot, scales=setup.scales, title=f"{setup.label}, damping ratio {damping:g}, {rpm:.5g} rpm")
     if as_json:
         out = {"system": setup.label, "formulation": setup.formulation, "speed_dimensionless": setup.speed_dimensionless,
                "speed_rpm": float(setup.scales.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi)),
