@@ -209,3 +209,55 @@ def test_renders_in_headless_chromium_and_every_image_loads(helical, tmp_path):
     img = mpimg.imread(shot)
     assert img.shape[0] == 2400 and img.shape[1] == 1200
     assert float(np.std(img[..., :3])) > 0.05, "the rendered page is blank"
+
+
+@pytest.fixture(scope="module")
+def spur_si(tmp_path_factory) -> Path:
+    """An SI gearbox with an operating speed (1500 rpm in the file) and teeth: margins and mesh markers appear."""
+    return _report(tmp_path_factory.mktemp("spur"), str(EXAMPLES / "spur_custom.toml"), "--teeth", "25", *SMALL)
+
+
+def test_campbell_shows_the_operating_speed_and_separation_margins(spur_si):
+    text = " ".join(_parse(spur_si).text)
+    assert "operating speed 1500 rpm with the API 684 separation-margin bands" in text
+    assert "separation margin (%)" in text and "required (%)" in text
+    # mesh-order critical speeds: 25 teeth x rpm/60 = f, so each critical rpm is 60 f / 25; their margins are
+    # |rpm - 1500| / 1500 and must read "inside the margin" exactly when below 16 % (under) or 26 % (over)
+    rows = re.findall(r"<tr><td>(\d+)</td><td>([\d.]+)</td><td>([\d.]+)</td><td>\d+</td><td>mode crosses the mesh order</td><td>-</td>"
+                      r"<td>([\d.]+)</td><td>(\d+)</td><td>([a-z ]+)</td></tr>", spur_si.read_text(encoding="utf-8"))  # fmt: skip
+    assert rows
+    for _, rpm, f, margin, req, verdict in rows:
+        assert float(rpm) == pytest.approx(60 * float(f) / 25, rel=1e-4)
+        expect = abs(float(rpm) - 1500) / 1500
+        assert float(margin) == pytest.approx(100 * expect, abs=0.06)
+        assert float(req) == (16 if float(rpm) < 1500 else 26)
+        assert verdict == ("clear" if 100 * expect >= float(req) else "inside the margin")
+
+
+def test_response_is_in_si_with_mesh_frequency_markers(spur_si):
+    text = " ".join(_parse(spur_si).text)
+    assert "dB re 1 µm, 1 mrad and 1 N" in text
+    assert "the mesh frequency (25 teeth) and its harmonics at the operating speed" in text
+    assert "one scale in mm" in text  # mode shapes in SI
+
+
+_WIDTH_PROBE = """<script>
+window.addEventListener('load', () => {
+  document.body.setAttribute('data-width', document.documentElement.scrollWidth + ',' + window.innerWidth);
+});
+</script></body>"""
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (Debian: apt-get install -y chromium); .ci/run installs it")
+def test_no_horizontal_overflow_at_1280_px(spur_si, tmp_path):
+    """The widest page (every energy category as a column) fits a 1280 px window: tables wrap or scroll inside."""
+    probed = tmp_path / "probed.html"
+    probed.write_text(spur_si.read_text(encoding="utf-8").replace("</body>", _WIDTH_PROBE, 1), encoding="utf-8")
+    base = [CHROMIUM, "--headless", "--disable-gpu", "--no-sandbox", "--disable-dev-shm-usage", f"--user-data-dir={tmp_path / 'profile'}"]
+    dom = subprocess.run([*base, "--window-size=1280,900", "--virtual-time-budget=10000", "--dump-dom", probed.as_uri()],
+                         capture_output=True, text=True, timeout=120, check=True).stdout  # fmt: skip
+    m = re.search(r'data-width="(\d+),(\d+)"', dom)
+    assert m, "the page did not finish loading in the browser"
+    scroll, inner = int(m.group(1)), int(m.group(2))
+    assert inner == 1280
+    assert scroll <= 1280, f"the page is {scroll} px wide at a 1280 px window"

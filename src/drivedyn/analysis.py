@@ -328,7 +328,8 @@ class Modes(EigenvalueView):
         ``modes`` are 1-based mode numbers (default: every elastic mode; for shapes the first four).
         Returns the figure when ``target`` is None.
         """
-        from .results import draw_energy_fractions, finish, phase_aligned, plot_target
+        from .plot.energy import draw_energy_fractions
+        from .results import finish, phase_aligned, plot_target
 
         if kind == "shapes":
             from matplotlib.axes import Axes
@@ -483,27 +484,36 @@ class Response:
 
         return response_dataset(self)
 
-    def plot(self, target=None, *, outputs: Sequence[str] | None = None):
-        """Amplitudes in dB of ``outputs`` (default: every output the excitation reaches) on one Axes.
+    def plot(self, target=None, *, outputs: Sequence[str] | None = None, db: bool = True, phase: bool = True):
+        """The FRF of ``outputs`` (default: every output the excitation reaches).
 
-        ``target``: a matplotlib Axes, a file path (.png/.pdf/.svg) or None (returns the figure).
-        The abscissa is in Hz when the response knows the drive's time scale.
+        ``target``: a file path (.png/.pdf/.svg) or None (returns the figure): one magnitude axis per unit and
+        a phase axis (:func:`drivedyn.plot.response.plot_frf`); or a matplotlib Axes: the magnitudes of
+        outputs that share one unit. dB re 1 unit unless ``db=False``; the abscissa is in Hz when the
+        response knows the drive's time scale.
         """
-        from .results import draw_response, finish, plot_target
+        from matplotlib.axes import Axes
 
-        if outputs is None:
-            peaks = {n: float(self.amplitude(n).max()) for n in self.outputs}
-            top = max(peaks.values(), default=0.0)
-            outputs = [n for n, v in peaks.items() if v > 1e-9 * top] or list(self.outputs)
-        for n in outputs:
+        from .plot.response import draw_magnitude, plot_frf, reached_outputs
+        from .results import check_target, finish
+
+        for n in outputs or ():
             if n not in self.outputs:
                 raise InputError("outputs", n, f"one of {sorted(self.outputs)}")
-        fig, ax, path = plot_target(target)
+        if not isinstance(target, Axes):
+            check_target(target)
+            fig = plot_frf(self, None, outputs=outputs, db=db, phase=phase, title=f"forced response, damping ratio {self.damping:g}")
+            return finish(fig, target)
+        names = list(outputs) if outputs is not None else reached_outputs(self.outputs)
+        units = {self.units[n] for n in names}
+        if len(units) > 1:
+            raise InputError("outputs", names, "outputs of one unit on one Axes (or a file path / None for one axis per unit)")
         hz = self.frequencies_hz
         x, label = (hz, "excitation frequency (Hz)") if hz is not None else (self.frequencies_dimensionless, "excitation frequency p (dimensionless)")
-        draw_response(ax, x, {n: self.outputs[n] for n in outputs}, self.units, label)
-        ax.set_title(f"forced response, damping ratio {self.damping:g}")
-        return finish(fig, path)
+        draw_magnitude(target, x, {n: self.outputs[n] for n in names}, units.pop(), db=db)
+        target.set_xlabel(label)
+        target.legend(fontsize=7)
+        return None
 
 
 class Drive:

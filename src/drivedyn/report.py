@@ -142,11 +142,14 @@ def format_quantity(value: Any, unit: str | None) -> str:
 # ------------------------------------------------------------------------------------------------
 _CSS = """
 body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; margin: 2em auto; max-width: 72em;
-       padding: 0 1.5em; color: #222; line-height: 1.4; }
+       padding: 0 1.5em; color: #222; line-height: 1.4; overflow-wrap: break-word; }
+code { overflow-wrap: anywhere; }
 h1 { font-size: 1.6em; margin-bottom: 0.2em; } h2 { font-size: 1.25em; margin-top: 1.8em; border-bottom: 1px solid #ccc; }
 h3 { font-size: 1.05em; margin-bottom: 0.3em; }
-table { border-collapse: collapse; margin: 0.5em 0 1em; font-size: 0.88em; }
+.tw { max-width: 100%; overflow-x: auto; margin: 0.5em 0 1em; }
+table { border-collapse: collapse; font-size: 0.88em; }
 th, td { border: 1px solid #d5d8dc; padding: 0.2em 0.55em; text-align: right; vertical-align: top; }
+td { white-space: nowrap; } td.l { white-space: normal; overflow-wrap: anywhere; min-width: 8em; }
 th { background: #f4f6f7; } td.l, th.l { text-align: left; }
 tr.rigid td { color: #888; } .note { color: #555; font-size: 0.9em; } .ok { color: #117a65; } .warn { color: #b9770e; }
 img { max-width: 100%; height: auto; display: block; margin: 0.5em 0; }
@@ -167,11 +170,16 @@ def _table(head: Sequence[str], rows: Sequence[Sequence[Any]], left: int | set[i
         cls = ' class="l"' if j in lefts else ""
         return f"<{tag}{cls}>{_e(v)}</{tag}>"
 
-    out = ["<table>", "<tr>" + "".join(cell("th", j, h) for j, h in enumerate(head)) + "</tr>"]
+    def th(j: int, h: Any) -> str:  # long snake_case headers may break after an underscore
+        cls = ' class="l"' if j in lefts else ""
+        return f"<th{cls}>{_e(h).replace('_', '_<wbr>')}</th>"
+
+    # wrapped so that a table wider than the page scrolls by itself instead of widening the page
+    out = ['<div class="tw"><table>', "<tr>" + "".join(th(j, h) for j, h in enumerate(head)) + "</tr>"]
     for i, r in enumerate(rows):
         cls = f' class="{row_class[i]}"' if row_class and row_class[i] else ""
         out.append(f"<tr{cls}>" + "".join(cell("td", j, v) for j, v in enumerate(r)) + "</tr>")
-    out.append("</table>")
+    out.append("</table></div>")
     return "\n".join(out)
 
 
@@ -345,7 +353,8 @@ def _dominant(fr: dict[str, float], top: int = 3) -> str:
 
 
 def _modes_section(setup: Setup, modes, shapes: int) -> str:
-    from .results import draw_energy_fractions, phase_aligned
+    from .plot.energy import draw_energy_fractions
+    from .results import phase_aligned
 
     fr = modes.energy_fractions()
     cats = list(fr)
@@ -386,9 +395,9 @@ def _modes_section(setup: Setup, modes, shapes: int) -> str:
 
         fig = plot_mode_shapes(phase_aligned(modes), elastic, path=None, stations=121)
         out.append(f"<h3>Mode shapes of modes {', '.join(map(str, elastic))}</h3>")
-        out.append("<p class='note'>Each mode scaled to a largest value of 1 (transverse u, v on the left axis, twist θ on the right "
-                   "axis, each scaled separately); gyroscopic modes are complex and shown at the instant of their largest "
-                   "displacement.</p>")  # fmt: skip
+        out.append("<p class='note'>Deflections u, v and the twist as pitch-line displacement R·θ (R: the largest disk "
+                   "radius on the shaft) on one scale in mm, each mode scaled to a largest displacement of 1 mm; gyroscopic "
+                   "modes are complex and shown at the instant of their largest displacement.</p>")  # fmt: skip
         out.append(_img(fig, "mode shapes"))
     return "\n".join(out)
 
@@ -402,27 +411,36 @@ def _default_campbell_speeds(setup: Setup, modes, count: int) -> np.ndarray:
 
 
 def _campbell_section(setup: Setup, drive, modes, count: int, speeds: np.ndarray | None, teeth: int | None):
-    from .plot.campbell import plot_campbell
+    from .plot.campbell import critical_speed_rows, plot_campbell
     from .study.campbell import campbell
 
     s = _default_campbell_speeds(setup, modes, count) if speeds is None else speeds
     res = campbell(drive, s, count, teeth=teeth)
-    fig = plot_campbell(res, None, hz=True, title=f"{setup.label}: Campbell diagram ({drive.formulation} formulation)")
     rpm = res.speeds_rpm
+    op = setup.scales.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi) if setup.speed_dimensionless > 0 else None
+    fig = plot_campbell(res, None, operating_speed=op, title=f"{setup.label}: Campbell diagram ({drive.formulation} formulation)")
     out = [
         "<h2>Campbell diagram</h2>",
         f"<p>{count} modes over shaft-1 speeds {rpm[0]:.6g} … {rpm[-1]:.6g} rpm (Ω = {s[0]:g} … {s[-1]:g}, {s.size} speeds); "
         "shaft speeds follow the gear or pulley ratios. "
-        + ("Forward whirl red, backward blue; " if drive.formulation == "inertial" else "")
-        + "dashed: each shaft's 1× line" + (f", dash-dot: the mesh order {teeth}×" if teeth else "") + ".</p>",
+        + ("Forward whirl red, backward blue, not whirling grey; " if drive.formulation == "inertial" else "")
+        + "dashed: each shaft's 1× line" + (f", dash-dot: the mesh order {teeth}×" if teeth else "")
+        + (f"; green: the operating speed {op:.6g} rpm with the API 684 separation-margin bands (amplification factor "
+           "unknown: 16 % below, 26 % above)" if op else "") + ".</p>",
         _img(fig, "Campbell diagram"),
-    ]
-    if res.critical_speeds:
-        what = {"zero_frequency": "rotating-frame frequency reaches zero", "1x": "forward whirl crosses the 1× line of shaft {s}",
+    ]  # fmt: skip
+    rows = critical_speed_rows(res, operating_speed=op)
+    if rows:
+        head = ["#", "critical speed (rpm)", "f (Hz)", "mode", "excitation", "whirl"]
+        what = {"zero_frequency": "rotating-frame frequency reaches zero", "1x": "forward whirl crosses the 1× line of shaft {}",
                 "mesh_order": "mode crosses the mesh order"}  # fmt: skip
-        rows = [[f"{c.speed_rpm:.6g}", f"{c.speed_dimensionless:.6g}", f"{c.frequency_hz:.6g}", c.mode or "—",
-                 what[c.kind].format(s=c.shaft)] for c in res.critical_speeds]  # fmt: skip
-        out.append(_table(["critical speed (rpm)", "Ω", "f (Hz)", "mode", "why"], rows, left=0))
+        body = [[r["n"], f"{r['speed']:.6g}", f"{r['frequency']:.6g}", r["mode"] or "—", what.get(r["code"], r["kind"]).format(r["shaft"]),
+                 r["whirl"]] for r in rows]  # fmt: skip
+        if op:
+            head += ["separation margin (%)", "required (%)", "API 684"]
+            for b, r in zip(body, rows):
+                b += [f"{100 * r['margin']:.1f}", f"{100 * r['required']:.0f}", "clear" if r["clear"] else "inside the margin"]
+        out.append(_table(head, body, left=0))
     else:
         out.append("<p>No critical speed in this range.</p>")
     for u in res.unstable_ranges:
@@ -442,11 +460,11 @@ def _force_station(system) -> float:
     return x
 
 
-def _response_section(setup: Setup, drive, modes, damping: float):
+def _response_section(setup: Setup, drive, modes, damping: float, teeth: int | None = None):
     from .analysis import STE, ShaftForce
     from .model import GearMesh
-    from .plot.style import figure
-    from .results import draw_response, response_si
+    from .plot.response import plot_frf
+    from .results import response_si
 
     system = setup.system
     meshes = [c for c in system.couplings if isinstance(c, GearMesh)]
@@ -474,11 +492,13 @@ def _response_section(setup: Setup, drive, modes, damping: float):
             for key in ("deflection_coupled", "torsion"):
                 if f"{stem}_{key}" in si:
                     motions[f"{stem}_{key}"] = si[f"{stem}_{key}"]
-    fig, axes = figure(2, 1, width=7.6, height=6.4, sharex=True)
-    draw_response(axes[0], hz, forces, units, "")
-    axes[0].set_title("coupling forces: " + ("dynamic mesh force" if meshes else "dynamic belt-span tension"))
-    draw_response(axes[1], hz, motions, units, "excitation frequency (Hz)")
-    axes[1].set_title("disks on shafts 1 and 2: centre deflection (coupled plane) and twist")
+    rpm = setup.scales.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi)
+    markers = []
+    if meshes and teeth and rpm > 0:  # the mesh frequency and its harmonics at the operating speed
+        fm = teeth * rpm / 60
+        markers = [(f"mesh {k}× ({k * fm:.4g} Hz)" if k == 1 else f"{k}× mesh", k * fm) for k in (1, 2, 3)]
+    fig = plot_frf(resp, None, outputs=[*forces, *motions], scales=setup.scales, markers=markers,
+                   title="coupling " + ("mesh force" if meshes else "belt-span tension") + " and disk motions")  # fmt: skip
     rows = []
     for n, v in forces.items():
         j = int(np.argmax(np.abs(v)))
@@ -488,7 +508,9 @@ def _response_section(setup: Setup, drive, modes, damping: float):
         "<h2>Frequency response</h2>"
         f"<p>Steady response to {_e(what)}, modal damping ratio {damping:g} in every mode, at Ω = {setup.speed_dimensionless:g} "
         f"({setup.scales.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi):.6g} rpm); "
-        "modal superposition over all modes of the basis. Amplitudes in dB re 1 SI unit (m, N, rad).</p>"
+        "modal superposition over all modes of the basis. Magnitudes in dB re 1 µm, 1 mrad and 1 N, one axis per unit, "
+        "and the phase" + (f"; dotted: the mesh frequency ({teeth} teeth) and its harmonics at the operating speed" if markers else "")
+        + ".</p>"
         + _img(fig, "frequency response")
         + _table(["output", "peak amplitude", "at f (Hz)", "nearest mode"], rows, left=1)
     )
@@ -557,7 +579,7 @@ def write_report(
         camp_html, crit, unstable = "<h2>Campbell diagram</h2><p>Not drawn: the drive has bearing dampers.</p>", [], []
     else:
         camp_html, crit, unstable = _campbell_section(setup, drive, modes, ncamp, campbell_speeds, teeth)
-    resp_html, what = _response_section(setup, drive, modes, damping)
+    resp_html, what = _response_section(setup, drive, modes, damping, teeth)
 
     el = ~np.asarray(modes.rigid)
     first = f"{modes.frequencies_hz[el][0]:.5g} Hz (mode {int(np.flatnonzero(el)[0]) + 1})" if el.any() else "—"

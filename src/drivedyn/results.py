@@ -14,7 +14,6 @@ variables in a Dataset); units are in ``attrs``.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -31,8 +30,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = [
     "SI_UNITS",
-    "draw_energy_fractions",
-    "draw_response",
+    "check_target",
     "modes_dataframe",
     "modes_dataset",
     "phase_aligned",
@@ -288,14 +286,19 @@ def plot_target(target, **figure_kw):
 
     if isinstance(target, Axes):
         return target.figure, target, None
-    if target is not None and not isinstance(target, (str, Path)):
-        raise InputError("target", type(target).__name__, "a matplotlib Axes, a file path or None")
-    if target is not None and Path(target).suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise InputError("path", str(target), "a file ending in .png, .pdf or .svg")
+    check_target(target)
     from .plot.style import figure
 
     fig, ax = figure(**figure_kw)
     return fig, ax, target
+
+
+def check_target(target) -> None:
+    """Refuse a plot target that is neither None nor a path to a .png/.pdf/.svg file (before any work)."""
+    if target is not None and not isinstance(target, (str, Path)):
+        raise InputError("target", type(target).__name__, "a matplotlib Axes, a file path or None")
+    if target is not None and Path(target).suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise InputError("path", str(target), "a file ending in .png, .pdf or .svg")
 
 
 def finish(fig, path):
@@ -306,41 +309,3 @@ def finish(fig, path):
 
     save(fig, path)
     return None
-
-
-CATEGORY_COLORS = ("#2471a3", "#5dade2", "#c0392b", "#f1948a", "#117a65", "#76d7c4", "#7d3c98", "#d4ac0d", "#935116", "#808b96")
-
-
-def draw_energy_fractions(ax, modes: Modes, numbers: Sequence[int] | None = None) -> None:
-    """Stacked bars: each elastic mode's strain energy split by category (Table 2.4's idea)."""
-    numbers = [n for n in range(1, modes.count + 1) if not modes.rigid[n - 1]] if numbers is None else list(numbers)
-    fr = modes.energy_fractions()
-    x = np.arange(len(numbers))
-    bottom = np.zeros(len(numbers))
-    for j, (c, v) in enumerate(fr.items()):
-        vals = np.array([v[n - 1] for n in numbers])
-        if not np.any(vals > 1e-3):
-            continue  # a category no shown mode uses would only crowd the legend
-        ax.bar(x, vals, bottom=bottom, color=CATEGORY_COLORS[j % len(CATEGORY_COLORS)], width=0.75, label=c)
-        bottom += vals
-    ax.set_xticks(x)
-    ax.set_xticklabels([f"{n}\n{modes.frequencies_hz[n - 1]:.4g}" for n in numbers], fontsize=7)
-    ax.set_xlabel("mode (number / frequency in Hz)")
-    ax.set_ylabel("fraction of modal strain energy")
-    ax.set_ylim(0, 1)
-    ax.set_axisbelow(True)
-    ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.0, 1.0))
-
-
-def draw_response(ax, frequencies: np.ndarray, outputs: dict[str, np.ndarray], units: dict[str, str], xlabel: str) -> None:
-    """Amplitudes in dB (20·log10 |a| re 1 unit) of several outputs on one Axes."""
-    tops = []
-    for name, val in outputs.items():
-        db = 20 * np.log10(np.maximum(np.abs(val), 1e-300))
-        ax.plot(frequencies, db, lw=1.2, label=f"{name} [dB re 1 {units[name]}]")
-        tops.append(float(db.max()))
-    if tops:  # a zero of the response (at p = 0, or an antiresonance) would squash the scale
-        ax.set_ylim(bottom=max(ax.get_ylim()[0], max(tops) - 120.0))
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel("amplitude (dB)")
-    ax.legend(fontsize=6)

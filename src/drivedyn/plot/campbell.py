@@ -22,7 +22,15 @@ from .style import COLORS, figure, save
 if TYPE_CHECKING:
     from ..study.campbell import CampbellResult
 
-__all__ = ["api684_margins", "draw_campbell", "draw_growth_rates", "log_decrements", "plot_campbell"]
+__all__ = [
+    "api684_margins",
+    "critical_speed_rows",
+    "draw_campbell",
+    "draw_growth_rates",
+    "frequency_limit",
+    "log_decrements",
+    "plot_campbell",
+]
 
 _ORDER_COLOR = "0.30"
 _MESH_COLOR = "#7d3c98"
@@ -220,7 +228,11 @@ def draw_campbell(
         ax.plot([], [], color=COLORS["forward"], label="forward whirl")
         ax.plot([], [], color=COLORS["backward"], label="backward whirl")
         ax.plot([], [], color=COLORS["neutral"], label="not whirling")
-    crit = _criticals(result, u, dimensionless, top, bands) if show_critical else []
+    crit = (
+        critical_speed_rows(result, dimensionless=dimensionless, top=top, operating_speed=operating_speed)
+        if show_critical
+        else []
+    )
     if crit:
         ax.plot([c["speed"] for c in crit], [c["frequency"] for c in crit], "o", ms=5, mfc="white", mec="k", mew=1.0,
                 zorder=4, label="critical speed (numbered in the table)")  # fmt: skip
@@ -276,7 +288,19 @@ def _operating(ax, operating_speed, u: _Axes):
     return lo, hi
 
 
-def _criticals(result, u: _Axes, dimensionless: bool, top: float, bands) -> list[dict]:
+def critical_speed_rows(
+    result, *, dimensionless: bool = False, top: float = math.inf, operating_speed: float | tuple[float, float] | None = None
+) -> list[dict]:
+    """The critical speeds within the result's speeds and below ``top`` (plotted units), numbered in speed order,
+    with the separation margin to the operating speed (or range) and the API 684 requirement (AF unknown).
+
+    Keys: ``n, speed, frequency, mode, branch, kind`` (short text), ``code`` (the result's kind), ``shaft, whirl`` and, with an operating speed, ``margin`` and
+    ``required`` (fractions of the operating speed the critical must clear) and ``clear`` (margin >= required).
+    """
+    u = _units(result, dimensionless)
+    bands = None
+    if operating_speed is not None:
+        bands = (float(operating_speed),) * 2 if np.isscalar(operating_speed) else tuple(float(v) for v in operating_speed)
     rows = []
     below, above = api684_margins()
     kinds = {"zero_frequency": "ω = 0 (rot. frame)", "1x": "1× shaft {}", "mesh_order": "mesh order"}
@@ -286,7 +310,7 @@ def _criticals(result, u: _Axes, dimensionless: bool, top: float, bands) -> list
         if not (u.x[0] <= s <= u.x[-1] and f <= top):
             continue
         row = {"n": len(rows) + 1, "speed": float(s), "frequency": float(f), "mode": c.mode, "branch": c.branch,
-               "kind": kinds.get(c.kind, c.kind).format(c.shaft), "whirl": c.whirl or "-"}  # fmt: skip
+               "kind": kinds.get(c.kind, c.kind).format(c.shaft), "code": c.kind, "shaft": c.shaft, "whirl": c.whirl or "-"}  # fmt: skip
         if bands is not None:
             lo, hi = bands
             if s < lo:  # margin as a fraction of the operating speed it must clear (API 617 convention)

@@ -14,7 +14,15 @@ import numpy as np
 
 from .style import figure, save
 
-__all__ = ["LABELS", "combine_planes", "draw_energies", "mode_energies", "plot_energies"]
+__all__ = [
+    "CATEGORY_COLORS",
+    "LABELS",
+    "combine_planes",
+    "draw_energies",
+    "draw_energy_fractions",
+    "mode_energies",
+    "plot_energies",
+]
 
 LABELS = {
     "bending_1_coupled": "bending shaft 1, coupled plane",
@@ -120,3 +128,27 @@ def plot_energies(
     if path is not None:
         save(fig, path)
     return fig
+
+
+CATEGORY_COLORS = ("#2471a3", "#5dade2", "#c0392b", "#f1948a", "#117a65", "#76d7c4", "#7d3c98", "#d4ac0d", "#935116", "#808b96")
+
+
+def draw_energy_fractions(ax, modes, numbers: Sequence[int] | None = None) -> None:
+    """Stacked bars: each elastic mode's strain energy split by category (Table 2.4's idea)."""
+    numbers = [n for n in range(1, modes.count + 1) if not modes.rigid[n - 1]] if numbers is None else list(numbers)
+    fr = modes.energy_fractions()
+    x = np.arange(len(numbers))
+    bottom = np.zeros(len(numbers))
+    for j, (c, v) in enumerate(fr.items()):
+        vals = np.array([v[n - 1] for n in numbers])
+        if not np.any(vals > 1e-3):
+            continue  # a category no shown mode uses would only crowd the legend
+        ax.bar(x, vals, bottom=bottom, color=CATEGORY_COLORS[j % len(CATEGORY_COLORS)], width=0.75, label=c)
+        bottom += vals
+    ax.set_xticks(x)
+    ax.set_xticklabels([f"{n}\n{modes.frequencies_hz[n - 1]:.4g}" for n in numbers], fontsize=7)
+    ax.set_xlabel("mode (number / frequency in Hz)")
+    ax.set_ylabel("fraction of modal strain energy")
+    ax.set_ylim(0, 1)
+    ax.set_axisbelow(True)
+    ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.0, 1.0))

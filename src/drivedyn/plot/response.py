@@ -13,7 +13,6 @@ stated in every figure: the dissertation's Figs. 2.12–2.13 mesh panels fit E0 
 from __future__ import annotations
 
 from collections.abc import Sequence
-
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -33,6 +32,7 @@ __all__ = [
     "plot_frf",
     "plot_mode_approximations",
     "plot_ste_response",
+    "reached_outputs",
     "ste_responses",
 ]
 
@@ -55,7 +55,7 @@ def _si(response: Response, scales: Scales | None) -> tuple[dict[str, np.ndarray
     return response_si(response, scales)
 
 
-def _reached(outputs: dict[str, np.ndarray]) -> list[str]:
+def reached_outputs(outputs: dict[str, np.ndarray]) -> list[str]:
     """Outputs the excitation reaches (the others, e.g. the uncoupled plane under STE, are round-off)."""
     peaks = {n: float(np.abs(v).max()) for n, v in outputs.items()}
     top = max(peaks.values(), default=0.0)
@@ -102,7 +102,7 @@ def plot_frf(
     from ..errors import InputError
 
     values, units = _si(response, scales)
-    names = _reached(values) if outputs is None else list(outputs)
+    names = reached_outputs(values) if outputs is None else list(outputs)
     for n in names:
         if n not in values:
             raise InputError("outputs", n, f"one of {sorted(values)}")
@@ -120,7 +120,9 @@ def plot_frf(
     color = {n: cycle[i % len(cycle)] for i, n in enumerate(names)}
     others = {label: _si(r, scales)[0] for label, r in (overlays or {}).items()}
     for ax, (unit, members) in zip(axes, groups.items()):
-        draw_magnitude(ax, x, {n: values[n] for n in members}, unit, db=db, styles={n: {"color": color[n], "lw": 1.3} for n in members})
+        draw_magnitude(
+            ax, x, {n: values[n] for n in members}, unit, db=db, styles={n: {"color": color[n], "lw": 1.3} for n in members}
+        )
         for k, (label, other) in enumerate(others.items()):
             ls = ("--", ":", "-.")[k % 3]
             draw_magnitude(ax, x, {f"{n}, {label}": other[n] for n in members if n in other}, unit, db=db,
@@ -143,7 +145,8 @@ def plot_frf(
             ax.axvline(f, color="#7d3c98", lw=0.9, ls=":", zorder=1)
     if shown:  # names at the top of the first axis, placed last on the settled layout
         top = axes[0].get_ylim()[1]
-        place_labels(axes[0], [(f, top) for _, f in shown], [label for label, _ in shown], color="#7d3c98", fontsize=7)
+        place_labels(axes[0], [(f, top) for _, f in shown], [label for label, _ in shown], color="#7d3c98", fontsize=6.5,
+                     rotation=90, avoid_data=True)  # fmt: skip
     if path is not None:
         save(fig, Path(path))
     return fig
@@ -153,6 +156,7 @@ def plot_response(response: Response, path, *, title: str | None = None, overlay
     """The FRF written to ``path`` (format from the suffix); returns the path. See :func:`plot_frf`."""
     plot_frf(response, path, title=title, overlays=overlays, **kw)
     return Path(path)
+
 
 _PANELS = (
     ("(a) disk 1", ("disk1_torsion", "disk1_deflection_coupled"), True),
