@@ -184,7 +184,7 @@ def draw_campbell(
             a, b = _to_x(result, [r["start"], r["end"]], dimensionless)
             ax.axvspan(a, b, color=COLORS["unstable"], alpha=0.6, lw=0, zorder=0)
             ax.plot([], [], color=COLORS["unstable"], lw=6, label="unstable (growth rate > 0)")
-    bands = _operating(ax, operating_speed, u)
+    _operating(ax, operating_speed, u)
     whirl = result.tracked(result.whirl)
     if color_by == "log_decrement":
         delta = result.tracked(log_decrements(result) if log_decrement is None else np.asarray(log_decrement, float))
