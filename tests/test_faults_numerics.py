@@ -132,6 +132,9 @@ def test_cli_stiff_bearing_file(tmp_path):
         (["study", "spur", "--omega", "1e30", "--param", "km", "--values", "1:100:3", "--out", "S.nc"], "--omega"),
         (["study", "spur", "--param", "speed", "--values", "0:1e20:3", "--out", "S.nc"], "--values (speed)"),
         (["response", "spur", "--frequencies", "0:10:5", "--damping", "0.02", "--omega", "1e9"], "--omega"),
+        (["runup", "spur", "--rpm", "100:1e20:3", "--orders", "1"], "--rpm"),
+        (["campbell", "spur", "--speeds", "0:1e12:3", "--rpm"], "--speeds"),
+        (["modes", "spur", "--speed", "1e12 rpm"], "--speed"),
     ],
 )
 def test_one_speed_guard_names_the_option(args, field, tmp_path, monkeypatch):

@@ -41,7 +41,10 @@ def check_speed(value, field: str = "speed", rpm_per_unit: float | None = None, 
     ``rpm_per_unit`` (rpm of shaft 1 per unit Ω, from the drive's scales) adds the limit in rpm;
     ``shown`` is the value as the user gave it (in rpm, say) for the message.
     """
-    x = require_finite(field, value)
+    try:
+        x = require_finite(field, value)
+    except InputError as e:
+        raise InputError(field, value if shown is None else shown, e.rule) from None
     value = value if shown is None else shown
     if x < 0:
         raise InputError(field, value, ">= 0")
@@ -53,8 +56,9 @@ def check_speed(value, field: str = "speed", rpm_per_unit: float | None = None, 
     return x
 
 
-def check_speeds(values, field: str = "speeds", rpm_per_unit: float | None = None):
-    """Every speed of a list through :func:`check_speed` (the worst one named)."""
+def check_speeds(values, field: str = "speeds", rpm_per_unit: float | None = None, in_rpm: bool = False):
+    """Every speed of a list through :func:`check_speed` (the worst one named); ``in_rpm``: the
+    values are rpm of shaft 1 (``rpm_per_unit`` converts them) and are shown as given."""
     import numpy as np
 
     try:
@@ -63,8 +67,8 @@ def check_speeds(values, field: str = "speeds", rpm_per_unit: float | None = Non
         raise InputError(field, values, "a list of finite numbers >= 0") from None
     if s.size:
         bad = ~np.isfinite(s)
-        check_speed(float(s[bad][0]) if bad.any() else float(s.min()), field, rpm_per_unit)
-        check_speed(float(s.max()), field, rpm_per_unit)
+        for x in (float(s[bad][0]) if bad.any() else float(s.min()), float(s.max())):
+            check_speed(x / rpm_per_unit if in_rpm and rpm_per_unit else x, field, rpm_per_unit, x if in_rpm else None)
     return s
 
 

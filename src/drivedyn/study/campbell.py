@@ -853,8 +853,8 @@ def make_command():
             raise InputError("--speeds", speed_text, "START:STOP:N with N >= 2 (or a list of two or more speeds)")
         check_output_file("--plot", plot)
         drive = setup.drive()
+        check_speeds(values, "--speeds", drive.scales.speed_rad_s(1.0) * 60 / (2 * math.pi), in_rpm)
         speeds = speeds_from_rpm(drive, values) if in_rpm else np.asarray(values)
-        check_speeds(speeds, "--speeds", drive.scales.speed_rad_s(1.0) * 60 / (2 * math.pi))
         show = sys.stderr.isatty() and not as_json
         progress = (lambda d, n: click.echo(f"\r{d}/{n} speeds", err=True, nl=d == n)) if show else None
         res = campbell(drive, speeds, count, progress, teeth=teeth)

@@ -179,6 +179,9 @@ def make_command():
             raise InputError("--orders", orders_text, "orders > 0")
         drive = setup.drive()
         sc = drive.scales
+        from ..guards import check_speeds
+
+        check_speeds(rpm, "--rpm", sc.speed_rad_s(1.0) * 60 / (2 * np.pi), in_rpm=True)
         gears = [c.name for c in drive.system.couplings if type(c).__name__ == "GearMesh"]
         kind = excitation or ("ste" if gears else "torque")
         if kind == "ste":
