@@ -388,3 +388,21 @@ def test_helical_template_mesh_is_the_tr_example():
     assert sf.system.couplings[0].stiffness == pytest.approx(ref.stiffness, rel=1e-12)
     s = mesh_stiffness(g1, g2, center_distance=0.5)
     assert (round(s.single, 2), round(s.mesh_alpha, 2)) == (12.37, 17.47)  # as the template's comment says
+
+
+def test_check_prints_what_the_geometry_gave(tmp_path):
+    path = tmp_path / "helical.toml"
+    path.write_text(_cli("init", "helical"))
+    out = _cli("check", str(path))
+    assert "c' = 12.37, c_gamma_alpha = 17.47 N/(mm um)" in out and "a_w = 500 mm" in out
+    assert "disks[2] wheel: gear z = 103" in out
+
+
+def test_point_disk_in_a_file():
+    text = GEAR_TOML.replace('position = "185 mm"\nkind = "gear"\nmodule = "3 mm"\nteeth = 31',
+                             'position = "185 mm"\nthickness = 0\nkind = "gear"\nmodule = "3 mm"\nteeth = 31')  # fmt: skip
+    s = parse_system_file(text).system
+    assert s.disk("pinion").thickness == 0.0 and s.disk("pinion").com_offset == 0.0
+    thick = parse_system_file(GEAR_TOML).system
+    assert s.disk("pinion").mass == thick.disk("pinion").mass  # the inertia is kept, only the span changes
+    assert dd.Drive(s).modes(6).frequencies_hz[1] > 0

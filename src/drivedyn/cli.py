@@ -556,6 +556,8 @@ def check(file: str, strict_units: bool) -> None:
     extra = f"; preset {sf.preset}" if sf.preset else ""
     form = sf.formulation or "inertial (default)"
     click.echo(f"{Path(file).name}: OK: system {s.name!r}: {parts}{extra}; formulation {form}")
+    for line in sf.derived:  # what the geometry inputs gave (gears, pulleys, belt spans)
+        click.echo(f"  {line}")
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -292,6 +292,7 @@ class _Reader:
         self.source = source
         self.geometry: dict[str, Any] = {}  # disk name -> Gear / Pulley of a disk given by geometry
         self.radii: dict[str, float | None] = {}  # disk name -> pulley radius (belt spans)
+        self.derived: list[str] = []  # what followed from geometry, for `drivedyn check`
 
     def fail(self, path: str, value: Any, rule: str, unit: str = "") -> ConfigError:
         # a quantity string is shown as written ("got -0.2 m"); other strings quoted; a string
@@ -385,6 +386,7 @@ class SystemFile:
     basis: BasisSizes | None = None
     speed_rad_s: float | None = None
     speed_dimensionless: float | None = None
+    derived: tuple[str, ...] = ()  # one line per part given by geometry: what followed from it
 
     def speed(self) -> float | None:
         """The file's shaft-1 speed as the dimensionless Ω (None when the file gives none)."""
@@ -592,7 +594,7 @@ def _load_parts(rd: _Reader, doc: dict) -> SystemFile:
             couplings.append(_coupling(rd, group, t, p, name, paths))
     system_name = rd.value(doc, "name", "", PARTS_TOP, Path(rd.source).stem)
     system = _build(rd, lambda: DriveSystem(system_name, tuple(shafts), tuple(disks), tuple(couplings)), paths)
-    return SystemFile(system, rd.source, **_options(rd, doc, PARTS_TOP))
+    return SystemFile(system, rd.source, **_options(rd, doc, PARTS_TOP), derived=tuple(rd.derived))
 
 
 def _coupling(rd: _Reader, group: str, t: dict, p: str, name: str, paths: dict) -> GearMesh | BeltSpan:
@@ -606,12 +608,19 @@ def _coupling(rd: _Reader, group: str, t: dict, p: str, name: str, paths: dict) 
         gears = [rd.geometry.get(d) for d in (d1, d2)]
         if all(type(g).__name__ == "Gear" for g in gears) and "stiffness" not in t:
             # ISO 6336-1 method B from the two gears' geometry (drivedyn.geometry.gear_mesh)
-            from .geometry import gear_mesh
+            from .geometry import gear_mesh, mesh_stiffness
 
             if "helix_angle_deg" in t:
                 raise rd.fail(f"{p}.helix_angle_deg", t["helix_angle_deg"], "absent: the gears' helix_angle sets it")
-            return _build(rd, lambda: gear_mesh(name, d1, d2, *gears, line_load=v("line_load", None), center_distance=v("center_distance", None),
-                                                tilt_stiffness=v("tilt_stiffness", None), line_angle_deg=angle), paths)  # fmt: skip
+            opts = {"line_load": v("line_load", None), "center_distance": v("center_distance", None)}
+            mesh = _build(rd, lambda: gear_mesh(name, d1, d2, *gears, **opts, tilt_stiffness=v("tilt_stiffness", None), line_angle_deg=angle),
+                          paths)  # fmt: skip
+            s = mesh_stiffness(*gears, **opts)
+            rd.derived.append(f"{p} {name}: ISO 6336-1 method B: c'th = {s.single_theoretical:.4g}, c' = {s.single:.4g}, "
+                              f"c_gamma_alpha = {s.mesh_alpha:.4g} N/(mm um), eps_alpha = {s.contact_ratio:.4g}, "
+                              f"a_w = {s.center_distance * 1e3:.5g} mm -> stiffness {mesh.stiffness:.4g} N/m (normal), "
+                              f"helix {mesh.helix_angle_deg:.4g} deg (base), tilt_stiffness {mesh.tilt_stiffness:.4g} N m/rad")  # fmt: skip
+            return mesh
         for k in ("line_load", "center_distance"):
             if k in t:
                 raise rd.fail(f"{p}.{k}", t[k], "absent unless both disks are gears by geometry (kind = \"gear\") and stiffness is not given")
@@ -631,6 +640,7 @@ def _coupling(rd: _Reader, group: str, t: dict, p: str, name: str, paths: dict) 
                 raise rd.missing(f"{p}.center_distance", "the free span length follows from it and the pulley radii (or give free_length)")
             length = _build(rd, lambda: belt_free_length(v("center_distance"), *radii, crossed=v("counter_rotating", True)), paths)
         k = _build(rd, lambda: belt_span_stiffness(v("axial_rigidity"), length), paths)
+        rd.derived.append(f"{p} {name}: stiffness = EA / free length = {v('axial_rigidity'):.4g} N / {length * 1e3:.5g} mm = {k:.4g} N/m")
     else:
         k = v("stiffness")
     return _build(
@@ -764,6 +774,10 @@ def _geometric_disk(rd: _Reader, t: dict, p: str, name: str, shaft: str, positio
     if "com_offset" in t:
         disk = _build(rd, lambda: replace(disk, com_offset=v("com_offset")), paths)
     rd.geometry[name] = geo
+    shape = (f"gear z = {geo.teeth}, d = {geo.reference_diameter * 1e3:.5g} mm, da = {geo.tip_diameter * 1e3:.5g} mm, "
+             f"df = {geo.root_diameter * 1e3:.5g} mm" if kind == "gear" else f"{kind} D = {geo.diameter * 1e3:.5g} mm")  # fmt: skip
+    rd.derived.append(f"{p} {name}: {shape}: mass {disk.mass:.4g} kg, polar_inertia {disk.polar_inertia:.4g} kg m^2, "
+                      f"diametral_inertia {disk.diametral_inertia_coupled:.4g} kg m^2, radius {disk.radius * 1e3:.5g} mm")  # fmt: skip
     return disk
 
 
