@@ -406,3 +406,41 @@ def test_point_disk_in_a_file():
     thick = parse_system_file(GEAR_TOML).system
     assert s.disk("pinion").mass == thick.disk("pinion").mass  # the inertia is kept, only the span changes
     assert dd.Drive(s).modes(6).frequencies_hz[1] > 0
+
+
+@pytest.mark.parametrize(
+    ("left", "right"),
+    [("pin", "pin"), ("pin", "free"), ("free", "pin"), ("pin", "clamp"), ("clamp", "pin")],
+)
+@pytest.mark.parametrize("family", ["energy", "l2"])
+def test_pinned_bases_satisfy_their_conditions(left, right, family):
+    from drivedyn.basis import SegmentBasis
+
+    b = SegmentBasis(0.3, 0.7, 12, left == "clamp", right == "clamp", 2, family, pin_left=left == "pin", pin_right=right == "pin")
+    grid = np.linspace(0.3, 1.0, 101)
+    scale = [np.abs(b.values(grid, d)).max() for d in (0, 1)]  # round-off relative to the functions' size
+    for x, end in ((0.3, left), (1.0, right)):
+        if end != "free":
+            assert np.abs(b.at(x)).max() < 1e-13 * scale[0]
+        if end == "clamp":
+            assert np.abs(b.at(x, 1)).max() < 1e-13 * scale[1]
+        if end == "pin":
+            assert np.abs(b.at(x, 1)).max() > 1e-3  # the slope stays free
+    if family == "energy":
+        g2 = b.gram(2)
+        elastic = np.abs(np.diag(g2)) > 1e-12
+        np.testing.assert_allclose(g2[np.ix_(elastic, elastic)], np.eye(elastic.sum()), atol=1e-12)
+    else:
+        np.testing.assert_allclose(b.gram(0), np.eye(12), atol=1e-11)
+
+
+def test_pinned_frequencies_never_rise_with_the_basis():
+    """Assumed modes are Rayleigh–Ritz upper bounds: a larger (nested) basis never raises a frequency."""
+    disk = Disk("m", "s", 0.37, 0.0, 0.0, 5.0, 1e-3, 2e-3, 2e-3, 0.05)
+    system = DriveSystem("pm", (_shaft("pinned", "rigid"),), (disk,))
+    prev = None
+    for n in (4, 6, 8, 12, 16):
+        f = np.asarray(dd.Drive(system, basis=dd.BasisSizes(bending=n, torsion=6)).modes(8).frequencies_hz)
+        if prev is not None:
+            assert np.all(f <= prev * (1 + 1e-12))
+        prev = f
