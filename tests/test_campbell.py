@@ -247,10 +247,17 @@ def test_cli_json_schema():
 def test_cli_rpm_table_and_plot(tmp_path):
     out = tmp_path / "c.png"
     r = CliRunner().invoke(
-        main, ["campbell", "belt-ch4", "--speeds", "0:150000:5", "--rpm", "--count", "7", "--plot", str(out), "--teeth", "30"]
+        main, ["campbell", "belt-ch4", "--rpm", "0:150000:5", "--count", "7", "--plot", str(out), "--teeth", "30"]
     )
     assert r.exit_code == 0, r.output
     assert "critical speeds" in r.output and out.stat().st_size > 10_000
+    # the same speeds with the unit in the value; the table is then in Hz: its row at rest is the modes' Hz
+    same = CliRunner().invoke(main, ["campbell", "belt-ch4", "--speeds", "0:150000:5 rpm", "--count", "7", "--teeth", "30"])
+    assert same.exit_code == 0 and same.output.splitlines()[:7] == r.output.splitlines()[:7]
+    lines = same.output.splitlines()
+    assert "f in Hz" in lines[0] and lines[1].split()[2] == "f2"
+    hz = Drive(belt_span_ch4()).modes(7).frequencies_hz
+    np.testing.assert_allclose([float(v) for v in lines[2].split()[2:]], hz[1:], rtol=1e-4)  # 5 significant digits
 
 
 @pytest.mark.parametrize(

@@ -45,7 +45,7 @@ def test_runup_command(tmp_path):
 
     from drivedyn.cli import main
 
-    run = CliRunner().invoke(main, ["runup", "belt-ch4", "--rpm", "2000:4000:4", "--orders", "1,2", "--amplitude", "100", "--json", "--bending", "8", "--torsion", "6", "--output", "belt_tension_newton"])
+    run = CliRunner().invoke(main, ["runup", "belt-ch4", "--rpm", "2000:4000:4", "--orders", "1,2", "--amplitude", "100 N m", "--json", "--bending", "8", "--torsion", "6", "--output", "belt_tension_newton"])
     assert run.exit_code == 0, run.output
     data = json.loads(run.output)
     assert data["excitation"] == "torque" and len(data["rpm"]) == 4

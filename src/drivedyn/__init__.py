@@ -9,24 +9,33 @@ Build a drive from parts (:class:`Shaft`, :class:`Disk`, :class:`GearMesh`, :cla
 (``modes()``, ``response()``; modes numbered from 1) and the studies :func:`campbell`, :func:`sweep`, :func:`runup`.
 """
 
-from .analysis import STE, Drive, Mode, Modes, Response, ShaftForce, ShaftTorque
-from .assemble import BasisSizes
-from .errors import InputError
-from .geometry import Gear, Pulley, belt_free_length, belt_span_stiffness, gear_mesh, mesh_stiffness
-from .model import Bearing, BeltSpan, Disk, DriveSystem, GearMesh, Shaft
-from .presets import PRESETS, belt_span_ch4, gear_train_two_stage, get_preset, helical_pair_ch3, spur_pair_ch2
-from .scales import Scales, dimensionless_groups
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .analysis import Drive
+    from .model import DriveSystem
 
 __version__ = "0.1.0"
 
-# studies and the file loader are imported on first use: they pull in more (pint, tracking, ...)
+# Every public name is imported on first use (PEP 562), so that `import drivedyn.cli` and
+# `drivedyn --help` load no numerics (numpy, scipy, pint, ...); `from drivedyn import Drive` and
+# `dd.Drive` work as usual.
 _LAZY = {
-    "campbell": ("drivedyn.study.campbell", "campbell"),
-    "sweep": ("drivedyn.study.sweep", "sweep"),
-    "runup": ("drivedyn.study.runup", "runup"),
-    "load_system_file": ("drivedyn.config", "load_system_file"),
-    "serpentine_drive": ("drivedyn.serpentine", "serpentine_drive"),
-}
+    **dict.fromkeys(("STE", "Drive", "Mode", "Modes", "Response", "ShaftForce", "ShaftTorque"), "drivedyn.analysis"),
+    "BasisSizes": "drivedyn.assemble",
+    "InputError": "drivedyn.errors",
+    **dict.fromkeys(("Gear", "Pulley", "belt_free_length", "belt_span_stiffness", "gear_mesh", "mesh_stiffness"), "drivedyn.geometry"),
+    **dict.fromkeys(("Bearing", "BeltSpan", "Disk", "DriveSystem", "GearMesh", "Shaft"), "drivedyn.model"),
+    **dict.fromkeys(("PRESETS", "belt_span_ch4", "gear_train_two_stage", "get_preset", "helical_pair_ch3", "spur_pair_ch2"), "drivedyn.presets"),
+    **dict.fromkeys(("Scales", "dimensionless_groups"), "drivedyn.scales"),
+    "campbell": "drivedyn.study.campbell",
+    "sweep": "drivedyn.study.sweep",
+    "runup": "drivedyn.study.runup",
+    "load_system_file": "drivedyn.config",
+    "serpentine_drive": "drivedyn.serpentine",
+}  # fmt: skip
 
 
 def load_system(path, overrides=None) -> DriveSystem:
@@ -39,6 +48,7 @@ def load_system(path, overrides=None) -> DriveSystem:
 def load(path, overrides=None, **kw) -> Drive:
     """The :class:`Drive` of a TOML system file, with the file's speed, basis and formulation
     (``kw`` as :class:`Drive` overrides them: ``basis=``, ``formulation=``, ``speed="1500 rpm"``)."""
+    from .analysis import Drive
     from .config import load_system_file
 
     return Drive(load_system_file(path, overrides), **kw)
@@ -48,11 +58,14 @@ def __getattr__(name: str):
     if name in _LAZY:
         import importlib
 
-        module, attr = _LAZY[name]
-        value = getattr(importlib.import_module(module), attr)
+        value = getattr(importlib.import_module(_LAZY[name]), name)
         globals()[name] = value
         return value
     raise AttributeError(f"module 'drivedyn' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
 
 
 __all__ = [

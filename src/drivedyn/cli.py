@@ -39,6 +39,17 @@ LAZY_COMMANDS: dict[str, str] = {
     "runup": "drivedyn.study.runup:make_command",
 }
 
+#: one-line help of each lazy command, so that `drivedyn --help` imports none of them (no numerics);
+#: a command missing here is imported to read its help
+LAZY_HELP: dict[str, str] = {
+    "sweep": "Modes over a parameter range, tracked by shape; veerings.",
+    "campbell": "Campbell diagram: modes over speed, critical speeds, stability.",
+    "reproduce": "Regenerate a dissertation chapter's figures and claims.",
+    "report": "A self-contained HTML design-review report.",
+    "study": "Modes over a parameter grid or tolerance samples (netCDF).",
+    "runup": "Run-up: response at engine or mesh orders over speed.",
+}
+
 ALIASES = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}
 
 
@@ -59,9 +70,23 @@ class DrivedynGroup(click.Group):
     """A click group that reports every input error as one line (exit 2) and loads commands lazily."""
 
     def list_commands(self, ctx: click.Context) -> list[str]:
-        names = set(super().list_commands(ctx))
-        names |= {n for n in LAZY_COMMANDS if self._lazy(n) is not None}
-        return sorted(names)
+        return sorted(set(super().list_commands(ctx)) | set(LAZY_COMMANDS))
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        # the lazy commands' help from LAZY_HELP: listing them imports nothing
+        names = self.list_commands(ctx)
+        limit = formatter.width - 6 - max(map(len, names), default=0)
+        rows = []
+        for name in names:
+            if name in self.commands:
+                rows.append((name, self.commands[name].get_short_help_str(limit)))
+            elif name in LAZY_HELP:
+                rows.append((name, LAZY_HELP[name]))
+            elif (cmd := self._lazy(name)) is not None:
+                rows.append((name, cmd.get_short_help_str(limit)))
+        if rows:
+            with formatter.section("Commands"):
+                formatter.write_dl(rows)
 
     def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
         return super().get_command(ctx, name) or self._lazy(name)

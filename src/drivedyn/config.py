@@ -55,7 +55,7 @@ from .assemble import BasisSizes
 from .errors import InputError
 from .model import Bearing, BeltSpan, Disk, DriveSystem, GearMesh, Shaft
 from .presets import GROUPS, PRESETS, Preset
-from .units import check_bare
+from .units import BareNumberError, check_bare
 
 __all__ = [
     "FORMULATION_CHOICES",
@@ -350,6 +350,8 @@ class _Reader:
             x = quantity(raw, spec.unit)
             if spec.unit not in ("", "deg") and _is_bare(raw):
                 check_bare(x, spec.unit, f"{self.source}: {where}")  # --strict-units, plausibility
+        except BareNumberError as e:
+            raise self.fail(where, raw, str(e)) from None  # shown as written: without a unit
         except ValueError as e:
             raise self.fail(where, raw, str(e), spec.unit) from None
         if not math.isfinite(x):

@@ -149,6 +149,10 @@ PLAUSIBLE: dict[str, tuple[float, float]] = {
 }
 
 
+class BareNumberError(ValueError):
+    """A bare number where ``--strict-units`` asks for a unit."""
+
+
 @contextlib.contextmanager
 def strict_units(on: bool = True):
     """Within this context a system file must give every dimensional value with a unit."""
@@ -173,7 +177,7 @@ def check_bare(x: float, unit: str, where: str) -> None:
     if not unit:
         return
     if is_strict():
-        raise ValueError(f"given with a unit (--strict-units), e.g. '{x:g} {unit}'")
+        raise BareNumberError(f"given with a unit (--strict-units), e.g. '{x:g} {unit}'")
     lo, hi = PLAUSIBLE.get(unit, (-math.inf, math.inf))
     if x != 0 and math.isfinite(x) and not lo <= abs(x) <= hi:
         other = {"m": "mm", "Pa": "MPa", "kg/m^3": "g/cm^3", "kg": "g", "N/m": "N/um", "rad/s": "rpm"}.get(unit, unit)

@@ -51,5 +51,27 @@ def reproduce_command(chapter: str, out_dir: str, points: int | None, quiet: boo
             raise InputError("--points", points, "an integer >= 6")
         options["points"] = points
     # input errors leave through the drivedyn group: one line on stderr, exit code 2
-    lines = run_chapter(chapter, out_dir, **options)
-    click.echo("\n".join(lines))
+    run_chapter(chapter, out_dir, **options)  # everything it writes goes under out_dir
+    click.echo(summary(chapter, out_dir))
+
+
+def summary(chapter: str, out_dir) -> str:
+    """One line for the terminal: what was written where, and the verdicts of claims.json if any."""
+    import json
+    from pathlib import Path
+
+    out = Path(out_dir)
+    figures = len(list(out.glob("*.png")))
+    line = f"{chapter}: {figures} figures and report.md written to {out}/"
+    claims_file = out / "claims.json"
+    if claims_file.is_file():
+        try:
+            claims = json.loads(claims_file.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return line
+        if isinstance(claims, dict):
+            claims = claims.get("claims", [])
+        holds = [c.get("holds") for c in claims if isinstance(c, dict)]
+        line += (f"; claims: {holds.count(True)} hold, {holds.count(False)} do not, "
+                 f"{sum(h is None for h in holds)} not checked (claims.json)")  # fmt: skip
+    return line

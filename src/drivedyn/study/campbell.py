@@ -786,23 +786,22 @@ def _edges(solver: _Solver, edges: list[tuple[float, float]], tol: float, rounds
 def _table(label: str, res: CampbellResult, in_rpm: bool) -> str:
     nr = int(res.rigid.sum())
     cols = range(nr, res.count)
-    head = f"{'Ω':>9} {'rpm':>10} " + " ".join(f"{'ω' + str(k + 1):>9}" for k in cols)
-    title = (
-        f"{label}: Campbell diagram, formulation {res.drive.formulation}, {res.count} modes (mode 1 = rigid-body rotation),"
-        f" ω dimensionless (× {float(res.drive.scales.frequency_hz(1.0)):.6g} Hz)"
-    )
+    hz = float(res.drive.scales.frequency_hz(1.0))
+    # speeds given in rpm: frequencies in Hz (f2 = mode 2); given as Ω: the dimensionless ω
+    name, factor, what = ("f", hz, "f in Hz") if in_rpm else ("ω", 1.0, f"ω dimensionless (× {hz:.6g} Hz)")
+    head = f"{'Ω':>9} {'rpm':>10} " + " ".join(f"{name + str(k + 1):>9}" for k in cols)
+    title = f"{label}: Campbell diagram, formulation {res.drive.formulation}, {res.count} modes (mode 1 = rigid-body rotation), {what}"
     lines = [title, head]
     for j, w in enumerate(res.speeds_dimensionless):
-        row = f"{w:>9.5g} {res.speeds_rpm[j]:>10.5g} " + " ".join(f"{res.frequencies_dimensionless[j, k]:>9.5g}" for k in cols)
+        row = f"{w:>9.5g} {res.speeds_rpm[j]:>10.5g} " + " ".join(f"{res.frequencies_dimensionless[j, k] * factor:>9.5g}" for k in cols)
         lines.append(row)
     if res.critical_speeds:
         lines.append("critical speeds:")
         for c in res.critical_speeds:
             what = {"zero_frequency": "rotating-frame frequency reaches zero", "1x": f"forward whirl crosses the 1× line of shaft {c.shaft}",
                     "mesh_order": f"mode crosses the mesh order {res.teeth}×Ω"}[c.kind]  # fmt: skip
-            lines.append(
-                f"  Ω = {c.speed_dimensionless:.6g} ({c.speed_rpm:.6g} rpm): mode {c.mode} (branch {c.branch}) at ω = {c.frequency_dimensionless:.5g}: {what}"
-            )
+            at = f"{c.frequency_dimensionless * hz:.5g} Hz" if in_rpm else f"ω = {c.frequency_dimensionless:.5g}"
+            lines.append(f"  Ω = {c.speed_dimensionless:.6g} ({c.speed_rpm:.6g} rpm): mode {c.mode} (branch {c.branch}) at {at}: {what}")
     else:
         lines.append("critical speeds: none in the range")
     for u in res.unstable_ranges:
@@ -822,12 +821,12 @@ def make_command():
 
     import click
 
-    from ..cli import echo_json, parse_range, system_options
+    from ..cli import echo_json, system_options
 
     @click.command("campbell")
     @system_options(speed=False)
-    @click.option("--speeds", "speed_text", required=True, metavar="START:STOP:N",
-                  help="Shaft-1 speeds: N evenly spaced values (N >= 2), dimensionless Ω unless --rpm.")  # fmt: skip
+    @click.option("--speeds", "speed_text", default=None, metavar="START:STOP:N [UNIT]",
+                  help="Shaft-1 speeds: N evenly spaced values (N >= 2) with a unit, '0:6000:121 rpm'; bare numbers are the dimensionless Ω.")  # fmt: skip
     @click.option(
         "--count",
         type=click.IntRange(min=2),
@@ -835,19 +834,24 @@ def make_command():
         show_default=True,
         help="Modes per speed (mode 1 = rigid-body rotation).",
     )
-    @click.option("--rpm", "in_rpm", is_flag=True, help="--speeds are in rpm of shaft 1.")
+    @click.option("--rpm", "rpm_text", default=None, metavar="START:STOP:N", help="Shaft-1 speeds in rpm (same as --speeds 'START:STOP:N rpm').")
     @click.option(
         "--teeth", type=click.IntRange(min=1), default=None, help="Teeth N1 of gear 1: adds the mesh-order line p = N1·Ω."
     )
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
     @click.option("--plot", default=None, metavar="FILE", help="Write the Campbell diagram (.png/.pdf/.svg).")
     def campbell_command(
-        setup, speed_text: str, count: int, in_rpm: bool, teeth: int | None, as_json: bool, plot: str | None
+        setup, speed_text: str | None, count: int, rpm_text: str | None, teeth: int | None, as_json: bool, plot: str | None
     ) -> None:
         """Campbell diagram of SYSTEM: modes over speed, critical speeds, stability, veering."""
-        values = parse_range(speed_text, "--speeds")
+        from ..units import parse_values
+
+        if (speed_text is None) == (rpm_text is None):
+            raise InputError("--speeds", speed_text, "given, or --rpm, but not both ('0:6000:121 rpm' or --rpm 0:6000:121)")
+        name, text = ("--speeds", speed_text) if rpm_text is None else ("--rpm", f"{rpm_text} rpm")
+        values, in_rpm = parse_values(text, "speed", name)
         if len(values) < 2:
-            raise InputError("--speeds", speed_text, "START:STOP:N with N >= 2 (or a list of two or more speeds)")
+            raise InputError(name, speed_text or rpm_text, "START:STOP:N with N >= 2 (or a list of two or more speeds)")
         if plot is not None:
             p = Path(plot)
             if p.suffix.lower() not in (".png", ".pdf", ".svg"):
@@ -855,7 +859,7 @@ def make_command():
             if not p.resolve().parent.is_dir():
                 raise InputError("--plot", plot, "a path in an existing directory")
         drive = setup.drive()
-        speeds = speeds_from_rpm(drive, values) if in_rpm else np.asarray(values)
+        speeds = drive.scales.speed_dimensionless(np.asarray(values)) if in_rpm else np.asarray(values)  # (rad/s from a unit)
         show = sys.stderr.isatty() and not as_json
         progress = (lambda d, n: click.echo(f"\r{d}/{n} speeds", err=True, nl=d == n)) if show else None
         res = campbell(drive, speeds, count, progress, teeth=teeth)

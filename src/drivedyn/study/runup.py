@@ -155,7 +155,8 @@ def make_command():
     @click.option("--shaft", type=click.IntRange(min=1), default=1, show_default=True, help="Shaft carrying the torque or force.")
     @click.option("--x", "x_frac", type=click.FloatRange(0.0, 1.0), default=1.0, show_default=True, help="Station as a fraction of that shaft's length.")
     @click.option("--plane", type=click.Choice(["coupled", "uncoupled"]), default="coupled", show_default=True, help="Plane of a force.")
-    @click.option("--amplitude", type=float, default=1.0, show_default=True, help="Amplitude in SI: N·m (torque), N (force), m (STE).")
+    @click.option("--amplitude", default="1", show_default=True, metavar="VALUE",
+                  help="Amplitude with a unit: '20 N m' (torque), '100 N' (force), '1 um' (STE); a bare number is the dimensionless E0, as in response.")  # fmt: skip
     @click.option("--damping", type=click.FloatRange(0.0, 1.0, max_open=True), default=0.02, show_default=True, help="Modal damping ratio.")
     @click.option("--output", "outputs", multiple=True, help="Output(s) to track (default: all).")
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
@@ -172,15 +173,18 @@ def make_command():
         sc = drive.scales
         gears = [c.name for c in drive.system.couplings if type(c).__name__ == "GearMesh"]
         kind = excitation or ("ste" if gears else "torque")
+        from ..units import dimensionless  # one parser for every amplitude option
+
+        e0 = dimensionless(amplitude, {"ste": "length", "torque": "torque", "force": "force"}[kind], sc, "--amplitude")
         if kind == "ste":
             if not gears:
                 raise InputError("--excitation", "ste", "torque or force: this drive has no gear mesh")
-            exc = STE(gears[0], amplitude_m=amplitude)
+            exc = STE(gears[0], e0)
         else:
             if shaft > len(drive.system.shafts):
                 raise InputError("--shaft", shaft, f"in 1..{len(drive.system.shafts)}")
             x = x_frac * drive.system.shafts[shaft - 1].length
-            exc = ShaftTorque(shaft, x, amplitude_newton_metre=amplitude) if kind == "torque" else ShaftForce(shaft, plane, x, amplitude_newton=amplitude)
+            exc = ShaftTorque(shaft, x, e0) if kind == "torque" else ShaftForce(shaft, plane, x, e0)
         speeds = sc.speed_dimensionless(rpm * 2 * np.pi / 60)
         res = runup(drive, speeds, orders, exc, list(outputs) or None, damping, progress=sys.stderr.isatty() and not as_json)
         if plot:

@@ -532,6 +532,8 @@ def command_factory(
 def _make_command():
     import click
 
+    from ..cli import STRICT_UNITS_OPTION, strict
+
     @click.command("sweep")
     @click.argument("system", metavar="SYSTEM")
     @click.option("--param", required=True, help="Parameter to sweep: a preset symbol (SI), K1..K8 or lengths_scale; "
@@ -553,8 +555,9 @@ def _make_command():
     @click.option("--omega", type=float, default=None, help="Dimensionless speed Ω of shaft 1.")
     @click.option("--rpm", type=float, default=None, help="Speed of shaft 1 in rpm (converted at the first value).")
     @click.option("--quiet", is_flag=True, help="No progress bar on stderr.")
+    @STRICT_UNITS_OPTION
     def sweep_command(
-        system, param, values_text, count, as_json, plot_file, sets, formulation, bending, torsion, omega, rpm, quiet
+        system, param, values_text, count, as_json, plot_file, sets, formulation, bending, torsion, omega, rpm, quiet, strict_units
     ):
         """Follow the modes of SYSTEM (preset or TOML file) over a parameter range, by shape (MAC).
 
@@ -569,9 +572,10 @@ def _make_command():
 
         values = parse_values(values_text)
         _check_plot_path(plot_file)
-        factory, setup = command_factory(system, sets, param, formulation, bending, torsion, omega, rpm)
-        factory(**{param: float(values[0])})  # an unknown --param fails here, before the sweep
-        res = sweep(factory, param, values, count, setup.basis, setup.formulation, setup.speed_dimensionless, progress=not quiet)
+        with strict(strict_units):  # the file is read again at every value
+            factory, setup = command_factory(system, sets, param, formulation, bending, torsion, omega, rpm)
+            factory(**{param: float(values[0])})  # an unknown --param fails here, before the sweep
+            res = sweep(factory, param, values, count, setup.basis, setup.formulation, setup.speed_dimensionless, progress=not quiet)
         res.system = setup.label
         if res.interrupted:
             click.echo(f"interrupted: keeping the {res.values.size} values finished", err=True)
