@@ -12,7 +12,7 @@ its units converted and every value checked, sweeps the input shaft from 0 to 30
 
 The same diagram from the command line::
 
-    drivedyn campbell examples/spur_custom.toml --speeds 0:3000:121 --rpm --teeth 25 --plot campbell.png
+    drivedyn campbell examples/spur_custom.toml --speeds "0:3000:121 rpm" --teeth 25 --plot campbell.png
 """
 
 from __future__ import annotations

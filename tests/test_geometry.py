@@ -375,7 +375,7 @@ def test_init_templates_are_realistic_steel_drives(tmp_path, kind, source):
     hz = [m["frequency_hz"] for m in _cli("modes", str(path), "--count", "10", "--json")["modes"]]
     assert hz[0] == 0.0  # the drive's rigid rotation
     assert 50.0 < hz[1] < 3000.0 and hz[-1] < 20000.0, hz  # tens of Hz to kHz
-    doc = _cli("campbell", str(path), "--speeds", "0:3000:3", "--rpm", "--count", "6", "--json")
+    doc = _cli("campbell", str(path), "--rpm", "0:3000:3", "--count", "6", "--json")
     assert doc  # runs through the Campbell engine
     # --dissertation keeps the dissertation's data
     assert "Chowdhury" in _cli("init", "--dissertation", kind)
