@@ -165,7 +165,7 @@ _PANELS = (
     ("(d) mesh force", ("mesh_force",), False),
 )
 _SHORT = {"disk1_torsion": "θ1", "disk2_torsion": "θ2", "disk1_deflection_coupled": "vc1", "disk2_deflection_coupled": "vc2"}
-_UNIT = {"mesh_deflection": "δ (L1)", "mesh_force": "km·δ (E1·Isy1/L1²)"}
+_UNIT = {"mesh_deflection": "δ (L1)", "mesh_force": "km·(δ − e) (E1·Isy1/L1²)"}
 
 
 def ste_responses(
