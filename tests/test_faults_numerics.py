@@ -133,7 +133,7 @@ def test_cli_stiff_bearing_file(tmp_path):
         (["study", "spur", "--param", "speed", "--values", "0:1e20:3", "--out", "S.nc"], "--values (speed)"),
         (["response", "spur", "--frequencies", "0:10:5", "--damping", "0.02", "--omega", "1e9"], "--omega"),
         (["runup", "spur", "--rpm", "100:1e20:3", "--orders", "1"], "--rpm"),
-        (["campbell", "spur", "--speeds", "0:1e12:3", "--rpm"], "--speeds"),
+        (["campbell", "spur", "--rpm", "0:1e12:3"], "--rpm"),
         (["modes", "spur", "--speed", "1e12 rpm"], "--speed"),
     ],
 )
