@@ -444,3 +444,15 @@ def test_pinned_frequencies_never_rise_with_the_basis():
         if prev is not None:
             assert np.all(f <= prev * (1 + 1e-12))
         prev = f
+
+
+def test_api_takes_quantity_strings():
+    a = Gear("3 mm", 31, "30 mm", "20 deg", "15 deg", bore_diameter="40 mm", youngs_modulus="206 GPa")
+    assert a == Gear(3e-3, 31, 0.03, 20.0, 15.0, bore_diameter=0.04)
+    b = Gear("3 mm", 62, "30 mm", helix_angle_deg="15 deg")
+    s = mesh_stiffness(a, b, line_load="60 N/mm", center_distance="141.3 mm")
+    assert s == mesh_stiffness(a, b, line_load=60e3, center_distance=0.1413)
+    assert belt_span_stiffness("4 MN", "625 mm") == pytest.approx(6.4e6)
+    assert Pulley("79.58 mm", "110 mm").diameter == pytest.approx(0.07958)
+    with pytest.raises(InputError, match="disks.gear.face_width"):
+        Gear("3 mm", 31, "30 kg")

@@ -52,6 +52,29 @@ MATERIALS = {
 }
 
 
+def _si(field_name: str, value, unit: str):
+    """A quantity string ("3 mm", "20 deg", "210 GPa") as an SI float; other values unchanged."""
+    if not isinstance(value, str):
+        return value
+    from .config import quantity
+
+    try:
+        return quantity(value, unit)
+    except ValueError as e:
+        raise InputError(field_name, value, str(e)) from None
+
+
+def _convert(part, units: dict[str, str]) -> None:
+    """Replace quantity strings in a frozen dataclass's fields by SI floats (before validation)."""
+    for attr, unit in units.items():
+        object.__setattr__(part, attr, _si(f"disks.{part.name}.{attr}", getattr(part, attr), unit))
+
+
+_GEAR_UNITS = {"module": "m", "face_width": "m", "pressure_angle_deg": "deg", "helix_angle_deg": "deg", "bore_diameter": "m",
+               "density": "kg/m^3", "youngs_modulus": "Pa"}  # fmt: skip
+_PULLEY_UNITS = {"diameter": "m", "width": "m", "bore_diameter": "m", "density": "kg/m^3"}
+
+
 def _blank(outer: float, inner: float, width: float, density: float) -> tuple[float, float, float]:
     """Mass, polar and diametral (about the centre of mass) inertia of a hollow cylinder."""
     mass = density * math.pi / 4 * (outer**2 - inner**2) * width
@@ -82,7 +105,8 @@ class Gear:
     ``profile_shift`` is the coefficient x (shift / module); ``addendum_coefficient`` and
     ``dedendum_coefficient`` are haP/mn and hfP/mn of the basic rack (1 and 1.25: ISO 53 profile A).
     The blank is taken as a cylinder of the mean tooth diameter dm = (da + df)/2 (the diameter
-    ISO 6336-1 uses for the gear mass in its dynamic factor, 6.5.9) less the bore.
+    ISO 6336-1 uses for the gear mass in its dynamic factor, 6.5.9) less the bore.  Lengths,
+    angles, density and modulus may be quantity strings: ``Gear("3 mm", 31, "30 mm")``.
     """
 
     module: float
@@ -99,6 +123,7 @@ class Gear:
     name: str = field(default="gear", compare=False)
 
     def __post_init__(self) -> None:
+        _convert(self, _GEAR_UNITS)
         p = f"disks.{self.name}"
         require_positive(f"{p}.module", self.module)
         if isinstance(self.teeth, bool) or not isinstance(self.teeth, int) or self.teeth < 5:
@@ -194,6 +219,7 @@ class Pulley:
     name: str = field(default="pulley", compare=False)
 
     def __post_init__(self) -> None:
+        _convert(self, _PULLEY_UNITS)
         p = f"disks.{self.name}"
         require_positive(f"{p}.diameter", self.diameter)
         require_positive(f"{p}.width", self.width)
@@ -258,8 +284,11 @@ def mesh_stiffness(gear_1: Gear, gear_2: Gear, *, line_load: float | None = None
 
     ``line_load`` is Ft·KA/b in N/m (None: at or above 100 N/mm, where the standard applies no
     load correction); ``center_distance`` defaults to the zero-backlash distance of the profile
-    shifts.  The pinion (index 1 of the standard's q′) is the gear with fewer teeth.
+    shifts.  The pinion (index 1 of the standard's q′) is the gear with fewer teeth.  Both may be
+    quantity strings ("60 N/mm", "500 mm").
     """
+    line_load = _si(f"{where}.line_load", line_load, "N/m")
+    center_distance = _si(f"{where}.center_distance", center_distance, "m")
     for attr, rule in (("module", "m"), ("pressure_angle_deg", "deg"), ("helix_angle_deg", "deg")):
         a, b = getattr(gear_1, attr), getattr(gear_2, attr)
         if not math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12):
@@ -336,7 +365,8 @@ def belt_free_length(center_distance: float, radius_1: float, radius_2: float, c
 
     Open belt: √(C² − (r1 − r2)²); crossed belt (the pulleys counter-rotate): √(C² − (r1 + r2)²).
     """
-    c = require_positive("belts.center_distance", center_distance)
+    c = require_positive("belts.center_distance", _si("belts.center_distance", center_distance, "m"))
+    radius_1, radius_2 = _si("belts.radius_1", radius_1, "m"), _si("belts.radius_2", radius_2, "m")
     d = radius_1 + radius_2 if crossed else radius_1 - radius_2
     if not c > abs(d):
         rule = "> r1 + r2 (a crossed span)" if crossed else "> |r1 − r2|"
@@ -346,6 +376,6 @@ def belt_free_length(center_distance: float, radius_1: float, radius_2: float, c
 
 def belt_span_stiffness(axial_rigidity: float, free_length: float) -> float:
     """Longitudinal stiffness EA / L (N/m) of a free belt span of length L (m)."""
-    ea = require_positive("belts.axial_rigidity", axial_rigidity)
-    return ea / require_positive("belts.free_length", free_length)
+    ea = require_positive("belts.axial_rigidity", _si("belts.axial_rigidity", axial_rigidity, "N"))
+    return ea / require_positive("belts.free_length", _si("belts.free_length", free_length, "m"))
 
