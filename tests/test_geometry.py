@@ -1,7 +1,7 @@
 """Gears, pulleys and belt spans by geometry; ISO 6336-1 mesh stiffness; pinned bearings; point disks.
 
 Reference values are independent of the code: ISO/TR 6336-30:2017 example 1 (as tabulated in the
-reference column of a public MATLAB implementation of ISO 6336, see docs/theory.md), the
+reference column of gfsReboucas/Drivetrain ISO_6336.m example_01, see docs/theory.md), the
 standard's own constants, closed-form beam frequencies and hand formulas.
 """
 
