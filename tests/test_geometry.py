@@ -456,3 +456,15 @@ def test_api_takes_quantity_strings():
     assert Pulley("79.58 mm", "110 mm").diameter == pytest.approx(0.07958)
     with pytest.raises(InputError, match="disks.gear.face_width"):
         Gear("3 mm", 31, "30 kg")
+
+
+def test_cli_refuses_a_pinned_free_shaft_in_one_line(tmp_path):
+    from click.testing import CliRunner
+
+    from drivedyn.cli import main
+
+    path = tmp_path / "pf.toml"
+    path.write_text(_cli("init", "spur").replace('right_bearing = "pinned"', 'right_bearing = "free"', 1))
+    r = CliRunner().invoke(main, ["check", str(path)])
+    assert r.exit_code == 2
+    assert r.output.strip().count("\n") == 0 and "shafts[1].left_bearing: must be 'rigid' or 'flexible'" in r.output
