@@ -310,3 +310,98 @@ def test_zeroed_chunks_are_recomputed_not_taken_as_complete(tmp_path):
     again = store.load(out)
     np.testing.assert_array_equal(again["frequency_hz"].values, fresh["frequency_hz"].values)
     assert _assert_consistent(out) == 8
+
+
+# ------------------------------------------------------------------------------------------------
+# output paths checked before the work; an unreachable scheduler
+# ------------------------------------------------------------------------------------------------
+@pytest.fixture
+def readonly_dir(tmp_path):
+    """A directory nobody may write into — for root too (chmod does not stop root: the directory
+    is made immutable with chattr); skipped where neither works."""
+    d = tmp_path / "ro"
+    d.mkdir()
+    if os.geteuid() != 0:
+        d.chmod(0o555)
+        undo = ["chmod", "755", str(d)]
+    else:
+        undo = ["chattr", "-i", str(d)]
+        try:
+            subprocess.run(["chattr", "+i", str(d)], capture_output=True, check=True)
+        except (OSError, subprocess.CalledProcessError):
+            pytest.skip("root without chattr: no read-only directory to test with")
+    try:
+        (d / "probe").touch()
+        (d / "probe").unlink()
+        subprocess.run(undo, check=False)
+        pytest.skip("could not make a read-only directory here")
+    except OSError:
+        pass
+    yield d
+    subprocess.run(undo, check=False)
+
+
+def _invoke(args: list[str]):
+    from click.testing import CliRunner
+
+    from drivedyn.cli import main
+
+    return CliRunner().invoke(main, args, prog_name="drivedyn")
+
+
+def _one_line_error(r, *words: str) -> None:
+    lines = r.output.strip().splitlines()
+    assert r.exit_code == 2, r.output
+    assert len(lines) == 1 and "Traceback" not in r.output and lines[0].startswith("drivedyn"), r.output
+    for w in words:
+        assert w in lines[0], lines[0]
+
+
+@pytest.mark.parametrize("where", ["under-a-file", "missing-dir", "is-a-dir", "read-only"])
+def test_study_output_paths_are_checked_before_the_work(tmp_path, where, request):
+    (tmp_path / "file.txt").write_text("")
+    for d in ("x.nc", "x.png"):
+        (tmp_path / "adir" / d).mkdir(parents=True)
+    bad = {
+        "under-a-file": tmp_path / "file.txt" / "x",
+        "missing-dir": tmp_path / "nowhere" / "x",
+        "is-a-dir": tmp_path / "adir" / "x",
+        "read-only": None,
+    }[where]
+    if where == "read-only":
+        bad = request.getfixturevalue("readonly_dir") / "x"
+    rule = {"under-a-file": "existing directory", "missing-dir": "existing directory", "is-a-dir": "directory",
+            "read-only": "can be written"}[where]  # fmt: skip
+    study = ["study", "spur", "--param", "km", "--values", "20:80:8", *COMMON, "--backend", "serial"]
+    _one_line_error(_invoke([*study, "--out", str(bad) + ".nc"]), "--out", rule)
+    good = tmp_path / "S.nc"
+    hist = str(bad) + ".png"
+    _one_line_error(_invoke([*study, "--out", str(good), "--modes", "5", "--hist", hist]), "--hist", rule)
+    assert not good.exists()  # refused before any point was computed
+    plot = str(bad) + ".png"
+    sweep = ["sweep", "spur", "--param", "km", "--values", "20:80:3", "--bending", "7", "--torsion", "5", "--count", "8", "--quiet"]
+    _one_line_error(_invoke([*sweep, "--plot", plot]), "--plot", rule)
+
+
+def test_hist_with_a_bad_suffix_is_refused_before_the_work(tmp_path):
+    out = tmp_path / "S.nc"
+    r = _invoke(["study", "spur", "--param", "km", "--values", "20:80:8", *COMMON, "--backend", "serial", "--out", str(out),
+                 "--modes", "5", "--hist", str(tmp_path / "h.txt")])  # fmt: skip
+    _one_line_error(r, "--hist", ".png")
+    assert not out.exists()
+
+
+def test_unreachable_scheduler_is_one_line_in_seconds(tmp_path):
+    import socket
+
+    with socket.socket() as s:  # a port on this host where nothing listens
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    study = ["study", "spur", "--param", "km", "--values", "20:80:8", *COMMON, "--out", str(tmp_path / "S.nc")]
+    for address, words in [(f"tcp://127.0.0.1:{port}", ("--scheduler", "cannot connect")), ("tcp://nohost.invalid:8786", ("--scheduler",)),
+                           ("not an address", ("--scheduler", "tcp://"))]:  # fmt: skip
+        r = _cli([*study, "--scheduler", address], timeout=30)  # a hang fails here
+        assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr, r.stderr
+        for w in words:
+            assert w in r.stderr
+    assert not (tmp_path / "S.nc").exists()

@@ -304,14 +304,38 @@ def echo_json(obj: Any) -> None:
     click.echo(json.dumps(obj, allow_nan=False))
 
 
-def _check_plot_path(path: str | None) -> None:
+FIGURE_SUFFIXES = ("png", "pdf", "svg", "jpg", "jpeg", "eps", "ps", "tif", "tiff", "webp")
+
+
+def check_output_path(option: str, path: str | os.PathLike | None, suffixes: tuple[str, ...] | None = None) -> None:
+    """Before any work: ``path`` is a file that can be written — not a directory, in an existing
+    directory, with one of ``suffixes``.  Writability is tried (a probe file is created and removed,
+    an existing file opened for writing) rather than asked of permission bits, which tell nothing
+    for root, read-only mounts or immutable directories."""
     if path is None:
         return
     p = Path(path)
-    if p.suffix.lower().lstrip(".") not in ("png", "pdf", "svg", "jpg", "jpeg", "eps", "ps", "tif", "tiff", "webp"):
-        raise InputError("--plot", path, "a file ending in .png, .pdf or .svg")
-    if not p.resolve().parent.is_dir():
-        raise InputError("--plot", path, "a path in an existing directory")
+    if p.is_dir():
+        raise InputError(option, str(path), "a file path, not a directory")
+    if suffixes is not None and p.suffix.lower().lstrip(".") not in suffixes:
+        shown = [f".{x}" for x in suffixes[:3]]
+        raise InputError(option, str(path), f"a file ending in {', '.join(shown[:-1])} or {shown[-1]}" if len(shown) > 1 else f"a file ending in {shown[0]}")
+    parent = p.absolute().parent
+    if not parent.is_dir():
+        raise InputError(option, str(path), "a path in an existing directory")
+    try:
+        if p.exists():
+            os.close(os.open(p, os.O_WRONLY))
+        else:
+            probe = parent / f".{p.name}.{os.getpid()}.probe"
+            os.close(os.open(probe, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o600))
+            probe.unlink()
+    except OSError as e:
+        raise InputError(option, str(path), f"a path that can be written ({e.strerror.lower() if e.strerror else e})") from None
+
+
+def _check_plot_path(path: str | None) -> None:
+    check_output_path("--plot", path, FIGURE_SUFFIXES)
 
 
 # --------------------------------------------------------------------------------------------

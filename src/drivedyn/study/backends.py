@@ -127,8 +127,16 @@ def run_study(
     workers = (os.cpu_count() or 1) if workers is None else workers
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise InputError("--workers", workers, "an integer >= 1")
-    lock = store.StudyLock(out) if out is not None else None
-    if lock is not None:
+    if scheduler is not None:
+        _check_scheduler(scheduler)
+    lock = None
+    if out is not None:
+        from ..cli import check_output_path
+
+        with contextlib.suppress(OSError):  # the API makes missing directories; the check names what fails
+            Path(out).absolute().parent.mkdir(parents=True, exist_ok=True)
+        check_output_path("--out", out)
+        lock = store.StudyLock(out)
         lock.acquire()  # held to the end: no second study writes this file meanwhile
     try:
         with _interrupts() as signum:
@@ -336,6 +344,30 @@ def _watch_parent(parent: int) -> None:
     os._exit(3)  # the study that started this worker is gone: nobody would read its results
 
 
+def _check_scheduler(address: str, timeout: float = 3.0) -> None:
+    """Fail in seconds, in one line, when the Dask scheduler cannot be reached (Dask would try
+    for 30 s and then raise OSError)."""
+    import socket
+    from urllib.parse import urlsplit
+
+    if not isinstance(address, str) or "://" not in address and ":" not in address:
+        raise InputError("--scheduler", address, "a Dask scheduler address such as tcp://10.0.0.5:8786")
+    url = urlsplit(address if "://" in address else "tcp://" + address)
+    if url.scheme != "tcp":
+        return  # tls://, ucx://, …: Dask's own connection timeout applies
+    try:
+        host, port = url.hostname, url.port
+    except ValueError:
+        host = port = None
+    if not host or not port:
+        raise InputError("--scheduler", address, "a Dask scheduler address such as tcp://10.0.0.5:8786 (host and port)")
+    try:
+        socket.create_connection((host, port), timeout=timeout).close()
+    except OSError as e:
+        why = "timed out" if isinstance(e, TimeoutError) else (e.strerror or str(e)).lower()
+        raise InputError("--scheduler", address, f"the address of a running Dask scheduler (cannot connect: {why})") from None
+
+
 def _run_dask(tasks, workers: int, scheduler: str | None, record) -> None:
     try:
         from distributed import Client, LocalCluster, as_completed
@@ -344,7 +376,10 @@ def _run_dask(tasks, workers: int, scheduler: str | None, record) -> None:
     import logging
 
     if scheduler is not None:
-        client = Client(scheduler)
+        try:
+            client = Client(scheduler, timeout=10)
+        except OSError as e:  # reachable by TCP, but no scheduler answers
+            raise InputError("--scheduler", scheduler, f"the address of a running Dask scheduler ({' '.join(str(e).split())})") from None
         cluster = None
     else:
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
@@ -429,6 +464,7 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
                   backend, workers, scheduler, chunk, mode_list, rpm, orders, excitation_hz, hist, sensitivities, quiet) -> None:  # fmt: skip
     """Modes over a grid of parameters (--param/--values) or random samples (--samples/--dist),
     written to a netCDF file as they finish; rerun the same command to resume."""
+    from ..cli import FIGURE_SUFFIXES, check_output_path
     from . import tolerance
 
     name = ALIASES.get(system, system)
@@ -463,6 +499,8 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
         raise InputError("--modes", mode_list, f"mode numbers within 1..{count}")
     if hist and not modes:
         raise InputError("--hist", hist, "given with --modes")
+    check_output_path("--out", out)  # before the work, not after it
+    check_output_path("--hist", hist, FIGURE_SUFFIXES)
     try:
         ds = run_study(spec, names, values, out, count, omega, backend, workers, scheduler, chunk, not quiet, extra,
                        resume=not overwrite, sensitivities=sensitivities)  # fmt: skip

@@ -818,11 +818,10 @@ def _table(label: str, res: CampbellResult, in_rpm: bool) -> str:
 
 def make_command():
     import sys
-    from pathlib import Path
 
     import click
 
-    from ..cli import echo_json, parse_range, system_options
+    from ..cli import check_output_path, echo_json, parse_range, system_options
 
     @click.command("campbell")
     @system_options(speed=False)
@@ -848,12 +847,7 @@ def make_command():
         values = parse_range(speed_text, "--speeds")
         if len(values) < 2:
             raise InputError("--speeds", speed_text, "START:STOP:N with N >= 2 (or a list of two or more speeds)")
-        if plot is not None:
-            p = Path(plot)
-            if p.suffix.lower() not in (".png", ".pdf", ".svg"):
-                raise InputError("--plot", plot, "a file ending in .png, .pdf or .svg")
-            if not p.resolve().parent.is_dir():
-                raise InputError("--plot", plot, "a path in an existing directory")
+        check_output_path("--plot", plot, ("png", "pdf", "svg"))  # before the work
         drive = setup.drive()
         speeds = speeds_from_rpm(drive, values) if in_rpm else np.asarray(values)
         show = sys.stderr.isatty() and not as_json
