@@ -151,7 +151,7 @@ def test_modes_table_text():
 # -- response ------------------------------------------------------------------------------------
 def test_response_json_schema_and_peak_at_mode_20():
     n = 181
-    doc = run_json("response", "spur-ch2", "--frequencies", f"160:250:{n}", "--damping", "0.01")
+    doc = run_json("response", "spur-ch2", "--frequencies", f"160:250:{n}", "--damping", "0.01", "--amplitude", "1")
     assert doc["system"] == "spur-ch2" and doc["damping_ratio"] == 0.01
     p = np.array(doc["frequencies_dimensionless"])
     np.testing.assert_allclose(p, np.linspace(160, 250, n))
@@ -179,7 +179,10 @@ def test_response_json_schema_and_peak_at_mode_20():
 
 def test_response_amplitude_units_and_linearity():
     base = ["response", "spur-ch2", "--frequencies", "170:230:7", "--damping", "0.02"]
-    one = run_json(*base)["outputs"]["mesh_deflection_m"]["amplitude"]
+    one = run_json(*base, "--amplitude", "1")["outputs"]["mesh_deflection_m"]["amplitude"]
+    default = run_json(*base)  # 1 µm of STE unless told
+    assert default["excitation"][0]["amplitude_m"] == pytest.approx(1e-6, rel=1e-12)
+    np.testing.assert_allclose(default["outputs"]["mesh_deflection_m"]["amplitude"], 1e-6 / 0.8 * np.array(one), rtol=1e-10)
     # E0 in metres: 1 mm on L1 = 0.8 m is the dimensionless 1.25e-3
     si = run_json(*base, "--amplitude", "1 mm")["outputs"]["mesh_deflection_m"]["amplitude"]
     np.testing.assert_allclose(si, 1.25e-3 * np.array(one), rtol=1e-10)
@@ -189,7 +192,7 @@ def test_response_amplitude_units_and_linearity():
 
 
 def test_response_chooses_the_mesh():
-    base = ["response", "gear-train-2stage", "--frequencies", "1:40:5", "--damping", "0.02", "--bending", "8", "--torsion", "6", "--dimensionless"]
+    base = ["response", "gear-train-2stage", "--frequencies", "1:40:5", "--damping", "0.02", "--bending", "8", "--torsion", "6", "--dimensionless", "--amplitude", "1"]
     drive = dd.Drive(dd.get_preset("gear-train-2stage").build(), dd.BasisSizes(8, 6))
     first, second = (c.name for c in drive.system.couplings)
     assert run_json(*base)["excitation"][0]["mesh"] == first
@@ -200,12 +203,12 @@ def test_response_chooses_the_mesh():
 
 
 def test_response_modes_subset_and_belt_force():
-    doc = run_json("response", "spur-ch2", "--frequencies", "170:230:5", "--damping", "0.04", "--modes", "20,22,26", "--dimensionless")
+    doc = run_json("response", "spur-ch2", "--frequencies", "170:230:5", "--damping", "0.04", "--modes", "20,22,26", "--dimensionless", "--amplitude", "1")
     assert doc["modes_used"] == [20, 22, 26]
     ref = dd.Drive(dd.spur_pair_ch2()).response(dd.STE(), np.linspace(170, 230, 5), 0.04, modes=[20, 22, 26])
     np.testing.assert_allclose(doc["outputs"]["mesh_deflection"]["amplitude"], np.abs(ref.outputs["mesh_deflection"]), rtol=1e-10)
 
-    belt = ["response", "belt-ch4", "--frequencies", "0.01:0.5:6", "--damping", "0.04", "--omega", "0.2", "--bending", "10", "--torsion", "6", "--dimensionless"]
+    belt = ["response", "belt-ch4", "--frequencies", "0.01:0.5:6", "--damping", "0.04", "--omega", "0.2", "--bending", "10", "--torsion", "6", "--dimensionless", "--amplitude", "1"]
     default = run_json(*belt)
     explicit = run_json(*belt, "--force", "shaft=1,plane=coupled,x=0.5")
     assert explicit["excitation"][0]["x_m"] == pytest.approx(0.045)  # half of L1 = 90 mm, in metres

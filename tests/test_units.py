@@ -163,6 +163,17 @@ def test_response_frequencies_in_hz_and_outputs_named_with_units():
     np.testing.assert_allclose(np.abs(r2.si()[0]["mesh_force_N"]), doc["outputs"]["mesh_force_N"]["amplitude"], rtol=1e-9)
 
 
+def test_print_response_is_the_cli_table():
+    args = ["--frequencies", "150:250:4 Hz", "--damping", "0.03", "--amplitude", "2 um"]
+    out = run("response", SPUR_FILE, *args).output
+    drive = dd.load(SPUR_FILE)
+    r = drive.response(dd.STE(amplitude_m=2e-6), "150:250:4 Hz", 0.03)
+    assert str(r) + "\n" == out
+    assert out.splitlines()[1].split()[:2] == ["f", "[Hz]"] and "mesh_force_N" in out
+    dimless = run("response", SPUR_FILE, *args, "--dimensionless").output
+    assert r.table(dimensionless=True) + "\n" == dimless
+
+
 def test_mesh_force_vanishes_when_the_gears_turn_freely():
     """km·(δ − e): at p → 0 a drive free to turn absorbs the STE by rotating (δ → e), so no force
     is transmitted; km·δ would stay at km·e."""

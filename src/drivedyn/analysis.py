@@ -424,6 +424,8 @@ class Response:
     modes_used: list[int] | None = None
     hz_per_unit: float | None = None  # Hz per unit of dimensionless frequency (1/(2π·T0)), when known
     scales: Scales | None = None  # the drive's reference scales (SI outputs), when known
+    system: str = "drive"  # the drive's name, for the table
+    speed_dimensionless: float = 0.0  # shaft-1 speed Ω of the response
 
     def amplitude(self, name: str) -> np.ndarray:
         return np.abs(self.outputs[name])
@@ -458,6 +460,30 @@ class Response:
     def frequencies_hz(self) -> np.ndarray | None:
         """Excitation frequencies in Hz (None when the response was built without the drive's scales)."""
         return None if self.hz_per_unit is None else self.frequencies_dimensionless * self.hz_per_unit
+
+    def table(self, dimensionless: bool = False) -> str:
+        """The table ``drivedyn response`` prints: |amplitude| of every output at every frequency,
+        in SI named with the units (``dimensionless=True``: the dissertation's units, as ``--dimensionless``)."""
+        dimensionless = dimensionless or self.scales is None
+        vals, units = (self.outputs, self.units) if dimensionless else self.si()
+        names = list(vals)
+        width = {n: max(12, len(n)) for n in names}
+        hz = self.frequencies_hz
+        head = (f"{'p':>11} " if dimensionless or hz is None else "") + (f"{'f [Hz]':>11}" if hz is not None else "")
+        head += "".join(f" {n:>{width[n]}}" for n in names)
+        reading = "dimensionless (the dissertation's units)" if dimensionless else "SI, each output named with its unit"
+        speed = f"Ω = {self.speed_dimensionless:g}"
+        if self.scales is not None:
+            speed += f" ({self.scales.speed_rad_s(self.speed_dimensionless) * 60 / (2 * math.pi):.6g} rpm)"
+        lines = [f"{self.system}: |amplitude| per output ({reading}), damping ratio {self.damping:g}, {speed}", head]
+        for i, p in enumerate(self.frequencies_dimensionless):
+            row = (f"{p:>11.6g} " if dimensionless or hz is None else "") + (f"{hz[i]:>11.6g}" if hz is not None else "")
+            lines.append(row + "".join(f" {abs(vals[n][i]):>{width[n]}.6g}" for n in names))
+        lines.append("units: " + ", ".join(f"{n} [{units[n]}]" for n in names))
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.table()
 
     def __repr__(self) -> str:  # a readable summary: the peak of every output
         p = self.frequencies_dimensionless
@@ -855,7 +881,8 @@ class Drive:
                 outputs["belt_tension_newton" + suffix] = outputs["belt_tension" + suffix] * self.scales.force
                 units["belt_tension_newton" + suffix] = "N"
         return Response(p, outputs, units, float(zeta_in[0]), None if modes is None else [int(i) for i in modes],
-                        hz_per_unit=float(self.scales.frequency_hz(1.0)), scales=self.scales)  # fmt: skip
+                        hz_per_unit=float(self.scales.frequency_hz(1.0)), scales=self.scales, system=self.system.name,
+                        speed_dimensionless=speed)  # fmt: skip
 
     def _gyroscopic_response(self, R, f, p, speed, idx, zeta, complete: bool) -> np.ndarray:
         """Modal superposition in first-order form with the left eigenvectors (flutter-safe).

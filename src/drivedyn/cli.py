@@ -450,23 +450,6 @@ def _parse_modes(text: str | None) -> list[int] | None:
     return out
 
 
-def _response_table(setup: Setup, resp, dimensionless: bool) -> str:
-    hz = resp.frequencies_hz
-    vals, units = (resp.outputs, resp.units) if dimensionless else resp.si()
-    names = list(vals)
-    width = {n: max(12, len(n)) for n in names}
-    head = (f"{'p':>11} " if dimensionless else "") + f"{'f [Hz]':>11}" + "".join(f" {n:>{width[n]}}" for n in names)
-    reading = "dimensionless (the dissertation's units)" if dimensionless else "SI, each output named with its unit"
-    rpm = setup.scales.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi)
-    title = f"{setup.label}: |amplitude| per output ({reading}), damping ratio {resp.damping:g}, Ω = {setup.speed_dimensionless:g} ({rpm:.6g} rpm)"
-    lines = [title, head]
-    for i, p in enumerate(resp.frequencies_dimensionless):
-        row = (f"{p:>11.6g} " if dimensionless else "") + f"{hz[i]:>11.6g}"
-        lines.append(row + "".join(f" {abs(vals[n][i]):>{width[n]}.6g}" for n in names))
-    lines.append("units: " + ", ".join(f"{n} [{units[n]}]" for n in names))
-    return "\n".join(lines)
-
-
 @main.command()
 @system_options(speed=True)
 @click.option("--frequencies", required=True, metavar="START:STOP:N [UNIT]",
@@ -474,15 +457,15 @@ def _response_table(setup: Setup, resp, dimensionless: bool) -> str:
 @click.option("--damping", type=float, required=True, metavar="ZETA", help="Modal damping ratio, e.g. 0.04.")
 @click.option("--force", "forces", multiple=True, metavar="SPEC",
               help="Harmonic shaft force, e.g. 'shaft=1,plane=coupled,x=0.5,amplitude=100 N' (x a fraction of the shaft length or '200 mm'); repeatable.")  # fmt: skip
-@click.option("--amplitude", default="1", show_default=True, metavar="VALUE",
-              help="STE amplitude ('1 um') or force amplitude ('100 N'); a bare number is the dissertation's dimensionless E0 "
-                   "(units of L1 for STE, of E1·Isy1/L1² for a force).")  # fmt: skip
+@click.option("--amplitude", default=None, metavar="VALUE",
+              help="STE amplitude (default '1 um') or force amplitude (default '1 N'); a bare number is the dissertation's "
+                   "dimensionless E0 (units of L1 for STE, of E1·Isy1/L1² for a force).")  # fmt: skip
 @click.option("--mesh", "mesh_name", default=None, metavar="NAME", help="The gear mesh whose STE excites the drive (default: the first).")
 @click.option("--modes", "mode_list", default=None, metavar="LIST", help="Modal superposition over these modes only, e.g. 20,22,26.")
 @click.option("--dimensionless", is_flag=True, help="Outputs in the dissertation's dimensionless units instead of SI.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
 @click.option("--plot", type=str, default=None, metavar="FILE", help="Write a figure of the amplitudes in dB (.png/.pdf/.svg).")
-def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, ...], amplitude: str, mesh_name: str | None,
+def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, ...], amplitude: str | None, mesh_name: str | None,
              mode_list: str | None, dimensionless: bool, as_json: bool, plot: str | None) -> None:  # fmt: skip
     """Forced response: loaded STE for gear meshes, a harmonic shaft force for belts (or with --force)."""
     from .analysis import STE
@@ -507,7 +490,7 @@ def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, 
             raise InputError("--mesh", mesh_name, rule)
         mesh = meshes[names.index(mesh_name)]
     use_ste = not forces and mesh is not None
-    e0 = _amplitude(amplitude, setup, "length" if use_ste else "force")
+    e0 = _amplitude(amplitude or ("1 um" if use_ste else "1 N"), setup, "length" if use_ste else "force")
     if use_ste:
         exc = [STE(mesh.name, e0)]
     else:
@@ -524,7 +507,7 @@ def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, 
                "excitation": [_describe(e, setup.scales) for e in exc], **resp.to_dict(dimensionless)}  # fmt: skip
         echo_json(out)
     else:
-        click.echo(_response_table(setup, resp, dimensionless))
+        click.echo(resp.table(dimensionless))
         if plot:
             click.echo(f"figure written to {plot}")
 

@@ -55,7 +55,7 @@ from .assemble import BasisSizes
 from .errors import InputError
 from .model import Bearing, BeltSpan, Disk, DriveSystem, GearMesh, Shaft
 from .presets import GROUPS, PRESETS, Preset
-from .units import BareNumberError, check_bare
+from .units import BareNumberError, refuse_bare, warn_implausible
 
 __all__ = [
     "FORMULATION_CHOICES",
@@ -346,10 +346,11 @@ class _Reader:
         return self.number(raw, where, spec)
 
     def number(self, raw: Any, where: str, spec: Key) -> float:
+        bare = spec.unit not in ("", "deg") and _is_bare(raw)
         try:
             x = quantity(raw, spec.unit)
-            if spec.unit not in ("", "deg") and _is_bare(raw):
-                check_bare(x, spec.unit, f"{self.source}: {where}")  # --strict-units, plausibility
+            if bare:
+                refuse_bare(x, spec.unit)  # --strict-units
         except BareNumberError as e:
             raise self.fail(where, raw, str(e)) from None  # shown as written: without a unit
         except ValueError as e:
@@ -364,6 +365,8 @@ class _Reader:
             raise self.fail(where, raw, ">= 0", spec.unit)
         if spec.rule == "range" and not spec.lo <= x <= spec.hi:
             raise self.fail(where, raw, f"within [{spec.lo:g}, {spec.hi:g}] {_SHOW_UNIT.get(spec.unit, '')}".rstrip(), spec.unit)
+        if bare:
+            warn_implausible(x, spec.unit, f"{self.source}: {where}")
         return x
 
     def array(self, doc: dict, key: str) -> list[dict]:
@@ -474,6 +477,8 @@ def preset_overrides(preset: Preset, values: dict[str, Any], where: Callable[[st
         )  # fmt: skip
         if rule:
             raise InputError(where(k), raw, rule) if fail is None else fail(where(k), raw, rule)
+        if unit == "m" and _is_bare(raw):  # the presets' moduli and springs are the dissertation's toy values: lengths only
+            warn_implausible(x, unit, where(k))
         out[k] = x
     return out
 

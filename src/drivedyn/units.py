@@ -20,7 +20,7 @@ from typing import Any
 
 from .errors import InputError
 
-__all__ = ["KINDS", "PLAUSIBLE", "check_bare", "dimensionless", "from_si", "parse_values", "registry", "strict_units", "to_si", "warn"]
+__all__ = ["KINDS", "PLAUSIBLE", "dimensionless", "from_si", "parse_values", "refuse_bare", "registry", "strict_units", "to_si", "warn", "warn_implausible"]
 
 #: kind -> (SI unit of the result, example shown in messages)
 KINDS: dict[str, tuple[str, str]] = {
@@ -172,12 +172,14 @@ def warn(message: str) -> None:
     print(f"warning: {' '.join(message.split())}", file=sys.stderr)
 
 
-def check_bare(x: float, unit: str, where: str) -> None:
-    """A bare SI number of a system file: refused under ``--strict-units``, warned when implausible."""
-    if not unit:
-        return
-    if is_strict():
+def refuse_bare(x: float, unit: str) -> None:
+    """A bare SI number of a system file is refused under ``--strict-units``."""
+    if unit and is_strict():
         raise BareNumberError(f"given with a unit (--strict-units), e.g. '{x:g} {unit}'")
+
+
+def warn_implausible(x: float, unit: str, where: str) -> None:
+    """A ``warning:`` line when a bare SI number lies far outside the engineering range of its unit."""
     lo, hi = PLAUSIBLE.get(unit, (-math.inf, math.inf))
     if x != 0 and math.isfinite(x) and not lo <= abs(x) <= hi:
         other = {"m": "mm", "Pa": "MPa", "kg/m^3": "g/cm^3", "kg": "g", "N/m": "N/um", "rad/s": "rpm"}.get(unit, unit)
