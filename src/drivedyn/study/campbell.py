@@ -817,11 +817,10 @@ def _table(label: str, res: CampbellResult, in_rpm: bool) -> str:
 
 def make_command():
     import sys
-    from pathlib import Path
 
     import click
 
-    from ..cli import echo_json, system_options
+    from ..cli import check_output_path, echo_json, system_options
 
     @click.command("campbell")
     @system_options(speed=False)
@@ -852,12 +851,7 @@ def make_command():
         values, in_rpm = parse_values(text, "speed", name)
         if len(values) < 2:
             raise InputError(name, speed_text or rpm_text, "START:STOP:N with N >= 2 (or a list of two or more speeds)")
-        if plot is not None:
-            p = Path(plot)
-            if p.suffix.lower() not in (".png", ".pdf", ".svg"):
-                raise InputError("--plot", plot, "a file ending in .png, .pdf or .svg")
-            if not p.resolve().parent.is_dir():
-                raise InputError("--plot", plot, "a path in an existing directory")
+        check_output_path("--plot", plot, ("png", "pdf", "svg"))  # before the work
         drive = setup.drive()
         speeds = drive.scales.speed_dimensionless(np.asarray(values)) if in_rpm else np.asarray(values)  # (rad/s from a unit)
         show = sys.stderr.isatty() and not as_json
