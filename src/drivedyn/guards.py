@@ -169,20 +169,20 @@ def check_output_file(field: str, path: str | Path | None, suffixes: tuple[str, 
         return
     p = Path(path)
     if p.is_dir():
-        raise InputError(field, str(path), "a file name, not a directory")
+        raise InputError(field, str(path), "a file path, not a directory")
     if suffixes and p.suffix.lower() not in suffixes:
         names = ", ".join(suffixes[:-1]) + f" or {suffixes[-1]}" if len(suffixes) > 1 else suffixes[0]
         raise InputError(field, str(path), f"a file ending in {names}")
     parent = p.resolve().parent
     if not parent.is_dir():
-        raise InputError(field, str(path), f"a path in an existing directory ({parent} does not exist)")
+        raise InputError(field, str(path), f"a path in an existing directory ({parent} is not one)")
     if p.exists():
         if not p.is_file():
             raise InputError(field, str(path), "a regular file (not a device or pipe)")
         try:  # opened for appending and closed: the file is not changed
             os.close(os.open(p, os.O_WRONLY | os.O_APPEND))
         except OSError as e:
-            raise InputError(field, str(path), f"a writable file ({e.strerror})") from None
+            raise InputError(field, str(path), f"a path that can be written ({e.strerror})") from None
     else:
         _probe_dir(field, path, parent)
 
@@ -194,7 +194,7 @@ def _probe_dir(field: str, path, directory: Path) -> None:
     try:
         fd, name = tempfile.mkstemp(prefix=".drivedyn-probe-", dir=directory)
     except OSError as e:
-        raise InputError(field, str(path), f"a path in a writable directory ({directory}: {e.strerror})") from None
+        raise InputError(field, str(path), f"a path that can be written ({directory}: {e.strerror})") from None
     os.close(fd)
     os.unlink(name)
 

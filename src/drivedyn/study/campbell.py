@@ -53,7 +53,7 @@ import scipy.linalg as sla
 
 from ..analysis import Drive, EigenvalueView
 from ..errors import InputError
-from ..guards import check_output_file, check_speeds
+from ..guards import check_speeds
 from ..solve import gyroscopic_eig, reduced_parts, split_pairs, symmetric_modes
 from ..whirl import orbit_momenta, whirl_labels
 from .tracking import Veering, _branch_arrays, find_veerings, mac_matrix, track
@@ -824,7 +824,7 @@ def make_command():
 
     import click
 
-    from ..cli import echo_json, system_options
+    from ..cli import check_output_path, echo_json, system_options
 
     @click.command("campbell")
     @system_options(speed=False)
@@ -855,7 +855,7 @@ def make_command():
         values, in_rpm = parse_values(text, "speed", name)
         if len(values) < 2:
             raise InputError(name, speed_text or rpm_text, "START:STOP:N with N >= 2 (or a list of two or more speeds)")
-        check_output_file("--plot", plot)
+        check_output_path("--plot", plot, ("png", "pdf", "svg"))  # before the work
         drive = setup.drive()
         speeds = drive.scales.speed_dimensionless(np.asarray(values)) if in_rpm else np.asarray(values)  # (rad/s from a unit)
         check_speeds(speeds, name, drive.scales.speed_rad_s(1.0) * 60 / (2 * math.pi))
