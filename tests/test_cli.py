@@ -144,8 +144,10 @@ def test_modes_table_text():
     out = run("modes", "spur-ch2", "--count", "5").stdout
     lines = out.strip().splitlines()
     assert lines[0].startswith("spur-ch2: 5 modes")
-    assert lines[2].split()[:3] == ["mode", "omega", "f"]
+    assert lines[2].split()[:3] == ["mode", "f", "[Hz]"]  # SI unless asked
     assert len(lines) == 3 + 5 and "rigid-body" in lines[3]
+    dimless = run("modes", "spur-ch2", "--count", "5", "--dimensionless").stdout.strip().splitlines()
+    assert dimless[2].split()[:3] == ["mode", "omega", "f"] and len(dimless) == 3 + 5
 
 
 # -- response ------------------------------------------------------------------------------------

@@ -112,8 +112,8 @@ def test_print_modes_is_the_cli_table(args):
     assert "bending_1_uncoupled" in out  # full category names in the legend, never truncated
     if "--omega" in args:
         rows = out.splitlines()[3:]
-        assert rows[0].split()[4] == "-" and "None" not in out  # the rigid rotation has no whirl: '-'
-        assert {r.split()[4] for r in rows[1:]} <= {"forward", "backward", "-"}
+        assert rows[0].split()[3] == "-" and "None" not in out  # the rigid rotation has no whirl: "-"
+        assert {r.split()[3] for r in rows[1:]} <= {"forward", "backward", "-"}
 
 
 # -- speeds and the loader -----------------------------------------------------------------------

@@ -277,25 +277,30 @@ class Modes(EigenvalueView):
             modes.append(d)
         return {"system": self.drive.system.name, "speed_rpm": self.speed_rpm, "modes": modes}
 
-    def table(self) -> str:
-        """The table ``drivedyn modes`` prints (``print(modes)`` shows the same)."""
+    def table(self, dimensionless: bool = False) -> str:
+        """The table ``drivedyn modes`` prints (``print(modes)`` shows the same): frequencies in Hz,
+        growth rates in 1/s; ``dimensionless=True`` (``--dimensionless``) adds the dimensionless ω
+        and gives the growth rates in the dissertation's time unit."""
         d = self.drive
         cats = self.categories
         spin = d.first_order and (self.speed_dimensionless > 0 or d.damped)
-        head = f"{'mode':>4} {'omega':>13} {'f [Hz]':>12}" + (f" {'growth':>10} {'whirl':>8}" if spin else "")
+        growth = self.growth_rates_dimensionless if dimensionless else d.scales.speed_rad_s(self.growth_rates_dimensionless)
+        head = f"{'mode':>4}" + (f" {'omega':>13}" if dimensionless else "") + f" {'f [Hz]':>12}"
+        head += (f" {'growth':>10} {'whirl':>8}" if dimensionless else f" {'growth [1/s]':>12} {'whirl':>8}") if spin else ""
         head += "".join(f" {_short(c):>10}" for c in cats)
+        what = "omega: dimensionless frequency; columns after f" if dimensionless else "columns after f"
         lines = [
             (f"{d.system.name}: {self.count} modes, formulation {d.formulation}, Ω = {self.speed_dimensionless:g}"
              f" ({self.speed_rpm:.6g} rpm), basis {d.basis.bending}/{d.basis.torsion}"),
-            ("omega: dimensionless frequency; columns after f: fractions of modal strain energy"
+            (f"{what}: fractions of modal strain energy"
              f" ({', '.join(f'{_short(c)}={c}' for c in cats if _short(c) != c) or 'as named'})"),
             head,
         ]
         fr = self.energy_fractions()
         for k in range(self.count):
-            row = f"{k + 1:>4} {self.frequencies_dimensionless[k]:>13.6f} {self.frequencies_hz[k]:>12.6g}"
+            row = f"{k + 1:>4}" + (f" {self.frequencies_dimensionless[k]:>13.6f}" if dimensionless else "") + f" {self.frequencies_hz[k]:>12.6g}"
             if spin:
-                row += f" {self.growth_rates_dimensionless[k]:>10.3g} {self.whirl[k] or '-':>8}"
+                row += f" {growth[k]:>{10 if dimensionless else 12}.3g} {self.whirl[k] or '-':>8}"
             row += "".join(f" {fr[c][k]:>10.4f}" for c in cats)
             if self.rigid[k]:
                 row += "  rigid-body rotation"

@@ -362,8 +362,9 @@ def main() -> None:
 @main.command()
 @system_options(speed=True)
 @click.option("--count", type=click.IntRange(min=1), default=30, show_default=True, help="Number of modes (the rigid-body mode counts as mode 1).")
+@click.option("--dimensionless", is_flag=True, help="Add the dissertation's dimensionless frequency ω to the table (growth rates in its time unit).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
-def modes(setup: Setup, count: int, as_json: bool) -> None:
+def modes(setup: Setup, count: int, dimensionless: bool, as_json: bool) -> None:
     """Natural frequencies and modal strain-energy split of SYSTEM."""
     from .scales import dimensionless_groups
 
@@ -376,7 +377,7 @@ def modes(setup: Setup, count: int, as_json: bool) -> None:
         out["speed_dimensionless"] = setup.speed_dimensionless
         echo_json(out)
     else:
-        click.echo(md.table())
+        click.echo(md.table(dimensionless))
 
 
 _FORCE_KEYS = ("shaft", "plane", "x", "phase", "amplitude")
