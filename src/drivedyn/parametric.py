@@ -1,0 +1,271 @@
+"""Parametric stability of a drive whose gear-mesh stiffness varies over the mesh cycle.
+
+The mesh spring is km·(c·q)² with c the mesh-deflection functional (:func:`drivedyn.assemble.coupling_rows`),
+so its stiffness is one energy category K_mesh of the assembled drive.  With
+km(t) = km·(1 + ε·cos(ω_m t)), ω_m = teeth × shaft-1 speed, the drive's equations become the linear
+time-periodic system
+
+    M q̈ + (C + Ω·G) q̇ + (K − Ω²·Kc + ε·cos(ω_m t)·K_mesh) q = 0,
+
+reduced here to the lowest ``modes`` undamped modes at rest (M = I, K = diag ω², modal damping
+2ζω on the diagonal, the drive's own dampers and gyroscopics projected).  Two independent methods:
+
+* Floquet: the monodromy matrix Φ(T) over one mesh period T = 2π/ω_m, integrated with the
+  fourth-order Magnus method (two Gauss points per step; exact for a constant system, so ε = 0 gives
+  the constant-spring result to round-off); the spectral radius of Φ is the largest multiplier.
+* Hill: the Fourier expansion x = e^{λt}·Σ c_k e^{ikω_m t}, truncated at ±H harmonics, as one
+  eigenvalue problem for the Floquet exponents λ; |multiplier| = exp(Re λ·T).
+
+A multiplier above 1 means the response grows without bound: parametric resonance near
+ω_m ≈ 2ω_i/n (principal) and (ω_i ± ω_j)/n (combination).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg as sla
+
+from .errors import InputError
+
+__all__ = ["StabilityChart", "floquet_multipliers", "hill_exponents", "mesh_stability", "monodromy", "periodic_system"]
+
+
+def periodic_system(M, C, K0, K1) -> tuple[np.ndarray, np.ndarray]:
+    """First-order matrices (A0, A1) of M q̈ + C q̇ + (K0 + cos(ωt)·K1) q = 0, x = (q, q̇)."""
+    M = np.atleast_2d(np.asarray(M, float))
+    n = M.shape[0]
+    Mi = np.linalg.inv(M)
+    Z, I = np.zeros((n, n)), np.eye(n)
+    A0 = np.block([[Z, I], [-Mi @ np.atleast_2d(K0), -Mi @ np.atleast_2d(C)]])
+    A1 = np.block([[Z, Z], [-Mi @ np.atleast_2d(K1), Z]])
+    return A0, A1
+
+
+def monodromy(A0: np.ndarray, A1: np.ndarray, omega: float, steps: int) -> np.ndarray:
+    """Φ(T) of x' = (A0 + cos(ωt)·A1) x over T = 2π/ω: fourth-order Magnus, ``steps`` equal steps.
+
+    Per step exp(h/2·(A(t1)+A(t2)) + √3/12·h²·[A(t2), A(t1)]) at the Gauss points t1,2; the
+    exponentials are formed in one batched call.
+    """
+    T = 2 * math.pi / omega
+    h = T / steps
+    t = h * np.arange(steps)[:, None] + h * (0.5 + np.array([-1, 1]) * math.sqrt(3) / 6)[None, :]
+    c1, c2 = np.cos(omega * t[:, 0]), np.cos(omega * t[:, 1])
+    comm = A1 @ A0 - A0 @ A1  # [A(t2), A(t1)] = (c2 − c1)·[A1, A0]
+    W = h * A0[None] + (0.5 * h * (c1 + c2))[:, None, None] * A1[None] + (math.sqrt(3) / 12 * h * h * (c2 - c1))[:, None, None] * comm[None]
+    E = sla.expm(W)
+    Phi = np.eye(A0.shape[0])
+    for Ek in E:
+        Phi = Ek @ Phi
+    return Phi
+
+
+def floquet_multipliers(A0, A1, omega: float, steps: int) -> np.ndarray:
+    """Eigenvalues of the monodromy matrix (the Floquet multipliers)."""
+    return np.linalg.eigvals(monodromy(A0, A1, omega, steps))
+
+
+def hill_exponents(A0, A1, omega: float, harmonics: int) -> np.ndarray:
+    """Floquet exponents λ (one per state) from Hill's truncated harmonic expansion.
+
+    (λ + ikω) c_k = A0 c_k + ½A1 (c_{k−1} + c_{k+1}), k = −H..H.  Every exponent appears once
+    per harmonic shift; the copy whose eigenvector sits nearest the middle of the window (the
+    truncation disturbs the edges) is kept, one per state (a copy of a kept one is skipped).
+    """
+    m, H = A0.shape[0], int(harmonics)
+    ks = np.arange(-H, H + 1)
+    big = np.kron(np.eye(2 * H + 1), A0) - np.kron(np.diag(1j * omega * ks), np.eye(m))
+    off = np.eye(2 * H + 1, k=1) + np.eye(2 * H + 1, k=-1)
+    big = big + np.kron(off, 0.5 * A1)
+    lam, V = np.linalg.eig(big)
+    w = np.abs(V.reshape(2 * H + 1, m, -1)) ** 2
+    w = w.sum(axis=1)
+    centroid = (ks[:, None] * w).sum(axis=0) / w.sum(axis=0)
+    keep: list[complex] = []
+    for j in np.argsort(np.abs(centroid), kind="stable"):  # best-resolved first; skip shifted copies λ + ikω
+        d = lam[j] - np.array(keep)
+        tol = 1e-7 * (abs(lam[j]) + omega)
+        if not np.any((np.abs(d.real) < tol) & (np.abs(d.imag / omega - np.round(d.imag / omega)) * omega < tol)):
+            keep.append(lam[j])
+        if len(keep) == m:
+            break
+    return np.array(keep)
+
+
+@dataclass
+class StabilityChart:
+    """Largest Floquet multiplier per mesh-stiffness variation ε (rows) and shaft-1 speed (columns)."""
+
+    speeds_rpm: np.ndarray
+    variation: np.ndarray
+    max_multiplier: np.ndarray  # (variation, speed)
+    teeth: int
+    damping: float
+    mesh: str
+    frequencies_hz: np.ndarray  # the modes kept, at rest
+    mesh_fraction: np.ndarray  # share of each kept mode's strain energy in the mesh spring (which modes it can pump)
+    steps: list[int] = field(default_factory=list)  # Magnus steps per mesh period, per speed
+
+    @property
+    def unstable(self) -> np.ndarray:
+        return self.max_multiplier > 1.0
+
+    def to_dict(self) -> dict:
+        return {"speeds_rpm": self.speeds_rpm.tolist(), "variation": self.variation.tolist(),
+                "max_multiplier": self.max_multiplier.tolist(), "teeth": self.teeth, "damping_ratio": self.damping,
+                "mesh": self.mesh, "modes_kept": int(self.frequencies_hz.size),
+                "mode_frequencies_hz": self.frequencies_hz.tolist(), "mode_mesh_energy_fraction": self.mesh_fraction.tolist(),
+                "steps_per_period": self.steps}  # fmt: skip
+
+    def principal_resonances_rpm(self, orders=(1, 2), min_fraction: float = 0.01) -> list[tuple[int, int, float]]:
+        """(mode, n, rpm) where the mesh frequency is 2·f_i/n, within the speed range (modes 1-based),
+        for the modes with at least ``min_fraction`` of their strain energy in the mesh (the others
+        the mesh barely modulates)."""
+        lo, hi = float(self.speeds_rpm.min()), float(self.speeds_rpm.max())
+        out = []
+        for i, f in enumerate(self.frequencies_hz):
+            for n in orders if self.mesh_fraction[i] >= min_fraction else ():
+                rpm = 60 * 2 * f / (n * self.teeth)
+                if lo <= rpm <= hi:
+                    out.append((i + 1, n, rpm))
+        return out
+
+    def plot(self, path: str, title: str = "") -> None:
+        """Ince–Strutt-type chart: speed × ε coloured by the largest multiplier, |μ| = 1 contoured."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        from matplotlib.colors import TwoSlopeNorm
+
+        fig, ax = plt.subplots(figsize=(8, 4.5), layout="constrained")
+        mu = self.max_multiplier
+        lo, hi = float(mu.min()), float(mu.max())
+        norm = TwoSlopeNorm(vcenter=1.0, vmin=min(lo, 1 - 1e-9), vmax=max(hi, 1 + 1e-9))
+        if mu.shape[0] > 1 and mu.shape[1] > 1:
+            pc = ax.pcolormesh(self.speeds_rpm, self.variation, mu, cmap="coolwarm", norm=norm, shading="nearest")
+            if lo < 1 < hi:
+                ax.contour(self.speeds_rpm, self.variation, mu, levels=[1.0], colors="k", linewidths=1.2)
+        else:
+            pc = ax.scatter(np.tile(self.speeds_rpm, mu.shape[0]), np.repeat(self.variation, mu.shape[1]), c=mu.ravel(),
+                            cmap="coolwarm", norm=norm)  # fmt: skip
+        fig.colorbar(pc, ax=ax, label="largest Floquet multiplier |μ| (> 1 unstable)")
+        ymax = float(self.variation.max()) or 1.0
+        for mode, n, rpm in self.principal_resonances_rpm():
+            ax.axvline(rpm, color="0.3", ls="--" if n == 1 else ":", lw=0.8)
+            ax.text(rpm, ymax, f" 2f{mode}/{n}", rotation=90, va="top", ha="right", fontsize=7, color="0.2")
+        ax.set_xlabel("shaft-1 speed (rpm)")
+        ax.set_ylabel("mesh-stiffness variation ε (–)")
+        ax.set_title(title or f"parametric stability, {self.teeth} teeth, damping ratio {self.damping:g}", fontsize=10)
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+
+
+def _check(name: str, value, rule: str, ok: bool) -> None:
+    if not ok:
+        raise InputError(name, value, rule)
+
+
+def mesh_stability(drive, teeth: int, speeds, variation, damping: float, *, mesh: str | None = None, modes: int = 12,
+                   steps_per_cycle: int = 8, progress=None) -> StabilityChart:  # fmt: skip
+    """Parametric-stability chart of ``drive`` (a :class:`drivedyn.Drive`).
+
+    ``speeds``: shaft-1 speeds, dimensionless Ω (> 0); ``variation``: ε values (km(t) = km·(1 + ε cos ω_m t),
+    0 <= ε < 1); ``teeth``: teeth of the shaft-1 gear (ω_m = teeth·Ω); ``damping``: modal damping
+    ratio ζ; ``modes``: undamped modes at rest kept; ``steps_per_cycle``: Magnus steps per period of
+    the highest kept mode (at least 64 steps per mesh period).
+    """
+    from .assemble import coupling_categories
+    from .model import GearMesh
+    from .solve import reduced_parts, symmetric_modes
+
+    _check("teeth", teeth, "an integer >= 1", isinstance(teeth, (int, np.integer)) and not isinstance(teeth, bool) and teeth >= 1)
+    _check("damping", damping, "a damping ratio within [0, 1)", math.isfinite(damping) and 0 <= damping < 1)
+    _check("modes", modes, "an integer >= 1", isinstance(modes, (int, np.integer)) and modes >= 1)
+    speeds = np.atleast_1d(np.asarray(speeds, float))
+    eps = np.atleast_1d(np.asarray(variation, float))
+    _check("speeds", speeds.tolist(), "finite speeds > 0 (the mesh period is 1/(teeth·speed))", bool(np.all(np.isfinite(speeds)) and np.all(speeds > 0)))
+    _check("variation", eps.tolist(), "values within [0, 1) (km·(1 ± ε) stays positive)", bool(np.all(np.isfinite(eps)) and np.all((eps >= 0) & (eps < 1))))
+    meshes = [c for c in drive.system.couplings if isinstance(c, GearMesh)]
+    names = [c.name for c in meshes]
+    _check("system", drive.system.name, "a drive with a gear mesh", bool(meshes))
+    if mesh is None:
+        _check("mesh", None, f"named when the drive has several gear meshes: one of {names}", len(meshes) == 1)
+        mesh = names[0]
+    _check("mesh", mesh, f"one of the gear meshes {names}", mesh in names)
+    cat = coupling_categories(drive.system, meshes[names.index(mesh)])["delta"]
+    Kmesh = reduced_parts(drive.mats, drive.red)[cat]
+    count = min(int(modes), drive.dof)
+    w2, X = symmetric_modes(drive.M, drive.K, count)
+    w = np.sqrt(np.maximum(w2, 0.0))
+    K1 = X.T @ Kmesh @ X
+    G, Kc, Cd = (X.T @ A @ X for A in (drive.G, drive.Kc, drive.C))
+    Cm = np.diag(2 * damping * w) + Cd
+    mu = np.empty((eps.size, speeds.size))
+    steps_used = []
+    for j, om in enumerate(speeds):
+        wm = teeth * om
+        steps = max(64, math.ceil(steps_per_cycle * w[-1] / wm))
+        steps_used.append(steps)
+        A0, A1 = periodic_system(np.eye(count), Cm + om * G, np.diag(w2) - om * om * Kc, K1)
+        for i, e in enumerate(eps):
+            mu[i, j] = np.abs(floquet_multipliers(A0, e * A1, wm, steps)).max()
+        if progress:
+            progress(j + 1, speeds.size)
+    rpm = drive.scales.speed_rad_s(speeds) * 60 / (2 * math.pi)
+    return StabilityChart(np.asarray(rpm), eps, mu, int(teeth), float(damping), mesh,
+                          np.asarray(drive.scales.frequency_hz(w)), np.diag(K1) / w2, steps_used)  # fmt: skip
+
+
+def make_command():
+    """The ``drivedyn stability`` click command (built on first use, see cli.LAZY_COMMANDS)."""
+    import click
+
+    from .cli import _check_plot_path, echo_json, parse_range, system_options
+
+    @click.command("stability")
+    @system_options(speed=False)
+    @click.option("--teeth", type=click.IntRange(min=1), required=True, help="Teeth of the shaft-1 gear: mesh frequency = teeth × shaft-1 speed.")
+    @click.option("--speeds", "speed_text", required=True, metavar="START:STOP:N [UNIT]",
+                  help="Shaft-1 speeds (> 0): '1000:12000:111 rpm' (or rad/s); bare numbers are the dimensionless Ω.")  # fmt: skip
+    @click.option("--variation", "variation_text", required=True, metavar="LIST|START:STOP:N",
+                  help="Mesh-stiffness variation ε, km(t) = km·(1 + ε·cos(2π·f_mesh·t)): '0,0.1,0.3' or '0:0.4:21'.")  # fmt: skip
+    @click.option("--damping", type=float, required=True, metavar="ZETA", help="Modal damping ratio of every kept mode, e.g. 0.02.")
+    @click.option("--mesh", "mesh_name", default=None, metavar="NAME", help="The gear mesh whose stiffness varies (default: the only one).")
+    @click.option("--modes", "count", type=click.IntRange(min=1), default=12, show_default=True,
+                  help="Undamped modes at rest kept in the reduced time-periodic system.")  # fmt: skip
+    @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
+    @click.option("--plot", default=None, metavar="FILE", help="Write the Ince–Strutt-type chart (.png/.pdf/.svg).")
+    def stability(setup, teeth, speed_text, variation_text, damping, mesh_name, count, as_json, plot):
+        """Parametric stability of SYSTEM under a time-varying mesh stiffness (Floquet multipliers)."""
+        from .units import parse_values
+
+        values, si = parse_values(speed_text, "speed", "--speeds")
+        speeds = setup.scales.speed_dimensionless(np.asarray(values)) if si else np.asarray(values)
+        if not np.all(speeds > 0):
+            raise InputError("--speeds", speed_text, "speeds > 0 (the mesh period is 1/(teeth·speed))")
+        eps = np.asarray(parse_range(variation_text, "--variation", 0.0), float)
+        if not np.all(eps < 1):
+            raise InputError("--variation", variation_text, "values within [0, 1) (km·(1 ± ε) stays positive)")
+        if not (math.isfinite(damping) and 0 <= damping < 1):
+            raise InputError("--damping", damping, "a damping ratio within [0, 1)")
+        _check_plot_path(plot)
+        chart = mesh_stability(setup.drive(), teeth, speeds, eps, damping, mesh=mesh_name, modes=count)
+        if plot:
+            chart.plot(plot, f"{setup.label}: parametric stability, {teeth} teeth, damping ratio {damping:g}")
+        if as_json:
+            echo_json({"system": setup.label, **chart.to_dict()})
+            return
+        head = "eps \\ rpm " + " ".join(f"{r:>9.5g}" for r in chart.speeds_rpm)
+        click.echo(f"{setup.label}: largest Floquet multiplier |μ| (> 1: unstable), {teeth} teeth, damping ratio {damping:g}, "
+                   f"{chart.frequencies_hz.size} modes")  # fmt: skip
+        click.echo(head)
+        for e, row in zip(chart.variation, chart.max_multiplier):
+            click.echo(f"{e:<9.4g} " + " ".join(f"{m:>9.6f}" for m in row))
+        if plot:
+            click.echo(f"figure written to {plot}")
+
+    return stability
