@@ -107,7 +107,9 @@ def test_drive_constant_spring_limit(drive):
 
     w2, X = symmetric_modes(d.M, d.K, 6)
     w = np.sqrt(w2)
-    A0, _ = periodic_system(np.eye(6), np.diag(0.06 * w) + om * X.T @ d.G @ X + X.T @ d.C @ X, np.diag(w2) - om**2 * X.T @ d.Kc @ X, 0 * np.eye(6))
+    A0, _ = periodic_system(
+        np.eye(6), np.diag(0.06 * w) + om * X.T @ d.G @ X + X.T @ d.C @ X, np.diag(w2) - om**2 * X.T @ d.Kc @ X, 0 * np.eye(6)
+    )
     T = 2 * math.pi / (16 * om)
     assert ch.max_multiplier[0, 0] == pytest.approx(math.exp(np.linalg.eigvals(A0).real.max() * T), rel=1e-10)
     # and, as the gyroscopic coupling is weak at this speed, ≈ exp(−ζ ω1 T)
@@ -137,7 +139,12 @@ def test_drive_principal_resonance_found_and_hill_agrees(drive):
 
     K1 = X.T @ reduced_parts(d.mats, d.red)[coupling_categories(d.system, d.system.couplings[0])["delta"]] @ X
     om = om_res
-    A0, A1 = periodic_system(np.eye(6), np.diag(0.02 * np.sqrt(w2)) + om * X.T @ d.G @ X + X.T @ d.C @ X, np.diag(w2) - om**2 * X.T @ d.Kc @ X, 0.3 * K1)
+    A0, A1 = periodic_system(
+        np.eye(6),
+        np.diag(0.02 * np.sqrt(w2)) + om * X.T @ d.G @ X + X.T @ d.C @ X,
+        np.diag(w2) - om**2 * X.T @ d.Kc @ X,
+        0.3 * K1,
+    )
     lam = hill_exponents(A0, A1, 16 * om, 16)
     assert math.exp(lam.real.max() * T) == pytest.approx(ch.max_multiplier[1, 1], rel=1e-6)
 

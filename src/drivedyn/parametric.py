@@ -55,7 +55,11 @@ def monodromy(A0: np.ndarray, A1: np.ndarray, omega: float, steps: int) -> np.nd
     t = h * np.arange(steps)[:, None] + h * (0.5 + np.array([-1, 1]) * math.sqrt(3) / 6)[None, :]
     c1, c2 = np.cos(omega * t[:, 0]), np.cos(omega * t[:, 1])
     comm = A1 @ A0 - A0 @ A1  # [A(t2), A(t1)] = (c2 − c1)·[A1, A0]
-    W = h * A0[None] + (0.5 * h * (c1 + c2))[:, None, None] * A1[None] + (math.sqrt(3) / 12 * h * h * (c2 - c1))[:, None, None] * comm[None]
+    W = (
+        h * A0[None]
+        + (0.5 * h * (c1 + c2))[:, None, None] * A1[None]
+        + (math.sqrt(3) / 12 * h * h * (c2 - c1))[:, None, None] * comm[None]
+    )
     E = sla.expm(W)
     Phi = np.eye(A0.shape[0])
     for Ek in E:
@@ -187,8 +191,18 @@ def mesh_stability(drive, teeth: int, speeds, variation, damping: float, *, mesh
     _check("modes", modes, "an integer >= 1", isinstance(modes, (int, np.integer)) and modes >= 1)
     speeds = np.atleast_1d(np.asarray(speeds, float))
     eps = np.atleast_1d(np.asarray(variation, float))
-    _check("speeds", speeds.tolist(), "finite speeds > 0 (the mesh period is 1/(teeth·speed))", bool(np.all(np.isfinite(speeds)) and np.all(speeds > 0)))
-    _check("variation", eps.tolist(), "values within [0, 1) (km·(1 ± ε) stays positive)", bool(np.all(np.isfinite(eps)) and np.all((eps >= 0) & (eps < 1))))
+    _check(
+        "speeds",
+        speeds.tolist(),
+        "finite speeds > 0 (the mesh period is 1/(teeth·speed))",
+        bool(np.all(np.isfinite(speeds)) and np.all(speeds > 0)),
+    )
+    _check(
+        "variation",
+        eps.tolist(),
+        "values within [0, 1) (km·(1 ± ε) stays positive)",
+        bool(np.all(np.isfinite(eps)) and np.all((eps >= 0) & (eps < 1))),
+    )
     meshes = [c for c in drive.system.couplings if isinstance(c, GearMesh)]
     names = [c.name for c in meshes]
     _check("system", drive.system.name, "a drive with a gear mesh", bool(meshes))
@@ -228,13 +242,22 @@ def make_command():
 
     @click.command("stability")
     @system_options(speed=False)
-    @click.option("--teeth", type=click.IntRange(min=1), required=True, help="Teeth of the shaft-1 gear: mesh frequency = teeth × shaft-1 speed.")
+    @click.option(
+        "--teeth",
+        type=click.IntRange(min=1),
+        required=True,
+        help="Teeth of the shaft-1 gear: mesh frequency = teeth × shaft-1 speed.",
+    )
     @click.option("--speeds", "speed_text", required=True, metavar="START:STOP:N [UNIT]",
                   help="Shaft-1 speeds (> 0): '1000:12000:111 rpm' (or rad/s); bare numbers are the dimensionless Ω.")  # fmt: skip
     @click.option("--variation", "variation_text", required=True, metavar="LIST|START:STOP:N",
                   help="Mesh-stiffness variation ε, km(t) = km·(1 + ε·cos(2π·f_mesh·t)): '0,0.1,0.3' or '0:0.4:21'.")  # fmt: skip
-    @click.option("--damping", type=float, required=True, metavar="ZETA", help="Modal damping ratio of every kept mode, e.g. 0.02.")
-    @click.option("--mesh", "mesh_name", default=None, metavar="NAME", help="The gear mesh whose stiffness varies (default: the only one).")
+    @click.option(
+        "--damping", type=float, required=True, metavar="ZETA", help="Modal damping ratio of every kept mode, e.g. 0.02."
+    )
+    @click.option(
+        "--mesh", "mesh_name", default=None, metavar="NAME", help="The gear mesh whose stiffness varies (default: the only one)."
+    )
     @click.option("--modes", "count", type=click.IntRange(min=1), default=12, show_default=True,
                   help="Undamped modes at rest kept in the reduced time-periodic system.")  # fmt: skip
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
