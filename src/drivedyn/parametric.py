@@ -137,6 +137,19 @@ class StabilityChart:
                     out.append((i + 1, n, rpm))
         return out
 
+    def combination_resonances_rpm(self, min_fraction: float = 0.01) -> list[tuple[int, int, float]]:
+        """(mode i, mode j, rpm) where the mesh frequency is f_i + f_j (i < j, both with at least
+        ``min_fraction`` of their strain energy in the mesh), within the speed range."""
+        lo, hi = float(self.speeds_rpm.min()), float(self.speeds_rpm.max())
+        active = [i for i in range(self.frequencies_hz.size) if self.mesh_fraction[i] >= min_fraction]
+        out = []
+        for a, i in enumerate(active):
+            for j in active[a + 1 :]:
+                rpm = 60 * (self.frequencies_hz[i] + self.frequencies_hz[j]) / self.teeth
+                if lo <= rpm <= hi:
+                    out.append((i + 1, j + 1, rpm))
+        return out
+
     def plot(self, path: str, title: str = "") -> None:
         """Ince–Strutt-type chart: speed × ε coloured by the largest multiplier, |μ| = 1 contoured."""
         import matplotlib
@@ -161,6 +174,9 @@ class StabilityChart:
         for mode, n, rpm in self.principal_resonances_rpm():
             ax.axvline(rpm, color="0.3", ls="--" if n == 1 else ":", lw=0.8)
             ax.text(rpm, ymax, f" 2f{mode}/{n}", rotation=90, va="top", ha="right", fontsize=7, color="0.2")
+        for i, j, rpm in self.combination_resonances_rpm():
+            ax.axvline(rpm, color="tab:green", ls="-.", lw=0.8)
+            ax.text(rpm, ymax, f" f{i}+f{j}", rotation=90, va="top", ha="right", fontsize=7, color="tab:green")
         ax.set_xlabel("shaft-1 speed (rpm)")
         ax.set_ylabel("mesh-stiffness variation ε (–)")
         ax.set_title(title or f"parametric stability, {self.teeth} teeth, damping ratio {self.damping:g}", fontsize=10)
