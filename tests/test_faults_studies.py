@@ -405,3 +405,44 @@ def test_unreachable_scheduler_is_one_line_in_seconds(tmp_path):
         for w in words:
             assert w in r.stderr
     assert not (tmp_path / "S.nc").exists()
+
+
+# ------------------------------------------------------------------------------------------------
+# study accepts system files like every other command
+# ------------------------------------------------------------------------------------------------
+EXAMPLE = Path(__file__).parents[1] / "examples" / "spur_custom.toml"
+
+
+def test_study_of_a_parts_file_is_the_modes_of_each_point(tmp_path):
+    from drivedyn import Drive
+    from drivedyn.config import load_system_file
+
+    out = tmp_path / "f.nc"
+    args = ["study", str(EXAMPLE), "--param", "shafts[1].length", "--values", "0.3:0.5:3", "--set", "disks[1].mass=2.5 kg",
+            "--count", "8", "--backend", "serial", "--out", str(out), "--quiet"]  # fmt: skip
+    r = _invoke(args)
+    assert r.exit_code == 0, r.output
+    ds = store.load(out)
+    for i, length in enumerate([0.3, 0.4, 0.5]):  # each point as `drivedyn modes FILE --set ...` computes it
+        sf = load_system_file(EXAMPLE, {"shafts[1].length": length, "disks[1].mass": "2.5 kg"})
+        ref = Drive(sf).modes(8).frequencies_hz
+        np.testing.assert_allclose(ds["frequency_hz"].values[i], ref, rtol=1e-9)
+    assert _invoke(args).exit_code == 0  # the same study again: resumed, nothing to do
+    edited = tmp_path / "edited.toml"
+    edited.write_text(EXAMPLE.read_text().replace('length = "500 mm"', 'length = "520 mm"'))
+    r = _invoke([*args[:1], str(edited), *args[2:]])  # another file content: another study
+    _one_line_error(r, "--out", "same study")
+
+
+def test_study_of_a_preset_file_is_the_preset_study(tmp_path):
+    sys_file = tmp_path / "p.toml"
+    sys_file.write_text('preset = "spur-ch2"\n\n[set]\nkm = 60\n')
+    common = ["--param", "K8", "--values", "0.8,1.2", *COMMON, "--backend", "serial", "--quiet"]
+    assert _invoke(["study", str(sys_file), *common, "--out", str(tmp_path / "a.nc")]).exit_code == 0
+    assert _invoke(["study", "spur", "--set", "km=60", *common, "--out", str(tmp_path / "b.nc")]).exit_code == 0
+    a, b = store.load(tmp_path / "a.nc"), store.load(tmp_path / "b.nc")
+    np.testing.assert_array_equal(a["frequency_hz"].values, b["frequency_hz"].values)
+    r = _invoke(["study", str(tmp_path / "missing.toml"), *common, "--out", str(tmp_path / "c.nc")])
+    _one_line_error(r, "SYSTEM")
+    r = _invoke(["study", str(EXAMPLE), "--param", "shafts[9].length", "--values", "1,2", "--out", str(tmp_path / "d.nc")])
+    _one_line_error(r, "shafts[9].length")

@@ -80,6 +80,7 @@ def _single_thread_blas() -> None:
 def _fingerprint(spec: SystemSpec, names, values: np.ndarray, count: int, speed: float, chunk: int) -> str:
     h = hashlib.sha256()
     h.update(repr((spec.label, spec.fixed, spec.basis, spec.formulation, spec.disk_lever, tuple(names), count, float(speed), chunk)).encode())
+    h.update(str(getattr(spec.builder, "fingerprint", "")).encode())  # a system file's content
     h.update(np.ascontiguousarray(values, dtype=float).tobytes())
     return h.hexdigest()
 
@@ -395,6 +396,101 @@ def _run_dask(tasks, workers: int, scheduler: str | None, record) -> None:
 
 
 # ------------------------------------------------------------------------------------------------
+# system files as studies
+# ------------------------------------------------------------------------------------------------
+class SystemFileBuilder:
+    """A parts TOML file as a study's drive: each point's values are applied like ``--set`` key
+    paths (``shafts[1].length``), after the command's own ``--set``.  Holds the file's text, so
+    that workers need not read it and the study's fingerprint covers its content; picklable."""
+
+    def __init__(self, text: str, source: str, sets: Sequence[str], label: str):
+        self.text, self.source, self.sets = text, source, tuple(sets)
+        self.__name__ = label  # SystemSpec.label
+        self.fingerprint = hashlib.sha256(repr((text, self.sets)).encode()).hexdigest()
+
+    def __call__(self, **values: float):
+        from ..cli import parse_sets
+        from ..config import parse_system_file
+
+        return parse_system_file(self.text, self.source, {**parse_sets(self.sets), **values}).system
+
+    def nominal(self, key: str) -> float:
+        """The file's value at key path ``key`` (after ``--set``), in SI."""
+        import tomllib
+
+        from ..cli import parse_sets
+
+        doc = tomllib.loads(self.text)
+        value = parse_sets(self.sets).get(key, _at_path(doc, key))
+        if isinstance(value, bool) or value is None:
+            raise InputError("--param", key, f"a key path with a number in {self.source}, like shafts[1].length")
+        if isinstance(value, (int, float)):
+            return float(value)
+        from ..units import registry
+
+        try:
+            q = registry().Quantity(str(value))
+            return float(q.to("degree").magnitude if q.dimensionless and "deg" in str(q.units) else q.to_base_units().magnitude)
+        except Exception:  # noqa: BLE001 -- pint raises several unrelated types for unparsable text
+            raise InputError("--param", key, f"a key path with a number or quantity in {self.source} (it holds {value!r})") from None
+
+
+def _at_path(doc: dict, dotted: str):
+    """The value at a key path such as ``shafts[1].length`` (1-based), or None."""
+    import re
+
+    node = doc
+    for part in dotted.split("."):
+        m = re.fullmatch(r"([A-Za-z_]\w*)(?:\[(\d+)\])?", part)
+        if m is None or not isinstance(node, dict) or m.group(1) not in node:
+            return None
+        node = node[m.group(1)]
+        if m.group(2) is not None:
+            i = int(m.group(2))
+            if not isinstance(node, list) or not 1 <= i <= len(node):
+                return None
+            node = node[i - 1]
+    return node
+
+
+def file_spec(path: str, sets: Sequence[str], params: Sequence[str], bending, torsion, formulation):
+    """(spec, the file's speed as Ω or None, the file's speed in rad/s or None) of a TOML system
+    file, as ``study`` reads SYSTEM.
+
+    A preset file (``preset = ...``) becomes the preset with the file's ``[set]`` and ``--set`` as
+    fixed values (its parameters, groups K1…K8 and sensitivities work as for the preset); a parts
+    file becomes a :class:`SystemFileBuilder` whose parameters are key paths."""
+    import tomllib
+
+    from ..cli import parse_sets
+    from ..config import load_system_file, preset_overrides
+    from ..presets import PRESETS
+
+    sf = load_system_file(path, parse_sets(sets))  # validates the file and --set
+    text = Path(path).read_text(encoding="utf-8")
+    base = sf.basis or BasisSizes()
+    basis = BasisSizes(bending or base.bending, torsion or base.torsion, base.family)
+    form = formulation or sf.formulation or "inertial"
+    if sf.preset is not None:
+        preset = PRESETS[sf.preset]
+        fixed = preset_overrides(preset, tomllib.loads(text).get("set", {})) | preset_overrides(preset, parse_sets(sets))
+        return SystemSpec.of(sf.preset, fixed, basis=basis, formulation=form), sf.speed_dimensionless, sf.speed_rad_s
+    builder = SystemFileBuilder(text, sf.source, sets, sf.system.name or Path(path).stem)
+    nominal = {p: builder.nominal(p) for p in params if p != SPEED}
+    spec = SystemSpec(preset=None, builder=builder, nominal_values=tuple(nominal.items()), basis=basis, formulation=form)
+    return spec, sf.speed_dimensionless, sf.speed_rad_s
+
+
+def at_physical_speed(spec: SystemSpec, names: tuple[str, ...], values: np.ndarray, speed_rad_s: float):
+    """The points with a ``speed`` column: Ω of each point's own drive at ``speed_rad_s``, so that a
+    file's "1500 rpm" stays 1500 rpm where a parameter changes the drive's time scale."""
+    from ..scales import Scales
+
+    om = [Scales.of(spec.build(dict(zip(names, row)))).speed_dimensionless(speed_rad_s) for row in values]
+    return (*names, SPEED), np.column_stack([values, om])
+
+
+# ------------------------------------------------------------------------------------------------
 # command line: drivedyn study …
 # ------------------------------------------------------------------------------------------------
 ALIASES = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}
@@ -443,8 +539,8 @@ def _pairs(items: Sequence[str], option: str) -> dict[str, str]:
 @click.option("--seed", type=int, default=0, show_default=True, help="Random seed of a tolerance study.")
 @click.option("--set", "sets", multiple=True, metavar="NAME=VALUE", help="Fixed preset symbol for every point (SI).")
 @click.option("--count", type=click.IntRange(min=1), default=30, show_default=True, help="Modes per point (mode 1 is the rigid-body mode).")
-@click.option("--omega", type=float, default=0.0, show_default=True, help="Dimensionless speed Ω of shaft 1 (unless swept as --param speed).")
-@click.option("--formulation", type=click.Choice(["inertial", "dissertation"]), default="inertial", show_default=True)
+@click.option("--omega", type=float, default=None, help="Dimensionless speed Ω of shaft 1 (unless swept as --param speed; default: a system file's speed, else 0).")
+@click.option("--formulation", type=click.Choice(["inertial", "dissertation"]), default=None, help="inertial (default) or dissertation.")
 @click.option("--bending", type=click.IntRange(1, 60), default=None, help="Bending basis functions per segment.")
 @click.option("--torsion", type=click.IntRange(1, 60), default=None, help="Torsion basis functions per segment.")
 @click.option("--out", type=click.Path(dir_okay=False), required=True, metavar="FILE.nc", help="netCDF study file (resumed if it holds this study).")
@@ -465,13 +561,23 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
     """Modes over a grid of parameters (--param/--values) or random samples (--samples/--dist),
     written to a netCDF file as they finish; rerun the same command to resume."""
     from ..cli import FIGURE_SUFFIXES, check_output_path
+    from ..presets import PRESETS
     from . import tolerance
 
     name = ALIASES.get(system, system)
-    fixed = {k: float(_values(v, k)[0]) for k, v in _pairs(sets, "--set").items()}
-    base = BasisSizes()
-    spec = SystemSpec.of(name, fixed, basis=BasisSizes(bending or base.bending, torsion or base.torsion), formulation=formulation)
-    if omega is None or not math.isfinite(omega) or omega < 0:
+    if name not in PRESETS and (system.endswith(".toml") or Path(system).is_file()):  # a system file, as every command reads it
+        wanted = list(params) + [k for k, _ in (d.partition("=")[::2] for d in dists)]
+        spec, file_omega, file_rad_s = file_spec(system, sets, wanted, bending, torsion, formulation)
+        if omega is not None or SPEED in params:
+            file_rad_s = None
+        omega = (file_omega or 0.0) if omega is None else omega
+    else:
+        file_rad_s = None
+        fixed = {k: float(_values(v, k)[0]) for k, v in _pairs(sets, "--set").items()}
+        base = BasisSizes()
+        spec = SystemSpec.of(name, fixed, basis=BasisSizes(bending or base.bending, torsion or base.torsion), formulation=formulation or "inertial")
+        omega = 0.0 if omega is None else omega
+    if not math.isfinite(omega) or omega < 0:
         raise InputError("--omega", omega, "a finite number >= 0")
     extra: dict[str, object] = {}
     if samples is not None:
@@ -489,6 +595,8 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
         lists = [_values(v, n) for n, v in zip(params, value_lists)]
         values = grid_points(names, lists)
         extra = {"kind": "grid", "grid_shape": [len(v) for v in lists]}
+    if file_rad_s:
+        names, values = at_physical_speed(spec, names, values, file_rad_s)
     modes = [int(m) for m in mode_list.split(",")] if mode_list else []
     exc = [float(x) for x in excitation_hz.split(",")] if excitation_hz else []
     if orders:
