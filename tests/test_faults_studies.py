@@ -446,3 +446,22 @@ def test_study_of_a_preset_file_is_the_preset_study(tmp_path):
     _one_line_error(r, "SYSTEM")
     r = _invoke(["study", str(EXAMPLE), "--param", "shafts[9].length", "--values", "1,2", "--out", str(tmp_path / "d.nc")])
     _one_line_error(r, "shafts[9].length")
+
+
+def test_a_file_replaced_behind_a_running_study_is_not_written_into(tmp_path):
+    from drivedyn.study.backends import run_study
+
+    out = tmp_path / "S.nc"
+    first = _paused_study(tmp_path, out, _grid_args(out))
+    try:
+        _wait_for(Path(str(out) + ".paused"), first)
+        other = tmp_path / "other.nc"  # a lock removed by hand, a copy from elsewhere: another study lands on S.nc
+        run_study(SPEC, ("km",), np.array([[33.0], [44.0]]), other, count=8, backend="serial", progress=False)
+        os.replace(other, out)
+    finally:
+        Path(str(out) + ".go").write_text("")
+        _, err = first.communicate(timeout=60)
+    assert first.returncode == 2 and len(err.strip().splitlines()) == 1 and "replaced" in err, err
+    ds = store.load(out)  # the other study, untouched
+    np.testing.assert_array_equal(ds["km"].values, [33.0, 44.0])
+    assert _assert_consistent(out) == 2
