@@ -114,6 +114,12 @@ class DrivedynGroup(click.Group):
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):  # type: ignore[override]
         debug = os.environ.get("DRIVEDYN_DEBUG") == "1"
+        import warnings
+
+        def one_line(message, category, *_args, **_kw) -> None:  # warnings of drivedyn: one line on stderr
+            click.echo(f"drivedyn: warning: {' '.join(str(message).split())}", err=True)
+
+        warnings.showwarning = one_line
         try:
             rv = super().main(args, prog_name or "drivedyn", complete_var, standalone_mode=False, **extra)
         except click.exceptions.Abort:
@@ -241,6 +247,11 @@ def resolve_setup(
         setup.speed_dimensionless = omega
     elif file_speed is not None:
         setup.speed_dimensionless = file_speed
+    from .guards import check_speed
+
+    rpm_per_unit = setup.scales.speed_rad_s(1.0) * 60 / (2 * math.pi)
+    field = "--speed" if speed is not None else "--rpm" if rpm is not None else "--omega" if omega is not None else "speed"
+    check_speed(setup.speed_dimensionless, field, rpm_per_unit, speed if speed is not None else rpm)
     return setup
 
 
@@ -333,34 +344,15 @@ FIGURE_SUFFIXES = ("png", "pdf", "svg", "jpg", "jpeg", "eps", "ps", "tif", "tiff
 
 
 def check_output_path(option: str, path: str | os.PathLike | None, suffixes: tuple[str, ...] | None = None) -> None:
-    """Before any work: ``path`` is a file that can be written — not a directory, in an existing
-    directory, with one of ``suffixes``.  Writability is tried (a probe file is created and removed,
-    an existing file opened for writing) rather than asked of permission bits, which tell nothing
-    for root, read-only mounts or immutable directories."""
-    if path is None:
-        return
-    p = Path(path)
-    if p.is_dir():
-        raise InputError(option, str(path), "a file path, not a directory")
-    if suffixes is not None and p.suffix.lower().lstrip(".") not in suffixes:
-        shown = [f".{x}" for x in suffixes[:3]]
-        raise InputError(option, str(path), f"a file ending in {', '.join(shown[:-1])} or {shown[-1]}" if len(shown) > 1 else f"a file ending in {shown[0]}")
-    parent = p.absolute().parent
-    if not parent.is_dir():
-        raise InputError(option, str(path), "a path in an existing directory")
-    try:
-        if p.exists():
-            os.close(os.open(p, os.O_WRONLY))
-        else:
-            probe = parent / f".{p.name}.{os.getpid()}.probe"
-            os.close(os.open(probe, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o600))
-            probe.unlink()
-    except OSError as e:
-        raise InputError(option, str(path), f"a path that can be written ({e.strerror.lower() if e.strerror else e})") from None
+    """Before any work: ``path`` is a file that can be written (one rule for every command:
+    :func:`drivedyn.guards.check_output_file`; writability is tried, not read off permission bits)."""
+    from .guards import check_output_file
+
+    check_output_file(option, path, None if suffixes is None else tuple(f".{x}" for x in suffixes))
 
 
-def _check_plot_path(path: str | None) -> None:
-    check_output_path("--plot", path, FIGURE_SUFFIXES)
+def _check_plot_path(path: str | None, option: str = "--plot") -> None:
+    check_output_path(option, path, FIGURE_SUFFIXES)
 
 
 # --------------------------------------------------------------------------------------------
@@ -386,8 +378,9 @@ def main() -> None:
 @main.command()
 @system_options(speed=True)
 @click.option("--count", type=click.IntRange(min=1), default=30, show_default=True, help="Number of modes (the rigid-body mode counts as mode 1).")
+@click.option("--dimensionless", is_flag=True, help="Add the dissertation's dimensionless frequency ω to the table (growth rates in its time unit).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
-def modes(setup: Setup, count: int, as_json: bool) -> None:
+def modes(setup: Setup, count: int, dimensionless: bool, as_json: bool) -> None:
     """Natural frequencies and modal strain-energy split of SYSTEM."""
     from .scales import dimensionless_groups
 
@@ -400,7 +393,7 @@ def modes(setup: Setup, count: int, as_json: bool) -> None:
         out["speed_dimensionless"] = setup.speed_dimensionless
         echo_json(out)
     else:
-        click.echo(md.table())
+        click.echo(md.table(dimensionless))
 
 
 _FORCE_KEYS = ("shaft", "plane", "x", "phase", "amplitude")

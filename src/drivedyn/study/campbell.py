@@ -53,7 +53,8 @@ import scipy.linalg as sla
 
 from ..analysis import Drive, EigenvalueView
 from ..errors import InputError
-from ..solve import gyroscopic_eig, split_pairs, symmetric_modes
+from ..guards import check_speeds
+from ..solve import gyroscopic_eig, reduced_parts, split_pairs, symmetric_modes
 from ..whirl import orbit_momenta, whirl_labels
 from .tracking import Veering, _branch_arrays, find_veerings, mac_matrix, track
 
@@ -251,7 +252,7 @@ class _Subspace:
         P = self.P
         self.M, self.G, self.K, self.Kc = (P.T @ A @ P for A in (drive.M, drive.G, drive.K, drive.Kc))
         T = drive.red.T @ P  # full coordinates of the subspace
-        self.K_parts = {c: T.T @ A @ T for c, A in drive.mats.K_parts.items()}
+        self.K_parts = reduced_parts(drive.mats, drive.red, T)  # stiff springs from their factors
         self.whirl = [T.T @ J @ T for J in drive.mats.whirl]
         self.T = T
         self.LMi = sla.solve_triangular(np.linalg.cholesky(self.M), np.eye(self.M.shape[0]), lower=True)
@@ -373,6 +374,7 @@ def _check_speeds(speeds) -> np.ndarray:
         raise InputError("speeds", [float(x) for x in s[~np.isfinite(s)][:3]], "finite numbers")
     if np.any(s < 0):
         raise InputError("speeds", float(s.min()), ">= 0 (Ω is the speed of shaft 1)")
+    check_speeds(s, "speeds")
     if s.size > 1 and np.any(np.diff(s) <= 0):
         j = int(np.argmax(np.diff(s) <= 0))
         raise InputError("speeds", f"{s[j]:g} then {s[j + 1]:g}", "strictly increasing (branches are followed speed to speed)")
@@ -484,6 +486,8 @@ def campbell(
     exact:
         Solve the full first-order problem at every speed (no Ritz projection).
     """
+    if not isinstance(drive, Drive):
+        raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")
     drive.require_undamped("a Campbell diagram")
     if not isinstance(drive, Drive):
         raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")
@@ -854,6 +858,7 @@ def make_command():
         check_output_path("--plot", plot, ("png", "pdf", "svg"))  # before the work
         drive = setup.drive()
         speeds = drive.scales.speed_dimensionless(np.asarray(values)) if in_rpm else np.asarray(values)  # (rad/s from a unit)
+        check_speeds(speeds, name, drive.scales.speed_rad_s(1.0) * 60 / (2 * math.pi))
         show = sys.stderr.isatty() and not as_json
         progress = (lambda d, n: click.echo(f"\r{d}/{n} speeds", err=True, nl=d == n)) if show else None
         res = campbell(drive, speeds, count, progress, teeth=teeth)

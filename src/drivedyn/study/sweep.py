@@ -392,6 +392,10 @@ def sweep(
     """
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise InputError("count", count, "an integer >= 1")
+    if not isinstance(param, str) or not param:
+        raise InputError("param", param, "a parameter name (a preset symbol, K1…K8, lengths_scale, …)")
+    if not callable(system_factory):
+        raise InputError("system_factory", type(system_factory).__name__, "a callable building the drive for one value, e.g. a preset")
     try:
         x = np.asarray(values, dtype=float).ravel()
     except (TypeError, ValueError):
@@ -402,6 +406,11 @@ def sweep(
         raise InputError("values", list(x), "finite numbers")
     margin = max(8, int(count) // 3) if margin is None else int(margin)
     solve = int(count) + margin
+    from ..guards import check_memory
+
+    # kept per point and mode: frequencies, energies and fractions, and a tracking signature of
+    # 3 fields × 48 stations per shaft (complex): ~6 kB for a two-shaft drive
+    check_memory("values", x.size, 6e3 * x.size * solve, f"a sweep of {x.size} values × {solve} modes")
 
     rows = _Rows()
     interrupted = False
