@@ -112,7 +112,7 @@ def test_frequencies_only_solve_agrees():
     pm = ParametricModel(SystemSpec.of("spur-ch2", basis=SMALL), ("km",))
     pts = np.array([[30.0], [60.0]])
     full = pm.solve(pts, 20).frequencies_dimensionless
-    for method in ("stack", "subset"):
+    for method in ("lapack", "stack", "subset"):
         np.testing.assert_allclose(pm.solve(pts, 20, energies=False, method=method).frequencies_dimensionless, full, rtol=1e-12, atol=1e-12)
 
 

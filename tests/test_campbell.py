@@ -272,3 +272,68 @@ def test_cli_bad_input_exits_2_with_one_line(args):
     assert r.exit_code == 2
     err = r.stderr if r.stderr_bytes is not None else r.output
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def damped_rotor(c: float = 400.0, m: float = 8.0):
+    """One steel shaft with a disk (mass m, kg) on two flexible bearings with dampers c (N·s/m)."""
+    import drivedyn as dd
+
+    brg = dd.Bearing.flexible(5e6, damping=c)
+    shaft = dd.Shaft.circular("s", 1.0, 0.05, 211e9, 81.2e9, 7810.0, left_bearing=brg, right_bearing=brg)
+    disk = dd.Disk("rotor", "s", 0.4, 0.05, 0.025, m, 0.05, 0.03, 0.03, 0.12)
+    return dd.DriveSystem("damped rotor", (shaft,), (disk,))
+
+
+def _pencil_eigenvalues(M, D, K, count):
+    """Lowest ``count`` roots (Im λ > 0) of det(λ²M + λD + K) = 0 from the generalized first-order
+    pencil, without inverting M (an independent reference to the solvers under test)."""
+    import scipy.linalg as sla
+
+    m = M.shape[0]
+    eye, zero = np.eye(m), np.zeros((m, m))
+    lam = sla.eigvals(np.block([[zero, eye], [-K, -D]]), np.block([[eye, zero], [zero, M]]))
+    lam = lam[lam.imag > 1e-9 * np.abs(lam).max()]
+    return lam[np.argsort(lam.imag)][:count]
+
+
+def test_damped_campbell_equals_per_speed_modes():
+    """Bearing dampers: the Campbell diagram equals the first-order solve of Drive.modes at every
+    speed (damped frequencies and decay rates), and ζ, δ are those of the eigenvalues."""
+    d = Drive(damped_rotor(400.0))
+    assert d.damped and d.spinning
+    speeds = np.linspace(0.0, 3.0, 13)
+    res = campbell(d, speeds, 10)
+    assert res.backward_error < 1e-8
+    for j in range(speeds.size):
+        ref = _pencil_eigenvalues(d.M, speeds[j] * d.G + d.C, d.K - speeds[j] ** 2 * d.Kc, 9)
+        got = res.eigenvalues[j, 1:]
+        np.testing.assert_allclose(_sorted_eigenvalues(got), _sorted_eigenvalues(ref), rtol=1e-8)
+    el = ~res.rigid
+    lam = res.eigenvalues[:, el]
+    assert np.all(lam.real < 0)  # dampers only dissipate
+    zeta, dec = res.damping_ratios[:, el], res.log_decrements[:, el]
+    # independent forms: ζ from |λ|, δ = 2πζ/√(1 − ζ²) (the ratio of successive peaks)
+    np.testing.assert_allclose(zeta, -lam.real / np.abs(lam), rtol=1e-12)
+    np.testing.assert_allclose(dec, 2 * np.pi * zeta / np.sqrt(1 - zeta**2), rtol=1e-10)
+    doc = json.loads(json.dumps({"system": "x", **res.to_dict()}, allow_nan=False))
+    m = doc["modes"][4][3]
+    assert m["damping_ratio"] == pytest.approx(zeta[4, 2]) and m["log_decrement"] == pytest.approx(dec[4, 2])
+    assert doc["modes"][0][0]["log_decrement"] is None  # the rigid-body mode has none
+    assert len(doc["speeds_rpm"]) == speeds.size
+
+
+def test_damped_batch_equals_per_point_modes():
+    """The batch engine accepts damped drives: points equal Drive.modes (first order, at rest too)."""
+    from drivedyn.study.batch import SystemSpec, solve_points
+
+    from drivedyn.study.batch import is_linear
+
+    spec = SystemSpec(preset=None, builder=damped_rotor, nominal_values=(("c", 400.0), ("m", 8.0)))
+    assert is_linear(spec, "m") and not is_linear(spec, "c")  # c is rebuilt per value, m is split
+    pts = np.array([[100.0, 8.0], [400.0, 5.0], [400.0, 12.0], [900.0, 8.0]])
+    for speed in (0.0, 0.5):
+        res = solve_points(spec, ("c", "m"), pts, count=8, speed=speed)
+        for i, (c, m) in enumerate(pts):
+            d = Drive(damped_rotor(c, m))
+            ref = _pencil_eigenvalues(d.M, speed * d.G + d.C, d.K - speed**2 * d.Kc, 7)
+            np.testing.assert_allclose(_sorted_eigenvalues(res.eigenvalues[i, 1:]), _sorted_eigenvalues(ref), rtol=1e-8)

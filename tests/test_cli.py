@@ -294,6 +294,7 @@ def test_sweep_with_a_grid_or_an_output_file_runs_as_a_study(tmp_path):
     assert _is_study(["spur", "--param", "km", "--values", "1:2:2", "--param", "K8", "--values", "1:2:2"])
     assert _is_study(["spur", "--param", "km", "--values", "1:2:2", "--out", "x.nc"])
     assert not _is_study(["spur", "--param", "km", "--values", "1:2:2", "--json"])
+    assert not _is_study(["spur", "--param", "km", "--values", "1:2:2", "--workers", "2", "--json"])
     out = tmp_path / "grid.nc"
     run = CliRunner().invoke(
         main,

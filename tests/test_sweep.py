@@ -128,7 +128,13 @@ def test_sweep_json_schema():
         for m in row:
             assert set(m) >= {"index", "frequency_dimensionless", "frequency_hz", "energy_fractions", "tracked_index"}
             assert isinstance(m["tracked_index"], int)
-            assert set(m["energy_fractions"]) == set(TABLE_2_4)
+            assert set(m["energy_fractions"]) == set(TABLE_2_4) == set(m["energies"])
+            # absolute energies of the mass-normalised mode sum to ω²/2 (Rayleigh); fractions are theirs
+            total = sum(m["energies"].values())
+            assert total == pytest.approx(m["frequency_dimensionless"] ** 2 / 2, rel=1e-9, abs=1e-12)
+            if total > 0:
+                for c, e in m["energies"].items():
+                    assert m["energy_fractions"][c] == pytest.approx(e / total, rel=1e-9, abs=1e-12)
         assert sorted(m["tracked_index"] for m in row) == sorted({m["tracked_index"] for m in row})
     # at the nominal km the tracked labels are the sorted ranks
     assert [m["tracked_index"] for m in d["modes"][1]] == list(range(1, 7))
@@ -159,6 +165,16 @@ def test_sweep_command_json_and_plot(tmp_path):
     d = json.loads(res.stdout)
     assert d["param"] == "km" and len(d["values"]) == 3 and len(d["modes"][0]) == 5
     assert png.stat().st_size > 1000
+
+
+def test_sweep_command_workers_json_equals_serial():
+    """`sweep --workers 2 --json` is the sweep itself on two processes: the same JSON as serial."""
+    args = ["sweep", "spur-ch2", "--param", "km", "--values", "40:55:9", "--count", "5", "--bending", "8", "--torsion", "6",
+            "--json", "--quiet", "--chunk", "3"]  # fmt: skip
+    serial = CliRunner().invoke(main, args)
+    parallel = CliRunner().invoke(main, [*args, "--workers", "2"])
+    assert serial.exit_code == 0 and parallel.exit_code == 0, serial.output + parallel.output
+    assert json.loads(serial.stdout) == json.loads(parallel.stdout)
 
 
 @pytest.mark.parametrize(
@@ -198,20 +214,59 @@ def test_branch_slope_equals_mesh_energy_relation():
         assert fd == pytest.approx(exact, rel=1e-5)
 
 
-def test_interrupted_sweep_keeps_the_finished_points():
-    """Ctrl-C during a sweep returns the values already solved, tracked, flagged interrupted."""
+def test_interrupted_sweep_keeps_the_finished_points(monkeypatch):
+    """Ctrl-C during a sweep returns the chunks already solved, tracked, flagged interrupted."""
     import drivedyn as dd
-    from drivedyn.study.sweep import sweep
+    from drivedyn.study import sweep as sweep_module
 
-    calls = []
+    real, calls = sweep_module._evaluate_chunk, []
 
-    def factory(**kw):
-        calls.append(kw)
-        if len(calls) == 4:
+    def evaluate(task):
+        calls.append(task[0])
+        if len(calls) == 3:
             raise KeyboardInterrupt
-        return dd.spur_pair_ch2(**kw)
+        return real(task)
 
-    res = sweep(factory, "km", [20.0, 30.0, 40.0, 50.0, 60.0], count=6, basis=dd.BasisSizes(8, 6), progress=False, reference=20.0)
+    monkeypatch.setattr(sweep_module, "_evaluate_chunk", evaluate)
+    res = sweep(preset_factory(SPUR), "km", [20.0, 30.0, 40.0, 50.0, 60.0], count=6, basis=dd.BasisSizes(8, 6), progress=False,
+                reference=20.0, chunk=2)  # fmt: skip
     assert res.interrupted
-    assert list(res.values) == [20.0, 30.0, 40.0]
-    assert res.frequencies.shape == (3, 6)
+    assert list(res.values) == [20.0, 30.0, 40.0, 50.0]
+    assert res.frequencies.shape == (4, 6)
+
+
+def test_engine_sweep_equals_a_fresh_drive_per_point():
+    """The batch engine against the path it replaced: a Drive built and solved at every value."""
+    import drivedyn as dd
+    from drivedyn.study.tracking import signature
+
+    basis = dd.BasisSizes(8, 6)
+    values = np.linspace(20.0, 80.0, 7)
+    for param, vals, speed, factory in (
+        ("km", values, 0.0, preset_factory(SPUR)),
+        ("L2", np.linspace(0.9, 1.1, 4), 0.0, preset_factory(SPUR)),  # geometry: rebuilt per value
+        ("kb", np.linspace(2e4, 6e4, 4), 0.3, preset_factory(PRESETS["belt-ch4"])),  # spinning
+    ):
+        r = sweep(factory, param, vals, count=12, basis=basis, speed=speed, progress=False)
+        for j, v in enumerate(vals):
+            md = dd.Drive(factory(**{param: float(v)}), basis).modes(r.signatures.shape[2], speed)
+            np.testing.assert_allclose(r.frequencies[j], md.frequencies_dimensionless[:12], rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(r.frequencies_hz[j], md.frequencies_hz[:12], rtol=1e-9, atol=1e-9)
+            # energies and kinetic-energy signatures (MAC = 1 up to the sign/phase of a mode) agree
+            # except within degenerate pairs, where only the pair's span is defined
+            f = md.frequencies_dimensionless
+            isolated = np.r_[True, np.diff(f) > 1e-6 * f[-1]] & np.r_[np.diff(f) > 1e-6 * f[-1], True]
+            for c in r.energies:
+                np.testing.assert_allclose(r.energies[c][j][isolated[:12]], np.abs(md.energies[c][:12])[isolated[:12]], rtol=1e-7,
+                                           atol=1e-9 * f.max() ** 2)  # fmt: skip
+            mac = np.abs(np.sum(signature(md).conj() * r.signatures[j], axis=0)) ** 2
+            np.testing.assert_allclose(mac[isolated], 1.0, atol=1e-7)
+
+
+def test_sweep_on_processes_equals_serial_bit_for_bit():
+    import drivedyn as dd
+
+    kw = {"count": 8, "basis": dd.BasisSizes(8, 6), "progress": False, "chunk": 4}
+    a = sweep(preset_factory(SPUR), "km", np.linspace(20, 80, 12), **kw)
+    b = sweep(preset_factory(SPUR), "km", np.linspace(20, 80, 12), backend="processes", workers=2, **kw)
+    assert json.dumps(a.to_dict()) == json.dumps(b.to_dict())

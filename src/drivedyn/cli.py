@@ -42,7 +42,9 @@ LAZY_COMMANDS: dict[str, str] = {
 ALIASES = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}
 
 
-STUDY_OPTIONS = ("--samples", "--dist", "--out", "--workers", "--scheduler", "--backend", "--seed", "--chunk", "--overwrite", "--hist", "--sensitivities")
+# options of `drivedyn study` that `drivedyn sweep` hands over to it (--workers, --scheduler,
+# --backend and --chunk the sweep takes itself: it evaluates its points on the same back-ends)
+STUDY_OPTIONS = ("--samples", "--dist", "--out", "--seed", "--overwrite", "--hist", "--sensitivities")
 
 
 def _is_study(args: list[str]) -> bool:

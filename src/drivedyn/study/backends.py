@@ -204,18 +204,18 @@ def run_study(
     return ds
 
 
-def _run_processes(tasks, workers: int, record) -> None:
+def _run_processes(tasks, workers: int, record, fn=None) -> None:
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     # spawn: clean workers (no inherited BLAS thread pools or open HDF5 handles)
     with ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=mp.get_context("spawn")) as pool:
-        futures = [pool.submit(_evaluate, t) for t in tasks]
+        futures = [pool.submit(fn or _evaluate, t) for t in tasks]
         for f in as_completed(futures):
             record(f.result())
 
 
-def _run_dask(tasks, workers: int, scheduler: str | None, record) -> None:
+def _run_dask(tasks, workers: int, scheduler: str | None, record, fn=None) -> None:
     try:
         from distributed import Client, LocalCluster, as_completed
     except ImportError:  # pragma: no cover - depends on the installation
@@ -229,7 +229,7 @@ def _run_dask(tasks, workers: int, scheduler: str | None, record) -> None:
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
         client = Client(cluster)
     try:
-        futures = client.map(_evaluate, tasks, pure=False)
+        futures = client.map(fn or _evaluate, tasks, pure=False)
         for f in as_completed(futures):
             record(f.result())
     finally:

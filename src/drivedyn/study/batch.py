@@ -40,6 +40,7 @@ from ..model import DriveSystem
 from ..presets import GROUPS, PRESETS, get_preset
 from ..scales import Scales, dimensionless_groups
 from ..solve import gyroscopic_eig, split_pairs
+from .tracking import signature_matrix, unit_columns
 
 __all__ = [
     "SPEED",
@@ -272,7 +273,9 @@ class BatchResult(EigenvalueView):
     #: ∂ω/∂p (dimensionless ω per unit of p) for the linear parameters, non-spinning points only
     #: (NaN elsewhere); for a frequency repeated within one block the split is basis-dependent
     d_omega: dict[str, np.ndarray] | None = None
-
+    #: kinetic-energy signatures (points, samples, modes) of :mod:`drivedyn.study.tracking`, unit
+    #: columns (only when requested): what MAC tracking of a sweep compares
+    signatures: np.ndarray | None = None
 
     @property
     def frequencies_hz(self) -> np.ndarray:
@@ -307,6 +310,8 @@ def _symmetric_batch(M: np.ndarray, K: np.ndarray, count: int, method: str, vect
     ``subset`` calls LAPACK's syevr per point for the wanted pairs only.
     """
     N, m, _ = M.shape
+    if method == "lapack":
+        return _sygvd(M, K, count, vectors)
     L = _cholesky(K)
     eye = np.broadcast_to(np.eye(m), M.shape)
     if method == "stack":
@@ -332,6 +337,32 @@ def _symmetric_batch(M: np.ndarray, K: np.ndarray, count: int, method: str, vect
         return 1.0 / mu, None
     X = np.swapaxes(Li, -1, -2) @ Y / np.sqrt(mu)[:, None, :]
     return 1.0 / mu, X
+
+
+def _sygvd(M: np.ndarray, K: np.ndarray, count: int, vectors: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    """:func:`_symmetric_batch` by one LAPACK call per point: M x = μ K x (dsygvd, K factored).
+
+    The fastest form measured (benchmarks/headline.py): the whole solve is the bare LAPACK
+    routine, so a point costs what the eigen-solve of its matrices costs.  All pairs are computed
+    (the divide-and-conquer driver beats a subset solve at these sizes); the lowest frequencies
+    are the largest μ = 1/ω², and x/√μ is mass-normalised (xᵀKx = 1).
+    """
+    N, m, _ = M.shape
+    sygvd = sla.get_lapack_funcs("sygvd", (M[0], K[0]))
+    w2 = np.empty((N, count))
+    X = np.empty((N, m, count)) if vectors else None
+    for i in range(N):
+        mu, x, info = sygvd(M[i], K[i], jobz="V" if vectors else "N", uplo="L")
+        # info > m: K not positive definite; a lowest ω² (= 1/μ) at round-off of the drive's
+        # frequency scale tr K / tr M is a new rigid-body mode (a coupling at zero): both are
+        # rebuilt by the caller
+        if info != 0 or mu[0] <= 0 or mu[-1] * np.trace(K[i]) >= 1e12 * np.trace(M[i]):
+            raise np.linalg.LinAlgError("stiffness matrix is singular at some point")
+        top = mu[::-1][:count]
+        w2[i] = 1.0 / top
+        if vectors:
+            X[i] = x[:, ::-1][:, :count] / np.sqrt(top)
+    return w2, X
 
 
 def _hermitian_gyroscopic(M: np.ndarray, G: np.ndarray, K: np.ndarray, count: int, method: str) -> tuple[np.ndarray, np.ndarray]:
@@ -387,10 +418,14 @@ class _Block:
     G: np.ndarray | None
     Kc: np.ndarray | None
     active: dict[str, list[int]]
+    C: np.ndarray | None = None  # viscous damping (bearing dampers), (J, m, m)
     # strain energies by low-rank factors: K_c,j = F diag(s) Fᵀ (a mesh spring is rank one)
     factors: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (m, R)
     weights: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (pairs, R)
     pairs: list[tuple[str, int]] = field(default_factory=list)  # (category, term) per weights row
+    # signature rows on the block's elastic and rigid coordinates (set when signatures are asked)
+    ST: np.ndarray | None = None
+    SR: np.ndarray | None = None
 
     @property
     def dof(self) -> int:
@@ -440,6 +475,8 @@ def _components(terms: list[Matrices], C: np.ndarray, R: np.ndarray, gyro: bool)
         pattern = pattern + np.abs(t.M) + sum(np.abs(k) for k in t.K_parts.values())
         if gyro:
             pattern = pattern + np.abs(t.G) + np.abs(t.Kc)
+        if t.C is not None:
+            pattern = pattern + np.abs(t.C)
     ncomp, labels = connected_components(pattern > 0, directed=False)
     return [np.flatnonzero(labels == g) for g in range(ncomp)]
 
@@ -477,8 +514,9 @@ class ParametricModel:
                 raise InputError("--param", n, "a parameter that enters the matrices linearly (rebuild it with solve_points)")
         self.nominal = np.array([spec.nominal(n) for n in self.names])
         self.drive = spec.drive()
-        self.drive.require_undamped("a batched study")
         d = self.drive
+        # bearing dampers: every point is a first-order (damped) problem, at rest too
+        self.damped = d.damped
         self.scales = d.scales
         self.categories = list(d.mats.K_parts)
         self.rigid_count = d.red.rigid_count
@@ -490,6 +528,7 @@ class ParametricModel:
         self._terms = [d.mats] + [self._derivative(n) for n in linear]
         self.dof = d.dof
         self._blocks: dict[bool, list[_Block]] = {}
+        self._signature_rows: np.ndarray | None = None
 
     def blocks(self, gyro: bool = False) -> list[_Block]:
         """The invariant blocks for non-spinning (``gyro=False``) or spinning points (built once)."""
@@ -534,6 +573,7 @@ class ParametricModel:
             np.array([red(T, T, t.G) for t in terms]) if self.spinning else None,
             np.array([red(T, T, t.Kc) for t in terms]) if self.spinning else None,
             active,
+            np.array([red(T, T, t.C) for t in terms]) if self.damped else None,
         )
         blk.factorize()
         return blk
@@ -553,6 +593,8 @@ class ParametricModel:
             (mb.G - ma.G) / h,
             (mb.Kc - ma.Kc) / h,
             ma.constraints,
+            ma.whirl,
+            None if ma.C is None else (mb.C - ma.C) / h,
         )
 
     # -- per-point matrices ------------------------------------------------------------------
@@ -597,24 +639,28 @@ class ParametricModel:
         batch: int = 128,
         threads: int | None = 1,
         sensitivities: bool = False,
+        signatures: bool = False,
     ) -> BatchResult:
         """Modes at every row of ``values`` (columns in the order of ``names``).
 
         Returns the lowest ``count`` modes per point, the rigid-body mode(s) first, exactly as
-        :meth:`drivedyn.analysis.Drive.modes` would at that point.  ``method`` is ``"stack"``
-        (batched numpy eigh, all pairs) or ``"subset"`` (LAPACK per point, wanted pairs only);
-        ``threads`` limits BLAS threads during the solve (``None`` leaves them as configured).
-        ``"auto"`` (default) takes the faster of the two per problem: stack for
-        non-spinning points, subset for spinning ones.  ``sensitivities``: also ∂ω/∂p of every linear parameter at every non-spinning point,
+        :meth:`drivedyn.analysis.Drive.modes` would at that point.  ``method`` is ``"lapack"``
+        (non-spinning points only: one dsygvd call per point), ``"stack"`` (batched numpy eigh,
+        all pairs) or ``"subset"`` (LAPACK per point, wanted pairs only); ``threads`` limits BLAS
+        threads during the solve (``None`` leaves them as configured).  ``"auto"`` (default) takes
+        the fastest measured per problem: lapack for non-spinning points, subset for spinning
+        ones.  ``sensitivities``: also ∂ω/∂p of every linear parameter at every non-spinning point,
         φᵀ(∂K − ω²∂M)φ/(2ω) with the exact matrix derivatives of the split (no extra solve).
+        ``signatures``: also the kinetic-energy signatures of the modes (for MAC tracking), formed
+        on the block coordinates without building full shapes (weights of the nominal drive).
         """
         v = np.atleast_2d(np.asarray(values, dtype=float))
         if v.shape[1] != len(self.names):
             raise InputError("values", v.shape, f"(points, {len(self.names)}) for parameters {list(self.names)}")
         if not np.all(np.isfinite(v)):
             raise InputError("values", "non-finite", "finite numbers")
-        if method not in ("auto", "stack", "subset"):
-            raise InputError("method", method, "'auto', 'stack' or 'subset'")
+        if method not in ("auto", "lapack", "stack", "subset"):
+            raise InputError("method", method, "'auto', 'lapack', 'stack' or 'subset'")
         r = self.rigid_count
         n_el = count - r
         if n_el < 0 or n_el > self.dof:
@@ -624,6 +670,7 @@ class ParametricModel:
         en = {c: np.zeros((N, count)) for c in self.categories}
         rigid_count = np.full(N, r)
         shp: list = [None] * N
+        sig = np.zeros((N, self.signature_rows.shape[0], count), dtype=complex if self.spinning else float) if signatures else None
         dw = {n: np.full((N, count), np.nan) for n in self.linear} if sensitivities else None
         if dw is not None:
             for n in self.linear:
@@ -635,20 +682,22 @@ class ParametricModel:
             for start in range(0, N, batch):
                 idx = np.arange(start, min(start + batch, N))
                 coef = self.coefficients(v[idx])
-                still = om[idx] == 0.0 if self.spinning else np.ones(idx.size, dtype=bool)
+                still = (om[idx] == 0.0 if self.spinning else np.ones(idx.size, dtype=bool)) & (not self.damped)
                 for mask, gyro in ((still, False), (~still, True)):
                     if mask.any():
                         sub = idx[mask]
                         try:
-                            res = self._solve_points(coef[mask], om[sub], n_el, gyro, energies, shapes, method, sensitivities)
+                            res = self._solve_points(coef[mask], om[sub], n_el, gyro, energies, shapes, method, sensitivities, signatures)
                         except np.linalg.LinAlgError:
                             # a point lost positive definiteness (e.g. a coupling stiffness at zero
                             # adds a rigid mode): rebuild those points one by one
                             for i in sub:
-                                self._fallback(i, v[i], om[i], count, lam, en, shp, rigid_count)
+                                self._fallback(i, v[i], om[i], count, lam, en, shp, rigid_count, sig)
                             continue
-                        ev, ee, qq, dd = res
+                        ev, ee, qq, dd, sg = res
                         lam[sub, r:] = ev
+                        if sig is not None:
+                            sig[sub] = sg
                         if dw is not None and dd is not None:
                             for n in self.linear:
                                 dw[n][sub, r:] = dd[n]
@@ -657,11 +706,29 @@ class ParametricModel:
                         if shapes:
                             for k, i in enumerate(sub):
                                 shp[i] = qq[k]
-        return BatchResult(self.names, v, lam, en, np.full(N, self.scales.time), rigid_count, shp if shapes else None, dw)
+        if sig is not None and not self.spinning:
+            sig = sig.real
+        return BatchResult(self.names, v, lam, en, np.full(N, self.scales.time), rigid_count, shp if shapes else None, dw,
+                           None if sig is None else unit_columns(sig))  # fmt: skip
 
-    def _solve_points(self, coef, om, n_el, gyro, energies, shapes, method, sensitivities=False):
-        """Eigenvalues (N, n_el), energies {cat: (N, n_el)}, full shapes, ∂ω/∂p of a set of points."""
-        evs, ens, xs = [], {c: [] for c in self.categories}, []
+    @property
+    def signature_rows(self) -> np.ndarray:
+        """:func:`drivedyn.study.tracking.signature_matrix` of the nominal drive (built once)."""
+        if self._signature_rows is None:
+            self._signature_rows = signature_matrix(self.drive)
+        return self._signature_rows
+
+    def _signature_blocks(self, b: _Block) -> None:
+        if b.ST is None:
+            S = self.signature_rows[:, b.index]
+            b.ST, b.SR = S @ b.T, S @ b.R
+
+    def _solve_points(self, coef, om, n_el, gyro, energies, shapes, method, sensitivities=False, signatures=False):
+        """Eigenvalues (N, n_el), energies {cat: (N, n_el)}, full shapes, ∂ω/∂p, signatures of a set of points.
+
+        Signatures (N, samples, rigid + n_el) carry the rigid-body modes first, like full shapes.
+        """
+        evs, ens, xs, sgs, rig = [], {c: [] for c in self.categories}, [], [], []
         sens = sensitivities and not gyro
         ds: dict[str, list[np.ndarray]] = {n: [] for n in self.linear}
         blocks = self.blocks(gyro)
@@ -670,15 +737,25 @@ class ParametricModel:
             M = self.mass(b, coef)
             K = self.stiffness(b, coef)
             if gyro:
-                X, ev = self._gyroscopic(b, M, K, coef, om, k, "subset" if method == "auto" else method)
+                X, ev = self._gyroscopic(b, M, K, coef, om, k, "subset" if method in ("auto", "lapack") else method)
             else:
-                w2, X = _symmetric_batch(M, K, k, "stack" if method == "auto" else method, vectors=energies or shapes or sens)
+                w2, X = _symmetric_batch(M, K, k, "lapack" if method == "auto" else method, vectors=energies or shapes or sens)
                 ev = 1j * np.sqrt(np.maximum(w2, 0.0))
                 if sens:
                     for j, n in enumerate(self.linear, start=1):
                         ds[n].append(self._d_omega(b, coef, j, X, w2))
             evs.append(ev)
             xs.append(X)
+            if signatures:
+                self._signature_blocks(b)
+                sg = b.ST @ X
+                if b.rigid_count:
+                    # q = T x + R α with the rigid coordinate condensed out (see _full_shapes)
+                    Mzr, Mrr = _combine(b.Mzr, coef), _combine(b.Mrr, coef)
+                    sg = sg - b.SR @ np.linalg.solve(Mrr, np.swapaxes(Mzr, -1, -2) @ X)
+                    w, u = np.linalg.eigh(Mrr)
+                    rig.append(b.SR @ (u / np.sqrt(w)[:, None, :]))
+                sgs.append(sg)
             e = b.energies(coef, X, self.categories) if energies else {c: np.zeros(ev.shape) for c in self.categories}
             for c in self.categories:
                 ens[c].append(e[c])
@@ -689,7 +766,13 @@ class ParametricModel:
         energies_out = {c: take(np.concatenate(v, axis=1), order, axis=1) for c, v in ens.items()}
         full = self._full_shapes(blocks, coef, xs, order) if shapes else None
         d_out = {n: take(np.concatenate(v, axis=1), order, axis=1) for n, v in ds.items()} if sens else None
-        return take(ev, order, axis=1), energies_out, full, d_out
+        sig = None
+        if signatures:
+            el = take(np.concatenate(sgs, axis=2), order[:, None, :], axis=2)
+            parts = rig + [el]
+            dtype = np.result_type(*parts)
+            sig = np.concatenate([p.astype(dtype) for p in parts], axis=2)
+        return take(ev, order, axis=1), energies_out, full, d_out, sig
 
     @staticmethod
     def _d_omega(b: _Block, coef: np.ndarray, j: int, X: np.ndarray, w2: np.ndarray) -> np.ndarray:
@@ -712,9 +795,12 @@ class ParametricModel:
 
     def _gyroscopic(self, b: _Block, M, K, coef, om, n_el, method: str = "subset") -> tuple[np.ndarray, np.ndarray]:
         _cholesky(K)  # a new rigid-body mode is a fallback case here too
-        G = _combine(b.G, coef) * om[:, None, None]
-        Kw = K - _combine(b.Kc, coef) * (om**2)[:, None, None]
+        G = _combine(b.G, coef) * om[:, None, None] if b.G is not None else np.zeros_like(M)
+        Kw = K - _combine(b.Kc, coef) * (om**2)[:, None, None] if b.Kc is not None else K
         try:
+            if b.C is not None:
+                G = G + _combine(b.C, coef)
+                raise np.linalg.LinAlgError("damped: not Hermitian")  # the general solve below
             lam, Q = _hermitian_gyroscopic(M, G, Kw, n_el, method)
         except np.linalg.LinAlgError:
             # K − Ω²Kc indefinite (rotating frame past a critical speed): general first-order solve
@@ -752,8 +838,10 @@ class ParametricModel:
         dtype = np.result_type(*parts)
         return np.concatenate([p.astype(dtype) for p in parts], axis=2)
 
-    def _fallback(self, i, values, om, count, lam, en, shp, rigid_count) -> None:
+    def _fallback(self, i, values, om, count, lam, en, shp, rigid_count, sig=None) -> None:
         md = self.spec.drive(dict(zip(self.names, values))).modes(count, float(om))
+        if sig is not None:
+            sig[i] = signature_matrix(md.drive) @ md.shapes
         lam[i] = md.eigenvalues
         for c in self.categories:
             en[c][i] = md.energies.get(c, 0.0)
@@ -781,6 +869,7 @@ def solve_points(
     method: str = "auto",
     threads: int | None = 1,
     sensitivities: bool = False,
+    signatures: bool = False,
 ) -> BatchResult:
     """Modes at parameter points of any parameters (linear ones batched, the others rebuilt).
 
@@ -804,7 +893,9 @@ def solve_points(
     lin_names = tuple(names[j] for j in lin)
     for key, rows in groups.items():
         sub = spec.with_fixed({names[j]: x for j, x in zip(non, key)}) if non else spec
-        res = parametric_model(sub, lin_names).solve(v[rows][:, lin], count, speed, energies, shapes, method, threads=threads, sensitivities=sensitivities)
+        res = parametric_model(sub, lin_names).solve(
+            v[rows][:, lin], count, speed, energies, shapes, method, threads=threads, sensitivities=sensitivities, signatures=signatures
+        )
         if out is None:
             out = BatchResult(
                 names,
@@ -817,6 +908,10 @@ def solve_points(
                 {n: np.full((N, count), np.nan) for n in names if n != SPEED} if sensitivities else None,
             )
         out.eigenvalues[rows] = res.eigenvalues
+        if signatures:
+            if out.signatures is None:  # every geometry samples the same stations and disks
+                out.signatures = np.zeros((N,) + res.signatures.shape[1:], dtype=complex)
+            out.signatures[rows] = res.signatures
         if sensitivities and res.d_omega is not None:
             for n, d in res.d_omega.items():
                 out.d_omega[n][rows] = d  # type: ignore[index]
@@ -830,4 +925,6 @@ def solve_points(
             for k, i in enumerate(rows):
                 out.shapes[i] = res.shapes[k]  # type: ignore[index]
     assert out is not None
+    if out.signatures is not None and np.all(out.signatures.imag == 0):
+        out.signatures = out.signatures.real
     return out

@@ -61,6 +61,7 @@ __all__ = [
     "CampbellResult",
     "CriticalSpeed",
     "campbell",
+    "modal_damping",
     "orbit_momenta",
     "speeds_from_rpm",
     "speeds_to_rpm",
@@ -81,6 +82,20 @@ def speeds_from_rpm(drive: Drive, rpm) -> np.ndarray:
 def speeds_to_rpm(drive: Drive, speeds) -> np.ndarray:
     """Dimensionless Ω of shaft 1 → rpm."""
     return np.asarray(drive.scales.speed_rad_s(np.asarray(speeds, dtype=float)) * 60 / (2 * math.pi))
+
+
+def modal_damping(lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(damping ratio ζ = −σ/|λ|, logarithmic decrement δ = −2πσ/ω) of eigenvalues λ = σ + iω.
+
+    δ is the log of the ratio of successive peaks of the free decay, ln(x_n/x_{n+1}) = 2πζ/√(1−ζ²);
+    undefined (NaN) for a non-oscillating root (ω = 0), and ζ for λ = 0 (the rigid-body mode).
+    """
+    lam = np.asarray(lam, dtype=complex)
+    sigma, omega, size = lam.real, np.abs(lam.imag), np.abs(lam)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        zeta = np.where(size > 0, -sigma / np.where(size > 0, size, 1.0), np.nan)
+        logdec = np.where(omega > 0, -2 * math.pi * sigma / np.where(omega > 0, omega, 1.0), np.nan)
+    return zeta, logdec
 
 
 # ------------------------------------------------------------------------------------------------
@@ -161,6 +176,16 @@ class CampbellResult(EigenvalueView):
         return speeds_to_rpm(self.drive, self.speeds_dimensionless)
 
     @property
+    def damping_ratios(self) -> np.ndarray:
+        """ζ = −σ/|λ| per speed and mode (0 for undamped, negative for a growing mode; NaN for rigid)."""
+        return modal_damping(self.eigenvalues)[0]
+
+    @property
+    def log_decrements(self) -> np.ndarray:
+        """Logarithmic decrement δ = −2πσ/ω per speed and mode (NaN where ω = 0)."""
+        return modal_damping(self.eigenvalues)[1]
+
+    @property
     def critical_speeds_dimensionless(self) -> list[float]:
         return sorted(c.speed_dimensionless for c in self.critical_speeds)
 
@@ -182,15 +207,22 @@ class CampbellResult(EigenvalueView):
     def to_dict(self) -> dict:
         fr = self.energy_fractions()
         hz = self.frequencies_hz
+        zeta, logdec = modal_damping(self.eigenvalues)
         modes = []
+
+        def num(x: float) -> float | None:  # JSON has no NaN: undefined (rigid-body, ω = 0) is null
+            return float(x) if math.isfinite(x) else None
+
         for j in range(self.speeds_dimensionless.size):
             row = []
             for k in range(self.count):
                 d = {
                     "index": k + 1,
                     "frequency_dimensionless": float(self.frequencies_dimensionless[j, k]),
-                    "frequency_hz": float(hz[j, k]),
+                    "frequency_hz": float(hz[j, k]),  # damped natural frequency |Im λ|
                     "growth_rate_dimensionless": float(self.growth_rates_dimensionless[j, k]),
+                    "damping_ratio": num(zeta[j, k]),
+                    "log_decrement": num(logdec[j, k]),
                     "energy_fractions": {c: float(v[j, k]) for c, v in fr.items()},
                     "whirl": self.whirl[j, k],
                     "tracked_index": int(self.labels[j, k]),
@@ -231,7 +263,8 @@ class _Subspace:
             r = min(m, n_el)
             _, X = symmetric_modes(drive.M, drive.K, r)
             blocks, Y, size = [X], X[:, :n_el], r
-            spin = [A for A in (drive.G, drive.Kc) if np.any(A)]
+            # spin (G, Kc) and bearing dampers (C) change the shapes: their static responses
+            spin = [A for A in (drive.G, drive.Kc, drive.C) if np.any(A)]
             if spin:
                 cho = sla.cho_factor(drive.K)
                 for level in range(3):
@@ -249,7 +282,8 @@ class _Subspace:
         self.exact = P is None
         self.P = np.eye(m) if P is None else P
         P = self.P
-        self.M, self.G, self.K, self.Kc = (P.T @ A @ P for A in (drive.M, drive.G, drive.K, drive.Kc))
+        self.M, self.G, self.K, self.Kc, self.C = (P.T @ A @ P for A in (drive.M, drive.G, drive.K, drive.Kc, drive.C))
+        self.damped = drive.damped
         T = drive.red.T @ P  # full coordinates of the subspace
         self.K_parts = {c: T.T @ A @ T for c, A in drive.mats.K_parts.items()}
         self.whirl = [T.T @ J @ T for J in drive.mats.whirl]
@@ -257,8 +291,8 @@ class _Subspace:
         self.LMi = sla.solve_triangular(np.linalg.cholesky(self.M), np.eye(self.M.shape[0]), lower=True)
         self.Ghat = self.LMi @ self.G @ self.LMi.T
         # full-matrix products for the backward-error check
-        self.AP = [A @ P for A in (drive.M, drive.G, drive.K, drive.Kc)]
-        self.norms = [np.linalg.norm(A, 2) for A in (drive.M, drive.G, drive.K, drive.Kc)]
+        self.AP = [A @ P for A in (drive.M, drive.G, drive.K, drive.Kc, drive.C)]
+        self.norms = [np.linalg.norm(A, 2) for A in (drive.M, drive.G, drive.K, drive.Kc, drive.C)]
 
     @property
     def size(self) -> int:
@@ -294,7 +328,7 @@ def _solve(sub: _Subspace, speeds: np.ndarray, n_el: int) -> tuple[np.ndarray, n
         y_out[idx] = np.linalg.solve(np.swapaxes(LK, 1, 2).astype(complex), Z[:, :n, n : n + n_el])
     idx = np.flatnonzero(~pd)
     if idx.size:
-        lam, V, _ = gyroscopic_eig(sub.M, speeds[idx, None, None] * sub.G[None], Kw[idx])
+        lam, V, _ = gyroscopic_eig(sub.M, speeds[idx, None, None] * sub.G[None] + sub.C[None], Kw[idx])
         for jj, j in enumerate(idx):
             keep = split_pairs(lam[jj])[:n_el]
             lam_out[j] = lam[jj, keep]
@@ -326,7 +360,10 @@ def _hermitian(sub: _Subspace, speeds: np.ndarray, Kw: np.ndarray) -> tuple[np.n
 
 
 def _definite(sub: _Subspace, Kw: np.ndarray) -> np.ndarray:
-    """Which K − Ω²Kc of the stack are positive definite (all of them when Kc = 0)."""
+    """Which speeds have the Hermitian form: K − Ω²Kc positive definite (all of them when Kc = 0)
+    and no dampers (a damped drive is solved in general first-order form at every speed)."""
+    if sub.damped:
+        return np.zeros(Kw.shape[0], dtype=bool)
     if not np.any(sub.Kc):
         return np.ones(Kw.shape[0], dtype=bool)
     return np.linalg.eigvalsh(Kw)[:, 0] > 0
@@ -334,12 +371,14 @@ def _definite(sub: _Subspace, Kw: np.ndarray) -> np.ndarray:
 
 def _backward_error(sub: _Subspace, speeds: np.ndarray, lam: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Backward error of each eigenpair on the drive's full matrices: (S, n_el)."""
-    MP, GP, KP, KcP = sub.AP
-    nM, nG, nK, nKc = sub.norms
+    MP, GP, KP, KcP, CP = sub.AP
+    nM, nG, nK, nKc, nC = sub.norms
     W = speeds[:, None]
     res = MP @ (y * (lam**2)[:, None, :]) + GP @ (y * (lam * W)[:, None, :]) + KP @ y - (KcP @ y) * (W**2)[:, None, :]
+    if sub.damped:
+        res = res + CP @ (y * lam[:, None, :])
     qn = np.linalg.norm(y, axis=1)  # P has orthonormal columns
-    scale = (np.abs(lam) ** 2 * nM + np.abs(lam) * W * nG + nK + W**2 * nKc) * np.maximum(qn, 1e-300)
+    scale = (np.abs(lam) ** 2 * nM + np.abs(lam) * (W * nG + nC) + nK + W**2 * nKc) * np.maximum(qn, 1e-300)
     return np.linalg.norm(res, axis=1) / scale
 
 
@@ -440,7 +479,7 @@ def _eigenvalues(sub: _Subspace, speeds: np.ndarray, n_el: int) -> np.ndarray:
         H = np.zeros((idx.size, 2 * n, 2 * n))
         H[:, :n, n:] = np.eye(n)
         H[:, n:, :n] = -Minv @ Kw[idx]
-        H[:, n:, n:] = -speeds[idx, None, None] * (Minv @ sub.G)
+        H[:, n:, n:] = -Minv @ (speeds[idx, None, None] * sub.G + sub.C)
         lam = np.linalg.eigvals(H)
         for jj, j in enumerate(idx):
             out[j] = lam[jj, split_pairs(lam[jj])[:n_el]]
@@ -484,7 +523,6 @@ def campbell(
     exact:
         Solve the full first-order problem at every speed (no Ritz projection).
     """
-    drive.require_undamped("a Campbell diagram")
     if not isinstance(drive, Drive):
         raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")
     s = _check_speeds(speeds)
@@ -644,10 +682,12 @@ def _locate(res: CampbellResult, solver: _Solver, found: list[tuple[float, np.nd
     lam = solver.eigenvalues(w)  # one batch for all of them
     out: list[tuple[int, int] | None] = []
     for i, (speed, x, freq) in enumerate(found):
-        dev = np.abs(lam[i] - 1j * freq)
+        # a damped drive's crossings are those of its undamped rotor (the undamped critical speed
+        # map of API 684): matched to the damped branch nearest in frequency, within 5 %
+        dev = np.abs(lam[i].imag - freq) if res.drive.damped else np.abs(lam[i] - 1j * freq)
         k = int(np.argmin(dev))
         # a zero frequency is a double root (errors ~ sqrt(ε)) and always the lowest mode
-        if freq > 0 and dev[k] > 1e-6 * freq:
+        if freq > 0 and dev[k] > (0.05 if res.drive.damped else 1e-6) * freq:
             out.append(None)
             continue
         j = int(np.argmin(np.abs(res.speeds_dimensionless - speed)))

@@ -13,22 +13,26 @@ that is the nominal drive's mode 22 — the dissertation's usage in §2.5.1.
 from __future__ import annotations
 
 import math
+import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..analysis import Drive, Modes
+from ..analysis import energy_fractions
 from ..assemble import BasisSizes
 from ..errors import InputError
 from ..model import DriveSystem
 from ..presets import GROUPS, Preset
 from ..scales import dimensionless_groups
-from .tracking import Veering, find_veerings, signature, track
+from .batch import SystemSpec, is_linear, parametric_model, solve_points
+from .tracking import Veering, find_veerings, track
 
 __all__ = [
     "TABLE_2_4",
+    "PresetFactory",
+    "SetupFactory",
     "SweepResult",
     "command_factory",
     "nominal_value",
@@ -187,6 +191,9 @@ class SweepResult:
                     "frequency_dimensionless": float(self.frequencies[j, k]),
                     "frequency_hz": float(self.frequencies_hz[j, k]),
                     "energy_fractions": {c: float(self.fractions[c][j, k]) for c in cats},
+                    # absolute strain energy of the mass-normalised mode, ½φᵀK_cφ (dimensionless;
+                    # a mode's energies sum to ω²/2 with its dimensionless ω)
+                    "energies": {c: float(self.energies[c][j, k]) for c in cats},
                     "tracked_index": int(self.labels[j, k]),
                 }
                 if self.rigid.size and self.rigid[j, k]:
@@ -260,16 +267,29 @@ class SweepResult:
 LENGTHS_SCALE = "lengths_scale"
 
 
-def preset_factory(preset: Preset, **fixed: float) -> Callable[..., DriveSystem]:
-    """A system factory for a preset, with ``fixed`` overrides applied at every point.
+@dataclass(frozen=True, eq=False)
+class PresetFactory:
+    """A picklable system factory for a preset (see :func:`preset_factory`)."""
 
-    Besides the preset's symbols (SI) and K1…K8 it accepts ``lengths_scale`` s: both shaft
-    lengths become s·L and each mid-span disk keeps its centre at the same *relative* station
-    (centre s·(a + h/2), thickness unchanged) — the gears stay mid-span as in Fig. 2.11.
-    """
+    preset: Preset
+    fixed_items: tuple[tuple[str, float], ...] = ()
 
-    def build(**over: float) -> DriveSystem:
-        p = {**fixed, **over}
+    @property
+    def fixed(self) -> dict[str, float]:
+        return dict(self.fixed_items)
+
+    def _key(self) -> tuple:
+        return (self.preset.name, self.preset.builder, self.fixed_items)
+
+    def __eq__(self, other) -> bool:  # equal factories share the engine's cached models
+        return isinstance(other, PresetFactory) and self._key() == other._key()
+
+    def __hash__(self) -> int:
+        return hash(self._key())
+
+    def __call__(self, **over: float) -> DriveSystem:
+        preset = self.preset
+        p = {**self.fixed, **over}
         if LENGTHS_SCALE in p:
             s = p.pop(LENGTHS_SCALE)
             if not (isinstance(s, (int, float)) and math.isfinite(s) and s > 0):
@@ -282,9 +302,15 @@ def preset_factory(preset: Preset, **fixed: float) -> Callable[..., DriveSystem]
                     p[pos] = s * (base[pos] + base[h] / 2) - base[h] / 2
         return preset.build(**p)
 
-    build.preset = preset  # type: ignore[attr-defined]  # lets nominal_value find the table
-    build.fixed = dict(fixed)  # type: ignore[attr-defined]
-    return build
+
+def preset_factory(preset: Preset, **fixed: float) -> PresetFactory:
+    """A system factory for a preset, with ``fixed`` overrides applied at every point.
+
+    Besides the preset's symbols (SI) and K1…K8 it accepts ``lengths_scale`` s: both shaft
+    lengths become s·L and each mid-span disk keeps its centre at the same *relative* station
+    (centre s·(a + h/2), thickness unchanged) — the gears stay mid-span as in Fig. 2.11.
+    """
+    return PresetFactory(preset, tuple(fixed.items()))
 
 
 def nominal_value(system_factory: Callable[..., DriveSystem], param: str) -> float | None:
@@ -324,35 +350,45 @@ def _progress(n: int, label: str, enabled: bool):
     return click.progressbar(length=n, label=label, file=sys.stderr, show_pos=True)
 
 
-@dataclass
-class _Rows:
-    """Per-point results of a sweep, appended as points finish (an interrupt keeps them)."""
+def _engine_spec(system_factory: Callable[..., DriveSystem], param: str, x: np.ndarray, basis, formulation: str) -> SystemSpec:
+    """The factory as a :class:`~drivedyn.study.batch.SystemSpec` of the batch engine.
 
-    name: str = ""
-    freqs: list = field(default_factory=list)
-    hz: list = field(default_factory=list)
-    sigs: list = field(default_factory=list)
-    fractions: list = field(default_factory=list)
-    energies: list = field(default_factory=list)
-    rigid: list = field(default_factory=list)
+    The nominal value only serves to prove whether ``param`` enters the matrices linearly (the
+    probes are taken around it); when the factory cannot name it, the middle of the range does.
+    """
+    nom = nominal_value(system_factory, param)
+    if nom is None:
+        nom = float(x[x.size // 2])
+    return SystemSpec(
+        preset=None, builder=system_factory, nominal_values=((param, float(nom)),), basis=basis or BasisSizes(), formulation=formulation
+    )
 
-    def solve(self, x, system_factory, param, basis, formulation, speed, solve, count, bar) -> None:
-        for v in x:
-            system = system_factory(**{param: float(v)})
-            drive = Drive(system, basis, formulation)
-            n = min(solve, drive.dof + drive.red.rigid_count)
-            if n < count:
-                raise InputError("count", count, f"<= {n} for this basis (increase the basis sizes)")
-            modes: Modes = drive.modes(n, speed)
-            self.name = system.name
-            self.freqs.append(modes.frequencies_dimensionless)
-            self.hz.append(modes.frequencies_hz)
-            self.sigs.append(signature(modes))
-            self.fractions.append(modes.energy_fractions())
-            self.energies.append({c: np.abs(e) for c, e in modes.energies.items()})
-            self.rigid.append(modes.rigid)
-            if bar is not None:
-                bar.update(1)
+
+def _chunk_size(n: int) -> int:
+    # fixed by the number of points alone (never by the workers), so that every back-end solves
+    # the same stacks and returns bit-identical results; big enough for the batched solve to pay
+    return int(min(256, max(32, math.ceil(n / 16))))
+
+
+def _evaluate_chunk(task) -> tuple[int, tuple]:
+    """Modes, energies and signatures of one chunk of sweep points (module level: picklable)."""
+    index, spec, param, values, count, speed = task
+    res = solve_points(spec, (param,), values[:, None], count=count, speed=speed, signatures=True, threads=1)
+    return index, (res.eigenvalues, res.frequencies_hz, res.energies, res.rigid_count, res.signatures)
+
+
+def _map_chunks(tasks: list, backend: str, workers: int, scheduler: str | None, on_result) -> None:
+    """Evaluate the chunks serially, on local processes or on Dask (results in any order)."""
+    if backend == "serial" or len(tasks) <= 1:
+        for t in tasks:
+            on_result(_evaluate_chunk(t))
+        return
+    from . import backends
+
+    if backend == "processes":
+        backends._run_processes(tasks, workers, on_result, fn=_evaluate_chunk)
+    else:
+        backends._run_dask(tasks, workers, scheduler, on_result, fn=_evaluate_chunk)
 
 
 def sweep(
@@ -368,13 +404,26 @@ def sweep(
     margin: int | None = None,
     max_relative_gap: float = VEERING_MAX_RELATIVE_GAP,
     min_exchange: float = VEERING_MIN_EXCHANGE,
+    *,
+    backend: str = "serial",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    chunk: int | None = None,
 ) -> SweepResult:
     """Modes of ``system_factory(**{param: v})`` for each v in ``values``, tracked by MAC.
+
+    The points are evaluated by the batch engine (:func:`drivedyn.study.batch.solve_points`):
+    a parameter that enters the matrices linearly (km, K1…K8, masses, …) costs one linear
+    combination and one eigen-solve per point; any other (lengths, ``lengths_scale``, diameters)
+    is rebuilt per value through the same interface.  Chunks of points may run on local processes
+    or a Dask cluster; the chunks do not depend on the back-end, so every back-end returns the
+    same numbers bit for bit.
 
     Parameters
     ----------
     system_factory:
-        Builds the drive for one value, e.g. ``preset_factory(PRESETS["spur-ch2"])``.
+        Builds the drive for one value, e.g. ``preset_factory(PRESETS["spur-ch2"])``; it must be
+        picklable (module level) for ``backend="processes"`` or ``"dask"``.
     param:
         Keyword passed to the factory (a preset symbol in SI, K1…K8, ``lengths_scale``, …).
     values:
@@ -389,7 +438,12 @@ def sweep(
         value (:func:`nominal_value`) if inside the range, else the first value.
     max_relative_gap, min_exchange:
         Veering thresholds (see :func:`drivedyn.study.tracking.find_veerings`).
+    backend, workers, scheduler, chunk:
+        ``"serial"`` (default), ``"processes"`` (``workers`` local processes) or ``"dask"``
+        (a ``scheduler`` address, or a local cluster of ``workers``); points per task.
     """
+    from .backends import BACKENDS
+
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise InputError("count", count, "an integer >= 1")
     try:
@@ -400,26 +454,63 @@ def sweep(
         raise InputError("values", list(x), "at least two values")
     if not np.all(np.isfinite(x)):
         raise InputError("values", list(x), "finite numbers")
+    if backend not in BACKENDS:
+        raise InputError("--backend", backend, f"one of {list(BACKENDS)}")
+    if scheduler is not None:
+        backend = "dask"
+    workers = (os.cpu_count() or 1) if workers is None else workers
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InputError("--workers", workers, "an integer >= 1")
+    chunk = _chunk_size(x.size) if chunk is None else chunk
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        raise InputError("--chunk", chunk, "an integer >= 1")
     margin = max(8, int(count) // 3) if margin is None else int(margin)
-    solve = int(count) + margin
 
-    rows = _Rows()
+    spec = _engine_spec(system_factory, param, x, basis, formulation)
+    if is_linear(spec, param):
+        pm = parametric_model(spec, (param,))
+        available = pm.dof + pm.rigid_count
+    else:
+        d = spec.drive({param: float(x[0])})
+        available = d.dof + d.red.rigid_count
+    if available < count:
+        raise InputError("count", count, f"<= {available} for this basis (increase the basis sizes)")
+    solve = min(int(count) + margin, available)
+    name = spec.build({param: float(x[0])}).name
+
+    tasks = [(k, spec, param, x[s : s + chunk], solve, float(speed)) for k, s in enumerate(range(0, x.size, chunk))]
+    parts: dict[int, tuple] = {}
     interrupted = False
     with _progress(x.size, f"sweep {param}", progress) as bar:
+
+        def record(result) -> None:
+            k, data = result
+            parts[k] = data
+            if bar is not None:
+                bar.update(data[0].shape[0])
+
         try:
-            rows.solve(x, system_factory, param, basis, formulation, speed, solve, count, bar)
+            _map_chunks(tasks, backend, workers, scheduler, record)
         except KeyboardInterrupt:
-            # keep what was finished; fewer than two points cannot be tracked
-            if len(rows.freqs) < 2:
+            # keep the leading run of finished chunks; fewer than two points cannot be tracked
+            done = 0
+            while done in parts:
+                done += 1
+            if sum(parts[k][0].shape[0] for k in range(done)) < 2:
                 raise
             interrupted = True
-            x = x[: len(rows.freqs)]
-    freqs, sigs, fr_rows, en_rows, rigid_rows, hz_rows = rows.freqs, rows.sigs, rows.fractions, rows.energies, rows.rigid, rows.hz
-    name = rows.name
-    n = min(f.size for f in freqs)  # the same at every point unless the basis size changed
-    F = np.array([f[:n] for f in freqs])
-    sigs = [s[:, :n] for s in sigs]
-    raw = track(sigs, F)
+            parts = {k: parts[k] for k in range(done)}
+    keys = sorted(parts)
+    lam = np.concatenate([parts[k][0] for k in keys])
+    hz = np.concatenate([parts[k][1] for k in keys])
+    cats = list(parts[keys[0]][2])
+    en = {c: np.abs(np.concatenate([parts[k][2][c] for k in keys])) for c in cats}
+    rigid_count = np.concatenate([parts[k][3] for k in keys])
+    sigs = np.concatenate([parts[k][4] for k in keys])
+    x = x[: lam.shape[0]]
+    F = np.abs(lam.imag)
+    n = F.shape[1]
+    raw = track(list(sigs), F)
 
     # name the branches by their sorted rank at the reference point
     if reference is None:
@@ -432,22 +523,22 @@ def sweep(
     labels = rename[raw]
 
     veerings = _clean_veerings(find_veerings(x, F, labels, sigs, max_relative_gap, min_exchange), x, F, labels, count)
-
-    cats = list(fr_rows[0])
+    fr = energy_fractions(en)
+    rigid = np.arange(n)[None, :] < rigid_count[:, None]
     return SweepResult(
         param=param,
         values=x,
         frequencies=F[:, :count],
-        frequencies_hz=np.array([h[:count] for h in hz_rows]),
+        frequencies_hz=hz[:, :count],
         labels=labels[:, :count],
-        fractions={c: np.array([r[c][:count] for r in fr_rows]) for c in cats},
-        energies={c: np.array([r[c][:count] for r in en_rows]) for c in cats},
+        fractions={c: fr[c][:, :count] for c in cats},
+        energies={c: en[c][:, :count] for c in cats},
         veerings=veerings,
         reference=float(x[jr]),
         system=name,
-        rigid=np.array([r[:count] for r in rigid_rows]),
+        rigid=rigid[:, :count],
         labels_solved=labels,
-        signatures=np.stack(sigs),
+        signatures=sigs,
         interrupted=interrupted,
     )
 
@@ -492,11 +583,33 @@ def parse_values(text: str) -> np.ndarray:
     return vals
 
 
+@dataclass(frozen=True)
+class SetupFactory:
+    """A picklable system factory for the command line: SYSTEM and options as every command reads
+    them, with the swept value added as one more ``--set`` (a parts file is re-read per rebuild)."""
+
+    system: str
+    sets: tuple[str, ...] = ()
+    formulation: str | None = None
+    bending: int | None = None
+    torsion: int | None = None
+    omega: float | None = None
+    rpm: float | None = None
+
+    def setup(self, extra: tuple[str, ...] = ()):
+        from ..cli import resolve_setup
+
+        return resolve_setup(self.system, self.sets + extra, self.formulation, self.bending, self.torsion, self.omega, self.rpm)
+
+    def __call__(self, **kw: float) -> DriveSystem:
+        return self.setup(tuple(f"{k}={float(v)!r}" for k, v in kw.items())).system
+
+
 def command_factory(
     system: str, sets: Sequence[str], param: str, formulation=None, bending=None, torsion=None, omega=None, rpm=None
 ):
     """(factory, first Setup) for the sweep command: SYSTEM and options as every drivedyn command reads them."""
-    from ..cli import ALIASES, parse_sets, resolve_setup
+    from ..cli import ALIASES, parse_sets
     from ..config import preset_overrides
     from ..presets import PRESETS
 
@@ -510,23 +623,15 @@ def command_factory(
             f" (did you mean {hint[0]!r}?)" if hint else ""
         )
         raise InputError("--param", param, rule)
-    if param == LENGTHS_SCALE:
-        name = ALIASES.get(system, system)
-        if name not in PRESETS:
-            raise InputError("--param", param, "a key of the system file (lengths_scale works with presets only)")
+    first = SetupFactory(system, sets, formulation, bending, torsion, omega, rpm)
+    if name in PRESETS:
+        # presets: the preset's own factory with the --set values in SI (picklable, and it names
+        # the branches at the preset's nominal value)
         preset = PRESETS[name]
-        factory = preset_factory(preset, **preset_overrides(preset, parse_sets(sets)))
-        setup = resolve_setup(system, sets, formulation, bending, torsion, omega, rpm)
-        return factory, setup
-
-    def factory(**kw: float) -> DriveSystem:
-        extra = tuple(f"{k}={float(v)!r}" for k, v in kw.items())
-        return resolve_setup(system, sets + extra, formulation, bending, torsion, omega, rpm).system
-
-    if name in PRESETS:  # lets nominal_value() name the branches at the preset's nominal value
-        factory.preset = PRESETS[name]  # type: ignore[attr-defined]
-        factory.fixed = {k: v for k, v in parse_sets(sets).items() if isinstance(v, float)}  # type: ignore[attr-defined]
-    return factory, resolve_setup(system, sets, formulation, bending, torsion, omega, rpm)
+        return preset_factory(preset, **preset_overrides(preset, parse_sets(sets))), first.setup()
+    if param == LENGTHS_SCALE:
+        raise InputError("--param", param, "a key of the system file (lengths_scale works with presets only)")
+    return first, first.setup()
 
 
 def _make_command():
@@ -552,18 +657,25 @@ def _make_command():
     @click.option("--torsion", type=click.IntRange(1, 60), default=None, help="Torsion basis functions per segment.")
     @click.option("--omega", type=float, default=None, help="Dimensionless speed Ω of shaft 1.")
     @click.option("--rpm", type=float, default=None, help="Speed of shaft 1 in rpm (converted at the first value).")
+    @click.option("--backend", type=click.Choice(["serial", "processes", "dask"]), default=None,
+                  help="Where the points are solved (default: serial, or processes with --workers).")  # fmt: skip
+    @click.option("--workers", type=click.IntRange(min=1), default=None, help="Local processes or Dask workers.")
+    @click.option("--scheduler", default=None, metavar="ADDR", help="Dask scheduler address, e.g. tcp://10.0.0.5:8786 (implies --backend dask).")
+    @click.option("--chunk", type=click.IntRange(min=1), default=None, help="Points per task (the results do not depend on it).")
     @click.option("--quiet", is_flag=True, help="No progress bar on stderr.")
     def sweep_command(
-        system, param, values_text, count, as_json, plot_file, sets, formulation, bending, torsion, omega, rpm, quiet
-    ):
+        system, param, values_text, count, as_json, plot_file, sets, formulation, bending, torsion, omega, rpm, backend, workers,
+        scheduler, chunk, quiet
+    ):  # fmt: skip
         """Follow the modes of SYSTEM (preset or TOML file) over a parameter range, by shape (MAC).
 
         Branches are named by their sorted rank at the nominal value of the parameter (or the
         first value when the nominal lies outside the range); veerings are listed.
 
-        With --param given twice or more (a grid), or --samples/--dist (a tolerance study), or
-        --out/--workers/--scheduler/--backend, the sweep runs as `drivedyn study` (netCDF output,
-        resumable, local processes or Dask): see `drivedyn study --help`.
+        Points are solved in chunks, serially or on local processes (--workers) or Dask
+        (--scheduler): the results are the same bit for bit on every back-end.  With --param
+        given twice or more (a grid), --samples/--dist (a tolerance study) or --out (a resumable
+        netCDF file) the sweep runs as `drivedyn study`: see `drivedyn study --help`.
         """
         from ..cli import _check_plot_path, echo_json
 
@@ -571,7 +683,9 @@ def _make_command():
         _check_plot_path(plot_file)
         factory, setup = command_factory(system, sets, param, formulation, bending, torsion, omega, rpm)
         factory(**{param: float(values[0])})  # an unknown --param fails here, before the sweep
-        res = sweep(factory, param, values, count, setup.basis, setup.formulation, setup.speed_dimensionless, progress=not quiet)
+        backend = backend or ("processes" if workers is not None and workers > 1 else "serial")
+        res = sweep(factory, param, values, count, setup.basis, setup.formulation, setup.speed_dimensionless, progress=not quiet,
+                    backend=backend, workers=workers, scheduler=scheduler, chunk=chunk)  # fmt: skip
         res.system = setup.label
         if res.interrupted:
             click.echo(f"interrupted: keeping the {res.values.size} values finished", err=True)

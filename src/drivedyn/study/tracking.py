@@ -18,13 +18,17 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-__all__ = ["Veering", "find_veerings", "mac_matrix", "signature", "track"]
+__all__ = ["Veering", "find_veerings", "mac_matrix", "signature", "signature_matrix", "track", "unit_columns"]
 
 
-def signature(modes, stations: int = 48) -> np.ndarray:
-    """Kinetic-energy-weighted samples of every mode: array (n_samples, n_modes), unit norm."""
-    drive = modes.drive
+def signature_matrix(drive, stations: int = 48) -> np.ndarray:
+    """The linear map from full coordinates q to kinetic-energy-weighted samples (n_samples, n).
+
+    Each field sampled at fixed relative stations along every shaft and weighted by the square
+    root of its inertia, plus the disk motions weighted the same way (see :func:`signature`).
+    """
     system, sc = drive.system, drive.scales
+    q = np.eye(drive.disc.n)
     xi = (np.arange(stations) + 0.5) / stations
     parts = []
     for i, shaft in enumerate(system.shafts):
@@ -33,17 +37,25 @@ def signature(modes, stations: int = 48) -> np.ndarray:
         wa = np.sqrt(shaft.mass_per_length / sc.mass_per_length * dx)
         wj = np.sqrt(shaft.polar_inertia_per_length / (sc.mass_per_length * sc.length**2) * dx)
         for fld, w in (("u", wa), ("v", wa), ("theta", wj)):
-            parts.append(w * drive.disc.field_values(modes.shapes, i, fld, x))
+            parts.append(w * drive.disc.field_values(q, i, fld, x))
         for d in system.disks_on(shaft.name):
             r = drive.disc.disk_rows(d)
-            q = modes.shapes
-            parts.append(np.sqrt(d.mass / sc.mass) * np.vstack([r["uc"] @ q, r["vc"] @ q]))
-            parts.append(np.sqrt(d.diametral_inertia_uncoupled / sc.inertia) * (r["psi"] @ q)[None, :])
-            parts.append(np.sqrt(d.diametral_inertia_coupled / sc.inertia) * (r["gamma"] @ q)[None, :])
-            parts.append(np.sqrt(d.polar_inertia / sc.inertia) * (r["theta"] @ q)[None, :])
-    s = np.vstack(parts)
-    norms = np.linalg.norm(s, axis=0)
+            parts.append(np.sqrt(d.mass / sc.mass) * np.vstack([r["uc"], r["vc"]]))
+            parts.append(np.sqrt(d.diametral_inertia_uncoupled / sc.inertia) * r["psi"][None, :])
+            parts.append(np.sqrt(d.diametral_inertia_coupled / sc.inertia) * r["gamma"][None, :])
+            parts.append(np.sqrt(d.polar_inertia / sc.inertia) * r["theta"][None, :])
+    return np.vstack(parts)
+
+
+def unit_columns(s: np.ndarray) -> np.ndarray:
+    """Columns scaled to unit norm along axis −2 (zero columns left as they are)."""
+    norms = np.linalg.norm(s, axis=-2, keepdims=True)
     return s / np.where(norms > 0, norms, 1.0)
+
+
+def signature(modes, stations: int = 48) -> np.ndarray:
+    """Kinetic-energy-weighted samples of every mode: array (n_samples, n_modes), unit norm."""
+    return unit_columns(signature_matrix(modes.drive, stations) @ modes.shapes)
 
 
 def mac_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -51,6 +63,12 @@ def mac_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     num = np.abs(a.conj().T @ b) ** 2
     den = np.outer(np.sum(np.abs(a) ** 2, axis=0), np.sum(np.abs(b) ** 2, axis=0))
     return num / np.where(den > 0, den, 1.0)
+
+
+def _mac1(a: np.ndarray, b: np.ndarray) -> float:
+    """MAC of two vectors (:func:`mac_matrix` of single columns, without the matrix overhead)."""
+    den = float(np.vdot(a, a).real * np.vdot(b, b).real)
+    return abs(np.vdot(a, b)) ** 2 / den if den > 0 else 0.0
 
 
 def track(signatures: list[np.ndarray], frequencies: np.ndarray, frequency_weight: float = 0.1) -> np.ndarray:
@@ -150,20 +168,19 @@ def find_veerings(
     inner = gaps[1:-1]
     is_min = (inner <= gaps[:-2]) & (inner < gaps[2:])
     small = (inner <= max_relative_gap * means[1:-1]) & (inner > 1e-9 * means[1:-1])
-    for jj, pair in zip(*np.nonzero(is_min & small)):
-        j, a, b = int(jj) + 1, int(a_idx[pair]), int(b_idx[pair])
+    jj, pp = np.nonzero(is_min & small)
+    # the window around each closest approach: out to where the gap has grown to three times its
+    # minimum on either side (or the sweep ends)
+    for j, pair in zip((jj + 1).tolist(), pp.tolist()):
+        a, b = int(a_idx[pair]), int(b_idx[pair])
         gap, mean = gaps[:, pair], means[:, pair]
         rel = gap[j] / max(mean[j], 1e-300)
-        lo = j
-        while lo > 0 and gap[lo] < 3 * gap[j]:
-            lo -= 1
-        hi = j
-        while hi < npts - 1 and gap[hi] < 3 * gap[j]:
-            hi += 1
-        sa0, sb0 = sig[lo, :, a][:, None], sig[lo, :, b][:, None]
-        sa1, sb1 = sig[hi, :, a][:, None], sig[hi, :, b][:, None]
-        cross = mac_matrix(sa0, sb1)[0, 0] + mac_matrix(sb0, sa1)[0, 0]
-        keep = mac_matrix(sa0, sa1)[0, 0] + mac_matrix(sb0, sb1)[0, 0]
+        wide = np.flatnonzero(gap >= 3 * gap[j])
+        k = int(np.searchsorted(wide, j))
+        lo = int(wide[k - 1]) if k > 0 else 0
+        hi = int(wide[k]) if k < wide.size else npts - 1
+        cross = _mac1(sig[lo, :, a], sig[hi, :, b]) + _mac1(sig[lo, :, b], sig[hi, :, a])
+        keep = _mac1(sig[lo, :, a], sig[hi, :, a]) + _mac1(sig[lo, :, b], sig[hi, :, b])
         exch = cross / max(cross + keep, 1e-300)
         if exch >= min_exchange:
             out.append(Veering((a + 1, b + 1), float(x[j]), float(gap[j]), float(rel), (float(x[lo]), float(x[hi])), float(exch)))
