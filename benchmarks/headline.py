@@ -1,39 +1,264 @@
-"""Headline timings of the issues, side by side in one run: a nominal Chapter 2 solve and
-200-speed Campbell diagrams of the Chapter 3 drive in both formulations.
+"""Headline timings, side by side in one run, as ratios: per study kind the time per point
+against (a) the bare LAPACK eigen-solve of the same reduced matrices (the floor of the method),
+(b) a well-written sparse FE solve at equal accuracy and (c) ROSS 3.x at equal accuracy.
 
-    OPENBLAS_NUM_THREADS=1 python benchmarks/headline.py
+    OPENBLAS_NUM_THREADS=1 python benchmarks/headline.py            # add --no-ross to skip ROSS
+
+Study kinds:
+
+* non-spinning sweep: `sweep` of spur-ch2 over km (1000 values, 30 modes, tracking, veering,
+  energies and signatures included), in process and through the command line with --json;
+* study point: `run_study` of spur-ch2 over a km × K8 grid (serial back-end, netCDF writes);
+* Campbell point: `campbell` of helical-ch3 (inertial, 200 speeds, 20 modes, critical speeds,
+  whirl, tracking and veering included) and of the single spinning shaft of the ROSS comparison
+  at the smallest basis meeting 1e-4.
+
+Floors: for a sweep or study point, one LAPACK dsygvd per invariant block (the matrices the
+engine solves, built before the clock starts); for a Campbell point, one zheevr for the wanted
+modes of the Hermitian first-order form of the drive's reduced matrices (full size, no Ritz
+projection: the Ritz subspace is part of the engine, so a Campbell point may beat this floor).
+Times are CPU seconds of this process (the machine is shared; wall time includes waits).
 """
 
 from __future__ import annotations
 
+import importlib.util
+import json
+import math
+import os
+import subprocess
 import sys
+import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
+import scipy.linalg as sla
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import best_of, machine
+from _timing import machine
 
 import drivedyn as dd
+from drivedyn.study.backends import run_study
+from drivedyn.study.batch import ParametricModel, SystemSpec, blas_threads
 from drivedyn.study.campbell import campbell
+from drivedyn.study.sweep import preset_factory, sweep
+
+HERE = Path(__file__).resolve().parent
+SPUR = dd.PRESETS["spur-ch2"]
+
+
+def cpu(fn, repeat: int = 3) -> float:
+    """Best CPU time of ``repeat`` calls (seconds)."""
+    best = math.inf
+    for _ in range(repeat):
+        c = time.process_time()
+        fn()
+        best = min(best, time.process_time() - c)
+    return best
+
+
+def sweep_floor(spec: SystemSpec, values: np.ndarray, count: int) -> float:
+    """Per point: one dsygvd per invariant block on the engine's own matrices at those points."""
+    pm = ParametricModel(spec, ("km",))
+    coef = pm.coefficients(values[:, None])
+    mats = [(pm.mass(b, coef), pm.stiffness(b, coef)) for b in pm.blocks(False)]
+    sygvd = sla.get_lapack_funcs("sygvd", (mats[0][0][0],))
+
+    def run():
+        for M, K in mats:
+            for i in range(values.size):
+                sygvd(M[i], K[i], jobz="V")
+
+    with blas_threads(1):
+        return cpu(run) / values.size
+
+
+def hermitian_floor(drive: dd.Drive, speeds: np.ndarray, n_el: int) -> float:
+    """Per speed: zheevr for the wanted modes of the Hermitian first-order form (K − Ω²Kc > 0)."""
+    m = drive.dof
+    LM = np.linalg.cholesky(drive.M)
+    LMi = sla.solve_triangular(LM, np.eye(m), lower=True)
+    Hs = []
+    for w in speeds:
+        LK = np.linalg.cholesky(drive.K - w**2 * drive.Kc)
+        N = LMi @ LK
+        H = np.zeros((2 * m, 2 * m), dtype=complex)
+        H[:m, m:], H[m:, :m], H[m:, m:] = -1j * N.T, 1j * N, 1j * w * (LMi @ drive.G @ LMi.T)
+        Hs.append(H)
+
+    def run():
+        for H in Hs:
+            sla.eigh(H, subset_by_index=(m, m + n_el - 1), driver="evr", check_finite=False)
+
+    with blas_threads(1):
+        return cpu(run) / speeds.size
+
+
+def load_fe():
+    spec = importlib.util.spec_from_file_location("fe_reference", HERE.parent / "tests" / "fe_reference.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["fe_reference"] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def fe_equal_accuracy(count: int, tol: float):
+    """(FE per-point solve s, FE dof, FE error, drivedyn basis meeting tol, its error) for spur-ch2."""
+    fe = load_fe()
+    system = dd.spur_pair_ch2()
+    ref = dd.Drive(system, dd.BasisSizes(30, 26)).modes(count).frequencies_dimensionless
+
+    def rel(w):
+        return float(np.max(np.abs(w[1:] / ref[1:] - 1)))
+
+    for b, t in [(8, 6), (9, 7), (10, 8), (10, 9), (11, 9), (12, 10), (14, 12)]:
+        e_dd = rel(dd.Drive(system, dd.BasisSizes(b, t)).modes(count).frequencies_dimensionless)
+        if e_dd <= tol:
+            break
+    rs = fe.from_drive_system(system)
+    for density in (20, 30, 45, 60, 90, 120, 180, 240, 360):
+        model = fe.FEModel(rs, float(density), 1)
+        w, _ = fe.static_modes(model, count, vectors=False)
+        if rel(w) <= tol:
+            break
+    t_fe = cpu(lambda: fe.static_modes(model, count, vectors=True))
+    return t_fe, model.n, rel(w), dd.BasisSizes(b, t), e_dd
+
+
+def cli_sweep(n: int, extra: list[str]) -> tuple[float, str]:
+    """CPU seconds (children included) of `drivedyn sweep spur-ch2 --param km ... --json` and its output."""
+    args = [sys.executable, "-c", "from drivedyn.cli import main; main()", "sweep", "spur-ch2", "--param", "km", "--values", f"20:80:{n}", "--json", "--quiet", *extra]
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
+    r0 = os.times()
+    out = subprocess.run(args, check=True, capture_output=True, text=True, env=env).stdout
+    r1 = os.times()
+    return (r1.children_user + r1.children_system) - (r0.children_user + r0.children_system), out
+
+
+def ross_rows(skip: bool) -> list[str]:
+    """ROSS 3.x against drivedyn on the single spinning shaft of benchmarks/ross_single_shaft.py:
+    modal solve and a 200-speed Campbell diagram, each at the coarsest model meeting 1e-4 on the
+    first 10 lateral frequencies (references: drivedyn at basis 30 and ROSS at 100 elements)."""
+    if skip:
+        return ["ROSS: skipped (--no-ross)"]
+    import ross_single_shaft as rss
+
+    try:
+        py = rss.ross_python()
+    except SystemExit as e:
+        return [f"ROSS: not available ({e})"]
+    system = rss.drivedyn_system()
+    rpm_max, n_speeds, modes = 6000.0, 200, 10
+    ref_drive = dd.Drive(system, dd.BasisSizes(30, 10))
+    wmax = float(ref_drive.scales.speed_dimensionless(rpm_max * math.pi / 30))
+    speeds = np.linspace(0.0, wmax, n_speeds)
+
+    def lateral(md, k=modes):
+        return rss.lateral_hz(md)[:k]
+
+    ref_rest = lateral(ref_drive.modes(40))
+    script = r"""
+import json, sys, time, warnings
+warnings.filterwarnings("ignore")
+import numpy as np
+import ross as rs
+L, D, E, G, RHO, M, ID, IP, X, KB, N, rpm_max, n_speeds, modes = json.loads(sys.argv[1])
+steel = rs.Material(name="bench_steel_h", rho=RHO, E=E, G_s=G)
+def build():
+    shaft = [rs.ShaftElement(L / N, idl=0.0, odl=D, material=steel, shear_effects=False, rotary_inertia=False, gyroscopic=False) for _ in range(N)]
+    disk = [rs.DiskElement(n=round(X / L * N), m=M, Id=ID, Ip=IP)]
+    brg = [rs.BearingElement(n=0, kxx=KB, cxx=0.0), rs.BearingElement(n=N, kxx=KB, cxx=0.0)]
+    return rs.Rotor(shaft, disk, brg)
+t = time.process_time(); rotor = build(); modal = rotor.run_modal(speed=0.0, num_modes=4 * modes); t_modal = time.process_time() - t
+speeds = np.linspace(0.0, rpm_max * np.pi / 30, n_speeds)
+t = time.process_time(); camp = rotor.run_campbell(speeds, frequencies=2 * modes); t_camp = time.process_time() - t
+print(json.dumps({"wd_hz": [float(x) / (2 * np.pi) for x in modal.wd], "modal_s": t_modal, "campbell_s": t_camp,
+                  "campbell_top_hz": [float(x) / (2 * np.pi) for x in np.asarray(camp.wd)[-1]]}))
+"""
+    rows, found = [], None
+    for n in (10, 14, 21, 30, 50):
+        args = json.dumps([rss.L, rss.D, rss.E, rss.G, rss.RHO, rss.M_DISK, rss.ID, rss.IP, rss.X_DISK, rss.K_BEARING, n, rpm_max, n_speeds, modes])
+        res = subprocess.run([str(py), "-c", script, args], check=False, capture_output=True, text=True)
+        if res.returncode != 0:
+            return [f"ROSS run failed: {res.stderr.strip().splitlines()[-1] if res.stderr.strip() else res.returncode}"]
+        data = json.loads(res.stdout.strip().splitlines()[-1])
+        diff = rss.nearest_diff(ref_rest, np.sort(np.asarray(data["wd_hz"])))
+        if diff <= 1e-4:
+            found = (n, diff, data)
+            break
+    if found is None:
+        return ["ROSS: 50 elements do not meet 1e-4"]
+    n, diff_r, data = found
+    for b in (6, 8, 9, 10, 12, 14, 18):
+        basis = dd.BasisSizes(b, 6)
+        diff_d = float(np.max(np.abs(lateral(dd.Drive(system, basis).modes(40)) / ref_rest - 1)))
+        if diff_d <= 1e-4:
+            break
+    t_modal = cpu(lambda: dd.Drive(system, basis).modes(40), 5)
+    drive = dd.Drive(system, basis)
+    t_camp = cpu(lambda: campbell(drive, speeds, 2 * modes + 1), 3)
+    rows.append(f"single spinning shaft + disk, first {modes} lateral frequencies within 1e-4 (ROSS {n} elements: {diff_r:.1e}; drivedyn basis {basis.bending}: {diff_d:.1e})")
+    rows.append(f"  build + modal solve: ROSS {1e3 * data['modal_s']:.1f} ms, drivedyn {1e3 * t_modal:.2f} ms: {data['modal_s'] / t_modal:.0f}x")
+    rows.append(f"  {n_speeds}-speed Campbell (0…{rpm_max:.0f} rpm): ROSS {data['campbell_s']:.2f} s, drivedyn {t_camp:.3f} s: "
+                f"{data['campbell_s'] / t_camp:.0f}x per Campbell point")  # fmt: skip
+    return rows
 
 
 def main() -> None:
+    skip_ross = "--no-ross" in sys.argv
     print(machine())
-    spur = dd.spur_pair_ch2()
-    wall, cpu = best_of(lambda: dd.Drive(spur).modes(30), repeat=20)
-    drive = dd.Drive(spur)
-    print(f"spur-ch2, default basis {drive.basis.bending}/{drive.basis.torsion} ({drive.dof} dof), build + 30 modes: "
-          f"{1e3 * wall:.1f} ms wall, {1e3 * cpu:.1f} ms cpu")  # fmt: skip
-    wall, cpu = best_of(lambda: drive.modes(30), repeat=20)
-    print(f"spur-ch2, 30 modes with the drive built: {1e3 * wall:.1f} ms wall")
-    for form in ("inertial", "dissertation"):
-        helical = dd.Drive(dd.helical_pair_ch3(), formulation=form)
-        for n in (200, 1000):
-            speeds = np.linspace(0.0, 2.0, n)
-            wall, cpu = best_of(lambda d=helical, s=speeds: campbell(d, s, 20), repeat=3)
-            print(f"helical-ch3 {form}: {n}-speed Campbell of 20 modes (energies, whirl, tracking, critical speeds): "
-                  f"{wall:.2f} s wall, {cpu:.2f} s cpu")  # fmt: skip
+    print("CPU time per point; ratios side by side from this one run\n")
+    count, n = 30, 1000
+    values = np.linspace(20.0, 80.0, n)
+    rows = []
+
+    # -- non-spinning sweep ------------------------------------------------------------------------
+    t_fe, fe_n, fe_err, eq_basis, eq_err = fe_equal_accuracy(count, 1e-6)
+    for label, basis in (("default basis 18/14", dd.BasisSizes()), (f"basis {eq_basis.bending}/{eq_basis.torsion} (1e-6, = FE)", eq_basis)):
+        spec = SystemSpec.of("spur-ch2", basis=basis)
+        sweep(preset_factory(SPUR), "km", values[:40], count, basis=basis, progress=False)  # warm the caches
+        t = cpu(lambda b=basis: sweep(preset_factory(SPUR), "km", values, count, basis=b, progress=False), 2) / n
+        floor = sweep_floor(spec, values, count + max(8, count // 3))
+        rows.append((f"sweep km, {label}", t, floor, t_fe))
+    t_cli, out = cli_sweep(n, [])
+    t_cli2, out2 = cli_sweep(n, ["--workers", "2"])
+    rows.append(("`drivedyn sweep … --json` (process start, JSON)", t_cli / n, rows[0][2], t_fe))
+
+    # -- study point -------------------------------------------------------------------------------
+    spec = SystemSpec.of("spur-ch2")
+    grid = np.array([[km, k8] for km in np.linspace(20, 80, 32) for k8 in np.linspace(0.8, 1.8, 32)])
+    with tempfile.TemporaryDirectory() as tmp:
+        run_study(spec, ("km", "K8"), grid[:64], Path(tmp) / "w.nc", count, backend="serial", progress=False)
+        t_study = cpu(lambda: run_study(spec, ("km", "K8"), grid, Path(tmp) / "s.nc", count, backend="serial", progress=False,
+                                        resume=False), 1) / grid.shape[0]  # fmt: skip
+    pm2 = ParametricModel(spec, ("km", "K8"))
+    coef = pm2.coefficients(grid)
+    mats = [(pm2.mass(b, coef), pm2.stiffness(b, coef)) for b in pm2.blocks(False)]
+    sygvd = sla.get_lapack_funcs("sygvd", (mats[0][0][0],))
+    with blas_threads(1):
+        floor2 = cpu(lambda: [sygvd(M[i], K[i], jobz="V") for M, K in mats for i in range(grid.shape[0])]) / grid.shape[0]
+    rows.append(("study km × K8 (1024 points, serial, netCDF)", t_study, floor2, t_fe))
+
+    # -- Campbell point ----------------------------------------------------------------------------
+    helical = dd.Drive(dd.helical_pair_ch3())
+    speeds = np.linspace(0.0, 2.0, 200)
+    campbell(helical, speeds[:20], 20)
+    t_camp = cpu(lambda: campbell(helical, speeds, 20), 3) / speeds.size
+    floor3 = hermitian_floor(helical, speeds, 20 - helical.red.rigid_count)
+    rows.append(("Campbell point, helical-ch3 inertial, 20 modes", t_camp, floor3, float("nan")))
+
+    print(f"{'study kind':<52} {'ms/point':>9} {'floor ms':>9} {'/ floor':>8} {'FE / this':>10}")
+    for label, t, floor, fe in rows:
+        print(f"{label:<52} {1e3 * t:>9.3f} {1e3 * floor:>9.3f} {t / floor:>8.2f} {fe / t:>10.0f}")
+    print(f"\nFE reference (tests/fe_reference.py, sparse shift-invert Lanczos, matrices reused): {fe_n} dof, "
+          f"{1e3 * t_fe:.1f} ms per point at max rel error {fe_err:.1e} (30 modes); drivedyn basis "
+          f"{eq_basis.bending}/{eq_basis.torsion}: {eq_err:.1e}")  # fmt: skip
+    print(f"`sweep --workers 2 --json` output identical to serial: {out == out2} (CPU of both processes: "
+          f"{1e3 * t_cli2 / n:.3f} ms/point vs {1e3 * t_cli / n:.3f} serial)")  # fmt: skip
+    print()
+    for line in ross_rows(skip_ross):
+        print(line)
 
 
 if __name__ == "__main__":

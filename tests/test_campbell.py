@@ -318,15 +318,13 @@ def test_damped_campbell_equals_per_speed_modes():
     doc = json.loads(json.dumps({"system": "x", **res.to_dict()}, allow_nan=False))
     m = doc["modes"][4][3]
     assert m["damping_ratio"] == pytest.approx(zeta[4, 2]) and m["log_decrement"] == pytest.approx(dec[4, 2])
-    assert doc["modes"][0][0]["log_decrement"] is None  # the rigid-body mode has none
+    assert doc["modes"][0][0]["log_decrement"] == 0.0  # the rigid-body mode (λ = 0)
     assert len(doc["speeds_rpm"]) == speeds.size
 
 
 def test_damped_batch_equals_per_point_modes():
     """The batch engine accepts damped drives: points equal Drive.modes (first order, at rest too)."""
-    from drivedyn.study.batch import SystemSpec, solve_points
-
-    from drivedyn.study.batch import is_linear
+    from drivedyn.study.batch import SystemSpec, is_linear, solve_points
 
     spec = SystemSpec(preset=None, builder=damped_rotor, nominal_values=(("c", 400.0), ("m", 8.0)))
     assert is_linear(spec, "m") and not is_linear(spec, "c")  # c is rebuilt per value, m is split
@@ -337,3 +335,26 @@ def test_damped_batch_equals_per_point_modes():
             d = Drive(damped_rotor(c, m))
             ref = _pencil_eigenvalues(d.M, speed * d.G + d.C, d.K - speed**2 * d.Kc, 7)
             np.testing.assert_allclose(_sorted_eigenvalues(res.eigenvalues[i, 1:]), _sorted_eigenvalues(ref), rtol=1e-8)
+
+
+@pytest.mark.parametrize("speed", [0.0, 0.5])
+def test_damped_sensitivities_match_differences_of_the_roots(speed):
+    """∂λ/∂p of a damped drive (first-order form, left and right eigenvectors) against central
+    differences of the pencil's roots, for a linear (disk mass) and a rebuilt (damper) parameter."""
+    from drivedyn.study.batch import SystemSpec
+    from drivedyn.study.sensitivity import frequency_sensitivities
+
+    spec = SystemSpec(preset=None, builder=damped_rotor, nominal_values=(("c", 400.0), ("m", 8.0)))
+    sens = frequency_sensitivities(spec, ["m", "c"], count=7, speed=speed)
+
+    def roots(**kw):
+        d = Drive(damped_rotor(**kw))
+        return _pencil_eigenvalues(d.M, speed * d.G + d.C, d.K - speed**2 * d.Kc, 6)
+
+    for p, p0 in (("m", 8.0), ("c", 400.0)):
+        h = 1e-4 * p0
+        fd = (roots(**{p: p0 + h}) - roots(**{p: p0 - h})) / (2 * h)
+        got = sens.d_eigenvalue[p][1:]
+        # u/v pairs are degenerate at rest: compare the sorted derivatives of each part
+        np.testing.assert_allclose(np.sort(got.imag), np.sort(fd.imag), rtol=1e-5, atol=1e-9 * np.abs(fd).max())
+        np.testing.assert_allclose(np.sort(got.real), np.sort(fd.real), rtol=1e-5, atol=1e-9 * np.abs(fd).max())

@@ -282,12 +282,12 @@ def test_damped_response_superposition_equals_direct_solve():
         np.testing.assert_allclose(modal.outputs[k], direct[k], rtol=0, atol=1e-5 * scale)
 
 
-def test_studies_refuse_damped_drives_and_files_carry_dampers(tmp_path):
+def test_studies_accept_damped_drives_and_files_carry_dampers(tmp_path):
     from drivedyn.config import load_system_file, system_toml
 
     drive = dd.Drive(damped_shaft(50.0))
-    with pytest.raises(dd.InputError, match="undamped"):
-        dd.campbell(drive, [0.0, 0.1], 4)
+    res = dd.campbell(drive, [0.0, 0.1], 4)  # damped Campbell diagrams: tests/test_campbell.py
+    assert np.all(res.growth_rates_dimensionless[:, 1:] < 0)
     path = tmp_path / "damped.toml"
     path.write_text(system_toml(damped_shaft(50.0)))
     assert load_system_file(path).system == damped_shaft(50.0)

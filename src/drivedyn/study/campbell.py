@@ -61,7 +61,6 @@ __all__ = [
     "CampbellResult",
     "CriticalSpeed",
     "campbell",
-    "modal_damping",
     "orbit_momenta",
     "speeds_from_rpm",
     "speeds_to_rpm",
@@ -82,20 +81,6 @@ def speeds_from_rpm(drive: Drive, rpm) -> np.ndarray:
 def speeds_to_rpm(drive: Drive, speeds) -> np.ndarray:
     """Dimensionless Ω of shaft 1 → rpm."""
     return np.asarray(drive.scales.speed_rad_s(np.asarray(speeds, dtype=float)) * 60 / (2 * math.pi))
-
-
-def modal_damping(lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(damping ratio ζ = −σ/|λ|, logarithmic decrement δ = −2πσ/ω) of eigenvalues λ = σ + iω.
-
-    δ is the log of the ratio of successive peaks of the free decay, ln(x_n/x_{n+1}) = 2πζ/√(1−ζ²);
-    undefined (NaN) for a non-oscillating root (ω = 0), and ζ for λ = 0 (the rigid-body mode).
-    """
-    lam = np.asarray(lam, dtype=complex)
-    sigma, omega, size = lam.real, np.abs(lam.imag), np.abs(lam)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        zeta = np.where(size > 0, -sigma / np.where(size > 0, size, 1.0), np.nan)
-        logdec = np.where(omega > 0, -2 * math.pi * sigma / np.where(omega > 0, omega, 1.0), np.nan)
-    return zeta, logdec
 
 
 # ------------------------------------------------------------------------------------------------
@@ -176,16 +161,6 @@ class CampbellResult(EigenvalueView):
         return speeds_to_rpm(self.drive, self.speeds_dimensionless)
 
     @property
-    def damping_ratios(self) -> np.ndarray:
-        """ζ = −σ/|λ| per speed and mode (0 for undamped, negative for a growing mode; NaN for rigid)."""
-        return modal_damping(self.eigenvalues)[0]
-
-    @property
-    def log_decrements(self) -> np.ndarray:
-        """Logarithmic decrement δ = −2πσ/ω per speed and mode (NaN where ω = 0)."""
-        return modal_damping(self.eigenvalues)[1]
-
-    @property
     def critical_speeds_dimensionless(self) -> list[float]:
         return sorted(c.speed_dimensionless for c in self.critical_speeds)
 
@@ -207,10 +182,10 @@ class CampbellResult(EigenvalueView):
     def to_dict(self) -> dict:
         fr = self.energy_fractions()
         hz = self.frequencies_hz
-        zeta, logdec = modal_damping(self.eigenvalues)
+        zeta, logdec = self.damping_ratios, self.log_decrements
         modes = []
 
-        def num(x: float) -> float | None:  # JSON has no NaN: undefined (rigid-body, ω = 0) is null
+        def num(x: float) -> float | None:  # JSON has no inf: a non-oscillating root's δ is null
             return float(x) if math.isfinite(x) else None
 
         for j in range(self.speeds_dimensionless.size):
@@ -255,11 +230,13 @@ class _Subspace:
     def __init__(self, drive: Drive, n_el: int, exact: bool = False):
         m = drive.dof
         P = None
-        if not exact and m > 2 * n_el + 10:
+        if not exact:
             # the wanted number of undamped modes is enough: the spin corrections below carry what
             # the speed adds, and every eigenpair's backward error is checked on the full matrices
             # (a speed that fails is solved in full), so a larger start only costs (27 vs 37
-            # coordinates for helical-ch3: 1000 speeds in 0.8 s instead of 1.3 s, same 4e-12)
+            # coordinates for helical-ch3: 1000 speeds in 0.8 s instead of 1.3 s, same 4e-12).
+            # Small models too: a 42-dof shaft asked for 20 modes is solved on 25 coordinates
+            # instead of in full (2.4x faster; it was slower than the same shaft at basis 18)
             r = min(m, n_el)
             _, X = symmetric_modes(drive.M, drive.K, r)
             blocks, Y, size = [X], X[:, :n_el], r
@@ -272,7 +249,9 @@ class _Subspace:
                     # level also K⁻¹M·Y, the next term of (K − ω²M)⁻¹ = K⁻¹ + ω²K⁻¹MK⁻¹ + …
                     ops = spin + ([drive.M] if level else [])
                     Y = _orth(np.hstack([sla.cho_solve(cho, A @ Y) for A in ops]))
-                    if size + Y.shape[1] > 0.75 * m:
+                    # the first spin block is always tried by the rank it adds (a small model's
+                    # raw block sizes overstate it); later ones by their raw size
+                    if size + Y.shape[1] > 0.75 * m and (len(blocks) > 1 or _orth(np.hstack([*blocks, Y])).shape[1] > 0.75 * m):
                         break
                     blocks.append(Y)
                     size += Y.shape[1]

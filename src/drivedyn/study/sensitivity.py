@@ -105,7 +105,7 @@ def _matrices(spec: SystemSpec, values: dict[str, float]):
 
 
 def _projected(spec: SystemSpec, values: dict[str, float], T0: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Reduced (M, K, G, Kc) at a perturbed point on the smooth basis T(p) = Π(p) T0."""
+    """Reduced (M, K, G, Kc, C) at a perturbed point on the smooth basis T(p) = Π(p) T0."""
     _, mats = _matrices(spec, values)
     red = reduce(mats)
     A = np.vstack([mats.constraints, red.rigid.T @ mats.M]) if red.rigid.size else mats.constraints
@@ -114,20 +114,25 @@ def _projected(spec: SystemSpec, values: dict[str, float], T0: np.ndarray) -> tu
         T = T0 - A.T @ np.linalg.solve(A @ A.T, A @ T0)
     else:
         T = T0
-    return tuple(T.T @ X @ T for X in (mats.M, mats.K, mats.G, mats.Kc))
+    return tuple(T.T @ X @ T for X in (mats.M, mats.K, mats.G, mats.Kc, _damping(mats)))
+
+
+def _damping(mats) -> np.ndarray:
+    return np.zeros_like(mats.M) if mats.C is None else mats.C
 
 
 def _derivatives(spec: SystemSpec, name: str, T0: np.ndarray, step: float) -> tuple[tuple[np.ndarray, ...], str]:
-    """∂(M, K, G, Kc)/∂p on the reduced coordinates of the nominal drive."""
+    """∂(M, K, G, Kc, C)/∂p on the reduced coordinates of the nominal drive."""
     p0 = spec.nominal(name)
     if is_linear(spec, name):
         _, (lo, mid, hi) = _probe(spec, name)
         a, b = (lo, hi) if p0 != 0.0 else (mid, hi)
         ma, mb = (_matrices(spec, {name: v})[1] for v in (a, b))
-        return tuple(T0.T @ ((xb - xa) / (b - a)) @ T0 for xa, xb in ((ma.M, mb.M), (ma.K, mb.K), (ma.G, mb.G), (ma.Kc, mb.Kc))), "linear"
+        pairs = ((ma.M, mb.M), (ma.K, mb.K), (ma.G, mb.G), (ma.Kc, mb.Kc), (_damping(ma), _damping(mb)))
+        return tuple(T0.T @ ((xb - xa) / (b - a)) @ T0 for xa, xb in pairs), "linear"
     h = step * (abs(p0) if p0 != 0.0 else 1.0)
     at = {k: _projected(spec, {name: p0 + k * h}, T0) for k in (-2, -1, 1, 2)}
-    d = tuple((8 * (at[1][i] - at[-1][i]) - (at[2][i] - at[-2][i])) / (12 * h) for i in range(4))
+    d = tuple((8 * (at[1][i] - at[-1][i]) - (at[2][i] - at[-2][i])) / (12 * h) for i in range(5))
     return d, "central-difference"
 
 
@@ -167,7 +172,6 @@ def frequency_sensitivities(
     if not params:
         raise InputError("parameters", [], "at least one parameter name")
     drive = spec.drive()
-    drive.require_undamped("sensitivities")
     r = drive.red.rigid_count
     wanted = np.arange(1, count + 1) if modes is None else np.asarray(list(modes), dtype=int)
     if wanted.size == 0 or wanted.min() < 1:
@@ -184,8 +188,9 @@ def frequency_sensitivities(
     n_el = md.count - r
     dlam = {p: np.zeros(md.count, dtype=complex) for p in params}
     degenerate = np.zeros(md.count, dtype=bool)
-    spinning = drive.spinning and speed > 0
-    if not spinning:
+    # spin or bearing dampers: first-order form (∂λ from the left and right eigenvectors)
+    first_order = (drive.spinning and speed > 0) or drive.damped
+    if not first_order:
         X = T0.T @ md.shapes[:, r:].real  # reduced, mass-normalised (T0 has orthonormal columns)
         w2 = np.abs(lam_all[r:].imag) ** 2
         for g in _groups(np.sqrt(w2), degenerate_rtol):
@@ -200,19 +205,19 @@ def frequency_sensitivities(
     else:
         m = drive.dof
         Kw = drive.K - speed**2 * drive.Kc
-        lam, V, W = gyroscopic_eig(drive.M, speed * drive.G, Kw)
+        lam, V, W = gyroscopic_eig(drive.M, speed * drive.G + drive.C, Kw)
         keep = split_pairs(lam)[:n_el]
         A = np.zeros((2 * m, 2 * m))
         A[:m, :m], A[m:, m:] = Kw, drive.M
         U = np.linalg.solve(A.T, W[keep].T).T  # rows u_k = w_k A⁻¹
         Vk = V[:, keep]
         for p in params:
-            dM, dK, dG, dKc = derivs[p]
+            dM, dK, dG, dKc, dC = derivs[p]
             dKw = dK - speed**2 * dKc
             dA = np.zeros_like(A)
             dA[:m, :m], dA[m:, m:] = dKw, dM
             dB = np.zeros_like(A)
-            dB[:m, m:], dB[m:, :m], dB[m:, m:] = -dKw, dKw, speed * dG
+            dB[:m, m:], dB[m:, :m], dB[m:, m:] = -dKw, dKw, speed * dG + dC
             dlam[p][r:] = -np.einsum("ki,ij,jk->k", U, dB, Vk) - lam[keep] * np.einsum("ki,ij,jk->k", U, dA, Vk)
         wv = np.abs(lam[keep].imag)
         for g in _groups(wv, degenerate_rtol):

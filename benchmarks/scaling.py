@@ -1,0 +1,130 @@
+"""Cost per point against the size of the drive: gear trains of 2…20 shafts and serpentine belt
+drives of 3…12 pulleys, for a stiffness sweep point (batch engine) and a Campbell point, with the
+growth exponent of a log-log fit; then throughput on 1 and 2 worker processes, measured in one run.
+
+    OPENBLAS_NUM_THREADS=1 python benchmarks/scaling.py
+
+The drives are generic (steel shafts 0.5 m × 40 mm; gears of 3 kg at 0.3 L and 0.6 L; pulleys
+of 1 kg on 80 mm overhangs around a circle); basis 8/6 per segment.  Times are CPU seconds of
+this process per point (the machine may be shared; its load is printed).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _timing import machine
+
+import drivedyn as dd
+from drivedyn.model import BeltSpan, Disk, DriveSystem, GearMesh, Shaft
+from drivedyn.serpentine import Pulley, span_geometry
+from drivedyn.study.batch import SystemSpec, parametric_model
+from drivedyn.study.campbell import campbell
+
+BASIS = dd.BasisSizes(8, 6)
+
+
+@dataclass(frozen=True)
+class GearTrain:
+    """n shafts in a chain; shaft i carries the pinion meshing with shaft i+1 (picklable builder)."""
+
+    n: int
+
+    def __call__(self, km: float = 2e8) -> DriveSystem:
+        shafts, disks, meshes = [], [], []
+        for i in range(self.n):
+            shafts.append(Shaft.circular(f"s{i}", 0.5, 0.04, 211e9, 81e9, 7850.0))
+            for tag, x in (("a", 0.15), ("b", 0.30)):
+                if (tag == "a" and i < self.n - 1) or (tag == "b" and i > 0):
+                    disks.append(Disk(f"g{i}{tag}", f"s{i}", x, 0.02, 0.01, 3.0, 0.012, 0.006, 0.006, 0.08))
+        for i in range(self.n - 1):
+            meshes.append(GearMesh(f"m{i}", f"g{i}a", f"g{i + 1}b", km, line_angle_deg=20.0 * (i % 3)))
+        return DriveSystem(f"train{self.n}", tuple(shafts), tuple(disks), tuple(meshes))
+
+
+@dataclass(frozen=True)
+class Serpentine:
+    """n pulleys on overhung shafts around a circle, one belt loop (picklable builder)."""
+
+    n: int
+
+    def __call__(self, EA: float = 1.2e5) -> DriveSystem:
+        angles = 2 * math.pi * np.arange(self.n) / self.n
+        layout = [Pulley(f"p{k}", (0.25 * math.cos(a), 0.25 * math.sin(a)), 0.05, +1, 1.0, 1.2e-3, 0.08, 0.02) for k, a in enumerate(angles)]
+        shafts = [Shaft.circular(p.name, p.shaft_length, p.shaft_diameter, 210e9, 81e9, 7850.0, clamped_right=False) for p in layout]
+        disks = [Disk(p.name + "_pulley", p.name, p.shaft_length, 0.02, 0.01, p.mass, p.polar_inertia, p.polar_inertia / 2,
+                      p.polar_inertia / 2, p.radius) for p in layout]  # fmt: skip
+        spans = []
+        for k, a in enumerate(layout):
+            b = layout[(k + 1) % self.n]
+            g = span_geometry(a, b)
+            spans.append(BeltSpan(f"{a.name}-{b.name}", a.name + "_pulley", b.name + "_pulley", EA / g["length"], 20.0,
+                                  counter_rotating=g["counter_rotating"], line_angle_deg=g["angle_deg"]))  # fmt: skip
+        return DriveSystem(f"serpentine{self.n}", tuple(shafts), tuple(disks), tuple(spans))
+
+
+def cpu(fn, repeat: int = 2) -> float:
+    best = math.inf
+    for _ in range(repeat):
+        c = time.process_time()
+        fn()
+        best = min(best, time.process_time() - c)
+    return best
+
+
+def family(label: str, builder, sizes, param: str, nominal: float, count: int = 20) -> None:
+    print(f"\n{label}: {count} modes per point, basis {BASIS.bending}/{BASIS.torsion}")
+    print(f"{'size':>5} {'dof':>6} {'blocks':>14} {'sweep ms/pt':>12} {'Campbell ms/pt':>15}")
+    dofs, ts, tc = [], [], []
+    for n in sizes:
+        spec = SystemSpec(preset=None, builder=builder(n), nominal_values=((param, nominal),), basis=BASIS)
+        pm = parametric_model(spec, (param,))
+        pts = np.linspace(0.5 * nominal, 2 * nominal, 16)[:, None]
+        pm.solve(pts[:2], count)
+        t_sweep = cpu(lambda pm=pm, p=pts: pm.solve(p, count)) / pts.shape[0]
+        drive = pm.drive
+        speeds = np.linspace(0.0, 0.5, 64)
+        t_camp = cpu(lambda d=drive, s=speeds: campbell(d, s, count)) / speeds.size
+        sizes_b = "+".join(str(b.dof) for b in pm.blocks(False))
+        print(f"{n:>5} {drive.dof:>6} {sizes_b[:14]:>14} {1e3 * t_sweep:>12.2f} {1e3 * t_camp:>15.2f}")
+        dofs.append(drive.dof)
+        ts.append(t_sweep)
+        tc.append(t_camp)
+    for what, t in (("sweep point", ts), ("Campbell point", tc)):
+        slope = np.polyfit(np.log(dofs), np.log(t), 1)[0]
+        print(f"growth exponent of the {what}: cost ∝ dof^{slope:.2f} (log-log fit over {dofs[0]}…{dofs[-1]} dof)")
+
+
+def workers() -> None:
+    """Throughput of one sweep on 1 and 2 worker processes, in this one run (same chunks)."""
+    from drivedyn.study.sweep import preset_factory, sweep
+
+    values = np.linspace(20.0, 80.0, 2000)
+    f = preset_factory(dd.PRESETS["spur-ch2"])
+    print("\nthroughput: spur-ch2 km sweep, 2000 points, 30 modes (wall time: process start-up included)")
+    ref = None
+    for backend, w in (("serial", 1), ("processes", 1), ("processes", 2), ("dask", 2)):
+        t0 = time.perf_counter()
+        r = sweep(f, "km", values, 30, progress=False, backend=backend, workers=w)
+        wall = time.perf_counter() - t0
+        same = ref is None or np.array_equal(r.frequencies, ref)
+        ref = r.frequencies if ref is None else ref
+        print(f"  {backend:>9} × {w}: {wall:6.2f} s wall, {values.size / wall:7.0f} points/s, identical to serial: {same}")
+
+
+def main() -> None:
+    print(machine())
+    family("gear trains (chain of shafts, one mesh between neighbours)", GearTrain, (2, 3, 5, 8, 12, 20), "km", 2e8)
+    family("serpentine belt drives (one loop around n pulleys)", Serpentine, (3, 5, 7, 9, 12), "EA", 1.2e5)
+    workers()
+
+
+if __name__ == "__main__":
+    main()
