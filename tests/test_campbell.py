@@ -235,7 +235,10 @@ def test_cli_json_schema():
         "energy_fractions",
         "whirl",
         "tracked_index",
+        "damping_ratio",
+        "log_decrement",
     }
+    assert len(d["speeds_rpm"]) == 6 and d["speeds_rpm"][0] == 0.0
     assert m["index"] == 4 and set(m["energy_fractions"]) >= {"mesh", "mesh_tilt", "torsion_1", "bending_2_coupled"}
     assert d["modes"][0][0].get("rigid_body") is True
     crit = d["critical_speeds_dimensionless"]

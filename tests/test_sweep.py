@@ -270,3 +270,15 @@ def test_sweep_on_processes_equals_serial_bit_for_bit():
     a = sweep(preset_factory(SPUR), "km", np.linspace(20, 80, 12), **kw)
     b = sweep(preset_factory(SPUR), "km", np.linspace(20, 80, 12), backend="processes", workers=2, **kw)
     assert json.dumps(a.to_dict()) == json.dumps(b.to_dict())
+
+
+def test_sweep_on_a_dask_scheduler_equals_serial():
+    """A running Dask cluster (its address, as `--scheduler` gives it) returns the serial sweep."""
+    import drivedyn as dd
+
+    distributed = pytest.importorskip("distributed")
+    kw = {"count": 6, "basis": dd.BasisSizes(8, 6), "progress": False, "chunk": 3}
+    ref = sweep(preset_factory(SPUR), "km", np.linspace(30, 60, 7), **kw)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None, silence_logs=40) as cluster:
+        got = sweep(preset_factory(SPUR), "km", np.linspace(30, 60, 7), scheduler=cluster.scheduler_address, **kw)
+    assert json.dumps(got.to_dict()) == json.dumps(ref.to_dict())
