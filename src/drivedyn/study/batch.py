@@ -39,7 +39,7 @@ from ..errors import InputError
 from ..model import DriveSystem
 from ..presets import GROUPS, PRESETS, get_preset
 from ..scales import Scales, dimensionless_groups
-from ..solve import gyroscopic_eig, split_pairs
+from ..solve import canonical_degenerate, gyroscopic_eig, split_pairs
 from .tracking import signature_matrix, unit_columns
 
 __all__ = [
@@ -740,6 +740,8 @@ class ParametricModel:
                 X, ev = self._gyroscopic(b, M, K, coef, om, k, "subset" if method in ("auto", "lapack") else method)
             else:
                 w2, X = _symmetric_batch(M, K, k, "lapack" if method == "auto" else method, vectors=energies or shapes or sens)
+                if X is not None:
+                    X = self._canonical_pairs(b, coef, w2, X)
                 ev = 1j * np.sqrt(np.maximum(w2, 0.0))
                 if sens:
                     for j, n in enumerate(self.linear, start=1):
@@ -759,20 +761,52 @@ class ParametricModel:
             e = b.energies(coef, X, self.categories) if energies else {c: np.zeros(ev.shape) for c in self.categories}
             for c in self.categories:
                 ens[c].append(e[c])
-        # merge the blocks: the lowest n_el by frequency, ties kept in block order
+        # merge the blocks: the lowest n_el by frequency; a degenerate group (to 1e-9, e.g. a u/v
+        # pair from two plane blocks) in ascending order of uncoupled-plane energy, as Drive.modes
+        # orders it (drivedyn.solve.canonical_degenerate)
         ev = np.concatenate(evs, axis=1)
-        order = np.argsort(np.abs(ev.imag), axis=1, kind="stable")[:, :n_el]
+        w = np.abs(ev.imag)
+        order = np.argsort(w, axis=1, kind="stable")
+        if energies and not gyro:
+            ws = np.take_along_axis(w, order, axis=1)
+            group = np.cumsum(np.hstack([np.ones((w.shape[0], 1), bool), np.diff(ws, axis=1) > 1e-9 * np.maximum(ws[:, 1:], 1e-300)]), axis=1)
+            pe = sum((np.concatenate(v, axis=1) for c, v in ens.items() if c.endswith("_uncoupled")), np.zeros_like(w))
+            pe = np.take_along_axis(pe, order, axis=1)
+            order = np.take_along_axis(order, np.lexsort((pe, group), axis=-1), axis=1)
+        order = order[:, :n_el]
         take = np.take_along_axis
         energies_out = {c: take(np.concatenate(v, axis=1), order, axis=1) for c, v in ens.items()}
         full = self._full_shapes(blocks, coef, xs, order) if shapes else None
         d_out = {n: take(np.concatenate(v, axis=1), order, axis=1) for n, v in ds.items()} if sens else None
         sig = None
         if signatures:
-            el = take(np.concatenate(sgs, axis=2), order[:, None, :], axis=2)
-            parts = rig + [el]
-            dtype = np.result_type(*parts)
-            sig = np.concatenate([p.astype(dtype) for p in parts], axis=2)
+            # gather each block's selected columns straight into place (no concatenated copy)
+            nr = sum(r.shape[2] for r in rig)
+            sig = np.empty((order.shape[0], sgs[0].shape[1], nr + n_el), dtype=np.result_type(*sgs, *rig))
+            at = 0
+            for r in rig:
+                sig[:, :, at : at + r.shape[2]] = r
+                at += r.shape[2]
+            start = 0
+            for sg in sgs:
+                nn, pp = np.nonzero((order >= start) & (order < start + sg.shape[2]))
+                sig[nn, :, nr + pp] = sg[nn, :, order[nn, pp] - start]
+                start += sg.shape[2]
         return take(ev, order, axis=1), energies_out, full, d_out, sig
+
+    def _canonical_pairs(self, b: _Block, coef: np.ndarray, w2: np.ndarray, X: np.ndarray) -> np.ndarray:
+        """Degenerate groups inside a block rotated to the basis of :func:`drivedyn.solve.canonical_degenerate`
+        (the uncoupled-plane stiffness as the projection), at the points that have one."""
+        close = np.diff(w2, axis=1) <= 1e-9 * np.maximum(np.abs(w2[:, 1:]), 1e-300)
+        rows = np.flatnonzero(close.any(axis=1))
+        cats = [c for c in self.categories if c.endswith("_uncoupled")]
+        if rows.size == 0 or not cats:
+            return X
+        P = sum(self.stiffness(b, coef[rows], c) for c in cats)
+        X = X.copy()
+        for k, i in enumerate(rows):
+            X[i] = canonical_degenerate(w2[i], X[i], P[k])
+        return X
 
     @staticmethod
     def _d_omega(b: _Block, coef: np.ndarray, j: int, X: np.ndarray, w2: np.ndarray) -> np.ndarray:

@@ -65,12 +65,6 @@ def mac_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return num / np.where(den > 0, den, 1.0)
 
 
-def _mac1(a: np.ndarray, b: np.ndarray) -> float:
-    """MAC of two vectors (:func:`mac_matrix` of single columns, without the matrix overhead)."""
-    den = float(np.vdot(a, a).real * np.vdot(b, b).real)
-    return abs(np.vdot(a, b)) ** 2 / den if den > 0 else 0.0
-
-
 def track(signatures: list[np.ndarray], frequencies: np.ndarray, frequency_weight: float = 0.1) -> np.ndarray:
     """Follow modes through a sweep by shape similarity.
 
@@ -169,19 +163,35 @@ def find_veerings(
     is_min = (inner <= gaps[:-2]) & (inner < gaps[2:])
     small = (inner <= max_relative_gap * means[1:-1]) & (inner > 1e-9 * means[1:-1])
     jj, pp = np.nonzero(is_min & small)
+    if jj.size == 0:
+        return out
+    jj = jj + 1
     # the window around each closest approach: out to where the gap has grown to three times its
     # minimum on either side (or the sweep ends)
-    for j, pair in zip((jj + 1).tolist(), pp.tolist()):
-        a, b = int(a_idx[pair]), int(b_idx[pair])
-        gap, mean = gaps[:, pair], means[:, pair]
-        rel = gap[j] / max(mean[j], 1e-300)
+    lo = np.zeros(jj.size, dtype=int)
+    hi = np.full(jj.size, npts - 1)
+    for c, (j, pair) in enumerate(zip(jj.tolist(), pp.tolist())):
+        gap = gaps[:, pair]
         wide = np.flatnonzero(gap >= 3 * gap[j])
         k = int(np.searchsorted(wide, j))
-        lo = int(wide[k - 1]) if k > 0 else 0
-        hi = int(wide[k]) if k < wide.size else npts - 1
-        cross = _mac1(sig[lo, :, a], sig[hi, :, b]) + _mac1(sig[lo, :, b], sig[hi, :, a])
-        keep = _mac1(sig[lo, :, a], sig[hi, :, a]) + _mac1(sig[lo, :, b], sig[hi, :, b])
-        exch = cross / max(cross + keep, 1e-300)
-        if exch >= min_exchange:
-            out.append(Veering((a + 1, b + 1), float(x[j]), float(gap[j]), float(rel), (float(x[lo]), float(x[hi])), float(exch)))
+        if k > 0:
+            lo[c] = wide[k - 1]
+        if k < wide.size:
+            hi[c] = wide[k]
+    a, b = a_idx[pp], b_idx[pp]
+    sa0, sb0, sa1, sb1 = sig[lo, :, a], sig[lo, :, b], sig[hi, :, a], sig[hi, :, b]  # (candidates, samples)
+
+    def mac(u, v):
+        den = np.sum(np.abs(u) ** 2, axis=1) * np.sum(np.abs(v) ** 2, axis=1)
+        return np.abs(np.sum(u.conj() * v, axis=1)) ** 2 / np.where(den > 0, den, 1.0)
+
+    cross = mac(sa0, sb1) + mac(sb0, sa1)
+    keep = mac(sa0, sa1) + mac(sb0, sb1)
+    exch = cross / np.maximum(cross + keep, 1e-300)
+    for c in np.flatnonzero(exch >= min_exchange):
+        j, pair = int(jj[c]), int(pp[c])
+        gap, mean = gaps[:, pair], means[:, pair]
+        rel = gap[j] / max(mean[j], 1e-300)
+        out.append(Veering((int(a[c]) + 1, int(b[c]) + 1), float(x[j]), float(gap[j]), float(rel), (float(x[lo[c]]), float(x[hi[c]])),
+                           float(exch[c])))  # fmt: skip
     return sorted(out, key=lambda v: v.value)
