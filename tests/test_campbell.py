@@ -361,3 +361,17 @@ def test_damped_sensitivities_match_differences_of_the_roots(speed):
         # u/v pairs are degenerate at rest: compare the sorted derivatives of each part
         np.testing.assert_allclose(np.sort(got.imag), np.sort(fd.imag), rtol=1e-5, atol=1e-9 * np.abs(fd).max())
         np.testing.assert_allclose(np.sort(got.real), np.sort(fd.real), rtol=1e-5, atol=1e-9 * np.abs(fd).max())
+
+
+def test_campbell_on_processes_and_the_cli_workers_equal_serial(drives):
+    """Chunks of speeds on worker processes: the same diagram bit for bit (same chunks, same
+    Ritz subspace); `campbell --workers 2 --json` prints the serial JSON."""
+    d = drives[("ch3", "inertial")]
+    s = np.linspace(0.0, 1.0, 30)
+    a = campbell(d, s, 8, chunk=10)
+    b = campbell(d, s, 8, chunk=10, backend="processes", workers=2)
+    assert json.dumps(a.to_dict()) == json.dumps(b.to_dict())
+    args = ["campbell", "helical-ch3", "--speeds", "0:1:70", "--count", "6", "--json", "--bending", "8", "--torsion", "6"]
+    serial, parallel = CliRunner().invoke(main, args), CliRunner().invoke(main, [*args, "--workers", "2"])
+    assert serial.exit_code == 0 and parallel.exit_code == 0, serial.output + parallel.output
+    assert json.loads(serial.stdout) == json.loads(parallel.stdout)

@@ -369,6 +369,7 @@ class _Chunk:
     orbits: np.ndarray  # (S, n_shafts, n_el)
     scale: np.ndarray  # (S, n_el) modal mass qᴴMq
     berr: np.ndarray
+    exact: int = 0  # speeds of this chunk solved without the projection (set by workers)
 
 
 def _derive(sub: _Subspace, speeds: np.ndarray, lam: np.ndarray, y: np.ndarray) -> _Chunk:
@@ -438,6 +439,58 @@ class _Solver:
         return self.eigenvalues(speeds).real.max(axis=1)
 
 
+_SOLVERS: dict = {}
+
+
+def _solve_chunk(task) -> tuple[int, _Chunk]:
+    """One chunk of speeds in a worker: the drive and its Ritz subspace built once per process."""
+    index, (system, basis, formulation, disk_lever), n_el, tol, exact, speeds = task
+    key = (system, basis, formulation, disk_lever, n_el, tol, exact)  # compared by value: tasks arrive unpickled
+    if _SOLVERS.get("key") != key:
+        from threadpoolctl import threadpool_limits
+
+        threadpool_limits(limits=1, user_api="blas")
+        _SOLVERS.update(key=key, solver=_Solver(Drive(system, basis, formulation, disk_lever), n_el, tol, exact))
+    solver = _SOLVERS["solver"]
+    before = solver.exact_speeds
+    ch = solver(speeds)
+    ch.exact = solver.exact_speeds - before
+    return index, ch
+
+
+def _distributed(drive, n_el, tol, exact, s, starts, chunk, backend, workers, scheduler, progress):
+    """Chunks of speeds on local processes or Dask; (chunks in order, speeds done)."""
+    import os
+
+    from . import backends
+
+    what = (drive.system, drive.basis, drive.formulation, drive.disk_lever)
+    tasks = [(k, what, n_el, tol, exact, s[a : a + chunk]) for k, a in enumerate(starts)]
+    parts: dict[int, _Chunk] = {}
+
+    def record(result) -> None:
+        k, ch = result
+        parts[k] = ch
+        if progress is not None:
+            progress(sum(c.lam.shape[0] for c in parts.values()), s.size)
+
+    workers = (os.cpu_count() or 1) if workers is None else workers
+    try:
+        if backend == "processes":
+            backends._run_processes(tasks, workers, record, fn=_solve_chunk)
+        else:
+            backends._run_dask(tasks, workers, scheduler, record, fn=_solve_chunk)
+    except KeyboardInterrupt:
+        pass  # keep the leading run of finished chunks
+    n = 0
+    while n in parts:
+        n += 1
+    if n == 0:
+        raise KeyboardInterrupt
+    chunks = [parts[k] for k in range(n)]
+    return chunks, sum(c.lam.shape[0] for c in chunks)
+
+
 def _eigenvalues(sub: _Subspace, speeds: np.ndarray, n_el: int) -> np.ndarray:
     """Eigenvalues without eigenvectors (refinements need many speeds and only frequencies).
 
@@ -476,6 +529,9 @@ def campbell(
     growth_tol: float = 1e-8,
     chunk: int = 64,
     exact: bool = False,
+    backend: str = "serial",
+    workers: int | None = None,
+    scheduler: str | None = None,
 ) -> CampbellResult:
     """Campbell diagram of ``drive`` over the dimensionless speeds Ω of shaft 1.
 
@@ -501,6 +557,11 @@ def campbell(
         Speeds per batched eigen-solve.
     exact:
         Solve the full first-order problem at every speed (no Ritz projection).
+    backend, workers, scheduler:
+        Where the chunks of speeds are solved: ``"serial"`` (default), ``"processes"``
+        (``workers`` local processes) or ``"dask"`` (a ``scheduler`` address, or a local cluster).
+        Every back-end solves the same chunks with the same Ritz subspace: the results are
+        identical bit for bit.
     """
     if not isinstance(drive, Drive):
         raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")
@@ -516,24 +577,34 @@ def campbell(
     if n_el > drive.dof:
         raise InputError("count", count, f"<= {drive.dof + nr} for this basis (increase the basis sizes)")
 
+    from .backends import BACKENDS
+
+    if backend not in BACKENDS:
+        raise InputError("--backend", backend, f"one of {list(BACKENDS)}")
+    if scheduler is not None:
+        backend = "dask"
     solver = _Solver(drive, n_el, tol, exact)
     chunks: list[_Chunk] = []
     done, interrupted = 0, False
+    starts = list(range(0, s.size, chunk))
     try:
-        for start in range(0, s.size, chunk):
-            sl = slice(start, min(start + chunk, s.size))
-            chunks.append(solver(s[sl]))
-            done = sl.stop
-            if progress is not None:
-                progress(done, s.size)
+        if backend == "serial" or len(starts) <= 1:
+            for start in starts:
+                sl = slice(start, min(start + chunk, s.size))
+                chunks.append(solver(s[sl]))
+                done = sl.stop
+                if progress is not None:
+                    progress(done, s.size)
+        else:
+            chunks, done = _distributed(drive, n_el, tol, exact, s, starts, chunk, backend, workers, scheduler, progress)
+            solver.exact_speeds = sum(c.exact for c in chunks)
     except KeyboardInterrupt:
         if done == 0:
             raise
         interrupted = True
     s = s[:done]
-    ch = _Chunk(
-        *(np.concatenate([getattr(c, f) for c in chunks], axis=1 if f == "energies" else 0) for f in _Chunk.__dataclass_fields__)
-    )
+    fields = [f for f in _Chunk.__dataclass_fields__ if f != "exact"]
+    ch = _Chunk(*(np.concatenate([getattr(c, f) for c in chunks], axis=1 if f == "energies" else 0) for f in fields))
     return _result(drive, solver, s, ch, teeth, growth_tol, interrupted)
 
 
@@ -860,8 +931,12 @@ def make_command():
     )
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
     @click.option("--plot", default=None, metavar="FILE", help="Write the Campbell diagram (.png/.pdf/.svg).")
+    @click.option("--backend", type=click.Choice(["serial", "processes", "dask"]), default=None,
+                  help="Where the speeds are solved (default: serial, or processes with --workers).")  # fmt: skip
+    @click.option("--workers", type=click.IntRange(min=1), default=None, help="Local processes or Dask workers.")
+    @click.option("--scheduler", default=None, metavar="ADDR", help="Dask scheduler address (implies --backend dask).")
     def campbell_command(
-        setup, speed_text: str, count: int, in_rpm: bool, teeth: int | None, as_json: bool, plot: str | None
+        setup, speed_text: str, count: int, in_rpm: bool, teeth: int | None, as_json: bool, plot: str | None, backend, workers, scheduler
     ) -> None:
         """Campbell diagram of SYSTEM: modes over speed, critical speeds, stability, veering."""
         values = parse_range(speed_text, "--speeds")
@@ -877,7 +952,8 @@ def make_command():
         speeds = speeds_from_rpm(drive, values) if in_rpm else np.asarray(values)
         show = sys.stderr.isatty() and not as_json
         progress = (lambda d, n: click.echo(f"\r{d}/{n} speeds", err=True, nl=d == n)) if show else None
-        res = campbell(drive, speeds, count, progress, teeth=teeth)
+        backend = backend or ("processes" if workers is not None and workers > 1 else "serial")
+        res = campbell(drive, speeds, count, progress, teeth=teeth, backend=backend, workers=workers, scheduler=scheduler)
         if plot:
             from ..plot.campbell import plot_campbell
 
