@@ -121,7 +121,7 @@ def workers() -> None:
 
 def main() -> None:
     print(machine())
-    family("gear trains (chain of shafts, one mesh between neighbours)", GearTrain, (2, 3, 5, 8, 12, 20), "km", 2e8)
+    family("gear trains (chain of shafts, one mesh between neighbours)", GearTrain, (2, 3, 5, 8, 12, 16, 20), "km", 2e8)
     family("serpentine belt drives (one loop around n pulleys)", Serpentine, (3, 5, 7, 9, 12), "EA", 1.2e5)
     workers()
 
