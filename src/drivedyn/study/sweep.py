@@ -457,6 +457,9 @@ def sweep(
     if backend not in BACKENDS:
         raise InputError("--backend", backend, f"one of {list(BACKENDS)}")
     if scheduler is not None:
+        from .backends import _check_scheduler
+
+        _check_scheduler(scheduler)  # one line, in seconds, before any work
         backend = "dask"
     workers = (os.cpu_count() or 1) if workers is None else workers
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
@@ -637,6 +640,8 @@ def command_factory(
 def _make_command():
     import click
 
+    from ..cli import STRICT_UNITS_OPTION, strict
+
     @click.command("sweep")
     @click.argument("system", metavar="SYSTEM")
     @click.option("--param", required=True, help="Parameter to sweep: a preset symbol (SI), K1..K8 or lengths_scale; "
@@ -663,9 +668,10 @@ def _make_command():
     @click.option("--scheduler", default=None, metavar="ADDR", help="Dask scheduler address, e.g. tcp://10.0.0.5:8786 (implies --backend dask).")
     @click.option("--chunk", type=click.IntRange(min=1), default=None, help="Points per task (the results do not depend on it).")
     @click.option("--quiet", is_flag=True, help="No progress bar on stderr.")
+    @STRICT_UNITS_OPTION
     def sweep_command(
         system, param, values_text, count, as_json, plot_file, sets, formulation, bending, torsion, omega, rpm, backend, workers,
-        scheduler, chunk, quiet
+        scheduler, chunk, quiet, strict_units
     ):  # fmt: skip
         """Follow the modes of SYSTEM (preset or TOML file) over a parameter range, by shape (MAC).
 
@@ -681,11 +687,12 @@ def _make_command():
 
         values = parse_values(values_text)
         _check_plot_path(plot_file)
-        factory, setup = command_factory(system, sets, param, formulation, bending, torsion, omega, rpm)
-        factory(**{param: float(values[0])})  # an unknown --param fails here, before the sweep
-        backend = backend or ("processes" if workers is not None and workers > 1 else "serial")
-        res = sweep(factory, param, values, count, setup.basis, setup.formulation, setup.speed_dimensionless, progress=not quiet,
-                    backend=backend, workers=workers, scheduler=scheduler, chunk=chunk)  # fmt: skip
+        with strict(strict_units):  # the file is read again at every value
+            factory, setup = command_factory(system, sets, param, formulation, bending, torsion, omega, rpm)
+            factory(**{param: float(values[0])})  # an unknown --param fails here, before the sweep
+            backend = backend or ("processes" if workers is not None and workers > 1 else "serial")
+            res = sweep(factory, param, values, count, setup.basis, setup.formulation, setup.speed_dimensionless, progress=not quiet,
+                        backend=backend, workers=workers, scheduler=scheduler, chunk=chunk)  # fmt: skip
         res.system = setup.label
         if res.interrupted:
             click.echo(f"interrupted: keeping the {res.values.size} values finished", err=True)
