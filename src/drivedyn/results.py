@@ -297,8 +297,10 @@ def check_target(target) -> None:
     """Refuse a plot target that is neither None nor a path to a .png/.pdf/.svg file (before any work)."""
     if target is not None and not isinstance(target, (str, Path)):
         raise InputError("target", type(target).__name__, "a matplotlib Axes, a file path or None")
-    if target is not None and Path(target).suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise InputError("path", str(target), "a file ending in .png, .pdf or .svg")
+    if target is not None:
+        from .guards import check_output_file
+
+        check_output_file("path", target)  # suffix, not a directory, a writable existing directory
 
 
 def finish(fig, path):

@@ -446,6 +446,10 @@ def sweep(
 
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise InputError("count", count, "an integer >= 1")
+    if not isinstance(param, str) or not param:
+        raise InputError("param", param, "a parameter name (a preset symbol, K1…K8, lengths_scale, …)")
+    if not callable(system_factory):
+        raise InputError("system_factory", type(system_factory).__name__, "a callable building the drive for one value, e.g. a preset")
     try:
         x = np.asarray(values, dtype=float).ravel()
     except (TypeError, ValueError):
@@ -468,6 +472,11 @@ def sweep(
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise InputError("--chunk", chunk, "an integer >= 1")
     margin = max(8, int(count) // 3) if margin is None else int(margin)
+    from ..guards import check_memory
+
+    # kept per point and mode: frequencies, energies and fractions, and a tracking signature of
+    # 3 fields × 48 stations per shaft (complex): ~6 kB for a two-shaft drive
+    check_memory("values", x.size, 6e3 * x.size * (int(count) + margin), f"a sweep of {x.size} values × {int(count) + margin} modes")
 
     spec = _engine_spec(system_factory, param, x, basis, formulation)
     if is_linear(spec, param):
