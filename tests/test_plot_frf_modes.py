@@ -105,3 +105,15 @@ def test_mode_shapes_share_one_physical_scale_in_mm(spur_modes):
     assert fig.axes[0].get_title(loc="left") == f"mode 2 · {m.frequencies_hz[1]:.4g} Hz"
     assert {"pinion", "wheel"} <= {t.get_text() for a in fig.axes for t in a.texts}
     assert overlapping_labels(fig) == []
+
+
+def test_energy_bars_and_api_plots_do_not_overprint(spur_modes):
+    import matplotlib.pyplot as plt
+
+    fig = spur_modes.plot()  # stacked strain-energy bars, mode number and Hz under each bar
+    assert overlapping_labels(fig) == []
+    plt.close(fig)
+    r, _, _ = _sdof()
+    fig = r.plot()
+    assert overlapping_labels(fig) == [] and len(fig.axes) == 4  # three units and the phase
+    plt.close(fig)

@@ -125,6 +125,7 @@ def _resample(xy: np.ndarray, step: float) -> np.ndarray:
 
 # ring radii (points) and directions; the first ring hugs the anchor so an unmoved label needs no leader
 _RADII_PT = (2.0, 6.0, 12.0, 20.0, 30.0, 44.0, 60.0, 80.0, 105.0, 135.0)
+_GAP_PT = 1.5  # clear space around a label, so that neighbours never read as one ("3" "2" as "32")
 _LEADER_FROM_PT = 12.0  # labels this far from their anchor (or farther) get a leader line
 _ANGLES = np.deg2rad([45, 135, -45, -135, 0, 180, 90, -90, 22.5, 157.5, -22.5, -157.5, 67.5, 112.5, -67.5, -112.5])
 
@@ -159,6 +160,7 @@ def place_labels(
     inner = np.array([frame.x0 + 1, frame.y0 + 1, frame.x1 - 1, frame.y1 - 1])
     data = _data_points(ax) if avoid_data else np.empty((0, 2))
     px_per_pt = fig.dpi / 72.0
+    gap = _GAP_PT * px_per_pt
     anchors = ax.transData.transform(points) if len(points) else np.empty((0, 2))
     labels: list[Text] = []
     for (x, y), (ax_px, ay_px), s in zip(points, anchors, texts):
@@ -185,7 +187,8 @@ def place_labels(
                 cand = np.array([cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2])
                 if cand[0] < inner[0] or cand[1] < inner[1] or cand[2] > inner[2] or cand[3] > inner[3]:
                     continue
-                if any(_overlap(cand, o) for o in obstacles):
+                padded = cand + np.array([-gap, -gap, gap, gap])
+                if any(_overlap(padded, o) for o in obstacles):
                     continue
                 covered = 0
                 if len(data):

@@ -1,19 +1,28 @@
-"""Figures of parameter sweeps: frequencies of tracked branches with modal-energy bars
-(Figs. 2.5, 2.7, 2.9), modal energies and eigen-sensitivities along the sweep (Figs. 2.6, 2.8,
-2.10), veering regions shaded.
+"""Figures of parameter sweeps: frequencies of tracked branches coloured by their dominant strain-energy
+category, veerings marked at their closest approach, optional modal-energy bars (Figs. 2.5, 2.7, 2.9);
+modal energies and eigen-sensitivities along the sweep (Figs. 2.6, 2.8, 2.10).
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.collections import LineCollection
+from matplotlib.lines import Line2D
 
-from ..study.sweep import TABLE_2_4, SweepResult
+from ..study.sweep import TABLE_2_4
+from .labels import place_labels
 from .style import COLORS, STYLE, figure, save
 
-__all__ = ["CATEGORY_LABELS", "energy_bars", "plot_branch_panels", "plot_energies", "plot_frequencies"]
+if TYPE_CHECKING:
+    from ..study.sweep import SweepResult
+
+__all__ = ["CATEGORY_COLORS", "CATEGORY_LABELS", "dominant_categories", "energy_bars", "plot_branch_panels", "plot_energies",
+           "plot_frequencies"]  # fmt: skip
+
 
 CATEGORY_LABELS = {
     "bending_1_uncoupled": "bending 1, uncoupled",
@@ -25,7 +34,51 @@ CATEGORY_LABELS = {
     "mesh": "mesh",
 }
 
-_VEER = "#f9e79f"  # veering shading
+#: one colour per energy category: shaft 1 blues, shaft 2 reds (uncoupled plane light), torsion purples, couplings greens
+CATEGORY_COLORS = {
+    "bending_1_uncoupled": "#85c1e9",
+    "bending_1_coupled": "#1f618d",
+    "bending_2_uncoupled": "#f1948a",
+    "bending_2_coupled": "#b03a2e",
+    "torsion_1": "#6c3483",
+    "torsion_2": "#bb8fce",
+    "mesh": "#117a65",
+    "mesh_tilt": "#73c6b6",
+    "belt_longitudinal": "#117a65",
+    "belt_twist": "#73c6b6",
+}
+_OTHER = ("#7f8c8d", "#d4ac0d", "#935116", "#2e4053")
+
+
+def dominant_categories(result: SweepResult, label: int) -> np.ndarray:
+    """The category holding the largest share of branch ``label``'s strain energy at each point ("" outside the window)."""
+    fr = result.branch_fractions(label)
+    cats = list(fr)
+    if not cats:
+        return np.full(result.values.size, "", dtype=object)
+    stack = np.vstack([np.nan_to_num(fr[c], nan=-1.0) for c in cats])
+    out = np.array([cats[i] for i in np.argmax(stack, axis=0)], dtype=object)
+    out[np.all(stack < 0, axis=0)] = ""
+    return out
+
+
+def _color(cat: str, extra: dict) -> str:
+    if cat in CATEGORY_COLORS:
+        return CATEGORY_COLORS[cat]
+    return extra.setdefault(cat, _OTHER[len(extra) % len(_OTHER)])
+
+
+def _branch_values(result: SweepResult, label: int, dimensionless: bool) -> np.ndarray:
+    """Branch ``label``'s frequencies (Hz, or dimensionless) at each point, NaN outside the window.
+
+    Hz per point from the sorted table: a swept length or stiffness may change the time scale along the sweep.
+    """
+    if dimensionless:
+        return result.branch(label)
+    out = np.full(result.values.size, np.nan)
+    j, k = result._where(label)
+    out[j] = result.frequencies_hz[j, k]
+    return out
 
 
 def _finish(fig, path):
@@ -35,37 +88,22 @@ def _finish(fig, path):
     return None
 
 
-def _shade_veerings(ax, result: SweepResult, branches: Iterable[int], x_scale: float) -> list:
-    """Shade the exchange interval of every veering between two plotted branches."""
+def _mark_veerings(ax, result: SweepResult, branches: Iterable[int], x_scale: float, dimensionless: bool) -> list:
+    """A bar between the two branches at each veering's closest approach (the gap), returned as (anchor, text)."""
     shown = set(branches)
-    done = []
+    marks = []
     for v in result.veerings:
-        if set(v.branches) <= shown:
-            lo, hi = result.exchange_interval(v)
-            if hi <= lo:
-                lo, hi = v.interval
-            ax.axvspan(lo * x_scale, hi * x_scale, color=_VEER, alpha=0.5, lw=0, zorder=0)
-            done.append(v)
-    return done
-
-
-def _label_ends(ax, ends: list) -> None:
-    """Write branch numbers at the curves' ends, merging labels that would overlap (e.g. "24/25")."""
-    if not ends:
-        return
-    ys = [e[1] for e in ends]
-    tol = 0.015 * (max(ys) - min(ys) or 1.0)
-    groups: list[list] = []
-    for e in sorted(ends, key=lambda e: e[1]):
-        if groups and abs(e[1] - groups[-1][-1][1]) < tol and abs(e[0] - groups[-1][-1][0]) < 1e-12 + 1e-9 * abs(e[0]):
-            groups[-1].append(e)
-        else:
-            groups.append([e])
-    for g in groups:
-        text = "/".join(str(e[2]) for e in sorted(g, key=lambda e: e[2]))
-        bold = any(e[3] for e in g)
-        ax.annotate(text, (g[0][0], np.mean([e[1] for e in g])), xytext=(3, 0), textcoords="offset points", fontsize=7,
-                    va="center", fontweight="bold" if bold else "normal")  # fmt: skip
+        if not set(v.branches) <= shown:
+            continue
+        x = v.value * x_scale
+        ya, yb = (float(np.interp(x, result.values * x_scale, _branch_values(result, b, dimensionless))) for b in v.branches)
+        if not (np.isfinite(ya) and np.isfinite(yb)):
+            continue
+        ax.plot([x, x], [ya, yb], color="k", lw=1.0, marker="_", ms=7, mew=1.2, zorder=5)
+        marks.append(((x, 0.5 * (ya + yb)), f"{v.branches[0]}↔{v.branches[1]}"))
+    if marks:
+        ax.plot([], [], color="k", lw=1.0, marker="_", ms=7, label="veering: closest approach")
+    return marks
 
 
 def energy_bars(ax, fractions: dict[str, float], title: str = "", categories: Sequence[str] = TABLE_2_4) -> None:
@@ -89,8 +127,13 @@ def plot_frequencies(
     title: str | None = None,
     path=None,
     shade_veerings: bool = True,
+    *,
+    dimensionless: bool = False,
+    mark_veerings: bool | None = None,
+    ax=None,
 ):
-    """Frequency of tracked branches against the parameter.
+    """Frequency of tracked branches against the parameter, each segment coloured by the branch's dominant
+    strain-energy category there (a veering shows as the colours trading places), legend of the categories.
 
     Parameters
     ----------
@@ -103,16 +146,28 @@ def plot_frequencies(
         nearest sweep point is drawn under the main axes, and the point marked with a letter.
     x_scale:
         Factor from the swept values to the plotted abscissa (e.g. SI km → dimensionless km).
+    dimensionless:
+        ω instead of Hz on the frequency axis.
+    mark_veerings:
+        Mark each veering between drawn branches at its closest approach (``shade_veerings`` is the older
+        spelling of the same switch).
+    ax:
+        Draw on this Axes (no bars; the legend on the Axes) instead of a new figure; returns None.
     """
+    if mark_veerings is None:
+        mark_veerings = shade_veerings
     if branches is None:
         branches = list(range(1, result.count + 1))
     rigid = set(result.labels[result.rigid].tolist()) if result.rigid.size else set()
     branches = [b for b in branches if b not in rigid]
     x = result.values * x_scale
     nb = len(bars)
+    given = ax is not None
     with plt.rc_context(STYLE):
-        if nb:
-            fig, axes = figure(2, nb, width=max(6.4, 1.3 * nb), height=5.2, gridspec_kw={"height_ratios": [3.2, 1]})
+        if given:
+            fig, bar_axes, nb, bars, path = ax.figure, [], 0, (), None
+        elif nb:
+            fig, axes = figure(2, nb, width=max(7.4, 1.3 * nb), height=5.4, gridspec_kw={"height_ratios": [3.2, 1]})
             axes = np.atleast_2d(axes)
             gs = axes[0, 0].get_gridspec()
             for a in axes[0]:
@@ -120,39 +175,71 @@ def plot_frequencies(
             ax = fig.add_subplot(gs[0, :])
             bar_axes = list(axes[1])
         else:
-            fig, ax = figure()
+            fig, ax = figure(width=7.4, height=4.4)
             bar_axes = []
-        ends = []  # (x, y, label, bold) at the right end of each branch
+        extra: dict[str, str] = {}
+        used: list[str] = []
+        ends = []  # label anchors at the right end of each branch
         for b in branches:
-            f = result.branch(b)
+            f = _branch_values(result, b, dimensionless)
+            dom = dominant_categories(result, b)
             bold = b in highlight
-            ax.plot(
-                x, f, color=COLORS["highlight"] if bold else COLORS["neutral"], lw=2.2 if bold else 0.8, alpha=1 if bold else 0.7
-            )
-            if (bold or len(branches) <= 12) and np.any(np.isfinite(f)):
+            pts = np.column_stack([x, f])
+            segs = np.stack([pts[:-1], pts[1:]], axis=1)
+            ok = np.isfinite(segs).all(axis=(1, 2))
+            cat = [dom[j] or dom[j + 1] for j in range(len(segs))]  # the category at the segment's left end
+            ax.add_collection(LineCollection(segs[ok], colors=[_color(c, extra) for c, o in zip(cat, ok) if o],
+                                             linewidths=2.6 if bold else 1.3, zorder=3 if bold else 2))  # fmt: skip
+            for c, o in zip(cat, ok):
+                if o and c not in used:
+                    used.append(c)
+            if (bold or len(branches) <= 30) and np.any(np.isfinite(f)):
                 j = int(np.flatnonzero(np.isfinite(f))[-1])
-                ends.append((x[j], f[j], b, bold))
-        _label_ends(ax, ends)
-        if shade_veerings:
-            for v in _shade_veerings(ax, result, highlight or branches, x_scale):
-                ax.annotate(f"{v.branches[0]}↔{v.branches[1]}", (v.value * x_scale, ax.get_ylim()[0]), xytext=(0, 3),
-                            textcoords="offset points", fontsize=7, ha="center", color="#7d6608")  # fmt: skip
+                ends.append(((x[j], f[j]), str(b), bold))
+        finite = (
+            np.concatenate([_branch_values(result, b, dimensionless) for b in branches]) if branches else np.array([0.0, 1.0])
+        )
+        finite = finite[np.isfinite(finite)]
+        lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+        pad = 0.05 * (hi - lo or abs(hi) or 1.0)
+        ax.set_ylim(lo - pad, hi + pad)
+        ax.set_xlim(x.min(), x.max())
+        marks = _mark_veerings(ax, result, branches, x_scale, dimensionless) if mark_veerings else []
+        letters = []
         for n, ((b, value), bax) in enumerate(zip(bars, bar_axes)):
             j = int(np.argmin(np.abs(result.values - value)))
             fr = result.branch_fractions(b)
             letter = chr(ord("A") + n)
-            if np.isfinite(result.branch(b)[j]):
-                ax.plot(x[j], result.branch(b)[j], "o", ms=4, color="k")
-                ax.annotate(letter, (x[j], result.branch(b)[j]), xytext=(-8, 4), textcoords="offset points", fontsize=8)
+            fb = _branch_values(result, b, dimensionless)
+            if np.isfinite(fb[j]):
+                ax.plot(x[j], fb[j], "o", ms=4, color="k", zorder=6)
+                letters.append(((x[j], fb[j]), letter))
             energy_bars(bax, {c: float(fr[c][j]) for c in fr}, f"{letter}: mode {b}, {x[j]:.4g}")
         ax.set_xlabel(xlabel or result.param)
-        ax.set_ylabel("dimensionless natural frequency")
-        ax.set_xlim(x.min(), x.max())
+        ax.set_ylabel("dimensionless natural frequency ω" if dimensionless else "natural frequency (Hz)")
         if title:
-            ax.set_title(title)
+            ax.set_title(title, loc="left")
         if bar_axes:
             bar_axes[0].set_ylabel("energy fraction", fontsize=7)
-    return _finish(fig, path)
+        handles = [
+            Line2D([], [], color=_color(c, extra), lw=2.0, label=CATEGORY_LABELS.get(c, c.replace("_", " "))) for c in used
+        ]
+        handles += ax.get_legend_handles_labels()[0]
+        if not given:  # a figure of its own: the legend beside the axes, covering nothing
+            fig.legend(handles=handles, loc="outside right upper", fontsize=7, title="dominant strain energy", title_fontsize=7)
+        else:
+            ax.legend(handles=handles, loc="best", fontsize=6, title="dominant strain energy", title_fontsize=6)
+        # labels last, on the settled layout: letters, veerings, then branch numbers
+        if letters:
+            place_labels(ax, [p for p, _ in letters], [t for _, t in letters], fontsize=8, fontweight="bold")
+        if marks:
+            place_labels(ax, [p for p, _ in marks], [t for _, t in marks], fontsize=7, color="k")
+        for bold in (True, False):
+            sel = [e for e in ends if e[2] == bold]
+            if sel:
+                place_labels(ax, [p for p, _, _ in sel], [t for _, t, _ in sel], fontsize=7 if bold else 6.5,
+                             fontweight="bold" if bold else "normal", color="0.15" if bold else "0.35")  # fmt: skip
+    return None if given else _finish(fig, path)
 
 
 def plot_energies(
@@ -200,7 +287,6 @@ def plot_energies(
     axes[0].set_title(title or f"modal {name} energy (▼ maximum)")
     axes[-1].set_xlabel(xlabel or result.param)
     for ax in axes:
-        _shade_veerings(ax, result, branches, x_scale)
         ax.set_xlim(x.min(), x.max())
     return _finish(fig, path)
 

@@ -166,7 +166,7 @@ def run(out_dir, points: int = 50, quick: bool = False, progress: bool = False) 
     x = r_km.values * km_conv
     bars = [(20, 1933), (21, 2391), (22, 2544), (23, 2391), (24, 2391), (25, 2391), (26, 4070)]
     plot_frequencies(r_km, range(18, 29), KEY, [(b, v / km_conv) for b, v in bars], km_conv, "dimensionless mesh stiffness km",
-                     "Fig. 2.5: natural frequencies vs km (modes 20, 22, 26 bold)", out / FIGURES[1])  # fmt: skip
+                     "Fig. 2.5: natural frequencies vs km (modes 20, 22, 26 bold)", out / FIGURES[1], dimensionless=True)  # fmt: skip
     plot_energies(r_km, KEY, "mesh", km_conv, "dimensionless mesh stiffness km", "Fig. 2.6: modal mesh energy vs km",
                   path=out / FIGURES[2])  # fmt: skip
     stated_km = {20: 1933, 22: 2544, 26: 4070}
@@ -218,7 +218,7 @@ def run(out_dir, points: int = 50, quick: bool = False, progress: bool = False) 
     # ---- K1 sweep (Figs. 2.7, 2.8) ---------------------------------------------------------
     r_k1 = sweep(factory, "K1", np.linspace(0.2, 2.0, points), count=30, progress=progress)
     plot_frequencies(r_k1, range(18, 29), KEY, [(20, 0.9), (20, 1.5), (22, 0.9), (22, 1.4), (22, 2.0), (26, 1.4), (26, 2.0), (21, 1.0)], 1.0, "K1 (torsional rigidity of shaft 1)",
-                     "Fig. 2.7: natural frequencies vs K1 (modes 20, 22, 26 bold)", out / FIGURES[3])  # fmt: skip
+                     "Fig. 2.7: natural frequencies vs K1 (modes 20, 22, 26 bold)", out / FIGURES[3], dimensionless=True)  # fmt: skip
     plot_energies(r_k1, KEY, "torsion_1", 1.0, "K1", "Fig. 2.8: modal torsional energy (shaft 1) vs K1", path=out / FIGURES[4])
     b21 = r_k1.branch(21)
     closed = (math.pi / 2) * np.sqrt(r_k1.values / groups["K3"]) / groups["a"]
@@ -247,7 +247,7 @@ def run(out_dir, points: int = 50, quick: bool = False, progress: bool = False) 
     # ---- K8 sweep (Figs. 2.9, 2.10) --------------------------------------------------------
     r_k8 = sweep(factory, "K8", np.linspace(0.4, 1.8, points), count=30, progress=progress)
     plot_frequencies(r_k8, range(18, 29), KEY, [(24, 0.6), (20, 0.6), (22, 1.1), (22, 1.8), (26, 1.1), (26, 1.8), (25, 1.0)], 1.0, "K8 (coupled-plane rigidity of shaft 2)",
-                     "Fig. 2.9: natural frequencies vs K8 (modes 20, 22, 26 bold)", out / FIGURES[5])  # fmt: skip
+                     "Fig. 2.9: natural frequencies vs K8 (modes 20, 22, 26 bold)", out / FIGURES[5], dimensionless=True)  # fmt: skip
     plot_energies(r_k8, KEY, "bending_2_coupled", 1.0, "K8", "Fig. 2.10: modal bending energy (shaft 2, coupled plane) vs K8",
                   path=out / FIGURES[6])  # fmt: skip
     f25 = r_k8.branch_fractions(25)

@@ -234,23 +234,17 @@ class SweepResult:
         return sweep_dataset(self)
 
     def plot(self, target=None, *, highlight: Sequence[int] = ()):
-        """Frequencies of the tracked branches against the parameter, veerings shaded.
+        """Frequencies (Hz) of the tracked branches against the parameter, coloured by dominant energy, veerings marked.
 
         ``target``: a matplotlib Axes (branches drawn there), a file path or None (returns the
         figure, as :func:`drivedyn.plot.sweep.plot_frequencies`).
         """
         from matplotlib.axes import Axes
 
-        if isinstance(target, Axes):
-            rigid = set(self.labels[self.rigid].tolist()) if self.rigid.size else set()
-            for b in range(1, self.count + 1):
-                if b not in rigid:
-                    target.plot(self.values, self.branch(b), lw=2.0 if b in highlight else 0.8)
-            target.set_xlabel(self.param)
-            target.set_ylabel("dimensionless natural frequency")
-            return None
         from ..plot.sweep import plot_frequencies
 
+        if isinstance(target, Axes):
+            return plot_frequencies(self, highlight=highlight, ax=target)
         return plot_frequencies(self, highlight=highlight, path=target, title=f"{self.system}: modes vs {self.param}")
 
 
