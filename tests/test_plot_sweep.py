@@ -43,7 +43,7 @@ def test_branches_coloured_by_energy_and_the_veering_marked_not_shaded(tmp_path)
     ax = fig.axes[0]
     assert ax.get_ylabel() == "natural frequency (Hz)"
     assert len(ax.patches) == 0  # no shaded bands
-    lower = [c for c in ax.collections if isinstance(c, LineCollection)][0]
+    lower = next(c for c in ax.collections if isinstance(c, LineCollection))
     cols = [mcolors.to_hex(c) for c in lower.get_colors()]
     assert cols[:10] == [CATEGORY_COLORS["mesh"]] * 10 and cols[-9:] == [CATEGORY_COLORS["torsion_1"]] * 9
     assert np.allclose(lower.get_segments()[0][:, 1], 10 * r.frequencies[:2, 0])  # in Hz
