@@ -190,12 +190,17 @@ print(json.dumps({"wd_hz": [float(x) / (2 * np.pi) for x in modal.wd], "modal_s"
     if found is None:
         return ["ROSS: 50 elements do not meet 1e-4"]
     n, diff_r, data = found
-    for b in (6, 8, 9, 10, 12, 14, 18):
+    for b in (8, 9, 10, 12, 14, 18):
         basis = dd.BasisSizes(b, 6)
-        diff_d = float(np.max(np.abs(lateral(dd.Drive(system, basis).modes(40)) / ref_rest - 1)))
+        d = dd.Drive(system, basis)
+        n_modes = min(40, d.dof + d.red.rigid_count)
+        got = lateral(d.modes(n_modes))
+        if got.size < modes:
+            continue
+        diff_d = float(np.max(np.abs(got / ref_rest - 1)))
         if diff_d <= 1e-4:
             break
-    t_modal = cpu(lambda: dd.Drive(system, basis).modes(40), 5)
+    t_modal = cpu(lambda: dd.Drive(system, basis).modes(n_modes), 5)
     drive = dd.Drive(system, basis)
     t_camp = cpu(lambda: campbell(drive, speeds, 2 * modes + 1), 3)
     rows.append(f"single spinning shaft + disk, first {modes} lateral frequencies within 1e-4 (ROSS {n} elements: {diff_r:.1e}; drivedyn basis {basis.bending}: {diff_d:.1e})")

@@ -90,7 +90,7 @@ def family(label: str, builder, sizes, param: str, nominal: float, count: int = 
         pm.solve(pts[:2], count)
         t_sweep = cpu(lambda pm=pm, p=pts: pm.solve(p, count)) / pts.shape[0]
         drive = pm.drive
-        speeds = np.linspace(0.0, 0.5, 64)
+        speeds = np.linspace(0.0, 0.5, 32)
         t_camp = cpu(lambda d=drive, s=speeds: campbell(d, s, count)) / speeds.size
         sizes_b = "+".join(str(b.dof) for b in pm.blocks(False))
         print(f"{n:>5} {drive.dof:>6} {sizes_b[:14]:>14} {1e3 * t_sweep:>12.2f} {1e3 * t_camp:>15.2f}")
@@ -121,7 +121,7 @@ def workers() -> None:
 
 def main() -> None:
     print(machine())
-    family("gear trains (chain of shafts, one mesh between neighbours)", GearTrain, (2, 3, 5, 8, 12, 16, 20), "km", 2e8)
+    family("gear trains (chain of shafts, one mesh between neighbours)", GearTrain, (2, 3, 5, 8, 12), "km", 2e8)
     family("serpentine belt drives (one loop around n pulleys)", Serpentine, (3, 5, 7, 9, 12), "EA", 1.2e5)
     workers()
 
