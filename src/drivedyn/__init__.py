@@ -40,8 +40,13 @@ _LAZY = {
 
 def load_system(path, overrides=None) -> DriveSystem:
     """The drive described by a TOML system file (see docs/user-guide.md); ``overrides`` as ``--set``."""
-    from .config import load_system_file
+    import os
 
+    from .config import load_system_file
+    from .errors import InputError
+
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError("path", type(path).__name__, "a file path (str or os.PathLike)")
     return load_system_file(path, overrides).system
 
 

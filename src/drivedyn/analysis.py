@@ -14,9 +14,19 @@ import numpy as np
 
 from .assemble import BasisSizes, Discretization, Matrices, assemble, coupling_categories, coupling_rows
 from .errors import InputError, require_finite
+from .guards import check_memory, check_speed
 from .model import Bearing, BeltSpan, DriveSystem, GearMesh
 from .scales import Scales
-from .solve import Reduction, canonical_degenerate, gyroscopic_eig, reduce, split_pairs, symmetric_modes
+from .solve import (
+    Reduction,
+    canonical_degenerate,
+    gyroscopic_eig,
+    reduce,
+    reduced_stiffness,
+    split_pairs,
+    strain_energies,
+    symmetric_modes,
+)
 from .whirl import orbit_momenta, whirl_labels
 
 __all__ = ["FORMULATIONS", "STE", "Drive", "Mode", "Modes", "Response", "ShaftForce", "ShaftTorque"]
@@ -30,21 +40,14 @@ def _check_count(count) -> int:
     return int(count)
 
 
-# Beyond these the first-order problem has no correct digits left (Ω²·Kc and p²·M swamp K), and
-# Ω² or p² overflow long before 1e308; no drive comes near them (Ω = 1e6 is 4e5 rpm even for the
-# softest preset).
-MAX_SPEED_DIMENSIONLESS = 1e6
+# Beyond this p²·M swamps K and p² overflows long before 1e308 (the speed limit is
+# guards.MAX_SPEED_DIMENSIONLESS, one rule for every command)
 MAX_FREQUENCY_DIMENSIONLESS = 1e12
 
 
 def _check_speed(speed) -> float:
-    """A dimensionless shaft-1 speed: finite, >= 0 and of a physical magnitude."""
-    speed = require_finite("speed", speed)
-    if speed < 0:
-        raise InputError("speed", speed, ">= 0")
-    if speed > MAX_SPEED_DIMENSIONLESS:
-        raise InputError("speed", speed, f"<= {MAX_SPEED_DIMENSIONLESS:g} (dimensionless Ω of shaft 1; far beyond any drive)")
-    return speed
+    """A dimensionless shaft-1 speed: finite, >= 0 and of a physical magnitude (:func:`drivedyn.guards.check_speed`)."""
+    return check_speed(speed, "speed")
 
 
 # reference scale of every dimensional field of the parts (eq. 2.1: shaft 1's L1, ρs1, E1·Isy1);
@@ -64,9 +67,12 @@ SCALE_RANGE = (1e-15, 1e15)
 _SCALE_UNIT = {"length": "m", "mass_per_length": "kg/m", "bending_rigidity": "N·m²", "inertia_per_length": "kg·m", "force": "N",
                "mass": "kg", "inertia": "kg·m²", "translational_stiffness": "N/m", "rotational_stiffness": "N·m/rad", "time": "s",
                "damping": "N·s/m"}  # fmt: skip
-# a bearing spring may be stiffer, to pin a shaft end (tests/test_extensions.py uses 1.6e15); the
-# eigen-solvers fail from about 1e16 (couplings) and 1e17 (bearings) on
+# a bearing spring may be stiffer, to pin a shaft end: stiff springs are solved exactly (kept apart
+# from the rest, solve.stiff_springs), so this only bounds the gyroscopic solver's round-off
+# ε·sqrt(k) (1e-8 of the frequencies at 1e16).  Below BEARING_SPRING_MIN a bearing spring is
+# round-off beside the shaft: the rigid motion it holds has no resolvable stiffness.
 BEARING_SPRING_MAX = 1e16
+BEARING_SPRING_MIN = 1e-12
 # a mesh or belt spring far stiffer than its shafts is a constraint in all but name: beyond about
 # 1e12 × the reference stiffness the other frequencies drift (1e-4 at 1e12 for helical-ch3)
 # before any solver fails, so couplings stop at 1e10 (real drives sit near 1e0…1e4)
@@ -110,8 +116,9 @@ def check_scales(system: DriveSystem) -> None:
             if attr is None or value is None or value == 0:
                 continue
             ratio = abs(value) / refs[attr]
-            if not (math.isfinite(ratio) and lo <= ratio <= top):
-                raise InputError(f"{where}.{f.name}", value, f"within [{lo:g}, {top:g}] × its reference scale {refs[attr]:.4g} "
+            low = BEARING_SPRING_MIN if isinstance(part, Bearing) and attr.endswith("_stiffness") else lo
+            if not (math.isfinite(ratio) and low <= ratio <= top):
+                raise InputError(f"{where}.{f.name}", value, f"within [{low:g}, {top:g}] × its reference scale {refs[attr]:.4g} "
                                  f"{_SCALE_UNIT[attr]} (from shaft 1; inputs this extreme cannot be solved)")  # fmt: skip
 
 
@@ -249,7 +256,9 @@ class Modes(EigenvalueView):
             raise InputError("shaft", shaft, f"a shaft number within 1..{nshafts}")
         if fld not in ("u", "v", "theta"):
             raise InputError("field", fld, "'u', 'v' or 'theta'")
-        xs = np.asarray(x, dtype=float) / self.drive.scales.length
+        if deriv not in (0, 1, 2, 3):
+            raise InputError("deriv", deriv, "0, 1, 2 or 3")
+        xs = _as_floats("x", x, "stations in m (numbers)") / self.drive.scales.length
         return self.drive.disc.field_values(self.shapes[:, k], int(shaft) - 1, fld, xs, deriv)
 
     @property
@@ -418,6 +427,20 @@ class ShaftTorque:
 Excitation = STE | ShaftForce | ShaftTorque
 
 
+def _excitations(excitation) -> list:
+    """One excitation or a non-empty list of them."""
+    if isinstance(excitation, (STE, ShaftForce, ShaftTorque)):
+        return [excitation]
+    try:
+        exc = list(excitation)
+    except TypeError:
+        raise InputError("excitation", type(excitation).__name__, "an STE, ShaftForce or ShaftTorque, or a list of them") from None
+    if not exc or not all(isinstance(e, (STE, ShaftForce, ShaftTorque)) for e in exc):
+        raise InputError("excitation", excitation if not exc else [type(e).__name__ for e in exc],
+                         "an STE, ShaftForce or ShaftTorque, or a non-empty list of them")  # fmt: skip
+    return exc
+
+
 @dataclass
 class Response:
     """Complex amplitudes of named outputs over excitation frequencies (dimensionless)."""
@@ -433,6 +456,8 @@ class Response:
     speed_dimensionless: float = 0.0  # shaft-1 speed Ω of the response
 
     def amplitude(self, name: str) -> np.ndarray:
+        if name not in self.outputs:
+            raise InputError("output", name, f"one of {sorted(self.outputs)}")
         return np.abs(self.outputs[name])
 
     def db(self, name: str) -> np.ndarray:
@@ -604,19 +629,25 @@ class Drive:
             raise InputError("disk_lever", disk_lever, "'printed' or 'rigid'")
         if not isinstance(system, DriveSystem):
             raise InputError("system", type(system).__name__, "a drivedyn.DriveSystem or the path of a TOML system file")
+        if basis is not None and not isinstance(basis, BasisSizes):
+            raise InputError("basis", type(basis).__name__, "a drivedyn.BasisSizes or None")
         check_scales(system)
         self.system = system
         self.formulation = formulation
         self.disk_lever = disk_lever
         self.disc = Discretization(system, basis)
         self.scales = self.disc.scales
+        # assembly keeps M, G, Kc, C, the whirl couplings and one K per energy category, all n × n
+        n, cats = self.disc.n, 4 * len(system.shafts) + 2 * len(system.couplings)
+        check_memory("system", f"{system.name!r}: {len(system.shafts)} shafts, {n} coordinates", 8.0 * n * n * (4 + 2 * len(system.shafts) + cats),
+                     "the matrices of its discretisation")  # fmt: skip
         self.mats: Matrices = assemble(self.disc, formulation, disk_lever)
         self.red: Reduction = reduce(self.mats)
         T = self.red.T
         self.spinning = bool(np.any(self.mats.G) or np.any(self.mats.Kc))
         self._gyro_cache: tuple | None = None
         self.M = T.T @ self.mats.M @ T
-        self.K = T.T @ self.mats.K @ T
+        self.K = reduced_stiffness(self.mats, self.red)
         zero = np.zeros_like(self.M)
         self.G = T.T @ self.mats.G @ T if self.spinning else zero
         self.Kc = T.T @ self.mats.Kc @ T if self.spinning else zero
@@ -682,6 +713,7 @@ class Drive:
             lam = np.concatenate([np.zeros(r), 1j * np.sqrt(np.maximum(w2, 0.0))])
         else:
             lam, reduced = self._gyroscopic_modes(speed, n_el)
+            self._warn_accuracy(speed, lam, r)
             lam = np.concatenate([np.zeros(r), lam])
         lam = lam[:count]
         reduced = reduced[:, : max(count - r, 0)]
@@ -691,12 +723,29 @@ class Drive:
         rigid = np.arange(lam.size) < r
         # strain energy per category (rigid-body modes carry none)
         elastic = shapes[:, min(r, count):]
-        energies = {c: np.concatenate([np.zeros(min(r, count)), self._strain_energy(k, elastic)]) for c, k in self.mats.K_parts.items()}
+        energies = {c: np.concatenate([np.zeros(min(r, count)), e]) for c, e in strain_energies(self.mats, self.red, elastic).items()}
         # whirl direction is a fixed-frame notion: labelled in the inertial formulation only
         labelled = self.spinning and self.formulation == "inertial" and speed > 0
         whirl = self._whirl_labels(shapes, lam) if labelled else [None] * lam.size
         whirl = [None if rigid[k] else w for k, w in enumerate(whirl)]
         return Modes(self, float(speed), lam, shapes, energies, rigid, whirl)
+
+    def _warn_accuracy(self, speed: float, lam: np.ndarray, r: int) -> None:
+        """Speed against the drive's frequencies: the eigen-solver resolves every eigenvalue to about
+        ε·max|λ| (the fastest ones grow with Ω), so slow modes beside fast ones lose digits."""
+        top = float(np.abs(self._gyroscopic_system(speed)[0]).max())
+        f = np.abs(lam)
+        if not f.size or not np.all(f > 0):
+            return
+        est = np.finfo(float).eps * top / f
+        k = int(np.argmax(est))
+        if est[k] > 1e-4:
+            import warnings
+
+            from .errors import AccuracyWarning
+
+            warnings.warn(AccuracyWarning(f"speed Ω = {speed:g}: mode {k + 1 + r} (ω = {f[k]:.4g}) is resolved to about {est[k]:.0e} "
+                                          f"relative only, beside eigenvalues of {top:.3g} (lower the speed)"), stacklevel=3)  # fmt: skip
 
     @functools.cached_property
     def _plane_projection(self) -> np.ndarray:
@@ -776,7 +825,7 @@ class Drive:
                 fld = "theta"
             amp = excitation.amplitude(sc) * np.exp(1j * math.radians(require_finite(f"{key}.phase_deg", excitation.phase_deg)))
             return amp * self.disc.row(excitation.shaft - 1, fld, x / sc.length)
-        raise TypeError(excitation)
+        raise InputError("excitation", type(excitation).__name__, "an STE, ShaftForce or ShaftTorque")
 
     def output_rows(self) -> tuple[dict[str, np.ndarray], dict[str, str]]:
         """Rows of the standard outputs: disk centre deflections, twists, coupling deflections.
@@ -839,7 +888,7 @@ class Drive:
         if not np.all(np.isfinite(zeta_in)) or np.any(zeta_in < 0) or np.any(zeta_in >= 1):
             raise InputError("damping", damping, "within [0, 1)")
         speed = self.speed_of(speed, rpm)
-        exc = [excitation] if isinstance(excitation, (STE, ShaftForce, ShaftTorque)) else list(excitation)
+        exc = _excitations(excitation)
         f = sum(self.load_vector(e) for e in exc)
         r = self.red.rigid_count
         total = r + self.dof if count is None else _check_count(count)
@@ -858,6 +907,10 @@ class Drive:
             raise InputError("damping", damping, f"one value or {total} values")
         zeta = np.broadcast_to(zeta_in, (total,))
         rows, units = self.output_rows()
+        # the outputs (and the forces of every coupling) at every frequency are what is kept;
+        # the work arrays below are bounded by a block of frequencies
+        check_memory("frequencies", p.size, 16.0 * p.size * (len(rows) + 2 * len(self.system.couplings) + 2),
+                     "the outputs at every frequency")  # fmt: skip
         R = np.array(list(rows.values())) if rows else np.zeros((0, self.disc.n))  # outputs × full coords
         if not self._first_order_at(speed):
             w2, Y = symmetric_modes(self.M, self.K, total - r)
@@ -865,10 +918,15 @@ class Drive:
             phi = self.red.T @ Y[:, sel]  # mass-normalised
             w = np.sqrt(w2[sel])
             modal_force = phi.T @ f
-            denom = w[None, :] ** 2 - p[:, None] ** 2 + 2j * zeta[idx][None, :] * w[None, :] * p[:, None]
-            out = (R @ phi) @ (modal_force[:, None] / denom.T)
+            Rphi, z = R @ phi, zeta[idx][None, :]
+            out = np.empty((R.shape[0], p.size), dtype=complex)
+            for s in range(0, p.size, 4096):  # frequency blocks: memory independent of their number
+                ps = p[s : s + 4096, None]
+                out[:, s : s + 4096] = Rphi @ (modal_force[:, None] / (w[None, :] ** 2 - ps**2 + 2j * z * w[None, :] * ps).T)
         else:
-            out = self._gyroscopic_response(R, f, p, speed, idx, zeta, complete=modes is None and count is None)
+            out = np.empty((R.shape[0], p.size), dtype=complex)
+            for s in range(0, p.size, 4096):  # frequency blocks, as above
+                out[:, s : s + 4096] = self._gyroscopic_response(R, f, p[s : s + 4096], speed, idx, zeta, complete=modes is None and count is None)
         outputs = {k: out[j] for j, k in enumerate(rows)}
         for c in self.system.couplings:
             suffix = coupling_categories(self.system, c)["delta"].removeprefix("mesh").removeprefix("belt_longitudinal")
@@ -940,13 +998,17 @@ class Drive:
 
     def direct_response(self, excitation, frequencies, speed: float = 0.0) -> dict[str, np.ndarray]:
         """Response by a direct solve of (K − Ω²Kc − p²M + ip(ΩG + C)) q = f, without modal damping (for checks)."""
-        exc = [excitation] if isinstance(excitation, (STE, ShaftForce, ShaftTorque)) else list(excitation)
+        exc = _excitations(excitation)
+        p = _as_floats("frequencies", frequencies, "a non-empty list of finite values >= 0")
+        if p.ndim != 1 or p.size == 0 or not np.all(np.isfinite(p)):
+            raise InputError("frequencies", frequencies, "a non-empty list of finite values >= 0")
+        speed = _check_speed(speed)
         f = self.red.T.T @ sum(self.load_vector(e) for e in exc)
         rows, _ = self.output_rows()
         R = (np.array(list(rows.values())) if rows else np.zeros((0, self.disc.n))) @ self.red.T
         K = self.K - speed**2 * self.Kc
         out = []
-        for pk in np.asarray(frequencies, dtype=float):
+        for pk in p:
             q = np.linalg.solve(K - pk**2 * self.M + 1j * pk * (speed * self.G + self.C), f)
             out.append(R @ q)
         out = np.array(out).T

@@ -102,6 +102,8 @@ class Shaft:
     rotary_inertia_per_length: float | None = None  # kg m, ρI of one bending plane (Timoshenko only)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise InputError("shafts.name", self.name, "a non-empty string")
         p = f"shafts.{self.name}"
         if self.theory not in ("euler-bernoulli", "timoshenko"):
             raise InputError(f"{p}.theory", self.theory, "'euler-bernoulli' or 'timoshenko'")
@@ -200,6 +202,9 @@ class Disk:
     radius: float  # m, base-circle (gear) or pitch (pulley) radius
 
     def __post_init__(self) -> None:
+        for attr in ("name", "shaft"):
+            if not isinstance(getattr(self, attr), str) or not getattr(self, attr):
+                raise InputError(f"disks.{attr}", getattr(self, attr), "a non-empty string")
         p = f"disks.{self.name}"
         require_nonnegative(f"{p}.thickness", self.thickness)  # 0: a point disk (the shaft continuous under it)
         for attr in ("mass", "polar_inertia", "diametral_inertia_coupled", "diametral_inertia_uncoupled", "radius"):
@@ -233,6 +238,9 @@ class GearMesh:
     line_angle_deg: float = 0.0  # α
 
     def __post_init__(self) -> None:
+        for attr in ("name", "disk_1", "disk_2"):
+            if not isinstance(getattr(self, attr), str) or not getattr(self, attr):
+                raise InputError(f"meshes.{attr}", getattr(self, attr), "a non-empty string")
         p = f"meshes.{self.name}"
         require_positive(f"{p}.stiffness", self.stiffness)
         require_range(f"{p}.helix_angle_deg", self.helix_angle_deg, 0.0, 45.0)
@@ -268,6 +276,9 @@ class BeltSpan:
     line_angle_deg: float = 0.0  # α
 
     def __post_init__(self) -> None:
+        for attr in ("name", "disk_1", "disk_2"):
+            if not isinstance(getattr(self, attr), str) or not getattr(self, attr):
+                raise InputError(f"belts.{attr}", getattr(self, attr), "a non-empty string")
         p = f"belts.{self.name}"
         require_nonnegative(f"{p}.stiffness", self.stiffness)
         require_nonnegative(f"{p}.twist_stiffness", self.twist_stiffness)
@@ -289,9 +300,16 @@ class DriveSystem:
     couplings: tuple[Coupling, ...] = ()
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "shafts", tuple(self.shafts))
-        object.__setattr__(self, "disks", tuple(self.disks))
-        object.__setattr__(self, "couplings", tuple(self.couplings))
+        for attr, kinds, rule in (("shafts", Shaft, "Shaft"), ("disks", Disk, "Disk"), ("couplings", (GearMesh, BeltSpan), "GearMesh or BeltSpan")):
+            items = getattr(self, attr)
+            try:
+                items = tuple(items)
+            except TypeError:
+                raise InputError(attr, type(items).__name__, f"a list of {rule} parts") from None
+            bad = [type(x).__name__ for x in items if not isinstance(x, kinds)]
+            if bad:
+                raise InputError(attr, bad, f"a list of {rule} parts")
+            object.__setattr__(self, attr, items)
         if not self.shafts:
             raise InputError("shafts", [], "a non-empty list")
         names = [s.name for s in self.shafts]
@@ -305,6 +323,9 @@ class DriveSystem:
                 raise InputError(f"disks.{d.name}.shaft", d.shaft, f"one of {names}")
         for s in self.shafts:
             self._check_layout(s)
+        cnames = [c.name for c in self.couplings]
+        if len(set(cnames)) != len(cnames):  # their energies and outputs are keyed by name
+            raise InputError("couplings", cnames, "uniquely named (meshes and belts share one set of names)")
         for c in self.couplings:
             for attr in ("disk_1", "disk_2"):
                 if getattr(c, attr) not in dnames:
