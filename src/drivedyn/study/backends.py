@@ -306,7 +306,7 @@ def _run_locked(spec, names, values, out, count, speed, backend, workers, schedu
     return ds
 
 
-def _run_processes(tasks, workers: int, record) -> None:
+def _run_processes(tasks, workers: int, record, fn=None) -> None:
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
@@ -320,7 +320,7 @@ def _run_processes(tasks, workers: int, record) -> None:
     try:
         old = signal.signal(signal.SIGINT, signal.SIG_IGN) if threading.current_thread() is threading.main_thread() else None
         try:  # workers are spawned by submit
-            futures = [pool.submit(_evaluate, t) for t in tasks]
+            futures = [pool.submit(fn or _evaluate, t) for t in tasks]
         finally:
             if old is not None:
                 signal.signal(signal.SIGINT, old)
@@ -374,7 +374,7 @@ def _check_scheduler(address: str, timeout: float = 3.0) -> None:
         raise InputError("--scheduler", address, f"the address of a running Dask scheduler (cannot connect: {why})") from None
 
 
-def _run_dask(tasks, workers: int, scheduler: str | None, record) -> None:
+def _run_dask(tasks, workers: int, scheduler: str | None, record, fn=None) -> None:
     try:
         from distributed import Client, LocalCluster, as_completed
     except ImportError:  # pragma: no cover - depends on the installation
@@ -391,7 +391,7 @@ def _run_dask(tasks, workers: int, scheduler: str | None, record) -> None:
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
         client = Client(cluster)
     try:
-        futures = client.map(_evaluate, tasks, pure=False)
+        futures = client.map(fn or _evaluate, tasks, pure=False)
         for f in as_completed(futures):
             record(f.result())
     finally:

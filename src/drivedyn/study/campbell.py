@@ -183,15 +183,22 @@ class CampbellResult(EigenvalueView):
     def to_dict(self) -> dict:
         fr = self.energy_fractions()
         hz = self.frequencies_hz
+        zeta, logdec = self.damping_ratios, self.log_decrements
         modes = []
+
+        def num(x: float) -> float | None:  # JSON has no inf: a non-oscillating root's δ is null
+            return float(x) if math.isfinite(x) else None
+
         for j in range(self.speeds_dimensionless.size):
             row = []
             for k in range(self.count):
                 d = {
                     "index": k + 1,
                     "frequency_dimensionless": float(self.frequencies_dimensionless[j, k]),
-                    "frequency_hz": float(hz[j, k]),
+                    "frequency_hz": float(hz[j, k]),  # damped natural frequency |Im λ|
                     "growth_rate_dimensionless": float(self.growth_rates_dimensionless[j, k]),
+                    "damping_ratio": num(zeta[j, k]),
+                    "log_decrement": num(logdec[j, k]),
                     "energy_fractions": {c: float(v[j, k]) for c, v in fr.items()},
                     "whirl": self.whirl[j, k],
                     "tracked_index": int(self.labels[j, k]),
@@ -224,15 +231,18 @@ class _Subspace:
     def __init__(self, drive: Drive, n_el: int, exact: bool = False):
         m = drive.dof
         P = None
-        if not exact and m > 2 * n_el + 10:
+        if not exact:
             # the wanted number of undamped modes is enough: the spin corrections below carry what
             # the speed adds, and every eigenpair's backward error is checked on the full matrices
             # (a speed that fails is solved in full), so a larger start only costs (27 vs 37
-            # coordinates for helical-ch3: 1000 speeds in 0.8 s instead of 1.3 s, same 4e-12)
+            # coordinates for helical-ch3: 1000 speeds in 0.8 s instead of 1.3 s, same 4e-12).
+            # Small models too: a 42-dof shaft asked for 20 modes is solved on 25 coordinates
+            # instead of in full (2.4x faster; it was slower than the same shaft at basis 18)
             r = min(m, n_el)
             _, X = symmetric_modes(drive.M, drive.K, r)
             blocks, Y, size = [X], X[:, :n_el], r
-            spin = [A for A in (drive.G, drive.Kc) if np.any(A)]
+            # spin (G, Kc) and bearing dampers (C) change the shapes: their static responses
+            spin = [A for A in (drive.G, drive.Kc, drive.C) if np.any(A)]
             if spin:
                 cho = sla.cho_factor(drive.K)
                 for level in range(3):
@@ -240,7 +250,9 @@ class _Subspace:
                     # level also K⁻¹M·Y, the next term of (K − ω²M)⁻¹ = K⁻¹ + ω²K⁻¹MK⁻¹ + …
                     ops = spin + ([drive.M] if level else [])
                     Y = _orth(np.hstack([sla.cho_solve(cho, A @ Y) for A in ops]))
-                    if size + Y.shape[1] > 0.75 * m:
+                    # the first spin block is always tried by the rank it adds (a small model's
+                    # raw block sizes overstate it); later ones by their raw size
+                    if size + Y.shape[1] > 0.75 * m and (len(blocks) > 1 or _orth(np.hstack([*blocks, Y])).shape[1] > 0.75 * m):
                         break
                     blocks.append(Y)
                     size += Y.shape[1]
@@ -250,7 +262,8 @@ class _Subspace:
         self.exact = P is None
         self.P = np.eye(m) if P is None else P
         P = self.P
-        self.M, self.G, self.K, self.Kc = (P.T @ A @ P for A in (drive.M, drive.G, drive.K, drive.Kc))
+        self.M, self.G, self.K, self.Kc, self.C = (P.T @ A @ P for A in (drive.M, drive.G, drive.K, drive.Kc, drive.C))
+        self.damped = drive.damped
         T = drive.red.T @ P  # full coordinates of the subspace
         self.K_parts = reduced_parts(drive.mats, drive.red, T)  # stiff springs from their factors
         self.whirl = [T.T @ J @ T for J in drive.mats.whirl]
@@ -258,8 +271,8 @@ class _Subspace:
         self.LMi = sla.solve_triangular(np.linalg.cholesky(self.M), np.eye(self.M.shape[0]), lower=True)
         self.Ghat = self.LMi @ self.G @ self.LMi.T
         # full-matrix products for the backward-error check
-        self.AP = [A @ P for A in (drive.M, drive.G, drive.K, drive.Kc)]
-        self.norms = [np.linalg.norm(A, 2) for A in (drive.M, drive.G, drive.K, drive.Kc)]
+        self.AP = [A @ P for A in (drive.M, drive.G, drive.K, drive.Kc, drive.C)]
+        self.norms = [np.linalg.norm(A, 2) for A in (drive.M, drive.G, drive.K, drive.Kc, drive.C)]
 
     @property
     def size(self) -> int:
@@ -295,7 +308,7 @@ def _solve(sub: _Subspace, speeds: np.ndarray, n_el: int) -> tuple[np.ndarray, n
         y_out[idx] = np.linalg.solve(np.swapaxes(LK, 1, 2).astype(complex), Z[:, :n, n : n + n_el])
     idx = np.flatnonzero(~pd)
     if idx.size:
-        lam, V, _ = gyroscopic_eig(sub.M, speeds[idx, None, None] * sub.G[None], Kw[idx])
+        lam, V, _ = gyroscopic_eig(sub.M, speeds[idx, None, None] * sub.G[None] + sub.C[None], Kw[idx])
         for jj, j in enumerate(idx):
             keep = split_pairs(lam[jj])[:n_el]
             lam_out[j] = lam[jj, keep]
@@ -327,7 +340,10 @@ def _hermitian(sub: _Subspace, speeds: np.ndarray, Kw: np.ndarray) -> tuple[np.n
 
 
 def _definite(sub: _Subspace, Kw: np.ndarray) -> np.ndarray:
-    """Which K − Ω²Kc of the stack are positive definite (all of them when Kc = 0)."""
+    """Which speeds have the Hermitian form: K − Ω²Kc positive definite (all of them when Kc = 0)
+    and no dampers (a damped drive is solved in general first-order form at every speed)."""
+    if sub.damped:
+        return np.zeros(Kw.shape[0], dtype=bool)
     if not np.any(sub.Kc):
         return np.ones(Kw.shape[0], dtype=bool)
     return np.linalg.eigvalsh(Kw)[:, 0] > 0
@@ -335,12 +351,14 @@ def _definite(sub: _Subspace, Kw: np.ndarray) -> np.ndarray:
 
 def _backward_error(sub: _Subspace, speeds: np.ndarray, lam: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Backward error of each eigenpair on the drive's full matrices: (S, n_el)."""
-    MP, GP, KP, KcP = sub.AP
-    nM, nG, nK, nKc = sub.norms
+    MP, GP, KP, KcP, CP = sub.AP
+    nM, nG, nK, nKc, nC = sub.norms
     W = speeds[:, None]
     res = MP @ (y * (lam**2)[:, None, :]) + GP @ (y * (lam * W)[:, None, :]) + KP @ y - (KcP @ y) * (W**2)[:, None, :]
+    if sub.damped:
+        res = res + CP @ (y * lam[:, None, :])
     qn = np.linalg.norm(y, axis=1)  # P has orthonormal columns
-    scale = (np.abs(lam) ** 2 * nM + np.abs(lam) * W * nG + nK + W**2 * nKc) * np.maximum(qn, 1e-300)
+    scale = (np.abs(lam) ** 2 * nM + np.abs(lam) * (W * nG + nC) + nK + W**2 * nKc) * np.maximum(qn, 1e-300)
     return np.linalg.norm(res, axis=1) / scale
 
 
@@ -352,6 +370,7 @@ class _Chunk:
     orbits: np.ndarray  # (S, n_shafts, n_el)
     scale: np.ndarray  # (S, n_el) modal mass qᴴMq
     berr: np.ndarray
+    exact: int = 0  # speeds of this chunk solved without the projection (set by workers)
 
 
 def _derive(sub: _Subspace, speeds: np.ndarray, lam: np.ndarray, y: np.ndarray) -> _Chunk:
@@ -422,6 +441,58 @@ class _Solver:
         return self.eigenvalues(speeds).real.max(axis=1)
 
 
+_SOLVERS: dict = {}
+
+
+def _solve_chunk(task) -> tuple[int, _Chunk]:
+    """One chunk of speeds in a worker: the drive and its Ritz subspace built once per process."""
+    index, (system, basis, formulation, disk_lever), n_el, tol, exact, speeds = task
+    key = (system, basis, formulation, disk_lever, n_el, tol, exact)  # compared by value: tasks arrive unpickled
+    if _SOLVERS.get("key") != key:
+        from threadpoolctl import threadpool_limits
+
+        threadpool_limits(limits=1, user_api="blas")
+        _SOLVERS.update(key=key, solver=_Solver(Drive(system, basis, formulation, disk_lever), n_el, tol, exact))
+    solver = _SOLVERS["solver"]
+    before = solver.exact_speeds
+    ch = solver(speeds)
+    ch.exact = solver.exact_speeds - before
+    return index, ch
+
+
+def _distributed(drive, n_el, tol, exact, s, starts, chunk, backend, workers, scheduler, progress):
+    """Chunks of speeds on local processes or Dask; (chunks in order, speeds done)."""
+    import os
+
+    from . import backends
+
+    what = (drive.system, drive.basis, drive.formulation, drive.disk_lever)
+    tasks = [(k, what, n_el, tol, exact, s[a : a + chunk]) for k, a in enumerate(starts)]
+    parts: dict[int, _Chunk] = {}
+
+    def record(result) -> None:
+        k, ch = result
+        parts[k] = ch
+        if progress is not None:
+            progress(sum(c.lam.shape[0] for c in parts.values()), s.size)
+
+    workers = (os.cpu_count() or 1) if workers is None else workers
+    try:
+        if backend == "processes":
+            backends._run_processes(tasks, workers, record, fn=_solve_chunk)
+        else:
+            backends._run_dask(tasks, workers, scheduler, record, fn=_solve_chunk)
+    except KeyboardInterrupt:
+        pass  # keep the leading run of finished chunks
+    n = 0
+    while n in parts:
+        n += 1
+    if n == 0:
+        raise KeyboardInterrupt
+    chunks = [parts[k] for k in range(n)]
+    return chunks, sum(c.lam.shape[0] for c in chunks)
+
+
 def _eigenvalues(sub: _Subspace, speeds: np.ndarray, n_el: int) -> np.ndarray:
     """Eigenvalues without eigenvectors (refinements need many speeds and only frequencies).
 
@@ -442,7 +513,7 @@ def _eigenvalues(sub: _Subspace, speeds: np.ndarray, n_el: int) -> np.ndarray:
         H = np.zeros((idx.size, 2 * n, 2 * n))
         H[:, :n, n:] = np.eye(n)
         H[:, n:, :n] = -Minv @ Kw[idx]
-        H[:, n:, n:] = -speeds[idx, None, None] * (Minv @ sub.G)
+        H[:, n:, n:] = -Minv @ (speeds[idx, None, None] * sub.G + sub.C)
         lam = np.linalg.eigvals(H)
         for jj, j in enumerate(idx):
             out[j] = lam[jj, split_pairs(lam[jj])[:n_el]]
@@ -460,6 +531,9 @@ def campbell(
     growth_tol: float = 1e-8,
     chunk: int = 64,
     exact: bool = False,
+    backend: str = "serial",
+    workers: int | None = None,
+    scheduler: str | None = None,
 ) -> CampbellResult:
     """Campbell diagram of ``drive`` over the dimensionless speeds Ω of shaft 1.
 
@@ -485,10 +559,12 @@ def campbell(
         Speeds per batched eigen-solve.
     exact:
         Solve the full first-order problem at every speed (no Ritz projection).
+    backend, workers, scheduler:
+        Where the chunks of speeds are solved: ``"serial"`` (default), ``"processes"``
+        (``workers`` local processes) or ``"dask"`` (a ``scheduler`` address, or a local cluster).
+        Every back-end solves the same chunks with the same Ritz subspace: the results are
+        identical bit for bit.
     """
-    if not isinstance(drive, Drive):
-        raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")
-    drive.require_undamped("a Campbell diagram")
     if not isinstance(drive, Drive):
         raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")
     s = _check_speeds(speeds)
@@ -503,24 +579,37 @@ def campbell(
     if n_el > drive.dof:
         raise InputError("count", count, f"<= {drive.dof + nr} for this basis (increase the basis sizes)")
 
+    from .backends import BACKENDS
+
+    if backend not in BACKENDS:
+        raise InputError("--backend", backend, f"one of {list(BACKENDS)}")
+    if scheduler is not None:
+        from .backends import _check_scheduler
+
+        _check_scheduler(scheduler)
+        backend = "dask"
     solver = _Solver(drive, n_el, tol, exact)
     chunks: list[_Chunk] = []
     done, interrupted = 0, False
+    starts = list(range(0, s.size, chunk))
     try:
-        for start in range(0, s.size, chunk):
-            sl = slice(start, min(start + chunk, s.size))
-            chunks.append(solver(s[sl]))
-            done = sl.stop
-            if progress is not None:
-                progress(done, s.size)
+        if backend == "serial" or len(starts) <= 1:
+            for start in starts:
+                sl = slice(start, min(start + chunk, s.size))
+                chunks.append(solver(s[sl]))
+                done = sl.stop
+                if progress is not None:
+                    progress(done, s.size)
+        else:
+            chunks, done = _distributed(drive, n_el, tol, exact, s, starts, chunk, backend, workers, scheduler, progress)
+            solver.exact_speeds = sum(c.exact for c in chunks)
     except KeyboardInterrupt:
         if done == 0:
             raise
         interrupted = True
     s = s[:done]
-    ch = _Chunk(
-        *(np.concatenate([getattr(c, f) for c in chunks], axis=1 if f == "energies" else 0) for f in _Chunk.__dataclass_fields__)
-    )
+    fields = [f for f in _Chunk.__dataclass_fields__ if f != "exact"]
+    ch = _Chunk(*(np.concatenate([getattr(c, f) for c in chunks], axis=1 if f == "energies" else 0) for f in fields))
     return _result(drive, solver, s, ch, teeth, growth_tol, interrupted)
 
 
@@ -648,10 +737,12 @@ def _locate(res: CampbellResult, solver: _Solver, found: list[tuple[float, np.nd
     lam = solver.eigenvalues(w)  # one batch for all of them
     out: list[tuple[int, int] | None] = []
     for i, (speed, x, freq) in enumerate(found):
-        dev = np.abs(lam[i] - 1j * freq)
+        # a damped drive's crossings are those of its undamped rotor (the undamped critical speed
+        # map of API 684): matched to the damped branch nearest in frequency, within 5 %
+        dev = np.abs(lam[i].imag - freq) if res.drive.damped else np.abs(lam[i] - 1j * freq)
         k = int(np.argmin(dev))
         # a zero frequency is a double root (errors ~ sqrt(ε)) and always the lowest mode
-        if freq > 0 and dev[k] > 1e-6 * freq:
+        if freq > 0 and dev[k] > (0.05 if res.drive.damped else 1e-6) * freq:
             out.append(None)
             continue
         j = int(np.argmin(np.abs(res.speeds_dimensionless - speed)))
@@ -843,8 +934,13 @@ def make_command():
     )
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
     @click.option("--plot", default=None, metavar="FILE", help="Write the Campbell diagram (.png/.pdf/.svg).")
+    @click.option("--backend", type=click.Choice(["serial", "processes", "dask"]), default=None,
+                  help="Where the speeds are solved (default: serial, or processes with --workers).")  # fmt: skip
+    @click.option("--workers", type=click.IntRange(min=1), default=None, help="Local processes or Dask workers.")
+    @click.option("--scheduler", default=None, metavar="ADDR", help="Dask scheduler address (implies --backend dask).")
     def campbell_command(
-        setup, speed_text: str | None, count: int, rpm_text: str | None, teeth: int | None, as_json: bool, plot: str | None
+        setup, speed_text: str | None, count: int, rpm_text: str | None, teeth: int | None, as_json: bool, plot: str | None, backend,
+        workers, scheduler
     ) -> None:
         """Campbell diagram of SYSTEM: modes over speed, critical speeds, stability, veering."""
         from ..units import parse_values
@@ -861,7 +957,8 @@ def make_command():
         check_speeds(speeds, name, drive.scales.speed_rad_s(1.0) * 60 / (2 * math.pi))
         show = sys.stderr.isatty() and not as_json
         progress = (lambda d, n: click.echo(f"\r{d}/{n} speeds", err=True, nl=d == n)) if show else None
-        res = campbell(drive, speeds, count, progress, teeth=teeth)
+        backend = backend or ("processes" if workers is not None and workers > 1 else "serial")
+        res = campbell(drive, speeds, count, progress, teeth=teeth, backend=backend, workers=workers, scheduler=scheduler)
         if plot:
             from ..plot.campbell import plot_campbell
 
