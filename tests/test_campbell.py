@@ -235,7 +235,10 @@ def test_cli_json_schema():
         "energy_fractions",
         "whirl",
         "tracked_index",
+        "damping_ratio",
+        "log_decrement",
     }
+    assert len(d["speeds_rpm"]) == 6 and d["speeds_rpm"][0] == 0.0
     assert m["index"] == 4 and set(m["energy_fractions"]) >= {"mesh", "mesh_tilt", "torsion_1", "bending_2_coupled"}
     assert d["modes"][0][0].get("rigid_body") is True
     crit = d["critical_speeds_dimensionless"]
@@ -279,3 +282,103 @@ def test_cli_bad_input_exits_2_with_one_line(args):
     assert r.exit_code == 2
     err = r.stderr if r.stderr_bytes is not None else r.output
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def damped_rotor(c: float = 400.0, m: float = 8.0):
+    """One steel shaft with a disk (mass m, kg) on two flexible bearings with dampers c (N·s/m)."""
+    import drivedyn as dd
+
+    brg = dd.Bearing.flexible(5e6, damping=c)
+    shaft = dd.Shaft.circular("s", 1.0, 0.05, 211e9, 81.2e9, 7810.0, left_bearing=brg, right_bearing=brg)
+    disk = dd.Disk("rotor", "s", 0.4, 0.05, 0.025, m, 0.05, 0.03, 0.03, 0.12)
+    return dd.DriveSystem("damped rotor", (shaft,), (disk,))
+
+
+def _pencil_eigenvalues(M, D, K, count):
+    """Lowest ``count`` roots (Im λ > 0) of det(λ²M + λD + K) = 0 from the generalized first-order
+    pencil, without inverting M (an independent reference to the solvers under test)."""
+    import scipy.linalg as sla
+
+    m = M.shape[0]
+    eye, zero = np.eye(m), np.zeros((m, m))
+    lam = sla.eigvals(np.block([[zero, eye], [-K, -D]]), np.block([[eye, zero], [zero, M]]))
+    lam = lam[lam.imag > 1e-9 * np.abs(lam).max()]
+    return lam[np.argsort(lam.imag)][:count]
+
+
+def test_damped_campbell_equals_per_speed_modes():
+    """Bearing dampers: the Campbell diagram equals the first-order solve of Drive.modes at every
+    speed (damped frequencies and decay rates), and ζ, δ are those of the eigenvalues."""
+    d = Drive(damped_rotor(400.0))
+    assert d.damped and d.spinning
+    speeds = np.linspace(0.0, 3.0, 13)
+    res = campbell(d, speeds, 10)
+    assert res.backward_error < 1e-8
+    for j in range(speeds.size):
+        ref = _pencil_eigenvalues(d.M, speeds[j] * d.G + d.C, d.K - speeds[j] ** 2 * d.Kc, 9)
+        got = res.eigenvalues[j, 1:]
+        np.testing.assert_allclose(_sorted_eigenvalues(got), _sorted_eigenvalues(ref), rtol=1e-8)
+    el = ~res.rigid
+    lam = res.eigenvalues[:, el]
+    assert np.all(lam.real < 0)  # dampers only dissipate
+    zeta, dec = res.damping_ratios[:, el], res.log_decrements[:, el]
+    # independent forms: ζ from |λ|, δ = 2πζ/√(1 − ζ²) (the ratio of successive peaks)
+    np.testing.assert_allclose(zeta, -lam.real / np.abs(lam), rtol=1e-12)
+    np.testing.assert_allclose(dec, 2 * np.pi * zeta / np.sqrt(1 - zeta**2), rtol=1e-10)
+    doc = json.loads(json.dumps({"system": "x", **res.to_dict()}, allow_nan=False))
+    m = doc["modes"][4][3]
+    assert m["damping_ratio"] == pytest.approx(zeta[4, 2]) and m["log_decrement"] == pytest.approx(dec[4, 2])
+    assert doc["modes"][0][0]["log_decrement"] == 0.0  # the rigid-body mode (λ = 0)
+    assert len(doc["speeds_rpm"]) == speeds.size
+
+
+def test_damped_batch_equals_per_point_modes():
+    """The batch engine accepts damped drives: points equal Drive.modes (first order, at rest too)."""
+    from drivedyn.study.batch import SystemSpec, is_linear, solve_points
+
+    spec = SystemSpec(preset=None, builder=damped_rotor, nominal_values=(("c", 400.0), ("m", 8.0)))
+    assert is_linear(spec, "m") and not is_linear(spec, "c")  # c is rebuilt per value, m is split
+    pts = np.array([[100.0, 8.0], [400.0, 5.0], [400.0, 12.0], [900.0, 8.0]])
+    for speed in (0.0, 0.5):
+        res = solve_points(spec, ("c", "m"), pts, count=8, speed=speed)
+        for i, (c, m) in enumerate(pts):
+            d = Drive(damped_rotor(c, m))
+            ref = _pencil_eigenvalues(d.M, speed * d.G + d.C, d.K - speed**2 * d.Kc, 7)
+            np.testing.assert_allclose(_sorted_eigenvalues(res.eigenvalues[i, 1:]), _sorted_eigenvalues(ref), rtol=1e-8)
+
+
+@pytest.mark.parametrize("speed", [0.0, 0.5])
+def test_damped_sensitivities_match_differences_of_the_roots(speed):
+    """∂λ/∂p of a damped drive (first-order form, left and right eigenvectors) against central
+    differences of the pencil's roots, for a linear (disk mass) and a rebuilt (damper) parameter."""
+    from drivedyn.study.batch import SystemSpec
+    from drivedyn.study.sensitivity import frequency_sensitivities
+
+    spec = SystemSpec(preset=None, builder=damped_rotor, nominal_values=(("c", 400.0), ("m", 8.0)))
+    sens = frequency_sensitivities(spec, ["m", "c"], count=7, speed=speed)
+
+    def roots(**kw):
+        d = Drive(damped_rotor(**kw))
+        return _pencil_eigenvalues(d.M, speed * d.G + d.C, d.K - speed**2 * d.Kc, 6)
+
+    for p, p0 in (("m", 8.0), ("c", 400.0)):
+        h = 1e-4 * p0
+        fd = (roots(**{p: p0 + h}) - roots(**{p: p0 - h})) / (2 * h)
+        got = sens.d_eigenvalue[p][1:]
+        # u/v pairs are degenerate at rest: compare the sorted derivatives of each part
+        np.testing.assert_allclose(np.sort(got.imag), np.sort(fd.imag), rtol=1e-5, atol=1e-9 * np.abs(fd).max())
+        np.testing.assert_allclose(np.sort(got.real), np.sort(fd.real), rtol=1e-5, atol=1e-9 * np.abs(fd).max())
+
+
+def test_campbell_on_processes_and_the_cli_workers_equal_serial(drives):
+    """Chunks of speeds on worker processes: the same diagram bit for bit (same chunks, same
+    Ritz subspace); `campbell --workers 2 --json` prints the serial JSON."""
+    d = drives[("ch3", "inertial")]
+    s = np.linspace(0.0, 1.0, 30)
+    a = campbell(d, s, 8, chunk=10)
+    b = campbell(d, s, 8, chunk=10, backend="processes", workers=2)
+    assert json.dumps(a.to_dict()) == json.dumps(b.to_dict())
+    args = ["campbell", "helical-ch3", "--speeds", "0:1:70", "--count", "6", "--json", "--bending", "8", "--torsion", "6"]
+    serial, parallel = CliRunner().invoke(main, args), CliRunner().invoke(main, [*args, "--workers", "2"])
+    assert serial.exit_code == 0 and parallel.exit_code == 0, serial.output + parallel.output
+    assert json.loads(serial.stdout) == json.loads(parallel.stdout)

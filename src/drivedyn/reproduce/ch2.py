@@ -226,7 +226,7 @@ def run(out_dir, points: int = 50, quick: bool = False, progress: bool = False) 
     x = r_km.values * km_conv
     bars = [(20, 1933), (21, 2391), (22, 2544), (23, 2391), (24, 2391), (25, 2391), (26, 4070)]
     plot_frequencies(r_km, range(18, 29), KEY, [(b, v / km_conv) for b, v in bars], km_conv, "dimensionless mesh stiffness km",
-                     "Fig. 2.5: natural frequencies vs km (modes 20, 22, 26 bold)", out / FIGURES[1])  # fmt: skip
+                     "Fig. 2.5: natural frequencies vs km (modes 20, 22, 26 bold)", out / FIGURES[1], dimensionless=True)  # fmt: skip
     _fig_energy(r_km, "mesh", km_conv, "dimensionless mesh stiffness km", "2.6", "Fig. 2.6: modal mesh energy ½·km·δ² vs km",
                 out / FIGURES[2])  # fmt: skip
     tol_km = read_off(0, KM_END)
@@ -265,7 +265,7 @@ def run(out_dir, points: int = 50, quick: bool = False, progress: bool = False) 
     r_k1 = sweep(factory, "K1", np.unique(np.append(np.linspace(*k1_axis, points), 1.0)), count=30, progress=progress)
     k1_bars = [(20, 0.9), (20, 1.5), (22, 1.4), (22, 2.0), (26, 1.4), (26, 2.0), (21, 1.0), (23, 1.0), (24, 1.0), (25, 1.0)]
     plot_frequencies(r_k1, range(18, 29), KEY, k1_bars, 1.0, "K1 (torsional rigidity of shaft 1)",
-                     "Fig. 2.7: natural frequencies vs K1 (modes 20, 22, 26 bold; bars of 21, 23, 24, 25 at K1 = 1)", out / FIGURES[3])  # fmt: skip
+                     "Fig. 2.7: natural frequencies vs K1 (modes 20, 22, 26 bold; bars of 21, 23, 24, 25 at K1 = 1)", out / FIGURES[3], dimensionless=True)  # fmt: skip
     _fig_energy(r_k1, "torsion_1", 1.0, "K1", "2.8", "Fig. 2.8: modal torsional energy of shaft 1 vs K1", out / FIGURES[4])
     claims.append(axis_claim("fig2.8-axis", "Fig. 2.8", "½·φᵀK_t1φ of modes 20, 22, 26 against the axis", r_k1.values,
                              [r_k1.branch_energies(b)["torsion_1"] for b in KEY], SEED_AXES["2.8"], "axis 0…3 ×10⁴"))  # fmt: skip
@@ -295,7 +295,7 @@ def run(out_dir, points: int = 50, quick: bool = False, progress: bool = False) 
     r_k8 = sweep(factory, "K8", np.unique(np.append(np.linspace(*k8_axis, points), 1.0)), count=30, progress=progress)
     k8_bars = [(24, 0.6), (20, 0.6), (22, 1.1), (22, 1.8), (26, 1.1), (26, 1.8), (25, 1.0), (21, 1.0), (23, 1.0)]
     plot_frequencies(r_k8, range(18, 29), KEY, k8_bars, 1.0, "K8 (coupled-plane rigidity of shaft 2)",
-                     "Fig. 2.9: natural frequencies vs K8 (modes 20, 22, 26 bold; bars of 21, 23 at K8 = 1)", out / FIGURES[5])  # fmt: skip
+                     "Fig. 2.9: natural frequencies vs K8 (modes 20, 22, 26 bold; bars of 21, 23 at K8 = 1)", out / FIGURES[5], dimensionless=True)  # fmt: skip
     _fig_energy(r_k8, "bending_2_coupled", 1.0, "K8", "2.10", "Fig. 2.10: modal bending energy of shaft 2 (coupled plane) vs K8",
                 out / FIGURES[6])  # fmt: skip
     claims.append(axis_claim("fig2.10-axis", "Fig. 2.10", "½·φᵀK_b2cφ of modes 20, 22, 26 against the axis", r_k8.values,
