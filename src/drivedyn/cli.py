@@ -37,7 +37,7 @@ LAZY_COMMANDS: dict[str, str] = {
     "report": "drivedyn.report:report_command",
     "study": "drivedyn.study.backends:study_command",
     "runup": "drivedyn.study.runup:make_command",
-    "stability": "drivedyn.parametric:make_command",
+    "stability": "drivedyn.parametric_cli:make_command",
 }
 
 #: one-line help of each lazy command, so that `drivedyn --help` imports none of them (no numerics);
