@@ -463,9 +463,14 @@ class Drive:
         zero = np.zeros_like(self.M)
         self.G = T.T @ self.mats.G @ T if self.spinning else zero
         self.Kc = T.T @ self.mats.Kc @ T if self.spinning else zero
-        # bearing dampers make every solve first order (at rest too); their modes decay (σ < 0)
-        self.damped = self.mats.C is not None and bool(np.any(self.mats.C))
-        self.C = T.T @ self.mats.C @ T if self.damped else zero
+        # bearings by coefficients (speed-dependent, cross-coupled: K may be unsymmetric) enter at
+        # each speed through the journal rows, see bearing_matrices
+        self.speed_ratios = np.asarray(system.speed_ratios(), dtype=float)
+        self.coefficient_bearings = [(name, i, b, rows) for name, i, b, rows in self.mats.supports if b.kind == "coefficients"]
+        # bearing dampers (and coefficient bearings) make every solve first order (at rest too);
+        # their modes decay (σ < 0) or, with cross-coupling, may grow
+        self.damped = (self.mats.C is not None and bool(np.any(self.mats.C))) or bool(self.coefficient_bearings)
+        self.C = T.T @ self.mats.C @ T if self.mats.C is not None else zero
         self.first_order = self.spinning or self.damped
         if not all(np.all(np.isfinite(A)) for A in (self.M, self.K, self.G, self.Kc)):  # a backstop behind check_scales
             raise InputError("system", system.name, "a drive whose dimensionless matrices are finite (the inputs are too extreme)")
@@ -502,7 +507,11 @@ class Drive:
         rigid = np.arange(lam.size) < r
         # strain energy per category (rigid-body modes carry none)
         elastic = shapes[:, min(r, count):]
-        energies = {c: np.concatenate([np.zeros(min(r, count)), self._strain_energy(k, elastic)]) for c, k in self.mats.K_parts.items()}
+        parts = dict(self.mats.K_parts)
+        for name, i, b, rows in self.coefficient_bearings:  # their direct (symmetric) stiffness at this speed
+            k = np.asarray(b.matrices_at(self.journal_rpm(i, speed))[0])
+            parts[f"bearing_{i + 1}_{name.rsplit('.', 1)[1]}"] = rows.T @ (0.5 * (k + k.T)) @ rows / self.scales.translational_stiffness
+        energies = {c: np.concatenate([np.zeros(min(r, count)), self._strain_energy(k, elastic)]) for c, k in parts.items()}
         # whirl direction is a fixed-frame notion: labelled in the inertial formulation only
         labelled = self.spinning and self.formulation == "inertial" and speed > 0
         whirl = self._whirl_labels(shapes, lam) if labelled else [None] * lam.size
@@ -514,6 +523,33 @@ class Drive:
         if self.damped:
             raise InputError("bearings", self.system.name, f"undamped for {what} (bearing dampers: use Drive.modes and Drive.response)")
 
+    def journal_rpm(self, shaft: int, speed: float) -> float:
+        """Spin speed (rpm, absolute) of shaft index ``shaft`` at dimensionless speed Ω of shaft 1."""
+        return abs(float(self.speed_ratios[shaft]) * speed) / self.scales.time * 30.0 / math.pi
+
+    def bearing_matrices(self, speed: float, full: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """Stiffness and damping of the bearings by coefficients at dimensionless speed Ω
+        (dimensionless, reduced coordinates; full coordinates with ``full``)."""
+        n = self.disc.n if full else self.dof
+        Kb, Cb = np.zeros((n, n)), np.zeros((n, n))
+        sc = self.scales
+        for _, i, b, rows in self.coefficient_bearings:
+            R = rows if full else rows @ self.red.T
+            k, c = b.matrices_at(self.journal_rpm(i, speed))
+            Kb += R.T @ np.asarray(k) @ R / sc.translational_stiffness
+            Cb += R.T @ np.asarray(c) @ R / (sc.translational_stiffness * sc.time)
+        return Kb, Cb
+
+    def stiffness_at(self, speed: float) -> np.ndarray:
+        """Reduced stiffness at speed Ω: K − Ω²Kc plus the bearings by coefficients (may be unsymmetric)."""
+        K = self.K - speed**2 * self.Kc
+        return K + self.bearing_matrices(speed)[0] if self.coefficient_bearings else K
+
+    def damping_at(self, speed: float) -> np.ndarray:
+        """Reduced velocity matrix at speed Ω: ΩG + C plus the bearings by coefficients."""
+        D = speed * self.G + self.C
+        return D + self.bearing_matrices(speed)[1] if self.coefficient_bearings else D
+
     def _first_order_at(self, speed: float) -> bool:
         """Whether the modes at this speed need the first-order solver (spin or dampers)."""
         return self.damped or (self.spinning and speed != 0.0)
@@ -524,7 +560,7 @@ class Drive:
         key = float(speed)
         if self._gyro_cache is not None and self._gyro_cache[0] == key:
             return self._gyro_cache[1]
-        lam, V, _, P = gyroscopic_eig(self.M, speed * self.G + self.C, self.K - speed**2 * self.Kc, participation=True)
+        lam, V, _, P = gyroscopic_eig(self.M, self.damping_at(speed), self.stiffness_at(speed), participation=True)
         out = (lam, V, P, split_pairs(lam))
         self._gyro_cache = (key, out)
         return out
@@ -532,7 +568,8 @@ class Drive:
     def _gyroscopic_modes(self, speed: float, count: int) -> tuple[np.ndarray, np.ndarray]:
         lam, V, _, keep = self._gyroscopic_system(speed)
         keep = keep[:count]
-        K = self.K - speed**2 * self.Kc
+        K = self.stiffness_at(speed)
+        K = 0.5 * (K + K.T)
         q = V[: self.dof, keep]
         # normalise ⟨A φ̄, φ⟩ = 1 (A = diag(K, M)) where it is positive; otherwise unit M-norm
         b = 2 * self._strain_energy(self.M, q)
@@ -738,10 +775,10 @@ class Drive:
         f = self.red.T.T @ sum(self.load_vector(e) for e in exc)
         rows, _ = self.output_rows()
         R = (np.array(list(rows.values())) if rows else np.zeros((0, self.disc.n))) @ self.red.T
-        K = self.K - speed**2 * self.Kc
+        K, D = self.stiffness_at(speed), self.damping_at(speed)
         out = []
         for pk in np.asarray(frequencies, dtype=float):
-            q = np.linalg.solve(K - pk**2 * self.M + 1j * pk * (speed * self.G + self.C), f)
+            q = np.linalg.solve(K - pk**2 * self.M + 1j * pk * D, f)
             out.append(R @ q)
         out = np.array(out).T
         return {k: out[j] for j, k in enumerate(rows)}

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -206,6 +206,10 @@ class Matrices:
     constraints: np.ndarray
     whirl: list[np.ndarray] = field(default_factory=list)  # per shaft, orbit coupling u→v
     C: np.ndarray | None = None  # viscous damping (bearing dampers); None when undamped
+    # every non-rigid bearing: (name "shaft.left"/"shaft.right", shaft index, Bearing, 2 × n rows of
+    # the journal's (u, v) deflection); bearings by coefficients add their speed-dependent
+    # stiffness and damping through these rows (Drive.bearing_matrices), not through K_parts
+    supports: list[tuple[str, int, Any, np.ndarray]] = field(default_factory=list)
 
     @property
     def K(self) -> np.ndarray:
@@ -253,6 +257,7 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
 
     whirl = []
     damping = None
+    supports = []
     for i, shaft in enumerate(system.shafts):
         mA = shaft.mass_per_length / sc.mass_per_length
         rig = {
@@ -315,10 +320,13 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
         for side, bearing, x_end in (("left", shaft.left_bearing, 0.0), ("right", shaft.right_bearing, shaft.length / L)):
             if bearing is None or bearing.clamps:
                 continue
+            u, v = disc.row(i, "u", x_end), disc.row(i, "v", x_end)
+            supports.append((f"{shaft.name}.{side}", i, bearing, np.array([u, v])))
+            if bearing.kind == "coefficients":
+                continue
             # flexible support: springs on the end deflection and slope in each plane
             cat = f"bearing_{i + 1}_{side}"
             a = math.radians(bearing.angle_deg)
-            u, v = disc.row(i, "u", x_end), disc.row(i, "v", x_end)
             du, dv = disc.rotation_row(i, "u", x_end), disc.rotation_row(i, "v", x_end)
             # principal directions n = (sin a, cos a) ("coupled") and m = (cos a, −sin a) ("uncoupled")
             for k, kt, c, cy, cz in (
@@ -361,7 +369,7 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
     if not spinning:
         G[...] = 0.0
         Kc[...] = 0.0
-    return Matrices(disc, formulation, M, K, G, Kc, C, whirl, damping)
+    return Matrices(disc, formulation, M, K, G, Kc, C, whirl, damping, supports)
 
 
 def _timoshenko_segment(disc, seg, shaft, sc, cats, rig, M, G, K, add_k, sigma: float) -> None:

@@ -37,6 +37,7 @@ LAZY_COMMANDS: dict[str, str] = {
     "report": "drivedyn.report:report_command",
     "study": "drivedyn.study.backends:study_command",
     "runup": "drivedyn.study.runup:make_command",
+    "unbalance": "drivedyn.unbalance:make_command",
 }
 
 ALIASES = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}

@@ -53,7 +53,7 @@ from typing import Any
 
 from .assemble import BasisSizes
 from .errors import InputError
-from .model import Bearing, BeltSpan, Disk, DriveSystem, GearMesh, Shaft
+from .model import COEFFICIENT_NAMES, Bearing, BearingCoefficients, BeltSpan, Disk, DriveSystem, GearMesh, Shaft
 from .presets import GROUPS, PRESETS, Preset
 
 __all__ = [
@@ -614,6 +614,8 @@ def _bearing(rd: _Reader, raw: Any, where: str) -> Bearing | None:
         return None
     if not isinstance(raw, dict):
         raise rd.fail(where, raw, "'rigid', 'free' or a table of springs such as { stiffness = \"100 MN/m\" }")
+    if any(k in raw for k in COEFFICIENT_KEYS):
+        return _coefficient_bearing(rd, raw, where)
     rd.check_keys(raw, where, BEARING_KEYS)
 
     def v(k: str, d: Any = ...) -> Any:
@@ -628,6 +630,43 @@ def _bearing(rd: _Reader, raw: Any, where: str) -> Bearing | None:
     tilt = (v("tilt_stiffness_uncoupled", kt), v("tilt_stiffness_coupled", kt))
     damping = (v("damping_uncoupled", c), v("damping_coupled", c))
     return _build(rd, lambda: Bearing("flexible", ku, kc, *tilt, v("angle_deg", 0.0), *damping), {})
+
+
+#: a bearing by its eight coefficients: each a quantity or a list of them, one per speed in ``speeds``
+COEFFICIENT_KEYS: dict[str, Key] = {"speeds": _q("rad/s", ">= 0")} | {
+    k: _q("N/m" if k[0] == "k" else "N*s/m", "> 0" if k in ("kxx", "kyy") else ">= 0" if k in ("cxx", "cyy") else "any")
+    for k in COEFFICIENT_NAMES
+}
+
+
+def _rpm(rd: _Reader, x: Any, where: str) -> float:
+    """A speed in rpm: "3000 rpm" read exactly, other units (or an SI number, rad/s) converted."""
+    if isinstance(x, str) and x.strip().endswith("rpm"):
+        try:
+            return float(x.strip()[:-3])
+        except ValueError:
+            pass
+    return rd.number(x, where, COEFFICIENT_KEYS["speeds"]) * 30.0 / math.pi
+
+
+def _coefficient_bearing(rd: _Reader, raw: dict, where: str) -> Bearing:
+    """``{ speeds = ["1000 rpm", "3000 rpm"], kxx = ["120 MN/m", "150 MN/m"], kxy = …, cyy = … }``
+    (x: the drive's y direction, the uncoupled plane; y: its z direction, the coupled plane)."""
+    rd.check_keys(raw, where, COEFFICIENT_KEYS)
+
+    def values(k: str) -> tuple[float, ...]:
+        v = raw.get(k, [] if k == "speeds" else 0.0)
+        items = v if isinstance(v, list) else [v]
+        return tuple(rd.number(x, f"{where}.{k}" + (f"[{j}]" if isinstance(v, list) else ""), COEFFICIENT_KEYS[k]) for j, x in enumerate(items))
+
+    for k in ("kxx", "kyy"):
+        if k not in raw:
+            raise rd.missing(f"{where}.{k}", "a bearing by coefficients needs at least kxx and kyy")
+    table = {k: values(k) for k in COEFFICIENT_KEYS}
+    table.pop("speeds")
+    speeds = tuple(_rpm(rd, x, f"{where}.speeds[{j}]") for j, x in enumerate(raw.get("speeds", [])))
+    paths = {("bearing", k): f"{where}.{k}" for k in COEFFICIENT_NAMES} | {("bearing", "speeds_rpm"): f"{where}.speeds"}
+    return _build(rd, lambda: Bearing.by_coefficients(BearingCoefficients(speeds, **table)), paths)
 
 
 def _disk(rd: _Reader, t: dict, p: str, name: str, shafts: list[Shaft]) -> Disk:
@@ -745,7 +784,11 @@ def _bearing_toml(b: Bearing | None) -> str:
         return '"free"'
     if b.kind == "rigid":
         return '"rigid"'
-    return "{ " + ", ".join(_fields_toml(b, skip=("kind",))) + " }"
+    if b.kind == "coefficients":
+        c = b.coefficients
+        speeds = "[" + ", ".join(f'"{_toml(x)} rpm"' for x in c.speeds_rpm) + "]"
+        return "{ " + ", ".join([f"speeds = {speeds}"] + [f"{k} = [{', '.join(_toml(x) for x in getattr(c, k))}]" for k in COEFFICIENT_NAMES]) + " }"
+    return "{ " + ", ".join(_fields_toml(b, skip=("kind", "coefficients"))) + " }"
 
 
 def system_toml(system: DriveSystem, header: str = "") -> str:

@@ -11,13 +11,78 @@ line of action or the belt strand (z direction); ``u`` is the *uncoupled* plane 
 
 from __future__ import annotations
 
+import bisect
+import itertools
 import math
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
 from .errors import InputError, require_finite, require_nonnegative, require_positive, require_range
 
-__all__ = ["Bearing", "BeltSpan", "Coupling", "Disk", "DriveSystem", "GearMesh", "Shaft"]
+__all__ = ["Bearing", "BearingCoefficients", "BeltSpan", "Coupling", "Disk", "DriveSystem", "GearMesh", "Shaft"]
+
+
+COEFFICIENT_NAMES = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
+
+
+@dataclass(frozen=True)
+class BearingCoefficients:
+    """Eight linearised bearing coefficients, tabulated against the journal speed (as fluid-film
+    bearing vendors give them), linearly interpolated between the speeds and held constant beyond.
+
+    Bearing axes: ``x`` is the drive's y direction (the "uncoupled" plane, u) and ``y`` its z
+    direction (the "coupled" plane, v); the shaft spins from x towards y at positive speed.  The
+    force on the journal is −[[kxx, kxy], [kyx, kyy]]·[u; v] − [[cxx, cxy], [cyx, cyy]]·[u̇; v̇]
+    (N/m, N s/m).  Cross-coupled stiffness kxy ≠ kyx is circulatory: it feeds forward whirl and
+    drives instability (a forward mode at ω loses stability near kxy − kyx ≈ 2·c·ω).
+    ``speeds_rpm`` may be empty when every coefficient is a single value.
+    """
+
+    speeds_rpm: tuple[float, ...]
+    kxx: tuple[float, ...]
+    kxy: tuple[float, ...]
+    kyx: tuple[float, ...]
+    kyy: tuple[float, ...]
+    cxx: tuple[float, ...]
+    cxy: tuple[float, ...]
+    cyx: tuple[float, ...]
+    cyy: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        n = max(len(self.speeds_rpm), 1)
+        sp = [require_nonnegative("bearing.speeds_rpm", v) for v in self.speeds_rpm]
+        if any(b <= a for a, b in itertools.pairwise(sp)):
+            raise InputError("bearing.speeds_rpm", list(self.speeds_rpm), "strictly increasing speeds")
+        for name in COEFFICIENT_NAMES:
+            vals = getattr(self, name)
+            if len(vals) not in (1, n):
+                raise InputError(f"bearing.{name}", list(vals), f"one value or one per speed ({n})")
+            for v in vals:
+                if name in ("kxx", "kyy"):
+                    require_positive(f"bearing.{name}", v)
+                elif name in ("cxx", "cyy"):
+                    require_nonnegative(f"bearing.{name}", v)
+                else:
+                    require_finite(f"bearing.{name}", v)
+
+    @classmethod
+    def constant(cls, kxx, kyy, kxy=0.0, kyx=0.0, cxx=0.0, cyy=0.0, cxy=0.0, cyx=0.0) -> BearingCoefficients:
+        """Speed-independent coefficients."""
+        return cls((), (kxx,), (kxy,), (kyx,), (kyy,), (cxx,), (cxy,), (cyx,), (cyy,))
+
+    def at(self, rpm: float) -> tuple[list[list[float]], list[list[float]]]:
+        """(K, C) 2×2 in bearing axes at journal speed ``rpm`` (absolute value; interpolated)."""
+        sp, x = self.speeds_rpm, abs(rpm)
+        j = min(max(bisect.bisect_right(sp, x), 1), max(len(sp) - 1, 1))  # segment sp[j-1]..sp[j]
+        t = min(max((x - sp[j - 1]) / (sp[j] - sp[j - 1]), 0.0), 1.0) if len(sp) > 1 else 0.0
+
+        def value(name: str) -> float:
+            vals = getattr(self, name)
+            return float(vals[0]) if len(vals) == 1 else float(vals[j - 1] + t * (vals[j] - vals[j - 1]))
+
+        k = [[value("kxx"), value("kxy")], [value("kyx"), value("kyy")]]
+        c = [[value("cxx"), value("cxy")], [value("cyx"), value("cyy")]]
+        return k, c
 
 
 @dataclass(frozen=True)
@@ -25,6 +90,8 @@ class Bearing:
     """A support at a shaft end; torsion is always free.
 
     ``rigid``: bending clamped (w = w' = 0), the dissertation's bearings.
+    ``coefficients``: eight speed-dependent stiffness and damping coefficients
+    (:class:`BearingCoefficients`, e.g. a fluid-film bearing), cross-coupling included.
     ``flexible``: linear springs on the end deflection in each plane (N/m) and, optionally, on
     the end slope (N m/rad) and viscous dampers beside the translational springs (N s/m) — the
     bearing flexibility of the dissertation's §5.2.1.  With
@@ -32,7 +99,7 @@ class Bearing:
     "uncoupled" ones along (cos a, −sin a), e.g. a tensioner arm stiff along the arm only.
     """
 
-    kind: Literal["rigid", "flexible"] = "rigid"
+    kind: Literal["rigid", "flexible", "coefficients"] = "rigid"
     stiffness_uncoupled: float = 0.0  # N/m, on u (y direction)
     stiffness_coupled: float = 0.0  # N/m, on v (z direction)
     tilt_stiffness_uncoupled: float = 0.0  # N m/rad, on u'
@@ -40,10 +107,13 @@ class Bearing:
     angle_deg: float = 0.0  # principal axes turned from (y, z) by this angle (from z towards y)
     damping_uncoupled: float = 0.0  # N s/m, viscous damper beside the "uncoupled" spring
     damping_coupled: float = 0.0  # N s/m, viscous damper beside the "coupled" spring
+    coefficients: BearingCoefficients | None = None  # kind "coefficients" only
 
     def __post_init__(self) -> None:
-        if self.kind not in ("rigid", "flexible"):
-            raise InputError("bearing.kind", self.kind, "'rigid' or 'flexible'")
+        if self.kind not in ("rigid", "flexible", "coefficients"):
+            raise InputError("bearing.kind", self.kind, "'rigid', 'flexible' or 'coefficients'")
+        if (self.kind == "coefficients") != isinstance(self.coefficients, BearingCoefficients):
+            raise InputError("bearing.coefficients", self.coefficients, "a BearingCoefficients table exactly when kind = 'coefficients'")
         if self.kind == "flexible":
             require_positive("bearing.stiffness_uncoupled", self.stiffness_uncoupled)
             require_positive("bearing.stiffness_coupled", self.stiffness_coupled)
@@ -63,9 +133,25 @@ class Bearing:
         """Isotropic flexible bearing (the same springs, and dampers, in both planes)."""
         return cls("flexible", stiffness, stiffness, tilt_stiffness, tilt_stiffness, 0.0, damping, damping)
 
+    @classmethod
+    def by_coefficients(cls, coefficients: BearingCoefficients) -> Bearing:
+        """A bearing given by its eight (speed-dependent) coefficients."""
+        return cls("coefficients", coefficients=coefficients)
+
     @property
     def damped(self) -> bool:
         return bool(self.damping_uncoupled or self.damping_coupled)
+
+    def matrices_at(self, rpm: float = 0.0) -> tuple[list[list[float]], list[list[float]]]:
+        """(K, C) 2×2 on the journal's (u, v) = (y, z) displacement at journal speed ``rpm``."""
+        if self.kind == "coefficients":
+            return self.coefficients.at(rpm)
+        a = math.radians(self.angle_deg)
+        dirs = (((math.sin(a), math.cos(a)), self.stiffness_coupled, self.damping_coupled),
+                ((math.cos(a), -math.sin(a)), self.stiffness_uncoupled, self.damping_uncoupled))  # fmt: skip
+        k = [[sum(kk * d[i] * d[j] for d, kk, _ in dirs) for j in range(2)] for i in range(2)]
+        c = [[sum(cc * d[i] * d[j] for d, _, cc in dirs) for j in range(2)] for i in range(2)]
+        return k, c
 
 
 @dataclass(frozen=True)
