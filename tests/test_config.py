@@ -220,8 +220,10 @@ def test_loader_schema_covers_every_model_field():
     from dataclasses import fields
 
     from drivedyn import config
+    from drivedyn.model import BearingCoefficients
 
     for cls, schema in ((dd.Shaft, config.SHAFT_KEYS), (dd.Disk, config.DISK_KEYS), (dd.GearMesh, config.MESH_KEYS),
-                        (dd.BeltSpan, config.BELT_KEYS), (Bearing, {**config.BEARING_KEYS, "kind": None})):  # fmt: skip
+                        (dd.BeltSpan, config.BELT_KEYS), (Bearing, {**config.BEARING_KEYS, "kind": None, "coefficients": None}),
+                        (BearingCoefficients, {**config.COEFFICIENT_KEYS, "speeds_rpm": None})):  # fmt: skip
         missing = [f.name for f in fields(cls) if f.name not in schema]
         assert not missing, (cls.__name__, missing)

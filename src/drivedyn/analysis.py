@@ -11,7 +11,7 @@ import numpy as np
 
 from .assemble import BasisSizes, Discretization, Matrices, assemble, coupling_categories, coupling_rows
 from .errors import InputError, require_finite
-from .model import Bearing, BeltSpan, DriveSystem, GearMesh
+from .model import COEFFICIENT_NAMES, Bearing, BeltSpan, DriveSystem, GearMesh
 from .scales import Scales
 from .solve import Reduction, gyroscopic_eig, reduce, split_pairs, symmetric_modes
 from .whirl import orbit_momenta, whirl_labels
@@ -56,7 +56,7 @@ _FIELD_SCALE = {
     "stiffness_uncoupled": "translational_stiffness", "tilt_stiffness": "rotational_stiffness",
     "tilt_stiffness_coupled": "rotational_stiffness", "tilt_stiffness_uncoupled": "rotational_stiffness",
     "twist_stiffness": "rotational_stiffness", "damping_coupled": "damping", "damping_uncoupled": "damping",
-}  # fmt: skip
+} | {k: "translational_stiffness" if k[0] == "k" else "damping" for k in COEFFICIENT_NAMES}  # fmt: skip
 SCALE_RANGE = (1e-15, 1e15)
 _SCALE_UNIT = {"length": "m", "mass_per_length": "kg/m", "bending_rigidity": "N·m²", "inertia_per_length": "kg·m", "force": "N",
                "mass": "kg", "inertia": "kg·m²", "translational_stiffness": "N/m", "rotational_stiffness": "N·m/rad", "time": "s",
@@ -99,17 +99,19 @@ def check_scales(system: DriveSystem) -> None:
     parts += [(f"{'meshes' if isinstance(c, GearMesh) else 'belts'}.{c.name}", c) for c in system.couplings]
     parts += [(f"shafts.{s.name}.{side}", getattr(s, side)) for s in system.shafts for side in ("left_bearing", "right_bearing")
               if getattr(s, side) is not None and getattr(s, side).kind == "flexible"]  # fmt: skip
+    parts += [(f"shafts.{s.name}.{side}", getattr(s, side).coefficients) for s in system.shafts for side in ("left_bearing", "right_bearing")
+              if getattr(s, side) is not None and getattr(s, side).kind == "coefficients"]  # fmt: skip
     for where, part in parts:
         top = BEARING_SPRING_MAX if isinstance(part, Bearing) else COUPLING_SPRING_MAX if isinstance(part, (GearMesh, BeltSpan)) else hi
         for f in dc_fields(part):
             attr = _FIELD_SCALE.get(f.name)
-            value = getattr(part, f.name)
-            if attr is None or value is None or value == 0:
-                continue
-            ratio = abs(value) / refs[attr]
-            if not (math.isfinite(ratio) and lo <= ratio <= top):
-                raise InputError(f"{where}.{f.name}", value, f"within [{lo:g}, {top:g}] × its reference scale {refs[attr]:.4g} "
-                                 f"{_SCALE_UNIT[attr]} (from shaft 1; inputs this extreme cannot be solved)")  # fmt: skip
+            for value in np.atleast_1d(getattr(part, f.name)).tolist() if attr is not None else ():  # (tabulated coefficients: each)
+                if value is None or value == 0:
+                    continue
+                ratio = abs(value) / refs[attr]
+                if not (math.isfinite(ratio) and lo <= ratio <= (BEARING_SPRING_MAX if attr in ("translational_stiffness", "damping") and top == hi else top)):
+                    raise InputError(f"{where}.{f.name}", value, f"within [{lo:g}, {top:g}] × its reference scale {refs[attr]:.4g} "
+                                     f"{_SCALE_UNIT[attr]} (from shaft 1; inputs this extreme cannot be solved)")  # fmt: skip
 
 
 def _as_floats(name: str, value, rule: str) -> np.ndarray:

@@ -81,6 +81,7 @@ FIELD_UNITS: dict[str, str | None] = {
     "angle_deg": "deg",
     "damping_uncoupled": "N·s/m",
     "damping_coupled": "N·s/m",
+    "coefficients": None,  # a BearingCoefficients table (N/m, N·s/m), see _bearing_text
 }
 
 #: the dimensionless groups of eq. 2.1 (and their extensions) in words
@@ -224,8 +225,13 @@ def _bearing_text(b) -> str:
         return "rigid (clamped in bending, free in torsion)"
     if b.kind == "pinned":
         return "pinned (deflection held, slope free, free in torsion)"
-    parts = [f"{f.name} = {format_quantity(getattr(b, f.name), FIELD_UNITS[f.name])}" for f in fields(b) if f.name != "kind"]
-    return "flexible: " + ", ".join(parts)
+    if b.kind == "coefficients":
+        c = b.coefficients
+        sp = f" at {', '.join(f'{x:g}' for x in c.speeds_rpm)} rpm" if c.speeds_rpm else ""
+        return "by coefficients" + sp + ": " + ", ".join(f"{k} = {', '.join(f'{x:.4g}' for x in getattr(c, k))} " + ("N/m" if k[0] == "k" else "N·s/m")
+                                                         for k in ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy"))  # fmt: skip
+    parts = [f"{f.name} = {format_quantity(getattr(b, f.name), FIELD_UNITS[f.name])}" for f in fields(b) if f.name not in ("kind", "coefficients")]
+    return f"{b.kind}: " + ", ".join(parts)
 
 
 def _inputs_section(setup: Setup, system_arg: str, sets: Sequence[str]) -> str:
