@@ -49,6 +49,7 @@ LAZY_HELP: dict[str, str] = {
     "report": "A self-contained HTML design-review report.",
     "study": "Modes over a parameter grid or tolerance samples (netCDF).",
     "runup": "Run-up: response at engine or mesh orders over speed.",
+    "unbalance": "Unbalance response: orbits, bearing loads, AF and API 684 margins.",
 }
 
 ALIASES = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}
