@@ -112,8 +112,8 @@ def test_print_modes_is_the_cli_table(args):
     assert "bending_1_uncoupled" in out  # full category names in the legend, never truncated
     if "--omega" in args:
         rows = out.splitlines()[3:]
-        assert rows[0].split()[4] == "-" and "None" not in out  # the rigid rotation has no whirl: '-'
-        assert {r.split()[4] for r in rows[1:]} <= {"forward", "backward", "-"}
+        assert rows[0].split()[3] == "-" and "None" not in out  # the rigid rotation has no whirl: "-"
+        assert {r.split()[3] for r in rows[1:]} <= {"forward", "backward", "-"}
 
 
 # -- speeds and the loader -----------------------------------------------------------------------
@@ -161,6 +161,17 @@ def test_response_frequencies_in_hz_and_outputs_named_with_units():
     # a string of frequencies with a unit in the API gives the same
     r2 = drive.response(dd.STE(amplitude_m=5e-6), "100:2000:7 Hz", 0.03)
     np.testing.assert_allclose(np.abs(r2.si()[0]["mesh_force_N"]), doc["outputs"]["mesh_force_N"]["amplitude"], rtol=1e-9)
+
+
+def test_print_response_is_the_cli_table():
+    args = ["--frequencies", "150:250:4 Hz", "--damping", "0.03", "--amplitude", "2 um"]
+    out = run("response", SPUR_FILE, *args).output
+    drive = dd.load(SPUR_FILE)
+    r = drive.response(dd.STE(amplitude_m=2e-6), "150:250:4 Hz", 0.03)
+    assert str(r) + "\n" == out
+    assert out.splitlines()[1].split()[:2] == ["f", "[Hz]"] and "mesh_force_N" in out
+    dimless = run("response", SPUR_FILE, *args, "--dimensionless").output
+    assert r.table(dimensionless=True) + "\n" == dimless
 
 
 def test_mesh_force_vanishes_when_the_gears_turn_freely():

@@ -212,6 +212,8 @@ class Matrices:
     constraints: np.ndarray
     whirl: list[np.ndarray] = field(default_factory=list)  # per shaft, orbit coupling u→v
     C: np.ndarray | None = None  # viscous damping (bearing dampers); None when undamped
+    # springs (bearings, couplings) as factors F with K_parts[c] = Fᵀ F: rows √k·c of ½·k·(c·q)²
+    factors: dict[str, np.ndarray] = field(default_factory=dict)
     # every non-rigid bearing: (name "shaft.left"/"shaft.right", shaft index, Bearing, 2 × n rows of
     # the journal's (u, v) deflection); bearings by coefficients add their speed-dependent
     # stiffness and damping through these rows (Drive.bearing_matrices), not through K_parts
@@ -240,6 +242,7 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
     G = np.zeros((n, n))
     Kc = np.zeros((n, n))
     K: dict[str, np.ndarray] = {}
+    factors: dict[str, list[np.ndarray]] = {}
     ratios = system.speed_ratios()
     spinning = formulation != "static"
 
@@ -248,6 +251,7 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
         wts = np.broadcast_to(np.asarray(weight, dtype=float), rows.shape[:1])
         K.setdefault(cat, np.zeros((n, n)))
         K[cat] += (rows * wts[:, None]).T @ rows
+        factors.setdefault(cat, []).append(np.sqrt(np.maximum(wts, 0.0))[:, None] * rows)
 
     def add_kinetic(weight, a, b=None, sigma: float = 0.0) -> None:
         """½·w·(a·q̇ + Ω·σ·b·q)² summed over rows."""
@@ -375,7 +379,8 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
     if not spinning:
         G[...] = 0.0
         Kc[...] = 0.0
-    return Matrices(disc, formulation, M, K, G, Kc, C, whirl, damping, supports)
+    springs = {c: np.vstack(f) for c, f in factors.items() if not c.startswith(("bending", "torsion"))}
+    return Matrices(disc, formulation, M, K, G, Kc, C, whirl, damping, springs, supports)
 
 
 def _timoshenko_segment(disc, seg, shaft, sc, cats, rig, M, G, K, add_k, sigma: float) -> None:

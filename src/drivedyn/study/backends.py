@@ -32,6 +32,7 @@ import numpy as np
 from .. import __version__
 from ..assemble import BasisSizes
 from ..errors import InputError
+from ..guards import check_memory, check_speed, check_speeds
 from . import store
 from .batch import SPEED, SystemSpec, solve_points
 
@@ -44,6 +45,8 @@ def grid_points(names: Sequence[str], values: Sequence[Sequence[float]]) -> np.n
     """All combinations of the value lists (the last parameter varies fastest): (N, P)."""
     if len(names) != len(values):
         raise InputError("--values", len(values), f"one list per --param ({len(names)})")
+    n = math.prod(len(v) for v in values)  # exact (a Python int): 10⁶ × 10⁶ does not overflow
+    check_memory("--values", " × ".join(str(len(v)) for v in values), 16.0 * n * max(len(names), 1), f"a grid of {n:.3g} points")
     mesh = np.meshgrid(*[np.asarray(v, dtype=float) for v in values], indexing="ij")
     return np.column_stack([m.ravel() for m in mesh]) if mesh else np.zeros((1, 0))
 
@@ -127,8 +130,16 @@ def run_study(
     workers = (os.cpu_count() or 1) if workers is None else workers
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise InputError("--workers", workers, "an integer >= 1")
-    lock = store.StudyLock(out) if out is not None else None
-    if lock is not None:
+    if scheduler is not None:
+        _check_scheduler(scheduler)
+    lock = None
+    if out is not None:
+        from ..cli import check_output_path
+
+        with contextlib.suppress(OSError):  # the API makes missing directories; the check names what fails
+            Path(out).absolute().parent.mkdir(parents=True, exist_ok=True)
+        check_output_path("--out", out)
+        lock = store.StudyLock(out)
         lock.acquire()  # held to the end: no second study writes this file meanwhile
     try:
         with _interrupts() as signum:
@@ -211,6 +222,9 @@ def _run_locked(spec, names, values, out, count, speed, backend, workers, schedu
     import tempfile
 
     N = values.shape[0]
+    # the file and the returned dataset hold frequencies, growth rates and energies per mode
+    check_memory("--values" if (attrs or {}).get("kind") != "samples" else "--samples", N, 8.0 * N * count * 24,
+                 f"the results of {N:.3g} points × {count} modes")  # fmt: skip
     if chunk is None and out is not None and Path(out).is_file() and resume:
         chunk = store.chunk_of(out)  # resume with the chunking the file was made with
     chunk = chunk or _default_chunk(N)
@@ -292,7 +306,7 @@ def _run_locked(spec, names, values, out, count, speed, backend, workers, schedu
     return ds
 
 
-def _run_processes(tasks, workers: int, record) -> None:
+def _run_processes(tasks, workers: int, record, fn=None) -> None:
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
@@ -306,7 +320,7 @@ def _run_processes(tasks, workers: int, record) -> None:
     try:
         old = signal.signal(signal.SIGINT, signal.SIG_IGN) if threading.current_thread() is threading.main_thread() else None
         try:  # workers are spawned by submit
-            futures = [pool.submit(_evaluate, t) for t in tasks]
+            futures = [pool.submit(fn or _evaluate, t) for t in tasks]
         finally:
             if old is not None:
                 signal.signal(signal.SIGINT, old)
@@ -336,7 +350,31 @@ def _watch_parent(parent: int) -> None:
     os._exit(3)  # the study that started this worker is gone: nobody would read its results
 
 
-def _run_dask(tasks, workers: int, scheduler: str | None, record) -> None:
+def _check_scheduler(address: str, timeout: float = 3.0) -> None:
+    """Fail in seconds, in one line, when the Dask scheduler cannot be reached (Dask would try
+    for 30 s and then raise OSError)."""
+    import socket
+    from urllib.parse import urlsplit
+
+    if not isinstance(address, str) or "://" not in address and ":" not in address:
+        raise InputError("--scheduler", address, "a Dask scheduler address such as tcp://10.0.0.5:8786")
+    url = urlsplit(address if "://" in address else "tcp://" + address)
+    if url.scheme != "tcp":
+        return  # tls://, ucx://, …: Dask's own connection timeout applies
+    try:
+        host, port = url.hostname, url.port
+    except ValueError:
+        host = port = None
+    if not host or not port:
+        raise InputError("--scheduler", address, "a Dask scheduler address such as tcp://10.0.0.5:8786 (host and port)")
+    try:
+        socket.create_connection((host, port), timeout=timeout).close()
+    except OSError as e:
+        why = "timed out" if isinstance(e, TimeoutError) else (e.strerror or str(e)).lower()
+        raise InputError("--scheduler", address, f"the address of a running Dask scheduler (cannot connect: {why})") from None
+
+
+def _run_dask(tasks, workers: int, scheduler: str | None, record, fn=None) -> None:
     try:
         from distributed import Client, LocalCluster, as_completed
     except ImportError:  # pragma: no cover - depends on the installation
@@ -344,13 +382,16 @@ def _run_dask(tasks, workers: int, scheduler: str | None, record) -> None:
     import logging
 
     if scheduler is not None:
-        client = Client(scheduler)
+        try:
+            client = Client(scheduler, timeout=10)
+        except OSError as e:  # reachable by TCP, but no scheduler answers
+            raise InputError("--scheduler", scheduler, f"the address of a running Dask scheduler ({' '.join(str(e).split())})") from None
         cluster = None
     else:
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
         client = Client(cluster)
     try:
-        futures = client.map(_evaluate, tasks, pure=False)
+        futures = client.map(fn or _evaluate, tasks, pure=False)
         for f in as_completed(futures):
             record(f.result())
     finally:
@@ -387,6 +428,20 @@ def _values(text: str, name: str) -> list[float]:
             raise InputError(f"--values ({name})", text, "START:STOP:N with 1 <= N <= 1000000")
         return np.linspace(num(parts[0]), num(parts[1]), n).tolist()
     return [num(s) for s in text.split(",")]
+
+
+def _numbers(text: str, option: str, rule: str, integer: bool = False) -> list:
+    """A comma list of finite numbers > 0 (integers >= 1 with ``integer``), or one line naming the option."""
+    out = []
+    for s in text.split(","):
+        try:
+            x = int(s) if integer else float(s)
+        except ValueError:
+            raise InputError(option, text, rule) from None
+        if not (math.isfinite(x) and x > 0):
+            raise InputError(option, text, rule)
+        out.append(x)
+    return out
 
 
 def _pairs(items: Sequence[str], option: str) -> dict[str, str]:
@@ -429,14 +484,19 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
                   backend, workers, scheduler, chunk, mode_list, rpm, orders, excitation_hz, hist, sensitivities, quiet) -> None:  # fmt: skip
     """Modes over a grid of parameters (--param/--values) or random samples (--samples/--dist),
     written to a netCDF file as they finish; rerun the same command to resume."""
+    from ..cli import FIGURE_SUFFIXES, check_output_path
     from . import tolerance
 
     name = ALIASES.get(system, system)
-    fixed = {k: float(_values(v, k)[0]) for k, v in _pairs(sets, "--set").items()}
+    fixed = {}
+    for k, v in _pairs(sets, "--set").items():
+        vals = _values(v, k)
+        if len(vals) != 1:  # a range here would silently keep its first value
+            raise InputError(f"--set {k}", v, "a single value (sweep a range with --param and --values)")
+        fixed[k] = float(vals[0])
     base = BasisSizes()
     spec = SystemSpec.of(name, fixed, basis=BasisSizes(bending or base.bending, torsion or base.torsion), formulation=formulation)
-    if omega is None or not math.isfinite(omega) or omega < 0:
-        raise InputError("--omega", omega, "a finite number >= 0")
+    check_speed(omega, "--omega")
     extra: dict[str, object] = {}
     if samples is not None:
         if params:
@@ -451,18 +511,26 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
             raise InputError("--values", list(value_lists), f"one --values per --param ({len(params)})")
         names = tuple(params)
         lists = [_values(v, n) for n, v in zip(params, value_lists)]
+        for n, lst in zip(params, lists):
+            if n == "speed":
+                check_speeds(lst, "--values (speed)")
         values = grid_points(names, lists)
         extra = {"kind": "grid", "grid_shape": [len(v) for v in lists]}
-    modes = [int(m) for m in mode_list.split(",")] if mode_list else []
-    exc = [float(x) for x in excitation_hz.split(",")] if excitation_hz else []
+    modes = _numbers(mode_list, "--modes", "comma-separated mode numbers like 20,22,26", integer=True) if mode_list else []
+    exc = _numbers(excitation_hz, "--excitation-hz", "comma-separated frequencies in Hz, each finite and > 0") if excitation_hz else []
     if orders:
         if rpm is None:
             raise InputError("--orders", orders, "given with --rpm")
-        exc += tolerance.order_frequencies_hz(rpm, [float(o) for o in orders.split(",")])
+        rpm = check_speed(rpm, "--rpm")
+        if rpm <= 0:
+            raise InputError("--rpm", rpm, "> 0 (the running speed of the --orders)")
+        exc += tolerance.order_frequencies_hz(rpm, _numbers(orders, "--orders", "comma-separated orders, each finite and > 0"))
     if any(m < 1 or m > count for m in modes):
         raise InputError("--modes", mode_list, f"mode numbers within 1..{count}")
     if hist and not modes:
         raise InputError("--hist", hist, "given with --modes")
+    check_output_path("--out", out)  # before the work, not after it
+    check_output_path("--hist", hist, FIGURE_SUFFIXES)
     try:
         ds = run_study(spec, names, values, out, count, omega, backend, workers, scheduler, chunk, not quiet, extra,
                        resume=not overwrite, sensitivities=sensitivities)  # fmt: skip

@@ -115,10 +115,16 @@ def runup(
     excitation (STE, ShaftForce, ShaftTorque) or a list of them, with its amplitude per order the
     same at every speed.
     """
-    sp = np.asarray(speeds, dtype=float)
+    from ..analysis import Drive
+
+    if not isinstance(drive, Drive):
+        raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")
+    try:
+        sp, od = np.asarray(speeds, dtype=float), np.asarray(orders, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("speeds, orders", (speeds, orders), "lists of numbers") from None
     if sp.ndim != 1 or sp.size < 2 or not np.all(np.isfinite(sp)) or np.any(sp <= 0):
         raise InputError("speeds", [float(v) for v in np.atleast_1d(speeds)], "at least two finite speeds > 0")
-    od = np.asarray(orders, dtype=float)
     if od.ndim != 1 or od.size < 1 or not np.all(np.isfinite(od)) or np.any(od <= 0):
         raise InputError("orders", [float(v) for v in np.atleast_1d(orders)], "one or more finite orders > 0")
     amp: dict[str, np.ndarray] = {}
@@ -163,6 +169,9 @@ def make_command():
     @click.option("--plot", default=None, metavar="FILE", help="Order tracks and order map of the first output (.png/.pdf/.svg).")
     def runup_command(setup, rpm_text, orders_text, excitation, shaft, x_frac, plane, amplitude, damping, outputs, as_json, plot):
         """Run-up of SYSTEM: response at engine or mesh orders over a speed sweep (order tracks)."""
+        from ..guards import check_output_file
+
+        check_output_file("--plot", plot)
         rpm = np.asarray(parse_range(rpm_text, "--rpm"))
         if rpm.size < 2 or np.any(rpm <= 0):
             raise InputError("--rpm", rpm_text, "START:STOP:N with N >= 2 and speeds > 0")
@@ -171,6 +180,9 @@ def make_command():
             raise InputError("--orders", orders_text, "orders > 0")
         drive = setup.drive()
         sc = drive.scales
+        from ..guards import check_speeds
+
+        check_speeds(rpm, "--rpm", sc.speed_rad_s(1.0) * 60 / (2 * np.pi), in_rpm=True)
         gears = [c.name for c in drive.system.couplings if type(c).__name__ == "GearMesh"]
         kind = excitation or ("ste" if gears else "torque")
         from ..units import dimensionless  # one parser for every amplitude option
