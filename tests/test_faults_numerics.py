@@ -391,3 +391,11 @@ def test_batched_study_on_very_stiff_bearings_is_exact():
         ref = dd.Drive(spur_on_stiff_bearings(1e13, km), dd.BasisSizes(10, 6)).modes(8).frequencies_dimensionless
         np.testing.assert_allclose(res.frequencies_dimensionless[j], ref, rtol=1e-9, atol=1e-12)
         assert ref[3] == pytest.approx(8.1645, rel=1e-3)
+
+
+def test_a_file_of_20k_shafts_is_refused_before_its_values_are_read(tmp_path):
+    table = '[[shafts]]\nlength = "0.8 m"\ndiameter = "45 mm"\nyoungs_modulus = "200 GPa"\nshear_modulus = "80 GPa"\ndensity = "7800 kg/m^3"\n'
+    (tmp_path / "many.toml").write_text(table * 20_000)
+    for cmd in ("check", "modes"):
+        code, out = run_cli([cmd, str(tmp_path / "many.toml")])
+        assert code == 2 and "shafts: must be at most 1000 [[shafts]] tables" in out, out

@@ -287,6 +287,10 @@ def _is_bare(raw: Any) -> bool:
     return True
 
 
+#: tables per array of a system file: far above any drive, far below what the matrices could hold
+MAX_TABLES = 1000
+
+
 class _Reader:
     """Validates one parsed TOML document; every error names ``source: key.path``."""
 
@@ -376,6 +380,8 @@ class _Reader:
         items = doc.get(key, [])
         if not isinstance(items, list) or not all(isinstance(t, dict) for t in items):
             raise self.fail(key, items if not isinstance(items, dict) else "<a single table>", f"an array of tables ([[{key}]])")
+        if len(items) > MAX_TABLES:  # refused before each value is read (a drive of 20 000 shafts would not fit in memory)
+            raise self.fail(key, f"{len(items)} tables", f"at most {MAX_TABLES} [[{key}]] tables")
         return items
 
 
