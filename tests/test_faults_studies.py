@@ -405,3 +405,63 @@ def test_unreachable_scheduler_is_one_line_in_seconds(tmp_path):
         for w in words:
             assert w in r.stderr
     assert not (tmp_path / "S.nc").exists()
+
+
+# ------------------------------------------------------------------------------------------------
+# study accepts system files like every other command
+# ------------------------------------------------------------------------------------------------
+EXAMPLE = Path(__file__).parents[1] / "examples" / "spur_custom.toml"
+
+
+def test_study_of_a_parts_file_is_the_modes_of_each_point(tmp_path):
+    from drivedyn import Drive
+    from drivedyn.config import load_system_file
+
+    out = tmp_path / "f.nc"
+    args = ["study", str(EXAMPLE), "--param", "shafts[1].length", "--values", "0.3:0.5:3", "--set", "disks[1].mass=2.5 kg",
+            "--count", "8", "--backend", "serial", "--out", str(out), "--quiet"]  # fmt: skip
+    r = _invoke(args)
+    assert r.exit_code == 0, r.output
+    ds = store.load(out)
+    for i, length in enumerate([0.3, 0.4, 0.5]):  # each point as `drivedyn modes FILE --set ...` computes it
+        sf = load_system_file(EXAMPLE, {"shafts[1].length": length, "disks[1].mass": "2.5 kg"})
+        ref = Drive(sf).modes(8).frequencies_hz
+        np.testing.assert_allclose(ds["frequency_hz"].values[i], ref, rtol=1e-9)
+    assert _invoke(args).exit_code == 0  # the same study again: resumed, nothing to do
+    edited = tmp_path / "edited.toml"
+    edited.write_text(EXAMPLE.read_text().replace('length = "500 mm"', 'length = "520 mm"'))
+    r = _invoke([*args[:1], str(edited), *args[2:]])  # another file content: another study
+    _one_line_error(r, "--out", "same study")
+
+
+def test_study_of_a_preset_file_is_the_preset_study(tmp_path):
+    sys_file = tmp_path / "p.toml"
+    sys_file.write_text('preset = "spur-ch2"\n\n[set]\nkm = 60\n')
+    common = ["--param", "K8", "--values", "0.8,1.2", *COMMON, "--backend", "serial", "--quiet"]
+    assert _invoke(["study", str(sys_file), *common, "--out", str(tmp_path / "a.nc")]).exit_code == 0
+    assert _invoke(["study", "spur", "--set", "km=60", *common, "--out", str(tmp_path / "b.nc")]).exit_code == 0
+    a, b = store.load(tmp_path / "a.nc"), store.load(tmp_path / "b.nc")
+    np.testing.assert_array_equal(a["frequency_hz"].values, b["frequency_hz"].values)
+    r = _invoke(["study", str(tmp_path / "missing.toml"), *common, "--out", str(tmp_path / "c.nc")])
+    _one_line_error(r, "SYSTEM")
+    r = _invoke(["study", str(EXAMPLE), "--param", "shafts[9].length", "--values", "1,2", "--out", str(tmp_path / "d.nc")])
+    _one_line_error(r, "shafts[9].length")
+
+
+def test_a_file_replaced_behind_a_running_study_is_not_written_into(tmp_path):
+    from drivedyn.study.backends import run_study
+
+    out = tmp_path / "S.nc"
+    first = _paused_study(tmp_path, out, _grid_args(out))
+    try:
+        _wait_for(Path(str(out) + ".paused"), first)
+        other = tmp_path / "other.nc"  # a lock removed by hand, a copy from elsewhere: another study lands on S.nc
+        run_study(SPEC, ("km",), np.array([[33.0], [44.0]]), other, count=8, backend="serial", progress=False)
+        os.replace(other, out)
+    finally:
+        Path(str(out) + ".go").write_text("")
+        _, err = first.communicate(timeout=60)
+    assert first.returncode == 2 and len(err.strip().splitlines()) == 1 and "replaced" in err, err
+    ds = store.load(out)  # the other study, untouched
+    np.testing.assert_array_equal(ds["km"].values, [33.0, 44.0])
+    assert _assert_consistent(out) == 2
