@@ -8,8 +8,9 @@ K1 = 1.36.  The dissertation (§2.5.1, Fig. 2.7) reports that modes 22 and 26 ve
 from 1.40 to 2.02 mode 26 becomes a combined torsional–mesh mode and mode 22 takes over its
 character.  Writes
 
-* ``spur_veering.png`` — frequencies of modes 2…28 against K1, modes 20, 22, 26 bold, the
-  veering's exchange interval shaded, energy bars of mode 22 and 26 either side of it;
+* ``spur_veering.png`` — frequencies of modes 2…28 against K1 coloured by each mode's dominant strain
+  energy, modes 20, 22, 26 bold, the veerings marked at their closest approach, energy bars of mode 22
+  and 26 either side of it;
 * ``spur_veering_energy.png`` — the shaft-1 torsion energy of modes 22 and 26 along the sweep;
 * ``spur_veering.csv`` — every mode at every K1 (tracked branch, Hz, energy fractions).
 """
