@@ -120,12 +120,20 @@ class DrivedynGroup(click.Group):
         debug = os.environ.get("DRIVEDYN_DEBUG") == "1"
         import warnings
 
-        def one_line(message, category, *_args, **_kw) -> None:  # warnings of drivedyn: one line on stderr
-            click.echo(f"drivedyn: warning: {' '.join(str(message).split())}", err=True)
+        from .units import HeldWarnings, warn
 
-        warnings.showwarning = one_line
+        # warnings are one line each, held back until the inputs are accepted: a command that ends in
+        # an input error prints that error alone; a command that succeeds prints them all
+        held = HeldWarnings()
+        held.install()
+        warnings.showwarning = lambda message, *_args, **_kw: warn(str(message))
         try:
             rv = super().main(args, prog_name or "drivedyn", complete_var, standalone_mode=False, **extra)
+            held.release()
+        except SystemExit as e:
+            if e.code in (None, 0):
+                held.release()
+            raise
         except click.exceptions.Abort:
             _fail("aborted", 1)
         except click.ClickException as e:
@@ -163,8 +171,11 @@ class Setup:
 
     def drive(self):
         from .analysis import Drive
+        from .units import release_warnings
 
-        return Drive(self.system, self.basis, self.formulation)
+        drive = Drive(self.system, self.basis, self.formulation)
+        release_warnings()  # the inputs are accepted: long work to come shows its warnings first
+        return drive
 
     @property
     def scales(self):

@@ -167,9 +167,49 @@ def is_strict() -> bool:
     return _STRICT.get()
 
 
+#: where ``warn`` sends its line; the CLI holds warnings back until the inputs are known to be good
+#: (a command that ends in an input error prints that error as its only line)
+_WARNING_SINK: contextvars.ContextVar = contextvars.ContextVar("drivedyn_warning_sink", default=None)
+
+
 def warn(message: str) -> None:
     """One line on stderr starting ``warning:`` (what the CLI and scripts show; never an exception)."""
-    print(f"warning: {' '.join(message.split())}", file=sys.stderr)
+    line = f"warning: {' '.join(str(message).split())}"
+    sink = _WARNING_SINK.get()
+    if sink is None:
+        print(line, file=sys.stderr)
+    else:
+        sink(line)
+
+
+class HeldWarnings:
+    """Collects ``warning:`` lines while a command reads its inputs; ``release`` prints them once."""
+
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+        self.released = False
+
+    def __call__(self, line: str) -> None:
+        if self.released:
+            print(line, file=sys.stderr)
+        elif line not in self.lines:
+            self.lines.append(line)
+
+    def release(self) -> None:
+        if not self.released:
+            self.released = True
+            for line in self.lines:
+                print(line, file=sys.stderr)
+
+    def install(self):
+        return _WARNING_SINK.set(self)
+
+
+def release_warnings() -> None:
+    """Print the warnings the CLI held back (called once the inputs have been accepted)."""
+    sink = _WARNING_SINK.get()
+    if isinstance(sink, HeldWarnings):
+        sink.release()
 
 
 def refuse_bare(x: float, unit: str) -> None:
