@@ -111,3 +111,29 @@ def test_chapter_values(runs):
     c4 = {c["id"]: c for c in json.loads((runs["ch4"][0] / "claims.json").read_text(encoding="utf-8"))}
     for m in (3, 4, 6):
         assert c4[f"fig4.3-mode{m}-at-0.2"]["holds"] is True
+
+
+def test_fig_3_5_landmarks_drawn_without_overlap():
+    import numpy as np
+
+    from drivedyn.analysis import Drive
+    from drivedyn.plot.labels import overlapping_labels
+    from drivedyn.presets import PRESETS
+    from drivedyn.reproduce import ch3
+    from drivedyn.study.campbell import campbell
+
+    nominal = PRESETS["helical-ch3"].build()
+    drives = {f: Drive(nominal, formulation=f) for f in ch3.FORMS}
+    camp = {f: campbell(drives[f], np.linspace(0.0, 2.0, 41), 13) for f in ch3.FORMS}
+    zoom = campbell(drives["dissertation"], np.linspace(0.0, 0.25, 26), 13)
+    marks = ch3.landmarks(camp["dissertation"], zoom, ch3.point_c_candidates(drives, camp))
+    assert {"A", "B", "C", "G", "V1", "V2", "critical speed"} <= set(marks)
+    assert marks["V1"]["speed"] == pytest.approx(0.1348, abs=2e-3) and marks["V2"]["speed"] == pytest.approx(0.0218, abs=1e-3)
+    fig = ch3._fig_campbell(camp, None, marks)
+    texts = [t.get_text() for ax in fig.axes for t in ax.texts]
+    for key in ("A (", "B (", "C (", "G (", "V1 (", "V2 (", "critical speed"):
+        assert any(t.startswith(key) for t in texts), key
+    assert overlapping_labels(fig) == []
+    titles = [ax.get_title() for ax in fig.axes]
+    assert any("rotating frame" in t and "ℓ = L + hc" in t for t in titles)  # what differs: frame and lever
+    assert any("fixed frame" in t and "ℓ = 0" in t for t in titles)

@@ -263,9 +263,10 @@ def run(out_dir, points: int = 50, quick: bool = False, progress: bool = False) 
     # ---- K1 sweep (Figs. 2.7, 2.8) ---------------------------------------------------------
     k1_axis = (0.2, 2.0)
     r_k1 = sweep(factory, "K1", np.unique(np.append(np.linspace(*k1_axis, points), 1.0)), count=30, progress=progress)
-    k1_bars = [(20, 0.9), (20, 1.5), (22, 1.4), (22, 2.0), (26, 1.4), (26, 2.0), (21, 1.0), (23, 1.0), (24, 1.0), (25, 1.0)]
+    # modes 23, 24, 25 do not depend on K1: their bars at separate K1 so the point letters stay apart
+    k1_bars = [(20, 0.9), (20, 1.5), (22, 1.4), (22, 2.0), (26, 1.4), (26, 2.0), (21, 1.0), (23, 0.4), (24, 0.6), (25, 0.8)]
     plot_frequencies(r_k1, range(18, 29), KEY, k1_bars, 1.0, "K1 (torsional rigidity of shaft 1)",
-                     "Fig. 2.7: natural frequencies vs K1 (modes 20, 22, 26 bold; bars of 21, 23, 24, 25 at K1 = 1)", out / FIGURES[3])  # fmt: skip
+                     "Fig. 2.7: natural frequencies vs K1 (modes 20, 22, 26 bold; bars of 21, 23, 24, 25: no torsion in 23–25)", out / FIGURES[3])  # fmt: skip
     _fig_energy(r_k1, "torsion_1", 1.0, "K1", "2.8", "Fig. 2.8: modal torsional energy of shaft 1 vs K1", out / FIGURES[4])
     claims.append(axis_claim("fig2.8-axis", "Fig. 2.8", "½·φᵀK_t1φ of modes 20, 22, 26 against the axis", r_k1.values,
                              [r_k1.branch_energies(b)["torsion_1"] for b in KEY], SEED_AXES["2.8"], "axis 0…3 ×10⁴"))  # fmt: skip
@@ -293,9 +294,9 @@ def run(out_dir, points: int = 50, quick: bool = False, progress: bool = False) 
     # ---- K8 sweep (Figs. 2.9, 2.10) --------------------------------------------------------
     k8_axis = (0.4, 1.8)
     r_k8 = sweep(factory, "K8", np.unique(np.append(np.linspace(*k8_axis, points), 1.0)), count=30, progress=progress)
-    k8_bars = [(24, 0.6), (20, 0.6), (22, 1.1), (22, 1.8), (26, 1.1), (26, 1.8), (25, 1.0), (21, 1.0), (23, 1.0)]
+    k8_bars = [(24, 0.6), (20, 0.6), (22, 1.1), (22, 1.8), (26, 1.1), (26, 1.8), (25, 1.0), (21, 1.4), (23, 1.6)]
     plot_frequencies(r_k8, range(18, 29), KEY, k8_bars, 1.0, "K8 (coupled-plane rigidity of shaft 2)",
-                     "Fig. 2.9: natural frequencies vs K8 (modes 20, 22, 26 bold; bars of 21, 23 at K8 = 1)", out / FIGURES[5])  # fmt: skip
+                     "Fig. 2.9: natural frequencies vs K8 (modes 20, 22, 26 bold; bars of 21, 23, 24, 25)", out / FIGURES[5])  # fmt: skip
     _fig_energy(r_k8, "bending_2_coupled", 1.0, "K8", "2.10", "Fig. 2.10: modal bending energy of shaft 2 (coupled plane) vs K8",
                 out / FIGURES[6])  # fmt: skip
     claims.append(axis_claim("fig2.10-axis", "Fig. 2.10", "½·φᵀK_b2cφ of modes 20, 22, 26 against the axis", r_k8.values,

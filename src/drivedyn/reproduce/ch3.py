@@ -31,7 +31,16 @@ from ..study.campbell import CampbellResult, campbell
 from ..study.sweep import preset_factory, sweep
 from .claims import Claim, axis_claim, clipped_section, printed, read_off, render, write
 
-__all__ = ["FIGURES", "READINGS", "beta_study", "landmarks", "point_c_candidates", "response_search", "run"]
+__all__ = [
+    "FIGURES",
+    "READINGS",
+    "beta_study",
+    "landmarks",
+    "point_c_candidates",
+    "response_axis_claims",
+    "response_search",
+    "run",
+]
 
 FIGURES = (
     "fig3_05_campbell.png",
@@ -54,6 +63,9 @@ TITLE = {  # the panels differ in two things: the frame and the printed disk lev
 }
 AXIS_3_5 = (0.0, 4.5)  # the seed's frequency axes of Figs. 3.5 and 3.7(a)
 AXIS_3_7 = (3.80, 4.00)
+AXES_3_12 = [(-60.0, -10.0), (-60.0, -5.0), (-60.0, -5.0), (-60.0, -5.0)]  # the seed's dB axes, panels a-d
+AXES_3_13 = [(0.0, 6.0), (0.0, 0.7)]
+SIDES = "left: " + TITLE["dissertation"] + "; right: " + TITLE["inertial"]  # what differs between the columns
 SPEEDS_3_8 = (0.0, 0.25, 0.5)  # Figs. 3.8–3.11
 PEAKS = (0.154, 0.201, 0.287)  # Figs. 3.12–3.13, single-mode approximations of modes 2, 4, 5
 BETAS = (0.0, 10.0, 15.0, 20.0, 25.0, 30.0)
@@ -228,27 +240,42 @@ def landmarks(full: CampbellResult, zoom: CampbellResult, c_candidates: list[dic
         out["critical speed"] = {"what": "onset of divergence of mode 2", "speed": zc[0], "frequency": 0.0}
     best = c_candidates[0]
     out["C"] = {"what": f"nearest candidate event ({best['name']})", "speed": best["speed"], "frequency": best["frequency"],
-                "seed": 0.2167, "tolerance": printed("0.2167")}  # fmt: skip
+                "seed": 0.2167, "tolerance": printed("0.2167"), "form": best["name"].split(":")[0]}  # fmt: skip
     return out
 
 
-def _fig_campbell(camp: dict[str, CampbellResult], path: Path, marks: dict[str, dict]) -> None:
+def unique_legend(ax) -> None:
+    """Redraw the legend with one entry per label (several unstable ranges share one)."""
+    seen = {}
+    for h, lab in zip(*ax.get_legend_handles_labels()):
+        seen.setdefault(lab, h)
+    if seen:
+        ax.legend(list(seen.values()), list(seen), fontsize=6, loc="best")
+
+
+def _fig_campbell(camp: dict[str, CampbellResult], path: Path | None, marks: dict[str, dict]):
     from ..plot.campbell import draw_campbell
     from ..plot.labels import place_labels
 
     fig, axes = _figure(1, 2, width=12.0, height=5.2)
     for ax, f in zip(axes, FORMS):
         draw_campbell(ax, camp[f], range(2, 13), dimensionless=True, frequency_limit_value=AXIS_3_5[1])
-        ax.set_title(f"Fig. 3.5, {TITLE[f]}: modes 2–12", fontsize=8)
-    for ax, f in zip(axes, FORMS):
-        if f == "dissertation":  # the landmarks the text argues from, where drivedyn finds them
-            pts, txt = [], []
-            for key, m in marks.items():
-                pts.append((m["speed"], m["frequency"]))
-                txt.append(f"{key} (Ω = {m['speed']:.4g})" if key != "critical speed" else f"critical speed Ω = {m['speed']:.4f}")
-                ax.plot(m["speed"], m["frequency"], "o", ms=3, color="k", zorder=5)
+        ax.set_title(f"Fig. 3.5: modes 2–12\n{TITLE[f]}", fontsize=8)
+        unique_legend(ax)
+    for ax, f in zip(axes, FORMS):  # the landmarks the text argues from, where drivedyn finds them
+        pts, txt = [], []
+        for key, m in marks.items():
+            if m.get("form", "dissertation") != f:
+                continue
+            pts.append((m["speed"], m["frequency"]))
+            txt.append(f"{key} (Ω = {m['speed']:.4g})" if key != "critical speed" else f"critical speed Ω = {m['speed']:.4f}")
+            ax.plot(m["speed"], m["frequency"], "o", ms=3, color="k", zorder=5)
+        if pts:
             place_labels(ax, pts, txt, fontsize=6)
+    if path is None:
+        return fig
     save(fig, path)
+    return None
 
 
 def _fig_growth(camp: dict[str, CampbellResult], path: Path) -> None:
@@ -290,6 +317,7 @@ def _fig_modes_8_9(zoom: dict[str, CampbellResult], path: Path) -> None:
         row[3].legend(fontsize=6)
         for ax in row:
             ax.set_xlabel("dimensionless speed Ω")
+    fig.suptitle(SIDES, fontsize=7)
     save(fig, path)
 
 
@@ -305,6 +333,7 @@ def _fig_sweep_frequency(sw: dict, path: Path, title: str, xlabel: str, panels: 
             ax.set_xlabel(xlabel)
             ax.set_ylabel("ω6")
             ax.legend()
+    fig.suptitle(SIDES, fontsize=7)
     save(fig, path)
 
 
@@ -335,10 +364,12 @@ def _fig_sweep_energies(sw: dict, path: Path, title: str, xlabel: str, panels: l
                 ax.set_ylabel("fraction of strain energy of mode 6")
                 ax.set_ylim(-0.02, 1.02)
                 ax.legend(fontsize=5)
+    fig.suptitle(SIDES, fontsize=7)
     save(fig, path)
 
 
-def _fig_response(resp: dict, path: Path, names: list[tuple[str, str, list[int]]], db: bool, title: str) -> None:
+def _fig_response(resp: dict, path: Path, names: list[tuple[str, str, list[int]]], db: bool, title: str, ranges=None) -> None:
+    """Response panels, one row per output, the formulations side by side; ``ranges``: the seed's y axis per row."""
 
     fig, axes = _figure(len(names), len(FORMS), width=9.0, height=2.9 * len(names) + 0.6, squeeze=False)
     styles = ("--", "-.", ":", (0, (5, 1)), (0, (1, 1)))
@@ -357,17 +388,32 @@ def _fig_response(resp: dict, path: Path, names: list[tuple[str, str, list[int]]
                     lw=1.0,
                     label=f"mode {key}" if isinstance(key, int) else f"modes {key}",
                 )
-            ax.set_title(f"{label}: {f}", fontsize=8)
+            ax.set_title(f"{label}: {TITLE[f]}", fontsize=7)
             ax.set_xlabel("excitation frequency p")
             ax.set_ylabel("response (dB)" if db else "response amplitude")
-            if db:
+            if ranges:  # the seed's axis; data beyond it is clipped and listed in claims.json
+                ax.set_ylim(*ranges[names.index((name, label, approx))])
+            elif db:
                 ax.set_ylim(max(np.nanmin(y) - 5, -90), np.nanmax(y) + 5)
             ax.legend(fontsize=6)
-    fig.suptitle(title)
+    fig.suptitle(f"{title}\n{SIDES}", fontsize=9)
     save(fig, path)
 
 
-def _fig_modes_5_6(zoom: dict[str, CampbellResult], path: Path) -> None:
+def response_axis_claims(resp: dict, fig: str, names: list[tuple], ranges: list[tuple], db: bool) -> list[Claim]:
+    """Does each total response fit the seed's axis of its panel?  One claim per panel and formulation."""
+    out = []
+    for (name, label, _), rng in zip(names, ranges):
+        tag = label[1]
+        for f in FORMS:
+            r = resp[f]["full"]
+            y = r.db(name) if db else r.amplitude(name)
+            out.append(axis_claim(f"fig{fig}{tag}-axis-{f}", f"Fig. {fig}({tag})", f"total {name.replace('_', ' ')}{' (dB)' if db else ''} "
+                                  f"({f} formulation) against the axis", r.frequencies_dimensionless, [y], rng))  # fmt: skip
+    return out
+
+
+def _fig_modes_5_6(zoom: dict[str, CampbellResult], path: Path, roles: dict[str, int]) -> None:
     from ..plot.energy import draw_energies
 
     fig, axes = _figure(2, 2, width=9.0, height=6.4, squeeze=False)
@@ -378,9 +424,12 @@ def _fig_modes_5_6(zoom: dict[str, CampbellResult], path: Path) -> None:
         for ax, m in zip(row, (5, 6)):
             e = {c: v[:, m - 1] for c, v in fr.items()}
             draw_energies(ax, s, {"bending_1": _bending(e, 1), "bending_2": _bending(e, 2), "mesh": e["mesh"]})
-            ax.set_title(f"Fig. 3.14: mode {m}, {f}", fontsize=8)
+            role = " — the coupled flexural–mesh mode at Ω = 0.28 (the text's mode 5)" if roles[f] == m else ""
+            ax.set_title(f"Fig. 3.14: mode {m}, {f}{role}", fontsize=7)
+            ax.set_xlim(0, 0.25)
             ax.set_xlabel("dimensionless speed Ω")
             ax.legend(fontsize=6)
+    fig.suptitle(SIDES, fontsize=7)
     save(fig, path)
 
 
@@ -487,7 +536,6 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
         sel = z.speeds_dimensionless <= 0.2 + 1e-12
         claims.append(axis_claim(f"fig3.7a-axis-{f}", "Fig. 3.7(a)", f"ω8, ω9 over Ω 0…0.2 ({f} formulation) against the axis",
                                  z.speeds_dimensionless[sel], [z.frequencies_dimensionless[sel, m - 1] for m in (8, 9)], AXIS_3_7))  # fmt: skip
-    _fig_modes_5_6(zoom, out / FIGURES[9])
     step = float(np.diff(zoom["dissertation"].speeds_dimensionless)[0])
     for pair, rng, label in (((8, 9), ("0.13", "0.14"), "V1"), ((11, 12), ("0.018", "0.021"), "V2")):
         vd = [v for v in zoom["dissertation"].veerings if v.branches == pair]
@@ -523,6 +571,7 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
         roles[f] = 5 + int(np.argmax([frf["mesh"][k28, 4], frf["mesh"][k28, 5]]))
     e5 = {c: v[k28, 4] for c, v in fr_full.items()}
     e6 = {c: v[k28, 5] for c, v in fr_full.items()}
+    _fig_modes_5_6(zoom, out / FIGURES[9], roles)
     claims.append(Claim("fig3.14-mode-roles", "Fig. 3.14", "sorted mode (5 or 6) that is the coupled flexural–mesh mode at Ω = 0.28",
                         5, roles["dissertation"], 0,
                         f"Ω = {cd.speeds_dimensionless[k28]:.3f}: mode 5 mesh {e5['mesh']:.2f}, bending {_bending(e5, 1) + _bending(e5, 2):.2f};"
@@ -553,7 +602,7 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
 
     # ---- Figs. 3.12, 3.13: STE response ----------------------------------------------------------
     p_search = np.linspace(0.01, 0.5, 246 if quick else 491)
-    grid = np.arange(0.0, 0.345, 0.04 if quick else 0.01)
+    grid = np.arange(0.0, 0.345, 0.08 if quick else 0.01)
     search = response_search(nominal, grid, p_search)
     w_best = search["best"]["speed"]
     p = np.linspace(0.001, 0.5, 250 if quick else 1000)
@@ -565,16 +614,21 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
             r[m] = d.response(STE(), p, DAMPING, w_best, modes=[m])
         r["2,3,4"] = d.response(STE(), p, DAMPING, w_best, modes=[2, 3, 4])
         resp[f] = r
-    _fig_response(resp, out / FIGURES[7], [
+    n312 = [
         ("disk1_deflection_uncoupled", "(a) disk 1, uncoupled plane", [2, 4, 5, 6]),
         ("disk1_deflection_coupled", "(b) disk 1, coupled plane", [2, 4, 5, 6]),
         ("disk2_deflection_uncoupled", "(c) disk 2, uncoupled plane", [3, 5, 6]),
         ("disk2_deflection_coupled", "(d) disk 2, coupled plane", [5, 6]),
-    ], True, f"Fig. 3.12: STE response (E0 = 1, ζ = 4 %) at Ω = {w_best:g}")  # fmt: skip
-    _fig_response(resp, out / FIGURES[8], [
+    ]
+    n313 = [
         ("mesh_deflection", "(a) mesh deflection", [5, 2, 4, 6]),
         ("mesh_tilt_deflection", "(b) tilt-mesh deflection", [5, "2,3,4", 6]),
-    ], False, f"Fig. 3.13: mesh response (E0 = 1, ζ = 4 %) at Ω = {w_best:g}")  # fmt: skip
+    ]
+    _fig_response(resp, out / FIGURES[7], n312, True, f"Fig. 3.12: STE response (E0 = 1, ζ = 4 %) at Ω = {w_best:g}", AXES_3_12)
+    _fig_response(resp, out / FIGURES[8], n313, False, f"Fig. 3.13: mesh response (E0 = 1, ζ = 4 %) at Ω = {w_best:g}", AXES_3_13)
+    claims += response_axis_claims(resp, "3.12", n312, AXES_3_12, True) + response_axis_claims(
+        resp, "3.13", n313, AXES_3_13, False
+    )
     claims += _response_claims(resp, w_best, search, drives)
     notes.append("Figs. 3.12/3.13 reading search (best per reading: speed, peaks nearest 0.154/0.201/0.287, residual): "
                  + "; ".join(f"{k}: Ω = {r['speed']:g}, {', '.join(f'{v:.3f}' for v in r['nearest'])}, {r['residual']:.3f}"

@@ -20,7 +20,7 @@ from ..plot.style import save
 from ..presets import PRESETS
 from ..scales import dimensionless_groups
 from ..study.campbell import CampbellResult, campbell
-from .ch3 import FORMS, TITLE, _bending, _fig_response, _figure, figure_scale
+from .ch3 import FORMS, SIDES, TITLE, _bending, _fig_response, _figure, figure_scale, response_axis_claims, unique_legend
 from .claims import Claim, axis_claim, clipped_section, printed, read_off, render, write
 
 __all__ = ["FIGURES", "FORCE_N", "run"]
@@ -36,6 +36,11 @@ FIGURES = (
 )
 
 AXIS_4_3 = (0.0, 0.9)  # the seed's frequency axis of Fig. 4.3
+AXES = {  # the seed's y axes of the response figures, panel by panel
+    "4.5": [(-50.0, 10.0), (-50.0, 10.0), (-100.0, -30.0), (-140.0, -20.0)],
+    "4.6": [(-100.0, 20.0), (-100.0, 20.0)],
+    "4.7": [(0.0, 2.0), (0.0, 0.9)],
+}
 SPEED = 0.2  # the text's "half the critical speed", where Fig. 4.3 gives 0.103, 0.114, 0.277
 DAMPING = 0.04
 FORCE_N = 100.0  # force amplitude (N) for the dimensional belt-tension figure
@@ -53,7 +58,8 @@ def _fig_campbell(camp: dict[str, CampbellResult], path: Path) -> None:
     for ax, f in zip(axes, FORMS):
         draw_campbell(ax, camp[f], range(2, 7), dimensionless=True, frequency_limit_value=AXIS_4_3[1])  # the seed's axis
         ax.axvline(SPEED, color="0.6", lw=0.6, ls="--")
-        ax.set_title(f"Fig. 4.3, {TITLE[f]}: modes 2–6")
+        ax.set_title(f"Fig. 4.3: modes 2–6\n{TITLE[f]}", fontsize=8)
+        unique_legend(ax)
     save(fig, path)
 
 
@@ -72,6 +78,7 @@ def _fig_energies_3_6(res: dict[str, CampbellResult], path: Path) -> None:
             ax.set_title(f"Fig. 4.4: mode {m}, {f}", fontsize=8)
             ax.set_xlabel("dimensionless speed Ω")
             ax.legend(fontsize=6)
+    fig.suptitle(SIDES, fontsize=7)
     save(fig, path)
 
 
@@ -91,6 +98,7 @@ def _fig_mode2(res: dict[str, CampbellResult], path: Path) -> None:
         ax.set_title(f"Fig. 4.8: mode 2, {f}", fontsize=8)
         ax.set_xlabel("dimensionless speed Ω")
         ax.legend(fontsize=6)
+    fig.suptitle(SIDES, fontsize=7)
     save(fig, path)
 
 
@@ -106,6 +114,7 @@ def _fig_tension(resp: dict, drives: dict, path: Path) -> None:
         ax.set_xlabel("excitation frequency (Hz)")
         ax.set_ylabel("dynamic belt tension kb·stretch (N)")
         ax.set_title(f"belt tension for a {FORCE_N:g} N force at x0 = L1/2, Ω = {SPEED:g}: {f}", fontsize=8)
+    fig.suptitle(SIDES, fontsize=7)
     save(fig, path)
 
 
@@ -227,20 +236,21 @@ def _run(out_dir, quick: bool, progress: bool) -> list[str]:
         r["5,6"] = d.response(force, p, DAMPING, SPEED, modes=[5, 6])
         r["newton"] = d.response(force_n, p, DAMPING, SPEED)
         resp[f] = r
-    _fig_response(resp, out / FIGURES[2], [
+    n45 = [
         ("disk1_deflection_uncoupled", "(a) pulley 1, uncoupled plane", [3, 6]),
         ("disk1_deflection_coupled", "(b) pulley 1, coupled plane", [3, 6]),
         ("disk2_deflection_uncoupled", "(c) pulley 2, uncoupled plane", [2, 3, 4, "5,6"]),
         ("disk2_deflection_coupled", "(d) pulley 2, coupled plane", [2, 3, 4, "5,6"]),
-    ], True, f"Fig. 4.5: unit force on shaft 1 at x0 = L1/2 (ζ = 4 %, Ω = {SPEED:g})")  # fmt: skip
-    _fig_response(resp, out / FIGURES[3], [
-        ("disk1_torsion", "(a) torsion, pulley 1", [2, 3, 6]),
-        ("disk2_torsion", "(b) torsion, pulley 2", [2, 3, 6]),
-    ], True, f"Fig. 4.6: pulley torsion (ζ = 4 %, Ω = {SPEED:g})")  # fmt: skip
-    _fig_response(resp, out / FIGURES[4], [
-        ("belt_stretch", "(a) longitudinal belt spring", [2, 3, 6]),
-        ("belt_twist", "(b) torsional belt spring", [3, 6]),
-    ], False, f"Fig. 4.7: belt responses (ζ = 4 %, Ω = {SPEED:g})")  # fmt: skip
+    ]
+    n46 = [("disk1_torsion", "(a) torsion, pulley 1", [2, 3, 6]), ("disk2_torsion", "(b) torsion, pulley 2", [2, 3, 6])]
+    n47 = [("belt_stretch", "(a) longitudinal belt spring", [2, 3, 6]), ("belt_twist", "(b) torsional belt spring", [3, 6])]
+    _fig_response(
+        resp, out / FIGURES[2], n45, True, f"Fig. 4.5: unit force on shaft 1 at x0 = L1/2 (ζ = 4 %, Ω = {SPEED:g})", AXES["4.5"]
+    )
+    _fig_response(resp, out / FIGURES[3], n46, True, f"Fig. 4.6: pulley torsion (ζ = 4 %, Ω = {SPEED:g})", AXES["4.6"])
+    _fig_response(resp, out / FIGURES[4], n47, False, f"Fig. 4.7: belt responses (ζ = 4 %, Ω = {SPEED:g})", AXES["4.7"])
+    for fig, names, db in (("4.5", n45, True), ("4.6", n46, True), ("4.7", n47, False)):
+        claims += response_axis_claims(resp, fig, names, AXES[fig], db)
     _fig_tension(resp, drives, out / FIGURES[5])
     claims += _response_claims(resp, drives, w_d, sc)
     _say(progress, "Figs. 4.5–4.7 done")
