@@ -310,3 +310,158 @@ def test_zeroed_chunks_are_recomputed_not_taken_as_complete(tmp_path):
     again = store.load(out)
     np.testing.assert_array_equal(again["frequency_hz"].values, fresh["frequency_hz"].values)
     assert _assert_consistent(out) == 8
+
+
+# ------------------------------------------------------------------------------------------------
+# output paths checked before the work; an unreachable scheduler
+# ------------------------------------------------------------------------------------------------
+@pytest.fixture
+def readonly_dir(tmp_path):
+    """A directory nobody may write into — for root too (chmod does not stop root: the directory
+    is made immutable with chattr); skipped where neither works."""
+    d = tmp_path / "ro"
+    d.mkdir()
+    if os.geteuid() != 0:
+        d.chmod(0o555)
+        undo = ["chmod", "755", str(d)]
+    else:
+        undo = ["chattr", "-i", str(d)]
+        try:
+            subprocess.run(["chattr", "+i", str(d)], capture_output=True, check=True)
+        except (OSError, subprocess.CalledProcessError):
+            pytest.skip("root without chattr: no read-only directory to test with")
+    try:
+        (d / "probe").touch()
+        (d / "probe").unlink()
+        subprocess.run(undo, check=False)
+        pytest.skip("could not make a read-only directory here")
+    except OSError:
+        pass
+    yield d
+    subprocess.run(undo, check=False)
+
+
+def _invoke(args: list[str]):
+    from click.testing import CliRunner
+
+    from drivedyn.cli import main
+
+    return CliRunner().invoke(main, args, prog_name="drivedyn")
+
+
+def _one_line_error(r, *words: str) -> None:
+    lines = r.output.strip().splitlines()
+    assert r.exit_code == 2, r.output
+    assert len(lines) == 1 and "Traceback" not in r.output and lines[0].startswith("drivedyn"), r.output
+    for w in words:
+        assert w in lines[0], lines[0]
+
+
+@pytest.mark.parametrize("where", ["under-a-file", "missing-dir", "is-a-dir", "read-only"])
+def test_study_output_paths_are_checked_before_the_work(tmp_path, where, request):
+    (tmp_path / "file.txt").write_text("")
+    for d in ("x.nc", "x.png"):
+        (tmp_path / "adir" / d).mkdir(parents=True)
+    bad = {
+        "under-a-file": tmp_path / "file.txt" / "x",
+        "missing-dir": tmp_path / "nowhere" / "x",
+        "is-a-dir": tmp_path / "adir" / "x",
+        "read-only": None,
+    }[where]
+    if where == "read-only":
+        bad = request.getfixturevalue("readonly_dir") / "x"
+    rule = {"under-a-file": "existing directory", "missing-dir": "existing directory", "is-a-dir": "directory",
+            "read-only": "can be written"}[where]  # fmt: skip
+    study = ["study", "spur", "--param", "km", "--values", "20:80:8", *COMMON, "--backend", "serial"]
+    _one_line_error(_invoke([*study, "--out", str(bad) + ".nc"]), "--out", rule)
+    good = tmp_path / "S.nc"
+    hist = str(bad) + ".png"
+    _one_line_error(_invoke([*study, "--out", str(good), "--modes", "5", "--hist", hist]), "--hist", rule)
+    assert not good.exists()  # refused before any point was computed
+    plot = str(bad) + ".png"
+    sweep = ["sweep", "spur", "--param", "km", "--values", "20:80:3", "--bending", "7", "--torsion", "5", "--count", "8", "--quiet"]
+    _one_line_error(_invoke([*sweep, "--plot", plot]), "--plot", rule)
+
+
+def test_hist_with_a_bad_suffix_is_refused_before_the_work(tmp_path):
+    out = tmp_path / "S.nc"
+    r = _invoke(["study", "spur", "--param", "km", "--values", "20:80:8", *COMMON, "--backend", "serial", "--out", str(out),
+                 "--modes", "5", "--hist", str(tmp_path / "h.txt")])  # fmt: skip
+    _one_line_error(r, "--hist", ".png")
+    assert not out.exists()
+
+
+def test_unreachable_scheduler_is_one_line_in_seconds(tmp_path):
+    import socket
+
+    with socket.socket() as s:  # a port on this host where nothing listens
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    study = ["study", "spur", "--param", "km", "--values", "20:80:8", *COMMON, "--out", str(tmp_path / "S.nc")]
+    for address, words in [(f"tcp://127.0.0.1:{port}", ("--scheduler", "cannot connect")), ("tcp://nohost.invalid:8786", ("--scheduler",)),
+                           ("not an address", ("--scheduler", "tcp://"))]:  # fmt: skip
+        r = _cli([*study, "--scheduler", address], timeout=30)  # a hang fails here
+        assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr, r.stderr
+        for w in words:
+            assert w in r.stderr
+    assert not (tmp_path / "S.nc").exists()
+
+
+# ------------------------------------------------------------------------------------------------
+# study accepts system files like every other command
+# ------------------------------------------------------------------------------------------------
+EXAMPLE = Path(__file__).parents[1] / "examples" / "spur_custom.toml"
+
+
+def test_study_of_a_parts_file_is_the_modes_of_each_point(tmp_path):
+    from drivedyn import Drive
+    from drivedyn.config import load_system_file
+
+    out = tmp_path / "f.nc"
+    args = ["study", str(EXAMPLE), "--param", "shafts[1].length", "--values", "0.3:0.5:3", "--set", "disks[1].mass=2.5 kg",
+            "--count", "8", "--backend", "serial", "--out", str(out), "--quiet"]  # fmt: skip
+    r = _invoke(args)
+    assert r.exit_code == 0, r.output
+    ds = store.load(out)
+    for i, length in enumerate([0.3, 0.4, 0.5]):  # each point as `drivedyn modes FILE --set ...` computes it
+        sf = load_system_file(EXAMPLE, {"shafts[1].length": length, "disks[1].mass": "2.5 kg"})
+        ref = Drive(sf).modes(8).frequencies_hz
+        np.testing.assert_allclose(ds["frequency_hz"].values[i], ref, rtol=1e-9)
+    assert _invoke(args).exit_code == 0  # the same study again: resumed, nothing to do
+    edited = tmp_path / "edited.toml"
+    edited.write_text(EXAMPLE.read_text().replace('length = "500 mm"', 'length = "520 mm"'))
+    r = _invoke([*args[:1], str(edited), *args[2:]])  # another file content: another study
+    _one_line_error(r, "--out", "same study")
+
+
+def test_study_of_a_preset_file_is_the_preset_study(tmp_path):
+    sys_file = tmp_path / "p.toml"
+    sys_file.write_text('preset = "spur-ch2"\n\n[set]\nkm = 60\n')
+    common = ["--param", "K8", "--values", "0.8,1.2", *COMMON, "--backend", "serial", "--quiet"]
+    assert _invoke(["study", str(sys_file), *common, "--out", str(tmp_path / "a.nc")]).exit_code == 0
+    assert _invoke(["study", "spur", "--set", "km=60", *common, "--out", str(tmp_path / "b.nc")]).exit_code == 0
+    a, b = store.load(tmp_path / "a.nc"), store.load(tmp_path / "b.nc")
+    np.testing.assert_array_equal(a["frequency_hz"].values, b["frequency_hz"].values)
+    r = _invoke(["study", str(tmp_path / "missing.toml"), *common, "--out", str(tmp_path / "c.nc")])
+    _one_line_error(r, "SYSTEM")
+    r = _invoke(["study", str(EXAMPLE), "--param", "shafts[9].length", "--values", "1,2", "--out", str(tmp_path / "d.nc")])
+    _one_line_error(r, "shafts[9].length")
+
+
+def test_a_file_replaced_behind_a_running_study_is_not_written_into(tmp_path):
+    from drivedyn.study.backends import run_study
+
+    out = tmp_path / "S.nc"
+    first = _paused_study(tmp_path, out, _grid_args(out))
+    try:
+        _wait_for(Path(str(out) + ".paused"), first)
+        other = tmp_path / "other.nc"  # a lock removed by hand, a copy from elsewhere: another study lands on S.nc
+        run_study(SPEC, ("km",), np.array([[33.0], [44.0]]), other, count=8, backend="serial", progress=False)
+        os.replace(other, out)
+    finally:
+        Path(str(out) + ".go").write_text("")
+        _, err = first.communicate(timeout=60)
+    assert first.returncode == 2 and len(err.strip().splitlines()) == 1 and "replaced" in err, err
+    ds = store.load(out)  # the other study, untouched
+    np.testing.assert_array_equal(ds["km"].values, [33.0, 44.0])
+    assert _assert_consistent(out) == 2

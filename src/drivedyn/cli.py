@@ -39,10 +39,23 @@ LAZY_COMMANDS: dict[str, str] = {
     "runup": "drivedyn.study.runup:make_command",
 }
 
+#: one-line help of each lazy command, so that `drivedyn --help` imports none of them (no numerics);
+#: a command missing here is imported to read its help
+LAZY_HELP: dict[str, str] = {
+    "sweep": "Modes over a parameter range, tracked by shape; veerings.",
+    "campbell": "Campbell diagram: modes over speed, critical speeds, stability.",
+    "reproduce": "Regenerate a dissertation chapter's figures and claims.",
+    "report": "A self-contained HTML design-review report.",
+    "study": "Modes over a parameter grid or tolerance samples (netCDF).",
+    "runup": "Run-up: response at engine or mesh orders over speed.",
+}
+
 ALIASES = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}
 
 
-STUDY_OPTIONS = ("--samples", "--dist", "--out", "--workers", "--scheduler", "--backend", "--seed", "--chunk", "--overwrite", "--hist", "--sensitivities")
+# options of `drivedyn study` that `drivedyn sweep` hands over to it (--workers, --scheduler,
+# --backend and --chunk the sweep takes itself: it evaluates its points on the same back-ends)
+STUDY_OPTIONS = ("--samples", "--dist", "--out", "--seed", "--overwrite", "--hist", "--sensitivities")
 
 
 def _is_study(args: list[str]) -> bool:
@@ -59,9 +72,23 @@ class DrivedynGroup(click.Group):
     """A click group that reports every input error as one line (exit 2) and loads commands lazily."""
 
     def list_commands(self, ctx: click.Context) -> list[str]:
-        names = set(super().list_commands(ctx))
-        names |= {n for n in LAZY_COMMANDS if self._lazy(n) is not None}
-        return sorted(names)
+        return sorted(set(super().list_commands(ctx)) | set(LAZY_COMMANDS))
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        # the lazy commands' help from LAZY_HELP: listing them imports nothing
+        names = self.list_commands(ctx)
+        limit = formatter.width - 6 - max(map(len, names), default=0)
+        rows = []
+        for name in names:
+            if name in self.commands:
+                rows.append((name, self.commands[name].get_short_help_str(limit)))
+            elif name in LAZY_HELP:
+                rows.append((name, LAZY_HELP[name]))
+            elif (cmd := self._lazy(name)) is not None:
+                rows.append((name, cmd.get_short_help_str(limit)))
+        if rows:
+            with formatter.section("Commands"):
+                formatter.write_dl(rows)
 
     def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
         return super().get_command(ctx, name) or self._lazy(name)
@@ -89,6 +116,12 @@ class DrivedynGroup(click.Group):
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):  # type: ignore[override]
         debug = os.environ.get("DRIVEDYN_DEBUG") == "1"
+        import warnings
+
+        def one_line(message, category, *_args, **_kw) -> None:  # warnings of drivedyn: one line on stderr
+            click.echo(f"drivedyn: warning: {' '.join(str(message).split())}", err=True)
+
+        warnings.showwarning = one_line
         try:
             rv = super().main(args, prog_name or "drivedyn", complete_var, standalone_mode=False, **extra)
         except click.exceptions.Abort:
@@ -216,6 +249,11 @@ def resolve_setup(
         setup.speed_dimensionless = omega
     elif file_speed is not None:
         setup.speed_dimensionless = file_speed
+    from .guards import check_speed
+
+    rpm_per_unit = setup.scales.speed_rad_s(1.0) * 60 / (2 * math.pi)
+    field = "--speed" if speed is not None else "--rpm" if rpm is not None else "--omega" if omega is not None else "speed"
+    check_speed(setup.speed_dimensionless, field, rpm_per_unit, speed if speed is not None else rpm)
     return setup
 
 
@@ -304,14 +342,19 @@ def echo_json(obj: Any) -> None:
     click.echo(json.dumps(obj, allow_nan=False))
 
 
-def _check_plot_path(path: str | None) -> None:
-    if path is None:
-        return
-    p = Path(path)
-    if p.suffix.lower().lstrip(".") not in ("png", "pdf", "svg", "jpg", "jpeg", "eps", "ps", "tif", "tiff", "webp"):
-        raise InputError("--plot", path, "a file ending in .png, .pdf or .svg")
-    if not p.resolve().parent.is_dir():
-        raise InputError("--plot", path, "a path in an existing directory")
+FIGURE_SUFFIXES = ("png", "pdf", "svg", "jpg", "jpeg", "eps", "ps", "tif", "tiff", "webp")
+
+
+def check_output_path(option: str, path: str | os.PathLike | None, suffixes: tuple[str, ...] | None = None) -> None:
+    """Before any work: ``path`` is a file that can be written (one rule for every command:
+    :func:`drivedyn.guards.check_output_file`; writability is tried, not read off permission bits)."""
+    from .guards import check_output_file
+
+    check_output_file(option, path, None if suffixes is None else tuple(f".{x}" for x in suffixes))
+
+
+def _check_plot_path(path: str | None, option: str = "--plot") -> None:
+    check_output_path(option, path, FIGURE_SUFFIXES)
 
 
 # --------------------------------------------------------------------------------------------
@@ -337,8 +380,9 @@ def main() -> None:
 @main.command()
 @system_options(speed=True)
 @click.option("--count", type=click.IntRange(min=1), default=30, show_default=True, help="Number of modes (the rigid-body mode counts as mode 1).")
+@click.option("--dimensionless", is_flag=True, help="Add the dissertation's dimensionless frequency ω to the table (growth rates in its time unit).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
-def modes(setup: Setup, count: int, as_json: bool) -> None:
+def modes(setup: Setup, count: int, dimensionless: bool, as_json: bool) -> None:
     """Natural frequencies and modal strain-energy split of SYSTEM."""
     from .scales import dimensionless_groups
 
@@ -351,7 +395,7 @@ def modes(setup: Setup, count: int, as_json: bool) -> None:
         out["speed_dimensionless"] = setup.speed_dimensionless
         echo_json(out)
     else:
-        click.echo(md.table())
+        click.echo(md.table(dimensionless))
 
 
 _FORCE_KEYS = ("shaft", "plane", "x", "phase", "amplitude")
@@ -425,23 +469,6 @@ def _parse_modes(text: str | None) -> list[int] | None:
     return out
 
 
-def _response_table(setup: Setup, resp, dimensionless: bool) -> str:
-    hz = resp.frequencies_hz
-    vals, units = (resp.outputs, resp.units) if dimensionless else resp.si()
-    names = list(vals)
-    width = {n: max(12, len(n)) for n in names}
-    head = (f"{'p':>11} " if dimensionless else "") + f"{'f [Hz]':>11}" + "".join(f" {n:>{width[n]}}" for n in names)
-    reading = "dimensionless (the dissertation's units)" if dimensionless else "SI, each output named with its unit"
-    rpm = setup.scales.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi)
-    title = f"{setup.label}: |amplitude| per output ({reading}), damping ratio {resp.damping:g}, Ω = {setup.speed_dimensionless:g} ({rpm:.6g} rpm)"
-    lines = [title, head]
-    for i, p in enumerate(resp.frequencies_dimensionless):
-        row = (f"{p:>11.6g} " if dimensionless else "") + f"{hz[i]:>11.6g}"
-        lines.append(row + "".join(f" {abs(vals[n][i]):>{width[n]}.6g}" for n in names))
-    lines.append("units: " + ", ".join(f"{n} [{units[n]}]" for n in names))
-    return "\n".join(lines)
-
-
 @main.command()
 @system_options(speed=True)
 @click.option("--frequencies", required=True, metavar="START:STOP:N [UNIT]",
@@ -449,15 +476,15 @@ def _response_table(setup: Setup, resp, dimensionless: bool) -> str:
 @click.option("--damping", type=float, required=True, metavar="ZETA", help="Modal damping ratio, e.g. 0.04.")
 @click.option("--force", "forces", multiple=True, metavar="SPEC",
               help="Harmonic shaft force, e.g. 'shaft=1,plane=coupled,x=0.5,amplitude=100 N' (x a fraction of the shaft length or '200 mm'); repeatable.")  # fmt: skip
-@click.option("--amplitude", default="1", show_default=True, metavar="VALUE",
-              help="STE amplitude ('1 um') or force amplitude ('100 N'); a bare number is the dissertation's dimensionless E0 "
-                   "(units of L1 for STE, of E1·Isy1/L1² for a force).")  # fmt: skip
+@click.option("--amplitude", default=None, metavar="VALUE",
+              help="STE amplitude (default '1 um') or force amplitude (default '1 N'); a bare number is the dissertation's "
+                   "dimensionless E0 (units of L1 for STE, of E1·Isy1/L1² for a force).")  # fmt: skip
 @click.option("--mesh", "mesh_name", default=None, metavar="NAME", help="The gear mesh whose STE excites the drive (default: the first).")
 @click.option("--modes", "mode_list", default=None, metavar="LIST", help="Modal superposition over these modes only, e.g. 20,22,26.")
 @click.option("--dimensionless", is_flag=True, help="Outputs in the dissertation's dimensionless units instead of SI.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
 @click.option("--plot", type=str, default=None, metavar="FILE", help="Write a figure of the amplitudes in dB (.png/.pdf/.svg).")
-def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, ...], amplitude: str, mesh_name: str | None,
+def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, ...], amplitude: str | None, mesh_name: str | None,
              mode_list: str | None, dimensionless: bool, as_json: bool, plot: str | None) -> None:  # fmt: skip
     """Forced response: loaded STE for gear meshes, a harmonic shaft force for belts (or with --force)."""
     from .analysis import STE
@@ -482,7 +509,7 @@ def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, 
             raise InputError("--mesh", mesh_name, rule)
         mesh = meshes[names.index(mesh_name)]
     use_ste = not forces and mesh is not None
-    e0 = _amplitude(amplitude, setup, "length" if use_ste else "force")
+    e0 = _amplitude(amplitude or ("1 um" if use_ste else "1 N"), setup, "length" if use_ste else "force")
     if use_ste:
         exc = [STE(mesh.name, e0)]
     else:
@@ -499,7 +526,7 @@ def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, 
                "excitation": [_describe(e, setup.scales) for e in exc], **resp.to_dict(dimensionless)}  # fmt: skip
         echo_json(out)
     else:
-        click.echo(_response_table(setup, resp, dimensionless))
+        click.echo(resp.table(dimensionless))
         if plot:
             click.echo(f"figure written to {plot}")
 
@@ -557,6 +584,8 @@ def check(file: str, strict_units: bool) -> None:
     extra = f"; preset {sf.preset}" if sf.preset else ""
     form = sf.formulation or "inertial (default)"
     click.echo(f"{Path(file).name}: OK: system {s.name!r}: {parts}{extra}; formulation {form}")
+    for line in sf.derived:  # what the geometry inputs gave (gears, pulleys, belt spans)
+        click.echo(f"  {line}")
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -32,6 +32,7 @@ import numpy as np
 from .. import __version__
 from ..assemble import BasisSizes
 from ..errors import InputError
+from ..guards import check_memory, check_speed, check_speeds
 from . import store
 from .batch import SPEED, SystemSpec, solve_points
 
@@ -44,6 +45,8 @@ def grid_points(names: Sequence[str], values: Sequence[Sequence[float]]) -> np.n
     """All combinations of the value lists (the last parameter varies fastest): (N, P)."""
     if len(names) != len(values):
         raise InputError("--values", len(values), f"one list per --param ({len(names)})")
+    n = math.prod(len(v) for v in values)  # exact (a Python int): 10⁶ × 10⁶ does not overflow
+    check_memory("--values", " × ".join(str(len(v)) for v in values), 16.0 * n * max(len(names), 1), f"a grid of {n:.3g} points")
     mesh = np.meshgrid(*[np.asarray(v, dtype=float) for v in values], indexing="ij")
     return np.column_stack([m.ravel() for m in mesh]) if mesh else np.zeros((1, 0))
 
@@ -80,6 +83,7 @@ def _single_thread_blas() -> None:
 def _fingerprint(spec: SystemSpec, names, values: np.ndarray, count: int, speed: float, chunk: int) -> str:
     h = hashlib.sha256()
     h.update(repr((spec.label, spec.fixed, spec.basis, spec.formulation, spec.disk_lever, tuple(names), count, float(speed), chunk)).encode())
+    h.update(str(getattr(spec.builder, "fingerprint", "")).encode())  # a system file's content
     h.update(np.ascontiguousarray(values, dtype=float).tobytes())
     return h.hexdigest()
 
@@ -127,8 +131,16 @@ def run_study(
     workers = (os.cpu_count() or 1) if workers is None else workers
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise InputError("--workers", workers, "an integer >= 1")
-    lock = store.StudyLock(out) if out is not None else None
-    if lock is not None:
+    if scheduler is not None:
+        _check_scheduler(scheduler)
+    lock = None
+    if out is not None:
+        from ..cli import check_output_path
+
+        with contextlib.suppress(OSError):  # the API makes missing directories; the check names what fails
+            Path(out).absolute().parent.mkdir(parents=True, exist_ok=True)
+        check_output_path("--out", out)
+        lock = store.StudyLock(out)
         lock.acquire()  # held to the end: no second study writes this file meanwhile
     try:
         with _interrupts() as signum:
@@ -211,6 +223,9 @@ def _run_locked(spec, names, values, out, count, speed, backend, workers, schedu
     import tempfile
 
     N = values.shape[0]
+    # the file and the returned dataset hold frequencies, growth rates and energies per mode
+    check_memory("--values" if (attrs or {}).get("kind") != "samples" else "--samples", N, 8.0 * N * count * 24,
+                 f"the results of {N:.3g} points × {count} modes")  # fmt: skip
     if chunk is None and out is not None and Path(out).is_file() and resume:
         chunk = store.chunk_of(out)  # resume with the chunking the file was made with
     chunk = chunk or _default_chunk(N)
@@ -292,7 +307,7 @@ def _run_locked(spec, names, values, out, count, speed, backend, workers, schedu
     return ds
 
 
-def _run_processes(tasks, workers: int, record) -> None:
+def _run_processes(tasks, workers: int, record, fn=None) -> None:
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
@@ -306,7 +321,7 @@ def _run_processes(tasks, workers: int, record) -> None:
     try:
         old = signal.signal(signal.SIGINT, signal.SIG_IGN) if threading.current_thread() is threading.main_thread() else None
         try:  # workers are spawned by submit
-            futures = [pool.submit(_evaluate, t) for t in tasks]
+            futures = [pool.submit(fn or _evaluate, t) for t in tasks]
         finally:
             if old is not None:
                 signal.signal(signal.SIGINT, old)
@@ -336,7 +351,31 @@ def _watch_parent(parent: int) -> None:
     os._exit(3)  # the study that started this worker is gone: nobody would read its results
 
 
-def _run_dask(tasks, workers: int, scheduler: str | None, record) -> None:
+def _check_scheduler(address: str, timeout: float = 3.0) -> None:
+    """Fail in seconds, in one line, when the Dask scheduler cannot be reached (Dask would try
+    for 30 s and then raise OSError)."""
+    import socket
+    from urllib.parse import urlsplit
+
+    if not isinstance(address, str) or "://" not in address and ":" not in address:
+        raise InputError("--scheduler", address, "a Dask scheduler address such as tcp://10.0.0.5:8786")
+    url = urlsplit(address if "://" in address else "tcp://" + address)
+    if url.scheme != "tcp":
+        return  # tls://, ucx://, …: Dask's own connection timeout applies
+    try:
+        host, port = url.hostname, url.port
+    except ValueError:
+        host = port = None
+    if not host or not port:
+        raise InputError("--scheduler", address, "a Dask scheduler address such as tcp://10.0.0.5:8786 (host and port)")
+    try:
+        socket.create_connection((host, port), timeout=timeout).close()
+    except OSError as e:
+        why = "timed out" if isinstance(e, TimeoutError) else (e.strerror or str(e)).lower()
+        raise InputError("--scheduler", address, f"the address of a running Dask scheduler (cannot connect: {why})") from None
+
+
+def _run_dask(tasks, workers: int, scheduler: str | None, record, fn=None) -> None:
     try:
         from distributed import Client, LocalCluster, as_completed
     except ImportError:  # pragma: no cover - depends on the installation
@@ -344,19 +383,117 @@ def _run_dask(tasks, workers: int, scheduler: str | None, record) -> None:
     import logging
 
     if scheduler is not None:
-        client = Client(scheduler)
+        try:
+            client = Client(scheduler, timeout=10)
+        except OSError as e:  # reachable by TCP, but no scheduler answers
+            raise InputError("--scheduler", scheduler, f"the address of a running Dask scheduler ({' '.join(str(e).split())})") from None
         cluster = None
     else:
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
         client = Client(cluster)
     try:
-        futures = client.map(_evaluate, tasks, pure=False)
+        futures = client.map(fn or _evaluate, tasks, pure=False)
         for f in as_completed(futures):
             record(f.result())
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+# ------------------------------------------------------------------------------------------------
+# system files as studies
+# ------------------------------------------------------------------------------------------------
+class SystemFileBuilder:
+    """A parts TOML file as a study's drive: each point's values are applied like ``--set`` key
+    paths (``shafts[1].length``), after the command's own ``--set``.  Holds the file's text, so
+    that workers need not read it and the study's fingerprint covers its content; picklable."""
+
+    def __init__(self, text: str, source: str, sets: Sequence[str], label: str):
+        self.text, self.source, self.sets = text, source, tuple(sets)
+        self.__name__ = label  # SystemSpec.label
+        self.fingerprint = hashlib.sha256(repr((text, self.sets)).encode()).hexdigest()
+
+    def __call__(self, **values: float):
+        from ..cli import parse_sets
+        from ..config import parse_system_file
+
+        return parse_system_file(self.text, self.source, {**parse_sets(self.sets), **values}).system
+
+    def nominal(self, key: str) -> float:
+        """The file's value at key path ``key`` (after ``--set``), in SI."""
+        import tomllib
+
+        from ..cli import parse_sets
+
+        doc = tomllib.loads(self.text)
+        value = parse_sets(self.sets).get(key, _at_path(doc, key))
+        if isinstance(value, bool) or value is None:
+            raise InputError("--param", key, f"a key path with a number in {self.source}, like shafts[1].length")
+        if isinstance(value, (int, float)):
+            return float(value)
+        from ..units import registry
+
+        try:
+            q = registry().Quantity(str(value))
+            return float(q.to("degree").magnitude if q.dimensionless and "deg" in str(q.units) else q.to_base_units().magnitude)
+        except Exception:  # noqa: BLE001 -- pint raises several unrelated types for unparsable text
+            raise InputError("--param", key, f"a key path with a number or quantity in {self.source} (it holds {value!r})") from None
+
+
+def _at_path(doc: dict, dotted: str):
+    """The value at a key path such as ``shafts[1].length`` (1-based), or None."""
+    import re
+
+    node = doc
+    for part in dotted.split("."):
+        m = re.fullmatch(r"([A-Za-z_]\w*)(?:\[(\d+)\])?", part)
+        if m is None or not isinstance(node, dict) or m.group(1) not in node:
+            return None
+        node = node[m.group(1)]
+        if m.group(2) is not None:
+            i = int(m.group(2))
+            if not isinstance(node, list) or not 1 <= i <= len(node):
+                return None
+            node = node[i - 1]
+    return node
+
+
+def file_spec(path: str, sets: Sequence[str], params: Sequence[str], bending, torsion, formulation):
+    """(spec, the file's speed as Ω or None, the file's speed in rad/s or None) of a TOML system
+    file, as ``study`` reads SYSTEM.
+
+    A preset file (``preset = ...``) becomes the preset with the file's ``[set]`` and ``--set`` as
+    fixed values (its parameters, groups K1…K8 and sensitivities work as for the preset); a parts
+    file becomes a :class:`SystemFileBuilder` whose parameters are key paths."""
+    import tomllib
+
+    from ..cli import parse_sets
+    from ..config import load_system_file, preset_overrides
+    from ..presets import PRESETS
+
+    sf = load_system_file(path, parse_sets(sets))  # validates the file and --set
+    text = Path(path).read_text(encoding="utf-8")
+    base = sf.basis or BasisSizes()
+    basis = BasisSizes(bending or base.bending, torsion or base.torsion, base.family)
+    form = formulation or sf.formulation or "inertial"
+    if sf.preset is not None:
+        preset = PRESETS[sf.preset]
+        fixed = preset_overrides(preset, tomllib.loads(text).get("set", {})) | preset_overrides(preset, parse_sets(sets))
+        return SystemSpec.of(sf.preset, fixed, basis=basis, formulation=form), sf.speed_dimensionless, sf.speed_rad_s
+    builder = SystemFileBuilder(text, sf.source, sets, sf.system.name or Path(path).stem)
+    nominal = {p: builder.nominal(p) for p in params if p != SPEED}
+    spec = SystemSpec(preset=None, builder=builder, nominal_values=tuple(nominal.items()), basis=basis, formulation=form)
+    return spec, sf.speed_dimensionless, sf.speed_rad_s
+
+
+def at_physical_speed(spec: SystemSpec, names: tuple[str, ...], values: np.ndarray, speed_rad_s: float):
+    """The points with a ``speed`` column: Ω of each point's own drive at ``speed_rad_s``, so that a
+    file's "1500 rpm" stays 1500 rpm where a parameter changes the drive's time scale."""
+    from ..scales import Scales
+
+    om = [Scales.of(spec.build(dict(zip(names, row)))).speed_dimensionless(speed_rad_s) for row in values]
+    return (*names, SPEED), np.column_stack([values, om])
 
 
 # ------------------------------------------------------------------------------------------------
@@ -389,6 +526,20 @@ def _values(text: str, name: str) -> list[float]:
     return [num(s) for s in text.split(",")]
 
 
+def _numbers(text: str, option: str, rule: str, integer: bool = False) -> list:
+    """A comma list of finite numbers > 0 (integers >= 1 with ``integer``), or one line naming the option."""
+    out = []
+    for s in text.split(","):
+        try:
+            x = int(s) if integer else float(s)
+        except ValueError:
+            raise InputError(option, text, rule) from None
+        if not (math.isfinite(x) and x > 0):
+            raise InputError(option, text, rule)
+        out.append(x)
+    return out
+
+
 def _pairs(items: Sequence[str], option: str) -> dict[str, str]:
     out = {}
     for item in items:
@@ -408,8 +559,8 @@ def _pairs(items: Sequence[str], option: str) -> dict[str, str]:
 @click.option("--seed", type=int, default=0, show_default=True, help="Random seed of a tolerance study.")
 @click.option("--set", "sets", multiple=True, metavar="NAME=VALUE", help="Fixed preset symbol for every point (SI).")
 @click.option("--count", type=click.IntRange(min=1), default=30, show_default=True, help="Modes per point (mode 1 is the rigid-body mode).")
-@click.option("--omega", type=float, default=0.0, show_default=True, help="Dimensionless speed Ω of shaft 1 (unless swept as --param speed).")
-@click.option("--formulation", type=click.Choice(["inertial", "dissertation"]), default="inertial", show_default=True)
+@click.option("--omega", type=float, default=None, help="Dimensionless speed Ω of shaft 1 (unless swept as --param speed; default: a system file's speed, else 0).")
+@click.option("--formulation", type=click.Choice(["inertial", "dissertation"]), default=None, help="inertial (default) or dissertation.")
 @click.option("--bending", type=click.IntRange(1, 60), default=None, help="Bending basis functions per segment.")
 @click.option("--torsion", type=click.IntRange(1, 60), default=None, help="Torsion basis functions per segment.")
 @click.option("--out", type=click.Path(dir_okay=False), required=True, metavar="FILE.nc", help="netCDF study file (resumed if it holds this study).")
@@ -429,14 +580,29 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
                   backend, workers, scheduler, chunk, mode_list, rpm, orders, excitation_hz, hist, sensitivities, quiet) -> None:  # fmt: skip
     """Modes over a grid of parameters (--param/--values) or random samples (--samples/--dist),
     written to a netCDF file as they finish; rerun the same command to resume."""
+    from ..cli import FIGURE_SUFFIXES, check_output_path
+    from ..presets import PRESETS
     from . import tolerance
 
     name = ALIASES.get(system, system)
-    fixed = {k: float(_values(v, k)[0]) for k, v in _pairs(sets, "--set").items()}
-    base = BasisSizes()
-    spec = SystemSpec.of(name, fixed, basis=BasisSizes(bending or base.bending, torsion or base.torsion), formulation=formulation)
-    if omega is None or not math.isfinite(omega) or omega < 0:
-        raise InputError("--omega", omega, "a finite number >= 0")
+    if name not in PRESETS and (system.endswith(".toml") or Path(system).is_file()):  # a system file, as every command reads it
+        wanted = list(params) + [k for k, _ in (d.partition("=")[::2] for d in dists)]
+        spec, file_omega, file_rad_s = file_spec(system, sets, wanted, bending, torsion, formulation)
+        if omega is not None or SPEED in params:
+            file_rad_s = None
+        omega = (file_omega or 0.0) if omega is None else omega
+    else:
+        file_rad_s = None
+        fixed = {}
+        for k, v in _pairs(sets, "--set").items():
+            vals = _values(v, k)
+            if len(vals) != 1:  # a range here would silently keep its first value
+                raise InputError(f"--set {k}", v, "a single value (sweep a range with --param and --values)")
+            fixed[k] = float(vals[0])
+        base = BasisSizes()
+        spec = SystemSpec.of(name, fixed, basis=BasisSizes(bending or base.bending, torsion or base.torsion), formulation=formulation or "inertial")
+        omega = 0.0 if omega is None else omega
+    check_speed(omega, "--omega")
     extra: dict[str, object] = {}
     if samples is not None:
         if params:
@@ -451,18 +617,28 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
             raise InputError("--values", list(value_lists), f"one --values per --param ({len(params)})")
         names = tuple(params)
         lists = [_values(v, n) for n, v in zip(params, value_lists)]
+        for n, lst in zip(params, lists):
+            if n == "speed":
+                check_speeds(lst, "--values (speed)")
         values = grid_points(names, lists)
         extra = {"kind": "grid", "grid_shape": [len(v) for v in lists]}
-    modes = [int(m) for m in mode_list.split(",")] if mode_list else []
-    exc = [float(x) for x in excitation_hz.split(",")] if excitation_hz else []
+    if file_rad_s:
+        names, values = at_physical_speed(spec, names, values, file_rad_s)
+    modes = _numbers(mode_list, "--modes", "comma-separated mode numbers like 20,22,26", integer=True) if mode_list else []
+    exc = _numbers(excitation_hz, "--excitation-hz", "comma-separated frequencies in Hz, each finite and > 0") if excitation_hz else []
     if orders:
         if rpm is None:
             raise InputError("--orders", orders, "given with --rpm")
-        exc += tolerance.order_frequencies_hz(rpm, [float(o) for o in orders.split(",")])
+        rpm = check_speed(rpm, "--rpm")
+        if rpm <= 0:
+            raise InputError("--rpm", rpm, "> 0 (the running speed of the --orders)")
+        exc += tolerance.order_frequencies_hz(rpm, _numbers(orders, "--orders", "comma-separated orders, each finite and > 0"))
     if any(m < 1 or m > count for m in modes):
         raise InputError("--modes", mode_list, f"mode numbers within 1..{count}")
     if hist and not modes:
         raise InputError("--hist", hist, "given with --modes")
+    check_output_path("--out", out)  # before the work, not after it
+    check_output_path("--hist", hist, FIGURE_SUFFIXES)
     try:
         ds = run_study(spec, names, values, out, count, omega, backend, workers, scheduler, chunk, not quiet, extra,
                        resume=not overwrite, sensitivities=sensitivities)  # fmt: skip

@@ -115,10 +115,16 @@ def runup(
     excitation (STE, ShaftForce, ShaftTorque) or a list of them, with its amplitude per order the
     same at every speed.
     """
-    sp = np.asarray(speeds, dtype=float)
+    from ..analysis import Drive
+
+    if not isinstance(drive, Drive):
+        raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")
+    try:
+        sp, od = np.asarray(speeds, dtype=float), np.asarray(orders, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("speeds, orders", (speeds, orders), "lists of numbers") from None
     if sp.ndim != 1 or sp.size < 2 or not np.all(np.isfinite(sp)) or np.any(sp <= 0):
         raise InputError("speeds", [float(v) for v in np.atleast_1d(speeds)], "at least two finite speeds > 0")
-    od = np.asarray(orders, dtype=float)
     if od.ndim != 1 or od.size < 1 or not np.all(np.isfinite(od)) or np.any(od <= 0):
         raise InputError("orders", [float(v) for v in np.atleast_1d(orders)], "one or more finite orders > 0")
     amp: dict[str, np.ndarray] = {}
@@ -155,13 +161,17 @@ def make_command():
     @click.option("--shaft", type=click.IntRange(min=1), default=1, show_default=True, help="Shaft carrying the torque or force.")
     @click.option("--x", "x_frac", type=click.FloatRange(0.0, 1.0), default=1.0, show_default=True, help="Station as a fraction of that shaft's length.")
     @click.option("--plane", type=click.Choice(["coupled", "uncoupled"]), default="coupled", show_default=True, help="Plane of a force.")
-    @click.option("--amplitude", type=float, default=1.0, show_default=True, help="Amplitude in SI: N·m (torque), N (force), m (STE).")
+    @click.option("--amplitude", default="1", show_default=True, metavar="VALUE",
+                  help="Amplitude with a unit: '20 N m' (torque), '100 N' (force), '1 um' (STE); a bare number is the dimensionless E0, as in response.")  # fmt: skip
     @click.option("--damping", type=click.FloatRange(0.0, 1.0, max_open=True), default=0.02, show_default=True, help="Modal damping ratio.")
     @click.option("--output", "outputs", multiple=True, help="Output(s) to track (default: all).")
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
     @click.option("--plot", default=None, metavar="FILE", help="Order tracks and order map of the first output (.png/.pdf/.svg).")
     def runup_command(setup, rpm_text, orders_text, excitation, shaft, x_frac, plane, amplitude, damping, outputs, as_json, plot):
         """Run-up of SYSTEM: response at engine or mesh orders over a speed sweep (order tracks)."""
+        from ..guards import check_output_file
+
+        check_output_file("--plot", plot)
         rpm = np.asarray(parse_range(rpm_text, "--rpm"))
         if rpm.size < 2 or np.any(rpm <= 0):
             raise InputError("--rpm", rpm_text, "START:STOP:N with N >= 2 and speeds > 0")
@@ -170,17 +180,23 @@ def make_command():
             raise InputError("--orders", orders_text, "orders > 0")
         drive = setup.drive()
         sc = drive.scales
+        from ..guards import check_speeds
+
+        check_speeds(rpm, "--rpm", sc.speed_rad_s(1.0) * 60 / (2 * np.pi), in_rpm=True)
         gears = [c.name for c in drive.system.couplings if type(c).__name__ == "GearMesh"]
         kind = excitation or ("ste" if gears else "torque")
+        from ..units import dimensionless  # one parser for every amplitude option
+
+        e0 = dimensionless(amplitude, {"ste": "length", "torque": "torque", "force": "force"}[kind], sc, "--amplitude")
         if kind == "ste":
             if not gears:
                 raise InputError("--excitation", "ste", "torque or force: this drive has no gear mesh")
-            exc = STE(gears[0], amplitude_m=amplitude)
+            exc = STE(gears[0], e0)
         else:
             if shaft > len(drive.system.shafts):
                 raise InputError("--shaft", shaft, f"in 1..{len(drive.system.shafts)}")
             x = x_frac * drive.system.shafts[shaft - 1].length
-            exc = ShaftTorque(shaft, x, amplitude_newton_metre=amplitude) if kind == "torque" else ShaftForce(shaft, plane, x, amplitude_newton=amplitude)
+            exc = ShaftTorque(shaft, x, e0) if kind == "torque" else ShaftForce(shaft, plane, x, e0)
         speeds = sc.speed_dimensionless(rpm * 2 * np.pi / 60)
         res = runup(drive, speeds, orders, exc, list(outputs) or None, damping, progress=sys.stderr.isatty() and not as_json)
         if plot:
