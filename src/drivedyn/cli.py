@@ -37,6 +37,7 @@ LAZY_COMMANDS: dict[str, str] = {
     "report": "drivedyn.report:report_command",
     "study": "drivedyn.study.backends:study_command",
     "runup": "drivedyn.study.runup:make_command",
+    "unbalance": "drivedyn.unbalance:make_command",
 }
 
 #: one-line help of each lazy command, so that `drivedyn --help` imports none of them (no numerics);
@@ -48,6 +49,7 @@ LAZY_HELP: dict[str, str] = {
     "report": "A self-contained HTML design-review report.",
     "study": "Modes over a parameter grid or tolerance samples (netCDF).",
     "runup": "Run-up: response at engine or mesh orders over speed.",
+    "unbalance": "Unbalance response: orbits, bearing loads, AF and API 684 margins.",
 }
 
 ALIASES = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}
@@ -118,12 +120,20 @@ class DrivedynGroup(click.Group):
         debug = os.environ.get("DRIVEDYN_DEBUG") == "1"
         import warnings
 
-        def one_line(message, category, *_args, **_kw) -> None:  # warnings of drivedyn: one line on stderr
-            click.echo(f"drivedyn: warning: {' '.join(str(message).split())}", err=True)
+        from .units import HeldWarnings, warn
 
-        warnings.showwarning = one_line
+        # warnings are one line each, held back until the inputs are accepted: a command that ends in
+        # an input error prints that error alone; a command that succeeds prints them all
+        held = HeldWarnings()
+        held.install()
+        warnings.showwarning = lambda message, *_args, **_kw: warn(str(message))
         try:
             rv = super().main(args, prog_name or "drivedyn", complete_var, standalone_mode=False, **extra)
+            held.release()
+        except SystemExit as e:
+            if e.code in (None, 0):
+                held.release()
+            raise
         except click.exceptions.Abort:
             _fail("aborted", 1)
         except click.ClickException as e:
@@ -161,8 +171,11 @@ class Setup:
 
     def drive(self):
         from .analysis import Drive
+        from .units import release_warnings
 
-        return Drive(self.system, self.basis, self.formulation)
+        drive = Drive(self.system, self.basis, self.formulation)
+        release_warnings()  # the inputs are accepted: long work to come shows its warnings first
+        return drive
 
     @property
     def scales(self):
