@@ -117,6 +117,11 @@ def check_supported(mats: Matrices) -> None:
     for F in mats.factors.values():
         FH = F @ H
         kb += FH.T @ FH
+    for _, _, b, rows in mats.supports:  # bearings by coefficients: their softest direct stiffness
+        if b.kind == "coefficients":
+            k = np.array([min(b.coefficients.kxx), min(b.coefficients.kyy)]) / mats.disc.scales.translational_stiffness
+            FH = (np.sqrt(k)[:, None] * rows) @ H
+            kb += FH.T @ FH
     d = np.diag(kb).copy()
     # round-off is relative to the shafts' own stiffness (springs are >= 1e-12 of it, check_scales)
     shaft = max((float(np.abs(A).max()) for c, A in mats.K_parts.items() if c.startswith(("bending", "torsion"))), default=1.0)
