@@ -214,7 +214,7 @@ def plot_frequencies(
             if np.isfinite(fb[j]):
                 ax.plot(x[j], fb[j], "o", ms=4, color="k", zorder=6)
                 letters.append(((x[j], fb[j]), letter))
-            energy_bars(bax, {c: float(fr[c][j]) for c in fr}, f"{letter}: mode {b}, {x[j]:.4g}")
+            energy_bars(bax, {c: float(fr[c][j]) for c in fr}, f"{letter}: mode {b}\nat {x[j]:.4g}")  # two lines: side-by-side titles never run together
         ax.set_xlabel(xlabel or result.param)
         ax.set_ylabel("dimensionless natural frequency ω" if dimensionless else "natural frequency (Hz)")
         if title:
