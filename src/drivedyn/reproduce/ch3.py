@@ -388,7 +388,7 @@ def _fig_response(resp: dict, path: Path, names: list[tuple[str, str, list[int]]
                     lw=1.0,
                     label=f"mode {key}" if isinstance(key, int) else f"modes {key}",
                 )
-            ax.set_title(f"{label}: {TITLE[f]}", fontsize=7)
+            ax.set_title(f"{label} ({f})", fontsize=7)  # the suptitle says what differs between the columns
             ax.set_xlabel("excitation frequency p")
             ax.set_ylabel("response (dB)" if db else "response amplitude")
             if ranges:  # the seed's axis; data beyond it is clipped and listed in claims.json
@@ -424,7 +424,7 @@ def _fig_modes_5_6(zoom: dict[str, CampbellResult], path: Path, roles: dict[str,
         for ax, m in zip(row, (5, 6)):
             e = {c: v[:, m - 1] for c, v in fr.items()}
             draw_energies(ax, s, {"bending_1": _bending(e, 1), "bending_2": _bending(e, 2), "mesh": e["mesh"]})
-            role = " — the coupled flexural–mesh mode at Ω = 0.28 (the text's mode 5)" if roles[f] == m else ""
+            role = "\nthe coupled flexural–mesh mode at Ω = 0.28 (the text's mode 5)" if roles[f] == m else ""
             ax.set_title(f"Fig. 3.14: mode {m}, {f}{role}", fontsize=7)
             ax.set_xlim(0, 0.25)
             ax.set_xlabel("dimensionless speed Ω")
