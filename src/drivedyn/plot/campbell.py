@@ -235,7 +235,7 @@ def draw_campbell(
     )
     if crit:
         ax.plot([c["speed"] for c in crit], [c["frequency"] for c in crit], "o", ms=5, mfc="white", mec="k", mew=1.0,
-                zorder=4, label="critical speed (numbered in the table)")  # fmt: skip
+                zorder=4, label="critical speed" + (" (numbered in the table)" if table_ax is not None else ""))  # fmt: skip
     ax.set_xlabel(u.xlabel)
     ax.set_ylabel(u.ylabel)
     if color_by == "log_decrement":
