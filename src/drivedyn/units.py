@@ -222,6 +222,19 @@ def warn_implausible(x: float, unit: str, where: str) -> None:
     """A ``warning:`` line when a bare SI number lies far outside the engineering range of its unit."""
     lo, hi = PLAUSIBLE.get(unit, (-math.inf, math.inf))
     if x != 0 and math.isfinite(x) and not lo <= abs(x) <= hi:
-        other = {"m": "mm", "Pa": "MPa", "kg/m^3": "g/cm^3", "kg": "g", "N/m": "N/um", "rad/s": "rpm"}.get(unit, unit)
+        # suggest the first usual unit in which this number would be plausible (none: no suggestion)
+        meant = [u for u, factor in _OTHER_UNITS.get(unit, ()) if lo <= abs(x) * factor <= hi]
+        hint = f" (e.g. '{x:g} {meant[0]}')" if meant else ""
         warn(f"{where} = {x:g} has no unit and is read as {x:g} {unit}, far outside [{lo:g}, {hi:g}] {unit}; "
-             f"give the unit it is meant in (e.g. '{x:g} {other}')")  # fmt: skip
+             f"give the unit it is meant in{hint}")  # fmt: skip
+
+
+#: usual units of each SI unit, with their size in it
+_OTHER_UNITS: dict[str, tuple[tuple[str, float], ...]] = {
+    "m": (("mm", 1e-3), ("um", 1e-6), ("km", 1e3)),
+    "Pa": (("GPa", 1e9), ("MPa", 1e6), ("kPa", 1e3)),  # moduli: GPa first
+    "kg/m^3": (("g/cm^3", 1e3),),
+    "kg": (("g", 1e-3), ("t", 1e3)),
+    "N/m": (("N/mm", 1e3), ("N/um", 1e6)),
+    "rad/s": (("rpm", 2 * math.pi / 60),),
+}
