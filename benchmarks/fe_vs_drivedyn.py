@@ -11,26 +11,16 @@ basis; each model gets the smallest discretisation that meets 1e-6 on all 30.
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from pathlib import Path
 
 import numpy as np
-from _timing import best_of, machine
+from _timing import best_of, load_fe, machine
 
 from drivedyn import BasisSizes, Drive, spur_pair_ch2
 from drivedyn.study.batch import ParametricModel, SystemSpec
 
 HERE = Path(__file__).resolve().parent
 COUNT, TOL = 30, 1e-6
-
-
-def load_fe():
-    spec = importlib.util.spec_from_file_location("fe_reference", HERE.parent / "tests" / "fe_reference.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["fe_reference"] = mod
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def main() -> None:

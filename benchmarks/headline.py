@@ -22,21 +22,19 @@ Times are CPU seconds of this process (the machine is shared; wall time includes
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 import os
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 import scipy.linalg as sla
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import machine
+from _timing import cpu, load_fe, machine
 
 import drivedyn as dd
 from drivedyn.study.backends import run_study
@@ -46,16 +44,6 @@ from drivedyn.study.sweep import preset_factory, sweep
 
 HERE = Path(__file__).resolve().parent
 SPUR = dd.PRESETS["spur-ch2"]
-
-
-def cpu(fn, repeat: int = 3) -> float:
-    """Best CPU time of ``repeat`` calls (seconds)."""
-    best = math.inf
-    for _ in range(repeat):
-        c = time.process_time()
-        fn()
-        best = min(best, time.process_time() - c)
-    return best
 
 
 def sweep_floor(spec: SystemSpec, values: np.ndarray, count: int) -> float:
@@ -93,14 +81,6 @@ def hermitian_floor(drive: dd.Drive, speeds: np.ndarray, n_el: int) -> float:
 
     with blas_threads(1):
         return cpu(run) / speeds.size
-
-
-def load_fe():
-    spec = importlib.util.spec_from_file_location("fe_reference", HERE.parent / "tests" / "fe_reference.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["fe_reference"] = mod
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def fe_equal_accuracy(count: int, tol: float):

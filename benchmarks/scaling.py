@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import machine
+from _timing import cpu, machine
 
 import drivedyn as dd
 from drivedyn.model import BeltSpan, Disk, DriveSystem, GearMesh, Shaft
@@ -70,15 +70,6 @@ class Serpentine:
         return DriveSystem(f"serpentine{self.n}", tuple(shafts), tuple(disks), tuple(spans))
 
 
-def cpu(fn, repeat: int = 2) -> float:
-    best = math.inf
-    for _ in range(repeat):
-        c = time.process_time()
-        fn()
-        best = min(best, time.process_time() - c)
-    return best
-
-
 def family(label: str, builder, sizes, param: str, nominal: float, count: int = 20) -> None:
     print(f"\n{label}: {count} modes per point, basis {BASIS.bending}/{BASIS.torsion}")
     print(f"{'size':>5} {'dof':>6} {'blocks':>14} {'sweep ms/pt':>12} {'Campbell ms/pt':>15}")
@@ -88,10 +79,10 @@ def family(label: str, builder, sizes, param: str, nominal: float, count: int = 
         pm = parametric_model(spec, (param,))
         pts = np.linspace(0.5 * nominal, 2 * nominal, 16)[:, None]
         pm.solve(pts[:2], count)
-        t_sweep = cpu(lambda pm=pm, p=pts: pm.solve(p, count)) / pts.shape[0]
+        t_sweep = cpu(lambda pm=pm, p=pts: pm.solve(p, count), 2) / pts.shape[0]
         drive = pm.drive
         speeds = np.linspace(0.0, 0.5, 32)
-        t_camp = cpu(lambda d=drive, s=speeds: campbell(d, s, count)) / speeds.size
+        t_camp = cpu(lambda d=drive, s=speeds: campbell(d, s, count), 2) / speeds.size
         sizes_b = "+".join(str(b.dof) for b in pm.blocks(False))
         print(f"{n:>5} {drive.dof:>6} {sizes_b[:14]:>14} {1e3 * t_sweep:>12.2f} {1e3 * t_camp:>15.2f}")
         dofs.append(drive.dof)
