@@ -62,6 +62,7 @@ _FIELD_SCALE = {
     "stiffness_uncoupled": "translational_stiffness", "tilt_stiffness": "rotational_stiffness",
     "tilt_stiffness_coupled": "rotational_stiffness", "tilt_stiffness_uncoupled": "rotational_stiffness",
     "twist_stiffness": "rotational_stiffness", "damping_coupled": "damping", "damping_uncoupled": "damping",
+    "axial_stiffness": "translational_stiffness", "axial_damping": "damping", "axial_rigidity": "force",
 } | {k: "translational_stiffness" if k[0] == "k" else "damping" for k in COEFFICIENT_NAMES}  # fmt: skip
 SCALE_RANGE = (1e-15, 1e15)
 _SCALE_UNIT = {"length": "m", "mass_per_length": "kg/m", "bending_rigidity": "N·m²", "inertia_per_length": "kg·m", "force": "N",
@@ -107,7 +108,7 @@ def check_scales(system: DriveSystem) -> None:
     parts = [(f"shafts.{s.name}", s) for s in system.shafts] + [(f"disks.{d.name}", d) for d in system.disks]
     parts += [(f"{'meshes' if isinstance(c, GearMesh) else 'belts'}.{c.name}", c) for c in system.couplings]
     parts += [(f"shafts.{s.name}.{side}", getattr(s, side)) for s in system.shafts for side in ("left_bearing", "right_bearing")
-              if getattr(s, side) is not None and getattr(s, side).kind == "flexible"]  # fmt: skip
+              if getattr(s, side) is not None and "flexible" in (getattr(s, side).kind, getattr(s, side).axial)]  # fmt: skip
     parts += [(f"shafts.{s.name}.{side}", getattr(s, side).coefficients) for s in system.shafts for side in ("left_bearing", "right_bearing")
               if getattr(s, side) is not None and getattr(s, side).kind == "coefficients"]  # fmt: skip
     for where, part in parts:
@@ -252,13 +253,16 @@ class Modes(EigenvalueView):
         return (self[n] for n in range(1, self.count + 1))
 
     def field(self, n: int, shaft: int, fld: str, x, deriv: int = 0) -> np.ndarray:
-        """Mode n's (1-based) field ('u', 'v', 'theta') on shaft ``shaft`` (1-based) at stations x (m), mass-normalised."""
+        """Mode n's (1-based) field ('u', 'v', 'theta', or 'axial' on a shaft with an axial field) on shaft
+        ``shaft`` (1-based) at stations x (m), mass-normalised."""
         k = self._number(n) - 1
         nshafts = len(self.drive.system.shafts)
         if isinstance(shaft, bool) or not isinstance(shaft, (int, np.integer)) or not 1 <= shaft <= nshafts:
             raise InputError("shaft", shaft, f"a shaft number within 1..{nshafts}")
-        if fld not in ("u", "v", "theta"):
-            raise InputError("field", fld, "'u', 'v' or 'theta'")
+        if fld not in ("u", "v", "theta", "axial"):
+            raise InputError("field", fld, "'u', 'v', 'theta' or 'axial'")
+        if fld == "axial" and not self.drive.disc.has_axial(int(shaft) - 1):
+            raise InputError("field", fld, f"'u', 'v' or 'theta' (shaft {shaft} has no axial field: give it axial_rigidity)")
         if deriv not in (0, 1, 2, 3):
             raise InputError("deriv", deriv, "0, 1, 2 or 3")
         xs = _as_floats("x", x, "stations in m (numbers)") / self.drive.scales.length
@@ -576,6 +580,31 @@ class Response:
         return None
 
 
+def axial_load_rows(disc: Discretization) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+    """Rows of the dynamic axial load on each axially supporting bearing: ``axial_load_<shaft>_<side>``.
+
+    The force the shaft end puts on the bearing along +x: a thrust spring's k·a(end) (its damper's
+    force is left out, as for the radial springs' outputs), a rigid axial support's reaction, the
+    bar's end force ±EA·a'(end) (+ at the left end, − at the right), taken from the strain of the
+    bar (it converges more slowly than the displacement, see tests/test_axial.py).
+    """
+    rows: dict[str, np.ndarray] = {}
+    sc = disc.scales
+    for i, shaft in enumerate(disc.system.shafts):
+        if not disc.has_axial(i):
+            continue
+        for side, b, x in (("left", shaft.left_bearing, 0.0), ("right", shaft.right_bearing, shaft.length / sc.length)):
+            if b is None or b.axial == "free":
+                continue
+            if b.axial == "flexible":
+                row = b.axial_stiffness / sc.translational_stiffness * disc.row(i, "axial", x)
+            else:
+                ea = shaft.axial_rigidity * sc.length**2 / sc.bending_rigidity
+                row = (1.0 if side == "left" else -1.0) * ea * disc.row(i, "axial", x, 1)
+            rows[f"axial_load_{shaft.name}_{side}"] = row
+    return rows, dict.fromkeys(rows, "E1·Isy1/L1²")
+
+
 class Drive:
     """A drive discretised with global bases, ready for modal and response analysis.
 
@@ -881,9 +910,15 @@ class Drive:
             for d in disks:
                 stem = f"disk{i}" if len(disks) == 1 else d.name
                 r = self.disc.disk_rows(d)
-                for key, row, unit in (("deflection_uncoupled", r["uc"], "L1"), ("deflection_coupled", r["vc"], "L1"), ("torsion", r["theta"], "rad")):
+                items = [("deflection_uncoupled", r["uc"], "L1"), ("deflection_coupled", r["vc"], "L1"), ("torsion", r["theta"], "rad")]
+                if self.disc.has_axial(i - 1):
+                    items.append(("axial", r["axial"], "L1"))
+                for key, row, unit in items:
                     rows[f"{stem}_{key}"] = row
                     units[f"{stem}_{key}"] = unit
+        rows_ax, units_ax = axial_load_rows(self.disc)
+        rows |= rows_ax
+        units |= units_ax
         for c in self.system.couplings:
             cr = coupling_rows(self.disc, c.name)
             suffix = coupling_categories(self.system, c)["delta"].removeprefix("mesh").removeprefix("belt_longitudinal")
@@ -898,6 +933,11 @@ class Drive:
                 rows["belt_twist" + suffix] = cr["tilt"]
                 units |= {"belt_stretch" + suffix: "L1", "belt_twist" + suffix: "rad"}
         return rows, units
+
+    def axial_loads(self) -> dict[str, np.ndarray]:
+        """Rows (full coordinates) of the dynamic axial force on every axial bearing, in units of
+        E1·Isy1/L1² (see :func:`axial_load_rows`)."""
+        return axial_load_rows(self.disc)[0]
 
     def response(
         self,

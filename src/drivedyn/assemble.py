@@ -37,13 +37,15 @@ class BasisSizes:
     bending: int = 18
     torsion: int = 14
     family: str = "energy"
+    axial: int = 18  # shafts with an axial (bar) field only: the first 6 bar modes to 1e-10
+
 
     def __post_init__(self) -> None:
         from .errors import InputError
 
         if self.family not in ("energy", "l2"):
             raise InputError("basis.family", self.family, "'energy' or 'l2'")
-        for name in ("bending", "torsion"):
+        for name in ("bending", "torsion", "axial"):
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v < 1:
                 raise InputError(f"basis.{name}", v, "an integer >= 1")
@@ -75,7 +77,7 @@ class Discretization:
         for i, shaft in enumerate(system.shafts):
             length = shaft.length / L
             # Timoshenko shafts carry a section rotation per plane; all their fields are first order
-            fields = FIELDS + (("phi_u", "phi_v") if self.timoshenko[i] else ())
+            fields = FIELDS + (("phi_u", "phi_v") if self.timoshenko[i] else ()) + (("axial",) if shaft.axial_rigidity is not None else ())
             bending_order = 1 if self.timoshenko[i] else 2
             cuts = [0.0]
             for d in sorted(system.disks_on(shaft.name), key=lambda d: d.position):
@@ -95,6 +97,9 @@ class Discretization:
                 for f in fields:
                     if f == "theta":
                         b = SegmentBasis(x0, x1 - x0, self.sizes.torsion, order=1, family=self.sizes.family)
+                    elif f == "axial":  # a bar: first order, the value held at an axially rigid bearing
+                        hold_l, hold_r = (b is not None and b.axial == "rigid" for b in (left, right))
+                        b = SegmentBasis(x0, x1 - x0, self.sizes.axial, hold_l, hold_r, order=1, family=self.sizes.family)
                     else:
                         # a Timoshenko section rotation is free at a pin (only the deflection is held)
                         pin = {} if f.startswith("phi_") else pins
@@ -161,7 +166,7 @@ class Discretization:
         for j in np.flatnonzero(~done):
             seg = max((s for s in segs if s.x1 <= x[j]), key=lambda s: s.x1)
             b, c = seg.bases[fld], q2[seg.slices[fld]]
-            if fld == "theta" or fld.startswith("phi_"):
+            if fld in ("theta", "axial") or fld.startswith("phi_"):
                 out[j] = b.at(seg.x1) @ c if deriv == 0 else 0.0
                 continue
             if self.timoshenko[shaft]:
@@ -186,10 +191,16 @@ class Discretization:
             "psi": self.rotation_row(i, "u", s),  # tilt in the uncoupled plane, u'
             "gamma": self.rotation_row(i, "v", s),  # tilt in the coupled plane, v'
             "theta": self.row(i, "theta", s),
+            # axial displacement (the disk is rigid axially); zero on a shaft without an axial field
+            "axial": self.row(i, "axial", s) if self.has_axial(i) else np.zeros(self.n),
         }
         r["uc"] = r["u"] + hc * r["psi"]
         r["vc"] = r["v"] + hc * r["gamma"]
         return r
+
+    def has_axial(self, shaft: int) -> bool:
+        """Whether shaft index ``shaft`` carries an axial (bar) field."""
+        return "axial" in self.segments[shaft][0].bases
 
     def is_tip(self, disk: Disk) -> bool:
         return math.isclose(disk.position, self.system.shaft(disk.shaft).length)
@@ -225,7 +236,7 @@ class Matrices:
 
 
 def _shaft_categories(i: int) -> dict[str, str]:
-    return {"u": f"bending_{i + 1}_uncoupled", "v": f"bending_{i + 1}_coupled", "theta": f"torsion_{i + 1}"}
+    return {"u": f"bending_{i + 1}_uncoupled", "v": f"bending_{i + 1}_coupled", "theta": f"torsion_{i + 1}", "axial": f"axial_{i + 1}"}
 
 
 def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_lever: str = "printed") -> Matrices:
@@ -296,6 +307,12 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
             else:
                 for f, sl, deriv in (("u", su, 2), ("v", sv, 2), ("theta", st, 1)):
                     K.setdefault(cats[f], np.zeros((n, n)))[sl, sl] += rig[f] * seg.bases[f].gram(deriv)
+            if "axial" in seg.bases:
+                # bar: ½∫ρA ȧ² and ½∫EA a'² (EA in units of E1·Isy1/L1²); no spin term along the axis
+                sa = seg.slices["axial"]
+                M[sa, sa] += mA * seg.bases["axial"].gram(0)
+                ea = shaft.axial_rigidity * L**2 / sc.bending_rigidity
+                K.setdefault(cats["axial"], np.zeros((n, n)))[sa, sa] += ea * seg.bases["axial"].gram(1)
             if sigma:
                 # rotating frame: ½ρA[(u̇ − σΩv)² + (v̇ + σΩu)²] → G_vu = −G_uv = 2σρA∫φφ, Kc = σ²ρA∫φφ
                 G[sv, su] += 2 * sigma * mA * gram
@@ -310,6 +327,8 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
             icz = d.diametral_inertia_uncoupled / sc.inertia
             ip = d.polar_inertia / sc.inertia
             add_kinetic(ip, r["theta"])
+            if disc.has_axial(i):
+                add_kinetic(m, r["axial"])
             if formulation == "dissertation":
                 lever = (d.position + d.com_offset) / L if (disc.is_tip(d) and disk_lever == "printed") else 0.0
                 s = ratios[i]
@@ -328,6 +347,13 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
             J += m * np.outer(r["uc"], r["vc"]) + 0.5 * (icy + icz) * np.outer(r["psi"], r["gamma"])
         whirl.append(J)
         for side, bearing, x_end in (("left", shaft.left_bearing, 0.0), ("right", shaft.right_bearing, shaft.length / L)):
+            if bearing is not None and bearing.axial == "flexible" and disc.has_axial(i):
+                # thrust spring (and damper) on the end's axial displacement
+                row = disc.row(i, "axial", x_end)
+                add_k(f"bearing_{i + 1}_{side}_axial", bearing.axial_stiffness / sc.translational_stiffness, row)
+                if bearing.axial_damping:
+                    damping = np.zeros((n, n)) if damping is None else damping
+                    damping += bearing.axial_damping / (sc.translational_stiffness * sc.time) * np.outer(row, row)
             if bearing is None or bearing.kind not in ("flexible", "coefficients"):
                 continue
             u, v = disc.row(i, "u", x_end), disc.row(i, "v", x_end)
@@ -375,6 +401,8 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
                 rows.append(right - left - h * slope)
                 rows.append(rslope - slope)
             rows.append(disc.row(i, "theta", s + h, side="right") - disc.row(i, "theta", s))
+            if disc.has_axial(i):
+                rows.append(disc.row(i, "axial", s + h, side="right") - disc.row(i, "axial", s))
     C = np.array(rows) if rows else np.zeros((0, n))
     if not spinning:
         G[...] = 0.0
@@ -432,6 +460,13 @@ def coupling_rows(disc: Discretization, name: str) -> dict[str, np.ndarray]:
     translation enters as n·(c2 − c1); tilts about n are φn = cos α·ψ − sin α·γ and about the
     normal m = (cos α, −sin α) are φm = −(sin α·ψ + cos α·γ).  For α = 0 these are the
     dissertation's −vc1 + vc2, ψ and −γ.
+
+    A helical mesh's axial deflection is the relative axial motion of the contact points,
+    R1·φn1 + R2·φn2 + a1 − a2 (tilt of each gear about n moves its contact point axially by R·φn;
+    both shafts' axial displacements a are positive along +x); it enters δ with sinβ, so β = 0
+    leaves the axial fields uncoupled exactly.  The sign of a relative to the tilt terms follows
+    the contact points' sides of the plane of action; flipping it (a → −a on every shaft) changes
+    no frequency and no load magnitude.
     """
     system, L = disc.system, disc.scales.length
     c = next(c for c in system.couplings if c.name == name)
@@ -448,7 +483,7 @@ def coupling_rows(disc: Discretization, name: str) -> dict[str, np.ndarray]:
         b = c.helix_angle
         tilt_m = [-(sa * r["psi"] + ca * r["gamma"]) for r in (r1, r2)]
         return {
-            "delta": math.sin(b) * (R1 * tilt_n[0] + R2 * tilt_n[1]) + math.cos(b) * tangential,
+            "delta": math.sin(b) * (R1 * tilt_n[0] + R2 * tilt_n[1] + r1["axial"] - r2["axial"]) + math.cos(b) * tangential,
             "tilt": tilt_m[1] - tilt_m[0],
         }
     return {"delta": tangential, "tilt": tilt_n[0] - tilt_n[1]}

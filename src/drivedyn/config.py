@@ -162,6 +162,13 @@ BEARING_KEYS: dict[str, Key] = {
     "damping_coupled": _q("N*s/m", ">= 0"),
     "damping_uncoupled": _q("N*s/m", ">= 0"),
 }
+#: axial support of a bearing (any kind; on shafts with an axial field): { kind = "rigid", axial_stiffness = "500 MN/m" }
+AXIAL_BEARING_KEYS: dict[str, Key] = {
+    "axial": Key("choice", choices=("free", "rigid", "flexible")),
+    "axial_stiffness": _q("N/m"),
+    "axial_damping": _q("N*s/m", ">= 0"),
+}
+BEARING_KEYS |= AXIAL_BEARING_KEYS | {"kind": Key("choice", choices=("rigid", "pinned", "flexible"))}
 
 CIRCULAR = ("diameter", "youngs_modulus", "shear_modulus", "density")
 SHAFT_KEYS: dict[str, Key] = {
@@ -182,6 +189,8 @@ SHAFT_KEYS: dict[str, Key] = {
     "theory": Key("choice", choices=("euler-bernoulli", "timoshenko")),
     "shear_rigidity": _q("N"),  # κGA (Timoshenko)
     "rotary_inertia_per_length": _q("kg*m"),  # ρI of one bending plane (Timoshenko)
+    "axial": Key("bool"),  # a round shaft with an axial (bar) field, E·A from its section
+    "axial_rigidity": _q("N"),  # E·A: an axial field (section properties, or overriding the round section's)
 }
 DISK_KEYS: dict[str, Key] = {
     "name": _STR,
@@ -247,6 +256,7 @@ BELT_KEYS: dict[str, Key] = {
 BASIS_KEYS: dict[str, Key] = {
     "bending": Key("int", rule="range", lo=1, hi=60),
     "torsion": Key("int", rule="range", lo=1, hi=60),
+    "axial": Key("int", rule="range", lo=1, hi=60),
     "family": Key("choice", choices=("energy", "l2")),
 }
 COMMON_TOP = {
@@ -463,6 +473,7 @@ def _options(rd: _Reader, doc: dict, schema: dict[str, Key]) -> dict[str, Any]:
             bending=rd.value(b, "bending", "basis", BASIS_KEYS, defaults.bending),
             torsion=rd.value(b, "torsion", "basis", BASIS_KEYS, defaults.torsion),
             family=rd.value(b, "family", "basis", BASIS_KEYS, defaults.family),
+            axial=rd.value(b, "axial", "basis", BASIS_KEYS, defaults.axial),
         )
     return out
 
@@ -673,7 +684,8 @@ def _shaft(rd: _Reader, t: dict, p: str, name: str) -> Shaft:
     if given:
         clamped = {"clamped_left": bearings["left_bearing"] is not None, "clamped_right": bearings["right_bearing"] is not None}
         base = _build(rd, lambda: Shaft.circular(name, length, v("diameter"), v("youngs_modulus"), v("shear_modulus"), v("density"),
-                                                 **bearings, **clamped, theory=theory), {("shafts", name): p})  # fmt: skip
+                                                 **bearings, **clamped, theory=theory, axial=v("axial", False) or "axial_rigidity" in t),
+                      {("shafts", name): p})  # fmt: skip
     else:
         if "bending_rigidity" not in t and "bending_rigidity_coupled" not in t:
             raise rd.missing(f"{p}.bending_rigidity", f"give {', '.join(CIRCULAR)} or the section properties")
@@ -683,12 +695,14 @@ def _shaft(rd: _Reader, t: dict, p: str, name: str) -> Shaft:
             for k in ("shear_rigidity", "rotary_inertia_per_length"):
                 if k not in timoshenko:
                     raise rd.missing(f"{p}.{k}", "a Timoshenko shaft given by section properties needs it")
+        if v("axial", False) and "axial_rigidity" not in t:
+            raise rd.missing(f"{p}.axial_rigidity", "a shaft given by section properties needs E·A for its axial field")
         return _build(rd, lambda: Shaft(name, length, v("mass_per_length"), eic, v("bending_rigidity_uncoupled", ei if ei is not None else eic),
                                         v("torsional_rigidity"), v("polar_inertia_per_length"), **bearings, theory=theory,
-                                        **timoshenko), {("shafts", name): p})  # fmt: skip
+                                        **timoshenko, axial_rigidity=v("axial_rigidity", None)), {("shafts", name): p})  # fmt: skip
     # section properties given next to a round section override it (e.g. a stiffer plane)
     changes = {k: v(k) for k in ("mass_per_length", "bending_rigidity_coupled", "bending_rigidity_uncoupled",
-                                 "torsional_rigidity", "polar_inertia_per_length") if k in t} | timoshenko  # fmt: skip
+                                 "torsional_rigidity", "polar_inertia_per_length", "axial_rigidity") if k in t} | timoshenko  # fmt: skip
     if "bending_rigidity" in t:
         changes.setdefault("bending_rigidity_coupled", v("bending_rigidity"))
         changes.setdefault("bending_rigidity_uncoupled", v("bending_rigidity"))
@@ -705,11 +719,20 @@ def _bearing(rd: _Reader, raw: Any, where: str) -> Bearing | None:
     if not isinstance(raw, dict):
         raise rd.fail(where, raw, "'rigid', 'pinned', 'free' or a table of springs such as { stiffness = \"100 MN/m\" }")
     if any(k in raw for k in COEFFICIENT_KEYS):
-        return _coefficient_bearing(rd, raw, where)
+        ax = {k: raw[k] for k in AXIAL_BEARING_KEYS if k in raw}
+        bearing = _coefficient_bearing(rd, {k: x for k, x in raw.items() if k not in ax}, where)
+        return _axial_support(rd, ax, where, bearing)
     rd.check_keys(raw, where, BEARING_KEYS)
 
     def v(k: str, d: Any = ...) -> Any:
         return rd.value(raw, k, where, BEARING_KEYS, d)
+
+    kind = v("kind", "flexible")
+    if kind != "flexible":
+        extra = [k for k in raw if k not in AXIAL_BEARING_KEYS and k != "kind"]
+        if extra:
+            raise rd.fail(f"{where}.{extra[0]}", raw[extra[0]], f"absent from a {kind} bearing (springs sit on flexible ones)")
+        return _axial_support(rd, {k: x for k, x in raw.items() if k != "kind"}, where, Bearing(kind))
 
     k = v("stiffness", None)
     kt = v("tilt_stiffness", 0.0)
@@ -719,7 +742,25 @@ def _bearing(rd: _Reader, raw: Any, where: str) -> Bearing | None:
     c = v("damping", 0.0)
     tilt = (v("tilt_stiffness_uncoupled", kt), v("tilt_stiffness_coupled", kt))
     damping = (v("damping_uncoupled", c), v("damping_coupled", c))
-    return _build(rd, lambda: Bearing("flexible", ku, kc, *tilt, v("angle_deg", 0.0), *damping), {})
+    bearing = _build(rd, lambda: Bearing("flexible", ku, kc, *tilt, v("angle_deg", 0.0), *damping), {})
+    return _axial_support(rd, {k: x for k, x in raw.items() if k in AXIAL_BEARING_KEYS}, where, bearing)
+
+
+def _axial_support(rd: _Reader, raw: dict, where: str, bearing: Bearing) -> Bearing:
+    """The bearing with its axial support from ``axial`` / ``axial_stiffness`` / ``axial_damping``
+    (a thrust spring given alone makes it axially flexible)."""
+    if not raw:
+        return bearing
+    rd.check_keys(raw, where, AXIAL_BEARING_KEYS)
+
+    def v(k: str, d: Any = ...) -> Any:
+        return rd.value(raw, k, where, AXIAL_BEARING_KEYS, d)
+
+    axial = v("axial", "flexible" if "axial_stiffness" in raw else "free")
+    if axial == "flexible" and "axial_stiffness" not in raw:
+        raise rd.missing(f"{where}.axial_stiffness", "an axially flexible bearing needs its thrust stiffness")
+    paths = {("bearing", k): f"{where}.{k}" for k in AXIAL_BEARING_KEYS}
+    return _build(rd, lambda: bearing.with_axial(axial, v("axial_stiffness", 0.0), v("axial_damping", 0.0)), paths)
 
 
 #: a bearing by its eight coefficients: each a quantity or a list of them, one per speed in ``speeds``
@@ -833,6 +874,7 @@ def _geometric_disk(rd: _Reader, t: dict, p: str, name: str, shaft: str, positio
 _UNIT_OF_ATTR = {
     "length": "m", "position": "m", "thickness": "m", "com_offset": "m", "radius": "m", "diameter": "m",
     "center_distance": "m", "mass": "kg", "stiffness": "N/m", "helix_angle_deg": "deg",
+    "axial_stiffness": "N/m", "axial_damping": "N*s/m", "axial_rigidity": "N",
 }  # fmt: skip
 
 
@@ -921,13 +963,15 @@ def _fields_toml(part: Any, skip: tuple[str, ...] = ()) -> list[str]:
 def _bearing_toml(b: Bearing | None) -> str:
     if b is None:
         return '"free"'
+    axial = [f"axial = {_toml(b.axial)}"] + [f"{k} = {_toml(getattr(b, k))}" for k in ("axial_stiffness", "axial_damping") if getattr(b, k)]
+    axial = axial if b.axial != "free" else []
     if b.kind in ("rigid", "pinned"):
-        return f'"{b.kind}"'
+        return "{ " + ", ".join([f"kind = {_toml(b.kind)}", *axial]) + " }" if axial else f'"{b.kind}"'
     if b.kind == "coefficients":
         c = b.coefficients
         speeds = "[" + ", ".join(f'"{_toml(x)} rpm"' for x in c.speeds_rpm) + "]"
-        return "{ " + ", ".join([f"speeds = {speeds}"] + [f"{k} = [{', '.join(_toml(x) for x in getattr(c, k))}]" for k in COEFFICIENT_NAMES]) + " }"
-    return "{ " + ", ".join(_fields_toml(b, skip=("kind", "coefficients"))) + " }"
+        return "{ " + ", ".join([f"speeds = {speeds}"] + [f"{k} = [{', '.join(_toml(x) for x in getattr(c, k))}]" for k in COEFFICIENT_NAMES] + axial) + " }"
+    return "{ " + ", ".join(_fields_toml(b, skip=("kind", "coefficients", *AXIAL_BEARING_KEYS)) + axial) + " }"
 
 
 def system_toml(system: DriveSystem, header: str = "") -> str:

@@ -99,6 +99,11 @@ class Bearing:
     bearing flexibility of the dissertation's §5.2.1.  With
     ``angle_deg`` the "coupled" springs act along n = (sin a, cos a) in the y–z plane and the
     "uncoupled" ones along (cos a, −sin a), e.g. a tensioner arm stiff along the arm only.
+
+    ``axial`` (any kind; used only on a shaft with an axial field, ``Shaft.axial_rigidity``):
+    ``"free"`` (a floating bearing, the default), ``"rigid"`` (the shaft end held axially: a = 0)
+    or ``"flexible"``: a thrust spring ``axial_stiffness`` (N/m) on the end's axial displacement,
+    with an optional viscous damper ``axial_damping`` (N s/m) — the locating bearing of §5.2.3.
     """
 
     kind: Literal["rigid", "pinned", "flexible", "coefficients"] = "rigid"
@@ -110,8 +115,18 @@ class Bearing:
     damping_uncoupled: float = 0.0  # N s/m, viscous damper beside the "uncoupled" spring
     damping_coupled: float = 0.0  # N s/m, viscous damper beside the "coupled" spring
     coefficients: BearingCoefficients | None = None  # kind "coefficients" only
+    axial: Literal["free", "rigid", "flexible"] = "free"  # axial support of the shaft end
+    axial_stiffness: float = 0.0  # N/m, thrust spring (axial = "flexible")
+    axial_damping: float = 0.0  # N s/m, beside the thrust spring (axial = "flexible")
 
     def __post_init__(self) -> None:
+        if self.axial not in ("free", "rigid", "flexible"):
+            raise InputError("bearing.axial", self.axial, "'free', 'rigid' or 'flexible'")
+        if self.axial == "flexible":
+            require_positive("bearing.axial_stiffness", self.axial_stiffness)
+        for attr in ("axial_stiffness", "axial_damping"):
+            if require_nonnegative(f"bearing.{attr}", getattr(self, attr)) and self.axial != "flexible":
+                raise InputError(f"bearing.{attr}", getattr(self, attr), "0 unless axial = 'flexible' (a thrust spring and damper sit on axially flexible bearings)")
         if self.kind not in ("rigid", "pinned", "flexible", "coefficients"):
             raise InputError("bearing.kind", self.kind, "'rigid', 'pinned', 'flexible' or 'coefficients'")
         if (self.kind == "coefficients") != isinstance(self.coefficients, BearingCoefficients):
@@ -151,7 +166,11 @@ class Bearing:
 
     @property
     def damped(self) -> bool:
-        return bool(self.damping_uncoupled or self.damping_coupled)
+        return bool(self.damping_uncoupled or self.damping_coupled or self.axial_damping)
+
+    def with_axial(self, axial: str = "rigid", stiffness: float = 0.0, damping: float = 0.0) -> Bearing:
+        """The same bearing holding the shaft end axially: ``"rigid"`` or ``"flexible"`` (thrust spring N/m, damper N s/m)."""
+        return replace(self, axial=axial, axial_stiffness=stiffness, axial_damping=damping)
 
     def matrices_at(self, rpm: float = 0.0) -> tuple[list[list[float]], list[list[float]]]:
         """(K, C) 2×2 on the journal's (u, v) = (y, z) displacement at journal speed ``rpm``."""
@@ -186,11 +205,22 @@ class Shaft:
     theory: Literal["euler-bernoulli", "timoshenko"] = "euler-bernoulli"
     shear_rigidity: float | None = None  # N, κGA (Timoshenko only)
     rotary_inertia_per_length: float | None = None  # kg m, ρI of one bending plane (Timoshenko only)
+    # N, E·A: with it the shaft carries an axial (bar) field a(x), mass ρA, held by the bearings'
+    # ``axial`` supports and coupled to the rest by helical meshes; None: no axial motion (Chs. 2–4)
+    axial_rigidity: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
             raise InputError("shafts.name", self.name, "a non-empty string")
         p = f"shafts.{self.name}"
+        ends = [b for b in (self.left_bearing, self.right_bearing) if b is not None]
+        if self.axial_rigidity is not None:
+            require_positive(f"{p}.axial_rigidity", self.axial_rigidity)
+            if all(b.axial == "free" for b in ends):
+                raise InputError(f"{p}.bearings", "axially free",
+                                 "at least one bearing with axial = 'rigid' or 'flexible' on a shaft with an axial field (else it slides)")  # fmt: skip
+        elif any(b.axial != "free" for b in ends):
+            raise InputError(f"{p}.axial_rigidity", None, "given (E·A > 0) when a bearing holds the shaft axially")
         if self.theory not in ("euler-bernoulli", "timoshenko"):
             raise InputError(f"{p}.theory", self.theory, "'euler-bernoulli' or 'timoshenko'")
         if self.theory == "timoshenko":
@@ -227,8 +257,9 @@ class Shaft:
         clamped_left: bool = True,
         clamped_right: bool = True,
         theory: Literal["euler-bernoulli", "timoshenko"] = "euler-bernoulli",
+        axial: bool = False,
     ) -> Shaft:
-        """Solid circular shaft: I = πd⁴/64, J = πd⁴/32, A = πd²/4.
+        """Solid circular shaft: I = πd⁴/64, J = πd⁴/32, A = πd²/4; ``axial``: with an axial field, E·A.
 
         For Timoshenko theory the shear coefficient is Cowper's κ = 6(1 + ν)/(7 + 6ν) for a solid
         circle, with ν = E/(2G) − 1, and the rotary inertia ρI per bending plane.
@@ -253,6 +284,7 @@ class Shaft:
             theory=theory,
             shear_rigidity=_cowper(youngs_modulus, shear_modulus) * shear_modulus * area,
             rotary_inertia_per_length=rho * inertia,
+            axial_rigidity=e * area if axial else None,
         )
 
     def with_(self, **changes) -> Shaft:
@@ -305,8 +337,9 @@ class Disk:
 class GearMesh:
     """A gear mesh between two disks: spring ``stiffness`` along the line of action.
 
-    Mesh deflection δ = sinβ·(R1ψ1 + R2ψ2) + cosβ·(R1θ1 + R2θ2 − vc1 + vc2) with ψ the tilt in
-    the uncoupled plane; a tilt spring ``tilt_stiffness`` (KT) resists γ1 − γ2, the relative
+    Mesh deflection δ = sinβ·(R1ψ1 + R2ψ2 + a1 − a2) + cosβ·(R1θ1 + R2θ2 − vc1 + vc2) with ψ the
+    tilt in the uncoupled plane and a the gears' axial displacements (on shafts with an axial
+    field; zero otherwise, the dissertation's Ch. 3); a tilt spring ``tilt_stiffness`` (KT) resists γ1 − γ2, the relative
     tilt in the coupled plane.  β = 0 is a spur pair.  The two shafts counter-rotate.
 
     ``line_angle_deg`` turns the line of action in the y–z plane (from z towards y); 0 is the

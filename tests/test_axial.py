@@ -1,0 +1,204 @@
+"""Axial (bar) shaft fields, axial bearings and the helical mesh's axial component (issue 16 item 2).
+
+Checked against closed forms of the bar ρA ä = EA a'' (characteristic equations solved here by
+bracketing, independent of the basis and the assembly) and, for the helical coupling, against the
+finite-element reference of tests/fe_reference.py.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+import drivedyn as dd
+from drivedyn.errors import InputError
+from drivedyn.model import Bearing, Disk, DriveSystem, Shaft
+from drivedyn.presets import PRESETS
+
+E, G, RHO, D, L = 206e9, 79.3e9, 7850.0, 0.05, 0.8
+C = math.sqrt(E / RHO)  # bar wave speed, m/s
+EA = E * math.pi * D**2 / 4
+
+
+def roots(f, count: int, top: float, step: float) -> np.ndarray:
+    """The first ``count`` sign changes of f on (0, top) that are roots, not poles (|f| small at the root)."""
+    out, x = [], step * 1e-3
+    fx = f(x)
+    while len(out) < count and x < top:
+        y = x + step
+        fy = f(y)
+        if np.sign(fx) != np.sign(fy):
+            r = brentq(f, x, y, xtol=1e-15, rtol=4 * np.finfo(float).eps)
+            if abs(f(r)) < 1e-6 * (1 + abs(fx) + abs(fy)):
+                out.append(r)
+        x, fx = y, fy
+    assert len(out) == count
+    return np.array(out)
+
+
+def bar(left: Bearing, right: Bearing | None, disks=(), basis=None) -> dd.Drive:
+    shaft = Shaft.circular("s", L, D, E, G, RHO, left_bearing=left, right_bearing=right, clamped_right=right is not None, axial=True)
+    return dd.Drive(DriveSystem("bar", (shaft,), tuple(disks)), basis)
+
+
+def axial_frequencies(drive: dd.Drive, count: int, cat: str = "axial_1") -> np.ndarray:
+    m = drive.modes(drive.dof + drive.red.rigid_count)
+    fr = m.energy_fractions()
+    axial = sum(v for c, v in fr.items() if "axial" in c)
+    return m.frequencies_hz[axial > 0.5][:count]
+
+
+HELD = Bearing().with_axial("rigid")
+
+
+@pytest.mark.parametrize(
+    ("left", "right", "exact"),
+    [
+        (HELD, Bearing(), [(2 * n - 1) * C / (4 * L) for n in range(1, 7)]),  # held–free
+        (HELD, HELD, [n * C / (2 * L) for n in range(1, 7)]),  # held–held
+        (Bearing(), HELD, [(2 * n - 1) * C / (4 * L) for n in range(1, 7)]),  # free–held
+    ],
+)
+def test_bar_modes_match_the_closed_form(left, right, exact):
+    f = axial_frequencies(bar(left, right), 6)
+    np.testing.assert_allclose(f, exact, rtol=1e-9)
+
+
+def test_thrust_spring_bar_matches_its_characteristic_equation():
+    """Held at x = 0, thrust spring k at x = L: EA·β·cos βL + k·sin βL = 0 (a = sin βx)."""
+    k = 3e8  # N/m, a rolling-element thrust bearing
+    drive = bar(HELD, Bearing().with_axial("flexible", k))
+    beta = roots(lambda b: EA * b * math.cos(b * L) + k * math.sin(b * L), 5, 40 / L, 0.05 / L)
+    np.testing.assert_allclose(axial_frequencies(drive, 5), beta * C / (2 * math.pi), rtol=1e-9)
+
+
+def test_bar_with_a_mid_span_disk_matches_its_characteristic_equation():
+    """Held–held bar with a rigid disk (mass m, thickness h) at a: m·ω² = EA·β·(cot βl1 + cot βl2),
+    l1 = a and l2 = L − a − h (the shaft under the disk carries nothing, as in the model)."""
+    a, h, m = 0.3, 0.04, 12.0
+    disk = Disk("g", "s", a, h, 0.02, m, 0.05, 0.03, 0.03, 0.1)
+    drive = bar(HELD, HELD, [disk])
+    l1, l2 = a, L - a - h
+    rhoA = RHO * math.pi * D**2 / 4
+
+    def f(b):  # multiplied by sin βl1·sin βl2 to remove the poles
+        w2 = (b * C) ** 2
+        return m * w2 * math.sin(b * l1) * math.sin(b * l2) - EA * b * math.sin(b * (l1 + l2))
+
+    assert rhoA > 0
+    beta = roots(f, 5, 60 / L, 0.02 / L)
+    np.testing.assert_allclose(axial_frequencies(drive, 5), beta * C / (2 * math.pi), rtol=1e-8)
+
+
+def test_axial_basis_converges():
+    """Held–free bar: the error of the first five bar modes falls with the axial basis size to round-off."""
+    exact = np.array([(2 * n - 1) * C / (4 * L) for n in range(1, 6)])
+    errs = []
+    for size in (6, 8, 10, 12, 14, 18):
+        f = axial_frequencies(bar(HELD, Bearing(), basis=dd.BasisSizes(axial=size)), 5)
+        errs.append(np.max(np.abs(f - exact) / exact))
+    assert all(b < a or b < 1e-13 for a, b in itertools.pairwise(errs)), errs
+    assert errs[0] > 1e-4 and errs[-1] < 1e-12, errs
+
+
+def _helical_axial(beta_deg: float, thrust: float | None = None) -> DriveSystem:
+    """The Chapter 3 helical drive with axial fields: each cantilever held axially at its bearing
+    (rigidly, or by a thrust spring ``thrust`` N/m)."""
+    s = PRESETS["helical-ch3"].build()
+    ei = s.shafts[0].bending_rigidity_coupled
+    d = (64 * ei / (math.pi * E)) ** 0.25  # the round steel shaft of that rigidity
+    ea = 16 * ei / d**2  # E·A = 16·E·I/d²
+    held = Bearing().with_axial("rigid") if thrust is None else Bearing().with_axial("flexible", thrust)
+    shafts = tuple(sh.with_(axial_rigidity=ea, left_bearing=held) for sh in s.shafts)
+    return s.with_(shafts=shafts, couplings=tuple(c.__class__(**{**c.__dict__, "helix_angle_deg": beta_deg}) for c in s.couplings))
+
+
+def test_spur_mesh_leaves_the_axial_fields_uncoupled_exactly():
+    """β = 0: every mode is purely axial or has no axial energy; the other frequencies are those of
+    the drive without axial fields, the axial ones those of each clamped bar with its tip gear
+    (βL·tan βL = ρAL/m)."""
+    s = _helical_axial(0.0)
+    drive = dd.Drive(s)
+    m = drive.modes(60)
+    fr = m.energy_fractions()
+    ax = fr["axial_1"] + fr["axial_2"]
+    el = ~m.rigid
+    assert np.all((ax[el] < 1e-13) | (ax[el] > 1 - 1e-13)), ax[el]
+    plain = dd.Drive(PRESETS["helical-ch3"].build().with_(couplings=s.couplings)).modes(60)
+    other = m.frequencies_hz[el & (ax < 0.5)]
+    np.testing.assert_allclose(other[:30], plain.frequencies_hz[~plain.rigid][:30], rtol=1e-11)
+    got = np.sort(m.frequencies_hz[el & (ax > 0.5)])[:4]
+    exact = []
+    for sh in s.shafts:
+        disk = s.disks_on(sh.name)[0]
+        ratio = sh.mass_per_length * sh.length / disk.mass
+        c = math.sqrt(sh.axial_rigidity / sh.mass_per_length)
+        exact += list(roots(lambda x, q=ratio: x * math.sin(x) - q * math.cos(x), 2, 10.0, 0.01) * c / sh.length / (2 * math.pi))
+    np.testing.assert_allclose(got, np.sort(exact)[:4], rtol=1e-9)
+
+
+def test_helical_mesh_couples_the_axial_fields():
+    m = dd.Drive(_helical_axial(20.0, thrust=2e8)).modes(30)
+    fr = m.energy_fractions()
+    ax = fr["axial_1"] + fr["axial_2"]
+    mixed = (ax > 1e-3) & (ax < 0.999)
+    assert mixed.sum() >= 3, ax
+
+
+def test_axial_inputs_are_checked():
+    with pytest.raises(InputError, match="bearing.axial_stiffness"):
+        Bearing(axial="flexible")
+    with pytest.raises(InputError, match="bearing.axial_damping"):
+        Bearing(axial_damping=5.0)
+    with pytest.raises(InputError, match="bearing.axial"):
+        Bearing(axial="clamped")
+    with pytest.raises(InputError, match=r"shafts\.s\.bearings"):
+        Shaft.circular("s", L, D, E, G, RHO, axial=True)  # nothing holds it axially
+    with pytest.raises(InputError, match=r"shafts\.s\.axial_rigidity"):
+        Shaft.circular("s", L, D, E, G, RHO, left_bearing=HELD)  # held, but no axial field
+
+
+def test_axial_parts_round_trip_through_toml(tmp_path):
+    from drivedyn.config import load_system_file, system_toml
+
+    s = _helical_axial(20.0)
+    shafts = (s.shafts[0].with_(length=0.09, right_bearing=Bearing.flexible(2e8).with_axial("flexible", 4e8, 1e3)),) + s.shafts[1:]
+    s = s.with_(shafts=shafts, disks=tuple(d if d.shaft != "shaft1" else d.__class__(**{**d.__dict__, "position": 0.03}) for d in s.disks))
+    dd.Drive(s)  # a valid drive
+    p = tmp_path / "ax.toml"
+    p.write_text(system_toml(s))
+    assert load_system_file(p).system == s
+
+
+def test_axial_bearing_tables_in_a_system_file(tmp_path):
+    from drivedyn.config import ConfigError, load_system_file
+
+    text = f"""
+name = "bar"
+[[shafts]]
+name = "s"
+length = "{L} m"
+diameter = "{D} m"
+youngs_modulus = "{E} Pa"
+shear_modulus = "{G} Pa"
+density = "{RHO} kg/m^3"
+axial = true
+left_bearing = {{ kind = "rigid", axial_stiffness = "300 MN/m" }}
+right_bearing = {{ kind = "pinned", axial = "rigid" }}
+"""
+    p = tmp_path / "bar.toml"
+    p.write_text(text)
+    s = load_system_file(p).system
+    assert s.shafts[0].left_bearing == Bearing("rigid").with_axial("flexible", 3e8)
+    assert s.shafts[0].right_bearing == Bearing("pinned").with_axial("rigid")
+    assert s.shafts[0].axial_rigidity == pytest.approx(EA, rel=1e-14)
+    p.write_text(text.replace('axial = "rigid"', 'axial = "flexible"'))
+    with pytest.raises(ConfigError, match=r"right_bearing\.axial_stiffness"):
+        load_system_file(p)
+    p.write_text(text.replace('kind = "pinned", axial = "rigid"', 'kind = "pinned", stiffness = "1 GN/m"'))
+    with pytest.raises(ConfigError, match=r"right_bearing\.stiffness"):
+        load_system_file(p)
