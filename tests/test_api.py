@@ -157,7 +157,7 @@ def test_plot_methods(tmp_path):
 def test_every_dimensional_field_has_a_reference_scale():
     """A new part field must be scaled (or be an angle or a name) so that Drive checks its magnitude."""
     unscaled = {"name", "shaft", "disk_1", "disk_2", "left_bearing", "right_bearing", "theory", "kind", "counter_rotating",
-                "helix_angle_deg", "line_angle_deg", "angle_deg",
+                "helix_angle_deg", "line_angle_deg", "angle_deg", "axial",
                 "coefficients"}  # fmt: skip  (a BearingCoefficients table: its k's and c's are scaled)
     from drivedyn.model import BearingCoefficients
 

@@ -82,6 +82,10 @@ FIELD_UNITS: dict[str, str | None] = {
     "damping_uncoupled": "N·s/m",
     "damping_coupled": "N·s/m",
     "coefficients": None,  # a BearingCoefficients table (N/m, N·s/m), see _bearing_text
+    "axial": None,
+    "axial_stiffness": "N/m",
+    "axial_damping": "N·s/m",
+    "axial_rigidity": "N",  # Shaft: E·A of its axial field
 }
 
 #: the dimensionless groups of eq. 2.1 (and their extensions) in words
@@ -216,6 +220,8 @@ def _part_table(parts: Sequence[Any], title: str) -> str:
                 vals.append(_bearing_text(v))
             elif n in _TIMOSHENKO_ONLY and getattr(p, "theory", None) == "euler-bernoulli":
                 vals.append("— (Timoshenko only)")
+            elif n == "axial_rigidity" and v is None:
+                vals.append("— (no axial field)")
             else:
                 vals.append(format_quantity(v, unit))
         rows.append([n, *vals])
@@ -229,6 +235,15 @@ _TIMOSHENKO_ONLY = ("shear_rigidity", "rotary_inertia_per_length")
 def _bearing_text(b) -> str:
     if b is None:
         return "free (no bearing)"
+    if b.axial == "free":
+        return _radial_text(b)
+    thrust = "held rigidly" if b.axial == "rigid" else f"thrust spring {format_quantity(b.axial_stiffness, 'N/m')}"
+    if b.axial_damping:
+        thrust += f", damper {format_quantity(b.axial_damping, 'N·s/m')}"
+    return f"{_radial_text(b)}; axially {thrust}"
+
+
+def _radial_text(b) -> str:
     if b.kind == "rigid":
         return "rigid (clamped in bending, free in torsion)"
     if b.kind == "pinned":
@@ -238,7 +253,8 @@ def _bearing_text(b) -> str:
         sp = f" at {', '.join(f'{x:g}' for x in c.speeds_rpm)} rpm" if c.speeds_rpm else ""
         return "by coefficients" + sp + ": " + ", ".join(f"{k} = {', '.join(f'{x:.4g}' for x in getattr(c, k))} " + ("N/m" if k[0] == "k" else "N·s/m")
                                                          for k in ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy"))  # fmt: skip
-    parts = [f"{f.name} = {format_quantity(getattr(b, f.name), FIELD_UNITS[f.name])}" for f in fields(b) if f.name not in ("kind", "coefficients")]
+    parts = [f"{f.name} = {format_quantity(getattr(b, f.name), FIELD_UNITS[f.name])}" for f in fields(b)
+             if f.name not in ("kind", "coefficients") and not f.name.startswith("axial")]  # fmt: skip
     return f"{b.kind}: " + ", ".join(parts)
 
 
