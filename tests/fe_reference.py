@@ -48,6 +48,9 @@ class RefShaft:
     rho_j: float
     clamp_left: bool = True
     clamp_right: bool = True
+    ea: float = 0.0  # axial rigidity; 0: no axial field
+    axial_left: str | float = "free"  # "free", "rigid" or a thrust-spring stiffness
+    axial_right: str | float = "free"
 
 
 @dataclass(frozen=True)
@@ -121,6 +124,8 @@ def from_drive_system(system: DriveSystem) -> RefSystem:
             s.polar_inertia_per_length / (rho * L**2),
             s.left_bearing is not None,
             s.right_bearing is not None,
+            getattr(s, "axial_rigidity", None) * L**2 / ei if getattr(s, "axial_rigidity", None) else 0.0,
+            *(_axial_end(b, L**3 / ei) for b in (s.left_bearing, s.right_bearing)),
         )
         for s in system.shafts
     )
@@ -152,6 +157,11 @@ def from_drive_system(system: DriveSystem) -> RefSystem:
         else:  # pragma: no cover
             raise TypeError(c)
     return RefSystem(shafts, disks, tuple(couplings))
+
+
+def _axial_end(b, scale: float) -> str | float:
+    kind = getattr(b, "axial", "free") if b is not None else "free"
+    return b.axial_stiffness * scale if kind == "flexible" else kind
 
 
 # ---------------------------------------------------------------------------------------------
@@ -255,6 +265,7 @@ class FEModel:
         self._elems: list[tuple[int, str, list[np.ndarray], float]] = []  # (shaft, field, element dof lists, le)
         ends: dict[tuple[int, float], dict[str, dict[int, float]]] = {}  # (shaft, x) -> exprs at segment end
         theta_dofs: list[np.ndarray] = []  # independent torsion dofs of each shaft
+        self.axial_ends: dict[tuple[int, str], dict[int, float]] = {}  # (shaft, side) -> axial expr at the end
         for i, sh in enumerate(ref.shafts):
             cuts = [0.0]
             for d in sorted((d for d in ref.disks if d.shaft == i), key=lambda d: d.s):
@@ -296,6 +307,25 @@ class FEModel:
                 dofs = [np.array(ids[2 * e : 2 * e + 3]) for e in range(ne)]
                 self._elems.append((i, "theta", dofs, (x1 - x0) / ne))
             theta_dofs.append(np.arange(theta_start, dm.n_red))
+            if sh.ea:
+                # axial bar: quadratic elements like torsion, a(s + h) = a(s) across a disk, a = 0 at a held end
+                prev = None
+                for k, ((x0, x1), ne) in enumerate(zip(segs, [TORSION_FACTOR * c for c in counts])):
+                    ids = []
+                    for j in range(2 * ne + 1):
+                        held = (j == 0 and k == 0 and sh.axial_left == "rigid") or (
+                            j == 2 * ne and k == len(segs) - 1 and sh.axial_right == "rigid"
+                        )
+                        a = prev if (j == 0 and k > 0) else ({} if held else dm.new())
+                        if j == 0 and k == 0:
+                            self.axial_ends[(i, "left")] = a
+                        ids.append(dm.place(a))
+                        if j == 2 * ne:
+                            prev = a
+                    ends.setdefault((i, x1), {})["axial"] = prev
+                    dofs = [np.array(ids[2 * e : 2 * e + 3]) for e in range(ne)]
+                    self._elems.append((i, "axial", dofs, (x1 - x0) / ne))
+                self.axial_ends[(i, "right")] = prev
         self.n_full, self.n = dm.n_full, dm.n_red
         self.theta_dofs = theta_dofs
         T = dm.T()
@@ -315,6 +345,7 @@ class FEModel:
                 "psi": rowvec(e["u'"]),
                 "gamma": rowvec(e["v'"]),
                 "theta": rowvec(e["theta"]),
+                "axial": rowvec(e.get("axial", {})),
             }
             r["uc"] = r["u"] + d.hc * r["psi"]
             r["vc"] = r["v"] + d.hc * r["gamma"]
@@ -330,13 +361,16 @@ class FEModel:
         M_acc: tuple[list, list, list] = ([], [], [])
         UV: tuple[list, list, list] = ([], [], [])  # shaft mass coupling u-dof (row) with v-dof (col), times sigma
         Kc_acc: tuple[list, list, list] = ([], [], [])
-        cat = {"u": "bending_{}_uncoupled", "v": "bending_{}_coupled", "theta": "torsion_{}"}
+        cat = {"u": "bending_{}_uncoupled", "v": "bending_{}_coupled", "theta": "torsion_{}", "axial": "axial_{}"}
         per_field: dict[tuple[int, str], list[np.ndarray]] = {}
         for i, fld, dofs, le in self._elems:
             sh = ref.shafts[i]
             if fld == "theta":
                 ke, me = quadratic_element(le)
                 stiff, mass = sh.gj, sh.rho_j
+            elif fld == "axial":
+                ke, me = quadratic_element(le)
+                stiff, mass = sh.ea, sh.mass
             else:
                 ke, me = hermite_element(le)
                 stiff, mass = (sh.ei_u if fld == "u" else sh.ei_v), sh.mass
@@ -394,6 +428,8 @@ class FEModel:
         for d, r in zip(ref.disks, self.point):
             s = sigma[d.shaft]
             kinetic(d.im, r["theta"])
+            if ref.shafts[d.shaft].ea:
+                kinetic(d.m, r["axial"])
             if formulation == "dissertation":
                 tip = math.isclose(d.s, ref.shafts[d.shaft].length)
                 lever = d.s + d.hc if (tip and disk_lever == "printed") else 0.0
@@ -416,7 +452,8 @@ class FEModel:
             ra, rb = self.point[c.d1], self.point[c.d2]
             tangential = a.radius * ra["theta"] + b.radius * rb["theta"] - ra["vc"] + rb["vc"]
             if c.kind == "mesh":
-                delta = math.sin(c.beta) * (a.radius * ra["psi"] + b.radius * rb["psi"]) + math.cos(c.beta) * tangential
+                axial = a.radius * ra["psi"] + b.radius * rb["psi"] + ra["axial"] - rb["axial"]  # contact points' relative axial motion
+                delta = math.sin(c.beta) * axial + math.cos(c.beta) * tangential
                 self._add_k("mesh", c.k, delta)
                 if c.kt:
                     self._add_k("mesh_tilt", c.kt, ra["gamma"] - rb["gamma"])
@@ -425,6 +462,10 @@ class FEModel:
                 self._add_k("belt_longitudinal", c.k, tangential)
                 self._add_k("belt_twist", c.kt, ra["psi"] - rb["psi"])
                 self.coupling_rows.append({"delta": tangential, "tilt": ra["psi"] - rb["psi"]})
+        for i, sh in enumerate(ref.shafts):
+            for side, k in (("left", sh.axial_left), ("right", sh.axial_right)):
+                if sh.ea and not isinstance(k, str):
+                    self._add_k(f"bearing_{i + 1}_{side}_axial", k, rowvec(self.axial_ends[(i, side)]))
         self.M = M.tocsc()
         self.G = G.tocsc()
         self.Kc = Kc.tocsc()

@@ -202,3 +202,76 @@ right_bearing = {{ kind = "pinned", axial = "rigid" }}
     p.write_text(text.replace('kind = "pinned", axial = "rigid"', 'kind = "pinned", stiffness = "1 GN/m"'))
     with pytest.raises(ConfigError, match=r"right_bearing\.stiffness"):
         load_system_file(p)
+
+
+@pytest.mark.parametrize("beta_deg", [0.0, 20.0, 35.0])
+def test_helical_axial_drive_matches_the_finite_element_reference(beta_deg):
+    """Coupled bending–torsion–axial drive (thrust springs at the bearings) against the independent
+    FE discretisation of tests/fe_reference.py (Hermite/quadratic elements, Richardson-extrapolated)."""
+    from fe_reference import fe_static, from_drive_system
+
+    s = _helical_axial(beta_deg, thrust=2e8)
+    count = 16
+    w_fe, err, fr_fe = fe_static(from_drive_system(s), count + 2)
+    assert np.max(err[:count]) < 1e-6
+    m = dd.Drive(s).modes(count)
+    el = ~m.rigid
+    np.testing.assert_allclose(m.frequencies_dimensionless[el], w_fe[:count][el], rtol=2e-7)
+    fr = m.energy_fractions()
+    # summed over the two shafts: their bar modes are degenerate at β = 0 (equal shafts), any split valid
+    for cats in (("axial_1", "axial_2"), ("bearing_1_left_axial", "bearing_2_left_axial"), ("mesh",)):
+        np.testing.assert_allclose(sum(fr[c] for c in cats)[el], sum(fr_fe[c] for c in cats)[:count][el], atol=1e-6)
+
+
+def test_rigid_axial_bearing_load_matches_the_closed_form():
+    """Bar held at x = 0, harmonic axial force F at the free end x = L: the bearing carries
+    F/cos(βL), β = ω/c (a = F·sin βx / (EA·β·cos βL)); modal superposition and the direct solve."""
+    drive = bar(HELD, Bearing())
+    F = 1000.0  # N
+    hz = np.array([50.0, 700.0, 1500.0, 2500.0, 6000.0])
+    resp = drive.response(dd.ShaftForce(1, "axial", L, amplitude_newton=F), ",".join(f"{f:g}" for f in hz) + " Hz", damping=0.0)
+    si, units = resp.si()
+    assert units["axial_load_s_left_N"] == "N"
+    beta = 2 * math.pi * hz / C
+    exact = F / np.cos(beta * L)
+    np.testing.assert_allclose(si["axial_load_s_left_N"].real, exact, rtol=1e-7)
+    a_tip = F * np.sin(beta * L) / (EA * beta * np.cos(beta * L))
+    direct = drive.direct_response(dd.ShaftForce(1, "axial", L, amplitude_newton=F), resp.frequencies_dimensionless)
+    np.testing.assert_allclose(direct["axial_load_s_left"].real * drive.scales.force, exact, rtol=1e-7)
+    assert a_tip.size == hz.size
+
+
+def test_thrust_spring_load_and_damper():
+    """Held bar end on a thrust spring k and damper c, quasi-static (50 Hz ≪ the bar modes): the
+    spring and damper carry the whole force, (k + iωc)·a = F with a = F/(k + iωc + EA/L·…) → load ≈ F."""
+    k, c = 2e8, 5e3
+    drive = bar(Bearing().with_axial("flexible", k, c), Bearing())
+    F, f = 1000.0, 20.0
+    si, _ = drive.response(dd.ShaftForce(1, "axial", L, amplitude_newton=F), f"{f} Hz", damping=0.0).si()
+    # quasi-static: the bar is a spring EA/L in series with the bearing; its inertia ~ (ω/ω1)² ~ 1e-4
+    w = 2 * math.pi * f
+    kb = k + 1j * w * c
+    a_end = F / kb
+    np.testing.assert_allclose(si["axial_deflection_s_left_m"][0], a_end, rtol=2e-3)
+    np.testing.assert_allclose(si["axial_load_s_left_N"][0], F, rtol=2e-3)
+    assert abs(si["axial_load_s_left_N"][0].imag) > 0  # the damper's share is in the load
+
+
+def test_helical_mesh_axial_force_reaches_the_thrust_bearings():
+    """Slow harmonic torque on a helical drive (the pair turns freely: the mesh carries what
+    accelerates gear 2): each shaft's axial bearing carries the mesh force's axial component,
+    ∓sinβ·F_mesh (axial equilibrium of the shaft; the axial inertia is ~ (p/ω)² of it)."""
+    s = _helical_axial(20.0, thrust=2e8)
+    s = s.with_(shafts=(s.shafts[0].with_(left_bearing=HELD),) + s.shafts[1:])  # shaft 1 held rigidly, shaft 2 on a thrust spring
+    drive = dd.Drive(s)
+    f1 = drive.modes(3).frequencies_hz[1]
+    torque = dd.ShaftTorque(1, 0.0, amplitude_newton_metre=10.0)
+    resp = drive.response(torque, f"{1e-3 * f1} Hz", damping=0.0)
+    si, _ = resp.si()
+    sb = math.sin(math.radians(20.0))
+    fm = si["mesh_force_N"][0]
+    assert abs(fm) > 10.0
+    np.testing.assert_allclose(si["axial_load_shaft1_left_N"][0], -sb * fm, rtol=1e-5)
+    np.testing.assert_allclose(si["axial_load_shaft2_left_N"][0], sb * fm, rtol=1e-5)
+    spur = dd.Drive(_helical_axial(0.0, thrust=2e8)).response(torque, f"{1e-3 * f1} Hz")
+    assert np.abs(spur.si()[0]["axial_load_shaft2_left_N"]).max() == 0.0  # β = 0: no axial load at all

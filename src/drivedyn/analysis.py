@@ -392,14 +392,15 @@ class STE:
 
 @dataclass(frozen=True)
 class ShaftForce:
-    """Harmonic force on a shaft at station ``x`` (m) in plane 'coupled' (v) or 'uncoupled' (u).
+    """Harmonic force on a shaft at station ``x`` (m) in plane 'coupled' (v) or 'uncoupled' (u), or
+    along the shaft axis ('axial', on a shaft with an axial field).
 
     The amplitude is ``amplitude_dimensionless`` (in units of E1·Isy1/L1², the dissertation's
     E0) unless ``amplitude_newton`` is given.
     """
 
     shaft: int = 1  # 1-based
-    plane: Literal["coupled", "uncoupled"] = "coupled"
+    plane: Literal["coupled", "uncoupled", "axial"] = "coupled"
     x: float = 0.0  # m from the bearing end
     amplitude_dimensionless: float = 1.0
     phase_deg: float = 0.0
@@ -580,15 +581,17 @@ class Response:
         return None
 
 
-def axial_load_rows(disc: Discretization) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+def axial_load_rows(disc: Discretization, with_deflections: bool = False) -> tuple[dict[str, np.ndarray], dict[str, str]]:
     """Rows of the dynamic axial load on each axially supporting bearing: ``axial_load_<shaft>_<side>``.
 
-    The force the shaft end puts on the bearing along +x: a thrust spring's k·a(end) (its damper's
-    force is left out, as for the radial springs' outputs), a rigid axial support's reaction, the
+    The force the shaft end puts on the bearing along +x: a thrust spring's k·a(end) (a damper's
+    c·ȧ is added by :meth:`Drive.response`, from the rows ``axial_deflection_<shaft>_<side>`` that
+    ``with_deflections`` adds for damped thrust bearings), a rigid axial support's reaction, the
     bar's end force ±EA·a'(end) (+ at the left end, − at the right), taken from the strain of the
     bar (it converges more slowly than the displacement, see tests/test_axial.py).
     """
     rows: dict[str, np.ndarray] = {}
+    units: dict[str, str] = {}
     sc = disc.scales
     for i, shaft in enumerate(disc.system.shafts):
         if not disc.has_axial(i):
@@ -597,12 +600,16 @@ def axial_load_rows(disc: Discretization) -> tuple[dict[str, np.ndarray], dict[s
             if b is None or b.axial == "free":
                 continue
             if b.axial == "flexible":
+                if b.axial_damping and with_deflections:
+                    rows[f"axial_deflection_{shaft.name}_{side}"] = disc.row(i, "axial", x)
+                    units[f"axial_deflection_{shaft.name}_{side}"] = "L1"
                 row = b.axial_stiffness / sc.translational_stiffness * disc.row(i, "axial", x)
             else:
                 ea = shaft.axial_rigidity * sc.length**2 / sc.bending_rigidity
                 row = (1.0 if side == "left" else -1.0) * ea * disc.row(i, "axial", x, 1)
             rows[f"axial_load_{shaft.name}_{side}"] = row
-    return rows, dict.fromkeys(rows, "E1·Isy1/L1²")
+            units[f"axial_load_{shaft.name}_{side}"] = "E1·Isy1/L1²"
+    return rows, units
 
 
 class Drive:
@@ -887,9 +894,11 @@ class Drive:
             if not 0 <= x <= shaft.length:
                 raise InputError(f"{key}.x", x, f"within [0, {shaft.length:g}] m")
             if isinstance(excitation, ShaftForce):
-                if excitation.plane not in ("coupled", "uncoupled"):
-                    raise InputError("force.plane", excitation.plane, "'coupled' or 'uncoupled'")
-                fld = "v" if excitation.plane == "coupled" else "u"
+                if excitation.plane not in ("coupled", "uncoupled", "axial"):
+                    raise InputError("force.plane", excitation.plane, "'coupled', 'uncoupled' or 'axial'")
+                if excitation.plane == "axial" and not self.disc.has_axial(excitation.shaft - 1):
+                    raise InputError("force.plane", "axial", f"'coupled' or 'uncoupled' (shaft {excitation.shaft} has no axial field: give it axial_rigidity)")
+                fld = {"coupled": "v", "uncoupled": "u", "axial": "axial"}[excitation.plane]
             else:
                 fld = "theta"
             amp = excitation.amplitude(sc) * np.exp(1j * math.radians(require_finite(f"{key}.phase_deg", excitation.phase_deg)))
@@ -916,7 +925,7 @@ class Drive:
                 for key, row, unit in items:
                     rows[f"{stem}_{key}"] = row
                     units[f"{stem}_{key}"] = unit
-        rows_ax, units_ax = axial_load_rows(self.disc)
+        rows_ax, units_ax = axial_load_rows(self.disc, with_deflections=True)
         rows |= rows_ax
         units |= units_ax
         for c in self.system.couplings:
@@ -933,11 +942,6 @@ class Drive:
                 rows["belt_twist" + suffix] = cr["tilt"]
                 units |= {"belt_stretch" + suffix: "L1", "belt_twist" + suffix: "rad"}
         return rows, units
-
-    def axial_loads(self) -> dict[str, np.ndarray]:
-        """Rows (full coordinates) of the dynamic axial force on every axial bearing, in units of
-        E1·Isy1/L1² (see :func:`axial_load_rows`)."""
-        return axial_load_rows(self.disc)[0]
 
     def response(
         self,
@@ -1008,6 +1012,11 @@ class Drive:
             for s in range(0, p.size, 4096):  # frequency blocks, as above
                 out[:, s : s + 4096] = self._gyroscopic_response(R, f, p[s : s + 4096], speed, idx, zeta, complete=modes is None and count is None)
         outputs = {k: out[j] for j, k in enumerate(rows)}
+        for i, shaft in enumerate(self.system.shafts):  # thrust dampers: c·ȧ on top of the spring's k·a
+            for side, b in (("left", shaft.left_bearing), ("right", shaft.right_bearing)):
+                if b is not None and b.axial == "flexible" and b.axial_damping and self.disc.has_axial(i):
+                    c = b.axial_damping / (self.scales.translational_stiffness * self.scales.time)
+                    outputs[f"axial_load_{shaft.name}_{side}"] = outputs[f"axial_load_{shaft.name}_{side}"] + 1j * p * c * outputs[f"axial_deflection_{shaft.name}_{side}"]
         for c in self.system.couplings:
             suffix = coupling_categories(self.system, c)["delta"].removeprefix("mesh").removeprefix("belt_longitudinal")
             k = c.stiffness / self.scales.translational_stiffness

@@ -452,8 +452,8 @@ def parse_force(spec: str, setup: Setup, amplitude: float):
     if shaft != int(shaft) or not 1 <= shaft <= n:
         raise InputError("--force shaft", vals.get("shaft"), f"a shaft number in 1..{n}")
     plane = vals.get("plane", "coupled")
-    if plane not in ("coupled", "uncoupled"):
-        raise InputError("--force plane", plane, "'coupled' or 'uncoupled'")
+    if plane not in ("coupled", "uncoupled", "axial"):
+        raise InputError("--force plane", plane, "'coupled', 'uncoupled' or 'axial' (along the shaft)")
     length = setup.system.shafts[int(shaft) - 1].length
     x, si = to_si(vals.get("x", 0.5), "length", "--force x")
     if not si and not 0 <= x <= 1:
