@@ -275,3 +275,43 @@ def test_helical_mesh_axial_force_reaches_the_thrust_bearings():
     np.testing.assert_allclose(si["axial_load_shaft2_left_N"][0], sb * fm, rtol=1e-5)
     spur = dd.Drive(_helical_axial(0.0, thrust=2e8)).response(torque, f"{1e-3 * f1} Hz")
     assert np.abs(spur.si()[0]["axial_load_shaft2_left_N"]).max() == 0.0  # β = 0: no axial load at all
+
+
+def _template(tmp_path, beta_deg: float | None = None) -> dd.Drive:
+    from drivedyn.config import load_system_file
+    from drivedyn.templates import TEMPLATES
+
+    p = tmp_path / "ha.toml"
+    p.write_text(TEMPLATES["helical-axial"])
+    f = load_system_file(p)
+    if beta_deg is None:
+        return dd.Drive(f)
+    s = f.system
+    return dd.Drive(s.with_(couplings=tuple(c.__class__(**{**c.__dict__, "helix_angle_deg": beta_deg}) for c in s.couplings)), speed=f.speed())
+
+
+def test_helical_axial_template_runs_every_output(tmp_path):
+    from click.testing import CliRunner
+
+    from drivedyn.cli import main
+    from drivedyn.unbalance import Unbalance, unbalance_response
+
+    drive = _template(tmp_path)
+    m = drive.modes(12)
+    fr = m.energy_fractions()
+    assert {"axial_1", "axial_2", "bearing_1_left_axial", "bearing_2_left_axial"} <= set(fr)
+    ax = sum(v for c, v in fr.items() if "axial" in c)
+    assert np.sum((ax > 0.05) & (ax < 0.95)) >= 3  # coupled axial–bending–mesh modes
+    m.plot(tmp_path / "shapes.png", kind="shapes", modes=[2, 3])
+    r = CliRunner().invoke(main, ["response", str(tmp_path / "ha.toml"), "--frequencies", "100:1000:4 Hz", "--damping", "0.02", "--json"])
+    assert r.exit_code == 0, r.output
+    import json
+
+    out = json.loads(r.stdout)["outputs"]
+    assert out["axial_load_input_left_N"]["unit"] == "N" and max(out["axial_load_input_left_N"]["amplitude"]) > 1.0
+    ub = unbalance_response(drive, Unbalance(disk="pinion", amount=1e-4), np.linspace(100, 3000, 5))
+    assert np.abs(ub.axial_loads_N["axial_load_input_left"]).max() > 0
+    assert "axial_bearing_loads_N" in ub.to_dict() and "axial bearing loads" in ub.table()
+    spur = unbalance_response(_template(tmp_path, 0.0), Unbalance(disk="pinion", amount=1e-4), np.linspace(100, 3000, 5))
+    # β = 0: none but the round-off of the reduced coordinates (which mix all fields)
+    assert np.abs(spur.axial_loads_N["axial_load_input_left"]).max() < 1e-12 * np.abs(ub.axial_loads_N["axial_load_input_left"]).max()

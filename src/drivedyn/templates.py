@@ -214,9 +214,81 @@ counter_rotating = false
 line_angle_deg = 180                         # the strand on the other side of the centre line
 """
 
-TEMPLATES = {"spur": SPUR, "helical": HELICAL, "belt": BELT}
+HELICAL_AXIAL = f"""\
+# drivedyn system file: the helical stage of `drivedyn init helical` with axial shaft vibration
+# (dissertation §5.2.3): each shaft carries an axial (bar) field, located axially at its left
+# bearing by a thrust spring; the right bearings float.  The helical mesh's axial component
+# couples the bars to the gears' tilt and twist; responses give the dynamic axial bearing loads.
+# Gear data: ISO/TR 6336-30:2017, example 1: mn = 8 mm, z = 17/103, alpha_n = 20 deg, beta = 15.8 deg,
+#   x = 0.145/0, b = 100 mm, centre distance 500 mm, basic rack hfP = 1.4 mn; T1 = 9000 N m at 360 rpm.
+# Shafts and bearings are this template's choice, not the source's: pinion shaft diameter 110 mm,
+#   wheel shaft 200 mm, 500 mm between pinned bearings, gears mid-span; thrust stiffness 1 GN/m
+#   (pinion) and 2 GN/m (wheel), the order of tapered-roller bearings of these bores under preload
+#   (take the bearing maker's value).
+# Mesh stiffness: ISO 6336-1 method B (for this pair c' = 12.37, c_gamma_alpha = 17.47 N/(mm um)).
+# Axial supports: axial = "free" (floating, the default), "rigid", or axial_stiffness = "... N/m"
+#   (optionally axial_damping = "... N s/m"), in a bearing table: {{ kind = "pinned", axial_stiffness = ... }}.
+{_HEAD}
+name = "ISO/TR 6336-30 helical stage, axial"
+speed = "360 rpm"                            # the example's pinion speed
+
+[[shafts]]
+name = "input"
+length = "500 mm"
+diameter = "110 mm"
+{_STEEL}axial = true                                 # axial (bar) field, E*A from the section
+left_bearing = {{ kind = "pinned", axial_stiffness = "1 GN/m" }}   # locating bearing
+right_bearing = "pinned"                     # floating bearing: axially free
+
+[[shafts]]
+name = "output"
+length = "500 mm"
+diameter = "200 mm"
+{_STEEL}axial = true
+left_bearing = {{ kind = "pinned", axial_stiffness = "2 GN/m" }}
+right_bearing = "pinned"
+
+[[disks]]
+name = "pinion"
+shaft = "input"
+position = "200 mm"                          # left face: the gear is mid-span
+kind = "gear"
+module = "8 mm"
+teeth = 17
+face_width = "100 mm"
+pressure_angle = "20 deg"
+helix_angle = "15.8 deg"
+profile_shift = 0.145
+dedendum_coefficient = 1.4                   # hfP / mn of the basic rack
+bore = "0 mm"
+material = "steel"
+
+[[disks]]
+name = "wheel"
+shaft = "output"
+position = "200 mm"
+kind = "gear"
+module = "8 mm"
+teeth = 103
+face_width = "100 mm"
+pressure_angle = "20 deg"
+helix_angle = "15.8 deg"
+profile_shift = 0.0
+dedendum_coefficient = 1.4
+bore = "0 mm"
+material = "steel"
+
+[[meshes]]
+name = "mesh"
+disk_1 = "pinion"
+disk_2 = "wheel"
+center_distance = "500 mm"                   # as in the example (default: from the profile shifts)
+"""
+
+
+TEMPLATES = {"spur": SPUR, "helical": HELICAL, "belt": BELT, "helical-axial": HELICAL_AXIAL}
 
 
 def template(kind: str) -> str:
-    """The realistic template ``kind`` (``spur``, ``helical`` or ``belt``) as TOML text."""
+    """The realistic template ``kind`` (``spur``, ``helical``, ``belt``, ``helical-axial``) as TOML text."""
     return TEMPLATES[kind]

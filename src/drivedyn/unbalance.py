@@ -153,6 +153,8 @@ class UnbalanceResponse:
     reference_phase_deg: float
     operating_rpm: tuple[float, float] | None = None
     _orbits: dict = field(default_factory=dict, repr=False)
+    # name -> (S,) complex axial force on each axially supporting bearing (N, along +x; shafts with an axial field)
+    axial_loads_N: dict[str, np.ndarray] = field(default_factory=dict)
 
     def orbit(self, station: str) -> dict[str, np.ndarray]:
         """``major_m``, ``minor_m``, ``phase_deg`` (forward circle vs the unbalance), ``whirl``."""
@@ -227,6 +229,7 @@ class UnbalanceResponse:
             "speeds_rpm": self.speeds_rpm.tolist(),
             "stations": stations,
             "bearing_loads_N": {n: v.tolist() for n, v in self.bearing_loads_N().items()},
+            "axial_bearing_loads_N": {n: np.abs(v).tolist() for n, v in self.axial_loads_N.items()},
             "peaks": peaks,
         }
 
@@ -249,6 +252,9 @@ class UnbalanceResponse:
         loads = self.bearing_loads_N()
         if loads:
             lines.append("max dynamic bearing loads (N, peak): " + ", ".join(f"{n} {v.max():.4g}" for n, v in loads.items()))
+        if self.axial_loads_N:
+            lines.append("max dynamic axial bearing loads (N, peak): " + ", ".join(f"{n.removeprefix('axial_load_')} {np.abs(v).max():.4g}"
+                                                                             for n, v in self.axial_loads_N.items()))  # fmt: skip
         for n, v in self.coupling_loads.items():
             lines.append(f"max {n}: {np.abs(v).max():.4g}")
         return "\n".join(lines)
@@ -407,6 +413,11 @@ def unbalance_response(
         cnames.append((kind if len(drive.system.couplings) == 1 else f"{kind}_{c.name}", c.stiffness))
         crow.append(cr["delta"])
     Cr = np.array(crow) if crow else np.zeros((0, n))
+    from .analysis import axial_load_rows
+
+    arows, _ = axial_load_rows(drive.disc, with_deflections=True)
+    Ar = np.array(list(arows.values())) if arows else np.zeros((0, n))
+    out_ax = np.zeros((Ar.shape[0], sp.size), dtype=complex)
     out_st = np.zeros((R.shape[0], sp.size), dtype=complex)
     out_sup = np.zeros((S.shape[0], sp.size), dtype=complex)
     out_c = np.zeros((Cr.shape[0], sp.size), dtype=complex)
@@ -420,6 +431,7 @@ def unbalance_response(
         out_st[:, j] = R @ q * sc.length
         out_sup[:, j] = S @ q * sc.length
         out_c[:, j] = Cr @ q * sc.length
+        out_ax[:, j] = Ar @ q
     stations_out = {nm: out_st[2 * k : 2 * k + 2] for k, nm in enumerate(rows)}
     senses = {nm: math.copysign(1.0, float(ratios[t[2]])) if ratios[t[2]] else 1.0 for nm, t in rows.items()}
     forces = {}
@@ -431,11 +443,20 @@ def unbalance_response(
             F[:, j] = (kk + 1j * ratio * rpm * math.pi / 30.0 * cc) @ w[:, j]
         forces[nm] = F
     loads = {nm: k * out_c[j] for j, (nm, k) in enumerate(cnames)}
+    ax = dict(zip(arows, out_ax))
+    axial = {}
+    for i, shaft in enumerate(drive.system.shafts):
+        for side, b in (("left", shaft.left_bearing), ("right", shaft.right_bearing)):
+            name = f"axial_load_{shaft.name}_{side}"
+            if name in ax:  # thrust damper: c·ȧ beside the spring (the excitation frequency is ratio·Ω)
+                damper = 0.0 if not b.axial_damping else (1j * ratio * sp * math.pi / 30.0 * b.axial_damping
+                                                          * ax[f"axial_deflection_{shaft.name}_{side}"] * sc.length)  # fmt: skip
+                axial[name] = ax[name] * sc.force + damper
     # phase reference: the time phase of the first unbalance's force (s·φ in y − i s z terms)
     first = ubs[0]
     i0 = drive.system.shaft_index(first.shaft if first.disk is None else drive.system.disk(first.disk).shaft)
     ref = math.copysign(1.0, float(ratios[i0])) * first.phase_deg
-    return UnbalanceResponse(drive.system.name, sp, stations_out, senses, forces, loads, ubs, ref, operating_rpm)
+    return UnbalanceResponse(drive.system.name, sp, stations_out, senses, forces, loads, ubs, ref, operating_rpm, axial_loads_N=axial)
 
 
 def parse_speeds_rpm(text: str, name: str = "--speeds") -> np.ndarray:

@@ -37,6 +37,8 @@ LABELS = {
     "mesh_tilt": "mesh tilt (KT)",
     "belt_longitudinal": "belt longitudinal",
     "belt_twist": "belt twist (KTz)",
+    "axial_1": "axial shaft 1",
+    "axial_2": "axial shaft 2",
 }
 
 _STYLES = {
@@ -52,6 +54,8 @@ _STYLES = {
     "mesh_tilt": ("#73c6b6", ":"),
     "belt_longitudinal": ("#117a65", "-"),
     "belt_twist": ("#73c6b6", ":"),
+    "axial_1": ("#935116", (0, (5, 1, 1, 1))),
+    "axial_2": ("#d4ac0d", (0, (5, 1, 1, 1))),
 }
 
 

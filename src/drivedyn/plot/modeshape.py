@@ -27,6 +27,7 @@ _STYLE = {
     "v": ("v, coupled plane", COLORS["forward"], "-"),
     "u": ("u, uncoupled plane", COLORS["backward"], "--"),
     "theta": ("R·θ, pitch line (torsion)", COLORS["highlight"], "-."),
+    "axial": ("a, axial", "#935116", (0, (5, 1, 1, 1))),
 }
 _TOP_MM = 1.0  # the largest displacement of every mode, as drawn
 
@@ -45,13 +46,18 @@ def mode_shape_lines(modes: Modes, number: int, stations: int = 241) -> list[dic
         x = np.linspace(0, shaft.length, stations)
         r = _radius(system, shaft)
         u, v, th = (np.real(modes.field(number, i, f, x)) for f in ("u", "v", "theta"))
-        rows.append({"shaft": shaft, "x_mm": 1e3 * x, "u": u * L, "v": v * L, "theta": th, "radius": r})
-    top = max(max(np.abs(s["u"]).max(), np.abs(s["v"]).max(), np.abs(s["theta"]).max() * (s["radius"] or 0.0)) for s in rows)
+        a = np.real(modes.field(number, i, "axial", x)) * L if modes.drive.disc.has_axial(i - 1) else None
+        rows.append({"shaft": shaft, "x_mm": 1e3 * x, "u": u * L, "v": v * L, "theta": th, "radius": r, "axial": a})
+    top = max(max(np.abs(s["u"]).max(), np.abs(s["v"]).max(), np.abs(s["theta"]).max() * (s["radius"] or 0.0),
+                  0.0 if s["axial"] is None else np.abs(s["axial"]).max()) for s in rows)  # fmt: skip
     if top == 0:  # nothing but free twist of disk-less shafts: scale the twist instead
         top = max(np.abs(s["theta"]).max() for s in rows) or 1.0
     scale = 1e-3 * _TOP_MM / top  # m of shape → m drawn
     for s in rows:
         s["u_mm"], s["v_mm"] = 1e3 * scale * s.pop("u"), 1e3 * scale * s.pop("v")
+        a = s.pop("axial")
+        if a is not None:  # shafts with an axial field: the axial displacement on the same scale
+            s["axial_mm"] = 1e3 * scale * a
         th = scale * s.pop("theta")
         s["torsion"] = 1e3 * th * s["radius"] if s["radius"] else 1e3 * th  # mm of pitch line, or mrad
     return rows
@@ -91,9 +97,10 @@ def plot_mode_shapes(modes: Modes, numbers: Sequence[int], path=None, stations: 
                     ax.axvline(a, color="#b3b6b7", lw=2.5)
                 if row == 0:
                     disk_labels.append((ax, 0.5 * (a + b), d.name))
-            for f in ("v", "u"):
+            for f in ("v", "u", "axial"):
                 lab, c, ls = _STYLE[f]
-                ax.plot(s["x_mm"], s[f + "_mm"], color=c, ls=ls, label=lab)
+                if f + "_mm" in s:
+                    ax.plot(s["x_mm"], s[f + "_mm"], color=c, ls=ls, label=lab)
             lab, c, ls = _STYLE["theta"]
             if s["radius"]:
                 ax.plot(s["x_mm"], s["torsion"], color=c, ls=ls, label=lab)

@@ -36,7 +36,7 @@ def signature_matrix(drive, stations: int = 48) -> np.ndarray:
         dx = shaft.length / sc.length / stations
         wa = np.sqrt(shaft.mass_per_length / sc.mass_per_length * dx)
         wj = np.sqrt(shaft.polar_inertia_per_length / (sc.mass_per_length * sc.length**2) * dx)
-        for fld, w in (("u", wa), ("v", wa), ("theta", wj)):
+        for fld, w in (("u", wa), ("v", wa), ("theta", wj)) + ((("axial", wa),) if drive.disc.has_axial(i) else ()):
             parts.append(w * drive.disc.field_values(q, i, fld, x))
         for d in system.disks_on(shaft.name):
             r = drive.disc.disk_rows(d)
@@ -44,6 +44,8 @@ def signature_matrix(drive, stations: int = 48) -> np.ndarray:
             parts.append(np.sqrt(d.diametral_inertia_uncoupled / sc.inertia) * r["psi"][None, :])
             parts.append(np.sqrt(d.diametral_inertia_coupled / sc.inertia) * r["gamma"][None, :])
             parts.append(np.sqrt(d.polar_inertia / sc.inertia) * r["theta"][None, :])
+            if drive.disc.has_axial(i):
+                parts.append(np.sqrt(d.mass / sc.mass) * r["axial"][None, :])
     return np.vstack(parts)
 
 
