@@ -139,3 +139,16 @@ def test_gyroscopic_methods_agree():
     b = pm.solve(s, 12, method="subset")
     np.testing.assert_allclose(a.frequencies_dimensionless, b.frequencies_dimensionless, rtol=1e-11)
     np.testing.assert_allclose(a.energy_fractions()["mesh"], b.energy_fractions()["mesh"], atol=1e-8)
+
+
+@pytest.mark.parametrize("formulation, speeds", [("inertial", [0.0, 0.3, 1.1, 1.9]), ("dissertation", [0.2, 0.9, 2.5, 4.0])])
+def test_speed_sweep_runs_on_the_campbell_solver(formulation, speeds):
+    """A study of the speed alone is solved by the SpinSolver of Campbell diagrams (one Ritz
+    subspace for all speeds, checked by backward error): the same modes as a fresh Drive."""
+    from drivedyn.study.batch import parametric_model
+
+    spec = SystemSpec.of("helical-ch3", basis=BasisSizes(9, 7), formulation=formulation)
+    _compare(spec, ("speed",), np.array(speeds)[:, None], count=14)
+    pm = parametric_model(spec, ("speed",))
+    solver = pm._spin_solvers[14 - pm.rigid_count]
+    assert solver.sub.size < pm.dof  # projected, not solved in full

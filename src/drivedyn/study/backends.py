@@ -563,7 +563,10 @@ def _pairs(items: Sequence[str], option: str) -> dict[str, str]:
 @click.option("--formulation", type=click.Choice(["inertial", "dissertation"]), default=None, help="inertial (default) or dissertation.")
 @click.option("--bending", type=click.IntRange(1, 60), default=None, help="Bending basis functions per segment.")
 @click.option("--torsion", type=click.IntRange(1, 60), default=None, help="Torsion basis functions per segment.")
-@click.option("--out", type=click.Path(dir_okay=False), required=True, metavar="FILE.nc", help="netCDF study file (resumed if it holds this study).")
+@click.option("--out", type=click.Path(dir_okay=False), default=None, metavar="FILE.nc",
+              help="netCDF study file (resumed if it holds this study); without it the results live only in memory.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout (per point: values, frequencies, energy fractions).")
+@click.option("--plot", "plot_file", default=None, metavar="FILE", help="Frequencies against the first parameter (.png/.pdf/.svg).")
 @click.option("--overwrite", is_flag=True, help="Start afresh even if FILE.nc holds a study.")
 @click.option("--backend", type=click.Choice(list(BACKENDS)), default="processes", show_default=True)
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="Processes or Dask workers (default: all cores).")
@@ -576,8 +579,9 @@ def _pairs(items: Sequence[str], option: str) -> dict[str, str]:
 @click.option("--hist", type=click.Path(dir_okay=False), default=None, metavar="FILE", help="Histogram figure of --modes (.png/.pdf/.svg).")
 @click.option("--sensitivities", is_flag=True, help="Also store ∂f/∂p (Hz per unit) of the linear parameters.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
-def study_command(system, params, value_lists, samples, dists, seed, sets, count, omega, formulation, bending, torsion, out, overwrite,
-                  backend, workers, scheduler, chunk, mode_list, rpm, orders, excitation_hz, hist, sensitivities, quiet) -> None:  # fmt: skip
+def study_command(system, params, value_lists, samples, dists, seed, sets, count, omega, formulation, bending, torsion, out, as_json,
+                  plot_file, overwrite, backend, workers, scheduler, chunk, mode_list, rpm, orders, excitation_hz, hist, sensitivities,
+                  quiet) -> None:  # fmt: skip
     """Modes over a grid of parameters (--param/--values) or random samples (--samples/--dist),
     written to a netCDF file as they finish; rerun the same command to resume."""
     from ..cli import FIGURE_SUFFIXES, check_output_path
@@ -639,14 +643,29 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
         raise InputError("--hist", hist, "given with --modes")
     check_output_path("--out", out)  # before the work, not after it
     check_output_path("--hist", hist, FIGURE_SUFFIXES)
+    check_output_path("--plot", plot_file, FIGURE_SUFFIXES)
     try:
         ds = run_study(spec, names, values, out, count, omega, backend, workers, scheduler, chunk, not quiet, extra,
                        resume=not overwrite, sensitivities=sensitivities)  # fmt: skip
     except StudyStopped as e:
         click.echo(f"drivedyn study: {e}", err=True)
         raise click.exceptions.Exit(e.exit_code) from None
+    from .sweep import plot_study, study_dict
+
+    if plot_file:
+        plot_study(ds, plot_file)
+    if as_json:
+        from ..cli import echo_json
+
+        obj = study_dict(ds)
+        if modes:
+            obj["statistics"] = tolerance.statistics(ds, modes, exc)
+        echo_json(obj)
+        return
     done = int(ds["completed"].sum())
-    click.echo(f"{out}: {done} of {ds.sizes['point']} points × {count} modes ({', '.join(names)})")
+    click.echo(f"{out or 'study'}: {done} of {ds.sizes['point']} points × {count} modes ({', '.join(names)})")
+    if plot_file:
+        click.echo(f"figure written to {plot_file}")
     if modes:
         st = tolerance.statistics(ds, modes, exc)
         for m, row in st["modes"].items():

@@ -40,7 +40,8 @@ from ..guards import check_speeds
 from ..model import DriveSystem
 from ..presets import GROUPS, PRESETS, get_preset
 from ..scales import Scales, dimensionless_groups
-from ..solve import canonical_degenerate, gyroscopic_eig, split_pairs
+from ..solve import canonical_degenerate, gyroscopic_eig, reduced_parts, split_pairs, symmetric_modes
+from ..whirl import orbit_momenta
 from .tracking import signature_matrix, unit_columns
 
 __all__ = [
@@ -81,6 +82,10 @@ COEFFICIENT_FIELDS = frozenset(
         "tilt_stiffness_coupled",
     }
 )
+
+
+#: largest backward error accepted from the Ritz projection of a spinning solve (else solved in full)
+SPIN_TOL = 1e-8
 
 
 def blas_threads(n: int | None):
@@ -377,15 +382,10 @@ def _hermitian_gyroscopic(M: np.ndarray, G: np.ndarray, K: np.ndarray, count: in
     """
     N, m, _ = M.shape
     LK = np.linalg.cholesky(K)
-    LM = np.linalg.cholesky(M)
     eye = np.broadcast_to(np.eye(m), M.shape)
     LKi = np.linalg.solve(LK, eye)
-    LMi = np.linalg.solve(LM, eye)
-    P = LMi @ LK  # the off-diagonal block LM⁻¹ K LK⁻ᵀ
-    H = np.zeros((N, 2 * m, 2 * m), dtype=complex)
-    H[:, :m, m:] = -1j * np.swapaxes(P, -1, -2)
-    H[:, m:, :m] = 1j * P
-    H[:, m:, m:] = 1j * (LMi @ G @ np.swapaxes(LMi, -1, -2))
+    LMi = np.linalg.solve(np.linalg.cholesky(M), eye)
+    H = _hermitian_matrix(LMi, LK, LMi @ G @ np.swapaxes(LMi, -1, -2))
     if method == "stack":
         mu, Z = np.linalg.eigh(H)
         mu, Z = mu[:, m : m + count], Z[:, :, m : m + count]
@@ -397,6 +397,243 @@ def _hermitian_gyroscopic(M: np.ndarray, G: np.ndarray, K: np.ndarray, count: in
     if np.any(mu <= 0):
         raise np.linalg.LinAlgError("not a stable gyroscopic system")
     return 1j * mu, np.swapaxes(LKi, -1, -2) @ Z[:, :m]
+
+
+# ------------------------------------------------------------------------------------------------
+# spinning drives: the one solver of Campbell diagrams and of speed-swept studies
+# ------------------------------------------------------------------------------------------------
+# The equations at the dimensionless speed Ω are M q̈ + (Ω·G + C) q̇ + (K − Ω²·Kc) q = 0 with
+# matrices that do not depend on Ω.  A SpinSolver solves them for many speeds on a Ritz subspace
+# built once (the lowest undamped modes plus the static responses to the spin forces of those
+# modes), checks every eigenpair's backward error on the full matrices and solves a speed again
+# in full where the projection misses (see drivedyn.study.campbell for the derivation).  Where
+# K − Ω²Kc > 0 and there are no dampers the problem is Hermitian (_hermitian_matrix, shared with
+# the per-block solve of ParametricModel); elsewhere solve.gyroscopic_eig solves it in general.
+
+
+class SpinSubspace:
+    """A Ritz subspace of the drive's independent coordinates, with the projected matrices."""
+
+    def __init__(self, drive: Drive, n_el: int, exact: bool = False):
+        m = drive.dof
+        P = None
+        if not exact:
+            # the wanted number of undamped modes is enough: the spin corrections below carry what
+            # the speed adds, and every eigenpair's backward error is checked on the full matrices
+            # (a speed that fails is solved in full), so a larger start only costs (27 vs 37
+            # coordinates for helical-ch3: 1000 speeds in 0.8 s instead of 1.3 s, same 4e-12).
+            # Small models too: a 42-dof shaft asked for 20 modes is solved on 25 coordinates
+            # instead of in full (2.4x faster; it was slower than the same shaft at basis 18)
+            r = min(m, n_el)
+            _, X = symmetric_modes(drive.M, drive.K, r)
+            blocks, Y, size = [X], X[:, :n_el], r
+            # spin (G, Kc) and bearing dampers (C) change the shapes: their static responses
+            spin = [A for A in (drive.G, drive.Kc, drive.C) if np.any(A)]
+            if spin:
+                cho = sla.cho_factor(drive.K)
+                for level in range(3):
+                    # K⁻¹G·Y, K⁻¹Kc·Y: the static response to the spin forces of Y; from the second
+                    # level also K⁻¹M·Y, the next term of (K − ω²M)⁻¹ = K⁻¹ + ω²K⁻¹MK⁻¹ + …
+                    ops = spin + ([drive.M] if level else [])
+                    Y = _orth_scaled(np.hstack([sla.cho_solve(cho, A @ Y) for A in ops]))
+                    # the first spin block is always tried by the rank it adds (a small model's
+                    # raw block sizes overstate it); later ones by their raw size
+                    if size + Y.shape[1] > 0.75 * m and (len(blocks) > 1 or _orth_scaled(np.hstack([*blocks, Y])).shape[1] > 0.75 * m):
+                        break
+                    blocks.append(Y)
+                    size += Y.shape[1]
+            P = _orth_scaled(np.hstack(blocks))
+            if P.shape[1] >= 0.8 * m:
+                P = None  # little to gain: solve in full
+        self.exact = P is None
+        self.P = np.eye(m) if P is None else P
+        P = self.P
+        self.M, self.G, self.K, self.Kc, self.C = (P.T @ A @ P for A in (drive.M, drive.G, drive.K, drive.Kc, drive.C))
+        self.damped = drive.damped
+        T = drive.red.T @ P  # full coordinates of the subspace
+        self.K_parts = reduced_parts(drive.mats, drive.red, T)  # stiff springs from their factors
+        self.whirl = [T.T @ J @ T for J in drive.mats.whirl]
+        self.T = T
+        self.LMi = sla.solve_triangular(np.linalg.cholesky(self.M), np.eye(self.M.shape[0]), lower=True)
+        self.Ghat = self.LMi @ self.G @ self.LMi.T
+        # full-matrix products for the backward-error check
+        self.AP = [A @ P for A in (drive.M, drive.G, drive.K, drive.Kc, drive.C)]
+        self.norms = [np.linalg.norm(A, 2) for A in (drive.M, drive.G, drive.K, drive.Kc, drive.C)]
+
+    @property
+    def size(self) -> int:
+        return self.M.shape[0]
+
+
+def _orth_scaled(Y: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
+    """Orthonormal basis of the span of Y's columns (rank-revealing SVD of the column-scaled Y)."""
+    return _orth(Y / np.maximum(np.linalg.norm(Y, axis=0), 1e-300), rtol)
+
+def _spin_solve(sub: SpinSubspace, speeds: np.ndarray, n_el: int) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (S, n_el) and normalised subspace eigenvectors (S, n, n_el) at these speeds.
+
+    Where K − Ω²Kc > 0 the problem is Hermitian (:func:`_hermitian`), solved in one batched
+    ``eigh``; the displacement part of the state eigenvector is recovered by one triangular solve
+    per speed for the wanted modes only.  Elsewhere (the rotating frame beyond a critical speed)
+    :func:`drivedyn.solve.gyroscopic_eig` solves the general problem.
+    """
+    S, n = speeds.size, sub.size
+    lam_out = np.zeros((S, n_el), dtype=complex)
+    y_out = np.zeros((S, n, n_el), dtype=complex)
+    Kw = sub.K[None] - speeds[:, None, None] ** 2 * sub.Kc[None]
+    pd = _spin_definite(sub, Kw)
+    idx = np.flatnonzero(pd)
+    if idx.size:
+        H, LK = _spin_hermitian(sub, speeds[idx], Kw[idx])
+        mu, Z = np.linalg.eigh(H)
+        lam_out[idx] = 1j * mu[:, n : n + n_el]
+        # state x = C⁻ᵀz with C = diag(L_K, L_M): displacements q = L_K⁻ᵀ z[:n]
+        y_out[idx] = np.linalg.solve(np.swapaxes(LK, 1, 2).astype(complex), Z[:, :n, n : n + n_el])
+    idx = np.flatnonzero(~pd)
+    if idx.size:
+        lam, V, _ = gyroscopic_eig(sub.M, speeds[idx, None, None] * sub.G[None] + sub.C[None], Kw[idx])
+        for jj, j in enumerate(idx):
+            keep = split_pairs(lam[jj])[:n_el]
+            lam_out[j] = lam[jj, keep]
+            y_out[j] = V[jj, :n, keep].T
+    # normalise as Drive.modes does: ⟨Aφ̄, φ⟩ = 1 where positive, else unit M-norm
+    b = np.einsum("sik,sik->sk", y_out.conj(), sub.M @ y_out).real
+    a = np.abs(lam_out) ** 2 * b + np.einsum("sik,sik->sk", y_out.conj(), Kw @ y_out).real
+    bmax = np.abs(b).max(axis=1, keepdims=True)
+    y_out /= np.sqrt(np.where(a > 1e-12 * bmax, a, b))[:, None, :]
+    return lam_out, y_out
+
+
+def _spin_hermitian(sub: SpinSubspace, speeds: np.ndarray, Kw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The Hermitian form of the first-order problem where K − Ω²Kc = L_K L_Kᵀ > 0.
+
+    With M = L_M L_Mᵀ and C = diag(L_K, L_M), C⁻¹BC⁻ᵀ is the real skew matrix
+    S = [[0, −Nᵀ], [N, Ω·L_M⁻¹ G L_M⁻ᵀ]], N = L_M⁻¹ L_K (the form
+    :func:`drivedyn.solve.gyroscopic_eig` solves, built block by block); λ = iμ with μ the
+    eigenvalues of the Hermitian iS, in ± pairs: the system is stable.  Returns (iS, L_K).
+    """
+    LK = np.linalg.cholesky(Kw)
+    return _hermitian_matrix(sub.LMi[None], LK, speeds[:, None, None] * sub.Ghat[None]), LK
+
+
+def _hermitian_matrix(LMi: np.ndarray, LK: np.ndarray, Ghat: np.ndarray) -> np.ndarray:
+    """iS for stacks: S = [[0, −Nᵀ], [N, Ĝ]] with N = L_M⁻¹ L_K and Ĝ = L_M⁻¹ (Ω·G) L_M⁻ᵀ (real skew).
+
+    The Hermitian form of M q̈ + Ω·G q̇ + K q = 0 with M = L_M L_Mᵀ, K = L_K L_Kᵀ > 0
+    (:func:`drivedyn.solve.gyroscopic_eig`): its eigenvalues are the ±ω of λ = iω, and the
+    displacements of an eigenvector z are q = L_K⁻ᵀ z[:n]."""
+    n = LK.shape[-1]
+    N = LMi @ LK
+    H = np.zeros(np.broadcast_shapes(N.shape[:-2], Ghat.shape[:-2]) + (2 * n, 2 * n), dtype=complex)
+    H[..., :n, n:] = -1j * np.swapaxes(N, -1, -2)
+    H[..., n:, :n] = 1j * N
+    H[..., n:, n:] = 1j * Ghat
+    return H
+
+
+def _spin_definite(sub: SpinSubspace, Kw: np.ndarray) -> np.ndarray:
+    """Which speeds have the Hermitian form: K − Ω²Kc positive definite (all of them when Kc = 0)
+    and no dampers (a damped drive is solved in general first-order form at every speed)."""
+    if sub.damped:
+        return np.zeros(Kw.shape[0], dtype=bool)
+    if not np.any(sub.Kc):
+        return np.ones(Kw.shape[0], dtype=bool)
+    return np.linalg.eigvalsh(Kw)[:, 0] > 0
+
+
+def _spin_backward_error(sub: SpinSubspace, speeds: np.ndarray, lam: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Backward error of each eigenpair on the drive's full matrices: (S, n_el)."""
+    MP, GP, KP, KcP, CP = sub.AP
+    nM, nG, nK, nKc, nC = sub.norms
+    W = speeds[:, None]
+    res = MP @ (y * (lam**2)[:, None, :]) + GP @ (y * (lam * W)[:, None, :]) + KP @ y - (KcP @ y) * (W**2)[:, None, :]
+    if sub.damped:
+        res = res + CP @ (y * lam[:, None, :])
+    qn = np.linalg.norm(y, axis=1)  # P has orthonormal columns
+    scale = (np.abs(lam) ** 2 * nM + np.abs(lam) * (W * nG + nC) + nK + W**2 * nKc) * np.maximum(qn, 1e-300)
+    return np.linalg.norm(res, axis=1) / scale
+
+
+@dataclass
+class SpinChunk:
+    lam: np.ndarray
+    coords: np.ndarray  # drive independent coordinates (S, dof, n_el)
+    energies: np.ndarray  # (C, S, n_el)
+    orbits: np.ndarray  # (S, n_shafts, n_el)
+    scale: np.ndarray  # (S, n_el) modal mass qᴴMq
+    berr: np.ndarray
+    exact: int = 0  # speeds of this chunk solved without the projection (set by workers)
+
+
+def _spin_derive(sub: SpinSubspace, speeds: np.ndarray, lam: np.ndarray, y: np.ndarray) -> SpinChunk:
+    """Energies, orbits and coordinates of solved modes, in the subspace that solved them."""
+    a, b = y.real, y.imag
+    energies = np.array([0.5 * (np.sum(a * (K @ a), axis=1) + np.sum(b * (K @ b), axis=1)) for K in sub.K_parts.values()])
+    orbits = orbit_momenta(sub.whirl, y, lam)
+    scale = np.real(np.sum(y.conj() * (sub.M @ y), axis=1))
+    return SpinChunk(lam, sub.P @ y, energies, orbits, scale, _spin_backward_error(sub, speeds, lam, y))
+
+
+class SpinSolver:
+    """Solves batches of speeds: Ritz projection, backward-error check, exact fallback."""
+
+    def __init__(self, drive: Drive, n_el: int, tol: float, exact: bool):
+        self.drive, self.n_el, self.tol = drive, n_el, tol
+        self.sub = SpinSubspace(drive, n_el, exact)
+        self._full = self.sub if self.sub.exact else None
+        self.exact_speeds = 0
+
+    @property
+    def full(self) -> SpinSubspace:
+        if self._full is None:
+            self._full = SpinSubspace(self.drive, self.n_el, exact=True)
+        return self._full
+
+    def __call__(self, speeds: np.ndarray) -> SpinChunk:
+        ch = _spin_derive(self.sub, speeds, *_spin_solve(self.sub, speeds, self.n_el))
+        bad = np.flatnonzero(ch.berr.max(axis=1) > self.tol)
+        if bad.size and not self.sub.exact:  # the projection missed something: solve those in full
+            fx = _spin_derive(self.full, speeds[bad], *_spin_solve(self.full, speeds[bad], self.n_el))
+            for name in ("lam", "coords", "orbits", "scale", "berr"):
+                getattr(ch, name)[bad] = getattr(fx, name)
+            ch.energies[:, bad] = fx.energies
+            self.exact_speeds += bad.size
+        return ch
+
+    def eigenvalues(self, speeds: np.ndarray) -> np.ndarray:
+        """Eigenvalues only (S, n_el), ordered as :func:`split_pairs` orders them."""
+        return _spin_eigenvalues(self.sub, speeds, self.n_el)
+
+    def growth(self, speeds: np.ndarray) -> np.ndarray:
+        """Largest growth rate at each speed (for the ends of unstable ranges)."""
+        return self.eigenvalues(speeds).real.max(axis=1)
+
+
+def _spin_eigenvalues(sub: SpinSubspace, speeds: np.ndarray, n_el: int) -> np.ndarray:
+    """Eigenvalues without eigenvectors (refinements need many speeds and only frequencies).
+
+    Hermitian speeds (:func:`_hermitian`) keep μ > 0; the others take the general eigenvalues of
+    the companion matrix, ordered by :func:`split_pairs`.
+    """
+    n = sub.size
+    Kw = sub.K[None] - speeds[:, None, None] ** 2 * sub.Kc[None]
+    out = np.zeros((speeds.size, n_el), dtype=complex)
+    pd = _spin_definite(sub, Kw)
+    idx = np.flatnonzero(pd)
+    if idx.size:
+        H, _ = _spin_hermitian(sub, speeds[idx], Kw[idx])
+        out[idx] = 1j * np.linalg.eigvalsh(H)[:, n : n + n_el]  # ascending positive half
+    idx = np.flatnonzero(~pd)
+    if idx.size:
+        Minv = sub.LMi.T @ sub.LMi
+        H = np.zeros((idx.size, 2 * n, 2 * n))
+        H[:, :n, n:] = np.eye(n)
+        H[:, n:, :n] = -Minv @ Kw[idx]
+        H[:, n:, n:] = -Minv @ (speeds[idx, None, None] * sub.G + sub.C)
+        lam = np.linalg.eigvals(H)
+        for jj, j in enumerate(idx):
+            out[j] = lam[jj, split_pairs(lam[jj])[:n_el]]
+    return out
 
 
 def _strain(Kx: np.ndarray, X: np.ndarray) -> np.ndarray:
@@ -530,6 +767,7 @@ class ParametricModel:
         self.dof = d.dof
         self._blocks: dict[bool, list[_Block]] = {}
         self._signature_rows: np.ndarray | None = None
+        self._spin_solvers: dict[int, SpinSolver] = {}
 
     def blocks(self, gyro: bool = False) -> list[_Block]:
         """The invariant blocks for non-spinning (``gyro=False``) or spinning points (built once)."""
@@ -688,7 +926,11 @@ class ParametricModel:
                     if mask.any():
                         sub = idx[mask]
                         try:
-                            res = self._solve_points(coef[mask], om[sub], n_el, gyro, energies, shapes, method, sensitivities, signatures)
+                            if gyro and method == "auto" and not self.linear:
+                                # only the speed varies: the Campbell solver (a Ritz subspace built once)
+                                res = self._spin_points(om[sub], n_el, shapes, signatures)
+                            else:
+                                res = self._solve_points(coef[mask], om[sub], n_el, gyro, energies, shapes, method, sensitivities, signatures)
                         except np.linalg.LinAlgError:
                             # a point lost positive definiteness (e.g. a coupling stiffness at zero
                             # adds a rigid mode): rebuild those points one by one
@@ -711,6 +953,23 @@ class ParametricModel:
             sig = sig.real
         return BatchResult(self.names, v, lam, en, np.full(N, self.scales.time), rigid_count, shp if shapes else None, dw,
                            None if sig is None else unit_columns(sig))  # fmt: skip
+
+    def _spin_points(self, om: np.ndarray, n_el: int, shapes: bool, signatures: bool):
+        """Spinning points that share the nominal coefficients (a speed sweep) by the
+        :class:`SpinSolver` of Campbell diagrams: a Ritz subspace of the nominal drive built once,
+        every eigenpair checked by its backward error on the full matrices (a speed that fails is
+        solved in full).  Returns what :meth:`_solve_points` returns."""
+        solver = self._spin_solvers.get(n_el)
+        if solver is None:
+            solver = self._spin_solvers[n_el] = SpinSolver(self.drive, n_el, SPIN_TOL, exact=False)
+        ch = solver(om)
+        energies = dict(zip(solver.sub.K_parts, ch.energies))
+        q = sig = None
+        if shapes or signatures:
+            rigid = self.drive.red.rigid.astype(complex)
+            q = np.concatenate([np.broadcast_to(rigid, (om.size,) + rigid.shape), self.drive.red.T @ ch.coords], axis=2)
+            sig = self.signature_rows @ q if signatures else None
+        return ch.lam, energies, q if shapes else None, None, sig
 
     @property
     def signature_rows(self) -> np.ndarray:

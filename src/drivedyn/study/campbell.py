@@ -54,8 +54,9 @@ import scipy.linalg as sla
 from ..analysis import Drive, EigenvalueView
 from ..errors import InputError
 from ..guards import check_speeds
-from ..solve import gyroscopic_eig, reduced_parts, split_pairs, symmetric_modes
 from ..whirl import orbit_momenta, whirl_labels
+from .batch import SpinChunk as _Chunk
+from .batch import SpinSolver as _Solver
 from .tracking import Veering, _branch_arrays, find_veerings, mac_matrix, track
 
 __all__ = [
@@ -180,6 +181,46 @@ class CampbellResult(EigenvalueView):
         red = self.drive.red
         return np.hstack([red.rigid.astype(complex), red.T @ self.coordinates[j]])[:, : self.count]
 
+    def to_xarray(self):
+        """Dataset with dims (``speed``, ``mode``) and ``category`` (``campbell --out``): frequencies
+        (Hz and dimensionless), growth rates, damping ratios, log decrements, tracked branches,
+        whirl and energy fractions; critical speeds, veerings and unstable ranges as JSON attributes."""
+        import json
+
+        import xarray as xr
+
+        fr = self.energy_fractions()
+        cats = list(fr)
+        sm = ("speed", "mode")
+        whirl = np.array([[w or "" for w in row] for row in self.whirl], dtype=str).reshape(self.eigenvalues.shape)
+        ds = xr.Dataset(
+            {
+                "frequency_hz": (sm, self.frequencies_hz, {"units": "Hz", "description": "damped natural frequency |Im λ|"}),
+                "frequency_dimensionless": (sm, self.frequencies_dimensionless),
+                "growth_rate_dimensionless": (sm, self.growth_rates_dimensionless),
+                "damping_ratio": (sm, self.damping_ratios),
+                "log_decrement": (sm, self.log_decrements),
+                "branch": (sm, self.labels, {"description": "tracked branch (1-based: the sorted mode number at the first speed)"}),
+                "whirl": (sm, whirl, {"description": "forward, backward or empty (no whirl)"}),
+                "energy_fraction": (sm + ("category",), np.stack([fr[c] for c in cats], axis=-1) if cats else np.zeros(self.eigenvalues.shape + (0,))),
+            },
+            coords={
+                "speed": ("speed", self.speeds_dimensionless, {"description": "dimensionless speed Ω of shaft 1"}),
+                "rpm": ("speed", self.speeds_rpm, {"units": "rpm"}),
+                "mode": np.arange(1, self.count + 1),
+                "category": cats,
+            },
+            attrs={
+                "system": self.drive.system.name,
+                "formulation": self.drive.formulation,
+                "critical_speeds": json.dumps([c.to_dict() for c in sorted(self.critical_speeds, key=lambda c: c.speed_dimensionless)]),
+                "unstable_ranges": json.dumps([dict(u) for u in self.unstable_ranges]),
+                "veerings": json.dumps([v.to_dict() for v in self.veerings]),
+                "interrupted": int(self.interrupted),
+            },
+        )
+        return ds
+
     def to_dict(self) -> dict:
         fr = self.energy_fractions()
         hz = self.frequencies_hz
@@ -225,161 +266,22 @@ class CampbellResult(EigenvalueView):
 # ------------------------------------------------------------------------------------------------
 # the solver
 # ------------------------------------------------------------------------------------------------
-class _Subspace:
-    """A Ritz subspace of the drive's independent coordinates, with the projected matrices."""
+def write_netcdf(ds, path) -> None:
+    """Write a Dataset atomically (a private temporary file in the same directory, then a rename):
+    an interrupted command leaves no partial file, and two at once leave one whole file."""
+    import os
+    import tempfile
+    from pathlib import Path
 
-    def __init__(self, drive: Drive, n_el: int, exact: bool = False):
-        m = drive.dof
-        P = None
-        if not exact:
-            # the wanted number of undamped modes is enough: the spin corrections below carry what
-            # the speed adds, and every eigenpair's backward error is checked on the full matrices
-            # (a speed that fails is solved in full), so a larger start only costs (27 vs 37
-            # coordinates for helical-ch3: 1000 speeds in 0.8 s instead of 1.3 s, same 4e-12).
-            # Small models too: a 42-dof shaft asked for 20 modes is solved on 25 coordinates
-            # instead of in full (2.4x faster; it was slower than the same shaft at basis 18)
-            r = min(m, n_el)
-            _, X = symmetric_modes(drive.M, drive.K, r)
-            blocks, Y, size = [X], X[:, :n_el], r
-            # spin (G, Kc) and bearing dampers (C) change the shapes: their static responses
-            spin = [A for A in (drive.G, drive.Kc, drive.C) if np.any(A)]
-            if spin:
-                cho = sla.cho_factor(drive.K)
-                for level in range(3):
-                    # K⁻¹G·Y, K⁻¹Kc·Y: the static response to the spin forces of Y; from the second
-                    # level also K⁻¹M·Y, the next term of (K − ω²M)⁻¹ = K⁻¹ + ω²K⁻¹MK⁻¹ + …
-                    ops = spin + ([drive.M] if level else [])
-                    Y = _orth(np.hstack([sla.cho_solve(cho, A @ Y) for A in ops]))
-                    # the first spin block is always tried by the rank it adds (a small model's
-                    # raw block sizes overstate it); later ones by their raw size
-                    if size + Y.shape[1] > 0.75 * m and (len(blocks) > 1 or _orth(np.hstack([*blocks, Y])).shape[1] > 0.75 * m):
-                        break
-                    blocks.append(Y)
-                    size += Y.shape[1]
-            P = _orth(np.hstack(blocks))
-            if P.shape[1] >= 0.8 * m:
-                P = None  # little to gain: solve in full
-        self.exact = P is None
-        self.P = np.eye(m) if P is None else P
-        P = self.P
-        self.M, self.G, self.K, self.Kc, self.C = (P.T @ A @ P for A in (drive.M, drive.G, drive.K, drive.Kc, drive.C))
-        self.damped = drive.damped
-        T = drive.red.T @ P  # full coordinates of the subspace
-        self.K_parts = reduced_parts(drive.mats, drive.red, T)  # stiff springs from their factors
-        self.whirl = [T.T @ J @ T for J in drive.mats.whirl]
-        self.T = T
-        self.LMi = sla.solve_triangular(np.linalg.cholesky(self.M), np.eye(self.M.shape[0]), lower=True)
-        self.Ghat = self.LMi @ self.G @ self.LMi.T
-        # full-matrix products for the backward-error check
-        self.AP = [A @ P for A in (drive.M, drive.G, drive.K, drive.Kc, drive.C)]
-        self.norms = [np.linalg.norm(A, 2) for A in (drive.M, drive.G, drive.K, drive.Kc, drive.C)]
-
-    @property
-    def size(self) -> int:
-        return self.M.shape[0]
-
-
-def _orth(Y: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
-    """Orthonormal basis of the span of Y's columns (rank-revealing SVD of the column-scaled Y)."""
-    Y = Y / np.maximum(np.linalg.norm(Y, axis=0), 1e-300)
-    U, s, _ = np.linalg.svd(Y, full_matrices=False)
-    return U[:, s > rtol * s[0]]
-
-
-def _solve(sub: _Subspace, speeds: np.ndarray, n_el: int) -> tuple[np.ndarray, np.ndarray]:
-    """Eigenvalues (S, n_el) and normalised subspace eigenvectors (S, n, n_el) at these speeds.
-
-    Where K − Ω²Kc > 0 the problem is Hermitian (:func:`_hermitian`), solved in one batched
-    ``eigh``; the displacement part of the state eigenvector is recovered by one triangular solve
-    per speed for the wanted modes only.  Elsewhere (the rotating frame beyond a critical speed)
-    :func:`drivedyn.solve.gyroscopic_eig` solves the general problem.
-    """
-    S, n = speeds.size, sub.size
-    lam_out = np.zeros((S, n_el), dtype=complex)
-    y_out = np.zeros((S, n, n_el), dtype=complex)
-    Kw = sub.K[None] - speeds[:, None, None] ** 2 * sub.Kc[None]
-    pd = _definite(sub, Kw)
-    idx = np.flatnonzero(pd)
-    if idx.size:
-        H, LK = _hermitian(sub, speeds[idx], Kw[idx])
-        mu, Z = np.linalg.eigh(H)
-        lam_out[idx] = 1j * mu[:, n : n + n_el]
-        # state x = C⁻ᵀz with C = diag(L_K, L_M): displacements q = L_K⁻ᵀ z[:n]
-        y_out[idx] = np.linalg.solve(np.swapaxes(LK, 1, 2).astype(complex), Z[:, :n, n : n + n_el])
-    idx = np.flatnonzero(~pd)
-    if idx.size:
-        lam, V, _ = gyroscopic_eig(sub.M, speeds[idx, None, None] * sub.G[None] + sub.C[None], Kw[idx])
-        for jj, j in enumerate(idx):
-            keep = split_pairs(lam[jj])[:n_el]
-            lam_out[j] = lam[jj, keep]
-            y_out[j] = V[jj, :n, keep].T
-    # normalise as Drive.modes does: ⟨Aφ̄, φ⟩ = 1 where positive, else unit M-norm
-    b = np.einsum("sik,sik->sk", y_out.conj(), sub.M @ y_out).real
-    a = np.abs(lam_out) ** 2 * b + np.einsum("sik,sik->sk", y_out.conj(), Kw @ y_out).real
-    bmax = np.abs(b).max(axis=1, keepdims=True)
-    y_out /= np.sqrt(np.where(a > 1e-12 * bmax, a, b))[:, None, :]
-    return lam_out, y_out
-
-
-def _hermitian(sub: _Subspace, speeds: np.ndarray, Kw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The Hermitian form of the first-order problem where K − Ω²Kc = L_K L_Kᵀ > 0.
-
-    With M = L_M L_Mᵀ and C = diag(L_K, L_M), C⁻¹BC⁻ᵀ is the real skew matrix
-    S = [[0, −Nᵀ], [N, Ω·L_M⁻¹ G L_M⁻ᵀ]], N = L_M⁻¹ L_K (the form
-    :func:`drivedyn.solve.gyroscopic_eig` solves, built block by block); λ = iμ with μ the
-    eigenvalues of the Hermitian iS, in ± pairs: the system is stable.  Returns (iS, L_K).
-    """
-    n = sub.size
-    LK = np.linalg.cholesky(Kw)
-    N = sub.LMi[None] @ LK
-    H = np.zeros((speeds.size, 2 * n, 2 * n), dtype=complex)
-    H[:, :n, n:] = -1j * np.swapaxes(N, 1, 2)
-    H[:, n:, :n] = 1j * N
-    H[:, n:, n:] = 1j * speeds[:, None, None] * sub.Ghat[None]
-    return H, LK
-
-
-def _definite(sub: _Subspace, Kw: np.ndarray) -> np.ndarray:
-    """Which speeds have the Hermitian form: K − Ω²Kc positive definite (all of them when Kc = 0)
-    and no dampers (a damped drive is solved in general first-order form at every speed)."""
-    if sub.damped:
-        return np.zeros(Kw.shape[0], dtype=bool)
-    if not np.any(sub.Kc):
-        return np.ones(Kw.shape[0], dtype=bool)
-    return np.linalg.eigvalsh(Kw)[:, 0] > 0
-
-
-def _backward_error(sub: _Subspace, speeds: np.ndarray, lam: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Backward error of each eigenpair on the drive's full matrices: (S, n_el)."""
-    MP, GP, KP, KcP, CP = sub.AP
-    nM, nG, nK, nKc, nC = sub.norms
-    W = speeds[:, None]
-    res = MP @ (y * (lam**2)[:, None, :]) + GP @ (y * (lam * W)[:, None, :]) + KP @ y - (KcP @ y) * (W**2)[:, None, :]
-    if sub.damped:
-        res = res + CP @ (y * lam[:, None, :])
-    qn = np.linalg.norm(y, axis=1)  # P has orthonormal columns
-    scale = (np.abs(lam) ** 2 * nM + np.abs(lam) * (W * nG + nC) + nK + W**2 * nKc) * np.maximum(qn, 1e-300)
-    return np.linalg.norm(res, axis=1) / scale
-
-
-@dataclass
-class _Chunk:
-    lam: np.ndarray
-    coords: np.ndarray  # drive independent coordinates (S, dof, n_el)
-    energies: np.ndarray  # (C, S, n_el)
-    orbits: np.ndarray  # (S, n_shafts, n_el)
-    scale: np.ndarray  # (S, n_el) modal mass qᴴMq
-    berr: np.ndarray
-    exact: int = 0  # speeds of this chunk solved without the projection (set by workers)
-
-
-def _derive(sub: _Subspace, speeds: np.ndarray, lam: np.ndarray, y: np.ndarray) -> _Chunk:
-    """Energies, orbits and coordinates of solved modes, in the subspace that solved them."""
-    a, b = y.real, y.imag
-    energies = np.array([0.5 * (np.sum(a * (K @ a), axis=1) + np.sum(b * (K @ b), axis=1)) for K in sub.K_parts.values()])
-    orbits = orbit_momenta(sub.whirl, y, lam)
-    scale = np.real(np.sum(y.conj() * (sub.M @ y), axis=1))
-    return _Chunk(lam, sub.P @ y, energies, orbits, scale, _backward_error(sub, speeds, lam, y))
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.resolve().parent)
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp, engine="h5netcdf")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
 
 
 def _check_speeds(speeds) -> np.ndarray:
@@ -404,41 +306,6 @@ def _int(name: str, value, lo: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
         raise InputError(name, value, f"an integer >= {lo}")
     return int(value)
-
-
-class _Solver:
-    """Solves batches of speeds: Ritz projection, backward-error check, exact fallback."""
-
-    def __init__(self, drive: Drive, n_el: int, tol: float, exact: bool):
-        self.drive, self.n_el, self.tol = drive, n_el, tol
-        self.sub = _Subspace(drive, n_el, exact)
-        self._full = self.sub if self.sub.exact else None
-        self.exact_speeds = 0
-
-    @property
-    def full(self) -> _Subspace:
-        if self._full is None:
-            self._full = _Subspace(self.drive, self.n_el, exact=True)
-        return self._full
-
-    def __call__(self, speeds: np.ndarray) -> _Chunk:
-        ch = _derive(self.sub, speeds, *_solve(self.sub, speeds, self.n_el))
-        bad = np.flatnonzero(ch.berr.max(axis=1) > self.tol)
-        if bad.size and not self.sub.exact:  # the projection missed something: solve those in full
-            fx = _derive(self.full, speeds[bad], *_solve(self.full, speeds[bad], self.n_el))
-            for name in ("lam", "coords", "orbits", "scale", "berr"):
-                getattr(ch, name)[bad] = getattr(fx, name)
-            ch.energies[:, bad] = fx.energies
-            self.exact_speeds += bad.size
-        return ch
-
-    def eigenvalues(self, speeds: np.ndarray) -> np.ndarray:
-        """Eigenvalues only (S, n_el), ordered as :func:`split_pairs` orders them."""
-        return _eigenvalues(self.sub, speeds, self.n_el)
-
-    def growth(self, speeds: np.ndarray) -> np.ndarray:
-        """Largest growth rate at each speed (for the ends of unstable ranges)."""
-        return self.eigenvalues(speeds).real.max(axis=1)
 
 
 _SOLVERS: dict = {}
@@ -491,33 +358,6 @@ def _distributed(drive, n_el, tol, exact, s, starts, chunk, backend, workers, sc
         raise KeyboardInterrupt
     chunks = [parts[k] for k in range(n)]
     return chunks, sum(c.lam.shape[0] for c in chunks)
-
-
-def _eigenvalues(sub: _Subspace, speeds: np.ndarray, n_el: int) -> np.ndarray:
-    """Eigenvalues without eigenvectors (refinements need many speeds and only frequencies).
-
-    Hermitian speeds (:func:`_hermitian`) keep μ > 0; the others take the general eigenvalues of
-    the companion matrix, ordered by :func:`split_pairs`.
-    """
-    n = sub.size
-    Kw = sub.K[None] - speeds[:, None, None] ** 2 * sub.Kc[None]
-    out = np.zeros((speeds.size, n_el), dtype=complex)
-    pd = _definite(sub, Kw)
-    idx = np.flatnonzero(pd)
-    if idx.size:
-        H, _ = _hermitian(sub, speeds[idx], Kw[idx])
-        out[idx] = 1j * np.linalg.eigvalsh(H)[:, n : n + n_el]  # ascending positive half
-    idx = np.flatnonzero(~pd)
-    if idx.size:
-        Minv = sub.LMi.T @ sub.LMi
-        H = np.zeros((idx.size, 2 * n, 2 * n))
-        H[:, :n, n:] = np.eye(n)
-        H[:, n:, :n] = -Minv @ Kw[idx]
-        H[:, n:, n:] = -Minv @ (speeds[idx, None, None] * sub.G + sub.C)
-        lam = np.linalg.eigvals(H)
-        for jj, j in enumerate(idx):
-            out[j] = lam[jj, split_pairs(lam[jj])[:n_el]]
-    return out
 
 
 def campbell(
@@ -938,9 +778,12 @@ def make_command():
                   help="Where the speeds are solved (default: serial, or processes with --workers).")  # fmt: skip
     @click.option("--workers", type=click.IntRange(min=1), default=None, help="Local processes or Dask workers.")
     @click.option("--scheduler", default=None, metavar="ADDR", help="Dask scheduler address (implies --backend dask).")
+    @click.option("--chunk", type=click.IntRange(min=1), default=None, help="Speeds per task (the results do not depend on it).")
+    @click.option("--out", default=None, metavar="FILE.nc", help="Also write the diagram to a netCDF file (dims speed, mode, category).")
+    @click.option("--quiet", is_flag=True, help="No progress on stderr.")
     def campbell_command(
         setup, speed_text: str | None, count: int, rpm_text: str | None, teeth: int | None, as_json: bool, plot: str | None, backend,
-        workers, scheduler
+        workers, scheduler, chunk, out, quiet
     ) -> None:
         """Campbell diagram of SYSTEM: modes over speed, critical speeds, stability, veering."""
         from ..units import parse_values
@@ -952,13 +795,17 @@ def make_command():
         if len(values) < 2:
             raise InputError(name, speed_text or rpm_text, "START:STOP:N with N >= 2 (or a list of two or more speeds)")
         check_output_path("--plot", plot, ("png", "pdf", "svg"))  # before the work
+        check_output_path("--out", out, ("nc",))
         drive = setup.drive()
         speeds = drive.scales.speed_dimensionless(np.asarray(values)) if in_rpm else np.asarray(values)  # (rad/s from a unit)
         check_speeds(speeds, name, drive.scales.speed_rad_s(1.0) * 60 / (2 * math.pi))
-        show = sys.stderr.isatty() and not as_json
+        show = sys.stderr.isatty() and not as_json and not quiet
         progress = (lambda d, n: click.echo(f"\r{d}/{n} speeds", err=True, nl=d == n)) if show else None
         backend = backend or ("processes" if workers is not None and workers > 1 else "serial")
-        res = campbell(drive, speeds, count, progress, teeth=teeth, backend=backend, workers=workers, scheduler=scheduler)
+        res = campbell(drive, speeds, count, progress, teeth=teeth, backend=backend, workers=workers, scheduler=scheduler,
+                       chunk=chunk or 64)  # fmt: skip
+        if out:
+            write_netcdf(res.to_xarray().assign_attrs(system=setup.label), out)
         if plot:
             from ..plot.campbell import plot_campbell
 
@@ -971,5 +818,7 @@ def make_command():
             click.echo(_table(setup.label, res, in_rpm))
             if plot:
                 click.echo(f"figure written to {plot}")
+            if out:
+                click.echo(f"diagram written to {out}")
 
     return campbell_command

@@ -100,6 +100,34 @@ class Runup:
         save(fig, path)
 
 
+def _responses(drive: Drive, sp: np.ndarray, od: np.ndarray, excitation, outputs, damping: float):
+    """Amplitudes {output: (speeds, orders)} and units of one run of speeds (one modal solve each)."""
+    amp: dict[str, np.ndarray] = {}
+    units: dict[str, str] = {}
+    for i, w in enumerate(sp):
+        r = drive.response(excitation, od * w, damping=damping, speed=float(w))
+        for name in outputs or list(r.outputs):
+            if name not in r.outputs:
+                raise InputError("output", name, f"one of {sorted(r.outputs)}")
+            amp.setdefault(name, np.zeros((sp.size, od.size)))[i] = np.abs(r.outputs[name])
+            units[name] = r.units[name]
+    return amp, units
+
+
+_DRIVES: dict = {}
+
+
+def _runup_chunk(task):
+    """One chunk of speeds in a worker: the drive built once per process (BLAS single-threaded)."""
+    index, what, sp, od, excitation, outputs, damping = task
+    if _DRIVES.get("key") != what:  # compared by value: tasks arrive unpickled
+        from .batch import blas_threads
+
+        blas_threads(1).__enter__()  # kept for the worker's life
+        _DRIVES.update(key=what, drive=Drive(*what))
+    return index, _responses(_DRIVES["drive"], sp, od, excitation, outputs, damping)
+
+
 def runup(
     drive: Drive,
     speeds: Sequence[float],
@@ -108,14 +136,24 @@ def runup(
     outputs: Sequence[str] | None = None,
     damping: float = 0.02,
     progress: bool = False,
+    *,
+    backend: str = "serial",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    chunk: int = 16,
 ) -> Runup:
     """Response of ``outputs`` to ``excitation`` at p = k·Ω for every order k and speed Ω.
 
     ``speeds`` are dimensionless speeds of shaft 1 (> 0); ``excitation`` is any drivedyn
     excitation (STE, ShaftForce, ShaftTorque) or a list of them, with its amplitude per order the
-    same at every speed.
+    same at every speed.  ``backend``/``workers``/``scheduler``: the chunks of ``chunk`` speeds
+    run serially, on local processes or on Dask; every speed is solved alone with BLAS on one
+    thread, so every back-end returns the same numbers bit for bit.
     """
-    from ..analysis import Drive
+    import os
+
+    from .backends import BACKENDS
+    from .batch import blas_threads
 
     if not isinstance(drive, Drive):
         raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")
@@ -127,20 +165,42 @@ def runup(
         raise InputError("speeds", [float(v) for v in np.atleast_1d(speeds)], "at least two finite speeds > 0")
     if od.ndim != 1 or od.size < 1 or not np.all(np.isfinite(od)) or np.any(od <= 0):
         raise InputError("orders", [float(v) for v in np.atleast_1d(orders)], "one or more finite orders > 0")
-    amp: dict[str, np.ndarray] = {}
-    units: dict[str, str] = {}
-    for i, w in enumerate(sp):
-        r = drive.response(excitation, od * w, damping=damping, speed=float(w))
-        names = outputs or list(r.outputs)
-        for name in names:
-            if name not in r.outputs:
-                raise InputError("output", name, f"one of {sorted(r.outputs)}")
-            amp.setdefault(name, np.zeros((sp.size, od.size)))[i] = np.abs(r.outputs[name])
-            units[name] = r.units[name]
+    if backend not in BACKENDS:
+        raise InputError("--backend", backend, f"one of {list(BACKENDS)}")
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise InputError("--chunk", chunk, "an integer >= 1")
+    if scheduler is not None:
+        from .backends import _check_scheduler
+
+        _check_scheduler(scheduler)
+        backend = "dask"
+    outputs = list(outputs) if outputs else None
+    with blas_threads(1):
+        _responses(drive, sp[:1], od, excitation, outputs, damping)  # unknown outputs fail here, in one line
+    what = (drive.system, drive.basis, drive.formulation, drive.disk_lever)
+    tasks = [(k, what, sp[a : a + chunk], od, excitation, outputs, damping) for k, a in enumerate(range(0, sp.size, chunk))]
+    parts: dict[int, tuple] = {}
+
+    def record(result) -> None:
+        parts[result[0]] = result[1]
         if progress:
-            print(f"\rrun-up {i + 1}/{sp.size}", end="", file=sys.stderr)
+            done = sum(next(iter(a.values())).shape[0] for a, _ in parts.values())
+            print(f"\rrun-up {done}/{sp.size}", end="", file=sys.stderr)
+
+    if backend == "serial" or len(tasks) <= 1:
+        with blas_threads(1):
+            for t in tasks:
+                record((t[0], _responses(drive, *t[2:])))
+    else:
+        from . import backends
+
+        workers = (os.cpu_count() or 1) if workers is None else workers
+        run = backends._run_processes if backend == "processes" else (lambda ts, w, rec, fn: backends._run_dask(ts, w, scheduler, rec, fn=fn))
+        run(tasks, workers, record, fn=_runup_chunk)
     if progress:
         print(file=sys.stderr)
+    units = parts[0][1]
+    amp = {name: np.concatenate([parts[k][0][name] for k in range(len(tasks))]) for name in parts[0][0]}
     sc = drive.scales
     rpm_per_unit = 60.0 / (2 * np.pi) / sc.time
     return Runup(sp, od, amp, units, rpm_per_unit, 1.0 / sc.time / (2 * np.pi), float(damping), {"system": drive.system.name, "formulation": drive.formulation})
@@ -167,11 +227,20 @@ def make_command():
     @click.option("--output", "outputs", multiple=True, help="Output(s) to track (default: all).")
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
     @click.option("--plot", default=None, metavar="FILE", help="Order tracks and order map of the first output (.png/.pdf/.svg).")
-    def runup_command(setup, rpm_text, orders_text, excitation, shaft, x_frac, plane, amplitude, damping, outputs, as_json, plot):
+    @click.option("--out", default=None, metavar="FILE.nc", help="Also write the order tracks to a netCDF file (dims speed, order).")
+    @click.option("--backend", type=click.Choice(["serial", "processes", "dask"]), default=None,
+                  help="Where the speeds are solved (default: serial, or processes with --workers).")  # fmt: skip
+    @click.option("--workers", type=click.IntRange(min=1), default=None, help="Local processes or Dask workers.")
+    @click.option("--scheduler", default=None, metavar="ADDR", help="Dask scheduler address (implies --backend dask).")
+    @click.option("--chunk", type=click.IntRange(min=1), default=16, show_default=True, help="Speeds per task (the results do not depend on it).")
+    @click.option("--quiet", is_flag=True, help="No progress on stderr.")
+    def runup_command(setup, rpm_text, orders_text, excitation, shaft, x_frac, plane, amplitude, damping, outputs, as_json, plot, out, backend,
+                      workers, scheduler, chunk, quiet):  # fmt: skip
         """Run-up of SYSTEM: response at engine or mesh orders over a speed sweep (order tracks)."""
         from ..guards import check_output_file
 
         check_output_file("--plot", plot)
+        check_output_file("--out", out, (".nc",))
         rpm = np.asarray(parse_range(rpm_text, "--rpm"))
         if rpm.size < 2 or np.any(rpm <= 0):
             raise InputError("--rpm", rpm_text, "START:STOP:N with N >= 2 and speeds > 0")
@@ -198,7 +267,13 @@ def make_command():
             x = x_frac * drive.system.shafts[shaft - 1].length
             exc = ShaftTorque(shaft, x, e0) if kind == "torque" else ShaftForce(shaft, plane, x, e0)
         speeds = sc.speed_dimensionless(rpm * 2 * np.pi / 60)
-        res = runup(drive, speeds, orders, exc, list(outputs) or None, damping, progress=sys.stderr.isatty() and not as_json)
+        backend = backend or ("processes" if workers is not None and workers > 1 else "serial")
+        res = runup(drive, speeds, orders, exc, list(outputs) or None, damping, progress=sys.stderr.isatty() and not as_json and not quiet,
+                    backend=backend, workers=workers, scheduler=scheduler, chunk=chunk)  # fmt: skip
+        if out:
+            from .campbell import write_netcdf
+
+            write_netcdf(res.to_xarray().assign_attrs(system=setup.label, excitation=kind), out)
         if plot:
             res.plot(next(iter(res.amplitude)), plot)
         if as_json:
@@ -209,5 +284,7 @@ def make_command():
                 click.echo(f"{name}: peak {pk['amplitude']:.6g} {res.units[name]} at order {pk['order']:g}, {pk['rpm']:.1f} rpm")
             if plot:
                 click.echo(f"figure written to {plot}")
+            if out:
+                click.echo(f"order tracks written to {out}")
 
     return runup_command

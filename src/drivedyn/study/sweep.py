@@ -729,3 +729,61 @@ def _make_command():
 
 
 sweep_command = _make_command()
+
+
+# ------------------------------------------------------------------------------------------------
+# `drivedyn study --json / --plot`: the study's Dataset as JSON and as a figure
+# ------------------------------------------------------------------------------------------------
+def _study_parameters(ds) -> list[str]:
+    """The study's parameter names (stored as a JSON list attribute by :mod:`drivedyn.study.store`)."""
+    import json
+
+    p = ds.attrs.get("parameters", [])
+    return [str(n) for n in (json.loads(p) if isinstance(p, str) else np.atleast_1d(p))]
+
+
+def study_dict(ds) -> dict:
+    """The ``study --json`` object: per point its parameter values and, mode by mode (mode 1 the
+    rigid-body mode), frequencies, growth rates and energy fractions; points not computed are null."""
+    names = _study_parameters(ds)
+    done = ds["completed"].values.astype(bool)
+
+    def rows(a: np.ndarray) -> list:
+        return [r.tolist() if ok else None for r, ok in zip(a, done)]
+
+    fr = ds["energy_fraction"].values
+    return {
+        "system": str(ds.attrs.get("system", "")),
+        "params": names,
+        "values": np.column_stack([ds[n].values for n in names]).tolist(),
+        "modes": int(ds.sizes["mode"]),
+        "completed": int(done.sum()),
+        "frequency_hz": rows(ds["frequency_hz"].values),
+        "frequency_dimensionless": rows(ds["frequency_dimensionless"].values),
+        "growth_rate_dimensionless": rows(ds["growth_rate_dimensionless"].values),
+        "energy_fractions": {str(c): rows(fr[:, :, k]) for k, c in enumerate(ds["category"].values)},
+    }
+
+
+def plot_study(ds, path, title: str | None = None) -> None:
+    """Frequencies (Hz) of every computed point against the study's first parameter: lines of the
+    sorted modes for a one-parameter study, points otherwise (the other parameters vary too)."""
+    from ..plot.style import figure, save
+
+    names = _study_parameters(ds)
+    x = ds[names[0]].values
+    done = ds["completed"].values.astype(bool)
+    f = ds["frequency_hz"].values[done]
+    x = x[done]
+    fig, ax = figure()
+    elastic = f[:, np.nanmax(f, axis=0) > 0] if f.size else f
+    if len(names) == 1:
+        order = np.argsort(x, kind="stable")
+        ax.plot(x[order], elastic[order], lw=1.0, color="#1f618d")
+    else:
+        ax.plot(np.repeat(x, elastic.shape[1]), elastic.ravel(), ".", ms=2, color="#1f618d", alpha=0.5)
+        ax.text(0.01, 0.99, f"also varying: {', '.join(map(str, names[1:]))}", transform=ax.transAxes, va="top", fontsize=8)
+    ax.set_xlabel(str(names[0]))
+    ax.set_ylabel("natural frequency (Hz)")
+    ax.set_title(title or f"{ds.attrs.get('system', '')}: modes over {names[0]}")
+    save(fig, path)
