@@ -216,7 +216,7 @@ def test_helical_axial_drive_matches_the_finite_element_reference(beta_deg):
     assert np.max(err[:count]) < 1e-6
     m = dd.Drive(s).modes(count)
     el = ~m.rigid
-    np.testing.assert_allclose(m.frequencies_dimensionless[el], w_fe[:count][el], rtol=2e-7)
+    np.testing.assert_allclose(m.frequencies_dimensionless[el], w_fe[:count][el], rtol=1e-8)  # measured 2.9e-9
     fr = m.energy_fractions()
     # summed over the two shafts: their bar modes are degenerate at β = 0 (equal shafts), any split valid
     for cats in (("axial_1", "axial_2"), ("bearing_1_left_axial", "bearing_2_left_axial"), ("mesh",)):

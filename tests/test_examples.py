@@ -21,6 +21,7 @@ OUTPUTS = {
     "belt_tension.py": ["belt_tension.png", "belt_tension.csv"],
     "serpentine_runup.py": ["serpentine_runup.png", "serpentine_runup.csv"],
     "gear_train_modes.py": ["gear_train_modes.csv", "gear_train_energies.png", "gear_train_shapes.png"],
+    "helical_axial.py": ["helical_axial.toml", "helical_axial.png", "helical_axial.csv"],
 }
 
 
