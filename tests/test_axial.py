@@ -315,3 +315,15 @@ def test_helical_axial_template_runs_every_output(tmp_path):
     spur = unbalance_response(_template(tmp_path, 0.0), Unbalance(disk="pinion", amount=1e-4), np.linspace(100, 3000, 5))
     # β = 0: none but the round-off of the reduced coordinates (which mix all fields)
     assert np.abs(spur.axial_loads_N["axial_load_input_left"]).max() < 1e-12 * np.abs(ub.axial_loads_N["axial_load_input_left"]).max()
+
+
+def test_the_axial_basis_of_a_file_reaches_the_cli_and_the_report_check(tmp_path):
+    from drivedyn.cli import resolve_setup
+    from drivedyn.report import _larger_basis
+    from drivedyn.templates import TEMPLATES
+
+    p = tmp_path / "ha.toml"
+    p.write_text(TEMPLATES["helical-axial"] + "\n[basis]\naxial = 10\n")
+    setup = resolve_setup(str(p), bending=20)
+    assert (setup.basis.bending, setup.basis.axial) == (20, 10)
+    assert _larger_basis(setup.basis).axial == 14

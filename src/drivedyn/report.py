@@ -330,7 +330,7 @@ def _groups_section(setup: Setup) -> str:
 def _larger_basis(basis):
     from .assemble import BasisSizes
 
-    return BasisSizes(min(basis.bending + 6, 60), min(basis.torsion + 4, 60), basis.family)
+    return BasisSizes(min(basis.bending + 6, 60), min(basis.torsion + 4, 60), basis.family, min(basis.axial + 4, 60))
 
 
 @dataclass
@@ -614,7 +614,8 @@ def write_report(
     ]  # fmt: skip
     settings = [
         ["formulation", setup.formulation, _FORMULATION_TEXT[setup.formulation]],
-        ["basis", f"{setup.basis.bending} bending / {setup.basis.torsion} torsion functions per segment",
+        ["basis", f"{setup.basis.bending} bending / {setup.basis.torsion} torsion functions per segment"
+         + (f" / {setup.basis.axial} axial" if any(s.axial_rigidity is not None for s in setup.system.shafts) else ""),
          (f"family {setup.basis.family}; {drive.dof} independent coordinates after the matching constraints, "
          f"{drive.red.rigid_count} rigid-body mode(s)")],
         ["speed", f"{rpm:.6g} rpm (Ω = {setup.speed_dimensionless:g})", "speed of shaft 1; shafts: "

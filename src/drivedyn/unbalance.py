@@ -229,9 +229,8 @@ class UnbalanceResponse:
             "speeds_rpm": self.speeds_rpm.tolist(),
             "stations": stations,
             "bearing_loads_N": {n: v.tolist() for n, v in self.bearing_loads_N().items()},
-            "axial_bearing_loads_N": {n: np.abs(v).tolist() for n, v in self.axial_loads_N.items()},
             "peaks": peaks,
-        }
+        } | ({"axial_bearing_loads_N": {n: np.abs(v).tolist() for n, v in self.axial_loads_N.items()}} if self.axial_loads_N else {})
 
     def table(self) -> str:
         """Peaks with amplification factors and API 684 separation margins (the sign-off lines)."""
