@@ -17,6 +17,7 @@ import numpy as np
 
 from .basis import SegmentBasis
 from .model import Disk, DriveSystem, GearMesh
+from .plate import PlateCoordinates, contact_angles
 from .scales import Scales
 
 __all__ = ["FIELDS", "PLANES", "BasisSizes", "Discretization", "Matrices", "assemble"]
@@ -104,6 +105,11 @@ class Discretization:
                     n += b.size
                 segs.append(Segment(i, len(segs), x0, x1, bases, slices))
             self.segments.append(segs)
+        # flexible gear bodies: their plate coordinates follow the shafts'
+        self.plates: list[PlateCoordinates] = []
+        for p in system.plates:
+            self.plates.append(PlateCoordinates(p, system.shaft_index(system.disk(p.disk).shaft), L, n))
+            n = self.plates[-1].stop
         self.n = n
 
     # -- rows of linear functionals ----------------------------------------------------------------
@@ -190,6 +196,11 @@ class Discretization:
         r["uc"] = r["u"] + hc * r["psi"]
         r["vc"] = r["v"] + hc * r["gamma"]
         return r
+
+    def plates_of(self, *disks: str) -> list[PlateCoordinates | None]:
+        """The plate coordinates of each named disk (None for a rigid one)."""
+        by = {pc.plate.disk: pc for pc in self.plates}
+        return [by.get(d) for d in disks]
 
     def is_tip(self, disk: Disk) -> bool:
         return math.isclose(disk.position, self.system.shaft(disk.shaft).length)
@@ -352,6 +363,22 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
                     damping = np.zeros((n, n)) if damping is None else damping
                     damping += c / (sc.translational_stiffness * sc.time) * np.outer(row, row)
 
+    for pc in disc.plates:
+        # a flexible body: ½ρh∫(D(X + w)/Dt)² less the hub's rigid part ½ρh∫(DX/Dt)², which the disk
+        # carries exactly (in-plane motion included); D/Dt = ∂/∂t + σΩ ∂/∂φ in the fixed frame
+        d = system.disk(pc.plate.disk)
+        if formulation == "dissertation":
+            from .errors import InputError
+
+            raise InputError(f"plates.{d.name}", "dissertation", "used in the 'inertial' formulation (the rotating-frame model has rigid disks)")
+        r = disc.disk_rows(d)
+        w, total, total_phi, rigid, rigid_phi = pc.kinetic_rows(n, r["psi"], r["gamma"])
+        rho_h = pc.plate.mass_per_area * L**2 / sc.mass
+        s = ratios[pc.shaft] if formulation == "inertial" else 0.0
+        add_kinetic(rho_h * w, total, total_phi, s)
+        add_kinetic(-rho_h * w, rigid, rigid_phi, s)
+        K[f"plate_{d.name}"] = pc.stiffness(n, pc.plate.flexural_rigidity * L / sc.bending_rigidity)
+
     for c in system.couplings:
         rows = coupling_rows(disc, c.name)
         cat = coupling_categories(system, c)
@@ -447,8 +474,12 @@ def coupling_rows(disc: Discretization, name: str) -> dict[str, np.ndarray]:
     if isinstance(c, GearMesh):
         b = c.helix_angle
         tilt_m = [-(sa * r["psi"] + ca * r["gamma"]) for r in (r1, r2)]
+        axial = R1 * tilt_n[0] + R2 * tilt_n[1]  # contact 1 less contact 2, rigid bodies
+        for pc, phi in zip(disc.plates_of(d1.name, d2.name), contact_angles(c.line_angle_deg), strict=True):
+            if pc is not None:  # a flexible body adds its deflection at the contact point
+                axial = axial + (1 if pc.plate.disk == d1.name else -1) * pc.rim_rows(disc.n, (R1 if pc.plate.disk == d1.name else R2), phi)
         return {
-            "delta": math.sin(b) * (R1 * tilt_n[0] + R2 * tilt_n[1]) + math.cos(b) * tangential,
+            "delta": math.sin(b) * axial + math.cos(b) * tangential,
             "tilt": tilt_m[1] - tilt_m[0],
         }
     return {"delta": tangential, "tilt": tilt_n[0] - tilt_n[1]}

@@ -53,7 +53,7 @@ from typing import Any
 
 from .assemble import BasisSizes
 from .errors import InputError
-from .model import COEFFICIENT_NAMES, Bearing, BearingCoefficients, BeltSpan, Disk, DriveSystem, GearMesh, Shaft
+from .model import COEFFICIENT_NAMES, AnnularPlate, Bearing, BearingCoefficients, BeltSpan, Disk, DriveSystem, GearMesh, Shaft
 from .presets import GROUPS, PRESETS, Preset
 from .units import BareNumberError, refuse_bare, warn_implausible
 
@@ -244,6 +244,18 @@ BELT_KEYS: dict[str, Key] = {
     "axial_rigidity": _q("N"),  # belt EA: stiffness = EA / free_length
     "free_length": _q("m"),  # default: the tangent length from center_distance and the pulley radii
 }
+PLATE_KEYS: dict[str, Key] = {  # a flexible gear body (drivedyn.model.AnnularPlate): the fields' names
+    "disk": _STR,
+    "inner_radius": _q("m"),
+    "outer_radius": _q("m"),
+    "thickness": _q("m"),
+    "youngs_modulus": _q("Pa"),
+    "poisson_ratio": _q("", "range", 0.0, 0.5),
+    "density": _q("kg/m^3"),
+    "nodal_diameters": Key("int", rule="range", lo=0, hi=12),
+    "radial_size": Key("int", rule="range", lo=2, hi=40),
+}
+PLATE_DEFAULTS = {"poisson_ratio": 0.3, "nodal_diameters": None, "radial_size": None}  # None: the model's default
 BASIS_KEYS: dict[str, Key] = {
     "bending": Key("int", rule="range", lo=1, hi=60),
     "torsion": Key("int", rule="range", lo=1, hi=60),
@@ -257,7 +269,8 @@ COMMON_TOP = {
     "omega": _q("", ">= 0"),
     "basis": Key("table"),
 }
-PARTS_TOP = {**COMMON_TOP, "shafts": Key("array"), "disks": Key("array"), "meshes": Key("array"), "belts": Key("array")}
+PARTS_TOP = {**COMMON_TOP, "shafts": Key("array"), "disks": Key("array"), "meshes": Key("array"), "belts": Key("array"),
+              "plates": Key("array")}  # fmt: skip
 PRESET_TOP = {**COMMON_TOP, "preset": Key("choice", choices=tuple(PRESETS)), "set": Key("table")}
 
 # SI unit shown after a bare number in messages
@@ -602,8 +615,15 @@ def _load_parts(rd: _Reader, doc: dict) -> SystemFile:
             name = rd.value(t, "name", p, schema, stem if i == 1 else f"{stem}{i}")
             paths[(group, name)] = paths[("couplings", name)] = p
             couplings.append(_coupling(rd, group, t, p, name, paths))
+    plates = []
+    for i, t in enumerate(rd.array(doc, "plates"), start=1):
+        p = f"plates[{i}]"
+        rd.check_keys(t, p, PLATE_KEYS)
+        kw = {k: rd.value(t, k, p, PLATE_KEYS, PLATE_DEFAULTS.get(k, ...)) for k in PLATE_KEYS}
+        paths[("plates", kw["disk"])] = p
+        plates.append(_build(rd, lambda kw=kw: AnnularPlate(**{k: v for k, v in kw.items() if v is not None}), paths))
     system_name = rd.value(doc, "name", "", PARTS_TOP, Path(rd.source).stem)
-    system = _build(rd, lambda: DriveSystem(system_name, tuple(shafts), tuple(disks), tuple(couplings)), paths)
+    system = _build(rd, lambda: DriveSystem(system_name, tuple(shafts), tuple(disks), tuple(couplings), tuple(plates)), paths)
     return SystemFile(system, rd.source, **_options(rd, doc, PARTS_TOP), derived=tuple(rd.derived))
 
 
@@ -832,7 +852,7 @@ def _geometric_disk(rd: _Reader, t: dict, p: str, name: str, shaft: str, positio
 
 _UNIT_OF_ATTR = {
     "length": "m", "position": "m", "thickness": "m", "com_offset": "m", "radius": "m", "diameter": "m",
-    "center_distance": "m", "mass": "kg", "stiffness": "N/m", "helix_angle_deg": "deg",
+    "center_distance": "m", "mass": "kg", "stiffness": "N/m", "helix_angle_deg": "deg", "inner_radius": "m", "outer_radius": "m",
 }  # fmt: skip
 
 
@@ -946,6 +966,9 @@ def system_toml(system: DriveSystem, header: str = "") -> str:
         out += ["", "[[disks]]", *_fields_toml(d)]
     for c in system.couplings:
         out += ["", "[[meshes]]" if isinstance(c, GearMesh) else "[[belts]]", *_fields_toml(c)]
+    for p in system.plates:
+        out += ["", "[[plates]]", *[f"{f.name} = {getattr(p, f.name)}" if f.name in ("nodal_diameters", "radial_size") else ln
+                                    for f, ln in zip(fields(p), _fields_toml(p), strict=True)]]  # fmt: skip
     return "\n".join(out) + "\n"
 
 

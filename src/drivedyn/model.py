@@ -19,7 +19,7 @@ from typing import Literal
 
 from .errors import InputError, require_finite, require_nonnegative, require_positive, require_range
 
-__all__ = ["Bearing", "BearingCoefficients", "BeltSpan", "Coupling", "Disk", "DriveSystem", "GearMesh", "Shaft"]
+__all__ = ["AnnularPlate", "Bearing", "BearingCoefficients", "BeltSpan", "Coupling", "Disk", "DriveSystem", "GearMesh", "Shaft"]
 
 
 COEFFICIENT_NAMES = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
@@ -377,6 +377,73 @@ Coupling = GearMesh | BeltSpan
 
 
 @dataclass(frozen=True)
+class AnnularPlate:
+    """A flexible gear body: an annular Kirchhoff plate, clamped to the shaft at ``inner_radius``
+    and free at ``outer_radius`` (solutions in :mod:`drivedyn.plate`); SI units.
+
+    ``inner_radius`` is where the plate is clamped to the shaft (the hub), ``outer_radius`` its
+    free rim.  ``disk`` names the drive's disk whose body this plate is (:class:`drivedyn.model.Disk`
+    keeps the rigid-body mass and inertias); ``nodal_diameters`` (0 … n) and ``radial_size`` (radial
+    basis functions per nodal-diameter family) set the plate's discretisation in a drive.
+    """
+
+    disk: str
+    inner_radius: float  # m, a: clamped to the shaft
+    outer_radius: float  # m, b: free rim
+    thickness: float  # m, h
+    youngs_modulus: float  # Pa
+    poisson_ratio: float
+    density: float  # kg/m³
+    nodal_diameters: int = 3
+    radial_size: int = 12
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.disk, str) or not self.disk:
+            raise InputError("plates.disk", self.disk, "a non-empty string")
+        p = f"plates.{self.disk}"
+        for attr in ("inner_radius", "outer_radius", "thickness", "youngs_modulus", "density"):
+            require_positive(f"{p}.{attr}", getattr(self, attr))
+        if self.inner_radius >= self.outer_radius:
+            raise InputError(f"{p}.inner_radius", self.inner_radius, f"< outer_radius ({self.outer_radius:g} m)")
+        require_range(f"{p}.poisson_ratio", self.poisson_ratio, 0.0, 0.5)
+        for attr, lo, hi in (("nodal_diameters", 0, 12), ("radial_size", 2, 40)):
+            v = getattr(self, attr)
+            if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= hi:
+                raise InputError(f"{p}.{attr}", v, f"an integer in [{lo}, {hi}]")
+
+    @property
+    def flexural_rigidity(self) -> float:
+        """D = E h³ / (12 (1 − ν²)), N m."""
+        return self.youngs_modulus * self.thickness**3 / (12 * (1 - self.poisson_ratio**2))
+
+    @property
+    def mass_per_area(self) -> float:
+        """ρh, kg/m²."""
+        return self.density * self.thickness
+
+    @property
+    def ratio(self) -> float:
+        return self.inner_radius / self.outer_radius
+
+    def frequency_hz(self, parameter):
+        """λ² = ω b² √(ρh/D) → Hz."""
+        b = self.outer_radius
+        import numpy as np
+
+        return np.asarray(parameter) / b**2 * math.sqrt(self.flexural_rigidity / self.mass_per_area) / (2 * math.pi)
+
+    def exact_frequencies_hz(self, nodal_diameters: int, count: int):
+        """The first ``count`` clamped-free frequencies with ``nodal_diameters``, Hz (Bessel solution)."""
+        from .plate import exact_frequency_parameters
+
+        return self.frequency_hz(exact_frequency_parameters(self.ratio, nodal_diameters, count, self.poisson_ratio))
+
+    def spin_stiffening(self, rad_per_s: float) -> float:
+        """ρΩ²b⁴/(E h²): the order of the neglected centrifugal (membrane) stiffening relative to bending."""
+        return self.density * rad_per_s**2 * self.outer_radius**4 / (self.youngs_modulus * self.thickness**2)
+
+
+@dataclass(frozen=True)
 class DriveSystem:
     """Shafts, disks and couplings.  Shaft 1 (the first) is the reference for speed and scales."""
 
@@ -384,9 +451,11 @@ class DriveSystem:
     shafts: tuple[Shaft, ...]
     disks: tuple[Disk, ...]
     couplings: tuple[Coupling, ...] = ()
+    plates: tuple[AnnularPlate, ...] = ()  # flexible bodies of some of the disks
 
     def __post_init__(self) -> None:
-        for attr, kinds, rule in (("shafts", Shaft, "Shaft"), ("disks", Disk, "Disk"), ("couplings", (GearMesh, BeltSpan), "GearMesh or BeltSpan")):
+        for attr, kinds, rule in (("shafts", Shaft, "Shaft"), ("disks", Disk, "Disk"), ("couplings", (GearMesh, BeltSpan), "GearMesh or BeltSpan"),
+                                  ("plates", AnnularPlate, "AnnularPlate")):  # fmt: skip
             items = getattr(self, attr)
             try:
                 items = tuple(items)
@@ -418,6 +487,22 @@ class DriveSystem:
                     raise InputError(f"couplings.{c.name}.{attr}", getattr(c, attr), f"one of {dnames}")
             if self.disk(c.disk_1).shaft == self.disk(c.disk_2).shaft:
                 raise InputError(f"couplings.{c.name}", (c.disk_1, c.disk_2), "between disks on different shafts")
+        pdisks = [p.disk for p in self.plates]
+        if len(set(pdisks)) != len(pdisks):
+            raise InputError("plates", pdisks, "one plate per disk")
+        for p in self.plates:
+            if p.disk not in dnames:
+                raise InputError(f"plates.{p.disk}.disk", p.disk, f"one of {dnames}")
+            d = self.disk(p.disk)
+            # the disk carries the body's rigid motion; the plate adds only its deflection, so the
+            # disk's inertia must hold the plate's own (its transverse part: ρh·π(b⁴ − a⁴)/4)
+            body = p.mass_per_area * math.pi * (p.outer_radius**4 - p.inner_radius**4) / 4
+            least = min(d.diametral_inertia_coupled, d.diametral_inertia_uncoupled)
+            if least < body * (1 - 1e-9):
+                raise InputError(f"plates.{p.disk}.thickness", p.thickness, f"such that the plate's ρh·π(b⁴ − a⁴)/4 = {body:.4g} kg m^2 "
+                                 f"<= disk {d.name!r}'s diametral inertia {least:.4g} kg m^2 (the disk carries the body's rigid motion)")
+            if self.disk(p.disk).radius <= p.inner_radius:
+                raise InputError(f"plates.{p.disk}.inner_radius", p.inner_radius, f"< the disk's radius ({self.disk(p.disk).radius:g} m), where the mesh or belt acts")
 
     def _check_layout(self, shaft: Shaft) -> None:
         disks = sorted(self.disks_on(shaft.name), key=lambda d: d.position)
@@ -479,6 +564,9 @@ class DriveSystem:
                         ratios[b.shaft] = sense * ratios[a.shaft] * a.radius / b.radius
                         changed = True
         return tuple(ratios.get(s.name, 0.0) for s in self.shafts)
+
+    def plate_of(self, disk: str) -> AnnularPlate | None:
+        return next((p for p in self.plates if p.disk == disk), None)
 
     def with_(self, **changes) -> DriveSystem:
         return replace(self, **changes)

@@ -27,77 +27,15 @@ plates, h ≪ b − a); no in-plane (membrane) stress from spin, whose relative 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from scipy import optimize, special
 
 from .basis import SegmentBasis
-from .errors import InputError, require_positive, require_range
+from .errors import InputError
+from .model import AnnularPlate
 
 __all__ = ["AnnularPlate", "exact_frequency_parameters", "radial_matrices", "ritz_frequency_parameters"]
-
-
-@dataclass(frozen=True)
-class AnnularPlate:
-    """Geometry and material of an annular plate (a gear body): SI units.
-
-    ``inner_radius`` is where the plate is clamped to the shaft (the hub), ``outer_radius`` its
-    free rim.  ``disk`` names the drive's disk whose body this plate is (:class:`drivedyn.model.Disk`
-    keeps the rigid-body mass and inertias); ``nodal_diameters`` (0 … n) and ``radial_size`` (radial
-    basis functions per nodal-diameter family) set the plate's discretisation in a drive.
-    """
-
-    disk: str
-    inner_radius: float  # m, a: clamped to the shaft
-    outer_radius: float  # m, b: free rim
-    thickness: float  # m, h
-    youngs_modulus: float  # Pa
-    poisson_ratio: float
-    density: float  # kg/m³
-    nodal_diameters: int = 3
-    radial_size: int = 10
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.disk, str) or not self.disk:
-            raise InputError("plates.disk", self.disk, "a non-empty string")
-        p = f"plates.{self.disk}"
-        for attr in ("inner_radius", "outer_radius", "thickness", "youngs_modulus", "density"):
-            require_positive(f"{p}.{attr}", getattr(self, attr))
-        if self.inner_radius >= self.outer_radius:
-            raise InputError(f"{p}.inner_radius", self.inner_radius, f"< outer_radius ({self.outer_radius:g} m)")
-        require_range(f"{p}.poisson_ratio", self.poisson_ratio, 0.0, 0.5)
-        for attr, lo, hi in (("nodal_diameters", 0, 12), ("radial_size", 2, 40)):
-            v = getattr(self, attr)
-            if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= hi:
-                raise InputError(f"{p}.{attr}", v, f"an integer in [{lo}, {hi}]")
-
-    @property
-    def flexural_rigidity(self) -> float:
-        """D = E h³ / (12 (1 − ν²)), N m."""
-        return self.youngs_modulus * self.thickness**3 / (12 * (1 - self.poisson_ratio**2))
-
-    @property
-    def mass_per_area(self) -> float:
-        """ρh, kg/m²."""
-        return self.density * self.thickness
-
-    @property
-    def ratio(self) -> float:
-        return self.inner_radius / self.outer_radius
-
-    def frequency_hz(self, parameter) -> np.ndarray:
-        """λ² = ω b² √(ρh/D) → Hz."""
-        b = self.outer_radius
-        return np.asarray(parameter) / b**2 * math.sqrt(self.flexural_rigidity / self.mass_per_area) / (2 * math.pi)
-
-    def exact_frequencies_hz(self, nodal_diameters: int, count: int) -> np.ndarray:
-        """The first ``count`` clamped-free frequencies with ``nodal_diameters``, Hz (Bessel solution)."""
-        return self.frequency_hz(exact_frequency_parameters(self.ratio, nodal_diameters, count, self.poisson_ratio))
-
-    def spin_stiffening(self, rad_per_s: float) -> float:
-        """ρΩ²b⁴/(E h²): the order of the neglected centrifugal (membrane) stiffening relative to bending."""
-        return self.density * rad_per_s**2 * self.outer_radius**4 / (self.youngs_modulus * self.thickness**2)
 
 
 # --------------------------------------------------------------------------------------------
@@ -199,3 +137,83 @@ def ritz_frequency_parameters(ratio: float, nodal_diameters: int, size: int, poi
 
     m, k = radial_matrices(ratio, 1.0, nodal_diameters, size, poisson_ratio)
     return np.sqrt(eigh(k, m, eigvals_only=True))
+
+
+# --------------------------------------------------------------------------------------------
+# the plate in a drive: coordinates, kinetic and strain energy, the displacement at the mesh
+# --------------------------------------------------------------------------------------------
+#: trigonometric factor of a nodal-diameter family and its φ-derivative
+_TRIG = {"cos": (np.cos, lambda n, p: -n * np.sin(n * p)), "sin": (np.sin, lambda n, p: n * np.cos(n * p))}
+
+
+class PlateCoordinates:
+    """The coordinates of one plate in a drive (dimensionless radii, in units of the reference length).
+
+    Fixed-frame angle φ in the y–z plane, from y towards z (the sense of positive spin); the elastic
+    deflection w(r, φ) = Σ f_k(r)·(a_nk cos nφ + b_nk sin nφ), n = 0 … nodal_diameters, is relative
+    to the hub's rigid motion X = −r(cos φ·ψ + sin φ·γ) (the disk plane normal to the tilted shaft;
+    ψ = u', γ = v' at the disk).  Families n = 1 couple to the tilts by inertia, all families couple
+    to a helical mesh through the axial displacement at the contact point.
+    """
+
+    def __init__(self, plate: AnnularPlate, shaft: int, length: float, start: int):
+        self.plate, self.shaft = plate, shaft
+        self.inner, self.outer = plate.inner_radius / length, plate.outer_radius / length
+        self.basis = radial_basis(self.inner, self.outer, plate.radial_size)
+        self.slices: dict[tuple[int, str], slice] = {}
+        n = start
+        for nd in range(plate.nodal_diameters + 1):
+            for trig in ("cos",) if nd == 0 else ("cos", "sin"):
+                self.slices[nd, trig] = slice(n, n + plate.radial_size)
+                n += plate.radial_size
+        self.stop = n
+
+    def rows(self, size: int, r, phi, deriv_r: int = 0, deriv_phi: int = 0) -> np.ndarray:
+        """Rows (points × size) of ∂^deriv_r/∂r ∂^deriv_phi/∂φ w at points (r, φ) (deriv_phi 0 or 1)."""
+        r, phi = np.broadcast_arrays(np.atleast_1d(np.asarray(r, float)), np.atleast_1d(np.asarray(phi, float)))
+        f = self.basis.values(r, deriv_r)
+        out = np.zeros((r.size, size))
+        for (nd, trig), sl in self.slices.items():
+            value, dphi = _TRIG[trig]
+            ang = value(nd * phi) if deriv_phi == 0 else dphi(nd, phi)
+            out[:, sl] = f * ang[:, None]
+        return out
+
+    def rim_rows(self, size: int, radius: float, phi: float) -> np.ndarray:
+        """Row of the axial displacement of a point at ``radius`` (the mesh's), angle φ: on the plate,
+        or beyond its rim on a tooth carried rigidly by the rim's normal (w(b) + (R − b)·∂w/∂r(b))."""
+        if radius <= self.outer:
+            return self.rows(size, radius, phi)[0]
+        return self.rows(size, self.outer, phi)[0] + (radius - self.outer) * self.rows(size, self.outer, phi, 1)[0]
+
+    def quadrature(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Points (r, φ) and area weights r·dr·dφ, exact for the kinetic energy's products."""
+        r, wr = radial_quadrature(self.basis)
+        nphi = 2 * self.plate.nodal_diameters + 4  # uniform rule: exact for trigonometric degree < nphi
+        phi = 2 * np.pi * np.arange(nphi) / nphi
+        rr, pp = np.meshgrid(r, phi, indexing="ij")
+        w = (wr * r)[:, None] * np.full(nphi, 2 * np.pi / nphi)[None, :]
+        return rr.ravel(), pp.ravel(), w.ravel()
+
+    def stiffness(self, size: int, rigidity: float) -> np.ndarray:
+        """Strain energy matrix of the plate (dimensionless flexural rigidity), zero elsewhere."""
+        k = np.zeros((size, size))
+        for (nd, _), sl in self.slices.items():
+            k[sl, sl] = radial_matrices(self.inner, self.outer, nd, self.plate.radial_size, self.plate.poisson_ratio, rigidity)[1]
+        return k
+
+    def kinetic_rows(self, size: int, psi: np.ndarray, gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(weights, total, total_φ, rigid, rigid_φ) rows at the quadrature points: the transverse
+        displacement X + w and the hub's rigid part X alone, and their φ-derivatives."""
+        r, phi, w = self.quadrature()
+        rigid = -(r * np.cos(phi))[:, None] * psi[None, :] - (r * np.sin(phi))[:, None] * gamma[None, :]
+        rigid_phi = (r * np.sin(phi))[:, None] * psi[None, :] - (r * np.cos(phi))[:, None] * gamma[None, :]
+        return w, rigid + self.rows(size, r, phi), rigid_phi + self.rows(size, r, phi, 0, 1), rigid, rigid_phi
+
+
+def contact_angles(line_angle_deg: float) -> tuple[float, float]:
+    """Fixed-frame angles φ of the contact points on the two disks of a coupling whose line of action
+    is n = (sin α, cos α): disk 1 touches at −m, disk 2 at +m, m = (cos α, −sin α) (the places where
+    the rigid tilts move them axially by R1·tilt_n1 and −R2·tilt_n2, as the mesh's deflection has it)."""
+    a = math.radians(line_angle_deg)
+    return math.atan2(math.sin(a), -math.cos(a)), math.atan2(-math.sin(a), math.cos(a))
