@@ -152,7 +152,8 @@ class PlateCoordinates:
     Fixed-frame angle φ in the y–z plane, from y towards z (the sense of positive spin); the elastic
     deflection w(r, φ) = Σ f_k(r)·(a_nk cos nφ + b_nk sin nφ), n = 0 … nodal_diameters, is relative
     to the hub's rigid motion X = −r(cos φ·ψ + sin φ·γ) (the disk plane normal to the tilted shaft;
-    ψ = u', γ = v' at the disk).  Families n = 1 couple to the tilts by inertia, all families couple
+    ψ = u', γ = v' at the disk) plus the hub's axial displacement a where the shaft has an axial
+    field.  Families n = 1 couple to the tilts by inertia, n = 0 to the axial motion, all families
     to a helical mesh through the axial displacement at the contact point.
     """
 
@@ -202,11 +203,14 @@ class PlateCoordinates:
             k[sl, sl] = radial_matrices(self.inner, self.outer, nd, self.plate.radial_size, self.plate.poisson_ratio, rigidity)[1]
         return k
 
-    def kinetic_rows(self, size: int, psi: np.ndarray, gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def kinetic_rows(self, size: int, psi: np.ndarray, gamma: np.ndarray, axial: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
         """(weights, total, total_φ, rigid, rigid_φ) rows at the quadrature points: the transverse
-        displacement X + w and the hub's rigid part X alone, and their φ-derivatives."""
+        displacement X + w and the hub's rigid part X = a − r(cos φ·ψ + sin φ·γ) alone (a: the hub's
+        axial displacement, where the shaft has an axial field), and their φ-derivatives."""
         r, phi, w = self.quadrature()
         rigid = -(r * np.cos(phi))[:, None] * psi[None, :] - (r * np.sin(phi))[:, None] * gamma[None, :]
+        if axial is not None:
+            rigid = rigid + axial[None, :]
         rigid_phi = (r * np.sin(phi))[:, None] * psi[None, :] - (r * np.cos(phi))[:, None] * gamma[None, :]
         return w, rigid + self.rows(size, r, phi), rigid_phi + self.rows(size, r, phi, 0, 1), rigid, rigid_phi
 
