@@ -270,11 +270,11 @@ def _write(path, text):
 
 def test_stability_map_finds_the_cross_coupling_threshold_speed():
     """kxy rising linearly with speed reaches c·ω1 at 5000 rpm: the first unstable speed."""
-    from drivedyn.stability import stability_map
+    from drivedyn.logdec import logdec_map
 
     q_star = C_B * undamped_first_frequency()
     table = BearingCoefficients((0.0, 10000.0), (K_B,), (0.0, 2 * q_star), (0.0, -2 * q_star), (K_B,), (C_B,), (0.0,), (0.0,), (C_B,))
     drive = dd.Drive(shaft_on(dd.Bearing.by_coefficients(table)))
-    smap = stability_map(drive, np.linspace(0.0, 8000.0, 9), count=4)
+    smap = logdec_map(drive, np.linspace(0.0, 8000.0, 9), count=4)
     assert smap.log_decrements[0].min() > 0 and smap.log_decrements[-1].min() < 0
     assert abs(smap.first_unstable_rpm - 5000.0) < 1.0  # the decrement is linear in q to first order

@@ -662,6 +662,10 @@ class Drive:
         # their modes decay (σ < 0) or, with cross-coupling, may grow
         self.damped = (self.mats.C is not None and bool(np.any(self.mats.C))) or bool(self.coefficient_bearings)
         self.C = T.T @ self.mats.C @ T if self.mats.C is not None else zero
+        # internal (rotating) shaft damping: circulatory stiffness Ω·Kq (see assemble._shaft_damping)
+        self.Kq = T.T @ self.mats.Kq @ T if self.mats.Kq is not None else None
+        # matrices that change with speed other than through Ω·G and Ω²·Kc (see speed_terms)
+        self.speed_dependent = bool(self.coefficient_bearings) or self.Kq is not None
         self.first_order = self.spinning or self.damped
         if not all(np.all(np.isfinite(A)) for A in (self.M, self.K, self.G, self.Kc)):  # a backstop behind check_scales
             raise InputError("system", system.name, "a drive whose dimensionless matrices are finite (the inputs are too extreme)")
@@ -737,7 +741,7 @@ class Drive:
             kb = rows.T @ (0.5 * (k + k.T)) @ rows / self.scales.translational_stiffness
             energies[f"bearing_{i + 1}_{name.rsplit('.', 1)[1]}"] = np.concatenate([np.zeros(min(r, count)), self._strain_energy(kb, elastic)])
         # whirl direction is a fixed-frame notion: labelled in the inertial formulation only
-        labelled = self.spinning and self.formulation == "inertial" and speed > 0
+        labelled = (self.spinning or self.Kq is not None) and self.formulation == "inertial" and speed > 0
         whirl = self._whirl_labels(shapes, lam) if labelled else [None] * lam.size
         whirl = [None if rigid[k] else w for k, w in enumerate(whirl)]
         return Modes(self, float(speed), lam, shapes, energies, rigid, whirl)
@@ -790,9 +794,24 @@ class Drive:
         return Kb, Cb
 
     def stiffness_at(self, speed: float) -> np.ndarray:
-        """Reduced stiffness at speed Ω: K − Ω²Kc plus the bearings by coefficients (may be unsymmetric)."""
+        """Reduced stiffness at speed Ω: K − Ω²Kc + Ω·Kq plus the bearings by coefficients (may be unsymmetric)."""
         K = self.K - speed**2 * self.Kc
+        if self.Kq is not None:
+            K = K + speed * self.Kq
         return K + self.bearing_matrices(speed)[0] if self.coefficient_bearings else K
+
+    def speed_terms(self, speeds) -> tuple[np.ndarray, np.ndarray]:
+        """(ΔK, ΔC) at each speed (S, dof, dof): what stiffness_at and damping_at add to
+        K − Ω²Kc and ΩG + C (bearings by coefficients, internal-damping circulation)."""
+        sp = np.atleast_1d(np.asarray(speeds, dtype=float))
+        dK = np.zeros((sp.size, self.dof, self.dof))
+        dC = np.zeros_like(dK)
+        for j, w in enumerate(sp):
+            if self.coefficient_bearings:
+                dK[j], dC[j] = self.bearing_matrices(float(w))
+            if self.Kq is not None:
+                dK[j] += w * self.Kq
+        return dK, dC
 
     def damping_at(self, speed: float) -> np.ndarray:
         """Reduced velocity matrix at speed Ω: ΩG + C plus the bearings by coefficients."""

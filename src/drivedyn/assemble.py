@@ -218,6 +218,9 @@ class Matrices:
     # the journal's (u, v) deflection); bearings by coefficients add their speed-dependent
     # stiffness and damping through these rows (Drive.bearing_matrices), not through K_parts
     supports: list[tuple[str, int, Any, np.ndarray]] = field(default_factory=list)
+    # circulatory stiffness of the shafts' internal damping per unit speed Ω of shaft 1 (K − Ω²Kc +
+    # Ω·Kq); None without internal damping
+    Kq: np.ndarray | None = None
 
     @property
     def K(self) -> np.ndarray:
@@ -267,6 +270,7 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
 
     whirl = []
     damping = None
+    Kq = None
     supports = []
     for i, shaft in enumerate(system.shafts):
         mA = shaft.mass_per_length / sc.mass_per_length
@@ -283,6 +287,7 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
             raise InputError(f"shafts.{shaft.name}.theory", shaft.theory, "'euler-bernoulli' in the dissertation formulation")
         sigma = ratios[i] if formulation == "dissertation" else 0.0
         J = np.zeros((n, n))
+        M_before = M.copy() if shaft.rayleigh_alpha else None
         for seg in disc.segments[i]:
             su, sv, st = seg.slices["u"], seg.slices["v"], seg.slices["theta"]
             # u and v share one basis on a segment, so ∫φuφv is the same Gram matrix as ∫φuφu
@@ -303,6 +308,9 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
                 Kc[su, su] += sigma**2 * mA * gram
                 Kc[sv, sv] += sigma**2 * mA * gram
             J[su, sv] += mA * gram
+        if shaft.internal_damping or shaft.rayleigh_alpha or shaft.rayleigh_beta:
+            damping = np.zeros((n, n)) if damping is None else damping
+            Kq = _shaft_damping(disc, i, shaft, formulation, cats, K, M - M_before if M_before is not None else None, damping, Kq, ratios[i])
         for d in system.disks_on(shaft.name):
             r = disc.disk_rows(d)
             m = d.mass / sc.mass
@@ -379,8 +387,42 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
     if not spinning:
         G[...] = 0.0
         Kc[...] = 0.0
+        Kq = None
     springs = {c: np.vstack(f) for c, f in factors.items() if not c.startswith(("bending", "torsion"))}
-    return Matrices(disc, formulation, M, K, G, Kc, C, whirl, damping, springs, supports)
+    return Matrices(disc, formulation, M, K, G, Kc, C, whirl, damping, springs, supports, Kq)
+
+
+def _shaft_damping(disc, i: int, shaft, formulation: str, cats, K, M_shaft, damping, Kq, ratio: float):
+    """Add shaft ``i``'s own damping to ``damping``; return Kq with its circulatory part added.
+
+    Stationary Rayleigh damping α·M_s + β·K_s (M_s, K_s the shaft's own mass and strain: bending
+    and torsion).  Internal (material) damping with retardation time β_i acts on the strain rate
+    seen in the shaft's own, rotating frame: with r = u + i·v and the shaft turning at σΩ, the
+    rotating-frame force −β_i·K_b·(ṙ − iσΩ·r) is, in the fixed frame, the damping β_i·K_b plus
+    the circulatory stiffness σΩ·β_i·(K_u·P − K_v·Pᵀ), P moving a v-field onto the u-field's
+    coordinates (u and v share one basis on a segment).  Torsion strain rate is the same in both
+    frames: it gets β_i·K_θ only.  Exact for equal bending rigidities in the two planes.
+    """
+    from .errors import InputError
+
+    if formulation == "dissertation":
+        attr = next(a for a in ("internal_damping", "rayleigh_alpha", "rayleigh_beta") if getattr(shaft, a))
+        raise InputError(f"shafts.{shaft.name}.{attr}", getattr(shaft, attr), "0 in the dissertation formulation (shaft damping is modelled in the inertial one)")
+    n, T0 = disc.n, disc.scales.time
+    strain = sum(K.get(cats[f], 0.0) for f in ("u", "v", "theta"))
+    if M_shaft is not None:
+        damping += shaft.rayleigh_alpha * T0 * M_shaft
+    damping += (shaft.rayleigh_beta + shaft.internal_damping) / T0 * strain
+    if shaft.internal_damping and formulation == "inertial" and ratio:
+        P = np.zeros((n, n))
+        for seg in disc.segments[i]:
+            for fu, fv in (("u", "v"), ("phi_u", "phi_v")):
+                if fu in seg.slices:
+                    su, sv = seg.slices[fu], seg.slices[fv]
+                    P[su, sv] = np.eye(su.stop - su.start)
+        Ku, Kv = K.get(cats["u"], np.zeros((n, n))), K.get(cats["v"], np.zeros((n, n)))
+        Kq = (np.zeros((n, n)) if Kq is None else Kq) + ratio * shaft.internal_damping / T0 * (Ku @ P - Kv @ P.T)
+    return Kq
 
 
 def _timoshenko_segment(disc, seg, shaft, sc, cats, rig, M, G, K, add_k, sigma: float) -> None:

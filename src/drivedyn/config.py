@@ -177,6 +177,9 @@ SHAFT_KEYS: dict[str, Key] = {
     "bending_rigidity_uncoupled": _q("N*m^2"),
     "torsional_rigidity": _q("N*m^2"),
     "polar_inertia_per_length": _q("kg*m"),
+    "internal_damping": _q("s", ">= 0"),
+    "rayleigh_alpha": _q("1/s", ">= 0"),
+    "rayleigh_beta": _q("s", ">= 0"),
     "left_bearing": _BEARING,
     "right_bearing": _BEARING,
     "theory": Key("choice", choices=("euler-bernoulli", "timoshenko")),
@@ -658,6 +661,9 @@ def _coupling(rd: _Reader, group: str, t: dict, p: str, name: str, paths: dict) 
     )
 
 
+DAMPING_KEYS = ("internal_damping", "rayleigh_alpha", "rayleigh_beta")  # a shaft's own damping (model.Shaft)
+
+
 def _shaft(rd: _Reader, t: dict, p: str, name: str) -> Shaft:
     given = [k for k in CIRCULAR if k in t]
     if given and len(given) < len(CIRCULAR):
@@ -685,10 +691,11 @@ def _shaft(rd: _Reader, t: dict, p: str, name: str) -> Shaft:
                     raise rd.missing(f"{p}.{k}", "a Timoshenko shaft given by section properties needs it")
         return _build(rd, lambda: Shaft(name, length, v("mass_per_length"), eic, v("bending_rigidity_uncoupled", ei if ei is not None else eic),
                                         v("torsional_rigidity"), v("polar_inertia_per_length"), **bearings, theory=theory,
-                                        **timoshenko), {("shafts", name): p})  # fmt: skip
+                                        **timoshenko, **{k: v(k) for k in DAMPING_KEYS if k in t}), {("shafts", name): p})  # fmt: skip
     # section properties given next to a round section override it (e.g. a stiffer plane)
     changes = {k: v(k) for k in ("mass_per_length", "bending_rigidity_coupled", "bending_rigidity_uncoupled",
                                  "torsional_rigidity", "polar_inertia_per_length") if k in t} | timoshenko  # fmt: skip
+    changes |= {k: v(k) for k in DAMPING_KEYS if k in t}
     if "bending_rigidity" in t:
         changes.setdefault("bending_rigidity_coupled", v("bending_rigidity"))
         changes.setdefault("bending_rigidity_uncoupled", v("bending_rigidity"))

@@ -186,11 +186,22 @@ class Shaft:
     theory: Literal["euler-bernoulli", "timoshenko"] = "euler-bernoulli"
     shear_rigidity: float | None = None  # N, κGA (Timoshenko only)
     rotary_inertia_per_length: float | None = None  # kg m, ρI of one bending plane (Timoshenko only)
+    # damping of the shaft itself (see docs/rotordynamics.md): ``internal_damping`` is the material's
+    # retardation time β (s; Kelvin–Voigt, stress E·(ε + β·ε̇)): it turns with the shaft and adds,
+    # in the fixed frame, the damping β·K_b and the circulatory stiffness ±Ω·β·K_b that destabilises
+    # forward whirl above a critical speed.  ``rayleigh_alpha`` (1/s) and ``rayleigh_beta`` (s) are
+    # stationary (external) Rayleigh damping α·M + β·K of the shaft's own mass and stiffness (as
+    # ROSS's shaft elements' alpha, beta): they always remove energy
+    internal_damping: float = 0.0
+    rayleigh_alpha: float = 0.0
+    rayleigh_beta: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
             raise InputError("shafts.name", self.name, "a non-empty string")
         p = f"shafts.{self.name}"
+        for attr in ("internal_damping", "rayleigh_alpha", "rayleigh_beta"):
+            require_nonnegative(f"{p}.{attr}", getattr(self, attr))
         if self.theory not in ("euler-bernoulli", "timoshenko"):
             raise InputError(f"{p}.theory", self.theory, "'euler-bernoulli' or 'timoshenko'")
         if self.theory == "timoshenko":

@@ -18,6 +18,7 @@ from .assemble import Matrices
 __all__ = [
     "Reduction",
     "canonical_degenerate",
+    "first_order_eigenvalues",
     "gyroscopic_eig",
     "reduce",
     "reduced_parts",
@@ -399,13 +400,31 @@ def gyroscopic_eig(M: np.ndarray, G: np.ndarray, K: np.ndarray, *, participation
     return (lam, V, W, P) if participation else (lam, V, W)
 
 
+def first_order_eigenvalues(M: np.ndarray, D: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """Eigenvalues only of M q̈ + D q̇ + K q = 0 (stacks allowed), by QZ on the pencil of
+    :func:`gyroscopic_eig` (M never inverted; no eigenvectors: several times cheaper)."""
+    m = M.shape[-1]
+    shape = np.broadcast_shapes(M.shape, D.shape, K.shape)
+    M, D, K = (np.broadcast_to(a, shape) for a in (M, D, K))
+    out = np.empty(shape[:-2] + (2 * m,), dtype=complex)
+    z = np.zeros((m, m))
+    for idx in np.ndindex(*shape[:-2]):
+        if np.linalg.cond(K[idx]) < 1e10:
+            a, b = np.block([[K[idx], z], [z, M[idx]]]), np.block([[z, -K[idx]], [K[idx], D[idx]]])
+        else:  # the companion pencil that stays regular when K is singular (see gyroscopic_eig)
+            a, b = np.block([[D[idx], M[idx]], [M[idx], z]]), np.block([[K[idx], z], [z, -M[idx]]])
+        out[idx] = sla.eigvals(-b, a)
+    return out
+
+
 def split_pairs(lam: np.ndarray, rtol: float | None = None) -> np.ndarray:
     """Indices of one representative per ± pair, ordered by frequency |Im λ|.
 
     The eigenvalues of a real first-order problem of size 2m describe m modes: for λ = σ ± iω
     the representative has Im λ > 0; a real pair ±σ (divergence, frequency zero) is represented
     by +σ; a flutter quadruple ±σ ± iω gives two entries (growth +σ and −σ); two real decay
-    rates (an overdamped mode) give the slower one.  The rule is a count, not a cut: the m
+    rates (an overdamped mode) give the slower one; roots damped beyond ζ = 1/√2 are listed after every
+    oscillating mode.  The rule is a count, not a cut: the m
     eigenvalues of largest Im λ are kept (Im λ within round-off of zero counted as zero, ties by
     the larger real part), so a mode of low frequency beside very high ones (the slow
     precession of a fast spinning disk) is never dropped, whatever the spread of the spectrum.
@@ -420,7 +439,11 @@ def split_pairs(lam: np.ndarray, rtol: float | None = None) -> np.ndarray:
     # order by frequency; the two members of a flutter pair (equal frequency up to round-off)
     # growing first
     freq = im[keep]
-    order = np.lexsort((-lam.real[keep], freq))
+    # a decaying root damped beyond ζ = 1/√2 (|σ| > ω: an overdamped mode, e.g. a high mode under
+    # internal damping, which spin gives a small frequency) comes after every oscillating one; a
+    # growing one (divergence) stays where its frequency puts it
+    over = (lam.real[keep] < 0) & (-lam.real[keep] > freq)
+    order = np.lexsort((-lam.real[keep], freq, over))
     out = keep[order]
     f = freq[order]
     for i in range(out.size - 1):

@@ -122,7 +122,7 @@ def runup_transient(
     G = Phi.T @ drive.G @ Phi
     C0 = Phi.T @ drive.C @ Phi
     K0 = Phi.T @ drive.K @ Phi
-    Kq = None  # (a speed-proportional circulatory stiffness enters here when the drive has one)
+    Kq = None if drive.Kq is None else Phi.T @ drive.Kq @ Phi  # internal damping: circulatory, ∝ speed
     brg = [(i, b, rows @ TPhi) for _, i, b, rows in drive.coefficient_bearings]
     m = modes
 

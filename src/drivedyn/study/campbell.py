@@ -54,7 +54,7 @@ import scipy.linalg as sla
 from ..analysis import Drive, EigenvalueView
 from ..errors import InputError
 from ..guards import check_speeds
-from ..solve import gyroscopic_eig, reduced_parts, split_pairs, symmetric_modes
+from ..solve import first_order_eigenvalues, gyroscopic_eig, reduced_parts, split_pairs, symmetric_modes
 from ..whirl import orbit_momenta, whirl_labels
 from .tracking import Veering, _branch_arrays, find_veerings, mac_matrix, track
 
@@ -231,7 +231,10 @@ class _Subspace:
     def __init__(self, drive: Drive, n_el: int, exact: bool = False):
         m = drive.dof
         P = None
-        if not exact:
+        # bearings by coefficients and internal damping change the matrices with speed beyond ΩG and
+        # Ω²Kc: solved in full at every speed, their terms added per speed (Drive.speed_terms)
+        self.terms = drive if drive.speed_dependent else None
+        if not exact and self.terms is None:
             # the wanted number of undamped modes is enough: the spin corrections below carry what
             # the speed adds, and every eigenpair's backward error is checked on the full matrices
             # (a speed that fails is solved in full), so a larger start only costs (27 vs 37
@@ -286,6 +289,16 @@ def _orth(Y: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
     return U[:, s > rtol * s[0]]
 
 
+def _matrices(sub: _Subspace, speeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(K − Ω²Kc, ΩG + C) at each speed (S, n, n), with the drive's speed-dependent terms."""
+    Kw = sub.K[None] - speeds[:, None, None] ** 2 * sub.Kc[None]
+    Dw = speeds[:, None, None] * sub.G[None] + sub.C[None]
+    if sub.terms is not None:
+        dK, dC = sub.terms.speed_terms(speeds)
+        Kw, Dw = Kw + dK, Dw + dC
+    return Kw, Dw
+
+
 def _solve(sub: _Subspace, speeds: np.ndarray, n_el: int) -> tuple[np.ndarray, np.ndarray]:
     """Eigenvalues (S, n_el) and normalised subspace eigenvectors (S, n, n_el) at these speeds.
 
@@ -297,7 +310,7 @@ def _solve(sub: _Subspace, speeds: np.ndarray, n_el: int) -> tuple[np.ndarray, n
     S, n = speeds.size, sub.size
     lam_out = np.zeros((S, n_el), dtype=complex)
     y_out = np.zeros((S, n, n_el), dtype=complex)
-    Kw = sub.K[None] - speeds[:, None, None] ** 2 * sub.Kc[None]
+    Kw, Dw = _matrices(sub, speeds)
     pd = _definite(sub, Kw)
     idx = np.flatnonzero(pd)
     if idx.size:
@@ -308,14 +321,14 @@ def _solve(sub: _Subspace, speeds: np.ndarray, n_el: int) -> tuple[np.ndarray, n
         y_out[idx] = np.linalg.solve(np.swapaxes(LK, 1, 2).astype(complex), Z[:, :n, n : n + n_el])
     idx = np.flatnonzero(~pd)
     if idx.size:
-        lam, V, _ = gyroscopic_eig(sub.M, speeds[idx, None, None] * sub.G[None] + sub.C[None], Kw[idx])
+        lam, V, _ = gyroscopic_eig(sub.M, Dw[idx], Kw[idx])
         for jj, j in enumerate(idx):
             keep = split_pairs(lam[jj])[:n_el]
             lam_out[j] = lam[jj, keep]
             y_out[j] = V[jj, :n, keep].T
     # normalise as Drive.modes does: ⟨Aφ̄, φ⟩ = 1 where positive, else unit M-norm
     b = np.einsum("sik,sik->sk", y_out.conj(), sub.M @ y_out).real
-    a = np.abs(lam_out) ** 2 * b + np.einsum("sik,sik->sk", y_out.conj(), Kw @ y_out).real
+    a = np.abs(lam_out) ** 2 * b + np.einsum("sik,sik->sk", y_out.conj(), (0.5 * (Kw + np.swapaxes(Kw, 1, 2))) @ y_out).real
     bmax = np.abs(b).max(axis=1, keepdims=True)
     y_out /= np.sqrt(np.where(a > 1e-12 * bmax, a, b))[:, None, :]
     return lam_out, y_out
@@ -359,6 +372,10 @@ def _backward_error(sub: _Subspace, speeds: np.ndarray, lam: np.ndarray, y: np.n
         res = res + CP @ (y * lam[:, None, :])
     qn = np.linalg.norm(y, axis=1)  # P has orthonormal columns
     scale = (np.abs(lam) ** 2 * nM + np.abs(lam) * (W * nG + nC) + nK + W**2 * nKc) * np.maximum(qn, 1e-300)
+    if sub.terms is not None:  # (solved in full: P = I)
+        dK, dC = sub.terms.speed_terms(speeds)
+        res = res + dK @ y + dC @ (y * lam[:, None, :])
+        scale = scale + (np.linalg.norm(dK, 2, axis=(1, 2))[:, None] + np.abs(lam) * np.linalg.norm(dC, 2, axis=(1, 2))[:, None]) * qn
     return np.linalg.norm(res, axis=1) / scale
 
 
@@ -500,7 +517,7 @@ def _eigenvalues(sub: _Subspace, speeds: np.ndarray, n_el: int) -> np.ndarray:
     the companion matrix, ordered by :func:`split_pairs`.
     """
     n = sub.size
-    Kw = sub.K[None] - speeds[:, None, None] ** 2 * sub.Kc[None]
+    Kw, Dw = _matrices(sub, speeds)
     out = np.zeros((speeds.size, n_el), dtype=complex)
     pd = _definite(sub, Kw)
     idx = np.flatnonzero(pd)
@@ -508,7 +525,11 @@ def _eigenvalues(sub: _Subspace, speeds: np.ndarray, n_el: int) -> np.ndarray:
         H, _ = _hermitian(sub, speeds[idx], Kw[idx])
         out[idx] = 1j * np.linalg.eigvalsh(H)[:, n : n + n_el]  # ascending positive half
     idx = np.flatnonzero(~pd)
-    if idx.size:
+    if idx.size and sub.damped:  # QZ: M⁻¹ explicit would cost a lightly damped mode's decay rate digits
+        lam = first_order_eigenvalues(sub.M, Dw[idx], Kw[idx])
+        for jj, j in enumerate(idx):
+            out[j] = lam[jj, split_pairs(lam[jj])[:n_el]]
+    elif idx.size:
         Minv = sub.LMi.T @ sub.LMi
         H = np.zeros((idx.size, 2 * n, 2 * n))
         H[:, :n, n:] = np.eye(n)
@@ -756,7 +777,7 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
     lo, hi = float(res.speeds_dimensionless[0]), float(res.speeds_dimensionless[-1])
     ratios = drive.system.speed_ratios()
     found: list[tuple] = []  # (speed, x, frequency, kind, shaft, slope)
-    if drive.formulation == "dissertation" and np.any(drive.Kc):
+    if drive.formulation == "dissertation" and np.any(drive.Kc) and not drive.speed_dependent:
         # rotating frame: ω = 0 where K − Ω²Kc is singular, i.e. Kc x = Ω⁻² K x
         mu, X = sla.eigh(drive.Kc, drive.K)
         for i in np.flatnonzero(mu > 0):
@@ -767,6 +788,9 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
     if teeth is not None:
         lines.append(("mesh_order", None, float(teeth)))
     for kind, shaft, slope in lines:
+        if drive.speed_dependent:  # K(Ω), C(Ω) tabulated: no linear eigenproblem gives the crossings
+            found += [(w, x, f, kind, shaft) for w, x, f in _branch_crossings(res, solver, slope)]
+            continue
         # λ = i·s·Ω on a branch:  (s²M − i·s·G + Kc) x = Ω⁻² K x  (Kc = 0 in the inertial frame)
         nu, X = sla.eigh(slope**2 * drive.M - 1j * slope * drive.G + drive.Kc, drive.K)
         for i in np.flatnonzero(nu > 0):
@@ -796,6 +820,38 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
             crit.append(c)
     res.crossings = sorted(cross, key=lambda c: c.speed_dimensionless)
     res.critical_speeds = sorted(crit, key=lambda c: c.speed_dimensionless)
+
+
+def _branch_crossings(res: CampbellResult, solver: _Solver, slope: float) -> list[tuple[float, np.ndarray, float]]:
+    """(speed, eigenvector, frequency) where a damped frequency crosses the line ω = slope·Ω.
+
+    For drives whose matrices change with speed (bearings by coefficients): the sign changes of
+    ω_k(Ω) − slope·Ω between sweep points (k-th frequency in ascending order, continuous in Ω),
+    refined by the Illinois variant of regula falsi to round-off.
+    """
+    drive, s = res.drive, res.speeds_dimensionless
+    g = np.abs(res.eigenvalues[:, drive.red.rigid_count :].imag) - slope * s[:, None]
+
+    def at(w: float, k: int) -> float:
+        return float(np.abs(solver.eigenvalues(np.array([w]))[0, k].imag) - slope * w)
+
+    out = []
+    for k in range(g.shape[1]):
+        for j in np.flatnonzero(g[:-1, k] * g[1:, k] < 0):
+            a, b, ga, gb = s[j], s[j + 1], g[j, k], g[j + 1, k]
+            for _ in range(60):
+                c = b - gb * (b - a) / (gb - ga)
+                gc = at(c, k)
+                if gc * gb < 0:
+                    a, ga = b, gb
+                else:
+                    ga *= 0.5
+                b, gb = c, gc
+                if abs(b - a) <= 1e-13 * abs(b) or gc == 0.0:
+                    break
+            _, V, _, keep = drive._gyroscopic_system(b)
+            out.append((float(b), V[: drive.dof, keep[k]], slope * float(b)))
+    return out
 
 
 def _unstable(res: CampbellResult, solver: _Solver, tol: float) -> list[dict]:

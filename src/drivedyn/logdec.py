@@ -1,0 +1,153 @@
+"""Log-decrement map (``drivedyn logdec``): damped modes against speed, first unstable speed.
+
+The rotordynamic stability of a spinning drive (cross-coupled bearings, internal shaft damping):
+one damped eigen-solve per speed (:meth:`drivedyn.Drive.modes`), the lowest ``count`` elastic
+modes listed by frequency at each speed.  The first unstable speed is where the smallest log
+decrement first crosses zero, interpolated linearly between the two speeds that bracket it.
+(Not to be confused with ``drivedyn stability``, the parametric — Floquet — stability under a
+time-varying mesh stiffness, :mod:`drivedyn.parametric`.)  API 617 asks for a log decrement of
+at least 0.1 of every mode within the operating range (the level-I screening); the verdict the
+table prints is computed from that number.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError
+
+__all__ = ["API617_MIN_LOG_DEC", "LogDecMap", "logdec_map"]
+
+#: API 617 (level I screening): required log decrement of every mode in the operating range
+API617_MIN_LOG_DEC = 0.1
+
+
+@dataclass
+class LogDecMap:
+    system: str
+    speeds_rpm: np.ndarray
+    frequencies_hz: np.ndarray  # (speeds, modes), damped
+    log_decrements: np.ndarray  # (speeds, modes)
+    whirl: np.ndarray  # (speeds, modes) "forward" / "backward" / "" (not spinning)
+
+    @property
+    def first_unstable_rpm(self) -> float | None:
+        """Speed (rpm) where the least stable mode's log decrement first reaches zero (None: stable throughout)."""
+        least = self.log_decrements.min(axis=1)
+        bad = np.flatnonzero(least < 0)
+        if not bad.size:
+            return None
+        k = int(bad[0])
+        if k == 0:
+            return float(self.speeds_rpm[0])
+        a, b = least[k - 1], least[k]
+        return float(self.speeds_rpm[k - 1] + (self.speeds_rpm[k] - self.speeds_rpm[k - 1]) * a / (a - b))
+
+    def to_dict(self) -> dict:
+        """The JSON of ``drivedyn logdec --json`` (speeds in rpm, frequencies in Hz; modes 1-based)."""
+
+        def finite(a):  # a root without frequency (overdamped) has an infinite log decrement: null
+            return [float(x) if math.isfinite(x) else None for x in a]
+
+        modes = [{"mode": k + 1, "frequency_hz": self.frequencies_hz[:, k].tolist(), "log_decrement": finite(self.log_decrements[:, k]),
+                  "whirl": self.whirl[:, k].tolist()} for k in range(self.log_decrements.shape[1])]  # fmt: skip
+        return {"system": self.system, "speeds_rpm": self.speeds_rpm.tolist(), "modes": modes,
+                "first_unstable_rpm": self.first_unstable_rpm, "min_log_decrement": float(self.log_decrements.min())}  # fmt: skip
+
+    def table(self) -> str:
+        """Least log decrement per speed, its mode, and the first unstable speed."""
+        lines = [f"Log decrements of {self.system!r}: {self.log_decrements.shape[1]} lowest elastic modes (mode 1 = lowest)",
+                 f"{'rpm':>10} {'min log dec':>12} {'mode':>5} {'f_d (Hz)':>10} {'whirl':>9}  API 617 (>= {API617_MIN_LOG_DEC:g})"]  # fmt: skip
+        for j, rpm in enumerate(self.speeds_rpm):
+            k = int(np.argmin(self.log_decrements[j]))
+            d = self.log_decrements[j, k]
+            lines.append(f"{rpm:>10.6g} {d:>12.4g} {k + 1:>5} {self.frequencies_hz[j, k]:>10.5g} {self.whirl[j, k] or '-':>9}  "
+                         + ("pass" if d >= API617_MIN_LOG_DEC else "FAIL"))  # fmt: skip
+        first = self.first_unstable_rpm
+        lines.append(
+            "stable at every speed" if first is None else f"first unstable speed: {first:.6g} rpm (log decrement crosses 0)"
+        )
+        return "\n".join(lines)
+
+    def plot(self, target) -> None:
+        """Log decrement of every mode against speed, the zero line and the API 617 level."""
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
+        fig, (ax_f, ax_d) = plt.subplots(2, 1, figsize=(9, 6.4), sharex=True, layout="constrained")
+        for k in range(self.log_decrements.shape[1]):
+            (line,) = ax_f.plot(self.speeds_rpm, self.frequencies_hz[:, k], lw=1.2, label=f"mode {k + 1}")
+            ax_d.plot(self.speeds_rpm, self.log_decrements[:, k], lw=1.2, color=line.get_color())
+        ax_d.axhline(0.0, color="k", lw=0.8)
+        ax_d.axhline(API617_MIN_LOG_DEC, color="tab:red", lw=0.8, ls="--", label=f"API 617 minimum {API617_MIN_LOG_DEC:g}")
+        first = self.first_unstable_rpm
+        if first is not None:
+            ax_d.axvline(first, color="tab:red", lw=0.8, ls=":", label=f"first unstable {first:.0f} rpm")
+        ax_f.set_ylabel("damped frequency (Hz)")
+        ax_d.set_ylabel("logarithmic decrement (-)")
+        ax_d.set_xlabel("speed of shaft 1 (rpm)")
+        ax_f.set_title(f"{self.system}: damped modes and log decrements")
+        ax_f.legend(fontsize=8, ncol=4, loc="upper left")
+        ax_d.legend(fontsize=8, loc="best")
+        fig.savefig(target, dpi=120)
+        plt.close(fig)
+
+
+def logdec_map(drive, speeds_rpm: Sequence[float] | np.ndarray, count: int = 8) -> LogDecMap:
+    """Damped frequencies and log decrements of the lowest ``count`` elastic modes at each speed of shaft 1 (rpm)."""
+    sp = np.asarray(speeds_rpm, dtype=float)
+    if sp.ndim != 1 or sp.size == 0 or not np.all(np.isfinite(sp)) or np.any(sp < 0):
+        raise InputError("speeds", speeds_rpm, "a non-empty list of finite speeds >= 0 rpm")
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 1 <= count <= drive.dof:
+        raise InputError("modes", count, f"an integer within 1..{drive.dof}")
+    r = drive.red.rigid_count
+    f, d, w = [], [], []
+    for rpm in sp:
+        md = drive.modes(int(count) + r, rpm=float(rpm))
+        f.append(md.frequencies_hz[r:])
+        d.append(md.log_decrements[r:])
+        w.append([x or "" for x in md.whirl[r:]])
+    return LogDecMap(drive.system.name, sp, np.array(f), np.array(d), np.array(w, dtype=object))
+
+
+def make_command():
+    """The ``drivedyn logdec`` click command (built on first use, see cli.LAZY_COMMANDS)."""
+    import click
+
+    from .cli import _check_plot_path, echo_json, system_options
+
+    @click.command("logdec")
+    @system_options(speed=False)
+    @click.option(
+        "--speeds", "speeds_text", required=True, metavar="START:STOP:N UNIT", help="Speeds of shaft 1, e.g. '0:12000:61 rpm'."
+    )
+    @click.option(
+        "--modes", "count", type=click.IntRange(min=1), default=8, show_default=True, help="Lowest elastic modes followed."
+    )
+    @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (speeds in rpm, frequencies in Hz).")
+    @click.option(
+        "--plot", default=None, metavar="FILE", help="Damped frequencies and log decrements over speed (.png/.pdf/.svg)."
+    )
+    def logdec_command(setup, speeds_text, count, as_json, plot):
+        """Log decrements of SYSTEM's damped modes over speed and the first unstable speed
+        (rotordynamic stability: cross-coupled bearings, internal damping)."""
+        from .unbalance import parse_speeds_rpm
+
+        _check_plot_path(plot)
+        res = logdec_map(setup.drive(), parse_speeds_rpm(speeds_text), count)
+        if plot:
+            res.plot(plot)
+        if as_json:
+            echo_json(res.to_dict())
+        else:
+            click.echo(res.table())
+            if plot:
+                click.echo(f"figure written to {plot}")
+
+    return logdec_command

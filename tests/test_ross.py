@@ -1,0 +1,41 @@
+"""drivedyn against ROSS 3.1 (FE rotordynamics) on anisotropic, damped, cross-coupled, speed-dependent bearings.
+
+The ROSS side (benchmarks/ross_rotordynamics.py: ROSS on N and 2N elements, Richardson-extrapolated)
+is stored in tests/data/ross_rotordynamics.json, so the comparison runs without ROSS; the stored
+inputs are checked against the script's, and with the ROSS venv present and DRIVEDYN_ROSS=1 ROSS
+is run afresh.  Compared: every damped eigenvalue below 400 Hz at 0, 3000, 6000, 9000 rpm (single
+shaft and a spur pair, both with modes that cross-coupling makes unstable), the unbalance response
+at the disks (complex: amplitude and phase) and the dynamic bearing forces over 18 speeds.
+"""
+
+import json
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+import ross_rotordynamics as rr
+
+STORED = json.loads(rr.REFERENCE.read_text())["cases"]
+
+
+@pytest.mark.parametrize("case", ["single", "geared"])
+def test_against_stored_ross(case):
+    entry = STORED[case]
+    assert entry["spec"] == json.loads(json.dumps(rr._spec(case, rr.CASES[case][1])))  # the same inputs
+    c = rr.run_case(case, entry["ross"])
+    assert len(c["rows"]) >= 20  # every mode below 400 Hz at four speeds
+    if case == "single":  # cross-coupling makes its second mode unstable: stable and unstable roots both compared
+        assert min(r[2] for r in c["rows"]) < 0 < max(r[2] for r in c["rows"])
+    assert c["frequency"] < 1e-7  # ROSS's extrapolated FE error is about 1e-9
+    assert c["log_dec"] < 1e-7
+    assert c["response"] < 1e-6 and c["response_phase_deg"] < 1e-4
+    assert c["bearing_load"] < 1e-6 and c["bearing_phase_deg"] < 1e-4
+
+
+@pytest.mark.skipif(not (rr.ross_available() and os.environ.get("DRIVEDYN_ROSS") == "1"), reason="ROSS venv and DRIVEDYN_ROSS=1")
+def test_against_ross_now():
+    c = rr.run_case("single")
+    assert c["frequency"] < 1e-7 and c["log_dec"] < 1e-7 and c["response"] < 1e-6 and c["bearing_load"] < 1e-6
