@@ -429,7 +429,7 @@ def _shaft_damping(disc, i: int, shaft, formulation: str, cats, K, M_shaft, damp
     rotating-frame force −β_i·K_b·(ṙ − iσΩ·r) is, in the fixed frame, the damping β_i·K_b plus
     the circulatory stiffness σΩ·β_i·(K_u·P − K_v·Pᵀ), P moving a v-field onto the u-field's
     coordinates (u and v share one basis on a segment).  Torsion strain rate is the same in both
-    frames: it gets β_i·K_θ only.  Exact for equal bending rigidities in the two planes.
+    frames (and axial strain): they get β_i·K only.  Exact for equal bending rigidities in the two planes.
     """
     from .errors import InputError
 
@@ -437,7 +437,7 @@ def _shaft_damping(disc, i: int, shaft, formulation: str, cats, K, M_shaft, damp
         attr = next(a for a in ("internal_damping", "rayleigh_alpha", "rayleigh_beta") if getattr(shaft, a))
         raise InputError(f"shafts.{shaft.name}.{attr}", getattr(shaft, attr), "0 in the dissertation formulation (shaft damping is modelled in the inertial one)")
     n, T0 = disc.n, disc.scales.time
-    strain = sum(K.get(cats[f], 0.0) for f in ("u", "v", "theta"))
+    strain = sum(K.get(cats[f], 0.0) for f in ("u", "v", "theta", "axial"))
     if M_shaft is not None:
         damping += shaft.rayleigh_alpha * T0 * M_shaft
     damping += (shaft.rayleigh_beta + shaft.internal_damping) / T0 * strain
