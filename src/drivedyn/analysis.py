@@ -63,11 +63,12 @@ _FIELD_SCALE = {
     "tilt_stiffness_coupled": "rotational_stiffness", "tilt_stiffness_uncoupled": "rotational_stiffness",
     "twist_stiffness": "rotational_stiffness", "damping_coupled": "damping", "damping_uncoupled": "damping",
     "axial_stiffness": "translational_stiffness", "axial_damping": "damping", "axial_rigidity": "force",
+    "internal_damping": "time", "rayleigh_beta": "time", "rayleigh_alpha": "rate",
 } | {k: "translational_stiffness" if k[0] == "k" else "damping" for k in COEFFICIENT_NAMES}  # fmt: skip
 SCALE_RANGE = (1e-15, 1e15)
 _SCALE_UNIT = {"length": "m", "mass_per_length": "kg/m", "bending_rigidity": "N·m²", "inertia_per_length": "kg·m", "force": "N",
                "mass": "kg", "inertia": "kg·m²", "translational_stiffness": "N/m", "rotational_stiffness": "N·m/rad", "time": "s",
-               "damping": "N·s/m"}  # fmt: skip
+               "damping": "N·s/m", "rate": "1/s"}  # fmt: skip
 # a bearing spring may be stiffer, to pin a shaft end: stiff springs are solved exactly (kept apart
 # from the rest, solve.stiff_springs), so this only bounds the gyroscopic solver's round-off
 # ε·sqrt(k) (1e-8 of the frequencies at 1e16).  Below BEARING_SPRING_MIN a bearing spring is
@@ -97,6 +98,7 @@ def check_scales(system: DriveSystem) -> None:
         refs = {n: float(getattr(sc, n)) for n in names} | {
             "inertia_per_length": sc.mass_per_length * sc.length**2,
             "damping": sc.translational_stiffness * sc.time,
+            "rate": 1.0 / sc.time,
         }
     except ArithmeticError:
         refs = {"time": math.nan}
