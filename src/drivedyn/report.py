@@ -86,6 +86,9 @@ FIELD_UNITS: dict[str, str | None] = {
     "axial_stiffness": "N/m",
     "axial_damping": "N·s/m",
     "axial_rigidity": "N",  # Shaft: E·A of its axial field
+    "internal_damping": "s",  # Shaft: material retardation time (rotating damping)
+    "rayleigh_alpha": "1/s",  # Shaft: stationary Rayleigh α
+    "rayleigh_beta": "s",  # Shaft: stationary Rayleigh β
 }
 
 #: the dimensionless groups of eq. 2.1 (and their extensions) in words
