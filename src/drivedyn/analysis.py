@@ -1013,6 +1013,11 @@ class Drive:
         check_memory("frequencies", p.size, 16.0 * p.size * (len(rows) + 2 * len(self.system.couplings) + 2),
                      "the outputs at every frequency")  # fmt: skip
         R = np.array(list(rows.values())) if rows else np.zeros((0, self.disc.n))  # outputs × full coords
+        # journal deflections (u, v) of every flexible or coefficient bearing: their dynamic loads
+        supports = self.mats.supports
+        n_out = R.shape[0]
+        if supports:
+            R = np.vstack([R, *(rws for _, _, _, rws in supports)])
         if not self._first_order_at(speed):
             w2, Y = symmetric_modes(self.M, self.K, total - r)
             sel = idx - r
@@ -1029,6 +1034,16 @@ class Drive:
             for s in range(0, p.size, 4096):  # frequency blocks, as above
                 out[:, s : s + 4096] = self._gyroscopic_response(R, f, p[s : s + 4096], speed, idx, zeta, complete=modes is None and count is None)
         outputs = {k: out[j] for j, k in enumerate(rows)}
+        for j, (name, i, b, _) in enumerate(supports):
+            # force on the bearing (K + i·p·C)·w, the coefficients at the journal's speed
+            k, c = (np.asarray(a, dtype=float) for a in b.matrices_at(self.journal_rpm(i, speed)))
+            kd, cd = k / self.scales.translational_stiffness, c / (self.scales.translational_stiffness * self.scales.time)
+            w = out[n_out + 2 * j : n_out + 2 * j + 2]
+            F = np.einsum("ab,bs->as", kd, w) + 1j * p[None, :] * np.einsum("ab,bs->as", cd, w)
+            stem = "bearing_" + name.replace(".", "_")
+            for plane, row in (("uncoupled", 0), ("coupled", 1)):
+                outputs[f"{stem}_force_{plane}"] = F[row]
+                units[f"{stem}_force_{plane}"] = "E1·Isy1/L1²"
         for c in self.system.couplings:
             suffix = coupling_categories(self.system, c)["delta"].removeprefix("mesh").removeprefix("belt_longitudinal")
             k = c.stiffness / self.scales.translational_stiffness
