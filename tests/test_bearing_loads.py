@@ -61,7 +61,10 @@ def test_static_limit_is_the_lever_rule():
 def test_loads_equal_the_direct_solve(bearings, rpm):
     drive = rotor(*bearings)
     hz = np.array([5.0, 40.0, 47.0, 120.0, 300.0])
-    for exc in (ShaftForce(1, "uncoupled", 0.7, amplitude_newton=50.0, phase_deg=30.0), ShaftForce(1, "coupled", 0.3, amplitude_newton=100.0)):
+    for exc in (
+        ShaftForce(1, "uncoupled", 0.7, amplitude_newton=50.0, phase_deg=30.0),
+        ShaftForce(1, "coupled", 0.3, amplitude_newton=100.0),
+    ):
         si, _ = drive.response(exc, ",".join(f"{h:g}" for h in hz) + " Hz", damping=0.0, rpm=rpm).si()
         ref = direct_loads(drive, exc, hz, rpm)
         scale = max(np.abs(v).max() for v in ref.values())
