@@ -5,7 +5,8 @@
 Two systems, each on four (or two) eight-coefficient bearings that are anisotropic, damped,
 cross-coupled (kxy ≠ kyx, cxy ≠ cyx) and speed-dependent (a two-point table, linear in both codes):
 
-* ``single``: a steel shaft (1 m, 50 mm) with a 20 kg point disk at 0.4 m;
+* ``single``: a steel shaft (1 m, 50 mm) with a 20 kg point disk at 0.4 m; ``single_rayleigh`` the
+  same with stationary Rayleigh shaft damping α·M + β·K (ROSS's shaft-element ``alpha``, ``beta``);
 * ``geared``: the two-shaft spur drive of Chapter 2 (Table 2.3 masses, inertias, base radii;
   steel shafts, d = 45 mm, km = 2e8 N/m), ROSS as two Rotors joined by a MultiRotor gear mesh
   (pressure angle 0, line of action along ROSS y = drivedyn z, 40 : 50 teeth = R1 : R2).
@@ -52,6 +53,7 @@ MODAL_RPM = (0.0, 3000.0, 6000.0, 9000.0)
 UNB_RPM = tuple(np.linspace(500.0, 9000.0, 18).tolist())
 FMAX_HZ = 400.0
 U_AMOUNT = 1e-4  # kg·m (100 g·mm)
+RAYLEIGH = (2.0, 2e-5)  # stationary shaft damping α (1/s), β (s) of case "single_rayleigh" (ROSS ShaftElement alpha, beta)
 
 SINGLE = {"L": 1.0, "d": 0.05, "disk": (20.0, 0.12, 0.24), "x": 0.4, "N": 20}
 SPUR = {"d": 0.045, "L1": 0.8, "L2": 1.0, "a": 0.4, "b": 0.5, "km": 2e8, "le": 0.05}
@@ -64,10 +66,10 @@ def coefficients(tag: str) -> BearingCoefficients:
     return BearingCoefficients(TABLE_RPM, *((x, y) for x, y in zip(a, b, strict=True)))
 
 
-def single_system() -> DriveSystem:
+def single_system(rayleigh: tuple[float, float] = (0.0, 0.0)) -> DriveSystem:
     s = SINGLE
     shaft = Shaft.circular("shaft", s["L"], s["d"], E, G, RHO, left_bearing=Bearing.by_coefficients(coefficients("A")),
-                           right_bearing=Bearing.by_coefficients(coefficients("B")))  # fmt: skip
+                           right_bearing=Bearing.by_coefficients(coefficients("B"))).with_(rayleigh_alpha=rayleigh[0], rayleigh_beta=rayleigh[1])  # fmt: skip
     m, i_d, i_p = s["disk"]
     return DriveSystem("single", (shaft,), (Disk("disk", "shaft", s["x"], 0.0, 0.0, m, i_p, i_d, i_d, s["d"]),), ())
 
@@ -95,7 +97,7 @@ def drivedyn_results(system: DriveSystem, basis: BasisSizes, unbalance_disk: str
     for rpm in MODAL_RPM:
         md = drive.modes(60, rpm=rpm)
         lam = md.eigenvalues[~md.rigid] / T0
-        modal[str(rpm)] = lam[np.abs(lam.imag) < 2 * math.pi * FMAX_HZ]
+        modal[str(rpm)] = lam[(np.abs(lam.imag) > 0) & (np.abs(lam.imag) < 2 * math.pi * FMAX_HZ)]  # oscillating modes
     res = unbalance_response(drive, Unbalance(U_AMOUNT, disk=unbalance_disk), UNB_RPM)
     disks = {d.name: res.stations[d.name] for d in system.disks}
     return {"modal": modal, "disks": disks, "bearings": res.bearing_forces_N}
@@ -118,11 +120,14 @@ ROSS_SCRIPT = textwrap.dedent(
         kw = {k: [x, y] for k, x, y in zip(names, a, b)}
         return rs.BearingElement(n=n, speed=table, **kw)  # against journal speed (ROSS: frequency= is whirl frequency)
 
+    alpha, beta = spec["rayleigh"]
+
     def shaft(length, d, n):
-        return [rs.ShaftElement(length / n, idl=0.0, odl=d, material=steel, shear_effects=False, rotary_inertia=False, gyroscopic=False) for _ in range(n)]
+        return [rs.ShaftElement(length / n, idl=0.0, odl=d, material=steel, shear_effects=False, rotary_inertia=False, gyroscopic=False,
+                                alpha=alpha, beta=beta) for _ in range(n)]
 
     def build(refine):
-        if spec["case"] == "single":
+        if spec["case"].startswith("single"):
             s = spec["single"]; n = s["N"] * refine
             m, i_d, i_p = s["disk"]
             rotor = rs.Rotor(shaft(s["L"], s["d"], n), [rs.DiskElement(n=round(s["x"] / s["L"] * n), m=m, Id=i_d, Ip=i_p)],
@@ -180,7 +185,7 @@ def ross_available() -> bool:
 
 
 def _spec(case: str, unbalance_disk: str) -> dict:
-    return {"case": case, "E": E, "G": G, "rho": RHO, "table_rpm": list(TABLE_RPM), "brg": BRG, "modal_rpm": list(MODAL_RPM),
+    return {"case": case, "rayleigh": list(RAYLEIGH if case == "single_rayleigh" else (0.0, 0.0)), "E": E, "G": G, "rho": RHO, "table_rpm": list(TABLE_RPM), "brg": BRG, "modal_rpm": list(MODAL_RPM),
             "unb_rpm": list(UNB_RPM), "fmax_hz": FMAX_HZ, "amount": U_AMOUNT, "unbalance_disk": unbalance_disk,
             "single": SINGLE, "spur": SPUR, "gear1": GEAR1, "gear2": GEAR2, "teeth": TEETH}  # fmt: skip
 
@@ -254,7 +259,8 @@ def compare(dd: dict, ross: dict) -> dict:
             "bearing_phase_deg": bp, "rows": rows}  # fmt: skip
 
 
-CASES = {"single": (single_system, "disk"), "geared": (geared_system, "gear1")}
+CASES = {"single": (single_system, "disk"), "geared": (geared_system, "gear1"),
+         "single_rayleigh": (lambda: single_system(RAYLEIGH), "disk")}  # fmt: skip
 REFERENCE = Path(__file__).resolve().parent.parent / "tests" / "data" / "ross_rotordynamics.json"
 
 

@@ -21,7 +21,7 @@ import ross_rotordynamics as rr
 STORED = json.loads(rr.REFERENCE.read_text())["cases"]
 
 
-@pytest.mark.parametrize("case", ["single", "geared"])
+@pytest.mark.parametrize("case", ["single", "geared", "single_rayleigh"])
 def test_against_stored_ross(case):
     entry = STORED[case]
     assert entry["spec"] == json.loads(json.dumps(rr._spec(case, rr.CASES[case][1])))  # the same inputs
