@@ -63,11 +63,12 @@ _FIELD_SCALE = {
     "tilt_stiffness_coupled": "rotational_stiffness", "tilt_stiffness_uncoupled": "rotational_stiffness",
     "twist_stiffness": "rotational_stiffness", "damping_coupled": "damping", "damping_uncoupled": "damping",
     "axial_stiffness": "translational_stiffness", "axial_damping": "damping", "axial_rigidity": "force",
+    "internal_damping": "time", "rayleigh_beta": "time", "rayleigh_alpha": "rate",
 } | {k: "translational_stiffness" if k[0] == "k" else "damping" for k in COEFFICIENT_NAMES}  # fmt: skip
 SCALE_RANGE = (1e-15, 1e15)
 _SCALE_UNIT = {"length": "m", "mass_per_length": "kg/m", "bending_rigidity": "N·m²", "inertia_per_length": "kg·m", "force": "N",
                "mass": "kg", "inertia": "kg·m²", "translational_stiffness": "N/m", "rotational_stiffness": "N·m/rad", "time": "s",
-               "damping": "N·s/m"}  # fmt: skip
+               "damping": "N·s/m", "rate": "1/s"}  # fmt: skip
 # a bearing spring may be stiffer, to pin a shaft end: stiff springs are solved exactly (kept apart
 # from the rest, solve.stiff_springs), so this only bounds the gyroscopic solver's round-off
 # ε·sqrt(k) (1e-8 of the frequencies at 1e16).  Below BEARING_SPRING_MIN a bearing spring is
@@ -97,6 +98,7 @@ def check_scales(system: DriveSystem) -> None:
         refs = {n: float(getattr(sc, n)) for n in names} | {
             "inertia_per_length": sc.mass_per_length * sc.length**2,
             "damping": sc.translational_stiffness * sc.time,
+            "rate": 1.0 / sc.time,
         }
     except ArithmeticError:
         refs = {"time": math.nan}
@@ -698,6 +700,10 @@ class Drive:
         # their modes decay (σ < 0) or, with cross-coupling, may grow
         self.damped = (self.mats.C is not None and bool(np.any(self.mats.C))) or bool(self.coefficient_bearings)
         self.C = T.T @ self.mats.C @ T if self.mats.C is not None else zero
+        # internal (rotating) shaft damping: circulatory stiffness Ω·Kq (see assemble._shaft_damping)
+        self.Kq = T.T @ self.mats.Kq @ T if self.mats.Kq is not None else None
+        # matrices that change with speed other than through Ω·G and Ω²·Kc (see speed_terms)
+        self.speed_dependent = bool(self.coefficient_bearings) or self.Kq is not None
         self.first_order = self.spinning or self.damped
         if not all(np.all(np.isfinite(A)) for A in (self.M, self.K, self.G, self.Kc)):  # a backstop behind check_scales
             raise InputError("system", system.name, "a drive whose dimensionless matrices are finite (the inputs are too extreme)")
@@ -773,7 +779,7 @@ class Drive:
             kb = rows.T @ (0.5 * (k + k.T)) @ rows / self.scales.translational_stiffness
             energies[f"bearing_{i + 1}_{name.rsplit('.', 1)[1]}"] = np.concatenate([np.zeros(min(r, count)), self._strain_energy(kb, elastic)])
         # whirl direction is a fixed-frame notion: labelled in the inertial formulation only
-        labelled = self.spinning and self.formulation == "inertial" and speed > 0
+        labelled = (self.spinning or self.Kq is not None) and self.formulation == "inertial" and speed > 0
         whirl = self._whirl_labels(shapes, lam) if labelled else [None] * lam.size
         whirl = [None if rigid[k] else w for k, w in enumerate(whirl)]
         return Modes(self, float(speed), lam, shapes, energies, rigid, whirl)
@@ -826,9 +832,24 @@ class Drive:
         return Kb, Cb
 
     def stiffness_at(self, speed: float) -> np.ndarray:
-        """Reduced stiffness at speed Ω: K − Ω²Kc plus the bearings by coefficients (may be unsymmetric)."""
+        """Reduced stiffness at speed Ω: K − Ω²Kc + Ω·Kq plus the bearings by coefficients (may be unsymmetric)."""
         K = self.K - speed**2 * self.Kc
+        if self.Kq is not None:
+            K = K + speed * self.Kq
         return K + self.bearing_matrices(speed)[0] if self.coefficient_bearings else K
+
+    def speed_terms(self, speeds) -> tuple[np.ndarray, np.ndarray]:
+        """(ΔK, ΔC) at each speed (S, dof, dof): what stiffness_at and damping_at add to
+        K − Ω²Kc and ΩG + C (bearings by coefficients, internal-damping circulation)."""
+        sp = np.atleast_1d(np.asarray(speeds, dtype=float))
+        dK = np.zeros((sp.size, self.dof, self.dof))
+        dC = np.zeros_like(dK)
+        for j, w in enumerate(sp):
+            if self.coefficient_bearings:
+                dK[j], dC[j] = self.bearing_matrices(float(w))
+            if self.Kq is not None:
+                dK[j] += w * self.Kq
+        return dK, dC
 
     def damping_at(self, speed: float) -> np.ndarray:
         """Reduced velocity matrix at speed Ω: ΩG + C plus the bearings by coefficients."""
@@ -996,6 +1017,11 @@ class Drive:
         check_memory("frequencies", p.size, 16.0 * p.size * (len(rows) + 2 * len(self.system.couplings) + 2),
                      "the outputs at every frequency")  # fmt: skip
         R = np.array(list(rows.values())) if rows else np.zeros((0, self.disc.n))  # outputs × full coords
+        # journal deflections (u, v) of every flexible or coefficient bearing: their dynamic loads
+        supports = self.mats.supports
+        n_out = R.shape[0]
+        if supports:
+            R = np.vstack([R, *(rws for _, _, _, rws in supports)])
         if not self._first_order_at(speed):
             w2, Y = symmetric_modes(self.M, self.K, total - r)
             sel = idx - r
@@ -1012,6 +1038,16 @@ class Drive:
             for s in range(0, p.size, 4096):  # frequency blocks, as above
                 out[:, s : s + 4096] = self._gyroscopic_response(R, f, p[s : s + 4096], speed, idx, zeta, complete=modes is None and count is None)
         outputs = {k: out[j] for j, k in enumerate(rows)}
+        for j, (name, i, b, _) in enumerate(supports):
+            # force on the bearing (K + i·p·C)·w, the coefficients at the journal's speed
+            k, c = (np.asarray(a, dtype=float) for a in b.matrices_at(self.journal_rpm(i, speed)))
+            kd, cd = k / self.scales.translational_stiffness, c / (self.scales.translational_stiffness * self.scales.time)
+            w = out[n_out + 2 * j : n_out + 2 * j + 2]
+            F = np.einsum("ab,bs->as", kd, w) + 1j * p[None, :] * np.einsum("ab,bs->as", cd, w)
+            stem = "bearing_" + name.replace(".", "_")
+            for plane, row in (("uncoupled", 0), ("coupled", 1)):
+                outputs[f"{stem}_force_{plane}"] = F[row]
+                units[f"{stem}_force_{plane}"] = "E1·Isy1/L1²"
         for i, shaft in enumerate(self.system.shafts):  # thrust dampers: c·ȧ on top of the spring's k·a
             for side, b in (("left", shaft.left_bearing), ("right", shaft.right_bearing)):
                 if b is not None and b.axial == "flexible" and b.axial_damping and self.disc.has_axial(i):
