@@ -194,3 +194,42 @@ def test_bad_plate_tables_name_the_key(line, message):
     with pytest.raises(InputError) as e:
         parse_system_file(template("spur") + "\n".join([*lines, line]) + "\n")
     assert message in str(e.value) and "\n" not in str(e.value)
+
+
+def test_plate_gear_template_and_its_documented_modes():
+    """`drivedyn init plate-gear` loads, runs, and docs/flexible-bodies.md shows what `modes` prints."""
+    import re
+    from pathlib import Path
+
+    from click.testing import CliRunner
+
+    from drivedyn.cli import main
+
+    runner = CliRunner()
+    text = runner.invoke(main, ["init", "plate-gear"]).output
+    sf = parse_system_file(text)
+    (plate,) = sf.system.plates
+    assert plate.disk == "wheel" and plate.outer_radius == pytest.approx(0.14625)  # the wheel's root circle
+    geo_root = 0.5 * (3e-3 * 100 - 2 * 3e-3 * 1.25)
+    assert plate.outer_radius == pytest.approx(geo_root)
+    doc = (Path(__file__).parents[1] / "docs" / "flexible-bodies.md").read_text()
+    shown = re.search(r"```\n(mode +f \[Hz\].*?)```", doc, re.DOTALL).group(1).splitlines()
+    with runner.isolated_filesystem():
+        Path("plate-gear.toml").write_text(text)
+        out = runner.invoke(main, ["modes", "plate-gear.toml", "--count", "12"]).output
+    squash = {" ".join(ln.split()) for ln in out.splitlines()}
+    for line in shown:
+        assert " ".join(line.split()) in squash, line
+    # the doc's 0-diameter mode is the Bessel frequency of the plate alone (spur, no axial field)
+    drive = dd.Drive(sf)
+    f = drive.modes(12).frequencies_hz
+    assert abs(f[6] / plate.exact_frequencies_hz(0, 1)[0] - 1) < 1e-6
+
+
+def test_init_plate_gear_has_no_dissertation_form():
+    from click.testing import CliRunner
+
+    from drivedyn.cli import main
+
+    r = CliRunner().invoke(main, ["init", "plate-gear", "--dissertation"])
+    assert r.exit_code == 2 and "--dissertation" in r.output and "Traceback" not in r.output

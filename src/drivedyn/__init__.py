@@ -27,7 +27,7 @@ _LAZY = {
     "BasisSizes": "drivedyn.assemble",
     "InputError": "drivedyn.errors",
     **dict.fromkeys(("Gear", "Pulley", "belt_free_length", "belt_span_stiffness", "gear_mesh", "mesh_stiffness"), "drivedyn.geometry"),
-    **dict.fromkeys(("Bearing", "BeltSpan", "Disk", "DriveSystem", "GearMesh", "Shaft"), "drivedyn.model"),
+    **dict.fromkeys(("AnnularPlate", "Bearing", "BeltSpan", "Disk", "DriveSystem", "GearMesh", "Shaft"), "drivedyn.model"),
     **dict.fromkeys(("PRESETS", "belt_span_ch4", "gear_train_two_stage", "get_preset", "helical_pair_ch3", "spur_pair_ch2"), "drivedyn.presets"),
     **dict.fromkeys(("Scales", "dimensionless_groups"), "drivedyn.scales"),
     "campbell": "drivedyn.study.campbell",
@@ -76,6 +76,7 @@ def __dir__() -> list[str]:
 __all__ = [
     "PRESETS",
     "STE",
+    "AnnularPlate",
     "BasisSizes",
     "Bearing",
     "BeltSpan",

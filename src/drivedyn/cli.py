@@ -566,7 +566,8 @@ def init(kind: str, dissertation: bool) -> None:
     """Print a commented TOML system file to start from.
 
     KIND spur, helical or belt: a realistic steel drive built from gear/pulley geometry (its source
-    named in the file); with --dissertation, or for any preset name, the dissertation's data.
+    named in the file); plate-gear: a spur stage whose thin wheel is an annular plate; with
+    --dissertation, or for any preset name, the dissertation's data.
     """
     import difflib
 
@@ -578,8 +579,10 @@ def init(kind: str, dissertation: bool) -> None:
         click.echo(TEMPLATES[kind], nl=False)
         return
     name = ALIASES.get(kind, kind)
+    if kind in TEMPLATES and name not in PRESETS:
+        raise InputError("--dissertation", kind, f"used with one of {[*ALIASES, *PRESETS]} (the dissertation has no {kind} drive)")
     if name not in PRESETS:
-        names = [*ALIASES, *PRESETS]
+        names = list(dict.fromkeys([*TEMPLATES, *ALIASES, *PRESETS]))
         hint = difflib.get_close_matches(kind, names, n=1)
         raise InputError("KIND", kind, f"one of {names}" + (f" (did you mean {hint[0]!r}?)" if hint else ""))
     click.echo(preset_template(name), nl=False)

@@ -21,7 +21,7 @@ import html
 import io
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -351,7 +351,9 @@ def _convergence(setup: Setup, modes, count: int) -> tuple[str, float]:
     big = _larger_basis(setup.basis)
     if (big.bending, big.torsion) == (setup.basis.bending, setup.basis.torsion):
         return "<h2>Convergence check</h2><p class='warn'>Basis already at the largest size (60): not checked.</p>", math.nan
-    other = Drive(setup.system, big, setup.formulation).modes(count, modes.speed_dimensionless)
+    # flexible gear bodies: their radial plate basis grows too (it is part of the system)
+    plates = tuple(replace(p, radial_size=min(p.radial_size + 4, 40)) for p in setup.system.plates)
+    other = Drive(setup.system.with_(plates=plates), big, setup.formulation).modes(count, modes.speed_dimensionless)
     f0, f1 = modes.frequencies_hz, other.frequencies_hz
     el = ~np.asarray(modes.rigid)
     rel = np.where(el, np.abs(f1 - f0) / np.where(f0 > 0, f0, 1.0), 0.0)
@@ -362,7 +364,9 @@ def _convergence(setup: Setup, modes, count: int) -> tuple[str, float]:
     text = (
         "<h2>Convergence check</h2>"
         f"<p>Frequencies with the basis used (bending/torsion functions per segment {setup.basis.bending}/{setup.basis.torsion}) "
-        f"against a larger basis ({big.bending}/{big.torsion}): largest relative change of the {int(el.sum())} elastic modes "
+        f"against a larger basis ({big.bending}/{big.torsion}"
+        + "".join(f"; plate {p.disk} radial functions {p.radial_size} → {q.radial_size}" for p, q in zip(setup.system.plates, plates, strict=True))
+        + f"): largest relative change of the {int(el.sum())} elastic modes "
         f"<b class='{verdict[0]}'>{worst:.2e}</b> — {verdict[1]}.</p>"
         + _table(head, rows, left=0)
     )

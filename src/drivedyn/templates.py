@@ -214,9 +214,80 @@ counter_rotating = false
 line_angle_deg = 180                         # the strand on the other side of the centre line
 """
 
-TEMPLATES = {"spur": SPUR, "helical": HELICAL, "belt": BELT}
+PLATE_GEAR = f"""\
+# drivedyn system file: a spur stage whose large, thin wheel deforms as an annular plate (§5.2.2).
+# The whole drive is this template's choice (no published source): m = 3 mm, z = 20/100,
+#   b = 20 mm, alpha = 20 deg, a wheel of 300 mm pitch diameter and 20 mm face width (b/d = 0.07,
+#   the proportions of a timing or accessory gear of an engine gear train), solid, on a 40 mm hub
+#   radius.  Pinion shaft 35 mm, wheel shaft 50 mm, 200/250 mm between pinned bearings.
+# The wheel's body is an annular Kirchhoff plate ([[plates]]): clamped to the hub at inner_radius,
+#   free at outer_radius (here the root circle, 146.25 mm); the teeth ride rigidly on the rim.
+#   The disk table keeps the wheel's rigid-body mass and inertias; the plate adds its deflection
+#   (energy category plate_wheel): nodal diameters 0 ... nodal_diameters, radial_size functions each.
+#   Thin-plate theory: h / (b - a) = 0.19 here; spin stiffening is neglected (rho*Omega^2*b^4/(E*h^2) = 2e-4 at 600 rpm).
+# Mesh stiffness: ISO 6336-1 method B from the gear geometry (see docs/theory.md).
+{_HEAD}
+name = "spur stage with a flexible wheel"
+speed = "3000 rpm"                           # shaft-1 (pinion) speed: the wheel turns at 600 rpm
+
+[[shafts]]
+name = "input"
+length = "200 mm"
+diameter = "35 mm"
+{_STEEL}left_bearing = "pinned"
+right_bearing = "pinned"
+
+[[shafts]]
+name = "output"
+length = "250 mm"
+diameter = "50 mm"
+{_STEEL}left_bearing = "pinned"
+right_bearing = "pinned"
+
+[[disks]]
+name = "pinion"
+shaft = "input"
+position = "90 mm"                           # left face: the gear is mid-span
+kind = "gear"
+module = "3 mm"
+teeth = 20
+face_width = "20 mm"
+pressure_angle = "20 deg"
+bore = "0 mm"
+material = "steel"
+
+[[disks]]
+name = "wheel"
+shaft = "output"
+position = "115 mm"
+kind = "gear"
+module = "3 mm"
+teeth = 100
+face_width = "20 mm"
+pressure_angle = "20 deg"
+bore = "0 mm"
+material = "steel"
+
+[[meshes]]
+name = "mesh"
+disk_1 = "pinion"
+disk_2 = "wheel"
+
+[[plates]]
+disk = "wheel"
+inner_radius = "40 mm"                       # the hub: clamped to the shaft
+outer_radius = "146.25 mm"                   # the root circle, df / 2
+thickness = "20 mm"                          # the face width (a solid wheel)
+youngs_modulus = "206 GPa"
+poisson_ratio = 0.3
+density = "7850 kg/m^3"
+nodal_diameters = 3
+radial_size = 12
+"""
+
+TEMPLATES = {"spur": SPUR, "helical": HELICAL, "belt": BELT, "plate-gear": PLATE_GEAR}
 
 
 def template(kind: str) -> str:
-    """The realistic template ``kind`` (``spur``, ``helical`` or ``belt``) as TOML text."""
+    """The realistic template ``kind`` (``spur``, ``helical``, ``belt``, ``plate-gear``) as TOML text."""
     return TEMPLATES[kind]
