@@ -233,3 +233,21 @@ def test_init_plate_gear_has_no_dissertation_form():
 
     r = CliRunner().invoke(main, ["init", "plate-gear", "--dissertation"])
     assert r.exit_code == 2 and "--dissertation" in r.output and "Traceback" not in r.output
+
+
+def test_stiff_shaft_holds_the_hub_and_the_one_diameter_family_becomes_bessel():
+    """The 1-diameter family couples to the shaft's tilt only: as the shafts stiffen the hub is held
+    and the pair tends to the clamped plate's Bessel frequency, like 1/EI."""
+    import dataclasses
+
+    system = parse_system_file(template("plate-gear")).system
+    (plate,) = system.plates
+    exact = plate.exact_frequencies_hz(1, 1)[0]
+    errs = []
+    for scale in (1e2, 1e4):
+        shafts = tuple(dataclasses.replace(s, bending_rigidity_coupled=s.bending_rigidity_coupled * scale,
+                                           bending_rigidity_uncoupled=s.bending_rigidity_uncoupled * scale) for s in system.shafts)  # fmt: skip
+        f = dd.Drive(system.with_(shafts=shafts)).modes(16).frequencies_hz
+        pair = f[np.argsort(np.abs(f - exact))[:2]]
+        errs.append(np.max(np.abs(pair / exact - 1)))
+    assert errs[1] < 1e-4 and 0.5e-2 < errs[1] / errs[0] < 2e-2, errs
