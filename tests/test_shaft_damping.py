@@ -130,7 +130,7 @@ def test_logdec_command_json_plot_and_errors(tmp_path):
     assert r.exit_code == 0, r.output
     out = json.loads(r.output)
     api = logdec_map(drive, np.linspace(0.0, 20000.0, 41), 2)
-    assert out["speeds_rpm"] == api.speeds_rpm.tolist() and [m["mode"] for m in out["modes"]] == [1, 2]
+    assert out["speeds_rpm"] == api.speeds_rpm.tolist() and [m["mode"] for m in out["modes"]] == [2, 3]  # mode 1: the rigid-body rotation
     np.testing.assert_allclose(out["modes"][0]["log_decrement"], api.log_decrements[:, 0], rtol=1e-12)
     th = W1 * (1 + 0.5 / (2e-6 * W1**2)) * 30 / math.pi
     assert out["first_unstable_rpm"] == pytest.approx(th, rel=2e-3)

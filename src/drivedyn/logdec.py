@@ -33,6 +33,7 @@ class LogDecMap:
     frequencies_hz: np.ndarray  # (speeds, modes), damped
     log_decrements: np.ndarray  # (speeds, modes)
     whirl: np.ndarray  # (speeds, modes) "forward" / "backward" / "" (not spinning)
+    first_mode: int = 1  # number of the first mode listed, as Drive.modes numbers it (after rigid-body modes)
 
     @property
     def first_unstable_rpm(self) -> float | None:
@@ -53,19 +54,20 @@ class LogDecMap:
         def finite(a):  # a root without frequency (overdamped) has an infinite log decrement: null
             return [float(x) if math.isfinite(x) else None for x in a]
 
-        modes = [{"mode": k + 1, "frequency_hz": self.frequencies_hz[:, k].tolist(), "log_decrement": finite(self.log_decrements[:, k]),
+        modes = [{"mode": self.first_mode + k, "frequency_hz": self.frequencies_hz[:, k].tolist(), "log_decrement": finite(self.log_decrements[:, k]),
                   "whirl": self.whirl[:, k].tolist()} for k in range(self.log_decrements.shape[1])]  # fmt: skip
         return {"system": self.system, "speeds_rpm": self.speeds_rpm.tolist(), "modes": modes,
                 "first_unstable_rpm": self.first_unstable_rpm, "min_log_decrement": float(self.log_decrements.min())}  # fmt: skip
 
     def table(self) -> str:
         """Least log decrement per speed, its mode, and the first unstable speed."""
-        lines = [f"Log decrements of {self.system!r}: {self.log_decrements.shape[1]} lowest elastic modes (mode 1 = lowest)",
+        n = self.log_decrements.shape[1]
+        lines = [f"Log decrements of {self.system!r}: elastic modes {self.first_mode}-{self.first_mode + n - 1} (numbered as by `drivedyn modes`)",
                  f"{'rpm':>10} {'min log dec':>12} {'mode':>5} {'f_d (Hz)':>10} {'whirl':>9}  API 617 (>= {API617_MIN_LOG_DEC:g})"]  # fmt: skip
         for j, rpm in enumerate(self.speeds_rpm):
             k = int(np.argmin(self.log_decrements[j]))
             d = self.log_decrements[j, k]
-            lines.append(f"{rpm:>10.6g} {d:>12.4g} {k + 1:>5} {self.frequencies_hz[j, k]:>10.5g} {self.whirl[j, k] or '-':>9}  "
+            lines.append(f"{rpm:>10.6g} {d:>12.4g} {self.first_mode + k:>5} {self.frequencies_hz[j, k]:>10.5g} {self.whirl[j, k] or '-':>9}  "
                          + ("pass" if d >= API617_MIN_LOG_DEC else "FAIL"))  # fmt: skip
         first = self.first_unstable_rpm
         lines.append(
@@ -82,7 +84,7 @@ class LogDecMap:
 
         fig, (ax_f, ax_d) = plt.subplots(2, 1, figsize=(9, 6.4), sharex=True, layout="constrained")
         for k in range(self.log_decrements.shape[1]):
-            (line,) = ax_f.plot(self.speeds_rpm, self.frequencies_hz[:, k], lw=1.2, label=f"mode {k + 1}")
+            (line,) = ax_f.plot(self.speeds_rpm, self.frequencies_hz[:, k], lw=1.2, label=f"mode {self.first_mode + k}")
             ax_d.plot(self.speeds_rpm, self.log_decrements[:, k], lw=1.2, color=line.get_color())
         ax_d.axhline(0.0, color="k", lw=0.8)
         ax_d.axhline(API617_MIN_LOG_DEC, color="tab:red", lw=0.8, ls="--", label=f"API 617 minimum {API617_MIN_LOG_DEC:g}")
@@ -113,7 +115,7 @@ def logdec_map(drive, speeds_rpm: Sequence[float] | np.ndarray, count: int = 8) 
         f.append(md.frequencies_hz[r:])
         d.append(md.log_decrements[r:])
         w.append([x or "" for x in md.whirl[r:]])
-    return LogDecMap(drive.system.name, sp, np.array(f), np.array(d), np.array(w, dtype=object))
+    return LogDecMap(drive.system.name, sp, np.array(f), np.array(d), np.array(w, dtype=object), r + 1)
 
 
 def make_command():
