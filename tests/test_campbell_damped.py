@@ -2,6 +2,7 @@
 internal shaft damping): the same roots as Drive.modes at every speed, and 1× critical speeds on
 the damped branches refined to round-off."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -31,3 +32,23 @@ def test_campbell_of_a_drive_on_coefficient_bearings_matches_drive_modes():
     for c in crit:  # the damped frequency of the mode equals the speed there
         lam = drive.modes(c.mode + 1, speed=c.speed_dimensionless).eigenvalues
         assert np.min(np.abs(np.abs(lam.imag) - c.speed_dimensionless)) <= 1e-9 * c.speed_dimensionless
+
+
+def rotor_of(mass: float = 20.0) -> DriveSystem:
+    system = rotor().system
+    return system.with_(disks=(dataclasses.replace(system.disks[0], mass=mass),))
+
+
+def test_sensitivities_of_a_drive_on_coefficient_bearings_match_finite_differences():
+    """The disk mass (not a reference scale: the bearing tables' dimensionless values stay put)."""
+    from drivedyn.study.batch import SystemSpec
+    from drivedyn.study.sensitivity import frequency_sensitivities
+
+    spec = SystemSpec(preset=None, builder=rotor_of, nominal_values=(("mass", 20.0),))
+    s = frequency_sensitivities(spec, ("mass",), modes=[2, 3, 4, 5], speed=3.0)
+    h = 1e-4
+    lo, hi = (Drive(rotor_of(20.0 + d)).modes(5, speed=3.0).eigenvalues[1:] for d in (-h, h))
+    fd = (hi - lo) / (2 * h)
+    np.testing.assert_allclose(
+        s.d_eigenvalue["mass"], fd, rtol=1e-5, atol=1e-6 * np.abs(fd).max()
+    )  # modes 4, 5: a node at the disk

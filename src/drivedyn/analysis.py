@@ -802,11 +802,6 @@ class Drive:
         Ku = sum((k for c, k in self.mats.K_parts.items() if c.endswith("_uncoupled")), np.zeros_like(self.mats.K))
         return T.T @ Ku @ T
 
-    def require_undamped(self, what: str) -> None:
-        """Studies built on undamped (gyroscopic) eigen-solutions refuse drives with bearing dampers."""
-        if self.damped:
-            raise InputError("bearings", self.system.name, f"undamped for {what} (bearing dampers: use Drive.modes and Drive.response)")
-
     def journal_rpm(self, shaft: int, speed: float) -> float:
         """Spin speed (rpm, absolute) of shaft index ``shaft`` at dimensionless speed Ω of shaft 1."""
         return abs(float(self.speed_ratios[shaft]) * speed) / self.scales.time * 30.0 / math.pi

@@ -204,8 +204,10 @@ def frequency_sensitivities(
             degenerate[r + g] = g.size > 1
     else:
         m = drive.dof
-        Kw = drive.K - speed**2 * drive.Kc
-        lam, V, W = gyroscopic_eig(drive.M, speed * drive.G + drive.C, Kw)
+        # with the bearings by coefficients and the internal-damping circulation at this speed (their
+        # tables are fixed: a parameter of the drive moves the rest, not them)
+        Kw = drive.stiffness_at(speed)
+        lam, V, W = gyroscopic_eig(drive.M, drive.damping_at(speed), Kw)
         keep = split_pairs(lam)[:n_el]
         A = np.zeros((2 * m, 2 * m))
         A[:m, :m], A[m:, m:] = Kw, drive.M
