@@ -39,6 +39,7 @@ LAZY_COMMANDS: dict[str, str] = {
     "runup": "drivedyn.study.runup:make_command",
     "unbalance": "drivedyn.unbalance:make_command",
     "stability": "drivedyn.parametric_cli:make_command",
+    "mesh-response": "drivedyn.parametric_cli:make_mesh_response_command",
 }
 
 #: one-line help of each lazy command, so that `drivedyn --help` imports none of them (no numerics);
@@ -52,6 +53,7 @@ LAZY_HELP: dict[str, str] = {
     "runup": "Run-up: response at engine or mesh orders over speed.",
     "unbalance": "Unbalance response: orbits, bearing loads, AF and API 684 margins.",
     "stability": "Parametric stability under a time-varying mesh stiffness (Floquet).",
+    "mesh-response": "Steady mesh response under a time-varying mesh stiffness (harmonic balance).",
 }
 
 ALIASES = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}
