@@ -179,3 +179,57 @@ def test_cli_stability_bad_input_one_line(drive, args, field):
     r = CliRunner().invoke(main, ["stability", str(path), *[x for kv in base.items() for x in kv]])
     assert r.exit_code == 2
     assert field in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_meissner_rectangular_wave_exact_and_hill_converges():
+    # x'' + δ(1 + ε·s(t)) x = 0 with s = +a on half the period, −a on the other (a rectangle of mean 0):
+    # the monodromy is the product of two matrix exponentials (exact); Magnus with the steps on the jump
+    # is exact on each constant piece
+    from scipy.linalg import expm
+
+    delta, eps = 0.3, 0.4
+    A0, A1 = periodic_system(1.0, 0.0, delta, delta * eps)
+
+    def square(th):
+        return np.where(np.mod(th, 2 * math.pi) < math.pi, 1.0, -1.0)
+
+    exact = expm((A0 - A1) * math.pi) @ expm((A0 + A1) * math.pi)
+    assert np.abs(monodromy(A0, A1, 1.0, 64, square) - exact).max() < 1e-12
+    mu = np.abs(np.linalg.eigvals(exact)).max()
+    assert mu > 1.01  # δ = 0.3, ε = 0.4: inside the first tongue of the Meissner equation
+    # Hill with the square wave's Fourier series (κ_n = 2/(iπn) for odd n) converges to it
+    N = 301
+    n = np.arange(-N, N + 1)
+    kap = np.where(n % 2 == 1, 2 / (1j * math.pi * np.where(n == 0, 1, n)), 0.0)
+    lam = hill_exponents(A0, A1, 1.0, 160, kap)
+    assert math.exp(lam.real.max() * 2 * math.pi) == pytest.approx(mu, rel=2e-3)
+
+
+def test_general_wave_floquet_and_hill_agree(drive):
+    from drivedyn.mesh_response import MeshWave
+
+    w = MeshWave.contact_ratio(1.46, smoothing=0.1, orders=12)
+    rng = np.random.default_rng(3)
+    Q = rng.standard_normal((2, 2))
+    A0, A1 = periodic_system(np.eye(2), 0.01 * np.eye(2), np.diag([1.0, 2.3]), 0.5 * np.outer(Q[0], Q[0]))
+    for omega in (0.9, 1.6, 2.05):
+        mu_f = np.abs(np.linalg.eigvals(monodromy(A0, A1, omega, 600, lambda t: w.values(t) - 1))).max()
+        lam = hill_exponents(A0, A1, omega, 40, w.two_sided())
+        assert math.exp(lam.real.max() * 2 * math.pi / omega) == pytest.approx(mu_f, rel=1e-7)
+
+
+def test_unstable_solution_names_the_pumped_mode(drive):
+    d, _ = drive
+    from drivedyn.solve import symmetric_modes
+
+    ch0 = mesh_stability(d, 16, [d.speed_of("3000 rpm")], [0.0], 0.01, modes=6)
+    k = int(np.argmax(ch0.mesh_fraction))
+    w2, _ = symmetric_modes(d.M, d.K, 6)
+    om_res = 2 * math.sqrt(w2[k]) / 16
+    ch = mesh_stability(d, 16, [om_res], [0.0, 0.3], 0.01, modes=6)
+    assert ch.dominant_mode[0, 0] == 0 and ch.mode_numbers[k] == k + 1 + d.red.rigid_count
+    assert ch.dominant_mode[1, 0] == ch.mode_numbers[k]  # the drive's own numbering (mode 1: rigid rotation)
+    (sol,) = ch.unstable_solutions
+    assert sol["mode_energy_fraction"][int(ch.mode_numbers[k])] > 0.9
+    # the strain energy of the growing solution is that of the mode: its mesh share
+    assert sol["strain_energy_fraction"]["mesh"] == pytest.approx(ch0.mesh_fraction[k], rel=0.1)

@@ -127,10 +127,10 @@ class MeshWave:
     def values(self, theta) -> np.ndarray:
         """km(θ)/k̄ at mesh phases θ (rad)."""
         th = np.asarray(theta, float)
-        out = np.ones_like(th)
-        for n, a in enumerate(self.orders, start=1):
-            out = out + (a * np.exp(1j * n * th)).real
-        return out
+        if not self.orders:
+            return np.ones_like(th)
+        a = np.asarray(self.orders, complex)
+        return 1.0 + (np.exp(1j * th[..., None] * np.arange(1, a.size + 1)) @ a).real
 
     def two_sided(self) -> np.ndarray:
         """κ_n for n = −N..N (κ_0 = 0): κ(θ) = Σ κ_n e^{inθ}."""
@@ -185,11 +185,19 @@ class MeshModel:
         G, Kc, C = (X.T @ A @ X for A in (drive.G, drive.Kc, drive.C))
         return cls(drive, mesh, kbar, np.sqrt(np.maximum(w2, 0.0)), X, c, G, Kc, C, float(damping))
 
+    @classmethod
+    def single_degree(cls, damping: float = 0.05) -> MeshModel:
+        """The single-mesh torsional model (Kahraman & Singh 1990): one degree of freedom, the relative
+        displacement along the line of action, made dimensionless by the mesh natural frequency and
+        the mesh stiffness (ω_n = 1, k̄ = 1; speed = mesh frequency / ω_n with ``teeth`` = 1)."""
+        z = np.zeros((1, 1))
+        return cls(None, "mesh", 1.0, np.ones(1), np.eye(1), np.ones(1), z, z, z, float(damping))
+
     def matrices(self, speed: float) -> tuple[np.ndarray, np.ndarray]:
         """(K, D) of the constant-spring drive at shaft-1 speed Ω in the kept modes."""
         K = np.diag(self.w**2) - speed**2 * self.Kc
         D = np.diag(2 * self.damping * self.w) + speed * self.G + self.C
-        if self.drive.coefficient_bearings:
+        if self.drive is not None and self.drive.coefficient_bearings:
             Kb, Cb = self.drive.bearing_matrices(speed)
             K, D = K + self.X.T @ Kb @ self.X, D + self.X.T @ Cb @ self.X
         return K, D

@@ -44,16 +44,18 @@ def periodic_system(M, C, K0, K1) -> tuple[np.ndarray, np.ndarray]:
     return A0, A1
 
 
-def monodromy(A0: np.ndarray, A1: np.ndarray, omega: float, steps: int) -> np.ndarray:
-    """Φ(T) of x' = (A0 + cos(ωt)·A1) x over T = 2π/ω: fourth-order Magnus, ``steps`` equal steps.
+def monodromy(A0: np.ndarray, A1: np.ndarray, omega: float, steps: int, kappa=None, states: bool = False):
+    """Φ(T) of x' = (A0 + κ(ωt)·A1) x over T = 2π/ω: fourth-order Magnus, ``steps`` equal steps.
 
-    Per step exp(h/2·(A(t1)+A(t2)) + √3/12·h²·[A(t2), A(t1)]) at the Gauss points t1,2; the
-    exponentials are formed in one batched call.
+    κ is cos by default, else a function of the phase θ = ωt (e.g. ``MeshWave.values(θ) − 1``).  Per
+    step exp(h/2·(A(t1)+A(t2)) + √3/12·h²·[A(t2), A(t1)]) at the Gauss points t1,2; the
+    exponentials are formed in one batched call.  ``states``: also return the step exponentials.
     """
     T = 2 * math.pi / omega
     h = T / steps
     t = h * np.arange(steps)[:, None] + h * (0.5 + np.array([-1, 1]) * math.sqrt(3) / 6)[None, :]
-    c1, c2 = np.cos(omega * t[:, 0]), np.cos(omega * t[:, 1])
+    f = np.cos if kappa is None else kappa
+    c1, c2 = np.asarray(f(omega * t[:, 0]), float), np.asarray(f(omega * t[:, 1]), float)
     comm = A1 @ A0 - A0 @ A1  # [A(t2), A(t1)] = (c2 − c1)·[A1, A0]
     W = (
         h * A0[None]
@@ -64,7 +66,7 @@ def monodromy(A0: np.ndarray, A1: np.ndarray, omega: float, steps: int) -> np.nd
     Phi = np.eye(A0.shape[0])
     for Ek in E:
         Phi = Ek @ Phi
-    return Phi
+    return (Phi, E) if states else Phi
 
 
 def floquet_multipliers(A0, A1, omega: float, steps: int) -> np.ndarray:
@@ -72,18 +74,21 @@ def floquet_multipliers(A0, A1, omega: float, steps: int) -> np.ndarray:
     return np.linalg.eigvals(monodromy(A0, A1, omega, steps))
 
 
-def hill_exponents(A0, A1, omega: float, harmonics: int) -> np.ndarray:
+def hill_exponents(A0, A1, omega: float, harmonics: int, kappa: np.ndarray | None = None) -> np.ndarray:
     """Floquet exponents λ (one per state) from Hill's truncated harmonic expansion.
 
-    (λ + ikω) c_k = A0 c_k + ½A1 (c_{k−1} + c_{k+1}), k = −H..H.  Every exponent appears once
+    (λ + ikω) c_k = A0 c_k + Σ_n κ_n A1 c_{k−n}, k = −H..H, with κ_n the two-sided Fourier
+    coefficients of κ(θ) (n = −N..N; default cos: κ_±1 = ½).  Every exponent appears once
     per harmonic shift; the copy whose eigenvector sits nearest the middle of the window (the
     truncation disturbs the edges) is kept, one per state (a copy of a kept one is skipped).
     """
     m, H = A0.shape[0], int(harmonics)
     ks = np.arange(-H, H + 1)
     big = np.kron(np.eye(2 * H + 1), A0) - np.kron(np.diag(1j * omega * ks), np.eye(m))
-    off = np.eye(2 * H + 1, k=1) + np.eye(2 * H + 1, k=-1)
-    big = big + np.kron(off, 0.5 * A1)
+    kap = np.array([0.5, 0.0, 0.5]) if kappa is None else np.asarray(kappa, complex)
+    N = (kap.size - 1) // 2
+    off = sum(np.eye(2 * H + 1, k=-n) * kap[N + n] for n in range(-min(N, 2 * H), min(N, 2 * H) + 1) if n)  # T[k, j] = κ_{k−j}
+    big = big + np.kron(off, A1)
     lam, V = np.linalg.eig(big)
     w = np.abs(V.reshape(2 * H + 1, m, -1)) ** 2
     w = w.sum(axis=1)
@@ -112,6 +117,14 @@ class StabilityChart:
     frequencies_hz: np.ndarray  # the modes kept, at rest
     mesh_fraction: np.ndarray  # share of each kept mode's strain energy in the mesh spring (which modes it can pump)
     steps: list[int] = field(default_factory=list)  # Magnus steps per mesh period, per speed
+    mode_numbers: np.ndarray | None = None  # the drive's 1-based numbers of the kept modes (as Drive.modes counts them)
+    wave: str = "cos θ"  # the stiffness wave that ε scales: km = k̄·(1 + ε·κ(θ))
+    dominant_mode: np.ndarray | None = None  # (variation, speed): mode number with the largest energy share, 0 if stable
+    unstable_solutions: list[dict] = field(default_factory=list)  # per ε the most unstable point: which modes take part
+
+    def __post_init__(self) -> None:
+        if self.mode_numbers is None:
+            self.mode_numbers = np.arange(1, self.frequencies_hz.size + 1)
 
     @property
     def unstable(self) -> np.ndarray:
@@ -122,10 +135,12 @@ class StabilityChart:
                 "max_multiplier": self.max_multiplier.tolist(), "teeth": self.teeth, "damping_ratio": self.damping,
                 "mesh": self.mesh, "modes_kept": int(self.frequencies_hz.size),
                 "mode_frequencies_hz": self.frequencies_hz.tolist(), "mode_mesh_energy_fraction": self.mesh_fraction.tolist(),
-                "steps_per_period": self.steps}  # fmt: skip
+                "steps_per_period": self.steps, "mode_numbers": [int(n) for n in self.mode_numbers], "stiffness_wave": self.wave,
+                "dominant_mode": None if self.dominant_mode is None else self.dominant_mode.tolist(),
+                "unstable_solutions": self.unstable_solutions}  # fmt: skip
 
     def principal_resonances_rpm(self, orders=(1, 2), min_fraction: float = 0.01) -> list[tuple[int, int, float]]:
-        """(mode, n, rpm) where the mesh frequency is 2·f_i/n, within the speed range (modes 1-based),
+        """(mode, n, rpm) where the mesh frequency is 2·f_i/n, within the speed range (the drive's mode numbers),
         for the modes with at least ``min_fraction`` of their strain energy in the mesh (the others
         the mesh barely modulates)."""
         lo, hi = float(self.speeds_rpm.min()), float(self.speeds_rpm.max())
@@ -134,7 +149,7 @@ class StabilityChart:
             for n in orders if self.mesh_fraction[i] >= min_fraction else ():
                 rpm = 60 * 2 * f / (n * self.teeth)
                 if lo <= rpm <= hi:
-                    out.append((i + 1, n, rpm))
+                    out.append((int(self.mode_numbers[i]), n, rpm))
         return out
 
     def combination_resonances_rpm(self, min_fraction: float = 0.01) -> list[tuple[int, int, float]]:
@@ -147,7 +162,7 @@ class StabilityChart:
             for j in active[a + 1 :]:
                 rpm = 60 * (self.frequencies_hz[i] + self.frequencies_hz[j]) / self.teeth
                 if lo <= rpm <= hi:
-                    out.append((i + 1, j + 1, rpm))
+                    out.append((int(self.mode_numbers[i]), int(self.mode_numbers[j]), rpm))
         return out
 
     def plot(self, path: str, title: str = "") -> None:
@@ -190,17 +205,24 @@ def _check(name: str, value, rule: str, ok: bool) -> None:
 
 
 def mesh_stability(drive, teeth: int, speeds, variation, damping: float, *, mesh: str | None = None, modes: int = 12,
-                   steps_per_cycle: int = 8, progress=None) -> StabilityChart:  # fmt: skip
+                   steps_per_cycle: int = 8, wave=None, progress=None) -> StabilityChart:  # fmt: skip
     """Parametric-stability chart of ``drive`` (a :class:`drivedyn.Drive`).
 
-    ``speeds``: shaft-1 speeds, dimensionless Ω (> 0); ``variation``: ε values (km(t) = km·(1 + ε cos ω_m t),
-    0 <= ε < 1); ``teeth``: teeth of the shaft-1 gear (ω_m = teeth·Ω); ``damping``: modal damping
-    ratio ζ; ``modes``: undamped modes at rest kept; ``steps_per_cycle``: Magnus steps per period of
-    the highest kept mode (at least 64 steps per mesh period).
+    ``speeds``: shaft-1 speeds, dimensionless Ω (> 0); ``variation``: ε values, km(t) = km·(1 + ε cos ω_m t)
+    (0 <= ε < 1), or with ``wave`` (a :class:`~drivedyn.mesh_response.MeshWave`) km = km·(1 + ε·(w(θ) − 1)),
+    ε = 1 the wave itself; ``teeth``: teeth of the shaft-1 gear (ω_m = teeth·Ω); ``damping``: modal
+    damping ratio ζ; ``modes``: undamped modes at rest kept; ``steps_per_cycle``: Magnus steps per
+    period of the highest kept mode (at least 64 steps per mesh period, and 8 per order of the wave).
+
+    Where a point is unstable the eigenvector of its largest multiplier is followed over one period:
+    its time-averaged energy share per kept mode (½|η̇|² + ½ω²|η|²) names the modes that take part
+    (``dominant_mode``), and for the most unstable point of each ε the strain energy per category
+    of the drive (``unstable_solutions``).
     """
+    from .analysis import energy_fractions
     from .assemble import coupling_categories
     from .model import GearMesh
-    from .solve import reduced_parts, symmetric_modes
+    from .solve import reduced_parts, strain_energies, symmetric_modes
 
     _check("teeth", teeth, "an integer >= 1", isinstance(teeth, (int, np.integer)) and not isinstance(teeth, bool) and teeth >= 1)
     _check("damping", damping, "a damping ratio within [0, 1)", math.isfinite(damping) and 0 <= damping < 1)
@@ -213,12 +235,20 @@ def mesh_stability(drive, teeth: int, speeds, variation, damping: float, *, mesh
         "finite speeds > 0 (the mesh period is 1/(teeth·speed))",
         bool(np.all(np.isfinite(speeds)) and np.all(speeds > 0)),
     )
-    _check(
-        "variation",
-        eps.tolist(),
-        "values within [0, 1) (km·(1 ± ε) stays positive)",
-        bool(np.all(np.isfinite(eps)) and np.all((eps >= 0) & (eps < 1))),
-    )
+    if wave is None:
+        _check("variation", eps.tolist(), "values within [0, 1) (km·(1 ± ε) stays positive)",
+               bool(np.all(np.isfinite(eps)) and np.all((eps >= 0) & (eps < 1))))  # fmt: skip
+        kappa, orders, label = None, 1, "cos θ"
+    else:
+        lo = float(wave.values(np.linspace(0, 2 * math.pi, 4096, endpoint=False)).min())
+        top = 1.0 / (1.0 - lo) if lo < 1 else math.inf  # 1 + ε(w − 1) > 0 for ε < 1/(1 − min w)
+        _check("variation", eps.tolist(), f"values within [0, {top:.4g}) (the scaled wave stays positive)",
+               bool(np.all(np.isfinite(eps)) and np.all((eps >= 0) & (eps < top))))  # fmt: skip
+
+        def kappa(th):
+            return wave.values(th) - 1.0
+
+        orders, label = max(len(wave.orders), 1), f"w(θ) − 1, w: {wave.label}"
     meshes = [c for c in drive.system.couplings if isinstance(c, GearMesh)]
     names = [c.name for c in meshes]
     _check("system", drive.system.name, "a drive with a gear mesh", bool(meshes))
@@ -235,16 +265,52 @@ def mesh_stability(drive, teeth: int, speeds, variation, damping: float, *, mesh
     G, Kc, Cd = (X.T @ A @ X for A in (drive.G, drive.Kc, drive.C))
     Cm = np.diag(2 * damping * w) + Cd
     mu = np.empty((eps.size, speeds.size))
+    dom = np.zeros((eps.size, speeds.size), dtype=int)
+    numbers = np.arange(count) + 1 + drive.red.rigid_count
+    worst: dict[int, tuple] = {}
     steps_used = []
     for j, om in enumerate(speeds):
         wm = teeth * om
-        steps = max(64, math.ceil(steps_per_cycle * w[-1] / wm))
+        steps = max(64, math.ceil(steps_per_cycle * w[-1] / wm), 8 * orders)
         steps_used.append(steps)
         A0, A1 = periodic_system(np.eye(count), Cm + om * G, np.diag(w2) - om * om * Kc, K1)
         for i, e in enumerate(eps):
-            mu[i, j] = np.abs(floquet_multipliers(A0, e * A1, wm, steps)).max()
+            Phi, E = monodromy(A0, e * A1, wm, steps, kappa, states=True)
+            lam, V = np.linalg.eig(Phi)
+            k = int(np.argmax(np.abs(lam)))
+            mu[i, j] = abs(lam[k])
+            if mu[i, j] > 1.0:
+                share, shapes = _modal_shares(V[:, k], E, w2)
+                dom[i, j] = numbers[int(np.argmax(share))]
+                if i not in worst or mu[i, j] > worst[i][0]:
+                    worst[i] = (mu[i, j], j, share, shapes)
         if progress:
             progress(j + 1, speeds.size)
     rpm = drive.scales.speed_rad_s(speeds) * 60 / (2 * math.pi)
-    return StabilityChart(np.asarray(rpm), eps, mu, int(teeth), float(damping), mesh,
-                          np.asarray(drive.scales.frequency_hz(w)), np.diag(K1) / w2, steps_used)  # fmt: skip
+    solutions = []
+    for i, (m_, j, share, shapes) in sorted(worst.items()):
+        full = drive.red.T @ (X @ shapes)  # full coordinates of the solution at sampled phases
+        fr = energy_fractions(strain_energies(drive.mats, drive.red, full))
+        cats = {c: float(np.mean(v)) for c, v in fr.items() if np.mean(v) >= 0.01}
+        solutions.append({"variation": float(eps[i]), "speed_rpm": float(rpm[j]), "max_multiplier": float(m_),
+                          "mode_energy_fraction": {int(n): float(f) for n, f in zip(numbers, share) if f >= 0.01},
+                          "strain_energy_fraction": dict(sorted(cats.items(), key=lambda kv: -kv[1]))})  # fmt: skip
+    return StabilityChart(np.asarray(rpm), eps, mu, int(teeth), float(damping), mesh, np.asarray(drive.scales.frequency_hz(w)),
+                          np.diag(K1) / w2, steps_used, numbers, label, dom, solutions)  # fmt: skip
+
+
+def _modal_shares(v: np.ndarray, E: np.ndarray, w2: np.ndarray, samples: int = 16) -> tuple[np.ndarray, np.ndarray]:
+    """Energy share per mode of the Floquet solution x(t) = Φ(t)·v over one period, averaged over
+    ``samples`` phases (each phase normalised: the growth e^{σt} cancels), and the modal
+    displacements at those phases (modes × samples)."""
+    m = w2.size
+    pick = set(np.linspace(0, E.shape[0], samples, endpoint=False).astype(int).tolist())
+    x = v.astype(complex)
+    shares, shapes = [], []
+    for k, Ek in enumerate(E):
+        if k in pick:
+            e = 0.5 * (np.abs(x[m:]) ** 2 + w2 * np.abs(x[:m]) ** 2)
+            shares.append(e / e.sum())
+            shapes.append(x[:m] / math.sqrt(e.sum()))
+        x = Ek @ x
+    return np.mean(shares, axis=0), np.array(shapes).T
