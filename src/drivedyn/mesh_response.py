@@ -290,7 +290,10 @@ class MeshResponse:
             fig.colorbar(pc, ax=ax, label="dynamic mesh force amplitude (N)")
         ax.set_ylabel("mesh order (× mesh frequency)")
         ax.set_yticks(np.arange(1, k + 1))
-        ax.set_title(title or f"dynamic mesh response, {self.teeth} teeth, {self.harmonics} harmonics", fontsize=10)
+        import textwrap
+
+        title = title or f"dynamic mesh response, {self.teeth} teeth, {self.harmonics} harmonics"
+        ax.set_title("\n".join(textwrap.fill(line, 80) for line in title.splitlines()), fontsize=9)
         bx.plot(self.speeds_rpm, self.dte_peak_to_peak_m * 1e6, color="tab:blue", label="DTE peak-to-peak")
         bx.set_ylabel("dynamic transmission error p-p (µm)", color="tab:blue")
         bx.set_xlabel("shaft-1 speed (rpm)")

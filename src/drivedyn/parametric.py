@@ -194,7 +194,10 @@ class StabilityChart:
             ax.text(rpm, ymax, f" f{i}+f{j}", rotation=90, va="top", ha="right", fontsize=7, color="tab:green")
         ax.set_xlabel("shaft-1 speed (rpm)")
         ax.set_ylabel("mesh-stiffness variation ε (–)")
-        ax.set_title(title or f"parametric stability, {self.teeth} teeth, damping ratio {self.damping:g}", fontsize=10)
+        import textwrap
+
+        title = title or f"parametric stability, {self.teeth} teeth, damping ratio {self.damping:g}"
+        ax.set_title("\n".join(textwrap.fill(line, 90) for line in title.splitlines()), fontsize=9)
         fig.savefig(path, dpi=120)
         plt.close(fig)
 

@@ -101,7 +101,8 @@ def make_command():
         _check_plot_path(plot)
         chart = mesh_stability(setup.drive(), teeth, speeds, eps, damping, mesh=mesh_name, modes=count, wave=wave)
         if plot:
-            chart.plot(plot, f"{setup.label}: parametric stability, {teeth} teeth, damping ratio {damping:g}")
+            wave_line = f"\nkm = k̄·(1 + ε·(w(θ) − 1)), w: {wave.label}" if wave is not None else ""
+            chart.plot(plot, f"{setup.label}: parametric stability, {teeth} teeth, damping ratio {damping:g}{wave_line}")
         if as_json:
             echo_json({"system": setup.label, **chart.to_dict()})
             return
