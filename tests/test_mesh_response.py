@@ -150,6 +150,24 @@ def test_mean_mesh_force_is_the_load_under_a_varying_stiffness(drive):
         assert r.dynamic_factor[0] == pytest.approx(r.mesh_force_max_N[0] / 2000.0) and r.dynamic_factor[0] > 1
 
 
+def test_loaded_ste_reading_of_the_dissertation_misses_the_parametric_sidebands(drive):
+    # §2.3 keeps the spring constant and puts the stiffness variation into the loaded STE: the same
+    # load-induced force, no parametric coupling.  Off resonance that is close; where a mesh order
+    # meets the mesh mode (order 3 at 6000 rpm, mode 6 at 4.9 kHz) it misses the sidebands
+    d, _ = drive
+    w = MeshWave.contact_ratio(1.462, smoothing=0.05)
+    sp = [d.speed_of("3000 rpm"), d.speed_of("6000 rpm")]
+    full = mesh_response(d, 16, sp, wave=w, load_N=2000.0, harmonics=24)
+    lste = mesh_response(d, 16, sp, wave=w, load_N=2000.0, harmonics=24, parametric=False)
+    assert lste.mesh_force_N[0, 0] == pytest.approx(2000.0, rel=1e-9)
+    r = np.abs(lste.dte_m[:, 1:4]) / np.abs(full.dte_m[:, 1:4])
+    assert np.all(np.abs(r[0] - 1) < 0.1)  # 3000 rpm: within 10 % at orders 1-3
+    assert r[1, 1] < 0.2 and r[1, 2] < 0.8  # 6000 rpm: order 2 a tenth, order 3 two thirds of the full answer
+    same = mesh_response(d, 16, sp[:1], ste_m=[1e-6], load_N=2000.0, harmonics=8, parametric=False)
+    ref = mesh_response(d, 16, sp[:1], ste_m=[1e-6], load_N=2000.0, harmonics=8)
+    assert np.abs(same.mesh_force_N - ref.mesh_force_N).max() < 1e-9 * np.abs(ref.mesh_force_N).max()  # constant: one answer
+
+
 def test_rectangular_wave_converges_in_harmonics(drive):
     d, _ = drive
     om = d.speed_of("3000 rpm")

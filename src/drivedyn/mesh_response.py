@@ -362,7 +362,7 @@ def _grid_values(two: np.ndarray, n: int) -> np.ndarray:
 
 def mesh_response(drive, teeth: int, speeds, *, wave: MeshWave | None = None, ste_m: Sequence[complex] = (), load_N: float = 0.0,
                   damping: float = 0.02, harmonics: int = 16, mesh: str | None = None, modes: int | None = None,
-                  progress=None) -> MeshResponse:  # fmt: skip
+                  parametric: bool = True, progress=None) -> MeshResponse:  # fmt: skip
     """Harmonic-balance steady state of ``drive`` under a periodic mesh stiffness, over shaft-1 speed.
 
     ``speeds``: shaft-1 speeds, dimensionless Ω (> 0; ``drive.speed_of`` converts quantities);
@@ -370,7 +370,9 @@ def mesh_response(drive, teeth: int, speeds, *, wave: MeshWave | None = None, st
     over the mesh cycle (default constant); ``ste_m``: complex amplitudes (m) of the static
     transmission error at mesh orders 1, 2, …, e(θ) = Σ Re(E_n e^{inθ}); ``load_N``: static mesh
     force W (N) along the tooth normal; ``damping``: modal damping ratio; ``harmonics``: H;
-    ``modes``: undamped modes at rest kept (default all).
+    ``modes``: undamped modes at rest kept (default all).  ``parametric=False`` is the dissertation's
+    reading (§2.3, after Liu & Parker): a constant spring k̄ excited by the loaded STE, the stiffness
+    variation entering only through the force g = k̄·[(1 + κ)·e − κ·δ_s] (mesh force k̄·(δ_s + δ) − g).
     """
     teeth = _check_int("teeth", teeth, 1)
     H = _check_int("harmonics", harmonics, 1)
@@ -407,12 +409,15 @@ def mesh_response(drive, teeth: int, speeds, *, wave: MeshWave | None = None, st
         forces = []
         for HH in (max(1, H // 2), H):
             g = _window(g_all, HH)
-            delta, ob = solve_harmonics(model, om, wm, wave, g, HH, rows if HH == H else None)
+            delta, ob = solve_harmonics(model, om, wm, wave if parametric else MeshWave(), g, HH, rows if HH == H else None)
             d_tot = delta.copy()
             d_tot[HH] += delta_s
             # mesh force km(θ)·(δ − e): the product on a grid, its harmonics by FFT (the grid resolves them)
             x = _grid_values(d_tot, ng) - _grid_values(e2, ng)
-            F = kbar * wave.values(2 * math.pi * np.arange(ng) / ng) * x
+            if parametric:
+                F = kbar * wave.values(2 * math.pi * np.arange(ng) / ng) * x
+            else:  # the constant spring on the deflection less the equivalent (loaded) STE g/k̄
+                F = kbar * _grid_values(d_tot, ng) - _grid_values(g, ng)
             Fk = np.fft.rfft(F) / ng
             forces.append(Fk[: HH + 1] * np.r_[1.0, 2 * np.ones(HH)])
         dgrid = _grid_values(d_tot, ng)
