@@ -39,6 +39,8 @@ __all__ = ["MeshModel", "MeshResponse", "MeshWave", "mesh_response"]
 #: ratio of the double- to the single-contact stiffness that makes a rectangular wave's mean the ISO 6336-1
 #: mesh stiffness cγ = c′·(0.75·εα + 0.25) with c′ the single-pair level: c′·(1 + (r − 1)(εα − 1)) = cγ gives r = 1.75
 ISO_DOUBLE_TO_SINGLE = 1.75
+#: the most mesh orders a stiffness wave keeps (a finer table is truncated to these)
+MAX_ORDERS = 1000
 
 
 @dataclass(frozen=True)
@@ -56,7 +58,9 @@ class MeshWave:
     def __post_init__(self) -> None:
         a = np.asarray(self.orders, complex)
         if a.ndim != 1 or not np.all(np.isfinite(a)):
-            raise InputError("stiffness wave", list(self.orders), "finite complex amplitudes of mesh orders 1..N")
+            raise InputError("stiffness wave", list(self.orders)[:8], "finite complex amplitudes of mesh orders 1..N")
+        if a.size > MAX_ORDERS:
+            raise InputError("orders", a.size, f"at most {MAX_ORDERS} mesh orders in a stiffness wave")
         lo = float(self.values(np.linspace(0, 2 * math.pi, 64 * a.size + 64, endpoint=False)).min()) if a.size else 1.0
         if not lo > 0:
             raise InputError(
@@ -88,7 +92,9 @@ class MeshWave:
         v = np.asarray(values, float)
         if v.ndim != 1 or v.size < 3 or not np.all(np.isfinite(v)) or not np.all(v > 0):
             raise InputError("stiffness table", v.tolist()[:8], "at least 3 finite stiffness values > 0 over one mesh period")
-        top = (v.size - 1) // 2
+        if v.size > 10**6:
+            raise InputError("stiffness table", f"{v.size} samples", "at most 1e6 samples over one mesh period")
+        top = min((v.size - 1) // 2, MAX_ORDERS)
         n = top if orders is None else int(orders)
         if not 1 <= n <= top:
             raise InputError("orders", orders, f"within 1..{top} for {v.size} samples")
@@ -387,6 +393,11 @@ def mesh_response(drive, teeth: int, speeds, *, wave: MeshWave | None = None, st
         raise InputError("ste", ste.tolist(), "finite amplitudes (m)")
     if not (math.isfinite(load_N) and load_N >= 0):
         raise InputError("load", load_N, "a static mesh force >= 0 N")
+    from .guards import check_memory
+
+    nsup = len(drive.mats.supports)
+    check_memory("speeds", sp.size, 16.0 * sp.size * (H + 1) * (2 + 2 * nsup) + 8.0 * (2 * H + 1) ** 2 * 4,
+                 "the harmonics at every speed")  # fmt: skip
     model = MeshModel.of(drive, mesh, modes, damping)
     sc = drive.scales
     kbar = model.kbar

@@ -176,7 +176,7 @@ def make_mesh_response_command():
                 raise InputError("--variation", variation, "a value within [0, 1) (km·(1 ± ε) stays positive)")
             wave = MeshWave.cosine(variation)
         else:
-            wave = make_wave(contact_ratio, smoothing, table_path, orders=max(40, 2 * harmonics)) or MeshWave()
+            wave = make_wave(contact_ratio, smoothing, table_path, orders=min(max(40, 2 * harmonics), 1000)) or MeshWave()
         ste = np.zeros(0, complex)
         if ste_text is not None:
             amps, si = parse_values(ste_text, "length", "--ste", minimum=0.0)
