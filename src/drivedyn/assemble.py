@@ -17,6 +17,7 @@ import numpy as np
 
 from .basis import SegmentBasis
 from .model import Disk, DriveSystem, GearMesh
+from .plate import PlateCoordinates, contact_angles
 from .scales import Scales
 
 __all__ = ["FIELDS", "PLANES", "BasisSizes", "Discretization", "Matrices", "assemble"]
@@ -37,13 +38,15 @@ class BasisSizes:
     bending: int = 18
     torsion: int = 14
     family: str = "energy"
+    axial: int = 18  # shafts with an axial (bar) field only: the first 6 bar modes to 1e-10
+
 
     def __post_init__(self) -> None:
         from .errors import InputError
 
         if self.family not in ("energy", "l2"):
             raise InputError("basis.family", self.family, "'energy' or 'l2'")
-        for name in ("bending", "torsion"):
+        for name in ("bending", "torsion", "axial"):
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v < 1:
                 raise InputError(f"basis.{name}", v, "an integer >= 1")
@@ -75,7 +78,7 @@ class Discretization:
         for i, shaft in enumerate(system.shafts):
             length = shaft.length / L
             # Timoshenko shafts carry a section rotation per plane; all their fields are first order
-            fields = FIELDS + (("phi_u", "phi_v") if self.timoshenko[i] else ())
+            fields = FIELDS + (("phi_u", "phi_v") if self.timoshenko[i] else ()) + (("axial",) if shaft.axial_rigidity is not None else ())
             bending_order = 1 if self.timoshenko[i] else 2
             cuts = [0.0]
             for d in sorted(system.disks_on(shaft.name), key=lambda d: d.position):
@@ -95,6 +98,9 @@ class Discretization:
                 for f in fields:
                     if f == "theta":
                         b = SegmentBasis(x0, x1 - x0, self.sizes.torsion, order=1, family=self.sizes.family)
+                    elif f == "axial":  # a bar: first order, the value held at an axially rigid bearing
+                        hold_l, hold_r = (b is not None and b.axial == "rigid" for b in (left, right))
+                        b = SegmentBasis(x0, x1 - x0, self.sizes.axial, hold_l, hold_r, order=1, family=self.sizes.family)
                     else:
                         # a Timoshenko section rotation is free at a pin (only the deflection is held)
                         pin = {} if f.startswith("phi_") else pins
@@ -104,6 +110,11 @@ class Discretization:
                     n += b.size
                 segs.append(Segment(i, len(segs), x0, x1, bases, slices))
             self.segments.append(segs)
+        # flexible gear bodies: their plate coordinates follow the shafts'
+        self.plates: list[PlateCoordinates] = []
+        for p in system.plates:
+            self.plates.append(PlateCoordinates(p, system.shaft_index(system.disk(p.disk).shaft), L, n))
+            n = self.plates[-1].stop
         self.n = n
 
     # -- rows of linear functionals ----------------------------------------------------------------
@@ -161,7 +172,7 @@ class Discretization:
         for j in np.flatnonzero(~done):
             seg = max((s for s in segs if s.x1 <= x[j]), key=lambda s: s.x1)
             b, c = seg.bases[fld], q2[seg.slices[fld]]
-            if fld == "theta" or fld.startswith("phi_"):
+            if fld in ("theta", "axial") or fld.startswith("phi_"):
                 out[j] = b.at(seg.x1) @ c if deriv == 0 else 0.0
                 continue
             if self.timoshenko[shaft]:
@@ -186,10 +197,21 @@ class Discretization:
             "psi": self.rotation_row(i, "u", s),  # tilt in the uncoupled plane, u'
             "gamma": self.rotation_row(i, "v", s),  # tilt in the coupled plane, v'
             "theta": self.row(i, "theta", s),
+            # axial displacement (the disk is rigid axially); zero on a shaft without an axial field
+            "axial": self.row(i, "axial", s) if self.has_axial(i) else np.zeros(self.n),
         }
         r["uc"] = r["u"] + hc * r["psi"]
         r["vc"] = r["v"] + hc * r["gamma"]
         return r
+
+    def has_axial(self, shaft: int) -> bool:
+        """Whether shaft index ``shaft`` carries an axial (bar) field."""
+        return "axial" in self.segments[shaft][0].bases
+
+    def plates_of(self, *disks: str) -> list[PlateCoordinates | None]:
+        """The plate coordinates of each named disk (None for a rigid one)."""
+        by = {pc.plate.disk: pc for pc in self.plates}
+        return [by.get(d) for d in disks]
 
     def is_tip(self, disk: Disk) -> bool:
         return math.isclose(disk.position, self.system.shaft(disk.shaft).length)
@@ -225,7 +247,7 @@ class Matrices:
 
 
 def _shaft_categories(i: int) -> dict[str, str]:
-    return {"u": f"bending_{i + 1}_uncoupled", "v": f"bending_{i + 1}_coupled", "theta": f"torsion_{i + 1}"}
+    return {"u": f"bending_{i + 1}_uncoupled", "v": f"bending_{i + 1}_coupled", "theta": f"torsion_{i + 1}", "axial": f"axial_{i + 1}"}
 
 
 def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_lever: str = "printed") -> Matrices:
@@ -296,6 +318,12 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
             else:
                 for f, sl, deriv in (("u", su, 2), ("v", sv, 2), ("theta", st, 1)):
                     K.setdefault(cats[f], np.zeros((n, n)))[sl, sl] += rig[f] * seg.bases[f].gram(deriv)
+            if "axial" in seg.bases:
+                # bar: ½∫ρA ȧ² and ½∫EA a'² (EA in units of E1·Isy1/L1²); no spin term along the axis
+                sa = seg.slices["axial"]
+                M[sa, sa] += mA * seg.bases["axial"].gram(0)
+                ea = shaft.axial_rigidity * L**2 / sc.bending_rigidity
+                K.setdefault(cats["axial"], np.zeros((n, n)))[sa, sa] += ea * seg.bases["axial"].gram(1)
             if sigma:
                 # rotating frame: ½ρA[(u̇ − σΩv)² + (v̇ + σΩu)²] → G_vu = −G_uv = 2σρA∫φφ, Kc = σ²ρA∫φφ
                 G[sv, su] += 2 * sigma * mA * gram
@@ -310,6 +338,8 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
             icz = d.diametral_inertia_uncoupled / sc.inertia
             ip = d.polar_inertia / sc.inertia
             add_kinetic(ip, r["theta"])
+            if disc.has_axial(i):
+                add_kinetic(m, r["axial"])
             if formulation == "dissertation":
                 lever = (d.position + d.com_offset) / L if (disc.is_tip(d) and disk_lever == "printed") else 0.0
                 s = ratios[i]
@@ -328,6 +358,13 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
             J += m * np.outer(r["uc"], r["vc"]) + 0.5 * (icy + icz) * np.outer(r["psi"], r["gamma"])
         whirl.append(J)
         for side, bearing, x_end in (("left", shaft.left_bearing, 0.0), ("right", shaft.right_bearing, shaft.length / L)):
+            if bearing is not None and bearing.axial == "flexible" and disc.has_axial(i):
+                # thrust spring (and damper) on the end's axial displacement
+                row = disc.row(i, "axial", x_end)
+                add_k(f"bearing_{i + 1}_{side}_axial", bearing.axial_stiffness / sc.translational_stiffness, row)
+                if bearing.axial_damping:
+                    damping = np.zeros((n, n)) if damping is None else damping
+                    damping += bearing.axial_damping / (sc.translational_stiffness * sc.time) * np.outer(row, row)
             if bearing is None or bearing.kind not in ("flexible", "coefficients"):
                 continue
             u, v = disc.row(i, "u", x_end), disc.row(i, "v", x_end)
@@ -352,6 +389,22 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
                     damping = np.zeros((n, n)) if damping is None else damping
                     damping += c / (sc.translational_stiffness * sc.time) * np.outer(row, row)
 
+    for pc in disc.plates:
+        # a flexible body: ½ρh∫(D(X + w)/Dt)² less the hub's rigid part ½ρh∫(DX/Dt)², which the disk
+        # carries exactly (in-plane motion included); D/Dt = ∂/∂t + σΩ ∂/∂φ in the fixed frame
+        d = system.disk(pc.plate.disk)
+        if formulation == "dissertation":
+            from .errors import InputError
+
+            raise InputError(f"plates.{d.name}", "dissertation", "used in the 'inertial' formulation (the rotating-frame model has rigid disks)")
+        r = disc.disk_rows(d)
+        w, total, total_phi, rigid, rigid_phi = pc.kinetic_rows(n, r["psi"], r["gamma"], r["axial"])
+        rho_h = pc.plate.mass_per_area * L**2 / sc.mass
+        s = ratios[pc.shaft] if formulation == "inertial" else 0.0
+        add_kinetic(rho_h * w, total, total_phi, s)
+        add_kinetic(-rho_h * w, rigid, rigid_phi, s)
+        K[f"plate_{d.name}"] = pc.stiffness(n, pc.plate.flexural_rigidity * L / sc.bending_rigidity)
+
     for c in system.couplings:
         rows = coupling_rows(disc, c.name)
         cat = coupling_categories(system, c)
@@ -375,6 +428,8 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
                 rows.append(right - left - h * slope)
                 rows.append(rslope - slope)
             rows.append(disc.row(i, "theta", s + h, side="right") - disc.row(i, "theta", s))
+            if disc.has_axial(i):
+                rows.append(disc.row(i, "axial", s + h, side="right") - disc.row(i, "axial", s))
     C = np.array(rows) if rows else np.zeros((0, n))
     if not spinning:
         G[...] = 0.0
@@ -432,6 +487,13 @@ def coupling_rows(disc: Discretization, name: str) -> dict[str, np.ndarray]:
     translation enters as n·(c2 − c1); tilts about n are φn = cos α·ψ − sin α·γ and about the
     normal m = (cos α, −sin α) are φm = −(sin α·ψ + cos α·γ).  For α = 0 these are the
     dissertation's −vc1 + vc2, ψ and −γ.
+
+    A helical mesh's axial deflection is the relative axial motion of the contact points,
+    R1·φn1 + R2·φn2 + a1 − a2 (tilt of each gear about n moves its contact point axially by R·φn;
+    both shafts' axial displacements a are positive along +x); it enters δ with sinβ, so β = 0
+    leaves the axial fields uncoupled exactly.  The sign of a relative to the tilt terms follows
+    the contact points' sides of the plane of action; flipping it (a → −a on every shaft) changes
+    no frequency and no load magnitude.
     """
     system, L = disc.system, disc.scales.length
     c = next(c for c in system.couplings if c.name == name)
@@ -447,8 +509,12 @@ def coupling_rows(disc: Discretization, name: str) -> dict[str, np.ndarray]:
     if isinstance(c, GearMesh):
         b = c.helix_angle
         tilt_m = [-(sa * r["psi"] + ca * r["gamma"]) for r in (r1, r2)]
+        axial = R1 * tilt_n[0] + R2 * tilt_n[1] + r1["axial"] - r2["axial"]  # contact 1 less contact 2, rigid bodies
+        for pc, phi in zip(disc.plates_of(d1.name, d2.name), contact_angles(c.line_angle_deg), strict=True):
+            if pc is not None:  # a flexible body adds its deflection at the contact point
+                axial = axial + (1 if pc.plate.disk == d1.name else -1) * pc.rim_rows(disc.n, (R1 if pc.plate.disk == d1.name else R2), phi)
         return {
-            "delta": math.sin(b) * (R1 * tilt_n[0] + R2 * tilt_n[1]) + math.cos(b) * tangential,
+            "delta": math.sin(b) * axial + math.cos(b) * tangential,
             "tilt": tilt_m[1] - tilt_m[0],
         }
     return {"delta": tangential, "tilt": tilt_n[0] - tilt_n[1]}

@@ -19,7 +19,7 @@ from typing import Literal
 
 from .errors import InputError, require_finite, require_nonnegative, require_positive, require_range
 
-__all__ = ["Bearing", "BearingCoefficients", "BeltSpan", "Coupling", "Disk", "DriveSystem", "GearMesh", "Shaft"]
+__all__ = ["AnnularPlate", "Bearing", "BearingCoefficients", "BeltSpan", "Coupling", "Disk", "DriveSystem", "GearMesh", "Shaft"]
 
 
 COEFFICIENT_NAMES = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
@@ -99,6 +99,11 @@ class Bearing:
     bearing flexibility of the dissertation's §5.2.1.  With
     ``angle_deg`` the "coupled" springs act along n = (sin a, cos a) in the y–z plane and the
     "uncoupled" ones along (cos a, −sin a), e.g. a tensioner arm stiff along the arm only.
+
+    ``axial`` (any kind; used only on a shaft with an axial field, ``Shaft.axial_rigidity``):
+    ``"free"`` (a floating bearing, the default), ``"rigid"`` (the shaft end held axially: a = 0)
+    or ``"flexible"``: a thrust spring ``axial_stiffness`` (N/m) on the end's axial displacement,
+    with an optional viscous damper ``axial_damping`` (N s/m) — the locating bearing of §5.2.3.
     """
 
     kind: Literal["rigid", "pinned", "flexible", "coefficients"] = "rigid"
@@ -110,8 +115,18 @@ class Bearing:
     damping_uncoupled: float = 0.0  # N s/m, viscous damper beside the "uncoupled" spring
     damping_coupled: float = 0.0  # N s/m, viscous damper beside the "coupled" spring
     coefficients: BearingCoefficients | None = None  # kind "coefficients" only
+    axial: Literal["free", "rigid", "flexible"] = "free"  # axial support of the shaft end
+    axial_stiffness: float = 0.0  # N/m, thrust spring (axial = "flexible")
+    axial_damping: float = 0.0  # N s/m, beside the thrust spring (axial = "flexible")
 
     def __post_init__(self) -> None:
+        if self.axial not in ("free", "rigid", "flexible"):
+            raise InputError("bearing.axial", self.axial, "'free', 'rigid' or 'flexible'")
+        if self.axial == "flexible":
+            require_positive("bearing.axial_stiffness", self.axial_stiffness)
+        for attr in ("axial_stiffness", "axial_damping"):
+            if require_nonnegative(f"bearing.{attr}", getattr(self, attr)) and self.axial != "flexible":
+                raise InputError(f"bearing.{attr}", getattr(self, attr), "0 unless axial = 'flexible' (a thrust spring and damper sit on axially flexible bearings)")
         if self.kind not in ("rigid", "pinned", "flexible", "coefficients"):
             raise InputError("bearing.kind", self.kind, "'rigid', 'pinned', 'flexible' or 'coefficients'")
         if (self.kind == "coefficients") != isinstance(self.coefficients, BearingCoefficients):
@@ -151,7 +166,11 @@ class Bearing:
 
     @property
     def damped(self) -> bool:
-        return bool(self.damping_uncoupled or self.damping_coupled)
+        return bool(self.damping_uncoupled or self.damping_coupled or self.axial_damping)
+
+    def with_axial(self, axial: str = "rigid", stiffness: float = 0.0, damping: float = 0.0) -> Bearing:
+        """The same bearing holding the shaft end axially: ``"rigid"`` or ``"flexible"`` (thrust spring N/m, damper N s/m)."""
+        return replace(self, axial=axial, axial_stiffness=stiffness, axial_damping=damping)
 
     def matrices_at(self, rpm: float = 0.0) -> tuple[list[list[float]], list[list[float]]]:
         """(K, C) 2×2 on the journal's (u, v) = (y, z) displacement at journal speed ``rpm``."""
@@ -186,11 +205,22 @@ class Shaft:
     theory: Literal["euler-bernoulli", "timoshenko"] = "euler-bernoulli"
     shear_rigidity: float | None = None  # N, κGA (Timoshenko only)
     rotary_inertia_per_length: float | None = None  # kg m, ρI of one bending plane (Timoshenko only)
+    # N, E·A: with it the shaft carries an axial (bar) field a(x), mass ρA, held by the bearings'
+    # ``axial`` supports and coupled to the rest by helical meshes; None: no axial motion (Chs. 2–4)
+    axial_rigidity: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
             raise InputError("shafts.name", self.name, "a non-empty string")
         p = f"shafts.{self.name}"
+        ends = [b for b in (self.left_bearing, self.right_bearing) if b is not None]
+        if self.axial_rigidity is not None:
+            require_positive(f"{p}.axial_rigidity", self.axial_rigidity)
+            if all(b.axial == "free" for b in ends):
+                raise InputError(f"{p}.bearings", "axially free",
+                                 "at least one bearing with axial = 'rigid' or 'flexible' on a shaft with an axial field (else it slides)")  # fmt: skip
+        elif any(b.axial != "free" for b in ends):
+            raise InputError(f"{p}.axial_rigidity", None, "given (E·A > 0) when a bearing holds the shaft axially")
         if self.theory not in ("euler-bernoulli", "timoshenko"):
             raise InputError(f"{p}.theory", self.theory, "'euler-bernoulli' or 'timoshenko'")
         if self.theory == "timoshenko":
@@ -227,8 +257,9 @@ class Shaft:
         clamped_left: bool = True,
         clamped_right: bool = True,
         theory: Literal["euler-bernoulli", "timoshenko"] = "euler-bernoulli",
+        axial: bool = False,
     ) -> Shaft:
-        """Solid circular shaft: I = πd⁴/64, J = πd⁴/32, A = πd²/4.
+        """Solid circular shaft: I = πd⁴/64, J = πd⁴/32, A = πd²/4; ``axial``: with an axial field, E·A.
 
         For Timoshenko theory the shear coefficient is Cowper's κ = 6(1 + ν)/(7 + 6ν) for a solid
         circle, with ν = E/(2G) − 1, and the rotary inertia ρI per bending plane.
@@ -253,6 +284,7 @@ class Shaft:
             theory=theory,
             shear_rigidity=_cowper(youngs_modulus, shear_modulus) * shear_modulus * area,
             rotary_inertia_per_length=rho * inertia,
+            axial_rigidity=e * area if axial else None,
         )
 
     def with_(self, **changes) -> Shaft:
@@ -305,8 +337,9 @@ class Disk:
 class GearMesh:
     """A gear mesh between two disks: spring ``stiffness`` along the line of action.
 
-    Mesh deflection δ = sinβ·(R1ψ1 + R2ψ2) + cosβ·(R1θ1 + R2θ2 − vc1 + vc2) with ψ the tilt in
-    the uncoupled plane; a tilt spring ``tilt_stiffness`` (KT) resists γ1 − γ2, the relative
+    Mesh deflection δ = sinβ·(R1ψ1 + R2ψ2 + a1 − a2) + cosβ·(R1θ1 + R2θ2 − vc1 + vc2) with ψ the
+    tilt in the uncoupled plane and a the gears' axial displacements (on shafts with an axial
+    field; zero otherwise, the dissertation's Ch. 3); a tilt spring ``tilt_stiffness`` (KT) resists γ1 − γ2, the relative
     tilt in the coupled plane.  β = 0 is a spur pair.  The two shafts counter-rotate.
 
     ``line_angle_deg`` turns the line of action in the y–z plane (from z towards y); 0 is the
@@ -377,6 +410,73 @@ Coupling = GearMesh | BeltSpan
 
 
 @dataclass(frozen=True)
+class AnnularPlate:
+    """A flexible gear body: an annular Kirchhoff plate, clamped to the shaft at ``inner_radius``
+    and free at ``outer_radius`` (solutions in :mod:`drivedyn.plate`); SI units.
+
+    ``inner_radius`` is where the plate is clamped to the shaft (the hub), ``outer_radius`` its
+    free rim.  ``disk`` names the drive's disk whose body this plate is (:class:`drivedyn.model.Disk`
+    keeps the rigid-body mass and inertias); ``nodal_diameters`` (0 … n) and ``radial_size`` (radial
+    basis functions per nodal-diameter family) set the plate's discretisation in a drive.
+    """
+
+    disk: str
+    inner_radius: float  # m, a: clamped to the shaft
+    outer_radius: float  # m, b: free rim
+    thickness: float  # m, h
+    youngs_modulus: float  # Pa
+    poisson_ratio: float
+    density: float  # kg/m³
+    nodal_diameters: int = 3
+    radial_size: int = 12
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.disk, str) or not self.disk:
+            raise InputError("plates.disk", self.disk, "a non-empty string")
+        p = f"plates.{self.disk}"
+        for attr in ("inner_radius", "outer_radius", "thickness", "youngs_modulus", "density"):
+            require_positive(f"{p}.{attr}", getattr(self, attr))
+        if self.inner_radius >= self.outer_radius:
+            raise InputError(f"{p}.inner_radius", self.inner_radius, f"< outer_radius ({self.outer_radius:g} m)")
+        require_range(f"{p}.poisson_ratio", self.poisson_ratio, 0.0, 0.5)
+        for attr, lo, hi in (("nodal_diameters", 0, 12), ("radial_size", 2, 40)):
+            v = getattr(self, attr)
+            if not isinstance(v, int) or isinstance(v, bool) or not lo <= v <= hi:
+                raise InputError(f"{p}.{attr}", v, f"an integer in [{lo}, {hi}]")
+
+    @property
+    def flexural_rigidity(self) -> float:
+        """D = E h³ / (12 (1 − ν²)), N m."""
+        return self.youngs_modulus * self.thickness**3 / (12 * (1 - self.poisson_ratio**2))
+
+    @property
+    def mass_per_area(self) -> float:
+        """ρh, kg/m²."""
+        return self.density * self.thickness
+
+    @property
+    def ratio(self) -> float:
+        return self.inner_radius / self.outer_radius
+
+    def frequency_hz(self, parameter):
+        """λ² = ω b² √(ρh/D) → Hz."""
+        b = self.outer_radius
+        import numpy as np
+
+        return np.asarray(parameter) / b**2 * math.sqrt(self.flexural_rigidity / self.mass_per_area) / (2 * math.pi)
+
+    def exact_frequencies_hz(self, nodal_diameters: int, count: int):
+        """The first ``count`` clamped-free frequencies with ``nodal_diameters``, Hz (Bessel solution)."""
+        from .plate import exact_frequency_parameters
+
+        return self.frequency_hz(exact_frequency_parameters(self.ratio, nodal_diameters, count, self.poisson_ratio))
+
+    def spin_stiffening(self, rad_per_s: float) -> float:
+        """ρΩ²b⁴/(E h²): the order of the neglected centrifugal (membrane) stiffening relative to bending."""
+        return self.density * rad_per_s**2 * self.outer_radius**4 / (self.youngs_modulus * self.thickness**2)
+
+
+@dataclass(frozen=True)
 class DriveSystem:
     """Shafts, disks and couplings.  Shaft 1 (the first) is the reference for speed and scales."""
 
@@ -384,9 +484,11 @@ class DriveSystem:
     shafts: tuple[Shaft, ...]
     disks: tuple[Disk, ...]
     couplings: tuple[Coupling, ...] = ()
+    plates: tuple[AnnularPlate, ...] = ()  # flexible bodies of some of the disks
 
     def __post_init__(self) -> None:
-        for attr, kinds, rule in (("shafts", Shaft, "Shaft"), ("disks", Disk, "Disk"), ("couplings", (GearMesh, BeltSpan), "GearMesh or BeltSpan")):
+        for attr, kinds, rule in (("shafts", Shaft, "Shaft"), ("disks", Disk, "Disk"), ("couplings", (GearMesh, BeltSpan), "GearMesh or BeltSpan"),
+                                  ("plates", AnnularPlate, "AnnularPlate")):  # fmt: skip
             items = getattr(self, attr)
             try:
                 items = tuple(items)
@@ -418,6 +520,24 @@ class DriveSystem:
                     raise InputError(f"couplings.{c.name}.{attr}", getattr(c, attr), f"one of {dnames}")
             if self.disk(c.disk_1).shaft == self.disk(c.disk_2).shaft:
                 raise InputError(f"couplings.{c.name}", (c.disk_1, c.disk_2), "between disks on different shafts")
+        pdisks = [p.disk for p in self.plates]
+        if len(set(pdisks)) != len(pdisks):
+            raise InputError("plates", pdisks, "one plate per disk")
+        for p in self.plates:
+            if p.disk not in dnames:
+                raise InputError(f"plates.{p.disk}.disk", p.disk, f"one of {dnames}")
+            d = self.disk(p.disk)
+            # the disk carries the body's rigid motion; the plate adds only its deflection, so the
+            # disk's inertia must hold the plate's own (its transverse part: ρh·π(b⁴ − a⁴)/4)
+            body = p.mass_per_area * math.pi * (p.outer_radius**4 - p.inner_radius**4) / 4
+            if d.mass < p.mass_per_area * math.pi * (p.outer_radius**2 - p.inner_radius**2) * (1 - 1e-9):
+                raise InputError(f"plates.{p.disk}.thickness", p.thickness, f"such that the plate's mass <= disk {d.name!r}'s mass {d.mass:.4g} kg")
+            least = min(d.diametral_inertia_coupled, d.diametral_inertia_uncoupled)
+            if least < body * (1 - 1e-9):
+                raise InputError(f"plates.{p.disk}.thickness", p.thickness, f"such that the plate's ρh·π(b⁴ − a⁴)/4 = {body:.4g} kg m^2 "
+                                 f"<= disk {d.name!r}'s diametral inertia {least:.4g} kg m^2 (the disk carries the body's rigid motion)")
+            if self.disk(p.disk).radius <= p.inner_radius:
+                raise InputError(f"plates.{p.disk}.inner_radius", p.inner_radius, f"< the disk's radius ({self.disk(p.disk).radius:g} m), where the mesh or belt acts")
 
     def _check_layout(self, shaft: Shaft) -> None:
         disks = sorted(self.disks_on(shaft.name), key=lambda d: d.position)
@@ -479,6 +599,9 @@ class DriveSystem:
                         ratios[b.shaft] = sense * ratios[a.shaft] * a.radius / b.radius
                         changed = True
         return tuple(ratios.get(s.name, 0.0) for s in self.shafts)
+
+    def plate_of(self, disk: str) -> AnnularPlate | None:
+        return next((p for p in self.plates if p.disk == disk), None)
 
     def with_(self, **changes) -> DriveSystem:
         return replace(self, **changes)
