@@ -121,7 +121,7 @@ def test_drive_principal_resonance_found_and_hill_agrees(drive):
     from drivedyn.solve import symmetric_modes
 
     ch0 = mesh_stability(d, 16, [d.speed_of("3000 rpm")], [0.0], 0.01, modes=6)
-    k = int(np.argmax(ch0.mesh_fraction))  # the mode that loads the mesh most (here 5, 4.9 kHz, 84 %)
+    k = int(np.argmax(ch0.mesh_fraction))  # the mode that loads the mesh most (kept index 4: drive mode 6, 4.9 kHz, 84 %)
     assert ch0.mesh_fraction[k] > 0.5
     w2, X = symmetric_modes(d.M, d.K, 6)
     om_res = 2 * math.sqrt(w2[k]) / 16  # mesh frequency = 2 ω_k: its principal parametric resonance
