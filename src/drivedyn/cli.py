@@ -40,6 +40,7 @@ LAZY_COMMANDS: dict[str, str] = {
     "unbalance": "drivedyn.unbalance:make_command",
     "stability": "drivedyn.parametric_cli:make_command",
     "mesh-response": "drivedyn.parametric_cli:make_mesh_response_command",
+    "logdec": "drivedyn.logdec:make_command",
 }
 
 #: one-line help of each lazy command, so that `drivedyn --help` imports none of them (no numerics);
@@ -54,6 +55,7 @@ LAZY_HELP: dict[str, str] = {
     "unbalance": "Unbalance response: orbits, bearing loads, AF and API 684 margins.",
     "stability": "Parametric stability under a time-varying mesh stiffness (Floquet).",
     "mesh-response": "Steady mesh response under a time-varying mesh stiffness (harmonic balance).",
+    "logdec": "Rotordynamic stability: log decrements over speed, first unstable speed.",
 }
 
 ALIASES = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}

@@ -203,6 +203,8 @@ class MeshModel:
         """(K, D) of the constant-spring drive at shaft-1 speed Ω in the kept modes."""
         K = np.diag(self.w**2) - speed**2 * self.Kc
         D = np.diag(2 * self.damping * self.w) + speed * self.G + self.C
+        if self.drive is not None and getattr(self.drive, "Kq", None) is not None:  # internal shaft damping: circulatory Ω·Kq
+            K = K + speed * (self.X.T @ self.drive.Kq @ self.X)
         if self.drive is not None and self.drive.coefficient_bearings:
             Kb, Cb = self.drive.bearing_matrices(speed)
             K, D = K + self.X.T @ Kb @ self.X, D + self.X.T @ Cb @ self.X

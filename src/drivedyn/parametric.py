@@ -266,6 +266,7 @@ def mesh_stability(drive, teeth: int, speeds, variation, damping: float, *, mesh
     w = np.sqrt(np.maximum(w2, 0.0))
     K1 = X.T @ Kmesh @ X
     G, Kc, Cd = (X.T @ A @ X for A in (drive.G, drive.Kc, drive.C))
+    Kq = X.T @ drive.Kq @ X if getattr(drive, "Kq", None) is not None else None  # internal shaft damping: Ω·Kq
     Cm = np.diag(2 * damping * w) + Cd
     mu = np.empty((eps.size, speeds.size))
     dom = np.zeros((eps.size, speeds.size), dtype=int)
@@ -276,7 +277,12 @@ def mesh_stability(drive, teeth: int, speeds, variation, damping: float, *, mesh
         wm = teeth * om
         steps = max(64, math.ceil(steps_per_cycle * w[-1] / wm), 8 * orders)
         steps_used.append(steps)
-        A0, A1 = periodic_system(np.eye(count), Cm + om * G, np.diag(w2) - om * om * Kc, K1)
+        Kw = np.diag(w2) - om * om * Kc + (om * Kq if Kq is not None else 0.0)
+        Dw = Cm + om * G
+        if drive.coefficient_bearings:  # bearings by coefficients at this speed
+            Kb, Cb = drive.bearing_matrices(om)
+            Kw, Dw = Kw + X.T @ Kb @ X, Dw + X.T @ Cb @ X
+        A0, A1 = periodic_system(np.eye(count), Dw, Kw, K1)
         for i, e in enumerate(eps):
             Phi, E = monodromy(A0, e * A1, wm, steps, kappa, states=True)
             lam, V = np.linalg.eig(Phi)

@@ -40,7 +40,7 @@ from ..guards import check_speeds
 from ..model import DriveSystem
 from ..presets import GROUPS, PRESETS, get_preset
 from ..scales import Scales, dimensionless_groups
-from ..solve import canonical_degenerate, gyroscopic_eig, reduced_parts, split_pairs, symmetric_modes
+from ..solve import canonical_degenerate, first_order_eigenvalues, gyroscopic_eig, reduced_parts, split_pairs, symmetric_modes
 from ..whirl import orbit_momenta
 from .tracking import signature_matrix, unit_columns
 
@@ -417,7 +417,10 @@ class SpinSubspace:
     def __init__(self, drive: Drive, n_el: int, exact: bool = False):
         m = drive.dof
         P = None
-        if not exact:
+        # bearings by coefficients and internal damping change the matrices with speed beyond ΩG and
+        # Ω²Kc: solved in full at every speed, their terms added per speed (Drive.speed_terms)
+        self.terms = drive if drive.speed_dependent else None
+        if not exact and self.terms is None:
             # the wanted number of undamped modes is enough: the spin corrections below carry what
             # the speed adds, and every eigenpair's backward error is checked on the full matrices
             # (a speed that fails is solved in full), so a larger start only costs (27 vs 37
@@ -469,6 +472,16 @@ def _orth_scaled(Y: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
     """Orthonormal basis of the span of Y's columns (rank-revealing SVD of the column-scaled Y)."""
     return _orth(Y / np.maximum(np.linalg.norm(Y, axis=0), 1e-300), rtol)
 
+def _spin_matrices(sub: SpinSubspace, speeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(K − Ω²Kc, ΩG + C) at each speed (S, n, n), with the drive's speed-dependent terms."""
+    Kw = sub.K[None] - speeds[:, None, None] ** 2 * sub.Kc[None]
+    Dw = speeds[:, None, None] * sub.G[None] + sub.C[None]
+    if sub.terms is not None:
+        dK, dC = sub.terms.speed_terms(speeds)
+        Kw, Dw = Kw + dK, Dw + dC
+    return Kw, Dw
+
+
 def _spin_solve(sub: SpinSubspace, speeds: np.ndarray, n_el: int) -> tuple[np.ndarray, np.ndarray]:
     """Eigenvalues (S, n_el) and normalised subspace eigenvectors (S, n, n_el) at these speeds.
 
@@ -480,7 +493,7 @@ def _spin_solve(sub: SpinSubspace, speeds: np.ndarray, n_el: int) -> tuple[np.nd
     S, n = speeds.size, sub.size
     lam_out = np.zeros((S, n_el), dtype=complex)
     y_out = np.zeros((S, n, n_el), dtype=complex)
-    Kw = sub.K[None] - speeds[:, None, None] ** 2 * sub.Kc[None]
+    Kw, Dw = _spin_matrices(sub, speeds)
     pd = _spin_definite(sub, Kw)
     idx = np.flatnonzero(pd)
     if idx.size:
@@ -491,14 +504,14 @@ def _spin_solve(sub: SpinSubspace, speeds: np.ndarray, n_el: int) -> tuple[np.nd
         y_out[idx] = np.linalg.solve(np.swapaxes(LK, 1, 2).astype(complex), Z[:, :n, n : n + n_el])
     idx = np.flatnonzero(~pd)
     if idx.size:
-        lam, V, _ = gyroscopic_eig(sub.M, speeds[idx, None, None] * sub.G[None] + sub.C[None], Kw[idx])
+        lam, V, _ = gyroscopic_eig(sub.M, Dw[idx], Kw[idx])
         for jj, j in enumerate(idx):
             keep = split_pairs(lam[jj])[:n_el]
             lam_out[j] = lam[jj, keep]
             y_out[j] = V[jj, :n, keep].T
     # normalise as Drive.modes does: ⟨Aφ̄, φ⟩ = 1 where positive, else unit M-norm
     b = np.einsum("sik,sik->sk", y_out.conj(), sub.M @ y_out).real
-    a = np.abs(lam_out) ** 2 * b + np.einsum("sik,sik->sk", y_out.conj(), Kw @ y_out).real
+    a = np.abs(lam_out) ** 2 * b + np.einsum("sik,sik->sk", y_out.conj(), (0.5 * (Kw + np.swapaxes(Kw, 1, 2))) @ y_out).real
     bmax = np.abs(b).max(axis=1, keepdims=True)
     y_out /= np.sqrt(np.where(a > 1e-12 * bmax, a, b))[:, None, :]
     return lam_out, y_out
@@ -551,6 +564,10 @@ def _spin_backward_error(sub: SpinSubspace, speeds: np.ndarray, lam: np.ndarray,
         res = res + CP @ (y * lam[:, None, :])
     qn = np.linalg.norm(y, axis=1)  # P has orthonormal columns
     scale = (np.abs(lam) ** 2 * nM + np.abs(lam) * (W * nG + nC) + nK + W**2 * nKc) * np.maximum(qn, 1e-300)
+    if sub.terms is not None:  # (solved in full: P = I)
+        dK, dC = sub.terms.speed_terms(speeds)
+        res = res + dK @ y + dC @ (y * lam[:, None, :])
+        scale = scale + (np.linalg.norm(dK, 2, axis=(1, 2))[:, None] + np.abs(lam) * np.linalg.norm(dC, 2, axis=(1, 2))[:, None]) * qn
     return np.linalg.norm(res, axis=1) / scale
 
 
@@ -616,7 +633,7 @@ def _spin_eigenvalues(sub: SpinSubspace, speeds: np.ndarray, n_el: int) -> np.nd
     the companion matrix, ordered by :func:`split_pairs`.
     """
     n = sub.size
-    Kw = sub.K[None] - speeds[:, None, None] ** 2 * sub.Kc[None]
+    Kw, Dw = _spin_matrices(sub, speeds)
     out = np.zeros((speeds.size, n_el), dtype=complex)
     pd = _spin_definite(sub, Kw)
     idx = np.flatnonzero(pd)
@@ -624,7 +641,11 @@ def _spin_eigenvalues(sub: SpinSubspace, speeds: np.ndarray, n_el: int) -> np.nd
         H, _ = _spin_hermitian(sub, speeds[idx], Kw[idx])
         out[idx] = 1j * np.linalg.eigvalsh(H)[:, n : n + n_el]  # ascending positive half
     idx = np.flatnonzero(~pd)
-    if idx.size:
+    if idx.size and sub.damped:  # QZ: M⁻¹ explicit would cost a lightly damped mode's decay rate digits
+        lam = first_order_eigenvalues(sub.M, Dw[idx], Kw[idx])
+        for jj, j in enumerate(idx):
+            out[j] = lam[jj, split_pairs(lam[jj])[:n_el]]
+    elif idx.size:
         Minv = sub.LMi.T @ sub.LMi
         H = np.zeros((idx.size, 2 * n, 2 * n))
         H[:, :n, n:] = np.eye(n)
