@@ -241,3 +241,22 @@ def test_time_varying_mesh_doc_runs_as_written(tmp_path, monkeypatch):
                 if shown.strip():
                     assert " ".join(shown.split()) in squash, f"docs/time-varying-mesh.md shows {shown!r}, the command prints\n{out}"
     assert ran == 2
+
+
+def test_internal_shaft_damping_enters_the_harmonic_balance(drive):
+    # material damping of the shafts: a damping matrix and the circulatory stiffness Ω·Kq of the
+    # rotating frame; at zero variation the harmonic balance is the direct solve with both (round-off)
+    import dataclasses
+
+    import drivedyn as dd
+    from drivedyn.analysis import STE
+    from drivedyn.config import load_system_file
+
+    _, path = drive
+    sys = load_system_file(path).system
+    d = dd.Drive(dataclasses.replace(sys, shafts=tuple(dataclasses.replace(s, internal_damping=2e-5) for s in sys.shafts)))
+    assert d.Kq is not None
+    om = d.speed_of("4000 rpm")
+    r = mesh_response(d, 16, [om], ste_m=[1e-6], damping=0.0, harmonics=3)
+    ref = d.direct_response(STE(amplitude_m=1e-6), [16 * om], speed=om)["mesh_deflection"][0] * d.scales.length
+    assert r.dte_m[0, 1] == pytest.approx(ref, rel=1e-9)
