@@ -17,6 +17,7 @@ import numpy as np
 
 from .basis import SegmentBasis
 from .model import Disk, DriveSystem, GearMesh
+from .moving_belt import span_rows
 from .scales import Scales
 
 __all__ = ["FIELDS", "PLANES", "BasisSizes", "Discretization", "Matrices", "assemble"]
@@ -37,13 +38,14 @@ class BasisSizes:
     bending: int = 18
     torsion: int = 14
     family: str = "energy"
+    span: int = 24  # transverse functions of a moving-string belt span (the first 5 string modes to 1e-9 up to 0.9 c)
 
     def __post_init__(self) -> None:
         from .errors import InputError
 
         if self.family not in ("energy", "l2"):
             raise InputError("basis.family", self.family, "'energy' or 'l2'")
-        for name in ("bending", "torsion"):
+        for name in ("bending", "torsion", "span"):
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or v < 1:
                 raise InputError(f"basis.{name}", v, "an integer >= 1")
@@ -104,6 +106,13 @@ class Discretization:
                     n += b.size
                 segs.append(Segment(i, len(segs), x0, x1, bases, slices))
             self.segments.append(segs)
+        # moving-string belt spans: their own transverse coordinates after the shafts' (see moving_belt)
+        self.spans: dict[str, tuple[SegmentBasis, slice]] = {}
+        for c in system.couplings:
+            if getattr(c, "moving", False):
+                b = SegmentBasis(0.0, c.free_length / L, self.sizes.span, True, True, order=1, family=self.sizes.family)
+                self.spans[c.name] = (b, slice(n, n + b.size))
+                n += b.size
         self.n = n
 
     # -- rows of linear functionals ----------------------------------------------------------------
@@ -362,6 +371,19 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
         else:
             add_k(cat["delta"], c.stiffness / sc.translational_stiffness, rows["delta"])
             add_k(cat["tilt"], c.twist_stiffness / sc.rotational_stiffness, rows["tilt"])
+            if c.name in disc.spans:
+                if formulation == "dissertation":
+                    from .errors import InputError
+
+                    raise InputError(f"belts.{c.name}.mass_per_length", c.mass_per_length,
+                                     "0 in the dissertation formulation (a moving-string span sits in the fixed frame: use 'inertial')")  # fmt: skip
+                # ½m∫(w_t + v·w_x)² and ½P∫w_x², v = −R1·σ1·Ω along the span (disk_1 → disk_2)
+                basis, sl = disc.spans[c.name]
+                w, a, b = span_rows(basis, rows["transverse_1"], rows["transverse_2"], sl)
+                d1 = system.disk(c.disk_1)
+                speed = -d1.radius / L * ratios[system.shaft_index(d1.shaft)]
+                add_kinetic(c.mass_per_length / sc.mass_per_length * w, a, b, speed)
+                add_k(cat["transverse"], c.tension / sc.force * w, b)
 
     rows = []
     for i, shaft in enumerate(system.shafts):
@@ -422,7 +444,10 @@ def coupling_categories(system: DriveSystem, c) -> dict[str, str]:
     names = ("mesh", "mesh_tilt") if isinstance(c, GearMesh) else ("belt_longitudinal", "belt_twist")
     several = sum(isinstance(o, kind) for o in system.couplings) > 1
     suffix = f"_{c.name}" if several else ""
-    return {"delta": names[0] + suffix, "tilt": names[1] + suffix}
+    out = {"delta": names[0] + suffix, "tilt": names[1] + suffix}
+    if getattr(c, "moving", False):
+        out["transverse"] = "belt_transverse" + suffix  # the tension's strain energy ½P∫w_x²
+    return out
 
 
 def coupling_rows(disc: Discretization, name: str) -> dict[str, np.ndarray]:
@@ -451,4 +476,6 @@ def coupling_rows(disc: Discretization, name: str) -> dict[str, np.ndarray]:
             "delta": math.sin(b) * (R1 * tilt_n[0] + R2 * tilt_n[1]) + math.cos(b) * tangential,
             "tilt": tilt_m[1] - tilt_m[0],
         }
-    return {"delta": tangential, "tilt": tilt_n[0] - tilt_n[1]}
+    # a belt span's ends move across the strand, along m, with the pulley centres
+    across = [ca * r["uc"] - sa * r["vc"] for r in (r1, r2)]
+    return {"delta": tangential, "tilt": tilt_n[0] - tilt_n[1], "transverse_1": across[0], "transverse_2": across[1]}

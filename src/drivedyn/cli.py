@@ -250,7 +250,7 @@ def resolve_setup(
         raise AssertionError
     check_conditioning(drive_system)
     base = file_basis or BasisSizes()
-    basis = BasisSizes(bending if bending is not None else base.bending, torsion if torsion is not None else base.torsion, base.family)
+    basis = BasisSizes(bending if bending is not None else base.bending, torsion if torsion is not None else base.torsion, base.family, base.span)
     setup = Setup(label, drive_system, formulation or file_form or "inertial", basis)
     if speed is not None:
         from .units import to_si

@@ -243,10 +243,13 @@ BELT_KEYS: dict[str, Key] = {
     "line_angle_deg": _q("deg", "range", -180.0, 180.0),
     "axial_rigidity": _q("N"),  # belt EA: stiffness = EA / free_length
     "free_length": _q("m"),  # default: the tangent length from center_distance and the pulley radii
+    "mass_per_length": _q("kg/m", ">= 0"),  # > 0: the span vibrates transversely as a moving string
+    "tension": _q("N", ">= 0"),  # steady span tension of a moving-string span
 }
 BASIS_KEYS: dict[str, Key] = {
     "bending": Key("int", rule="range", lo=1, hi=60),
     "torsion": Key("int", rule="range", lo=1, hi=60),
+    "span": Key("int", rule="range", lo=1, hi=60),
     "family": Key("choice", choices=("energy", "l2")),
 }
 COMMON_TOP = {
@@ -463,6 +466,7 @@ def _options(rd: _Reader, doc: dict, schema: dict[str, Key]) -> dict[str, Any]:
             bending=rd.value(b, "bending", "basis", BASIS_KEYS, defaults.bending),
             torsion=rd.value(b, "torsion", "basis", BASIS_KEYS, defaults.torsion),
             family=rd.value(b, "family", "basis", BASIS_KEYS, defaults.family),
+            span=rd.value(b, "span", "basis", BASIS_KEYS, defaults.span),
         )
     return out
 
@@ -635,26 +639,29 @@ def _coupling(rd: _Reader, group: str, t: dict, p: str, name: str, paths: dict) 
             if k in t:
                 raise rd.fail(f"{p}.{k}", t[k], "absent unless both disks are gears by geometry (kind = \"gear\") and stiffness is not given")
         return _build(rd, lambda: GearMesh(name, d1, d2, v("stiffness"), v("helix_angle_deg", 0.0), v("tilt_stiffness", 0.0), angle), paths)
-    if "axial_rigidity" in t:
+    length = v("free_length", None)
+    if "axial_rigidity" in t or (length is None and v("mass_per_length", 0.0) > 0 and "center_distance" in t):
         from .geometry import belt_free_length, belt_span_stiffness
 
-        if "stiffness" in t:
+        if "stiffness" in t and "axial_rigidity" in t:
             raise rd.fail(f"{p}.stiffness", t["stiffness"], "absent when axial_rigidity is given (stiffness = EA / free_length)")
-        if "free_length" in t:
-            length = v("free_length")
-        else:
+        if length is None:
             radii = [rd.radii.get(d) for d in (d1, d2)]
             if None in radii:
                 raise rd.missing(f"{p}.free_length", "give it, or center_distance between two disks of this file")
             if "center_distance" not in t:
                 raise rd.missing(f"{p}.center_distance", "the free span length follows from it and the pulley radii (or give free_length)")
             length = _build(rd, lambda: belt_free_length(v("center_distance"), *radii, crossed=v("counter_rotating", True)), paths)
+    if "axial_rigidity" in t:
         k = _build(rd, lambda: belt_span_stiffness(v("axial_rigidity"), length), paths)
         rd.derived.append(f"{p} {name}: stiffness = EA / free length = {v('axial_rigidity'):.4g} N / {length * 1e3:.5g} mm = {k:.4g} N/m")
     else:
         k = v("stiffness")
+    moving = v("mass_per_length", 0.0) > 0
+    string = {"free_length": length if moving or "free_length" in t else None, "mass_per_length": v("mass_per_length", 0.0), "tension": v("tension", 0.0)}
     return _build(
-        rd, lambda: BeltSpan(name, d1, d2, k, v("twist_stiffness", 0.0), v("center_distance", None), v("counter_rotating", True), angle), paths
+        rd, lambda: BeltSpan(name, d1, d2, k, v("twist_stiffness", 0.0), v("center_distance", None), v("counter_rotating", True), angle, **string),
+        paths,
     )
 
 

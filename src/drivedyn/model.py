@@ -350,6 +350,11 @@ class BeltSpan:
     senses; an open span (False) has them turn alike and stretch R1θ1 − R2θ2 − vc1 + vc2.
     ``line_angle_deg`` turns the strand in the y–z plane as for :class:`GearMesh`.
     ``center_distance`` (C) is recorded for drawings; the spring model does not use it.
+
+    With ``mass_per_length`` > 0 the span also vibrates transversely, in the plane of the drive and
+    normal to the strand, as an axially moving string of that mass, steady ``tension`` and
+    ``free_length``, its ends carried by the two pulley centres and its material running at the
+    pulleys' surface speed (:mod:`drivedyn.moving_belt`); 0 (the default) is the spring span.
     """
 
     name: str
@@ -360,6 +365,9 @@ class BeltSpan:
     center_distance: float | None = None  # m
     counter_rotating: bool = True
     line_angle_deg: float = 0.0  # α
+    free_length: float | None = None  # m, the span's length between its tangent points
+    mass_per_length: float = 0.0  # kg/m; > 0: a moving-string span
+    tension: float = 0.0  # N, steady span tension (moving-string spans)
 
     def __post_init__(self) -> None:
         for attr in ("name", "disk_1", "disk_2"):
@@ -371,6 +379,20 @@ class BeltSpan:
         require_range(f"{p}.line_angle_deg", self.line_angle_deg, -180.0, 180.0)
         if self.center_distance is not None:
             require_positive(f"{p}.center_distance", self.center_distance)
+        if self.free_length is not None:
+            require_positive(f"{p}.free_length", self.free_length)
+        require_nonnegative(f"{p}.tension", self.tension)
+        if require_nonnegative(f"{p}.mass_per_length", self.mass_per_length):
+            require_positive(f"{p}.tension", self.tension)
+            if self.free_length is None:
+                raise InputError(f"{p}.free_length", None, "a length > 0 m for a span with mass_per_length (a moving string)")
+        elif self.tension:
+            raise InputError(f"{p}.tension", self.tension, "0 unless mass_per_length > 0 (only a moving-string span uses it)")
+
+    @property
+    def moving(self) -> bool:
+        """Whether the span vibrates transversely as a moving string."""
+        return self.mass_per_length > 0
 
 
 Coupling = GearMesh | BeltSpan

@@ -314,7 +314,7 @@ def _groups_section(setup: Setup) -> str:
 def _larger_basis(basis):
     from .assemble import BasisSizes
 
-    return BasisSizes(min(basis.bending + 6, 60), min(basis.torsion + 4, 60), basis.family)
+    return BasisSizes(min(basis.bending + 6, 60), min(basis.torsion + 4, 60), basis.family, min(basis.span + 6, 60))
 
 
 @dataclass

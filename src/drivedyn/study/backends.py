@@ -475,7 +475,7 @@ def file_spec(path: str, sets: Sequence[str], params: Sequence[str], bending, to
     sf = load_system_file(path, parse_sets(sets))  # validates the file and --set
     text = Path(path).read_text(encoding="utf-8")
     base = sf.basis or BasisSizes()
-    basis = BasisSizes(bending or base.bending, torsion or base.torsion, base.family)
+    basis = BasisSizes(bending or base.bending, torsion or base.torsion, base.family, base.span)
     form = formulation or sf.formulation or "inertial"
     if sf.preset is not None:
         preset = PRESETS[sf.preset]

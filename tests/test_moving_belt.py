@@ -1,0 +1,120 @@
+"""Belt spans as axially moving strings (drivedyn.moving_belt): closed forms, divergence, limits."""
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+import drivedyn as dd
+from drivedyn.errors import InputError
+from drivedyn.moving_belt import MovingString, string_frequencies, wave_speed
+
+P, MB, ELL = 400.0, 0.12, 0.3  # N, kg/m, m
+C = wave_speed(P, MB)
+
+
+def test_wave_speed_and_closed_form():
+    assert C == pytest.approx(math.sqrt(P / MB), rel=1e-15)
+    # ω_n = nπc(1 − v²/c²)/ℓ written out
+    v = 0.3 * C
+    expected = [n * math.pi * C * (1 - 0.09) / ELL for n in (1, 2, 3)]
+    np.testing.assert_allclose(string_frequencies(P, MB, ELL, v, 3), expected, rtol=1e-15)
+
+
+@pytest.mark.parametrize("ratio", [0.0, 0.25, 0.5, 0.75, 0.9, 0.99, 0.999])
+def test_galerkin_string_matches_exact_frequencies(ratio):
+    exact = string_frequencies(P, MB, ELL, ratio * C, 5)
+    got = MovingString(P, MB, ELL, 30).frequencies(ratio * C, 5)
+    np.testing.assert_allclose(got, exact, rtol=1e-10)
+
+
+def test_basis_convergence_is_spectral():
+    """Error of the first five frequencies at v = 0.5c falls by orders with each 4 functions."""
+    exact = string_frequencies(P, MB, ELL, 0.5 * C, 5)
+    errs = [np.abs(MovingString(P, MB, ELL, n).frequencies(0.5 * C, 5) / exact - 1).max() for n in (8, 12, 16, 20, 24)]
+    assert all(b < a / 20 for a, b in itertools.pairwise(errs[:-1]))  # the last step reaches round-off
+    assert errs[-1] < 1e-12 and errs[0] > 1e-2
+
+
+def test_divergence_at_the_wave_speed():
+    """The stiffness (P − m v²)∫w_x² vanishes at v = c and every frequency goes to zero with c − v."""
+    s = MovingString(P, MB, ELL, 24)
+    k_eff = s.K - C**2 * s.Kc
+    assert np.abs(k_eff).max() <= 1e-12 * np.abs(s.K).max()
+    assert np.linalg.eigvalsh(s.K - (1.001 * C) ** 2 * s.Kc).max() < 0  # beyond c: no stiffness left at all
+    for eps in (1e-2, 1e-4):
+        w = s.frequencies((1 - eps) * C, 2)
+        np.testing.assert_allclose(w, string_frequencies(P, MB, ELL, (1 - eps) * C, 2), rtol=1e-9)
+        assert w[0] == pytest.approx(2 * math.pi * C * eps / ELL, rel=eps)  # ω1 ≈ 2πc·(c − v)/(cℓ)
+    with pytest.raises(InputError, match="speed"):
+        string_frequencies(P, MB, ELL, 1.01 * C)
+
+
+def _two_pulleys(stiffen=1.0, eps=1.0, moving=True, length=0.5):
+    """An open belt between overhung pulleys (R = 80 mm) on steel shafts, spans in the z direction."""
+    shafts = []
+    for name in ("a", "b"):
+        s = dd.Shaft.circular(name, 0.12, 0.04, 206e9, 79.3e9, 7850.0, clamped_right=False)
+        shafts.append(s.with_(bending_rigidity_coupled=s.bending_rigidity_coupled * stiffen,
+                              bending_rigidity_uncoupled=s.bending_rigidity_uncoupled * stiffen))  # fmt: skip
+    disks = [dd.Disk(n + "_pulley", n, 0.12, 0.03, 0.015, 1.5, 3e-3, 1.5e-3, 1.5e-3, 0.08) for n in ("a", "b")]
+    string = {"free_length": length, "mass_per_length": eps * MB, "tension": eps * P} if moving else {}
+    span = dd.BeltSpan("upper", "a_pulley", "b_pulley", 4e6 / length, counter_rotating=False, **string)
+    return dd.DriveSystem("two pulleys", tuple(shafts), tuple(disks), (span,))
+
+
+@pytest.mark.parametrize("rpm", [0.0, 3000.0, 6000.0])
+def test_span_between_nearly_fixed_pulleys_matches_the_closed_form(rpm):
+    """Shafts 10⁴ times stiffer hold the pulley centres: the span's modes are the fixed-end string's
+    at the belt speed v = R·ω of the pulleys, and the error falls as 1/stiffness (10² times
+    stiffer: 100 times the error; beyond 10⁵ the eigen-solver's round-off, ε·max|λ|, takes over)."""
+    v = 0.08 * rpm * math.pi / 30
+    exact = string_frequencies(P, MB, 0.5, v, 5) / (2 * math.pi)
+    errs = []
+    for stiffen in (1e2, 1e4):
+        modes = dd.Drive(_two_pulleys(stiffen), dd.BasisSizes(span=30)).modes(20, rpm=rpm)
+        f = modes.frequencies_hz[modes.energy_fractions()["belt_transverse"] > 0.5][:5]
+        errs.append(np.abs(f / exact - 1).max())
+    assert errs[1] < 1e-8
+    assert errs[1] < errs[0] / 50
+
+
+def test_spring_span_is_the_light_slack_limit():
+    """Mass and tension scaled by ε (c fixed): the pulley–shaft modes tend to the spring-span drive's
+    as ε, and the string modes keep the fixed-end frequencies."""
+    ref = dd.Drive(_two_pulleys(moving=False)).modes(12, rpm=3000)
+    errs = []
+    for eps in (1e-2, 1e-3, 1e-4):
+        modes = dd.Drive(_two_pulleys(eps=eps)).modes(40, rpm=3000)
+        shaft = modes.energy_fractions()["belt_transverse"] < 0.5
+        f = modes.frequencies_hz[shaft][:12]
+        errs.append(np.abs(f[1:] / ref.frequencies_hz[1:] - 1).max())
+        string = modes.frequencies_hz[~shaft][:3]
+        np.testing.assert_allclose(string, string_frequencies(P, MB, 0.5, 0.08 * 100 * math.pi, 3) / (2 * math.pi), rtol=1e-2)
+    assert errs[2] < 1e-5
+    np.testing.assert_allclose(np.array(errs[:-1]) / np.array(errs[1:]), 10.0, rtol=0.1)  # first order in ε
+
+
+def test_span_energies_and_matrices():
+    drive = dd.Drive(_two_pulleys())
+    mats = drive.mats
+    assert "belt_transverse" in mats.K_parts
+    assert np.allclose(mats.G, -mats.G.T) and np.any(mats.G)
+    assert np.allclose(mats.Kc, mats.Kc.T) and np.linalg.eigvalsh(mats.Kc).min() > -1e-12 * np.abs(mats.Kc).max()
+    assert drive.dof == drive.disc.n - mats.constraints.shape[0] - drive.red.rigid_count
+    modes = drive.modes(10, rpm=1000)
+    assert any(modes.energy_fractions()["belt_transverse"] > 0.9)
+
+
+def test_moving_span_inputs():
+    with pytest.raises(InputError, match=r"belts\.s\.free_length"):
+        dd.BeltSpan("s", "a", "b", 1e6, mass_per_length=0.1, tension=100.0)
+    with pytest.raises(InputError, match=r"belts\.s\.tension"):
+        dd.BeltSpan("s", "a", "b", 1e6, mass_per_length=0.1, free_length=0.3)
+    with pytest.raises(InputError, match=r"belts\.s\.tension"):
+        dd.BeltSpan("s", "a", "b", 1e6, tension=100.0)
+    with pytest.raises(InputError, match=r"belts\.s\.mass_per_length"):
+        dd.BeltSpan("s", "a", "b", 1e6, mass_per_length=-0.1, tension=100.0, free_length=0.3)
+    with pytest.raises(InputError, match="mass_per_length"):
+        dd.Drive(_two_pulleys(), formulation="dissertation")
