@@ -183,7 +183,8 @@ def test_gear_train_rigid_shaft_limit_matches_discrete_torsional_model():
 
 def test_serpentine_rigid_shaft_limit_matches_discrete_pulley_model():
     """Seven pulleys with rigid shafts: the classical model of pulley rotations coupled by span
-    springs, plus the tensioner's translation across (soft) and along (stiff) its arm."""
+    springs, plus the tensioner's translation across (soft, carrying the arm inertia I/l²) and along
+    (stiff) its arm; the arm damper left out (undamped frequencies)."""
     from drivedyn.serpentine import LAYOUT, SERPENTINE_TABLE, TENSIONER_PIVOT, span_geometry
 
     system = dd.get_preset("serpentine").build()
@@ -196,7 +197,8 @@ def test_serpentine_rigid_shaft_limit_matches_discrete_pulley_model():
         )
         if s.left_bearing.kind == "flexible":
             b = s.left_bearing
-            s = s.with_(left_bearing=dd.Bearing("flexible", b.stiffness_uncoupled, b.stiffness_coupled, 1e14, 1e14, b.angle_deg))
+            s = s.with_(left_bearing=dd.Bearing("flexible", b.stiffness_uncoupled, b.stiffness_coupled, 1e14, 1e14, b.angle_deg,
+                                                mass_coupled=b.mass_coupled))  # fmt: skip
         rigid_shafts.append(s)
     rigid = system.with_(shafts=tuple(rigid_shafts))
 
@@ -214,6 +216,8 @@ def test_serpentine_rigid_shaft_limit_matches_discrete_pulley_model():
     e_arm = arm / l_arm
     across = np.array([-e_arm[1], e_arm[0]])
     k_arm, k_along = SERPENTINE_TABLE["k_arm"][0], SERPENTINE_TABLE["k_along"][0]
+    Mass[n:, n:] += SERPENTINE_TABLE["I_arm"][0] / l_arm**2 * np.outer(across, across)
+    assert SERPENTINE_TABLE["I_arm"][0] > 0
     K[n:, n:] += k_arm / l_arm**2 * np.outer(across, across) + k_along * np.outer(e_arm, e_arm)
     EA = SERPENTINE_TABLE["EA"][0]
     for k, a in enumerate(LAYOUT):

@@ -118,3 +118,76 @@ def test_moving_span_inputs():
         dd.BeltSpan("s", "a", "b", 1e6, mass_per_length=-0.1, tension=100.0, free_length=0.3)
     with pytest.raises(InputError, match="mass_per_length"):
         dd.Drive(_two_pulleys(), formulation="dissertation")
+
+
+# -- tensioner arm ---------------------------------------------------------------------------------
+ARM = {"arm_length": 0.06, "arm_inertia": 1.5e-3, "arm_stiffness": 25.0}
+
+
+def _tensioner_alone(damping=0.0, angle=30.0):
+    """A tensioner pulley on a hub 10³ times stiffer than steel (rigid to 1e-8) whose base is the arm; no belt."""
+    bearing = dd.Bearing.tensioner(**ARM, arm_damping=damping, angle_deg=angle, along_stiffness=1e6, tilt_stiffness=1e14)
+    hub = dd.Shaft.circular("hub", 0.025, 0.02, 206e9, 79.3e9, 7850.0, left_bearing=bearing, clamped_right=False)
+    hub = hub.with_(
+        bending_rigidity_coupled=hub.bending_rigidity_coupled * 1e3,
+        bending_rigidity_uncoupled=hub.bending_rigidity_uncoupled * 1e3,
+    )
+    pulley = dd.Disk("pulley", "hub", 0.025, 0.02, 0.01, 0.45, 3e-4, 1.5e-4, 1.5e-4, 0.035)
+    return dd.DriveSystem("tensioner", (hub,), (pulley,)), hub.mass_per_length * hub.length + 0.45
+
+
+def test_tensioner_arm_is_a_pivoted_oscillator():
+    """Across the arm: ω² = (k/l²)/(m + I/l²), the arm's inertia I/l² beside the hub and pulley mass m;
+    along it the stiff spring alone moves m.  With the damper c: λ of m_e ẍ + (c/l²) ẋ + (k/l²) x = 0."""
+    l, inertia, k = ARM["arm_length"], ARM["arm_inertia"], ARM["arm_stiffness"]
+    system, m = _tensioner_alone()
+    hz = dd.Drive(system).modes(4).frequencies_hz  # rigid rotation, across, along, …
+    m_e = m + inertia / l**2
+    assert hz[1] == pytest.approx(math.sqrt(k / l**2 / m_e) / (2 * math.pi), rel=1e-6)
+    assert hz[2] == pytest.approx(math.sqrt(1e6 / m) / (2 * math.pi), rel=1e-5)  # the hub flexes by (ω/ω_hub)², 3e-6 here
+    c = 0.1
+    damped = dd.Drive(_tensioner_alone(damping=c)[0])
+    assert damped.damped
+    lam = damped.modes(3).eigenvalues[1]
+    exact = np.roots([m_e, c / l**2, k / l**2])
+    exact = exact[np.argmax(exact.imag)] * damped.scales.time  # dimensionless, like the eigenvalues
+    assert lam == pytest.approx(exact, rel=1e-6)
+
+
+def test_tensioner_inputs_and_the_system_file(tmp_path):
+    b = dd.Bearing.tensioner(**ARM, arm_damping=0.1, angle_deg=90.0, along_stiffness=1e8)
+    assert (b.kind, b.angle_deg) == ("flexible", 90.0)
+    assert b.stiffness_coupled == pytest.approx(25.0 / 0.06**2) and b.damping_coupled == pytest.approx(0.1 / 0.06**2)
+    assert b.mass_coupled == pytest.approx(1.5e-3 / 0.06**2) and b.stiffness_uncoupled == 1e8
+    with pytest.raises(InputError, match=r"bearing\.tensioner\.arm_length"):
+        dd.Bearing.tensioner(0.0, 1e-3, 25.0, angle_deg=0.0, along_stiffness=1e8)
+    with pytest.raises(InputError, match=r"bearing\.mass_coupled"):
+        dd.Bearing("rigid", mass_coupled=0.1)
+    from drivedyn.config import load_system_file
+    from drivedyn.templates import template
+
+    text = template("belt").replace(
+        'name = "output"\nlength = "120 mm"\ndiameter = "40 mm"\nyoungs_modulus = "206 GPa"\nshear_modulus = "79.3 GPa"\ndensity = "7850 kg/m^3"\nleft_bearing = "rigid"',
+        'name = "output"\nlength = "120 mm"\ndiameter = "40 mm"\nyoungs_modulus = "206 GPa"\nshear_modulus = "79.3 GPa"\ndensity = "7850 kg/m^3"\n'
+        'left_bearing = { arm_length = "60 mm", arm_inertia = "1.5e-3 kg*m^2", arm_stiffness = "25 N*m/rad", arm_damping = "0.1 N*m*s/rad", '
+        'stiffness = "100 MN/m", angle_deg = 90 }',
+    )
+    f = tmp_path / "t.toml"
+    f.write_text(text)
+    assert load_system_file(f).system.shaft("output").left_bearing == b
+    f.write_text(text.replace('arm_stiffness = "25 N*m/rad", ', ""))
+    with pytest.raises(InputError, match="arm_stiffness"):
+        load_system_file(f)
+
+
+def test_serpentine_preset_uses_the_tensioner_arm():
+    from drivedyn.serpentine import LAYOUT, SERPENTINE_TABLE, TENSIONER_PIVOT
+
+    system = dd.get_preset("serpentine").build()
+    b = system.shaft("tensioner").left_bearing
+    l_arm = math.dist(LAYOUT[5].centre, TENSIONER_PIVOT)
+    assert b.mass_coupled == pytest.approx(SERPENTINE_TABLE["I_arm"][0] / l_arm**2, rel=1e-12)
+    assert b.damping_coupled == pytest.approx(SERPENTINE_TABLE["c_arm"][0] / l_arm**2, rel=1e-12)
+    assert b.stiffness_coupled == pytest.approx(SERPENTINE_TABLE["k_arm"][0] / l_arm**2, rel=1e-12)
+    modes = dd.Drive(system, dd.BasisSizes(8, 6)).modes(4)
+    assert np.all(modes.eigenvalues[1:].real < 0)  # the arm damper damps the belt modes

@@ -54,7 +54,7 @@ def _check_speed(speed) -> float:
 # angles and flags are not scaled
 _FIELD_SCALE = {
     "length": "length", "position": "length", "thickness": "length", "com_offset": "length", "radius": "length",
-    "center_distance": "length", "mass_per_length": "mass_per_length", "bending_rigidity_coupled": "bending_rigidity",
+    "center_distance": "length", "free_length": "length", "mass_coupled": "mass", "tension": "force", "mass_per_length": "mass_per_length", "bending_rigidity_coupled": "bending_rigidity",
     "bending_rigidity_uncoupled": "bending_rigidity", "torsional_rigidity": "bending_rigidity",
     "polar_inertia_per_length": "inertia_per_length", "rotary_inertia_per_length": "inertia_per_length",
     "shear_rigidity": "force", "mass": "mass", "polar_inertia": "inertia", "diametral_inertia_coupled": "inertia",

@@ -347,6 +347,8 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
             cat = f"bearing_{i + 1}_{side}"
             a = math.radians(bearing.angle_deg)
             du, dv = disc.rotation_row(i, "u", x_end), disc.rotation_row(i, "v", x_end)
+            if bearing.mass_coupled:  # a tensioner arm's I/l², moving along n = (sin a, cos a)
+                add_kinetic(bearing.mass_coupled / sc.mass, math.sin(a) * u + math.cos(a) * v)
             # principal directions n = (sin a, cos a) ("coupled") and m = (cos a, −sin a) ("uncoupled")
             for k, kt, c, cy, cz in (
                 (bearing.stiffness_coupled, bearing.tilt_stiffness_coupled, bearing.damping_coupled, math.sin(a), math.cos(a)),

@@ -161,6 +161,12 @@ BEARING_KEYS: dict[str, Key] = {
     "damping": _q("N*s/m", ">= 0"),
     "damping_coupled": _q("N*s/m", ">= 0"),
     "damping_uncoupled": _q("N*s/m", ">= 0"),
+    "mass_coupled": _q("kg", ">= 0"),
+    # a tensioner arm carrying the journal (Bearing.tensioner): with arm_length, stiffness is along the arm
+    "arm_length": _q("m"),
+    "arm_inertia": _q("kg*m^2", ">= 0"),
+    "arm_stiffness": _q("N*m/rad"),
+    "arm_damping": _q("N*m*s/rad", ">= 0"),
 }
 
 CIRCULAR = ("diameter", "youngs_modulus", "shear_modulus", "density")
@@ -720,13 +726,26 @@ def _bearing(rd: _Reader, raw: Any, where: str) -> Bearing | None:
 
     k = v("stiffness", None)
     kt = v("tilt_stiffness", 0.0)
+    if "arm_length" in raw:
+        if k is None:
+            raise rd.missing(f"{where}.stiffness", "a tensioner arm needs stiffness, its stiffness along the arm")
+        for key in ("stiffness_coupled", "stiffness_uncoupled", "damping", "damping_coupled", "damping_uncoupled", "mass_coupled"):
+            if key in raw:
+                raise rd.fail(f"{where}.{key}", raw[key], "absent for a tensioner arm (arm_stiffness, arm_damping and arm_inertia set it)")
+        if "arm_stiffness" not in raw:
+            raise rd.missing(f"{where}.arm_stiffness", "a tensioner arm needs its spring about the pivot")
+        arm = (v("arm_length"), v("arm_inertia", 0.0), v("arm_stiffness"), v("arm_damping", 0.0))
+        return _build(rd, lambda: Bearing.tensioner(*arm, angle_deg=v("angle_deg", 0.0), along_stiffness=k, tilt_stiffness=kt), {})
+    for key in ("arm_inertia", "arm_stiffness", "arm_damping"):
+        if key in raw:
+            raise rd.missing(f"{where}.arm_length", f"{key} is a tensioner arm's: give arm_length too")
     kc, ku = v("stiffness_coupled", k), v("stiffness_uncoupled", k)
     if kc is None or ku is None:
         raise rd.missing(f"{where}.stiffness", "a flexible bearing needs stiffness (both planes) or stiffness_coupled and _uncoupled")
     c = v("damping", 0.0)
     tilt = (v("tilt_stiffness_uncoupled", kt), v("tilt_stiffness_coupled", kt))
     damping = (v("damping_uncoupled", c), v("damping_coupled", c))
-    return _build(rd, lambda: Bearing("flexible", ku, kc, *tilt, v("angle_deg", 0.0), *damping), {})
+    return _build(rd, lambda: Bearing("flexible", ku, kc, *tilt, v("angle_deg", 0.0), *damping, mass_coupled=v("mass_coupled", 0.0)), {})
 
 
 #: a bearing by its eight coefficients: each a quantity or a list of them, one per speed in ``speeds``

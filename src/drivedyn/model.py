@@ -99,6 +99,8 @@ class Bearing:
     bearing flexibility of the dissertation's §5.2.1.  With
     ``angle_deg`` the "coupled" springs act along n = (sin a, cos a) in the y–z plane and the
     "uncoupled" ones along (cos a, −sin a), e.g. a tensioner arm stiff along the arm only.
+    ``mass_coupled`` is a mass that moves with the journal along the "coupled" direction only: the
+    inertia I/l² of a pivoted arm of length l carrying the journal (:meth:`Bearing.tensioner`).
     """
 
     kind: Literal["rigid", "pinned", "flexible", "coefficients"] = "rigid"
@@ -110,6 +112,7 @@ class Bearing:
     damping_uncoupled: float = 0.0  # N s/m, viscous damper beside the "uncoupled" spring
     damping_coupled: float = 0.0  # N s/m, viscous damper beside the "coupled" spring
     coefficients: BearingCoefficients | None = None  # kind "coefficients" only
+    mass_coupled: float = 0.0  # kg, moving with the journal along the "coupled" direction (a tensioner arm)
 
     def __post_init__(self) -> None:
         if self.kind not in ("rigid", "pinned", "flexible", "coefficients"):
@@ -129,6 +132,8 @@ class Bearing:
         for attr in ("damping_uncoupled", "damping_coupled"):
             if require_nonnegative(f"bearing.{attr}", getattr(self, attr)) and self.kind != "flexible":
                 raise InputError(f"bearing.{attr}", getattr(self, attr), "0 for a rigid bearing (dampers sit on flexible ones)")
+        if require_nonnegative("bearing.mass_coupled", self.mass_coupled) and self.kind != "flexible":
+            raise InputError("bearing.mass_coupled", self.mass_coupled, f"0 for a {self.kind} bearing (an arm's mass sits on flexible ones)")
 
     @property
     def clamps(self) -> bool:
@@ -143,6 +148,26 @@ class Bearing:
     def flexible(cls, stiffness: float, tilt_stiffness: float = 0.0, damping: float = 0.0) -> Bearing:
         """Isotropic flexible bearing (the same springs, and dampers, in both planes)."""
         return cls("flexible", stiffness, stiffness, tilt_stiffness, tilt_stiffness, 0.0, damping, damping)
+
+    @classmethod
+    def tensioner(cls, arm_length: float, arm_inertia: float, arm_stiffness: float, arm_damping: float = 0.0, *,
+                  angle_deg: float, along_stiffness: float, tilt_stiffness: float = 0.0) -> Bearing:  # fmt: skip
+        """A pivoted tensioner arm of length l carrying the journal (the base of a tensioner pulley's hub).
+
+        The arm turns by φ about its pivot and moves the journal by l·φ across the arm, along
+        n = (sin a, cos a) with a = ``angle_deg``: its spring k (N m/rad), damper c (N m s/rad) and
+        inertia I about the pivot (kg m², the arm's own, without the pulley) act there as k/l², c/l²
+        and a mass I/l².  Along the arm a stiff spring ``along_stiffness`` (N/m) holds it.  Small
+        arm rotations about the linearised operating point; a one-way clutch or the friction of a
+        real tensioner's damper are not modelled (viscous damping only).
+        """
+        p = "bearing.tensioner"
+        ell = require_positive(f"{p}.arm_length", arm_length)
+        require_nonnegative(f"{p}.arm_inertia", arm_inertia)
+        require_positive(f"{p}.arm_stiffness", arm_stiffness)
+        require_nonnegative(f"{p}.arm_damping", arm_damping)
+        return cls("flexible", along_stiffness, arm_stiffness / ell**2, tilt_stiffness, tilt_stiffness, angle_deg,
+                   0.0, arm_damping / ell**2, mass_coupled=arm_inertia / ell**2)  # fmt: skip
 
     @classmethod
     def by_coefficients(cls, coefficients: BearingCoefficients) -> Bearing:

@@ -72,6 +72,8 @@ FIELD_UNITS: dict[str, str | None] = {
     "twist_stiffness": "N·m/rad",
     "center_distance": "m",
     "counter_rotating": None,
+    "free_length": "m",
+    "tension": "N",
     # Bearing
     "kind": None,
     "stiffness_uncoupled": "N/m",
@@ -81,6 +83,7 @@ FIELD_UNITS: dict[str, str | None] = {
     "angle_deg": "deg",
     "damping_uncoupled": "N·s/m",
     "damping_coupled": "N·s/m",
+    "mass_coupled": "kg",
     "coefficients": None,  # a BearingCoefficients table (N/m, N·s/m), see _bearing_text
 }
 

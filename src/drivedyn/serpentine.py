@@ -5,9 +5,11 @@ power steering, tensioner, water pump — one belt loop of seven spans.  The lay
 radii, which side of the belt each pulley runs on) fixes every span's direction, length and wrap
 sense; each span is a :class:`~drivedyn.model.BeltSpan` with stiffness EA/ℓ.
 
-The tensioner is a pulley on a short hub whose base sits on an oriented flexible bearing: soft
-across the arm (the arm spring k_arm about its pivot acts at the pulley as k_arm/l² across the
-arm) and stiff along it.  The arm's own inertia is neglected.
+The tensioner is a pulley on a short hub whose base sits on a pivoted arm
+(:meth:`~drivedyn.model.Bearing.tensioner`): across the arm its spring k_arm, damper c_arm and
+inertia I_arm about the pivot act on the hub as k_arm/l², c_arm/l² and a mass I_arm/l²; along the
+arm it is stiff.  The tensioner's one-way clutch and the dry friction of real tensioner dampers are
+out of scope (linear, viscous).
 """
 
 from __future__ import annotations
@@ -50,6 +52,8 @@ SERPENTINE_TABLE: dict[str, tuple[float, str, str]] = {
     "EA": (1.2e5, "N", "belt longitudinal rigidity (span stiffness EA/l)"),
     "KTz": (20.0, "N m/rad", "belt twist stiffness of every span"),
     "k_arm": (30.0, "N m/rad", "tensioner arm spring about its pivot"),
+    "I_arm": (1.5e-3, "kg m^2", "tensioner arm inertia about its pivot (without the pulley)"),
+    "c_arm": (0.1, "N m s/rad", "tensioner arm damper about its pivot (viscous)"),
     "k_along": (1.0e8, "N/m", "tensioner stiffness along the arm"),
     "E": (210e9, "Pa", "Young's modulus of the shafts"),
     "G": (81e9, "Pa", "shear modulus of the shafts"),
@@ -99,8 +103,8 @@ def serpentine_drive(**overrides: float) -> DriveSystem:
         if pul.name == "tensioner":
             # springs: "coupled" along n = (sin a, cos a) = across the arm, "uncoupled" along it
             angle = math.degrees(math.atan2(across[0], across[1]))
-            soft = p["k_arm"] / arm_length**2
-            left = Bearing("flexible", p["k_along"], soft, 1e5, 1e5, angle)
+            left = Bearing.tensioner(arm_length, p["I_arm"], p["k_arm"], p["c_arm"], angle_deg=angle, along_stiffness=p["k_along"],
+                                     tilt_stiffness=1e5)  # fmt: skip
         shafts.append(
             Shaft.circular(pul.name, pul.shaft_length, pul.shaft_diameter, p["E"], p["G"], p["rho"], left_bearing=left, clamped_right=False)
         )
