@@ -338,7 +338,7 @@ CLI_CASES = [
     ("an unknown sweep parameter", ["sweep", "spur-ch2", "--param", "K9", "--values", "1:2:5"], ""),
     ("a single Campbell speed", ["campbell", "helical-ch3", "--speeds", "0:2:1"], ""),
     ("a decreasing Campbell range in a report", ["report", "spur-ch2", "--out", "rep", "--campbell-rpm", "5:1:3"], ""),
-    ("a template of an unknown kind", ["init", "worm"], "spur, helical, belt or a preset name"),
+    ("a template of an unknown kind", ["init", "worm"], "spur, helical, belt, moving-belt or a preset name"),
     ("an unknown command", ["frobnicate"], "`drivedyn --help` lists the commands"),
 ]
 

@@ -21,6 +21,7 @@ OUTPUTS = {
     "belt_tension.py": ["belt_tension.png", "belt_tension.csv"],
     "serpentine_runup.py": ["serpentine_runup.png", "serpentine_runup.csv"],
     "gear_train_modes.py": ["gear_train_modes.csv", "gear_train_energies.png", "gear_train_shapes.png"],
+    "moving_belt.py": ["moving_belt.png", "moving_belt.csv"],
 }
 
 
@@ -84,3 +85,11 @@ def test_serpentine_flexibility_lowers_the_resonances(ran):
     out = ran["serpentine_runup.py"][0].stdout
     shifts = [float(x) for x in re.findall(r"resonance speed ([+-][\d.]+) %", out)]
     assert shifts and all(s < 0 for s in shifts), out  # compliant shafts soften the drive: every resonance moves down
+
+
+def test_moving_belt_string_matches_the_closed_form(ran):
+    out = ran["moving_belt.py"][0].stdout
+    (err,) = _number(r"discretised vs exact, largest relative difference ([\d.e+-]+)", out)
+    assert err < 1e-9
+    rpm, ours, string = _number(r"critical crankshaft speed \(belt speed = c\) (\d+) rpm; lowest span mode at rest ([\d.]+) Hz \(fixed-end string of the longest span: ([\d.]+) Hz\)", out)
+    assert rpm == pytest.approx(8053, abs=1) and ours == pytest.approx(string, rel=2e-3)

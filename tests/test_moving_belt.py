@@ -191,3 +191,69 @@ def test_serpentine_preset_uses_the_tensioner_arm():
     assert b.stiffness_coupled == pytest.approx(SERPENTINE_TABLE["k_arm"][0] / l_arm**2, rel=1e-12)
     modes = dd.Drive(system, dd.BasisSizes(8, 6)).modes(4)
     assert np.all(modes.eigenvalues[1:].real < 0)  # the arm damper damps the belt modes
+
+
+# -- the moving-belt template ------------------------------------------------------------------------
+def test_midspan_output_is_the_string_shape():
+    """At rest between nearly fixed pulleys the first span mode is sin(πx/ℓ): w(ℓ/4)/w(ℓ/2) = sin(π/4)."""
+    from drivedyn.moving_belt import span_row
+
+    drive = dd.Drive(_two_pulleys(1e4))
+    modes = drive.modes(20)
+    k = int(np.flatnonzero(modes.energy_fractions()["belt_transverse"] > 0.5)[0])
+    q = modes.shapes[:, k].real
+    quarter, mid = (span_row(drive.disc, "upper", s) @ q for s in (0.25, 0.5))
+    assert quarter / mid == pytest.approx(math.sin(math.pi / 4), rel=1e-6)
+    rows, units = drive.output_rows()
+    assert units["belt_transverse_midspan"] == "L1" and np.array_equal(rows["belt_transverse_midspan"], span_row(drive.disc, "upper", 0.5))
+
+
+def test_moving_belt_template(tmp_path):
+    from click.testing import CliRunner
+
+    from drivedyn.cli import main
+    from drivedyn.config import load_system_file
+    from drivedyn.serpentine import Pulley, span_geometry
+
+    r = CliRunner().invoke(main, ["init", "moving-belt"])
+    assert r.exit_code == 0
+    path = tmp_path / "mb.toml"
+    path.write_text(r.output)
+    system = load_system_file(path).system
+    # the spans' lengths, directions and wrap senses are those of the layout the file states
+    layout = [Pulley("crank_pulley", (0.0, 0.0), 0.075, 1, 0, 0, 0, 0), Pulley("alternator_pulley", (0.10, 0.36), 0.03, 1, 0, 0, 0, 0),
+              Pulley("tensioner_pulley", (0.02, 0.19), 0.035, -1, 0, 0, 0, 0)]  # fmt: skip
+    for k, span in enumerate(system.couplings):
+        g = span_geometry(layout[k], layout[(k + 1) % 3])
+        assert (span.disk_1, span.disk_2) == (layout[k].name, layout[(k + 1) % 3].name)
+        assert span.free_length == pytest.approx(g["length"], rel=1e-5)  # (the centre distances are rounded to 1 µm)
+        assert span.line_angle_deg == pytest.approx(g["angle_deg"], abs=0.01)
+        assert span.counter_rotating == g["counter_rotating"] and span.moving
+    b = system.shaft("tensioner").left_bearing
+    assert b.mass_coupled == pytest.approx(1.5e-3 / 0.06**2) and b.damping_coupled == pytest.approx(0.1 / 0.06**2)
+    # the span between the crankshaft and the alternator, far from the tensioner, is nearly a
+    # fixed-end string; the critical speed is the one the file's comment gives
+    drive = dd.Drive(path)
+    modes = drive.modes(12)  # the file's 2000 rpm
+    span = modes.energy_fractions()["belt_transverse_crank-alternator"]
+    v = 0.075 * 2000 * math.pi / 30
+    exact = string_frequencies(400.0, 0.1, system.couplings[0].free_length, v, 2) / (2 * math.pi)
+    np.testing.assert_allclose(modes.frequencies_hz[span > 0.9][:2], exact, rtol=1e-3)
+    assert wave_speed(400.0, 0.1) / 0.075 * 30 / math.pi == pytest.approx(8050, abs=5)
+    out = CliRunner().invoke(main, ["response", str(path), "--frequencies", "20:400:5 Hz", "--damping", "0.02", "--json"])
+    assert out.exit_code == 0, out.output
+    assert "belt_transverse_midspan_crank-alternator_m" in out.output
+
+
+def test_modes_refuse_a_speed_beyond_divergence():
+    from drivedyn.moving_belt import critical_shaft_speed
+
+    drive = dd.Drive(_two_pulleys())
+    limit, name = critical_shaft_speed(drive)
+    rpm = drive.scales.speed_rad_s(limit) * 30 / math.pi
+    assert name == "upper" and rpm == pytest.approx(C / 0.08 * 30 / math.pi, rel=1e-12)
+    drive.modes(5, rpm=0.99 * rpm)
+    with pytest.raises(InputError, match=r"speed: must be below 6891.\d+ rpm of shaft 1, where belt span 'upper'"):
+        drive.modes(5, rpm=1.01 * rpm)
+    with pytest.raises(InputError, match="diverges"):
+        drive.modes(5, rpm=rpm)

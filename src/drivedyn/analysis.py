@@ -744,6 +744,10 @@ class Drive:
         """
         count = _check_count(count)
         speed = self.speed_of(speed, rpm)
+        if self.disc.spans:  # a moving-string span diverges where its belt speed reaches its wave speed
+            from .moving_belt import check_subcritical
+
+            check_subcritical(self, speed)
         r = self.red.rigid_count
         n_el = max(count - r, 0)
         reduced = None
@@ -948,6 +952,11 @@ class Drive:
                 rows["belt_stretch" + suffix] = cr["delta"]
                 rows["belt_twist" + suffix] = cr["tilt"]
                 units |= {"belt_stretch" + suffix: "L1", "belt_twist" + suffix: "rad"}
+                if c.name in self.disc.spans:  # a moving-string span: its transverse motion at mid-span
+                    from .moving_belt import span_row
+
+                    rows["belt_transverse_midspan" + suffix] = span_row(self.disc, c.name, 0.5)
+                    units["belt_transverse_midspan" + suffix] = "L1"
         return rows, units
 
     def axial_loads(self) -> dict[str, np.ndarray]:
@@ -984,6 +993,10 @@ class Drive:
         if not np.all(np.isfinite(zeta_in)) or np.any(zeta_in < 0) or np.any(zeta_in >= 1):
             raise InputError("damping", damping, "within [0, 1)")
         speed = self.speed_of(speed, rpm)
+        if self.disc.spans:
+            from .moving_belt import check_subcritical
+
+            check_subcritical(self, speed)
         exc = _excitations(excitation)
         f = sum(self.load_vector(e) for e in exc)
         r = self.red.rigid_count

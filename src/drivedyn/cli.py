@@ -569,8 +569,9 @@ def _describe(e, scales) -> dict:
 def init(kind: str, dissertation: bool) -> None:
     """Print a commented TOML system file to start from.
 
-    KIND spur, helical or belt: a realistic steel drive built from gear/pulley geometry (its source
-    named in the file); with --dissertation, or for any preset name, the dissertation's data.
+    KIND spur, helical, belt or moving-belt: a realistic steel drive built from gear/pulley geometry
+    (its source named in the file; moving-belt: belt spans as moving strings and a tensioner arm);
+    with --dissertation, or for any preset name, the dissertation's data.
     """
     import difflib
 
@@ -583,7 +584,7 @@ def init(kind: str, dissertation: bool) -> None:
         return
     name = ALIASES.get(kind, kind)
     if name not in PRESETS:
-        names = [*ALIASES, *PRESETS]
+        names = list(dict.fromkeys([*ALIASES, *TEMPLATES, *PRESETS]))
         hint = difflib.get_close_matches(kind, names, n=1)
         raise InputError("KIND", kind, f"one of {names}" + (f" (did you mean {hint[0]!r}?)" if hint else ""))
     click.echo(preset_template(name), nl=False)

@@ -41,7 +41,7 @@ import numpy as np
 from .basis import SegmentBasis
 from .errors import InputError, require_nonnegative, require_positive
 
-__all__ = ["MovingString", "critical_speed", "span_rows", "string_frequencies", "wave_speed"]
+__all__ = ["MovingString", "check_subcritical", "critical_shaft_speed", "critical_speed", "span_row", "span_rows", "string_frequencies", "wave_speed"]
 
 
 def wave_speed(tension: float, mass_per_length: float) -> float:
@@ -86,6 +86,44 @@ def span_rows(
     rows[:, coordinates] += basis.values(x, 0)
     rows_x[:, coordinates] += basis.values(x, 1)
     return w, rows, rows_x
+
+
+def span_row(disc, name: str, fraction: float) -> np.ndarray:
+    """Row of span ``name``'s transverse displacement at ``fraction`` of its length (0: at disk_1)
+    on a drive's full coordinates (:class:`~drivedyn.assemble.Discretization`)."""
+    from .assemble import coupling_rows
+
+    basis, sl = disc.spans[name]
+    rows = coupling_rows(disc, name)
+    s = float(fraction)
+    out = (1.0 - s) * rows["transverse_1"] + s * rows["transverse_2"]
+    out[sl] += basis.at(basis.x0 + s * basis.length)
+    return out
+
+
+def critical_shaft_speed(drive) -> tuple[float, str]:
+    """The lowest dimensionless shaft-1 speed Ω at which a moving-string span of ``drive`` runs at
+    its wave speed c = √(T/m) (divergence), and that span's name; (inf, "") without such spans."""
+    system, sc = drive.system, drive.scales
+    ratios = system.speed_ratios()
+    best = (math.inf, "")
+    for c in system.couplings:
+        if c.name not in drive.disc.spans:
+            continue
+        d1 = system.disk(c.disk_1)
+        surface = d1.radius * abs(ratios[system.shaft_index(d1.shaft)])  # m/s per rad/s of shaft 1
+        if surface > 0:
+            best = min(best, (sc.speed_dimensionless(wave_speed(c.tension, c.mass_per_length) / surface), c.name))
+    return best
+
+
+def check_subcritical(drive, speed: float) -> None:
+    """Refuse a speed at or beyond a span's divergence: there its stiffness T − m v² is gone."""
+    limit, name = critical_shaft_speed(drive)
+    if speed >= limit:
+        rpm = drive.scales.speed_rad_s(limit) * 30 / math.pi
+        raise InputError("speed", f"{drive.scales.speed_rad_s(speed) * 30 / math.pi:.6g} rpm",
+                         f"below {rpm:.6g} rpm of shaft 1, where belt span {name!r} runs at its wave speed sqrt(T/m) and diverges")  # fmt: skip
 
 
 class MovingString:

@@ -214,9 +214,116 @@ counter_rotating = false
 line_angle_deg = 180                         # the strand on the other side of the centre line
 """
 
-TEMPLATES = {"spur": SPUR, "helical": HELICAL, "belt": BELT}
+MOVING_BELT = f"""\
+# drivedyn system file: a three-pulley poly-V accessory drive (crankshaft, alternator, tensioner) whose
+#   belt spans vibrate transversely as axially moving strings, with a pivoted tensioner arm.
+# Layout: the three-pulley prototype of Beikmann, Perkins & Ulsoy (ASME J. Vib. Acoust. 118, 1996) in
+#   spirit; the numbers are this template's choice: crankshaft pulley 150 mm at (0, 0), alternator 60 mm
+#   at (100, 360) mm, back-side tensioner 70 mm at (20, 190) mm on an arm of 60 mm pivoting about
+#   (20, 130) mm.  Belt running anticlockwise; wraps 213 deg (crankshaft), 184 deg (alternator), 36 deg
+#   (tensioner).  Each span's free length follows from center_distance and the radii (open span:
+#   the pulleys turn alike; counter_rotating: the belt's back on the tensioner), its direction
+#   line_angle_deg from the tangent geometry (drivedyn.serpentine.span_geometry gives both).
+# Belt: a 6-rib PK poly-V belt, assumed: 0.1 kg/m, EA = 120 kN (as the serpentine preset), 400 N
+#   steady span tension at the operating point, so c = sqrt(T/m) = 63.2 m/s: the spans diverge at a
+#   belt speed of 63.2 m/s, 8050 rpm of the crankshaft.  Take m, EA and T from the belt maker.
+# Tensioner: arm spring 25 N m/rad, arm inertia 1.5e-3 kg m^2 about the pivot, viscous arm damper
+#   0.1 N m s/rad (assumed; a real tensioner's damper is dry friction, its one-way clutch out of scope).
+# Shafts are this template's choice: crankshaft nose 45 mm x 100 mm, alternator shaft 17 mm x 50 mm,
+#   tensioner hub 20 mm x 25 mm, each overhung from a stiff bearing (a clamp; the tensioner's is the arm).
+{_HEAD}
+name = "poly-V accessory drive with moving belt spans"
+speed = "2000 rpm"                           # crankshaft speed: belt speed 15.7 m/s
+
+[[shafts]]
+name = "crankshaft"
+length = "100 mm"
+diameter = "45 mm"
+{_STEEL}left_bearing = "rigid"
+right_bearing = "free"
+
+[[shafts]]
+name = "alternator"
+length = "50 mm"
+diameter = "17 mm"
+{_STEEL}left_bearing = "rigid"
+right_bearing = "free"
+
+[[shafts]]
+name = "tensioner"
+length = "25 mm"
+diameter = "20 mm"
+{_STEEL}right_bearing = "free"
+# the pivoted arm carries the hub: across the arm (+y, angle_deg 90) its spring, damper and inertia
+left_bearing = {{ arm_length = "60 mm", arm_stiffness = "25 N*m/rad", arm_inertia = "1.5e-3 kg*m^2", arm_damping = "0.1 N*m*s/rad", stiffness = "100 MN/m", tilt_stiffness = "100 kN*m/rad", angle_deg = 90 }}
+
+[[disks]]
+name = "crank_pulley"
+shaft = "crankshaft"
+position = "tip"
+kind = "pulley"
+diameter = "150 mm"
+width = "25 mm"
+bore = "0 mm"
+material = "steel"
+
+[[disks]]
+name = "alternator_pulley"
+shaft = "alternator"
+position = "tip"
+kind = "pulley"
+diameter = "60 mm"
+width = "25 mm"
+bore = "0 mm"
+material = "steel"
+
+[[disks]]
+name = "tensioner_pulley"
+shaft = "tensioner"
+position = "tip"
+kind = "pulley"
+diameter = "70 mm"
+width = "25 mm"
+bore = "0 mm"
+material = "aluminium"
+
+[[belts]]
+name = "crank-alternator"                    # the span between the two fixed pulleys
+disk_1 = "crank_pulley"
+disk_2 = "alternator_pulley"
+axial_rigidity = "120 kN"
+center_distance = "373.631 mm"
+counter_rotating = false
+line_angle_deg = -171.39
+mass_per_length = "0.1 kg/m"
+tension = "400 N"
+
+[[belts]]
+name = "alternator-tensioner"
+disk_1 = "alternator_pulley"
+disk_2 = "tensioner_pulley"
+axial_rigidity = "120 kN"
+center_distance = "187.883 mm"
+counter_rotating = true
+line_angle_deg = 4.96
+mass_per_length = "0.1 kg/m"
+tension = "400 N"
+
+[[belts]]
+name = "tensioner-crank"
+disk_1 = "tensioner_pulley"
+disk_2 = "crank_pulley"
+axial_rigidity = "120 kN"
+center_distance = "191.050 mm"
+counter_rotating = true
+line_angle_deg = -138.84
+mass_per_length = "0.1 kg/m"
+tension = "400 N"
+"""
+
+TEMPLATES = {"spur": SPUR, "helical": HELICAL, "belt": BELT, "moving-belt": MOVING_BELT}
 
 
 def template(kind: str) -> str:
-    """The realistic template ``kind`` (``spur``, ``helical`` or ``belt``) as TOML text."""
+    """The realistic template ``kind`` (``spur``, ``helical``, ``belt`` or ``moving-belt``) as TOML text."""
     return TEMPLATES[kind]
