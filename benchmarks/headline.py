@@ -106,9 +106,9 @@ def fe_equal_accuracy(count: int, tol: float):
     return t_fe, model.n, rel(w), dd.BasisSizes(b, t), e_dd
 
 
-def cli_sweep(n: int, extra: list[str]) -> tuple[float, str]:
-    """CPU seconds (children included) of `drivedyn sweep spur-ch2 --param km ... --json` and its output."""
-    args = [sys.executable, "-c", "from drivedyn.cli import main; main()", "sweep", "spur-ch2", "--param", "km", "--values", f"20:80:{n}", "--json", "--quiet", *extra]
+def cli(args: list[str]) -> tuple[float, str]:
+    """CPU seconds (children included: workers too) of one `drivedyn ... --json --quiet` process and its output."""
+    args = [sys.executable, "-c", "from drivedyn.cli import main; main()", *args, "--json", "--quiet"]
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
     r0 = os.times()
     out = subprocess.run(args, check=True, capture_output=True, text=True, env=env).stdout
@@ -206,9 +206,14 @@ def main() -> None:
         t = cpu(lambda b=basis: sweep(preset_factory(SPUR), "km", values, count, basis=b, progress=False), 2) / n
         floor = sweep_floor(spec, values, count + max(8, count // 3))
         rows.append((f"sweep km, {label}", t, floor, t_fe))
-    t_cli, out = cli_sweep(n, [])
-    t_cli2, out2 = cli_sweep(n, ["--workers", "2"])
+    sweep_args = ["sweep", "spur-ch2", "--param", "km", "--values", f"20:80:{n}"]
+    t_cli, out = cli(sweep_args)
+    t_cli2, out2 = cli([*sweep_args, "--workers", "2"])
     rows.append(("`drivedyn sweep … --json` (process start, JSON)", t_cli / n, rows[0][2], t_fe))
+    study_args = ["study", "spur-ch2", "--param", "km", "--values", f"20:80:{n}", "--backend", "serial"]
+    t_st, out_st = cli(study_args)
+    t_st2, out_st2 = cli([*study_args, "--workers", "2", "--backend", "processes"])
+    rows.append(("`drivedyn study … --json` (process start, JSON)", t_st / n, rows[0][2], t_fe))
 
     # -- study point -------------------------------------------------------------------------------
     spec = SystemSpec.of("spur-ch2")
@@ -232,6 +237,11 @@ def main() -> None:
     t_camp = cpu(lambda: campbell(helical, speeds, 20), 3) / speeds.size
     floor3 = hermitian_floor(helical, speeds, 20 - helical.red.rigid_count)
     rows.append(("Campbell point, helical-ch3 inertial, 20 modes", t_camp, floor3, float("nan")))
+    camp_args = ["campbell", "helical-ch3", "--speeds", "0:2:1000", "--count", "20"]
+    t_cc, out_cc = cli(camp_args)
+    t_cc2, out_cc2 = cli([*camp_args, "--workers", "2"])
+    floor3b = hermitian_floor(helical, np.linspace(0.0, 2.0, 1000)[::5], 20 - helical.red.rigid_count)
+    rows.append(("`drivedyn campbell … --speeds 0:2:1000 --json`", t_cc / 1000, floor3b, float("nan")))
 
     print(f"{'study kind':<52} {'ms/point':>9} {'floor ms':>9} {'/ floor':>8} {'FE / this':>10}")
     for label, t, floor, fe in rows:
@@ -239,8 +249,10 @@ def main() -> None:
     print(f"\nFE reference (tests/fe_reference.py, sparse shift-invert Lanczos, matrices reused): {fe_n} dof, "
           f"{1e3 * t_fe:.1f} ms per point at max rel error {fe_err:.1e} (30 modes); drivedyn basis "
           f"{eq_basis.bending}/{eq_basis.torsion}: {eq_err:.1e}")  # fmt: skip
-    print(f"`sweep --workers 2 --json` output identical to serial: {out == out2} (CPU of both processes: "
-          f"{1e3 * t_cli2 / n:.3f} ms/point vs {1e3 * t_cli / n:.3f} serial)")  # fmt: skip
+    for name, a, b, ta, tb, m in (("sweep", out, out2, t_cli, t_cli2, n), ("study", out_st, out_st2, t_st, t_st2, n),
+                                  ("campbell", out_cc, out_cc2, t_cc, t_cc2, 1000)):  # fmt: skip
+        print(f"`{name} --workers 2 --json` output identical to serial: {a == b} (CPU of all processes: "
+              f"{1e3 * tb / m:.3f} ms/point vs {1e3 * ta / m:.3f} serial)")  # fmt: skip
     print()
     for line in ross_rows(skip_ross):
         print(line)

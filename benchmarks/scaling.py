@@ -70,9 +70,11 @@ class Serpentine:
         return DriveSystem(f"serpentine{self.n}", tuple(shafts), tuple(disks), tuple(spans))
 
 
-def family(label: str, builder, sizes, param: str, nominal: float, count: int = 20) -> None:
+def family(label: str, builder, sizes, param: str, nominal: float, count: int = 20, campbell_dof: int = 450) -> None:
+    """Sweep and Campbell cost per point against dof (Campbell only up to ``campbell_dof``: past it
+    most speeds fail the Ritz check and are solved in full, minutes per size on this machine)."""
     print(f"\n{label}: {count} modes per point, basis {BASIS.bending}/{BASIS.torsion}")
-    print(f"{'size':>5} {'dof':>6} {'blocks':>14} {'sweep ms/pt':>12} {'Campbell ms/pt':>15}")
+    print(f"{'size':>5} {'dof':>6} {'blocks':>14} {'sweep ms/pt':>12} {'Campbell ms/pt':>15}   Ritz size of the sweep")
     dofs, ts, tc = [], [], []
     for n in sizes:
         spec = SystemSpec(preset=None, builder=builder(n), nominal_values=((param, nominal),), basis=BASIS)
@@ -81,16 +83,20 @@ def family(label: str, builder, sizes, param: str, nominal: float, count: int = 
         pm.solve(pts[:2], count)
         t_sweep = cpu(lambda pm=pm, p=pts: pm.solve(p, count), 2) / pts.shape[0]
         drive = pm.drive
-        speeds = np.linspace(0.0, 0.5, 32)
-        t_camp = cpu(lambda d=drive, s=speeds: campbell(d, s, count), 2) / speeds.size
+        t_camp = float("nan")
+        if drive.dof <= campbell_dof:
+            speeds = np.linspace(0.0, 0.5, 32)
+            t_camp = cpu(lambda d=drive, s=speeds: campbell(d, s, count), 2) / speeds.size
         sizes_b = "+".join(str(b.dof) for b in pm.blocks(False))
-        print(f"{n:>5} {drive.dof:>6} {sizes_b[:14]:>14} {1e3 * t_sweep:>12.2f} {1e3 * t_camp:>15.2f}")
+        ritz = max((V.shape[1] for b in pm.blocks(False) for V in b.ritz.values() if V is not None), default=0)
+        print(f"{n:>5} {drive.dof:>6} {sizes_b[:14]:>14} {1e3 * t_sweep:>12.2f} {1e3 * t_camp:>15.2f}   Ritz {ritz or '-'}")
         dofs.append(drive.dof)
         ts.append(t_sweep)
         tc.append(t_camp)
     for what, t in (("sweep point", ts), ("Campbell point", tc)):
-        slope = np.polyfit(np.log(dofs), np.log(t), 1)[0]
-        print(f"growth exponent of the {what}: cost ∝ dof^{slope:.2f} (log-log fit over {dofs[0]}…{dofs[-1]} dof)")
+        ok = np.isfinite(t)
+        slope = np.polyfit(np.log(np.array(dofs)[ok]), np.log(np.array(t)[ok]), 1)[0]
+        print(f"growth exponent of the {what}: cost ∝ dof^{slope:.2f} (log-log fit over {np.array(dofs)[ok][0]}…{np.array(dofs)[ok][-1]} dof)")
 
 
 def workers() -> None:
@@ -112,7 +118,7 @@ def workers() -> None:
 
 def main() -> None:
     print(machine())
-    family("gear trains (chain of shafts, one mesh between neighbours)", GearTrain, (2, 3, 5, 8, 12), "km", 2e8)
+    family("gear trains (chain of shafts, one mesh between neighbours)", GearTrain, (2, 3, 5, 8, 12, 16, 20), "km", 2e8)
     family("serpentine belt drives (one loop around n pulleys)", Serpentine, (3, 5, 7, 9, 12), "EA", 1.2e5)
     workers()
 

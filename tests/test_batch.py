@@ -152,3 +152,56 @@ def test_speed_sweep_runs_on_the_campbell_solver(formulation, speeds):
     pm = parametric_model(spec, ("speed",))
     solver = pm._spin_solvers[14 - pm.rigid_count]
     assert solver.sub.size < pm.dof  # projected, not solved in full
+
+
+def test_count_below_is_the_inertia():
+    from drivedyn.study.batch import _count_below
+
+    rng = np.random.default_rng(3)
+    for n in (1, 2, 7, 60):
+        for _ in range(10):
+            A = rng.standard_normal((n, n))
+            A = A + A.T  # indefinite: dsytrf takes 2 × 2 pivots
+            assert _count_below(A) == int(np.sum(np.linalg.eigvalsh(A) < 0))
+
+
+@pytest.mark.parametrize("name, lo, hi", [("km", 20.0, 80.0), ("K8", 0.4, 1.8), ("Im2", None, None)])
+def test_ritz_blocks_equal_the_full_solve(name, lo, hi):
+    """Non-spinning blocks are solved on a Ritz subspace of the nominal point (checked by residual
+    and inertia): the same modes as the full dsygvd of every block at every point."""
+    from drivedyn.study.batch import parametric_model
+
+    spec = SystemSpec.of("spur-ch2")
+    pm = parametric_model(spec, (name,))
+    p0 = pm.nominal[0]
+    v = np.linspace(lo or 0.5 * p0, hi or 2.0 * p0, 24)[:, None]
+    a = pm.solve(v, 38, method="auto")
+    b = pm.solve(v, 38, method="lapack")  # every block in full
+    assert any(V is not None for blk in pm.blocks(False) for V in blk.ritz.values())
+    np.testing.assert_allclose(a.frequencies_dimensionless, b.frequencies_dimensionless, rtol=1e-11, atol=1e-14)
+    fa, fb = a.energy_fractions(), b.energy_fractions()
+    f = b.frequencies_dimensionless
+    ok = np.ones(f.shape, bool)
+    ok[:, 1:] &= np.diff(f, axis=1) > 1e-6 * f[:, 1:]
+    ok[:, :-1] &= np.diff(f, axis=1) > 1e-6 * f[:, 1:]
+    for c in fb:
+        np.testing.assert_allclose(fa[c][ok], fb[c][ok], atol=1e-8, err_msg=c)
+
+
+def test_a_ritz_subspace_that_misses_a_mode_falls_back():
+    """Residuals cannot see a mode the subspace lacks; the inertia count does: on a subspace of
+    exact eigenvectors 2..k+1 (residuals at round-off) the points are solved in full."""
+    import scipy.linalg as sla
+
+    from drivedyn.study.batch import _ritz_symmetric, _sygvd
+
+    pm = ParametricModel(SystemSpec.of("spur-ch2"), ("km",))
+    b = max(pm.blocks(False), key=lambda blk: blk.dof)
+    coef = pm.coefficients(np.array([[pm.nominal[0]]]))
+    M, K = pm.mass(b, coef), pm.stiffness(b, coef)
+    k = 12
+    _, X = sla.eigh(K[0], M[0], subset_by_index=(1, k + 1))  # modes 2 … k+1: mode 1 missing
+    V, _ = np.linalg.qr(X)
+    w2, _ = _ritz_symmetric(V, b, M, K, k, False)
+    ref, _ = _sygvd(M, K, k, False)
+    np.testing.assert_allclose(w2, ref, rtol=1e-12)

@@ -34,11 +34,10 @@ from ..assemble import BasisSizes
 from ..errors import InputError
 from ..guards import check_memory, check_speed, check_speeds
 from . import store
-from .batch import SPEED, SystemSpec, solve_points
+from .batch import BACKENDS, SPEED, SystemSpec, solve_points
 
 __all__ = ["BACKENDS", "StudyInterrupted", "StudyStopped", "grid_points", "run_study", "study_command"]
 
-BACKENDS = ("serial", "processes", "dask")
 
 
 def grid_points(names: Sequence[str], values: Sequence[Sequence[float]]) -> np.ndarray:

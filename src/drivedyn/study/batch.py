@@ -86,6 +86,8 @@ COEFFICIENT_FIELDS = frozenset(
 
 #: largest backward error accepted from the Ritz projection of a spinning solve (else solved in full)
 SPIN_TOL = 1e-8
+#: where the chunks of a study run (drivedyn.study.backends); here so that a serial run imports no back-end
+BACKENDS = ("serial", "processes", "dask")
 
 
 def blas_threads(n: int | None):
@@ -371,6 +373,51 @@ def _sygvd(M: np.ndarray, K: np.ndarray, count: int, vectors: bool) -> tuple[np.
     return w2, X
 
 
+#: largest relative residual ‖K x − ω²M x‖ / (ω²‖M x‖) accepted from a Ritz pair of a non-spinning
+#: block (else that point is solved in full): eigenvalues then carry errors of order its square
+RITZ_TOL = 1e-10
+
+
+def _ritz_symmetric(V: np.ndarray, b, M: np.ndarray, K: np.ndarray, count: int, vectors: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    """:func:`_sygvd` on the Ritz subspace V of the block (one r × r dsygvd per point instead of
+    n × n), every wanted pair checked by its relative residual on the block's full matrices; the
+    points where one fails are solved in full.  Same outputs as :func:`_sygvd`."""
+    N = M.shape[0]
+    Mr = np.swapaxes(M @ V, -1, -2) @ V if b.M_nominal is None else np.broadcast_to(V.T @ b.M_nominal @ V, (N,) + (V.shape[1],) * 2)
+    Kr = V.T @ K @ V
+    w2, Y = _sygvd(Mr, Kr, count, True)
+    X = V @ Y
+    MX = M @ X
+    rel = np.linalg.norm(K @ X - MX * w2[:, None, :], axis=1) / (w2 * np.linalg.norm(MX, axis=1))
+    ok = rel.max(axis=1) <= RITZ_TOL
+    # small residuals prove the pairs are eigenpairs, not that they are the lowest: Sylvester's
+    # inertia of K − σM (one LDLᵀ, a tenth of the eigen-solve) counts the eigenvalues below σ
+    for i in np.flatnonzero(ok):
+        ok[i] = _count_below(K[i] - (w2[i, -1] * (1 + 1e-9)) * M[i]) == count
+    bad = np.flatnonzero(~ok)
+    if bad.size:
+        w2[bad], X[bad] = _sygvd(M[bad], K[bad], count, True)
+    return w2, X if vectors else None
+
+
+def _count_below(A: np.ndarray) -> int:
+    """Number of negative eigenvalues of the symmetric A: the inertia of D in A = L D Lᵀ (dsytrf)."""
+    lu, ipiv, info = sla.lapack.dsytrf(A, lower=1)
+    if info < 0:
+        raise np.linalg.LinAlgError("dsytrf failed")
+    d, e, piv = np.diagonal(lu).tolist(), np.diagonal(lu, -1).tolist(), ipiv.tolist()
+    neg, i, n = 0, 0, len(d)
+    while i < n:
+        if piv[i] > 0 or i == n - 1:  # a 1 × 1 pivot
+            neg += d[i] < 0
+            i += 1
+        else:  # a 2 × 2 pivot: one negative eigenvalue if its determinant is negative, else the sign of d
+            det = d[i] * d[i + 1] - e[i] ** 2
+            neg += 1 if det < 0 else 2 * (d[i] < 0)
+            i += 2
+    return neg
+
+
 def _hermitian_gyroscopic(M: np.ndarray, G: np.ndarray, K: np.ndarray, count: int, method: str) -> tuple[np.ndarray, np.ndarray]:
     """Lowest ``count`` modes of M q̈ + G q̇ + K q = 0 for stacks with M, K > 0 (G skew).
 
@@ -636,6 +683,15 @@ def _spin_eigenvalues(sub: SpinSubspace, speeds: np.ndarray, n_el: int) -> np.nd
     return out
 
 
+def _repeat(a, n: int):
+    """A one-point result (array, or dict of arrays) repeated for n points (None stays None)."""
+    if a is None:
+        return None
+    if isinstance(a, dict):
+        return {k: np.repeat(v, n, axis=0) for k, v in a.items()}
+    return np.repeat(a, n, axis=0)
+
+
 def _strain(Kx: np.ndarray, X: np.ndarray) -> np.ndarray:
     """½ Re(x̄ᵀ K x) per column: (N, m, m) or (m, m) with (N, m, k) -> (N, k)."""
     return 0.5 * np.einsum("nik,nik->nk", X.conj(), Kx @ X).real
@@ -664,6 +720,13 @@ class _Block:
     # signature rows on the block's elastic and rigid coordinates (set when signatures are asked)
     ST: np.ndarray | None = None
     SR: np.ndarray | None = None
+    # which parts the parameters move (set by ParametricModel._block); a block they do not move
+    # is solved once and shared by every point, an unmoved mass is condensed once
+    mass_varies: bool = True
+    varies: bool = True
+    M_nominal: np.ndarray | None = None
+    once: dict = field(default_factory=dict)
+    ritz: dict = field(default_factory=dict)  # k -> Ritz subspace of the lowest k modes (or None)
 
     @property
     def dof(self) -> int:
@@ -815,6 +878,16 @@ class ParametricModel:
             np.array([red(T, T, t.C) for t in terms]) if self.damped else None,
         )
         blk.factorize()
+
+        def moves(stack: np.ndarray | None) -> bool:
+            if stack is None or stack.shape[0] < 2 or stack[0].size == 0:
+                return False
+            return bool(np.abs(stack[1:]).max() > 1e-13 * max(np.abs(stack[0]).max(), 1e-300))
+
+        blk.mass_varies = any(moves(s) for s in (blk.Mzz, blk.Mzr, blk.Mrr))
+        blk.varies = blk.mass_varies or any(len(js) > 1 for js in active.values()) or any(moves(s) for s in (blk.G, blk.Kc, blk.C))
+        if not blk.mass_varies:
+            blk.M_nominal = self.mass(blk, np.eye(1, len(terms)))[0]
         return blk
 
     def _derivative(self, name: str) -> Matrices:
@@ -852,6 +925,8 @@ class ParametricModel:
     @staticmethod
     def mass(b: _Block, coef: np.ndarray) -> np.ndarray:
         """Mass matrices of a block's elastic coordinates with its rigid coordinates condensed out."""
+        if b.M_nominal is not None:  # no parameter moves this block's mass
+            return np.broadcast_to(b.M_nominal, (coef.shape[0],) + b.M_nominal.shape)
         Mzz = _combine(b.Mzz, coef)
         if not b.rigid_count:
             return Mzz
@@ -983,6 +1058,74 @@ class ParametricModel:
             S = self.signature_rows[:, b.index]
             b.ST, b.SR = S @ b.T, S @ b.R
 
+    def _block_points(self, b: _Block, coef, om, k, gyro, energies, shapes, method, sens, signatures):
+        """One block at a set of points: eigenvalues, vectors, energies, ∂ω/∂p, signatures, rigid signatures."""
+        M = self.mass(b, coef)
+        K = self.stiffness(b, coef)
+        d = {}
+        if gyro:
+            X, ev = self._gyroscopic(b, M, K, coef, om, k, "subset" if method in ("auto", "lapack") else method)
+        else:
+            vectors = energies or shapes or sens
+            V = self._ritz_basis(b, k) if method == "auto" and b.varies else None
+            if V is not None:
+                w2, X = _ritz_symmetric(V, b, M, K, k, vectors)
+            else:
+                w2, X = _symmetric_batch(M, K, k, "lapack" if method == "auto" else method, vectors=vectors)
+            if X is not None:
+                X = self._canonical_pairs(b, coef, w2, X)
+            ev = 1j * np.sqrt(np.maximum(w2, 0.0))
+            if sens:
+                d = {n: self._d_omega(b, coef, j, X, w2) for j, n in enumerate(self.linear, start=1)}
+        sg = rg = None
+        if signatures:
+            self._signature_blocks(b)
+            sg = b.ST @ X
+            if b.rigid_count:
+                # q = T x + R α with the rigid coordinate condensed out (see _full_shapes)
+                Mzr, Mrr = _combine(b.Mzr, coef), _combine(b.Mrr, coef)
+                sg = sg - b.SR @ np.linalg.solve(Mrr, np.swapaxes(Mzr, -1, -2) @ X)
+                w, u = np.linalg.eigh(Mrr)
+                rg = b.SR @ (u / np.sqrt(w)[:, None, :])
+        e = b.energies(coef, X, self.categories) if energies else {c: np.zeros(ev.shape) for c in self.categories}
+        return ev, X, e, d, sg, rg
+
+    def _ritz_basis(self, b: _Block, k: int) -> np.ndarray | None:
+        """An orthonormal subspace (n, r) holding the block's lowest ``k`` modes at every point
+        of the parameters, or None where it would not be much smaller than the block (built once
+        per block and k, from the nominal point alone: the same subspace in every process).
+
+        The lowest k + 10 modes X0 at the nominal point, then the static responses
+        K0⁻¹·∂K_j·X0 and K0⁻¹·∂M_j·X0·Λ0 to the parameters' changes and up to seven Krylov levels
+        K0⁻¹M0 of those (the next terms of (K − ω²M)⁻¹), each orthogonalised twice against the
+        rest.  A mesh stiffness is a rank-one change, so the whole correction is a few vectors.
+        Nothing is assumed: every Ritz pair is checked by its residual (:func:`_ritz_symmetric`)."""
+        if k in b.ritz:
+            return b.ritz[k]
+        n = b.dof
+        V = None
+        if n >= 48:
+            e0 = np.eye(1, len(self._terms))
+            M0, K0 = self.mass(b, e0)[0], self.stiffness(b, e0)[0]
+            w, X0 = sla.eigh(K0, M0, subset_by_index=(0, min(n, k + 10) - 1))
+            cho = sla.cho_factor(K0)
+            dK = [self.stiffness(b, e0 + np.eye(1, len(self._terms), j))[0] - K0 for j in range(1, len(self._terms))]
+            dM = [self.mass(b, e0 + np.eye(1, len(self._terms), j))[0] - M0 for j in range(1, len(self._terms))]
+            V = _orth(X0)
+            Y = sla.cho_solve(cho, np.hstack([A @ X0 for A in dK] + [(A @ X0) * w for A in dM]))
+            for _ in range(8):
+                for _ in range(2):
+                    Y = Y - V @ (V.T @ Y)
+                Y = _orth(Y, 1e-8)
+                if Y.shape[1] == 0 or V.shape[1] + Y.shape[1] > 0.75 * n:
+                    break
+                V = np.hstack([V, Y])
+                Y = sla.cho_solve(cho, M0 @ Y)
+            if V.shape[1] > 0.75 * n:
+                V = None
+        b.ritz[k] = V
+        return V
+
     def _solve_points(self, coef, om, n_el, gyro, energies, shapes, method, sensitivities=False, signatures=False):
         """Eigenvalues (N, n_el), energies {cat: (N, n_el)}, full shapes, ∂ω/∂p, signatures of a set of points.
 
@@ -992,33 +1135,27 @@ class ParametricModel:
         sens = sensitivities and not gyro
         ds: dict[str, list[np.ndarray]] = {n: [] for n in self.linear}
         blocks = self.blocks(gyro)
+        N = coef.shape[0]
         for b in blocks:
             k = min(n_el, b.dof)
-            M = self.mass(b, coef)
-            K = self.stiffness(b, coef)
-            if gyro:
-                X, ev = self._gyroscopic(b, M, K, coef, om, k, "subset" if method in ("auto", "lapack") else method)
+            if not gyro and not b.varies and N > 1:
+                # no parameter moves this block (e.g. the uncoupled bending plane in a km sweep):
+                # solved once at the nominal point, the same for every point and every chunk
+                key = (k, energies, shapes, sens, signatures, method)
+                if key not in b.once:
+                    b.once[key] = self._block_points(b, np.eye(1, coef.shape[1]), om[:1], k, gyro, energies, shapes, method, sens, signatures)
+                ev, X, e, d, sg, rg = (_repeat(a, N) for a in b.once[key])
             else:
-                w2, X = _symmetric_batch(M, K, k, "lapack" if method == "auto" else method, vectors=energies or shapes or sens)
-                if X is not None:
-                    X = self._canonical_pairs(b, coef, w2, X)
-                ev = 1j * np.sqrt(np.maximum(w2, 0.0))
-                if sens:
-                    for j, n in enumerate(self.linear, start=1):
-                        ds[n].append(self._d_omega(b, coef, j, X, w2))
+                ev, X, e, d, sg, rg = self._block_points(b, coef, om, k, gyro, energies, shapes, method, sens, signatures)
             evs.append(ev)
             xs.append(X)
+            if sens:
+                for n in self.linear:
+                    ds[n].append(d[n])
             if signatures:
-                self._signature_blocks(b)
-                sg = b.ST @ X
-                if b.rigid_count:
-                    # q = T x + R α with the rigid coordinate condensed out (see _full_shapes)
-                    Mzr, Mrr = _combine(b.Mzr, coef), _combine(b.Mrr, coef)
-                    sg = sg - b.SR @ np.linalg.solve(Mrr, np.swapaxes(Mzr, -1, -2) @ X)
-                    w, u = np.linalg.eigh(Mrr)
-                    rig.append(b.SR @ (u / np.sqrt(w)[:, None, :]))
                 sgs.append(sg)
-            e = b.energies(coef, X, self.categories) if energies else {c: np.zeros(ev.shape) for c in self.categories}
+                if rg is not None:
+                    rig.append(rg)
             for c in self.categories:
                 ens[c].append(e[c])
         # merge the blocks: the lowest n_el by frequency; a degenerate group (to 1e-9, e.g. a u/v

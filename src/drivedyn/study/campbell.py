@@ -419,7 +419,7 @@ def campbell(
     if n_el > drive.dof:
         raise InputError("count", count, f"<= {drive.dof + nr} for this basis (increase the basis sizes)")
 
-    from .backends import BACKENDS
+    from .batch import BACKENDS
 
     if backend not in BACKENDS:
         raise InputError("--backend", backend, f"one of {list(BACKENDS)}")

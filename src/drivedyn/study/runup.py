@@ -152,8 +152,7 @@ def runup(
     """
     import os
 
-    from .backends import BACKENDS
-    from .batch import blas_threads
+    from .batch import BACKENDS, blas_threads
 
     if not isinstance(drive, Drive):
         raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")

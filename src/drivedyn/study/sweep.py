@@ -182,21 +182,26 @@ class SweepResult:
     def to_dict(self) -> dict:
         """The ``sweep --json`` object: per value, the modes in sorted order with their tracked label."""
         cats = list(self.fractions)
+        # whole arrays to Python numbers at once (the same floats as float() per element, faster)
+        F, H, L = self.frequencies.tolist(), self.frequencies_hz.tolist(), self.labels.tolist()
+        fr = {c: self.fractions[c].tolist() for c in cats}
+        en = {c: self.energies[c].tolist() for c in cats}
+        rigid = self.rigid.tolist() if self.rigid.size else None
         modes = []
         for j in range(self.values.size):
             row = []
             for k in range(self.count):
                 d = {
                     "index": k + 1,
-                    "frequency_dimensionless": float(self.frequencies[j, k]),
-                    "frequency_hz": float(self.frequencies_hz[j, k]),
-                    "energy_fractions": {c: float(self.fractions[c][j, k]) for c in cats},
+                    "frequency_dimensionless": F[j][k],
+                    "frequency_hz": H[j][k],
+                    "energy_fractions": {c: fr[c][j][k] for c in cats},
                     # absolute strain energy of the mass-normalised mode, ½φᵀK_cφ (dimensionless;
                     # a mode's energies sum to ω²/2 with its dimensionless ω)
-                    "energies": {c: float(self.energies[c][j, k]) for c in cats},
-                    "tracked_index": int(self.labels[j, k]),
+                    "energies": {c: en[c][j][k] for c in cats},
+                    "tracked_index": L[j][k],
                 }
-                if self.rigid.size and self.rigid[j, k]:
+                if rigid is not None and rigid[j][k]:
                     d["rigid_body"] = True
                 row.append(d)
             modes.append(row)
@@ -436,7 +441,7 @@ def sweep(
         ``"serial"`` (default), ``"processes"`` (``workers`` local processes) or ``"dask"``
         (a ``scheduler`` address, or a local cluster of ``workers``); points per task.
     """
-    from .backends import BACKENDS
+    from .batch import BACKENDS
 
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise InputError("count", count, "an integer >= 1")

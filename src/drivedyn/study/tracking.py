@@ -149,8 +149,8 @@ def find_veerings(
     """
     x = np.asarray(parameter, dtype=float)
     f = _branch_arrays(labels, np.asarray(frequencies, dtype=float))
-    order = np.argsort(labels, axis=1)
-    sig = np.take_along_axis(np.asarray(signatures), order[:, None, :], axis=2)  # (pts, samples, modes) by branch
+    order = np.argsort(labels, axis=1)  # order[j, b]: the sorted column of branch b at point j
+    sig = np.asarray(signatures)  # (pts, samples, modes), sorted; only the windows' ends are read
     npts, nm = f.shape
     out: list[Veering] = []
     if npts < 3:
@@ -170,16 +170,16 @@ def find_veerings(
     # minimum on either side (or the sweep ends)
     lo = np.zeros(jj.size, dtype=int)
     hi = np.full(jj.size, npts - 1)
-    for c, (j, pair) in enumerate(zip(jj.tolist(), pp.tolist())):
-        gap = gaps[:, pair]
-        wide = np.flatnonzero(gap >= 3 * gap[j])
-        k = int(np.searchsorted(wide, j))
-        if k > 0:
-            lo[c] = wide[k - 1]
-        if k < wide.size:
-            hi[c] = wide[k]
+    t = np.arange(npts)
+    for s in range(0, jj.size, 1024):  # candidates in slabs: (slab, points) booleans at a time
+        c = slice(s, s + 1024)
+        j = jj[c][:, None]
+        wide = gaps[:, pp[c]].T >= 3 * gaps[jj[c], pp[c]][:, None]  # never at j itself (the gap there is > 0)
+        lo[c] = np.maximum(np.where(wide & (t < j), t, -1).max(axis=1), 0)
+        hi[c] = np.minimum(np.where(wide & (t > j), t, npts).min(axis=1), npts - 1)
     a, b = a_idx[pp], b_idx[pp]
-    sa0, sb0, sa1, sb1 = sig[lo, :, a], sig[lo, :, b], sig[hi, :, a], sig[hi, :, b]  # (candidates, samples)
+    # (candidates, samples): branch a's and b's signatures at the window's ends
+    sa0, sb0, sa1, sb1 = sig[lo, :, order[lo, a]], sig[lo, :, order[lo, b]], sig[hi, :, order[hi, a]], sig[hi, :, order[hi, b]]
 
     def mac(u, v):
         den = np.sum(np.abs(u) ** 2, axis=1) * np.sum(np.abs(v) ** 2, axis=1)
