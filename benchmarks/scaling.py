@@ -88,7 +88,7 @@ def family(label: str, builder, sizes, param: str, nominal: float, count: int = 
             speeds = np.linspace(0.0, 0.5, 32)
             t_camp = cpu(lambda d=drive, s=speeds: campbell(d, s, count), 2) / speeds.size
         sizes_b = "+".join(str(b.dof) for b in pm.blocks(False))
-        ritz = max((V.shape[1] for b in pm.blocks(False) for V in b.ritz.values() if V is not None), default=0)
+        ritz = max((R.V.shape[1] for b in pm.blocks(False) for R in b.ritz.values() if R is not None), default=0)
         print(f"{n:>5} {drive.dof:>6} {sizes_b[:14]:>14} {1e3 * t_sweep:>12.2f} {1e3 * t_camp:>15.2f}   Ritz {ritz or '-'}")
         dofs.append(drive.dof)
         ts.append(t_sweep)

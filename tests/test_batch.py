@@ -177,7 +177,7 @@ def test_ritz_blocks_equal_the_full_solve(name, lo, hi):
     v = np.linspace(lo or 0.5 * p0, hi or 2.0 * p0, 24)[:, None]
     a = pm.solve(v, 38, method="auto")
     b = pm.solve(v, 38, method="lapack")  # every block in full
-    assert any(V is not None for blk in pm.blocks(False) for V in blk.ritz.values())
+    assert any(R is not None for blk in pm.blocks(False) for R in blk.ritz.values())
     np.testing.assert_allclose(a.frequencies_dimensionless, b.frequencies_dimensionless, rtol=1e-11, atol=1e-14)
     fa, fb = a.energy_fractions(), b.energy_fractions()
     f = b.frequencies_dimensionless
@@ -193,7 +193,7 @@ def test_a_ritz_subspace_that_misses_a_mode_falls_back():
     exact eigenvectors 2..k+1 (residuals at round-off) the points are solved in full."""
     import scipy.linalg as sla
 
-    from drivedyn.study.batch import _ritz_symmetric, _sygvd
+    from drivedyn.study.batch import RitzBasis, _ritz_symmetric, _sygvd
 
     pm = ParametricModel(SystemSpec.of("spur-ch2"), ("km",))
     b = max(pm.blocks(False), key=lambda blk: blk.dof)
@@ -202,6 +202,8 @@ def test_a_ritz_subspace_that_misses_a_mode_falls_back():
     k = 12
     _, X = sla.eigh(K[0], M[0], subset_by_index=(1, k + 1))  # modes 2 … k+1: mode 1 missing
     V, _ = np.linalg.qr(X)
-    w2, _ = _ritz_symmetric(V, b, M, K, k, False)
+    KV, MV = b.K @ V, M[0] @ V
+    w2, _, bad = _ritz_symmetric(RitzBasis(V, V.T @ KV, KV, V.T @ MV, MV), M, K, coef, k, False)
+    assert bad.tolist() == [0]  # rejected by the inertia count
     ref, _ = _sygvd(M, K, k, False)
     np.testing.assert_allclose(w2, ref, rtol=1e-12)

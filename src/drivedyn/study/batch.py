@@ -373,22 +373,40 @@ def _sygvd(M: np.ndarray, K: np.ndarray, count: int, vectors: bool) -> tuple[np.
     return w2, X
 
 
+@dataclass
+class RitzBasis:
+    """A block's Ritz subspace V (n, r) with the projected parameter terms: Vᵀ K_j V, K_j V and,
+    when no parameter moves the mass, Vᵀ M V and M V (None otherwise)."""
+
+    V: np.ndarray
+    VKV: np.ndarray
+    KV: np.ndarray
+    VMV: np.ndarray | None
+    MV: np.ndarray | None
+    SV: np.ndarray | None = None  # signature rows on V (set when signatures are asked)
+
+
 #: largest relative residual ‖K x − ω²M x‖ / (ω²‖M x‖) accepted from a Ritz pair of a non-spinning
 #: block (else that point is solved in full): eigenvalues then carry errors of order its square
 RITZ_TOL = 1e-10
 
 
-def _ritz_symmetric(V: np.ndarray, b, M: np.ndarray, K: np.ndarray, count: int, vectors: bool) -> tuple[np.ndarray, np.ndarray | None]:
-    """:func:`_sygvd` on the Ritz subspace V of the block (one r × r dsygvd per point instead of
-    n × n), every wanted pair checked by its relative residual on the block's full matrices; the
-    points where one fails are solved in full.  Same outputs as :func:`_sygvd`."""
+def _ritz_symmetric(R: RitzBasis, M: np.ndarray, K: np.ndarray, coef: np.ndarray, count: int, vectors: bool):
+    """:func:`_sygvd` on the Ritz subspace of the block (one r × r dsygvd per point instead of
+    n × n), every wanted pair checked by its relative residual on the block's full matrices and
+    by an inertia count; the points where either fails are solved in full.  Same outputs as
+    :func:`_sygvd`.  The projections are combinations of the parameters' projected terms."""
     N = M.shape[0]
-    Mr = np.swapaxes(M @ V, -1, -2) @ V if b.M_nominal is None else np.broadcast_to(V.T @ b.M_nominal @ V, (N,) + (V.shape[1],) * 2)
-    Kr = V.T @ K @ V
-    w2, Y = _sygvd(Mr, Kr, count, True)
-    X = V @ Y
-    MX = M @ X
-    rel = np.linalg.norm(K @ X - MX * w2[:, None, :], axis=1) / (w2 * np.linalg.norm(MX, axis=1))
+    if R.VMV is None:  # a parameter moves the (condensed) mass: project it per point
+        MV = M @ R.V
+        Mr = R.V.T @ MV
+    else:
+        MV = np.broadcast_to(R.MV, (N,) + R.MV.shape)
+        Mr = np.broadcast_to(R.VMV, (N,) + R.VMV.shape)
+    w2, Y = _sygvd(Mr, _combine(R.VKV, coef), count, True)
+    X = R.V @ Y
+    MX = MV @ Y
+    rel = np.linalg.norm(_combine(R.KV, coef) @ Y - MX * w2[:, None, :], axis=1) / (w2 * np.linalg.norm(MX, axis=1))
     ok = rel.max(axis=1) <= RITZ_TOL
     # small residuals prove the pairs are eigenpairs, not that they are the lowest: Sylvester's
     # inertia of K − σM (one LDLᵀ, a tenth of the eigen-solve) counts the eigenvalues below σ
@@ -397,7 +415,7 @@ def _ritz_symmetric(V: np.ndarray, b, M: np.ndarray, K: np.ndarray, count: int, 
     bad = np.flatnonzero(~ok)
     if bad.size:
         w2[bad], X[bad] = _sygvd(M[bad], K[bad], count, True)
-    return w2, X if vectors else None
+    return w2, X if vectors else None, bad
 
 
 def _count_below(A: np.ndarray) -> int:
@@ -405,17 +423,17 @@ def _count_below(A: np.ndarray) -> int:
     lu, ipiv, info = sla.lapack.dsytrf(A, lower=1)
     if info < 0:
         raise np.linalg.LinAlgError("dsytrf failed")
-    d, e, piv = np.diagonal(lu).tolist(), np.diagonal(lu, -1).tolist(), ipiv.tolist()
-    neg, i, n = 0, 0, len(d)
-    while i < n:
-        if piv[i] > 0 or i == n - 1:  # a 1 × 1 pivot
-            neg += d[i] < 0
-            i += 1
-        else:  # a 2 × 2 pivot: one negative eigenvalue if its determinant is negative, else the sign of d
-            det = d[i] * d[i + 1] - e[i] ** 2
-            neg += 1 if det < 0 else 2 * (d[i] < 0)
-            i += 2
-    return neg
+    d = np.diagonal(lu)
+    neg = ipiv < 0  # rows of 2 × 2 pivots: consecutive pairs (IPIV(k) = IPIV(k+1) < 0)
+    if not neg.any():
+        return int(np.sum(d < 0))
+    i = np.arange(d.size)
+    run = np.maximum.accumulate(np.where(neg & ~np.r_[False, neg[:-1]], i, 0))  # start of each run of 2 × 2 rows
+    first = neg & ((i - run) % 2 == 0)
+    one = ~(first | np.r_[False, first[:-1]])
+    a, c, e = d[first], d[np.flatnonzero(first) + 1], np.diagonal(lu, -1)[first[:-1]]
+    det = a * c - e**2  # a 2 × 2 block has one negative eigenvalue if det < 0, else two or none (the sign of a)
+    return int(np.sum(d[one] < 0) + np.sum(det < 0) + 2 * np.sum((det >= 0) & (a < 0)))
 
 
 def _hermitian_gyroscopic(M: np.ndarray, G: np.ndarray, K: np.ndarray, count: int, method: str) -> tuple[np.ndarray, np.ndarray]:
@@ -726,7 +744,7 @@ class _Block:
     varies: bool = True
     M_nominal: np.ndarray | None = None
     once: dict = field(default_factory=dict)
-    ritz: dict = field(default_factory=dict)  # k -> Ritz subspace of the lowest k modes (or None)
+    ritz: dict = field(default_factory=dict)  # k -> RitzBasis of the lowest k modes (or None)
 
     @property
     def dof(self) -> int:
@@ -1063,13 +1081,14 @@ class ParametricModel:
         M = self.mass(b, coef)
         K = self.stiffness(b, coef)
         d = {}
+        R = None
         if gyro:
             X, ev = self._gyroscopic(b, M, K, coef, om, k, "subset" if method in ("auto", "lapack") else method)
         else:
             vectors = energies or shapes or sens
-            V = self._ritz_basis(b, k) if method == "auto" and b.varies else None
-            if V is not None:
-                w2, X = _ritz_symmetric(V, b, M, K, k, vectors)
+            R = self._ritz_basis(b, k) if method == "auto" and b.varies else None
+            if R is not None:
+                w2, X, bad = _ritz_symmetric(R, M, K, coef, k, vectors)
             else:
                 w2, X = _symmetric_batch(M, K, k, "lapack" if method == "auto" else method, vectors=vectors)
             if X is not None:
@@ -1080,7 +1099,14 @@ class ParametricModel:
         sg = rg = None
         if signatures:
             self._signature_blocks(b)
-            sg = b.ST @ X
+            if R is None:
+                sg = b.ST @ X
+            else:  # X = V·(VᵀX) where the Ritz pairs were kept: 298 × r instead of 298 × n per mode
+                if R.SV is None:
+                    R.SV = b.ST @ R.V
+                sg = R.SV @ (R.V.T @ X)
+                if bad.size:
+                    sg[bad] = b.ST @ X[bad]
             if b.rigid_count:
                 # q = T x + R α with the rigid coordinate condensed out (see _full_shapes)
                 Mzr, Mrr = _combine(b.Mzr, coef), _combine(b.Mrr, coef)
@@ -1090,7 +1116,7 @@ class ParametricModel:
         e = b.energies(coef, X, self.categories) if energies else {c: np.zeros(ev.shape) for c in self.categories}
         return ev, X, e, d, sg, rg
 
-    def _ritz_basis(self, b: _Block, k: int) -> np.ndarray | None:
+    def _ritz_basis(self, b: _Block, k: int) -> RitzBasis | None:
         """An orthonormal subspace (n, r) holding the block's lowest ``k`` modes at every point
         of the parameters, or None where it would not be much smaller than the block (built once
         per block and k, from the nominal point alone: the same subspace in every process).
@@ -1123,8 +1149,13 @@ class ParametricModel:
                 Y = sla.cho_solve(cho, M0 @ Y)
             if V.shape[1] > 0.75 * n:
                 V = None
-        b.ritz[k] = V
-        return V
+        R = None
+        if V is not None:
+            KV = b.K @ V
+            MV = None if b.M_nominal is None else b.M_nominal @ V
+            R = RitzBasis(V, V.T @ KV, KV, None if MV is None else V.T @ MV, MV)
+        b.ritz[k] = R
+        return R
 
     def _solve_points(self, coef, om, n_el, gyro, energies, shapes, method, sensitivities=False, signatures=False):
         """Eigenvalues (N, n_el), energies {cat: (N, n_el)}, full shapes, ∂ω/∂p, signatures of a set of points.
