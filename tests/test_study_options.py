@@ -102,3 +102,18 @@ def test_an_unreachable_scheduler_is_one_line(command):
     r = CliRunner().invoke(main, [*COMMANDS[command], "--scheduler", "tcp://127.0.0.1:9"])
     assert r.exit_code == 2, r.output
     assert "--scheduler" in r.output and "Traceback" not in r.output
+
+
+@pytest.fixture(scope="module")
+def scheduler():
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=40) as cluster:
+        yield cluster.scheduler_address
+
+
+@pytest.mark.parametrize("command", list(COMMANDS))
+def test_a_dask_scheduler_prints_the_serial_json(command, scheduler):
+    """`--scheduler ADDR` of a running cluster (two worker processes) runs every study command
+    there; the JSON is the serial one byte for byte."""
+    args = [*COMMANDS[command], "--json"]
+    assert invoke([*args, "--scheduler", scheduler, "--chunk", "2"]) == invoke([*args, "--chunk", "2"])

@@ -20,6 +20,14 @@ eigenvalues as a fresh :class:`~drivedyn.analysis.Drive` at that point.
 
 The pseudo-parameter ``speed`` (the dimensionless speed Ω of shaft 1) may be swept like any
 other: Ω·G and Ω²·Kc are added per point.
+
+Non-spinning blocks that the parameters move are solved on a Ritz subspace of the nominal point
+(its lowest modes, the static responses to the parameters' matrix terms and a few Krylov levels
+of those; :meth:`ParametricModel._ritz_basis`): one small dense eigen-solve per point instead of
+one of the block's size.  Nothing is assumed of the subspace: every Ritz pair's relative residual
+on the block's full matrices and Sylvester's inertia of K − σM (that no eigenvalue below the
+highest Ritz value was missed) are checked per point, and a point that fails either is solved in
+full.  Blocks that no parameter moves are solved once.
 """
 
 from __future__ import annotations

@@ -17,7 +17,7 @@ import numpy as np
 from ..analysis import Drive
 from ..errors import InputError
 
-__all__ = ["Runup", "runup"]
+__all__ = ["Runup", "response_stream", "runup"]
 
 
 @dataclass
@@ -98,6 +98,28 @@ class Runup:
         ax2.set_ylabel("excitation frequency (Hz)")
         ax2.set_title("order map")
         save(fig, path)
+
+
+def response_stream(drive: Drive, excitation, start: float, stop: float, count: int, *, block: int = 65536, **kw):
+    """The steady response at ``count`` evenly spaced dimensionless frequencies start … stop,
+    yielded as one :class:`~drivedyn.analysis.Response` per block of ``block`` frequencies.
+
+    Nothing of size ``count`` is ever held: each block's frequencies are generated, solved by
+    :meth:`Drive.response` (``kw``: damping, speed, modes, …) and handed over, so memory is
+    bounded by one block whatever the count (benchmarks/response_stream.py streams 10⁶).
+    The blocks concatenated are :meth:`Drive.response` over ``np.linspace(start, stop, count)``."""
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+        raise InputError("count", count, "an integer >= 1")
+    if isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1:
+        raise InputError("block", block, "an integer >= 1")
+    step = (stop - start) / (count - 1) if count > 1 else 0.0
+    for a in range(0, count, block):
+        k = np.arange(a, min(a + block, count))
+        # the same values as np.linspace(start, stop, count) gives (its formula, and its last point exactly)
+        p = start + k * step
+        if k[-1] == count - 1:
+            p[-1] = stop
+        yield drive.response(excitation, p, **kw)
 
 
 def _responses(drive: Drive, sp: np.ndarray, od: np.ndarray, excitation, outputs, damping: float):
