@@ -497,7 +497,11 @@ class SpinSubspace:
             # coordinates for helical-ch3: 1000 speeds in 0.8 s instead of 1.3 s, same 4e-12).
             # Small models too: a 42-dof shaft asked for 20 modes is solved on 25 coordinates
             # instead of in full (2.4x faster; it was slower than the same shaft at basis 18)
-            r = min(m, n_el)
+            # A drive of several couplings (a train, a serpentine loop) needs a larger start: with
+            # 10 modes more, every speed of 3- and 5-shaft trains passed the check (53 and 24 of
+            # 64 speeds failed and were re-solved in full with the bare start: 7x and 6.6x faster);
+            # a single mesh does not (helical-ch3: 0 failures either way, 1.5x slower with 10 more)
+            r = min(m, n_el + (10 if len(drive.system.couplings) > 1 else 0))
             _, X = symmetric_modes(drive.M, drive.K, r)
             blocks, Y, size = [X], X[:, :n_el], r
             # spin (G, Kc) and bearing dampers (C) change the shapes: their static responses
