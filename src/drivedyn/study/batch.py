@@ -1166,6 +1166,16 @@ class ParametricModel:
             KV = b.K @ V
             MV = None if b.M_nominal is None else b.M_nominal @ V
             R = RitzBasis(V, V.T @ KV, KV, None if MV is None else V.T @ MV, MV)
+            # worth it only if it holds away from the nominal point: probed at p0 ± 50 % of each
+            # parameter (a 5-shaft train's km: 9 of 16 points failed and were solved twice), a
+            # decision taken from the model alone, so every process and chunking takes the same
+            steps = [0.5 * abs(p) or 1.0 for p in self.nominal[self._cols]]
+            probes = np.vstack([e0 + sign * h * np.eye(1, len(self._terms), j + 1) for j, h in enumerate(steps) for sign in (-1, 1)])
+            try:
+                if _ritz_symmetric(R, self.mass(b, probes), self.stiffness(b, probes), probes, k, False)[2].size:
+                    R = None
+            except np.linalg.LinAlgError:  # a probe outside the model's range (a second rigid mode, …)
+                R = None
         b.ritz[k] = R
         return R
 
