@@ -596,7 +596,7 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
     lo, hi = float(res.speeds_dimensionless[0]), float(res.speeds_dimensionless[-1])
     ratios = drive.system.speed_ratios()
     found: list[tuple] = []  # (speed, x, frequency, kind, shaft, slope)
-    if drive.formulation == "dissertation" and np.any(drive.Kc):
+    if drive.formulation == "dissertation" and np.any(drive.Kc) and not drive.speed_dependent:
         # rotating frame: ω = 0 where K − Ω²Kc is singular, i.e. Kc x = Ω⁻² K x
         mu, X = sla.eigh(drive.Kc, drive.K)
         for i in np.flatnonzero(mu > 0):
@@ -607,6 +607,9 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
     if teeth is not None:
         lines.append(("mesh_order", None, float(teeth)))
     for kind, shaft, slope in lines:
+        if drive.speed_dependent:  # K(Ω), C(Ω) tabulated: no linear eigenproblem gives the crossings
+            found += [(w, x, f, kind, shaft) for w, x, f in _branch_crossings(res, solver, slope)]
+            continue
         # λ = i·s·Ω on a branch:  (s²M − i·s·G + Kc) x = Ω⁻² K x  (Kc = 0 in the inertial frame)
         nu, X = sla.eigh(slope**2 * drive.M - 1j * slope * drive.G + drive.Kc, drive.K)
         for i in np.flatnonzero(nu > 0):
@@ -636,6 +639,38 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
             crit.append(c)
     res.crossings = sorted(cross, key=lambda c: c.speed_dimensionless)
     res.critical_speeds = sorted(crit, key=lambda c: c.speed_dimensionless)
+
+
+def _branch_crossings(res: CampbellResult, solver: _Solver, slope: float) -> list[tuple[float, np.ndarray, float]]:
+    """(speed, eigenvector, frequency) where a damped frequency crosses the line ω = slope·Ω.
+
+    For drives whose matrices change with speed (bearings by coefficients): the sign changes of
+    ω_k(Ω) − slope·Ω between sweep points (k-th frequency in ascending order, continuous in Ω),
+    refined by the Illinois variant of regula falsi to round-off.
+    """
+    drive, s = res.drive, res.speeds_dimensionless
+    g = np.abs(res.eigenvalues[:, drive.red.rigid_count :].imag) - slope * s[:, None]
+
+    def at(w: float, k: int) -> float:
+        return float(np.abs(solver.eigenvalues(np.array([w]))[0, k].imag) - slope * w)
+
+    out = []
+    for k in range(g.shape[1]):
+        for j in np.flatnonzero(g[:-1, k] * g[1:, k] < 0):
+            a, b, ga, gb = s[j], s[j + 1], g[j, k], g[j + 1, k]
+            for _ in range(60):
+                c = b - gb * (b - a) / (gb - ga)
+                gc = at(c, k)
+                if gc * gb < 0:
+                    a, ga = b, gb
+                else:
+                    ga *= 0.5
+                b, gb = c, gc
+                if abs(b - a) <= 1e-13 * abs(b) or gc == 0.0:
+                    break
+            _, V, _, keep = drive._gyroscopic_system(b)
+            out.append((float(b), V[: drive.dof, keep[k]], slope * float(b)))
+    return out
 
 
 def _unstable(res: CampbellResult, solver: _Solver, tol: float) -> list[dict]:
