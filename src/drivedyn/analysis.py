@@ -54,7 +54,7 @@ def _check_speed(speed) -> float:
 # angles and flags are not scaled
 _FIELD_SCALE = {
     "length": "length", "position": "length", "thickness": "length", "com_offset": "length", "radius": "length",
-    "center_distance": "length", "mass_per_length": "mass_per_length", "bending_rigidity_coupled": "bending_rigidity",
+    "center_distance": "length", "free_length": "length", "mass_coupled": "mass", "tension": "force", "mass_per_length": "mass_per_length", "bending_rigidity_coupled": "bending_rigidity",
     "bending_rigidity_uncoupled": "bending_rigidity", "torsional_rigidity": "bending_rigidity",
     "polar_inertia_per_length": "inertia_per_length", "rotary_inertia_per_length": "inertia_per_length",
     "shear_rigidity": "force", "mass": "mass", "polar_inertia": "inertia", "diametral_inertia_coupled": "inertia",
@@ -744,6 +744,10 @@ class Drive:
         """
         count = _check_count(count)
         speed = self.speed_of(speed, rpm)
+        if self.disc.spans:  # a moving-string span diverges where its belt speed reaches its wave speed
+            from .moving_belt import check_subcritical
+
+            check_subcritical(self, speed)
         r = self.red.rigid_count
         n_el = max(count - r, 0)
         reduced = None
@@ -801,11 +805,6 @@ class Drive:
         T = self.red.T
         Ku = sum((k for c, k in self.mats.K_parts.items() if c.endswith("_uncoupled")), np.zeros_like(self.mats.K))
         return T.T @ Ku @ T
-
-    def require_undamped(self, what: str) -> None:
-        """Studies built on undamped (gyroscopic) eigen-solutions refuse drives with bearing dampers."""
-        if self.damped:
-            raise InputError("bearings", self.system.name, f"undamped for {what} (bearing dampers: use Drive.modes and Drive.response)")
 
     def journal_rpm(self, shaft: int, speed: float) -> float:
         """Spin speed (rpm, absolute) of shaft index ``shaft`` at dimensionless speed Ω of shaft 1."""
@@ -953,6 +952,11 @@ class Drive:
                 rows["belt_stretch" + suffix] = cr["delta"]
                 rows["belt_twist" + suffix] = cr["tilt"]
                 units |= {"belt_stretch" + suffix: "L1", "belt_twist" + suffix: "rad"}
+                if c.name in self.disc.spans:  # a moving-string span: its transverse motion at mid-span
+                    from .moving_belt import span_row
+
+                    rows["belt_transverse_midspan" + suffix] = span_row(self.disc, c.name, 0.5)
+                    units["belt_transverse_midspan" + suffix] = "L1"
         return rows, units
 
     def axial_loads(self) -> dict[str, np.ndarray]:
@@ -989,6 +993,10 @@ class Drive:
         if not np.all(np.isfinite(zeta_in)) or np.any(zeta_in < 0) or np.any(zeta_in >= 1):
             raise InputError("damping", damping, "within [0, 1)")
         speed = self.speed_of(speed, rpm)
+        if self.disc.spans:
+            from .moving_belt import check_subcritical
+
+            check_subcritical(self, speed)
         exc = _excitations(excitation)
         f = sum(self.load_vector(e) for e in exc)
         r = self.red.rigid_count

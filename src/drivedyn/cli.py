@@ -39,6 +39,7 @@ LAZY_COMMANDS: dict[str, str] = {
     "runup": "drivedyn.study.runup:make_command",
     "unbalance": "drivedyn.unbalance:make_command",
     "stability": "drivedyn.parametric_cli:make_command",
+    "mesh-response": "drivedyn.parametric_cli:make_mesh_response_command",
     "logdec": "drivedyn.logdec:make_command",
 }
 
@@ -53,6 +54,7 @@ LAZY_HELP: dict[str, str] = {
     "runup": "Run-up: response at engine or mesh orders over speed.",
     "unbalance": "Unbalance response: orbits, bearing loads, AF and API 684 margins.",
     "stability": "Parametric stability under a time-varying mesh stiffness (Floquet).",
+    "mesh-response": "Steady mesh response under a time-varying mesh stiffness (harmonic balance).",
     "logdec": "Rotordynamic stability: log decrements over speed, first unstable speed.",
 }
 
@@ -252,7 +254,7 @@ def resolve_setup(
         raise AssertionError
     check_conditioning(drive_system)
     base = file_basis or BasisSizes()
-    basis = BasisSizes(bending if bending is not None else base.bending, torsion if torsion is not None else base.torsion, base.family)
+    basis = BasisSizes(bending if bending is not None else base.bending, torsion if torsion is not None else base.torsion, base.family, axial=base.axial, span=base.span)
     setup = Setup(label, drive_system, formulation or file_form or "inertial", basis)
     if speed is not None:
         from .units import to_si
@@ -567,9 +569,10 @@ def _describe(e, scales) -> dict:
 def init(kind: str, dissertation: bool) -> None:
     """Print a commented TOML system file to start from.
 
-    KIND spur, helical or belt: a realistic steel drive built from gear/pulley geometry (its source
-    named in the file); plate-gear: a spur stage whose thin wheel is an annular plate; with
-    --dissertation, or for any preset name, the dissertation's data.
+    KIND spur, helical, belt, moving-belt or plate-gear: a realistic steel drive built from gear/pulley
+    geometry (its source named in the file; moving-belt: belt spans as moving strings and a tensioner
+    arm; plate-gear: a spur stage whose thin wheel is an annular plate); with --dissertation, or for
+    any preset name, the dissertation's data.
     """
     import difflib
 
@@ -584,7 +587,7 @@ def init(kind: str, dissertation: bool) -> None:
     if kind in TEMPLATES and name not in PRESETS:
         raise InputError("--dissertation", kind, f"used with one of {[*ALIASES, *PRESETS]} (the dissertation has no {kind} drive)")
     if name not in PRESETS:
-        names = list(dict.fromkeys([*TEMPLATES, *ALIASES, *PRESETS]))
+        names = list(dict.fromkeys([*ALIASES, *TEMPLATES, *PRESETS]))
         hint = difflib.get_close_matches(kind, names, n=1)
         raise InputError("KIND", kind, f"one of {names}" + (f" (did you mean {hint[0]!r}?)" if hint else ""))
     click.echo(preset_template(name), nl=False)

@@ -161,6 +161,12 @@ BEARING_KEYS: dict[str, Key] = {
     "damping": _q("N*s/m", ">= 0"),
     "damping_coupled": _q("N*s/m", ">= 0"),
     "damping_uncoupled": _q("N*s/m", ">= 0"),
+    "mass_coupled": _q("kg", ">= 0"),
+    # a tensioner arm carrying the journal (Bearing.tensioner): with arm_length, stiffness is along the arm
+    "arm_length": _q("m"),
+    "arm_inertia": _q("kg*m^2", ">= 0"),
+    "arm_stiffness": _q("N*m/rad"),
+    "arm_damping": _q("N*m*s/rad", ">= 0"),
 }
 #: axial support of a bearing (any kind; on shafts with an axial field): { kind = "rigid", axial_stiffness = "500 MN/m" }
 AXIAL_BEARING_KEYS: dict[str, Key] = {
@@ -255,6 +261,8 @@ BELT_KEYS: dict[str, Key] = {
     "line_angle_deg": _q("deg", "range", -180.0, 180.0),
     "axial_rigidity": _q("N"),  # belt EA: stiffness = EA / free_length
     "free_length": _q("m"),  # default: the tangent length from center_distance and the pulley radii
+    "mass_per_length": _q("kg/m", ">= 0"),  # > 0: the span vibrates transversely as a moving string
+    "tension": _q("N", ">= 0"),  # steady span tension of a moving-string span
 }
 PLATE_KEYS: dict[str, Key] = {  # a flexible gear body (drivedyn.model.AnnularPlate): the fields' names
     "disk": _STR,
@@ -272,6 +280,7 @@ BASIS_KEYS: dict[str, Key] = {
     "bending": Key("int", rule="range", lo=1, hi=60),
     "torsion": Key("int", rule="range", lo=1, hi=60),
     "axial": Key("int", rule="range", lo=1, hi=60),
+    "span": Key("int", rule="range", lo=1, hi=60),
     "family": Key("choice", choices=("energy", "l2")),
 }
 COMMON_TOP = {
@@ -490,6 +499,7 @@ def _options(rd: _Reader, doc: dict, schema: dict[str, Key]) -> dict[str, Any]:
             torsion=rd.value(b, "torsion", "basis", BASIS_KEYS, defaults.torsion),
             family=rd.value(b, "family", "basis", BASIS_KEYS, defaults.family),
             axial=rd.value(b, "axial", "basis", BASIS_KEYS, defaults.axial),
+            span=rd.value(b, "span", "basis", BASIS_KEYS, defaults.span),
         )
     return out
 
@@ -669,26 +679,29 @@ def _coupling(rd: _Reader, group: str, t: dict, p: str, name: str, paths: dict) 
             if k in t:
                 raise rd.fail(f"{p}.{k}", t[k], "absent unless both disks are gears by geometry (kind = \"gear\") and stiffness is not given")
         return _build(rd, lambda: GearMesh(name, d1, d2, v("stiffness"), v("helix_angle_deg", 0.0), v("tilt_stiffness", 0.0), angle), paths)
-    if "axial_rigidity" in t:
+    length = v("free_length", None)
+    if "axial_rigidity" in t or (length is None and v("mass_per_length", 0.0) > 0 and "center_distance" in t):
         from .geometry import belt_free_length, belt_span_stiffness
 
-        if "stiffness" in t:
+        if "stiffness" in t and "axial_rigidity" in t:
             raise rd.fail(f"{p}.stiffness", t["stiffness"], "absent when axial_rigidity is given (stiffness = EA / free_length)")
-        if "free_length" in t:
-            length = v("free_length")
-        else:
+        if length is None:
             radii = [rd.radii.get(d) for d in (d1, d2)]
             if None in radii:
                 raise rd.missing(f"{p}.free_length", "give it, or center_distance between two disks of this file")
             if "center_distance" not in t:
                 raise rd.missing(f"{p}.center_distance", "the free span length follows from it and the pulley radii (or give free_length)")
             length = _build(rd, lambda: belt_free_length(v("center_distance"), *radii, crossed=v("counter_rotating", True)), paths)
+    if "axial_rigidity" in t:
         k = _build(rd, lambda: belt_span_stiffness(v("axial_rigidity"), length), paths)
         rd.derived.append(f"{p} {name}: stiffness = EA / free length = {v('axial_rigidity'):.4g} N / {length * 1e3:.5g} mm = {k:.4g} N/m")
     else:
         k = v("stiffness")
+    moving = v("mass_per_length", 0.0) > 0
+    string = {"free_length": length if moving or "free_length" in t else None, "mass_per_length": v("mass_per_length", 0.0), "tension": v("tension", 0.0)}
     return _build(
-        rd, lambda: BeltSpan(name, d1, d2, k, v("twist_stiffness", 0.0), v("center_distance", None), v("counter_rotating", True), angle), paths
+        rd, lambda: BeltSpan(name, d1, d2, k, v("twist_stiffness", 0.0), v("center_distance", None), v("counter_rotating", True), angle, **string),
+        paths,
     )
 
 
@@ -764,13 +777,27 @@ def _bearing(rd: _Reader, raw: Any, where: str) -> Bearing | None:
 
     k = v("stiffness", None)
     kt = v("tilt_stiffness", 0.0)
+    if "arm_length" in raw:
+        if k is None:
+            raise rd.missing(f"{where}.stiffness", "a tensioner arm needs stiffness, its stiffness along the arm")
+        for key in ("stiffness_coupled", "stiffness_uncoupled", "damping", "damping_coupled", "damping_uncoupled", "mass_coupled"):
+            if key in raw:
+                raise rd.fail(f"{where}.{key}", raw[key], "absent for a tensioner arm (arm_stiffness, arm_damping and arm_inertia set it)")
+        if "arm_stiffness" not in raw:
+            raise rd.missing(f"{where}.arm_stiffness", "a tensioner arm needs its spring about the pivot")
+        arm = (v("arm_length"), v("arm_inertia", 0.0), v("arm_stiffness"), v("arm_damping", 0.0))
+        bearing = _build(rd, lambda: Bearing.tensioner(*arm, angle_deg=v("angle_deg", 0.0), along_stiffness=k, tilt_stiffness=kt), {})
+        return _axial_support(rd, {k: x for k, x in raw.items() if k in AXIAL_BEARING_KEYS}, where, bearing)
+    for key in ("arm_inertia", "arm_stiffness", "arm_damping"):
+        if key in raw:
+            raise rd.missing(f"{where}.arm_length", f"{key} is a tensioner arm's: give arm_length too")
     kc, ku = v("stiffness_coupled", k), v("stiffness_uncoupled", k)
     if kc is None or ku is None:
         raise rd.missing(f"{where}.stiffness", "a flexible bearing needs stiffness (both planes) or stiffness_coupled and _uncoupled")
     c = v("damping", 0.0)
     tilt = (v("tilt_stiffness_uncoupled", kt), v("tilt_stiffness_coupled", kt))
     damping = (v("damping_uncoupled", c), v("damping_coupled", c))
-    bearing = _build(rd, lambda: Bearing("flexible", ku, kc, *tilt, v("angle_deg", 0.0), *damping), {})
+    bearing = _build(rd, lambda: Bearing("flexible", ku, kc, *tilt, v("angle_deg", 0.0), *damping, mass_coupled=v("mass_coupled", 0.0)), {})
     return _axial_support(rd, {k: x for k, x in raw.items() if k in AXIAL_BEARING_KEYS}, where, bearing)
 
 
