@@ -37,9 +37,13 @@ def build(stiffening: float) -> dd.Drive:
 def run(drive: dd.Drive, rpm: np.ndarray):
     speeds = drive.scales.speed_dimensionless(rpm * 2 * np.pi / 60)  # the dimensionless Ω of the crankshaft
     system = drive.system
-    spans = [f"belt_tension_newton_{c.name}" for c in system.couplings]
+    spans = [f"belt_tension_{c.name}_N" for c in system.couplings]  # SI outputs are named with their unit
     load = dd.ShaftTorque(1, system.shafts[0].length, amplitude_newton_metre=TORQUE_NM)
     return runup(drive, speeds, ORDERS, load, outputs=spans, damping=0.03)
+
+
+def _span(output: str) -> str:
+    return output.removeprefix("belt_tension_").removesuffix("_N")
 
 
 def main() -> None:
@@ -66,7 +70,7 @@ def main() -> None:
         for r, at in ((flex, r_flex), (stiff, r_stiff)):
             i = int(np.argmin(np.abs(r.rpm - at)))
             span = max(r.amplitude, key=lambda n: r.amplitude[n][i, j])
-            peak.append((r.amplitude[span][i, j], span.removeprefix("belt_tension_newton_")))
+            peak.append((r.amplitude[span][i, j], _span(span)))
         print(f"  order {order:g} × mode {k}: flexible {r_flex:6.0f} rpm, {peak[0][0]:7.1f} N ({peak[0][1]});"
               f"  stiff {r_stiff:6.0f} rpm, {peak[1][0]:7.1f} N ({peak[1][1]});"
               f"  tension ratio {peak[0][0] / peak[1][0]:.3f}, resonance speed {100 * (r_flex / r_stiff - 1):+.1f} %")  # fmt: skip
@@ -75,7 +79,7 @@ def main() -> None:
     colors = [f"C{n}" for n in range(10)]
     j = ORDERS.index(2.0)
     for n, name in enumerate(flex.amplitude):
-        ax.plot(flex.rpm, 20 * np.log10(flex.amplitude[name][:, j]), color=colors[n % 10], label=name.removeprefix("belt_tension_newton_"))
+        ax.plot(flex.rpm, 20 * np.log10(flex.amplitude[name][:, j]), color=colors[n % 10], label=_span(name))
         ax.plot(stiff.rpm, 20 * np.log10(stiff.amplitude[name][:, j]), color=colors[n % 10], ls="--", lw=0.9)
     ax.set_xlabel("crankshaft speed (rpm)")
     ax.set_ylabel("span tension, order 2 (dB re 1 N)")

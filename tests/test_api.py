@@ -120,11 +120,11 @@ def test_sweep_and_runup_tables():
     d = drive("belt-ch4")
     ru = runup(d, [0.05, 0.1], [1.0, 2.0], dd.ShaftTorque(1, 0.09, amplitude_newton_metre=1.0), outputs=["belt_tension_newton"])
     rdf = ru.to_dataframe()
-    assert rdf.shape == (4, 3) and list(rdf.columns) == ["rpm", "excitation_hz", "belt_tension_newton"]
+    assert rdf.shape == (4, 3) and list(rdf.columns) == ["rpm", "excitation_hz", "belt_tension_N"]
     rpm = np.array([0.05, 0.1]) * 60 / (2 * math.pi * d.scales.time)
     np.testing.assert_allclose(ru.to_xarray()["rpm"], rpm, rtol=1e-12)
     np.testing.assert_allclose(rdf["excitation_hz"].to_numpy(), (np.outer([0.05, 0.1], [1, 2]) / (2 * math.pi * d.scales.time)).ravel())
-    assert "belt_tension_newton" in repr(ru) and "peak" in repr(ru)
+    assert "belt_tension_N" in repr(ru) and "peak" in repr(ru)
 
 
 def test_plot_methods(tmp_path):

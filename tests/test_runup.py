@@ -15,11 +15,18 @@ def belt():
 def test_runup_equals_single_responses(belt):
     speeds = np.array([0.05, 0.12, 0.2])
     exc = dd.ShaftForce(1, "coupled", 0.045)
-    r = runup(belt, speeds, [1.0, 2.0], exc, outputs=["belt_stretch", "disk1_deflection_coupled"], damping=0.04)
+    r = runup(belt, speeds, [1.0, 2.0], exc, outputs=["belt_stretch", "disk1_deflection_coupled"], damping=0.04, dimensionless=True)
+    si = runup(belt, speeds, [1.0, 2.0], exc, outputs=["belt_stretch", "belt_tension_newton"], damping=0.04)
+    assert list(si.amplitude) == ["belt_stretch_m", "belt_tension_N"] and si.units == {"belt_stretch_m": "m", "belt_tension_N": "N"}
     for i, w in enumerate(speeds):
         single = belt.response(exc, [1.0 * w, 2.0 * w], damping=0.04, speed=w)
         np.testing.assert_allclose(r.amplitude["belt_stretch"][i], np.abs(single.outputs["belt_stretch"]), rtol=1e-12)
+        # SI: the dimensionless stretch times the length scale L1, the tension as the response's own newtons
+        np.testing.assert_allclose(si.amplitude["belt_stretch_m"][i], np.abs(single.outputs["belt_stretch"]) * belt.scales.length, rtol=1e-12)
+        np.testing.assert_allclose(si.amplitude["belt_tension_N"][i], np.abs(single.outputs["belt_tension_newton"]), rtol=1e-12)
     assert r.amplitude["belt_stretch"].shape == (3, 2)
+    with pytest.raises(dd.InputError, match="output"):
+        runup(belt, speeds, [1.0], exc, outputs=["belt_strech"])
 
 
 def test_runup_peaks_where_an_order_line_crosses_a_mode(belt):
@@ -48,7 +55,20 @@ def test_runup_command(tmp_path):
     run = CliRunner().invoke(main, ["runup", "belt-ch4", "--rpm", "2000:4000:4", "--orders", "1,2", "--amplitude", "100 N m", "--json", "--bending", "8", "--torsion", "6", "--output", "belt_tension_newton"])
     assert run.exit_code == 0, run.output
     data = json.loads(run.output)
-    assert data["excitation"] == "torque" and len(data["rpm"]) == 4
-    assert len(data["outputs"]["belt_tension_newton"]["amplitude"]) == 4
+    assert data["excitation"] == "torque" and data["speeds_rpm"] == pytest.approx([2000, 2666.667, 3333.333, 4000], rel=1e-6)
+    assert data["amplitude_N_m"] == pytest.approx(100.0)
+    out = data["outputs"]["belt_tension_N"]
+    assert out["unit"] == "N" and len(out["amplitude"]) == 4
+    # every output in SI, named with its unit (issue 11: no L1 in a run-up of an SI drive)
+    full = json.loads(CliRunner().invoke(main, ["runup", "belt-ch4", "--speeds", "2000:4000:3 rpm", "--json", "--bending", "8", "--torsion", "6"]).output)
+    assert full["speeds_rpm"] == pytest.approx([2000, 3000, 4000])
+    assert {v["unit"] for v in full["outputs"].values()} == {"m", "rad", "N"}
+    assert all(k.endswith("_" + v["unit"]) for k, v in full["outputs"].items())
+    same = full["outputs"]["belt_tension_N"]["amplitude"]
+    dimless = json.loads(CliRunner().invoke(main, ["runup", "belt-ch4", "--rpm", "2000:4000:3", "--json", "--dimensionless", "--bending", "8", "--torsion", "6"]).output)
+    np.testing.assert_allclose(dimless["outputs"]["belt_tension_newton"]["amplitude"], same, rtol=1e-12)
+    assert dimless["outputs"]["belt_stretch"]["unit"] == "L1"
     bad = CliRunner().invoke(main, ["runup", "belt-ch4", "--rpm", "0:10:3"])
     assert bad.exit_code == 2 and "--rpm" in bad.output
+    bad = CliRunner().invoke(main, ["runup", "belt-ch4", "--rpm", "100:200:3", "--output", "nope"])
+    assert bad.exit_code == 2 and "--output" in bad.output and "Traceback" not in bad.output

@@ -238,6 +238,19 @@ def test_implausible_bare_numbers_warn_and_strict_units_refuses_them(tmp_path):
         assert r.exit_code == 2
         assert r.stderr.strip() == "drivedyn: error: drive.toml: shafts[1].length: must be given with a unit (--strict-units), e.g. '0.4 m', got 0.4"
     assert CliRunner().invoke(main, ["check", SPUR_FILE, "--strict-units"]).exit_code == 0  # every value has its unit
+    # study reads its file as every command does: refused before any point is solved
+    r = CliRunner().invoke(main, ["study", fine, "--strict-units", "--param", "shafts[1].diameter", "--values", "0.04,0.05",
+                                  "--out", str(tmp_path / "s.nc"), "--quiet"])  # fmt: skip
+    assert r.exit_code == 2 and "shafts[1].length: must be given with a unit (--strict-units)" in r.stderr
+    assert not (tmp_path / "s.nc").exists()
+
+
+def test_every_command_reading_a_file_has_strict_units():
+    for name in main.list_commands(None):
+        if name in ("init", "reproduce"):  # they read no system file
+            continue
+        help_text = CliRunner().invoke(main, [name, "--help"]).output
+        assert "--strict-units" in help_text, name
 
 
 # -- `drivedyn --help` loads no numerics ---------------------------------------------------------

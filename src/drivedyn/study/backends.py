@@ -576,18 +576,22 @@ def _pairs(items: Sequence[str], option: str) -> dict[str, str]:
 @click.option("--hist", type=click.Path(dir_okay=False), default=None, metavar="FILE", help="Histogram figure of --modes (.png/.pdf/.svg).")
 @click.option("--sensitivities", is_flag=True, help="Also store ∂f/∂p (Hz per unit) of the linear parameters.")
 @click.option("--quiet", is_flag=True, help="No progress bar.")
+@click.option("--strict-units", "strict_units", is_flag=True,
+              help="Refuse a bare number for a dimensional value in a system file (ask for a unit).")  # fmt: skip
 def study_command(system, params, value_lists, samples, dists, seed, sets, count, omega, formulation, bending, torsion, out, overwrite,
-                  backend, workers, scheduler, chunk, mode_list, rpm, orders, excitation_hz, hist, sensitivities, quiet) -> None:  # fmt: skip
+                  backend, workers, scheduler, chunk, mode_list, rpm, orders, excitation_hz, hist, sensitivities, quiet,
+                  strict_units=False) -> None:  # fmt: skip
     """Modes over a grid of parameters (--param/--values) or random samples (--samples/--dist),
     written to a netCDF file as they finish; rerun the same command to resume."""
-    from ..cli import FIGURE_SUFFIXES, check_output_path
+    from ..cli import FIGURE_SUFFIXES, check_output_path, strict
     from ..presets import PRESETS
     from . import tolerance
 
     name = ALIASES.get(system, system)
     if name not in PRESETS and (system.endswith(".toml") or Path(system).is_file()):  # a system file, as every command reads it
         wanted = list(params) + [k for k, _ in (d.partition("=")[::2] for d in dists)]
-        spec, file_omega, file_rad_s = file_spec(system, sets, wanted, bending, torsion, formulation)
+        with strict(strict_units):  # the file is validated here, once, before any point is solved
+            spec, file_omega, file_rad_s = file_spec(system, sets, wanted, bending, torsion, formulation)
         if omega is not None or SPEED in params:
             file_rad_s = None
         omega = (file_omega or 0.0) if omega is None else omega

@@ -42,16 +42,22 @@ class Runup:
         return np.outer(self.speeds_dimensionless, self.orders) * self.hz_per_unit_frequency
 
     def peak(self, name: str) -> dict:
-        a = self.amplitude[name]
+        """Largest amplitude of output ``name`` (either spelling: ``mesh_force`` or ``mesh_force_N``), its order and speed."""
+        a = self.amplitude[_output_name(name, self.amplitude)]
         i, j = np.unravel_index(np.argmax(a), a.shape)
         return {"order": float(self.orders[j]), "rpm": float(self.rpm[i]), "speed_dimensionless": float(self.speeds_dimensionless[i]), "amplitude": float(a[i, j])}
 
     def to_dict(self) -> dict:
+        """What ``drivedyn runup --json`` prints: outputs named with their unit (``mesh_force_N``) unless
+        the run-up was asked in dimensionless units; ``rpm`` is the older spelling of ``speeds_rpm``."""
         return {
             "speeds_dimensionless": self.speeds_dimensionless.tolist(),
+            "speeds_rpm": self.rpm.tolist(),
             "rpm": self.rpm.tolist(),
             "orders": self.orders.tolist(),
+            "excitation_hz": self.excitation_hz().tolist(),
             "damping_ratio": self.damping,
+            "dimensionless": bool(self.meta.get("dimensionless", False)),
             "outputs": {k: {"amplitude": v.tolist(), "unit": self.units[k], "peak": self.peak(k)} for k, v in self.amplitude.items()},
         }
 
@@ -79,24 +85,34 @@ class Runup:
         return runup_dataset(self)
 
     def plot(self, name: str, path, db: bool = True) -> None:
-        """Order tracks: amplitude vs rpm per order, and the tracks on a (rpm, Hz) order map."""
+        """Order tracks: amplitude vs rpm per order, and the tracks on a (rpm, Hz) order map.
+
+        SI amplitudes are drawn in µm, mrad or N (dB re 1 µm, 1 mrad, 1 N unless ``db=False``).
+        """
+        from ..plot.response import display_unit
         from ..plot.style import figure, save
 
+        if name not in self.amplitude:
+            raise InputError("output", name, f"one of {sorted(self.amplitude)}")
+        shown, factor = display_unit(self.units[name])
         fig, (ax1, ax2) = figure(1, 2, width=10.0, height=4.0)
-        a = self.amplitude[name]
+        a = self.amplitude[name] * factor
         val = 20 * np.log10(np.maximum(a, 1e-300)) if db else a
         for j, k in enumerate(self.orders):
             ax1.plot(self.rpm, val[:, j], label=f"order {k:g}")
         ax1.set_xlabel("speed of shaft 1 (rpm)")
-        ax1.set_ylabel(f"{name} ({'dB re 1 ' + self.units[name] if db else self.units[name]})")
-        ax1.legend()
+        what = f"dB re 1 {shown}" if db else shown
+        stem = name.removesuffix(f"_{self.units[name]}")  # the unit is on the axis, in the unit shown
+        ax1.set_ylabel(f"{stem.replace('_', ' ')} ({what})")
+        ax1.set_title("order tracks", loc="left")
+        ax1.legend(fontsize=7)
         hz = self.excitation_hz()
         rpm = np.broadcast_to(self.rpm[:, None], hz.shape)
         sc = ax2.scatter(rpm.ravel(), hz.ravel(), c=val.ravel(), s=8, cmap="viridis")
-        fig.colorbar(sc, ax=ax2, label="dB" if db else self.units[name])
+        fig.colorbar(sc, ax=ax2, label=what)
         ax2.set_xlabel("speed of shaft 1 (rpm)")
         ax2.set_ylabel("excitation frequency (Hz)")
-        ax2.set_title("order map")
+        ax2.set_title("order map", loc="left")
         save(fig, path)
 
 
@@ -108,12 +124,16 @@ def runup(
     outputs: Sequence[str] | None = None,
     damping: float = 0.02,
     progress: bool = False,
+    dimensionless: bool = False,
 ) -> Runup:
     """Response of ``outputs`` to ``excitation`` at p = k·Ω for every order k and speed Ω.
 
     ``speeds`` are dimensionless speeds of shaft 1 (> 0); ``excitation`` is any drivedyn
     excitation (STE, ShaftForce, ShaftTorque) or a list of them, with its amplitude per order the
-    same at every speed.
+    same at every speed.  The amplitudes are in SI, each output named with its unit as
+    :meth:`Response.si` names it (``mesh_deflection_m``, ``mesh_force_N``, ``disk1_torsion_rad``,
+    ``belt_tension_N``); ``dimensionless=True`` keeps the dissertation's outputs (``mesh_deflection``
+    in L1).  ``outputs`` may name either spelling (``mesh_force`` or ``mesh_force_N``).
     """
     from ..analysis import Drive
 
@@ -131,19 +151,31 @@ def runup(
     units: dict[str, str] = {}
     for i, w in enumerate(sp):
         r = drive.response(excitation, od * w, damping=damping, speed=float(w))
-        names = outputs or list(r.outputs)
+        vals, unit_of = (r.outputs, r.units) if dimensionless else r.si()
+        names = [_output_name(n, vals) for n in outputs] if outputs else list(vals)
         for name in names:
-            if name not in r.outputs:
-                raise InputError("output", name, f"one of {sorted(r.outputs)}")
-            amp.setdefault(name, np.zeros((sp.size, od.size)))[i] = np.abs(r.outputs[name])
-            units[name] = r.units[name]
+            amp.setdefault(name, np.zeros((sp.size, od.size)))[i] = np.abs(vals[name])
+            units[name] = unit_of[name]
         if progress:
             print(f"\rrun-up {i + 1}/{sp.size}", end="", file=sys.stderr)
     if progress:
         print(file=sys.stderr)
     sc = drive.scales
     rpm_per_unit = 60.0 / (2 * np.pi) / sc.time
-    return Runup(sp, od, amp, units, rpm_per_unit, 1.0 / sc.time / (2 * np.pi), float(damping), {"system": drive.system.name, "formulation": drive.formulation})
+    meta = {"system": drive.system.name, "formulation": drive.formulation, "dimensionless": bool(dimensionless)}
+    return Runup(sp, od, amp, units, rpm_per_unit, 1.0 / sc.time / (2 * np.pi), float(damping), meta)
+
+
+def _output_name(name: str, vals: dict) -> str:
+    """The key of ``vals`` an output selection means: itself, or its other spelling (SI outputs are
+    ``<dimensionless name>_<unit>``: ``mesh_force`` <-> ``mesh_force_N``, ``belt_tension_newton`` -> ``belt_tension_N``)."""
+    if name in vals:
+        return name
+    stem = name.replace("_newton", "")
+    for k in vals:
+        if k.rsplit("_", 1)[0] == stem or name.rsplit("_", 1)[0] == k:
+            return k
+    raise InputError("output", name, f"one of {sorted(vals)}")
 
 
 def make_command():
@@ -154,27 +186,36 @@ def make_command():
 
     @click.command("runup")
     @system_options(speed=False)
-    @click.option("--rpm", "rpm_text", required=True, metavar="START:STOP:N", help="Speeds of shaft 1 in rpm (> 0).")
+    @click.option("--speeds", "speed_text", default=None, metavar="START:STOP:N [UNIT]",
+                  help="Shaft-1 speeds with a unit, '600:6000:31 rpm' (> 0); bare numbers are the dimensionless Ω.")  # fmt: skip
+    @click.option("--rpm", "rpm_text", default=None, metavar="START:STOP:N", help="Shaft-1 speeds in rpm (same as --speeds 'START:STOP:N rpm').")
     @click.option("--orders", "orders_text", default="1", show_default=True, help="Orders of shaft-1 speed, e.g. 2,4 (crank) or 23 (teeth).")
     @click.option("--excitation", type=click.Choice(["torque", "force", "ste"]), default=None,
                   help="torque or force on a shaft, or the mesh's STE (default: ste for gear drives, torque otherwise).")  # fmt: skip
     @click.option("--shaft", type=click.IntRange(min=1), default=1, show_default=True, help="Shaft carrying the torque or force.")
     @click.option("--x", "x_frac", type=click.FloatRange(0.0, 1.0), default=1.0, show_default=True, help="Station as a fraction of that shaft's length.")
     @click.option("--plane", type=click.Choice(["coupled", "uncoupled"]), default="coupled", show_default=True, help="Plane of a force.")
-    @click.option("--amplitude", default="1", show_default=True, metavar="VALUE",
-                  help="Amplitude with a unit: '20 N m' (torque), '100 N' (force), '1 um' (STE); a bare number is the dimensionless E0, as in response.")  # fmt: skip
+    @click.option("--amplitude", default=None, metavar="VALUE",
+                  help="Amplitude with a unit: '20 N m' (torque), '100 N' (force), '1 um' (STE); default 1 of that unit; "
+                       "a bare number is the dimensionless E0, as in response.")  # fmt: skip
     @click.option("--damping", type=click.FloatRange(0.0, 1.0, max_open=True), default=0.02, show_default=True, help="Modal damping ratio.")
     @click.option("--output", "outputs", multiple=True, help="Output(s) to track (default: all).")
+    @click.option("--dimensionless", is_flag=True, help="Outputs in the dissertation's dimensionless units instead of SI.")
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
     @click.option("--plot", default=None, metavar="FILE", help="Order tracks and order map of the first output (.png/.pdf/.svg).")
-    def runup_command(setup, rpm_text, orders_text, excitation, shaft, x_frac, plane, amplitude, damping, outputs, as_json, plot):
+    def runup_command(setup, speed_text, rpm_text, orders_text, excitation, shaft, x_frac, plane, amplitude, damping, outputs,
+                      dimensionless, as_json, plot):  # fmt: skip
         """Run-up of SYSTEM: response at engine or mesh orders over a speed sweep (order tracks)."""
         from ..guards import check_output_file
+        from ..units import parse_values
 
         check_output_file("--plot", plot)
-        rpm = np.asarray(parse_range(rpm_text, "--rpm"))
-        if rpm.size < 2 or np.any(rpm <= 0):
-            raise InputError("--rpm", rpm_text, "START:STOP:N with N >= 2 and speeds > 0")
+        if (speed_text is None) == (rpm_text is None):
+            raise InputError("--speeds", speed_text, "given, or --rpm, but not both ('600:6000:31 rpm' or --rpm 600:6000:31)")
+        name, text = ("--speeds", speed_text) if rpm_text is None else ("--rpm", rpm_text)
+        values, with_unit = parse_values(text if rpm_text is None else f"{rpm_text} rpm", "speed", name)
+        if len(values) < 2 or min(values) <= 0:
+            raise InputError(name, text, "START:STOP:N with N >= 2 and speeds > 0")
         orders = parse_range(orders_text, "--orders")
         if any(k <= 0 for k in orders):
             raise InputError("--orders", orders_text, "orders > 0")
@@ -182,12 +223,16 @@ def make_command():
         sc = drive.scales
         from ..guards import check_speeds
 
-        check_speeds(rpm, "--rpm", sc.speed_rad_s(1.0) * 60 / (2 * np.pi), in_rpm=True)
+        speeds = sc.speed_dimensionless(np.asarray(values)) if with_unit else np.asarray(values)  # rad/s from a unit
+        rpm = speeds * sc.speed_rad_s(1.0) * 60 / (2 * np.pi)
+        check_speeds(rpm, name, sc.speed_rad_s(1.0) * 60 / (2 * np.pi), in_rpm=True)
         gears = [c.name for c in drive.system.couplings if type(c).__name__ == "GearMesh"]
         kind = excitation or ("ste" if gears else "torque")
-        from ..units import dimensionless  # one parser for every amplitude option
+        from ..units import dimensionless as to_e0  # one parser for every amplitude option
 
-        e0 = dimensionless(amplitude, {"ste": "length", "torque": "torque", "force": "force"}[kind], sc, "--amplitude")
+        unit_kind = {"ste": "length", "torque": "torque", "force": "force"}[kind]
+        default = {"ste": "1 um", "torque": "1 N m", "force": "1 N"}[kind]
+        e0 = to_e0(amplitude if amplitude is not None else default, unit_kind, sc, "--amplitude")
         if kind == "ste":
             if not gears:
                 raise InputError("--excitation", "ste", "torque or force: this drive has no gear mesh")
@@ -197,13 +242,25 @@ def make_command():
                 raise InputError("--shaft", shaft, f"in 1..{len(drive.system.shafts)}")
             x = x_frac * drive.system.shafts[shaft - 1].length
             exc = ShaftTorque(shaft, x, e0) if kind == "torque" else ShaftForce(shaft, plane, x, e0)
-        speeds = sc.speed_dimensionless(rpm * 2 * np.pi / 60)
-        res = runup(drive, speeds, orders, exc, list(outputs) or None, damping, progress=sys.stderr.isatty() and not as_json)
-        if plot:
-            res.plot(next(iter(res.amplitude)), plot)
+        try:
+            res = runup(drive, speeds, orders, exc, list(outputs) or None, damping, progress=sys.stderr.isatty() and not as_json,
+                        dimensionless=dimensionless)  # fmt: skip
+        except InputError as e:
+            if e.field != "output":
+                raise
+            raise InputError("--output", e.value, e.rule) from None
+        if plot:  # the first output the excitation reaches (not the round-off of an uncoupled plane)
+            from ..plot.response import reached_outputs
+
+            res.plot(reached_outputs(res.amplitude)[0], plot)
+        amp_si = e0 * {"length": sc.length, "force": sc.force, "torque": sc.rotational_stiffness}[unit_kind]
+        amp_unit = {"length": "m", "force": "N", "torque": "N m"}[unit_kind]
         if as_json:
-            echo_json({"system": setup.label, "excitation": kind, **res.to_dict()})
+            echo_json({"system": setup.label, "excitation": kind,
+                       f"amplitude_{amp_unit.replace(' ', '_')}": amp_si, "amplitude_dimensionless": e0, **res.to_dict()})  # fmt: skip
         else:
+            click.echo(f"{setup.label}: run-up {rpm[0]:.6g} … {rpm[-1]:.6g} rpm, {kind} excitation of {amp_si:.4g} {amp_unit}, "
+                       f"damping ratio {damping:g}; peak amplitude per output")  # fmt: skip
             for name in res.amplitude:
                 pk = res.peak(name)
                 click.echo(f"{name}: peak {pk['amplitude']:.6g} {res.units[name]} at order {pk['order']:g}, {pk['rpm']:.1f} rpm")
