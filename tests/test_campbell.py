@@ -5,6 +5,7 @@ the command line."""
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -245,6 +246,46 @@ def test_cli_json_schema():
     assert len(crit) == 4 and abs(crit[0] / 0.3578 - 1) < 0.01
     assert all(isinstance(u["start"], float) for u in d["unstable_ranges"])
     assert isinstance(d["veerings"], list)
+
+
+def test_n_times_crossings_are_critical_speeds_solved_exactly(drives):
+    """Every n× (n = 2, 3) crossing returned: at that speed the mode's own frequency is n·rpm/60 (Drive.modes)."""
+    d = drives["ch3", "inertial"]
+    res = campbell(d, np.linspace(0, 0.4, 9), count=8, orders=(2, 3))
+    assert res.orders == (1.0, 2.0, 3.0)
+    nx = [c for c in res.critical_speeds if c.kind == "order"]
+    assert {c.order for c in nx} == {2.0, 3.0} and all(c.shaft in (1, 2) for c in nx)
+    ratio = [abs(r) for r in d.system.speed_ratios()]
+    for c in nx:
+        m = d.modes(8, speed=c.speed_dimensionless)
+        line_hz = c.order * ratio[c.shaft - 1] * c.speed_rpm / 60
+        assert c.frequency_hz == pytest.approx(line_hz, rel=1e-9)
+        assert np.min(np.abs(m.frequencies_hz - line_hz)) < 1e-6 * line_hz  # a mode sits on the line there
+        assert m.frequencies_hz[c.mode - 1] == pytest.approx(line_hz, rel=1e-6)
+        assert c.log_decrement == pytest.approx(0.0, abs=1e-9) and math.isinf(c.amplification_factor)  # undamped
+    with pytest.raises(InputError, match="orders"):
+        campbell(d, [0.0, 0.1], count=4, orders=(0,))
+
+
+def test_cli_orders_operating_speed_margins_in_rpm():
+    r = CliRunner().invoke(main, ["campbell", "helical-ch3", "--speeds", "0:40000:9 rpm", "--count", "8", "--orders", "1,2",
+                                  "--operating-speed", "10000 rpm", "--json"])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.output)
+    assert d["orders"] == [1.0, 2.0] and d["operating_speed_rpm"] == [10000.0, 10000.0]
+    crit = {round(c["speed_rpm"], 6): c for c in d["critical_speeds"]}
+    assert any(c["kind"] == "order" and c["order"] == 2.0 for c in crit.values())
+    for m in d["separation_margins"]:  # one row per critical speed, margins as fractions of 10000 rpm
+        assert round(m["critical_speed_rpm"], 6) in crit
+        assert m["separation_margin"] == pytest.approx(abs(m["critical_speed_rpm"] - 10000) / 10000)
+        want = 0.16 if m["critical_speed_rpm"] < 10000 else 0.26  # undamped: AF = inf
+        assert m["required_margin"] == pytest.approx(want) and m["clear"] == (m["separation_margin"] >= want)
+        assert m["amplification_factor"] is None
+    text = CliRunner().invoke(main, ["campbell", "helical-ch3", "--speeds", "0:40000:9 rpm", "--count", "8", "--orders", "1,2",
+                                     "--operating-speed", "9000,11000 rpm"]).output  # fmt: skip
+    assert "API 684 separation margins to the operating speed 9000 … 11000 rpm" in text
+    bad = CliRunner().invoke(main, ["campbell", "helical-ch3", "--speeds", "0:1:3", "--operating-speed", "3000 Hz"])
+    assert bad.exit_code == 2 and "--operating-speed" in bad.output
 
 
 def test_cli_rpm_table_and_plot(tmp_path):

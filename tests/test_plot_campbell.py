@@ -4,6 +4,7 @@ A synthetic result (known branches, critical speeds and damping) keeps the check
 one real result checks the plot reads what ``campbell`` returns.
 """
 
+import dataclasses
 import math
 from types import SimpleNamespace
 
@@ -74,12 +75,31 @@ def test_log_decrement_from_eigenvalues_matches_the_closed_form():
 
 def test_default_frequency_limit_is_capped_by_the_computed_set():
     r = fake()
-    # 1.25 × the top line (1× shaft 1 at 6000 rpm = 100 Hz) is 125 Hz; the first elastic branch (80 Hz) fits
-    assert frequency_limit(r) == pytest.approx(125.0)
+    # 1.25 × the top line (1× shaft 1 at 6000 rpm = 100 Hz) is 125 Hz, but the default shows the lowest six
+    # elastic branches (here all five, the top one reaching 900 Hz), capped at the top of the set (640 Hz) + 2 %
+    assert frequency_limit(r) == pytest.approx(1.02 * 640.0)
+    assert frequency_limit(r, orders=(1, 20)) == pytest.approx(1.02 * 640.0)  # 2500 Hz: the set caps it too
     # asking for the top modes: their highest frequency (+5 %), but never above the top of the set (640 Hz) + 2 %
     assert frequency_limit(r, modes=[4, 5, 6]) == pytest.approx(1.02 * 640.0)
     assert frequency_limit(r, modes=[4, 5]) == pytest.approx(1.05 * 350.0)
-    assert frequency_limit(r, dimensionless=True) == pytest.approx(125.0 * 2 * math.pi * T)
+    assert frequency_limit(r, dimensionless=True) == pytest.approx(1.02 * 640.0 * 2 * math.pi * T)
+
+
+def test_separation_margin_follows_each_critical_speeds_amplification_factor():
+    """API 684: AF = π/δ from the crossing mode's log decrement sets the margin that critical must clear."""
+    from drivedyn.plot.campbell import critical_speed_rows
+
+    r = fake()
+    c = r.critical_speeds[0]  # 4800 rpm, 80 Hz
+    r.critical_speeds = [dataclasses.replace(c, log_decrement=math.pi / 3.5),  # AF = 3.5: 8.5 % below, 18.5 % above
+                         dataclasses.replace(r.critical_speeds[1], speed_rpm=5900.0, log_decrement=math.pi / 2.0)]  # AF 2: none
+    rows = critical_speed_rows(r, operating_speed=5200.0)
+    assert [round(x["af"], 9) for x in rows] == [3.5, 2.0]
+    assert rows[0]["required"] == pytest.approx(0.085) and rows[0]["margin"] == pytest.approx(400 / 5200)
+    assert rows[0]["clear"] is False  # 7.7 % < 8.5 %
+    assert rows[1]["required"] == 0.0 and rows[1]["clear"] is True  # AF < 2.5: critically damped, no margin needed
+    undamped = critical_speed_rows(fake(), operating_speed=5200.0)[0]
+    assert math.isinf(undamped["af"]) and undamped["required"] == pytest.approx(0.16)
 
 
 def test_campbell_in_rpm_and_hz_with_operating_speed_bands_and_table(tmp_path):
@@ -140,3 +160,23 @@ def test_real_campbell_result_plots_without_overprinting():
     fig = plot_campbell(r, None, operating_speed=float(r.speeds_rpm[3]))
     assert overlapping_labels(fig) == []
     assert "mesh 20×" in [t.get_text() for t in fig.axes[0].texts]
+
+
+def test_init_helical_campbell_shows_six_branches_drawn_unsnapped(tmp_path):
+    """The realistic helical template (modes from 724 Hz, 1× lines below 100 Hz) must not show one branch alone."""
+    import drivedyn as dd
+    from drivedyn.study.campbell import campbell, speeds_from_rpm
+    from drivedyn.templates import TEMPLATES
+
+    path = tmp_path / "helical.toml"
+    path.write_text(TEMPLATES["helical"], encoding="utf-8")
+    drive = dd.load(str(path))
+    r = campbell(drive, speeds_from_rpm(drive, np.linspace(0, 6000, 13)), 20)
+    fig = plot_campbell(r, None)
+    ax = fig.axes[0]
+    top = ax.get_ylim()[1]
+    shown = [b for b in range(2, r.count + 1) if r.tracked(r.frequencies_hz)[:, b - 1].min() < top]
+    assert len(shown) >= 6, (top, shown)
+    curves = [lc for lc in ax.collections if isinstance(lc, LineCollection)]
+    assert curves and all(lc.get_snap() is False for lc in curves)  # no one-pixel steps at the segment joins
+    assert overlapping_labels(fig) == []

@@ -87,9 +87,15 @@ def _branches(result, modes: Iterable[int] | None) -> list[int]:
     return [int(m) for m in modes if nr < int(m) <= result.count]
 
 
-def _order_lines(result, orders: Sequence[float]) -> list[tuple[float, str, str]]:
+def _orders(result, orders: Sequence[float] | None) -> Sequence[float]:
+    """The n× lines drawn: those asked, else those whose crossings the result solved."""
+    return tuple(getattr(result, "orders", (1,))) if orders is None else orders
+
+
+def _order_lines(result, orders: Sequence[float] | None) -> list[tuple[float, str, str]]:
     """(frequency per unit of shaft-1 speed, label, kind) of every excitation line: n× per spinning shaft, mesh order."""
     out = []
+    orders = _orders(result, orders)
     ratios = [abs(r) for r in result.drive.system.speed_ratios()]
     spinning = [(i, r) for i, r in enumerate(ratios) if r > 0]
     for n in orders:
@@ -115,9 +121,14 @@ def _ceiling(result, u: _Axes) -> float:
     return float(np.nanmin(sorted_f)) if sorted_f.size else float("nan")
 
 
-def frequency_limit(result, modes=None, *, dimensionless: bool = False, orders: Sequence[float] = (1,)) -> float:
+#: the default frequency axis shows at least this many elastic branches (where the set has them)
+MIN_BRANCHES = 6
+
+
+def frequency_limit(result, modes=None, *, dimensionless: bool = False, orders: Sequence[float] | None = None) -> float:
     """The default top of the frequency axis: the requested modes' highest frequency (+5 %), otherwise 1.25× the
-    top excitation line at the top speed, at least the first elastic branch, never above what the set covers."""
+    top excitation line at the top speed, at least the first :data:`MIN_BRANCHES` elastic branches, never above
+    what the set covers."""
     u = _units(result, dimensionless)
     ceiling = _ceiling(result, u)
     branches = _branches(result, modes)
@@ -126,8 +137,9 @@ def frequency_limit(result, modes=None, *, dimensionless: bool = False, orders: 
     else:
         lines = [k for k, _, _ in _order_lines(result, orders)] or [1.0]
         top = 1.25 * max(lines) * float(np.max(u.x)) * u.per_speed_unit
-        if branches:
-            top = max(top, 1.05 * float(np.nanmax(u.f[:, branches[0] - 1])))
+        if branches:  # a diagram of excitation lines alone reads nothing: show the lowest branches too
+            shown = branches[: MIN_BRANCHES]
+            top = max(top, 1.05 * float(np.nanmax(u.f[:, [b - 1 for b in shown]])))
     return min(top, 1.02 * ceiling) if np.isfinite(ceiling) else top
 
 
@@ -138,7 +150,7 @@ def draw_campbell(
     *,
     dimensionless: bool = False,
     hz: bool | None = None,
-    orders: Sequence[float] = (1,),
+    orders: Sequence[float] | None = None,
     lines: bool | None = None,
     frequency_limit_value: float | None = None,
     operating_speed: float | tuple[float, float] | None = None,
@@ -155,8 +167,9 @@ def draw_campbell(
 
     ``dimensionless``: Ω and ω instead of rpm and Hz (``hz`` is the older spelling: ``hz=False`` means
     dimensionless). ``modes``: tracked branch labels (mode numbers at the first speed; mode 1, the rigid
-    rotation, is never drawn). ``orders``: the n× lines drawn per spinning shaft (fixed frame; the default
-    1×; ``lines=False`` draws none); the mesh-order line is drawn when the result has ``teeth``.
+    rotation, is never drawn). ``orders``: the n× lines drawn per spinning shaft (fixed frame; default: the
+    result's ``orders``, 1× unless asked; ``lines=False`` draws none); the mesh-order line is drawn when the
+    result has ``teeth``.
     ``frequency_limit_value``: top of the frequency axis (default :func:`frequency_limit`).
     ``operating_speed``: a speed or a (min, max) range in the plotted speed unit; drawn with the API 684
     separation-margin bands (AF unknown: 16 % below, 26 % above). ``color_by``: ``"whirl"`` (forward,
@@ -207,6 +220,10 @@ def draw_campbell(
             w = whirl[1:, b - 1]  # the label at the segment's right end (Ω = 0 has none)
             cols = [COLORS.get(str(v), COLORS["neutral"]) if (v and inertial) else COLORS["neutral"] for v in w[ok]]
             lc = LineCollection(segs[ok], colors=cols, linewidths=1.3)
+        # segments drawn one by one are pixel-snapped one by one: a nearly level branch showed one-pixel
+        # steps at the joins; round caps close the joins of segments of different colours
+        lc.set_snap(False)
+        lc.set_capstyle("round")
         ax.add_collection(lc)
         inside = np.flatnonzero(np.isfinite(y) & (y <= top))
         if label_modes and inside.size:
@@ -218,7 +235,7 @@ def draw_campbell(
     xs = np.array([x[0], x[-1]])
     line_labels = []
     if lines is None or lines:
-        for k, name, kind in _order_lines(result, orders if (lines or (lines is None and inertial)) else ()):
+        for k, name, kind in _order_lines(result, _orders(result, orders) if (lines or (lines is None and inertial)) else ()):
             slope = k * u.per_speed_unit
             color = _MESH_COLOR if kind == "mesh" else _ORDER_COLOR
             ax.plot(xs, slope * xs, ls="-." if kind == "mesh" else "--", lw=1.0, color=color, zorder=1.5)
@@ -292,25 +309,33 @@ def critical_speed_rows(
     result, *, dimensionless: bool = False, top: float = math.inf, operating_speed: float | tuple[float, float] | None = None
 ) -> list[dict]:
     """The critical speeds within the result's speeds and below ``top`` (plotted units), numbered in speed order,
-    with the separation margin to the operating speed (or range) and the API 684 requirement (AF unknown).
+    with the separation margin to the operating speed (or range) and the API 684 requirement.
 
-    Keys: ``n, speed, frequency, mode, branch, kind`` (short text), ``code`` (the result's kind), ``shaft, whirl`` and, with an operating speed, ``margin`` and
-    ``required`` (fractions of the operating speed the critical must clear) and ``clear`` (margin >= required).
+    The requirement follows each critical speed's amplification factor AF ≈ π/δ (δ the crossing mode's log
+    decrement, :attr:`CriticalSpeed.amplification_factor`): an undamped drive has AF → ∞ (16 % below, 26 %
+    above); AF < 2.5 (critically damped) needs no margin.
+
+    Keys: ``n, speed, frequency, mode, branch, kind`` (short text), ``code`` (the result's kind), ``shaft, whirl``,
+    ``log_decrement``, ``af`` (inf when undamped) and, with an operating speed, ``margin`` and ``required``
+    (fractions of the operating speed the critical must clear; 0 when AF < 2.5) and ``clear`` (margin >= required).
     """
     u = _units(result, dimensionless)
     bands = None
     if operating_speed is not None:
         bands = (float(operating_speed),) * 2 if np.isscalar(operating_speed) else tuple(float(v) for v in operating_speed)
     rows = []
-    below, above = api684_margins()
-    kinds = {"zero_frequency": "ω = 0 (rot. frame)", "1x": "1× shaft {}", "mesh_order": "mesh order"}
+    kinds = {"zero_frequency": "ω = 0 (rot. frame)", "1x": "1× shaft {shaft}", "order": "{order:g}× shaft {shaft}", "mesh_order": "mesh order"}
     for c in sorted(result.critical_speeds, key=lambda c: c.speed_dimensionless):
         s = c.speed_dimensionless if dimensionless else c.speed_rpm
         f = c.frequency_dimensionless if dimensionless else c.frequency_hz
         if not (u.x[0] <= s <= u.x[-1] and f <= top):
             continue
+        order = getattr(c, "order", None) or 1.0
+        af = float(getattr(c, "amplification_factor", math.inf))
         row = {"n": len(rows) + 1, "speed": float(s), "frequency": float(f), "mode": c.mode, "branch": c.branch,
-               "kind": kinds.get(c.kind, c.kind).format(c.shaft), "code": c.kind, "shaft": c.shaft, "whirl": c.whirl or "-"}  # fmt: skip
+               "kind": kinds.get(c.kind, c.kind).format(shaft=c.shaft, order=order), "code": c.kind, "shaft": c.shaft,
+               "whirl": c.whirl or "-", "log_decrement": getattr(c, "log_decrement", None), "af": af}  # fmt: skip
+        below, above = api684_margins(af) or (0.0, 0.0)
         if bands is not None:
             lo, hi = bands
             if s < lo:  # margin as a fraction of the operating speed it must clear (API 617 convention)
@@ -352,15 +377,17 @@ def draw_table(tax, crit: list[dict], u_speed: str, u_freq: str, *, max_rows: in
         "excitation",
     ]
     if margin:
-        head += ["SM (%)", "req. (%)", "API 684"]
+        head += ["AF", "SM (%)", "req. (%)", "API 684"]
     cells = []
     for c in crit[:max_rows]:
         row = [str(c["n"]), f"{c['speed']:.5g}", f"{c['frequency']:.4g}", str(c["mode"]), c["kind"]]
         if margin:
+            af = c.get("af", math.inf)
+            row.append("∞" if math.isinf(af) else f"{af:.3g}")
             row += [f"{100 * c['margin']:.0f}", f"{100 * c['required']:.0f}", "clear" if c["clear"] else "INSIDE"]
         cells.append(row)
     if len(crit) > max_rows:
-        cells.append(["…", f"{len(crit) - max_rows} more", "", "", ""] + ([""] * 3 if margin else []))
+        cells.append(["…", f"{len(crit) - max_rows} more", "", "", ""] + ([""] * 4 if margin else []))
     table = tax.table(cellText=cells, colLabels=head, loc="upper center", cellLoc="left", edges="horizontal")
     table.auto_set_font_size(False)
     table.set_fontsize(6.5)
@@ -400,7 +427,7 @@ def plot_campbell(
     modes: Iterable[int] | None = None,
     dimensionless: bool = False,
     hz: bool | None = None,
-    orders: Sequence[float] = (1,),
+    orders: Sequence[float] | None = None,
     frequency_limit_value: float | None = None,
     operating_speed: float | tuple[float, float] | None = None,
     color_by: str = "whirl",

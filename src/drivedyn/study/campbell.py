@@ -92,7 +92,9 @@ class CriticalSpeed:
     """A speed where a branch meets an excitation (or, rotating frame, zero frequency).
 
     ``kind``: ``"zero_frequency"`` (rotating-frame critical speed), ``"1x"`` (a shaft's 1× line,
-    ``shaft`` 1-based) or ``"mesh_order"`` (p = N1·Ω).
+    ``shaft`` 1-based), ``"order"`` (a shaft's n× line, n = ``order``) or ``"mesh_order"`` (p = N1·Ω).
+    ``log_decrement``: δ = −2π·Re λ/|Im λ| of the crossing mode at that speed (0 for an undamped drive);
+    :attr:`amplification_factor` is its API 684 estimate AF = π/δ.
     """
 
     speed_dimensionless: float
@@ -104,8 +106,17 @@ class CriticalSpeed:
     mode: int | None  # sorted mode number at that speed (1-based, rigid mode = 1)
     branch: int | None  # tracked label of the branch
     whirl: str | None
+    order: float | None = None  # the excitation order of the line crossed (1 for "1x", N1 for "mesh_order")
+    log_decrement: float | None = None
+
+    @property
+    def amplification_factor(self) -> float:
+        """AF ≈ π/δ (API 684 for light damping); infinite for an undamped drive."""
+        d = self.log_decrement
+        return math.inf if d is None or d <= 0 else math.pi / d
 
     def to_dict(self) -> dict:
+        af = self.amplification_factor
         return {
             "speed_dimensionless": self.speed_dimensionless,
             "speed_rpm": self.speed_rpm,
@@ -116,6 +127,9 @@ class CriticalSpeed:
             "mode": self.mode,
             "tracked_index": self.branch,
             "whirl": self.whirl,
+            "order": self.order,
+            "log_decrement": self.log_decrement,
+            "amplification_factor": af if math.isfinite(af) else None,  # JSON has no inf: undamped
         }
 
 
@@ -141,6 +155,7 @@ class CampbellResult(EigenvalueView):
     crossings: list[CriticalSpeed]  # every crossing of an excitation line, critical or not
     unstable_ranges: list[dict]
     teeth: int | None = None
+    orders: tuple[float, ...] = (1.0,)  # the n× lines whose crossings were solved (1× always)
     backward_error: float = 0.0  # largest over all speeds and modes
     exact_speeds: int = 0  # speeds solved without the Ritz projection
     ritz_size: int = 0  # dimension of the Ritz subspace (= dof when exact)
@@ -218,6 +233,7 @@ class CampbellResult(EigenvalueView):
             "unstable_ranges": [dict(u) for u in self.unstable_ranges],
             "veerings": [v.to_dict() for v in self.veerings],
             "teeth": self.teeth,
+            "orders": list(self.orders),
             "interrupted": self.interrupted,
         }
 
@@ -527,6 +543,7 @@ def campbell(
     progress: Progress | None = None,
     *,
     teeth: int | None = None,
+    orders: Sequence[float] = (1,),
     tol: float = 1e-8,
     growth_tol: float = 1e-8,
     chunk: int = 64,
@@ -550,6 +567,9 @@ def campbell(
         between batches returns the speeds finished so far (``interrupted=True``).
     teeth:
         Number of teeth N1 of gear 1: adds the mesh-order line p = N1·Ω and its crossings.
+    orders:
+        Excitation orders n whose n× lines of every spinning shaft are crossed (1× is always solved):
+        every crossing of an n× (n ≠ 1) or mesh-order line is a critical speed, solved exactly.
     tol:
         Largest backward error accepted from the Ritz projection before a speed is solved again
         on the full matrices.
@@ -572,6 +592,12 @@ def campbell(
     chunk = _int("chunk", chunk, 1)
     if teeth is not None:
         teeth = _int("teeth", teeth, 1)
+    try:
+        orders = tuple(sorted({1.0, *(float(n) for n in orders)}))
+    except (TypeError, ValueError):
+        raise InputError("orders", orders, "a list of numbers > 0") from None
+    if not all(math.isfinite(n) and n > 0 for n in orders):
+        raise InputError("orders", list(orders), "finite numbers > 0")
     nr = drive.red.rigid_count
     n_el = count - nr
     if n_el < 1:
@@ -610,7 +636,7 @@ def campbell(
     s = s[:done]
     fields = [f for f in _Chunk.__dataclass_fields__ if f != "exact"]
     ch = _Chunk(*(np.concatenate([getattr(c, f) for c in chunks], axis=1 if f == "energies" else 0) for f in fields))
-    return _result(drive, solver, s, ch, teeth, growth_tol, interrupted)
+    return _result(drive, solver, s, ch, teeth, growth_tol, interrupted, orders)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -631,7 +657,7 @@ def _chol_M(drive: Drive) -> np.ndarray:
     return L
 
 
-def _result(drive: Drive, solver: _Solver, s: np.ndarray, ch: _Chunk, teeth, growth_tol, interrupted) -> CampbellResult:
+def _result(drive: Drive, solver: _Solver, s: np.ndarray, ch: _Chunk, teeth, growth_tol, interrupted, orders=(1.0,)) -> CampbellResult:
     nr = drive.red.rigid_count
     S, n_el = ch.lam.shape
     count = nr + n_el
@@ -664,6 +690,7 @@ def _result(drive: Drive, solver: _Solver, s: np.ndarray, ch: _Chunk, teeth, gro
         crossings=[],
         unstable_ranges=[],
         teeth=teeth,
+        orders=tuple(orders),
         backward_error=float(ch.berr.max()) if ch.berr.size else 0.0,
         exact_speeds=solver.exact_speeds,
         ritz_size=solver.sub.size,
@@ -724,8 +751,8 @@ def _veerings(solver: _Solver, s: np.ndarray, freqs: np.ndarray, sig: np.ndarray
     return sorted(out, key=lambda v: v.value)
 
 
-def _locate(res: CampbellResult, solver: _Solver, found: list[tuple[float, np.ndarray, float]]) -> list[tuple[int, int] | None]:
-    """Sorted mode number and tracked branch of each (speed, eigenvector x (dof,), frequency).
+def _locate(res: CampbellResult, solver: _Solver, found: list[tuple[float, np.ndarray, float]]) -> list[tuple[int, int, float] | None]:
+    """Sorted mode number, tracked branch and log decrement of each (speed, eigenvector x (dof,), frequency).
 
     None where no computed mode has that frequency (the crossing belongs to a mode above
     ``count``: the conditions are solved on the whole discretisation).
@@ -735,7 +762,7 @@ def _locate(res: CampbellResult, solver: _Solver, found: list[tuple[float, np.nd
     nr = res.drive.red.rigid_count
     w = np.array([f[0] for f in found])
     lam = solver.eigenvalues(w)  # one batch for all of them
-    out: list[tuple[int, int] | None] = []
+    out: list[tuple[int, int, float] | None] = []
     for i, (speed, x, freq) in enumerate(found):
         # a damped drive's crossings are those of its undamped rotor (the undamped critical speed
         # map of API 684): matched to the damped branch nearest in frequency, within 5 %
@@ -747,7 +774,9 @@ def _locate(res: CampbellResult, solver: _Solver, found: list[tuple[float, np.nd
             continue
         j = int(np.argmin(np.abs(res.speeds_dimensionless - speed)))
         mac = mac_matrix(_signatures(res.drive, x[:, None]), res.signatures[j])[0]
-        out.append((nr + k + 1, int(res.labels[j, nr + int(np.argmax(mac))])))
+        z = lam[i, k]
+        delta = float(-2 * math.pi * z.real / abs(z.imag)) + 0.0 if abs(z.imag) > 0 else math.inf  # + 0.0: no −0
+        out.append((nr + k + 1, int(res.labels[j, nr + int(np.argmax(mac))]), delta))
     return out
 
 
@@ -763,21 +792,24 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
             w = 1.0 / math.sqrt(mu[i])
             if lo <= w <= hi:
                 found.append((w, X[:, i], 0.0, "zero_frequency", None))
-    lines = [("1x", i + 1, abs(r)) for i, r in enumerate(ratios) if r != 0]
-    if teeth is not None:
-        lines.append(("mesh_order", None, float(teeth)))
-    for kind, shaft, slope in lines:
+    lines = [("mesh_order", None, float(teeth), float(teeth))] if teeth is not None else []
+    lines += [("1x" if n == 1 else "order", i + 1, n * abs(r), n) for n in res.orders for i, r in enumerate(ratios) if r != 0]
+    # a line drawn twice (2× of a half-speed shaft is 1× of shaft 1, N1× is the mesh order) is solved once, by its first name
+    lines = [ln for j, ln in enumerate(lines) if all(abs(ln[2] - o[2]) > 1e-12 * ln[2] for o in lines[:j])]
+    order_of = {}
+    for kind, shaft, slope, n in lines:
         # λ = i·s·Ω on a branch:  (s²M − i·s·G + Kc) x = Ω⁻² K x  (Kc = 0 in the inertial frame)
         nu, X = sla.eigh(slope**2 * drive.M - 1j * slope * drive.G + drive.Kc, drive.K)
         for i in np.flatnonzero(nu > 0):
             w = 1.0 / math.sqrt(nu[i])
             if lo <= w <= hi and w > 0:
                 found.append((w, X[:, i], slope * w, kind, shaft))
+                order_of[len(found) - 1] = n
     crit, cross = [], []
-    for (w, x, f, kind, shaft), where in zip(found, _locate(res, solver, [(w, x, f) for w, x, f, *_ in found])):
+    for i, ((w, x, f, kind, shaft), where) in enumerate(zip(found, _locate(res, solver, [(w, x, f) for w, x, f, *_ in found]))):
         if where is None:
             continue
-        mode, branch = where
+        mode, branch, delta = where
         wl, is_critical = None, kind != "1x"
         if drive.formulation == "inertial" and kind != "zero_frequency":
             q = (drive.red.T @ x)[:, None]
@@ -789,7 +821,8 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
                 size = np.where(np.asarray(ratios) != 0, np.abs(orb[:, 0]), -1.0)
                 is_critical = wl == "forward" and int(np.argmax(size)) == shaft - 1
         c = CriticalSpeed(
-            w, float(speeds_to_rpm(drive, w)), f, float(drive.scales.frequency_hz(f)), kind, shaft, mode, branch, wl
+            w, float(speeds_to_rpm(drive, w)), f, float(drive.scales.frequency_hz(f)), kind, shaft, mode, branch, wl,
+            order_of.get(i), delta if math.isfinite(delta) and kind != "zero_frequency" else None,
         )
         (cross if kind != "zero_frequency" else crit).append(c)
         if kind != "zero_frequency" and is_critical and (kind == "mesh_order" or drive.formulation == "inertial"):
@@ -894,6 +927,7 @@ def _table(label: str, res: CampbellResult, in_rpm: bool) -> str:
         lines.append("critical speeds:")
         for c in res.critical_speeds:
             what = {"zero_frequency": "rotating-frame frequency reaches zero", "1x": f"forward whirl crosses the 1× line of shaft {c.shaft}",
+                    "order": f"mode crosses the {c.order or 1:g}× line of shaft {c.shaft}",
                     "mesh_order": f"mode crosses the mesh order {res.teeth}×Ω"}[c.kind]  # fmt: skip
             at = f"{c.frequency_dimensionless * hz:.5g} Hz" if in_rpm else f"ω = {c.frequency_dimensionless:.5g}"
             lines.append(f"  Ω = {c.speed_dimensionless:.6g} ({c.speed_rpm:.6g} rpm): mode {c.mode} (branch {c.branch}) at {at}: {what}")
@@ -907,6 +941,41 @@ def _table(label: str, res: CampbellResult, in_rpm: bool) -> str:
         )
     if res.interrupted:
         lines.append(f"interrupted: {res.speeds_dimensionless.size} speeds done")
+    return "\n".join(lines)
+
+
+def _operating_speed(text: str | None, drive: Drive, file_speed: float) -> tuple[float, float] | None:
+    """``--operating-speed`` as a (min, max) range in rpm; default the file's speed (None: no speed)."""
+    if text is None:
+        return (float(speeds_to_rpm(drive, file_speed)),) * 2 if file_speed > 0 else None
+    from ..units import parse_values
+
+    values, with_unit = parse_values(text, "speed", "--operating-speed")
+    if len(values) not in (1, 2) or (len(values) == 2 and values[1] < values[0]) or max(values) <= 0:
+        raise InputError("--operating-speed", text, "one speed > 0 or a range 'MIN,MAX' with a unit, '3000 rpm' or '2800,3200 rpm'")
+    omega = drive.scales.speed_dimensionless(np.asarray(values)) if with_unit else np.asarray(values)  # (rad/s from a unit)
+    rpm = speeds_to_rpm(drive, omega)
+    return float(rpm[0]), float(rpm[-1])
+
+
+def _margin_json(row: dict) -> dict:
+    af = row["af"]
+    return {"critical_speed_rpm": row["speed"], "frequency_hz": row["frequency"], "mode": row["mode"], "excitation": row["kind"],
+            "log_decrement": row["log_decrement"], "amplification_factor": af if math.isfinite(af) else None,
+            "separation_margin": row["margin"], "required_margin": row["required"], "clear": bool(row["clear"])}  # fmt: skip
+
+
+def _margin_table(rows: list[dict], operating: tuple[float, float]) -> str:
+    lo, hi = operating
+    what = f"{lo:.6g} rpm" if lo == hi else f"{lo:.6g} … {hi:.6g} rpm"
+    lines = [f"API 684 separation margins to the operating speed {what} (AF ≈ π/δ; an undamped mode has AF = ∞: 16 % below, 26 % above)"]
+    if not rows:
+        return lines[0] + ": no critical speed in the range"
+    lines.append(f"{'rpm':>10} {'f [Hz]':>9} {'mode':>5} {'excitation':<14} {'AF':>7} {'SM %':>7} {'req. %':>7}  verdict")
+    for r in rows:
+        af = "inf" if math.isinf(r["af"]) else f"{r['af']:.3g}"
+        verdict = "clear" if r["clear"] else "INSIDE the margin"
+        lines.append(f"{r['speed']:>10.6g} {r['frequency']:>9.5g} {r['mode']:>5} {r['kind']:<14} {af:>7} {100 * r['margin']:>7.1f} {100 * r['required']:>7.1f}  {verdict}")
     return "\n".join(lines)
 
 
@@ -932,6 +1001,13 @@ def make_command():
     @click.option(
         "--teeth", type=click.IntRange(min=1), default=None, help="Teeth N1 of gear 1: adds the mesh-order line p = N1·Ω."
     )
+    @click.option("--orders", "orders_text", default="1", show_default=True, metavar="LIST",
+                  help="Excitation orders n of every spinning shaft, e.g. 1,2: n× lines drawn, their crossings solved as critical speeds.")  # fmt: skip
+    @click.option("--operating-speed", "operating_text", default=None, metavar="SPEED[,MAX] [UNIT]",
+                  help="Operating speed (or 'MIN,MAX' range) of shaft 1 with a unit, '3000 rpm': API 684 separation margins "
+                       "of every critical speed (default: the file's speed).")  # fmt: skip
+    @click.option("--color-by", "color_by", type=click.Choice(["whirl", "log-dec"]), default="whirl", show_default=True,
+                  help="Colour the branches by whirl direction or by logarithmic decrement (plot).")  # fmt: skip
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
     @click.option("--plot", default=None, metavar="FILE", help="Write the Campbell diagram (.png/.pdf/.svg).")
     @click.option("--backend", type=click.Choice(["serial", "processes", "dask"]), default=None,
@@ -939,8 +1015,8 @@ def make_command():
     @click.option("--workers", type=click.IntRange(min=1), default=None, help="Local processes or Dask workers.")
     @click.option("--scheduler", default=None, metavar="ADDR", help="Dask scheduler address (implies --backend dask).")
     def campbell_command(
-        setup, speed_text: str | None, count: int, rpm_text: str | None, teeth: int | None, as_json: bool, plot: str | None, backend,
-        workers, scheduler
+        setup, speed_text: str | None, count: int, rpm_text: str | None, teeth: int | None, orders_text: str, operating_text: str | None,
+        color_by: str, as_json: bool, plot: str | None, backend, workers, scheduler
     ) -> None:
         """Campbell diagram of SYSTEM: modes over speed, critical speeds, stability, veering."""
         from ..units import parse_values
@@ -952,23 +1028,38 @@ def make_command():
         if len(values) < 2:
             raise InputError(name, speed_text or rpm_text, "START:STOP:N with N >= 2 (or a list of two or more speeds)")
         check_output_path("--plot", plot, ("png", "pdf", "svg"))  # before the work
+        from ..cli import parse_range
+
+        orders = parse_range(orders_text, "--orders", minimum=None)
+        if any(not n > 0 for n in orders):
+            raise InputError("--orders", orders_text, "orders > 0, e.g. 1,2")
         drive = setup.drive()
         speeds = drive.scales.speed_dimensionless(np.asarray(values)) if in_rpm else np.asarray(values)  # (rad/s from a unit)
         check_speeds(speeds, name, drive.scales.speed_rad_s(1.0) * 60 / (2 * math.pi))
+        operating = _operating_speed(operating_text, drive, setup.speed_dimensionless)
         show = sys.stderr.isatty() and not as_json
         progress = (lambda d, n: click.echo(f"\r{d}/{n} speeds", err=True, nl=d == n)) if show else None
         backend = backend or ("processes" if workers is not None and workers > 1 else "serial")
-        res = campbell(drive, speeds, count, progress, teeth=teeth, backend=backend, workers=workers, scheduler=scheduler)
+        res = campbell(drive, speeds, count, progress, teeth=teeth, orders=orders, backend=backend, workers=workers, scheduler=scheduler)
+        from ..plot.campbell import critical_speed_rows
+
+        # the separation margin of every critical speed to the operating speed, in rpm, with its AF ≈ π/δ
+        margins = critical_speed_rows(res, operating_speed=operating) if operating is not None else []
         if plot:
             from ..plot.campbell import plot_campbell
 
-            # rpm and Hz; the file's speed, when it states one, is the operating speed (API 684 margins drawn)
-            op = float(speeds_to_rpm(drive, setup.speed_dimensionless)) if setup.speed_dimensionless > 0 else None
-            plot_campbell(res, plot, operating_speed=op, title=f"{setup.label}: Campbell diagram ({setup.formulation})")
+            plot_campbell(res, plot, operating_speed=operating, color_by="log_decrement" if color_by == "log-dec" else "whirl",
+                          title=f"{setup.label}: Campbell diagram ({setup.formulation})")  # fmt: skip
         if as_json:
-            echo_json({"system": setup.label, **res.to_dict()})
+            out = {"system": setup.label, **res.to_dict()}
+            if operating is not None:
+                out["operating_speed_rpm"] = list(operating)
+                out["separation_margins"] = [_margin_json(m) for m in margins]
+            echo_json(out)
         else:
             click.echo(_table(setup.label, res, in_rpm))
+            if operating is not None:
+                click.echo(_margin_table(margins, operating))
             if plot:
                 click.echo(f"figure written to {plot}")
 
