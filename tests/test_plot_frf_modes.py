@@ -90,7 +90,7 @@ def test_mode_shapes_share_one_physical_scale_in_mm(spur_modes):
         for i, shaft in enumerate(m.drive.system.shafts, start=1):
             x = np.linspace(0, shaft.length, 241)
             r = max(d.radius for d in m.drive.system.disks_on(shaft.name))
-            raw.append({f: np.real(m.field(n, i, f, x)) * (L if f != "theta" else r) for f in ("u", "v", "theta")})
+            raw.append({f: np.real(m.field(n, i, f, x / L, dimensionless=True)) * (L if f != "theta" else r) for f in ("u", "v", "theta")})
         top = max(np.abs(v).max() for s in raw for v in s.values())
         for s, got in zip(raw, lines):
             assert np.allclose(got["v_mm"], s["v"] / top)  # 1 mm for the largest displacement of the mode
@@ -117,3 +117,18 @@ def test_energy_bars_and_api_plots_do_not_overprint(spur_modes):
     fig = r.plot()
     assert overlapping_labels(fig) == [] and len(fig.axes) == 4  # three units and the phase
     plt.close(fig)
+
+
+def test_mode_field_is_in_si_and_its_derivatives_per_metre(spur_modes):
+    """Modes.field: u, v in m (the dimensionless field times L1), θ in rad; deriv=1 is d/dx in m (central differences)."""
+    m = spur_modes
+    L = m.drive.scales.length
+    shaft = m.drive.system.shafts[0]
+    x = np.linspace(0.05, 0.95, 7) * shaft.length
+    for f in ("u", "v", "theta"):
+        si = np.real(m.field(4, 1, f, x))
+        dl = np.real(m.field(4, 1, f, x / L, dimensionless=True))
+        np.testing.assert_allclose(si, dl * (L if f != "theta" else 1.0), rtol=1e-12, atol=1e-300)
+        h = 1e-6 * shaft.length
+        fd = (np.real(m.field(4, 1, f, x + h)) - np.real(m.field(4, 1, f, x - h))) / (2 * h)
+        np.testing.assert_allclose(np.real(m.field(4, 1, f, x, deriv=1)), fd, rtol=1e-5, atol=1e-9 * np.abs(fd).max())

@@ -251,8 +251,13 @@ class Modes(EigenvalueView):
     def __iter__(self):
         return (self[n] for n in range(1, self.count + 1))
 
-    def field(self, n: int, shaft: int, fld: str, x, deriv: int = 0) -> np.ndarray:
-        """Mode n's (1-based) field ('u', 'v', 'theta') on shaft ``shaft`` (1-based) at stations x (m), mass-normalised."""
+    def field(self, n: int, shaft: int, fld: str, x, deriv: int = 0, *, dimensionless: bool = False) -> np.ndarray:
+        """Mode n's (1-based) field ('u', 'v', 'theta') on shaft ``shaft`` (1-based) at stations x (m).
+
+        In SI: deflections u, v in m, the twist θ in rad, their ``deriv``-th derivatives per m^deriv
+        (slope in m/m, curvature in 1/m, ...), for the mass-normalised mode (unit modal coordinate).
+        ``dimensionless=True``: the dissertation's fields, x and u, v in units of L1.
+        """
         k = self._number(n) - 1
         nshafts = len(self.drive.system.shafts)
         if isinstance(shaft, bool) or not isinstance(shaft, (int, np.integer)) or not 1 <= shaft <= nshafts:
@@ -261,8 +266,13 @@ class Modes(EigenvalueView):
             raise InputError("field", fld, "'u', 'v' or 'theta'")
         if deriv not in (0, 1, 2, 3):
             raise InputError("deriv", deriv, "0, 1, 2 or 3")
-        xs = _as_floats("x", x, "stations in m (numbers)") / self.drive.scales.length
-        return self.drive.disc.field_values(self.shapes[:, k], int(shaft) - 1, fld, xs, deriv)
+        L = self.drive.scales.length
+        xs = _as_floats("x", x, "stations (numbers)" if dimensionless else "stations in m (numbers)") / (1.0 if dimensionless else L)
+        val = self.drive.disc.field_values(self.shapes[:, k], int(shaft) - 1, fld, xs, deriv)
+        if dimensionless:
+            return val
+        # d^k/dx^k in 1/m^k: the dimensionless derivative over L^k; a deflection in L1 is L metres
+        return val * ((L if fld != "theta" else 1.0) / L**deriv)
 
     @property
     def speed_rpm(self) -> float:

@@ -39,13 +39,13 @@ def _radius(system, shaft) -> float | None:
 def mode_shape_lines(modes: Modes, number: int, stations: int = 241) -> list[dict]:
     """Per shaft: stations (mm) and u, v, R·θ in mm (θ in mrad where the shaft has no disk), one mode scaled
     so its largest displacement is 1 mm. Real part of the (phase-aligned) shape."""
-    system, L = modes.drive.system, modes.drive.scales.length
+    system = modes.drive.system
     rows = []
     for i, shaft in enumerate(system.shafts, start=1):
         x = np.linspace(0, shaft.length, stations)
         r = _radius(system, shaft)
         u, v, th = (np.real(modes.field(number, i, f, x)) for f in ("u", "v", "theta"))
-        rows.append({"shaft": shaft, "x_mm": 1e3 * x, "u": u * L, "v": v * L, "theta": th, "radius": r})
+        rows.append({"shaft": shaft, "x_mm": 1e3 * x, "u": u, "v": v, "theta": th, "radius": r})  # m, m, rad
     top = max(max(np.abs(s["u"]).max(), np.abs(s["v"]).max(), np.abs(s["theta"]).max() * (s["radius"] or 0.0)) for s in rows)
     if top == 0:  # nothing but free twist of disk-less shafts: scale the twist instead
         top = max(np.abs(s["theta"]).max() for s in rows) or 1.0
