@@ -161,6 +161,11 @@ def test_response_frequencies_in_hz_and_outputs_named_with_units():
     # a string of frequencies with a unit in the API gives the same
     r2 = drive.response(dd.STE(amplitude_m=5e-6), "100:2000:7 Hz", 0.03)
     np.testing.assert_allclose(np.abs(r2.si()[0]["mesh_force_N"]), doc["outputs"]["mesh_force_N"]["amplitude"], rtol=1e-9)
+    # ... and so does the amplitude with its unit, as --amplitude takes it
+    r3 = drive.response(dd.STE("mesh", "5 um"), "100:2000:7 Hz", 0.03)
+    np.testing.assert_allclose(np.abs(r3.si()[0]["mesh_force_N"]), doc["outputs"]["mesh_force_N"]["amplitude"], rtol=1e-9)
+    with pytest.raises(dd.InputError, match="amplitude"):
+        drive.response(dd.STE("mesh", "5 kg"), "100 Hz", 0.03)
 
 
 def test_print_response_is_the_cli_table():
@@ -200,6 +205,14 @@ def test_force_amplitude_and_position_with_units():
     b = json.loads(run(*belt, "--force", "shaft=1,x=0.5", "--amplitude", "10 N").output)
     assert a["excitation"][0]["amplitude_N"] == pytest.approx(10.0) and a["excitation"][0]["x_m"] == pytest.approx(0.045)
     np.testing.assert_allclose(a["outputs"]["belt_tension_N"]["amplitude"], b["outputs"]["belt_tension_N"]["amplitude"], rtol=1e-12)
+    # the API takes the same quantities: position and amplitude with their units
+    drive = dd.Drive(dd.belt_span_ch4(), dd.BasisSizes(8, 6))
+    p = np.linspace(0.01, 0.5, 4)
+    r = drive.response(dd.ShaftForce(1, "coupled", "45 mm", "10 N"), p, 0.04)
+    np.testing.assert_allclose(np.abs(r.si()[0]["belt_tension_N"]), a["outputs"]["belt_tension_N"]["amplitude"], rtol=1e-9)
+    t1 = drive.response(dd.ShaftTorque(1, "45 mm", "2 N m"), p, 0.04)
+    t2 = drive.response(dd.ShaftTorque(1, 0.045, amplitude_newton_metre=2.0), p, 0.04)
+    np.testing.assert_allclose(t1.outputs["belt_stretch"], t2.outputs["belt_stretch"], rtol=1e-12)
 
 
 # -- campbell in rpm and Hz ----------------------------------------------------------------------

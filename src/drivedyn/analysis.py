@@ -383,7 +383,8 @@ class STE:
     The mesh spring carries the deflection less the error, so its energy is ½·km·(δ − e)² and the
     mesh force is km·(δ − e): gears that turn freely (δ = e) carry none.  (The dissertation writes
     e inside δ with the opposite sign; only phases differ.)  E0 is ``amplitude_dimensionless`` (in
-    units of L1, as in the dissertation) unless ``amplitude_m`` (metres) is given.
+    units of L1, as in the dissertation) unless ``amplitude_m`` (metres) is given; the amplitude may
+    also be a quantity with its unit, ``STE("mesh", "1 um")``, as ``--amplitude`` takes it.
     """
 
     mesh: str = "mesh"
@@ -393,7 +394,7 @@ class STE:
     def amplitude(self, scales) -> float:
         if self.amplitude_m is not None:
             return require_finite("amplitude_m", self.amplitude_m) / scales.length
-        return require_finite("amplitude_dimensionless", self.amplitude_dimensionless)
+        return _amplitude(self.amplitude_dimensionless, "length", scales)
 
 
 @dataclass(frozen=True)
@@ -401,7 +402,8 @@ class ShaftForce:
     """Harmonic force on a shaft at station ``x`` (m) in plane 'coupled' (v) or 'uncoupled' (u).
 
     The amplitude is ``amplitude_dimensionless`` (in units of E1·Isy1/L1², the dissertation's
-    E0) unless ``amplitude_newton`` is given.
+    E0) unless ``amplitude_newton`` is given, or a quantity with its unit (``"100 N"``); ``x`` may
+    be a length with its unit (``"200 mm"``).
     """
 
     shaft: int = 1  # 1-based
@@ -414,7 +416,7 @@ class ShaftForce:
     def amplitude(self, scales) -> float:
         if self.amplitude_newton is not None:
             return require_finite("amplitude_newton", self.amplitude_newton) / scales.force
-        return require_finite("amplitude_dimensionless", self.amplitude_dimensionless)
+        return _amplitude(self.amplitude_dimensionless, "force", scales)
 
 
 @dataclass(frozen=True)
@@ -422,7 +424,8 @@ class ShaftTorque:
     """Harmonic torque about a shaft's axis at station ``x`` (m): e.g. crankshaft torque fluctuation.
 
     The amplitude is ``amplitude_dimensionless`` (in units of E1·Isy1/L1) unless
-    ``amplitude_newton_metre`` is given.
+    ``amplitude_newton_metre`` is given, or a quantity with its unit (``"20 N m"``); ``x`` may be a
+    length with its unit.
     """
 
     shaft: int = 1  # 1-based
@@ -434,7 +437,16 @@ class ShaftTorque:
     def amplitude(self, scales) -> float:
         if self.amplitude_newton_metre is not None:
             return require_finite("amplitude_newton_metre", self.amplitude_newton_metre) / scales.rotational_stiffness
-        return require_finite("amplitude_dimensionless", self.amplitude_dimensionless)
+        return _amplitude(self.amplitude_dimensionless, "torque", scales)
+
+
+def _amplitude(value, kind: str, scales) -> float:
+    """An excitation's E0: a number as it is (dimensionless), a quantity string (``"1 um"``) by the drive's scales."""
+    if isinstance(value, str):
+        from .units import dimensionless
+
+        return require_finite("amplitude", dimensionless(value, kind, scales, "amplitude"))
+    return require_finite("amplitude_dimensionless", value)
 
 
 Excitation = STE | ShaftForce | ShaftTorque
@@ -864,7 +876,14 @@ class Drive:
             if excitation.shaft not in range(1, nshafts + 1):
                 raise InputError(f"{key}.shaft", excitation.shaft, f"in 1..{nshafts}")
             shaft = self.system.shafts[excitation.shaft - 1]
-            x = require_finite(f"{key}.x", excitation.x)
+            x = excitation.x
+            if isinstance(x, str):  # a position with its unit, "200 mm"
+                from .units import to_si
+
+                x, with_unit = to_si(x, "length", f"{key}.x")
+                if not with_unit:
+                    raise InputError(f"{key}.x", excitation.x, "a position in m or with a unit ('200 mm')")
+            x = require_finite(f"{key}.x", x)
             if not 0 <= x <= shaft.length:
                 raise InputError(f"{key}.x", x, f"within [0, {shaft.length:g}] m")
             if isinstance(excitation, ShaftForce):
