@@ -261,3 +261,36 @@ def test_no_horizontal_overflow_at_1280_px(spur_si, tmp_path):
     scroll, inner = int(m.group(1)), int(m.group(2))
     assert inner == 1280
     assert scroll <= 1280, f"the page is {scroll} px wide at a 1280 px window"
+
+
+_TABLE_PROBE = """<script>
+window.addEventListener('load', () => {
+  const wide = [...document.querySelectorAll('.tw')].filter(w => w.scrollWidth > w.clientWidth + 1)
+    .map(w => w.querySelector('th').textContent.trim());
+  document.body.setAttribute('data-scrolling', wide.join('|') || 'none');
+});
+</script></body>"""
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (Debian: apt-get install -y chromium); .ci/run installs it")
+def test_geometry_drive_with_a_spring_bearing_reads_at_1280_px(tmp_path):
+    """A long bearing text once set a column wider than the page: the shafts' values sat out of sight inside a
+    scrolling table.  Every table now fits a 1280 px window; the gears' teeth give the mesh order by default."""
+    from drivedyn.templates import TEMPLATES
+
+    text = TEMPLATES["spur"].replace('right_bearing = "pinned"', 'right_bearing = { stiffness = "300 MN/m" }', 1)
+    path = tmp_path / "drive.toml"
+    path.write_text(text, encoding="utf-8")
+    page = _report(tmp_path, str(path), *SMALL)
+    words = " ".join(_parse(page).text)
+    assert "flexible: stiffness_uncoupled = 300 MN/m, stiffness_coupled = 300 MN/m" in words
+    assert "tilt_stiffness_uncoupled = 0" not in words  # zero springs are left out
+    assert "mesh order 16×" in words and "the mesh frequency (16 teeth)" in words  # teeth from the file's pinion
+    probed = tmp_path / "probed.html"
+    probed.write_text(page.read_text(encoding="utf-8").replace("</body>", _TABLE_PROBE, 1), encoding="utf-8")
+    base = [CHROMIUM, "--headless", "--disable-gpu", "--no-sandbox", "--disable-dev-shm-usage", f"--user-data-dir={tmp_path / 'profile'}"]
+    dom = subprocess.run([*base, "--window-size=1280,900", "--virtual-time-budget=10000", "--dump-dom", probed.as_uri()],
+                         capture_output=True, text=True, timeout=120, check=True).stdout  # fmt: skip
+    m = re.search(r'data-scrolling="([^"]*)"', dom)
+    assert m, "the page did not finish loading in the browser"
+    assert m.group(1) == "none", f"tables scrolling sideways at 1280 px: {m.group(1)}"

@@ -72,3 +72,23 @@ def test_runup_command(tmp_path):
     assert bad.exit_code == 2 and "--rpm" in bad.output
     bad = CliRunner().invoke(main, ["runup", "belt-ch4", "--rpm", "100:200:3", "--output", "nope"])
     assert bad.exit_code == 2 and "--output" in bad.output and "Traceback" not in bad.output
+
+
+def test_runup_of_a_geometry_file_runs_ste_at_the_mesh_order(tmp_path):
+    import json
+
+    from click.testing import CliRunner
+
+    from drivedyn.cli import main
+    from drivedyn.templates import TEMPLATES
+
+    path = tmp_path / "spur.toml"
+    path.write_text(TEMPLATES["spur"], encoding="utf-8")  # pinion z = 16 on shaft 1
+    args = ["runup", str(path), "--speeds", "500:1500:3 rpm", "--json", "--bending", "8", "--torsion", "6", "--output", "mesh_force"]
+    data = json.loads(CliRunner().invoke(main, args).output)
+    assert data["orders"] == [16.0] and data["amplitude_m"] == pytest.approx(1e-6)
+    np.testing.assert_allclose(np.ravel(data["excitation_hz"]), 16 * np.array([500, 1000, 1500]) / 60, rtol=1e-12)
+    assert list(data["outputs"]) == ["mesh_force_N"] and data["outputs"]["mesh_force_N"]["unit"] == "N"
+    camp = json.loads(CliRunner().invoke(main, ["campbell", str(path), "--speeds", "0:3000:3 rpm", "--count", "4", "--json",
+                                                "--bending", "8", "--torsion", "6"]).output)  # fmt: skip
+    assert camp["teeth"] == 16

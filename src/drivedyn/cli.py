@@ -170,6 +170,7 @@ class Setup:
     formulation: str
     basis: Any  # BasisSizes
     speed_dimensionless: float = 0.0
+    teeth: int | None = None  # mesh order per shaft-1 revolution of the first mesh, when the file gives its gears' teeth
 
     def drive(self):
         from .analysis import Drive
@@ -236,7 +237,7 @@ def resolve_setup(
     if len(given) > 1:
         raise InputError(given[1], {"--omega": omega, "--rpm": rpm}.get(given[1]), f"given without {given[0]} (they set the same speed)")
     name = ALIASES.get(system, system)
-    file_speed = None
+    file_speed = file_teeth = None
     if name in PRESETS:
         preset = PRESETS[name]
         drive_system = build_preset(preset, preset_overrides(preset, overrides))
@@ -245,13 +246,14 @@ def resolve_setup(
         sf = load_system_file(system, overrides)
         drive_system, label, file_form, file_basis = sf.system, sf.system.name, sf.formulation, sf.basis
         file_speed = sf.speed()
+        file_teeth = _mesh_order(sf)
     else:
         get_preset(system)  # raises with a did-you-mean hint
         raise AssertionError
     check_conditioning(drive_system)
     base = file_basis or BasisSizes()
     basis = BasisSizes(bending if bending is not None else base.bending, torsion if torsion is not None else base.torsion, base.family)
-    setup = Setup(label, drive_system, formulation or file_form or "inertial", basis)
+    setup = Setup(label, drive_system, formulation or file_form or "inertial", basis, teeth=file_teeth)
     if speed is not None:
         from .units import to_si
 
@@ -270,6 +272,20 @@ def resolve_setup(
     field = "--speed" if speed is not None else "--rpm" if rpm is not None else "--omega" if omega is not None else "speed"
     check_speed(setup.speed_dimensionless, field, rpm_per_unit, speed if speed is not None else rpm)
     return setup
+
+
+def _mesh_order(sf) -> int | None:
+    """Teeth passing the first gear mesh per revolution of shaft 1 (z·|speed ratio| of its first gear), when the
+    file gives that gear's teeth and the order is a whole number; None otherwise."""
+    from .model import GearMesh
+
+    mesh = next((c for c in sf.system.couplings if isinstance(c, GearMesh)), None)
+    if mesh is None or mesh.disk_1 not in sf.teeth:
+        return None
+    disk = next(d for d in sf.system.disks if d.name == mesh.disk_1)
+    shaft = [s.name for s in sf.system.shafts].index(disk.shaft)
+    order = sf.teeth[mesh.disk_1] * abs(sf.system.speed_ratios()[shaft])
+    return round(order) if abs(order - round(order)) < 1e-9 * order else None
 
 
 def system_options(speed: bool = True) -> Callable:

@@ -47,7 +47,7 @@ import math
 import re
 import tomllib
 from collections.abc import Callable
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -400,6 +400,7 @@ class SystemFile:
     speed_rad_s: float | None = None
     speed_dimensionless: float | None = None
     derived: tuple[str, ...] = ()  # one line per part given by geometry: what followed from it
+    teeth: dict[str, int] = field(default_factory=dict)  # disk name -> number of teeth, for gears given by geometry
 
     def speed(self) -> float | None:
         """The file's shaft-1 speed as the dimensionless Ω (None when the file gives none)."""
@@ -604,7 +605,8 @@ def _load_parts(rd: _Reader, doc: dict) -> SystemFile:
             couplings.append(_coupling(rd, group, t, p, name, paths))
     system_name = rd.value(doc, "name", "", PARTS_TOP, Path(rd.source).stem)
     system = _build(rd, lambda: DriveSystem(system_name, tuple(shafts), tuple(disks), tuple(couplings)), paths)
-    return SystemFile(system, rd.source, **_options(rd, doc, PARTS_TOP), derived=tuple(rd.derived))
+    teeth = {n: int(g.teeth) for n, g in rd.geometry.items() if hasattr(g, "teeth")}
+    return SystemFile(system, rd.source, **_options(rd, doc, PARTS_TOP), derived=tuple(rd.derived), teeth=teeth)
 
 
 def _coupling(rd: _Reader, group: str, t: dict, p: str, name: str, paths: dict) -> GearMesh | BeltSpan:

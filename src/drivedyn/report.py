@@ -151,6 +151,7 @@ h3 { font-size: 1.05em; margin-bottom: 0.3em; }
 table { border-collapse: collapse; font-size: 0.88em; }
 th, td { border: 1px solid #d5d8dc; padding: 0.2em 0.55em; text-align: right; vertical-align: top; }
 td { white-space: nowrap; } td.l { white-space: normal; overflow-wrap: anywhere; min-width: 8em; }
+td.w { white-space: normal; min-width: 14em; text-align: left; }
 th { background: #f4f6f7; } td.l, th.l { text-align: left; }
 tr.rigid td { color: #888; } .note { color: #555; font-size: 0.9em; } .ok { color: #117a65; } .warn { color: #b9770e; }
 img { max-width: 100%; height: auto; display: block; margin: 0.5em 0; }
@@ -168,7 +169,9 @@ def _table(head: Sequence[str], rows: Sequence[Sequence[Any]], left: int | set[i
     lefts = set(range(left)) if isinstance(left, int) else left
 
     def cell(tag: str, j: int, v: Any) -> str:
-        cls = ' class="l"' if j in lefts else ""
+        # a long text (a bearing's springs) wraps: unwrapped it set a column wider than the page, and the
+        # right-aligned numbers of that column sat out of sight at 1280 px
+        cls = ' class="l"' if j in lefts else ' class="w"' if isinstance(v, str) and len(v) > 40 else ""
         return f"<{tag}{cls}>{_e(v)}</{tag}>"
 
     def th(j: int, h: Any) -> str:  # long snake_case headers may break after an underscore
@@ -238,8 +241,9 @@ def _bearing_text(b) -> str:
         sp = f" at {', '.join(f'{x:g}' for x in c.speeds_rpm)} rpm" if c.speeds_rpm else ""
         return "by coefficients" + sp + ": " + ", ".join(f"{k} = {', '.join(f'{x:.4g}' for x in getattr(c, k))} " + ("N/m" if k[0] == "k" else "N·s/m")
                                                          for k in ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy"))  # fmt: skip
-    parts = [f"{f.name} = {format_quantity(getattr(b, f.name), FIELD_UNITS[f.name])}" for f in fields(b) if f.name not in ("kind", "coefficients")]
-    return f"{b.kind}: " + ", ".join(parts)
+    parts = [f"{f.name} = {format_quantity(getattr(b, f.name), FIELD_UNITS[f.name])}" for f in fields(b)
+             if f.name not in ("kind", "coefficients") and getattr(b, f.name)]  # fmt: skip  (zero springs and dampers left out)
+    return f"{b.kind}: " + (", ".join(parts) or "no springs")
 
 
 def _inputs_section(setup: Setup, system_arg: str, sets: Sequence[str]) -> str:
@@ -366,13 +370,13 @@ def _modes_section(setup: Setup, modes, shapes: int) -> str:
     cats = list(fr)
     spin = modes.drive.first_order and (modes.speed_dimensionless > 0 or modes.drive.damped)
     wide = len(cats) <= 8
-    head = ["mode", "ω (dimensionless)", "f (Hz)"] + (["growth rate", "whirl"] if spin else [])
+    head = ["mode", "f (Hz)", "ω (dimensionless)"] + (["growth rate (1/s)", "whirl"] if spin else [])
     head += [f"{c} (%)" for c in cats] if wide else ["dominant strain energy"]
     rows, classes = [], []
     for k in range(modes.count):
-        r: list[Any] = [k + 1, f"{modes.frequencies_dimensionless[k]:.6g}", f"{modes.frequencies_hz[k]:.6g}"]
-        if spin:
-            r += [f"{modes.growth_rates_dimensionless[k]:.3g}", modes.whirl[k] or "—"]
+        r: list[Any] = [k + 1, f"{modes.frequencies_hz[k]:.6g}", f"{modes.frequencies_dimensionless[k]:.6g}"]
+        if spin:  # Re λ in 1/s: the dimensionless rate over the time scale
+            r += [f"{float(modes.drive.scales.speed_rad_s(modes.growth_rates_dimensionless[k])):.3g}", modes.whirl[k] or "—"]
         if modes.rigid[k]:
             r += ["rigid-body rotation"] + [""] * (len(cats) - 1 if wide else 0)
         elif wide:
@@ -383,7 +387,7 @@ def _modes_section(setup: Setup, modes, shapes: int) -> str:
         classes.append("rigid" if modes.rigid[k] else "")
     out = [
         "<h2>Natural modes</h2>",
-        (f"<p>{modes.count} modes at Ω = {modes.speed_dimensionless:g}; mode 1 is the rigid-body rotation of the drive at 0 Hz "
+        (f"<p>{modes.count} modes at {modes.speed_rpm:.6g} rpm of shaft 1 (Ω = {modes.speed_dimensionless:g}); mode 1 is the rigid-body rotation of the drive at 0 Hz "
         "(torsion is free at the bearings). Energy columns: fractions of the modal strain energy per category "
         "(bending i = shaft i in the coupled/uncoupled plane, torsion i, the coupling springs). "
         "The full table is in <code>modes.csv</code>.</p>"),
@@ -431,21 +435,23 @@ def _campbell_section(setup: Setup, drive, modes, count: int, speeds: np.ndarray
         "shaft speeds follow the gear or pulley ratios. "
         + ("Forward whirl red, backward blue, not whirling grey; " if drive.formulation == "inertial" else "")
         + "dashed: each shaft's 1× line" + (f", dash-dot: the mesh order {teeth}×" if teeth else "")
-        + (f"; green: the operating speed {op:.6g} rpm with the API 684 separation-margin bands (amplification factor "
-           "unknown: 16 % below, 26 % above)" if op else "") + ".</p>",
+        + (f"; green: the operating speed {op:.6g} rpm with the API 684 separation-margin bands (drawn for an unknown "
+           "amplification factor: 16 % below, 26 % above; the table below holds each critical speed to the margin its "
+           "own AF ≈ π/δ requires)" if op else "") + ".</p>",
         _img(fig, "Campbell diagram"),
     ]  # fmt: skip
     rows = critical_speed_rows(res, operating_speed=op)
     if rows:
         head = ["#", "critical speed (rpm)", "f (Hz)", "mode", "excitation", "whirl"]
         what = {"zero_frequency": "rotating-frame frequency reaches zero", "1x": "forward whirl crosses the 1× line of shaft {}",
-                "mesh_order": "mode crosses the mesh order"}  # fmt: skip
+                "mesh_order": f"mode crosses the mesh order {teeth}×"}  # fmt: skip
         body = [[r["n"], f"{r['speed']:.6g}", f"{r['frequency']:.6g}", r["mode"] or "—", what.get(r["code"], r["kind"]).format(r["shaft"]),
                  r["whirl"]] for r in rows]  # fmt: skip
         if op:
-            head += ["separation margin (%)", "required (%)", "API 684"]
+            head += ["AF ≈ π/δ", "separation margin (%)", "required (%)", "API 684"]
             for b, r in zip(body, rows):
-                b += [f"{100 * r['margin']:.1f}", f"{100 * r['required']:.0f}", "clear" if r["clear"] else "inside the margin"]
+                af = "∞ (undamped)" if math.isinf(r["af"]) else f"{r['af']:.3g}"
+                b += [af, f"{100 * r['margin']:.1f}", f"{100 * r['required']:.0f}", "clear" if r["clear"] else "inside the margin"]
         out.append(_table(head, body, left=0))
     else:
         out.append("<p>No critical speed in this range.</p>")
@@ -662,7 +668,7 @@ def report_command(setup: Setup, out_dir: str, count: int, shapes: int, damping:
     if not (math.isfinite(damping) and 0 < damping < 1):
         raise InputError("--damping", damping, "a damping ratio within (0, 1)")
     res = write_report(setup, out_dir, system_arg=params["system"], sets=params["sets"], count=count, shapes=shapes,
-                       damping=damping, campbell_speeds=speeds, teeth=teeth)  # fmt: skip
+                       damping=damping, campbell_speeds=speeds, teeth=teeth if teeth is not None else setup.teeth)  # fmt: skip
     el = res.frequencies_hz[res.frequencies_hz > 0]
     click.echo(f"{setup.label}: report written to {res.path}")
     click.echo(f"  lowest elastic frequencies (Hz): {', '.join(f'{f:.5g}' for f in el[:5])}")

@@ -999,7 +999,8 @@ def make_command():
     )
     @click.option("--rpm", "rpm_text", default=None, metavar="START:STOP:N", help="Shaft-1 speeds in rpm (same as --speeds 'START:STOP:N rpm').")
     @click.option(
-        "--teeth", type=click.IntRange(min=1), default=None, help="Teeth N1 of gear 1: adds the mesh-order line p = N1·Ω."
+        "--teeth", type=click.IntRange(min=1), default=None,
+        help="Teeth N1 of gear 1: adds the mesh-order line p = N1·Ω (default: from a file's gear teeth)."
     )
     @click.option("--orders", "orders_text", default="1", show_default=True, metavar="LIST",
                   help="Excitation orders n of every spinning shaft, e.g. 1,2: n× lines drawn, their crossings solved as critical speeds.")  # fmt: skip
@@ -1040,6 +1041,7 @@ def make_command():
         show = sys.stderr.isatty() and not as_json
         progress = (lambda d, n: click.echo(f"\r{d}/{n} speeds", err=True, nl=d == n)) if show else None
         backend = backend or ("processes" if workers is not None and workers > 1 else "serial")
+        teeth = teeth if teeth is not None else setup.teeth  # a file's gears give their teeth: the mesh order is known
         res = campbell(drive, speeds, count, progress, teeth=teeth, orders=orders, backend=backend, workers=workers, scheduler=scheduler)
         from ..plot.campbell import critical_speed_rows
 

@@ -189,7 +189,8 @@ def make_command():
     @click.option("--speeds", "speed_text", default=None, metavar="START:STOP:N [UNIT]",
                   help="Shaft-1 speeds with a unit, '600:6000:31 rpm' (> 0); bare numbers are the dimensionless Ω.")  # fmt: skip
     @click.option("--rpm", "rpm_text", default=None, metavar="START:STOP:N", help="Shaft-1 speeds in rpm (same as --speeds 'START:STOP:N rpm').")
-    @click.option("--orders", "orders_text", default="1", show_default=True, help="Orders of shaft-1 speed, e.g. 2,4 (crank) or 23 (teeth).")
+    @click.option("--orders", "orders_text", default=None, metavar="LIST",
+                  help="Orders of shaft-1 speed, e.g. 2,4 (crank) or 23 (teeth); default 1, or the mesh order of STE when the file gives the teeth.")  # fmt: skip
     @click.option("--excitation", type=click.Choice(["torque", "force", "ste"]), default=None,
                   help="torque or force on a shaft, or the mesh's STE (default: ste for gear drives, torque otherwise).")  # fmt: skip
     @click.option("--shaft", type=click.IntRange(min=1), default=1, show_default=True, help="Shaft carrying the torque or force.")
@@ -216,6 +217,10 @@ def make_command():
         values, with_unit = parse_values(text if rpm_text is None else f"{rpm_text} rpm", "speed", name)
         if len(values) < 2 or min(values) <= 0:
             raise InputError(name, text, "START:STOP:N with N >= 2 and speeds > 0")
+        gears = [c.name for c in setup.system.couplings if type(c).__name__ == "GearMesh"]
+        kind = excitation or ("ste" if gears else "torque")
+        if orders_text is None:  # STE acts at the mesh frequency: its order is the teeth count, when the file gives it
+            orders_text = str(setup.teeth) if kind == "ste" and setup.teeth else "1"
         orders = parse_range(orders_text, "--orders")
         if any(k <= 0 for k in orders):
             raise InputError("--orders", orders_text, "orders > 0")
@@ -226,8 +231,6 @@ def make_command():
         speeds = sc.speed_dimensionless(np.asarray(values)) if with_unit else np.asarray(values)  # rad/s from a unit
         rpm = speeds * sc.speed_rad_s(1.0) * 60 / (2 * np.pi)
         check_speeds(rpm, name, sc.speed_rad_s(1.0) * 60 / (2 * np.pi), in_rpm=True)
-        gears = [c.name for c in drive.system.couplings if type(c).__name__ == "GearMesh"]
-        kind = excitation or ("ste" if gears else "torque")
         from ..units import dimensionless as to_e0  # one parser for every amplitude option
 
         unit_kind = {"ste": "length", "torque": "torque", "force": "force"}[kind]
