@@ -66,3 +66,12 @@ def test_sweep_on_a_given_axes_and_dimensionless():
     fig2 = plot_frequencies(r, dimensionless=True)
     assert fig2.axes[0].get_ylabel() == "dimensionless natural frequency ω"
     assert overlapping_labels(fig) == [] and overlapping_labels(fig2) == []
+
+
+def test_swept_parameter_is_labelled_with_its_unit():
+    from drivedyn.plot.sweep import param_label
+
+    assert param_label("shafts[1].diameter") == "shafts[1].diameter (m)"  # a file's key path: the key's SI unit
+    assert param_label("meshes[1].stiffness") == "meshes[1].stiffness (N/m)"
+    assert param_label("Im1") == "Im1 (kg·m²)"  # a preset symbol: its table's unit
+    assert param_label("K1") == "K1"  # a dimensionless group has none

@@ -50,6 +50,24 @@ CATEGORY_COLORS = {
 _OTHER = ("#7f8c8d", "#d4ac0d", "#935116", "#2e4053")
 
 
+
+def param_label(name: str) -> str:
+    """The swept parameter with its SI unit: ``shafts[1].diameter (m)``, ``km (N/m)``; groups (K1) as they are."""
+    import re
+
+    from ..config import BELT_KEYS, DISK_KEYS, MESH_KEYS, SHAFT_KEYS
+    from ..presets import PRESETS
+
+    unit = ""
+    m = re.fullmatch(r"(shafts|disks|meshes|belts)\[\d+\]\.(\w+)", name)
+    if m:
+        key = {"shafts": SHAFT_KEYS, "disks": DISK_KEYS, "meshes": MESH_KEYS, "belts": BELT_KEYS}[m.group(1)].get(m.group(2))
+        unit = key.unit if key is not None else ""
+    else:
+        unit = next((p.table[name][1] for p in PRESETS.values() if name in p.table), "")
+    unit = unit.replace(" ", "·").replace("^2", "²").replace("^3", "³")
+    return f"{name} ({unit})" if unit else name
+
 def dominant_categories(result: SweepResult, label: int) -> np.ndarray:
     """The category holding the largest share of branch ``label``'s strain energy at each point ("" outside the window)."""
     fr = result.branch_fractions(label)
@@ -215,7 +233,7 @@ def plot_frequencies(
                 ax.plot(x[j], fb[j], "o", ms=4, color="k", zorder=6)
                 letters.append(((x[j], fb[j]), letter))
             energy_bars(bax, {c: float(fr[c][j]) for c in fr}, f"{letter}: mode {b}\nat {x[j]:.4g}")  # two lines: side-by-side titles never run together
-        ax.set_xlabel(xlabel or result.param)
+        ax.set_xlabel(xlabel or param_label(result.param))
         ax.set_ylabel("dimensionless natural frequency ω" if dimensionless else "natural frequency (Hz)")
         if title:
             ax.set_title(title, loc="left")
@@ -285,7 +303,7 @@ def plot_energies(
         axes[1].set_ylabel("dω/d(parameter) = E/(p·ω)")
         axes[1].set_title("slope of the branch (▲ steepest), from its energy", fontsize=8)
     axes[0].set_title(title or f"modal {name} energy (▼ maximum)")
-    axes[-1].set_xlabel(xlabel or result.param)
+    axes[-1].set_xlabel(xlabel or param_label(result.param))
     for ax in axes:
         ax.set_xlim(x.min(), x.max())
     return _finish(fig, path)
