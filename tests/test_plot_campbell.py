@@ -180,3 +180,15 @@ def test_init_helical_campbell_shows_six_branches_drawn_unsnapped(tmp_path):
     curves = [lc for lc in ax.collections if isinstance(lc, LineCollection)]
     assert curves and all(lc.get_snap() is False for lc in curves)  # no one-pixel steps at the segment joins
     assert overlapping_labels(fig) == []
+
+
+def test_log_decrement_round_off_is_not_painted_unstable():
+    """An undamped mode's δ is ~1e-11 either side of 0: the colours must say δ = 0, not a diverging unstable map."""
+    import matplotlib.colors as mcolors
+
+    from drivedyn.plot.campbell import _delta_norm
+
+    norm, _ = _delta_norm(np.array([[-3e-11, 2e-11], [0.0, 1e-12]]))
+    assert not isinstance(norm, mcolors.TwoSlopeNorm) and (norm.vmin, norm.vmax) == (0.0, 0.1)
+    norm, _ = _delta_norm(np.array([-0.05, 0.2]))  # a real instability keeps the map centred on δ = 0
+    assert isinstance(norm, mcolors.TwoSlopeNorm) and norm.vcenter == 0.0

@@ -349,17 +349,21 @@ def critical_speed_rows(
     return rows
 
 
+#: |δ| below this is the round-off of an undamped mode (δ ~ 1e-11), not an instability to paint red
+_DELTA_ROUNDOFF = 1e-6
+
+
 def _delta_norm(delta: np.ndarray):
     import matplotlib.colors as mcolors
     import matplotlib.pyplot as plt
 
     finite = delta[np.isfinite(delta)]
-    lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
-    if lo < 0 < hi:  # unstable below zero: a diverging map centred on the stability boundary
-        return mcolors.TwoSlopeNorm(vmin=lo, vcenter=0.0, vmax=hi), plt.get_cmap("RdYlGn")
-    if hi <= lo:
-        hi = lo + 1e-12
-    return mcolors.Normalize(lo, hi), plt.get_cmap("viridis")
+    lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 0.0)
+    if lo < -_DELTA_ROUNDOFF:  # unstable below zero: a diverging map centred on the stability boundary
+        return mcolors.TwoSlopeNorm(vmin=lo, vcenter=0.0, vmax=max(hi, _DELTA_ROUNDOFF)), plt.get_cmap("RdYlGn")
+    # stable (or undamped: δ = 0 to round-off): from 0 to the largest δ, at least to 0.1 (API 617's level-I
+    # stability threshold), so that an undamped drive reads "δ = 0", not a colour bar of round-off
+    return mcolors.Normalize(0.0, max(hi, 0.1)), plt.get_cmap("viridis")
 
 
 def draw_table(tax, crit: list[dict], u_speed: str, u_freq: str, *, max_rows: int = 16) -> None:
