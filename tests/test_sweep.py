@@ -282,3 +282,21 @@ def test_sweep_on_a_dask_scheduler_equals_serial():
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None, silence_logs=40) as cluster:
         got = sweep(preset_factory(SPUR), "km", np.linspace(30, 60, 7), scheduler=cluster.scheduler_address, **kw)
     assert json.dumps(got.to_dict()) == json.dumps(ref.to_dict())
+
+
+def test_sweep_values_take_a_unit_and_the_table_is_in_hz():
+    """'--values "40:50:3 kN/m"' is 40000…50000 N/m of km: the same sweep as the SI numbers; the table in Hz."""
+    base = ["sweep", "spur-ch2", "--param", "km", "--count", "4", "--bending", "8", "--torsion", "6", "--quiet"]
+    si = CliRunner().invoke(main, [*base, "--values", "40000:50000:3", "--json"])
+    unit = CliRunner().invoke(main, [*base, "--values", "40:50:3 kN/m", "--json"])
+    assert si.exit_code == 0 and unit.exit_code == 0, unit.output
+    assert json.loads(unit.output) == json.loads(si.output)
+    text = CliRunner().invoke(main, [*base, "--values", "40:50:3 kN/m"]).output
+    assert "km = 40000 … 50000 N/m" in text and "natural frequencies in Hz" in text
+    first = json.loads(si.output)["modes"][0]  # the modes at the first value, each with its frequency in Hz
+    row = [float(v) for v in text.splitlines()[2].split()[1:]]
+    np.testing.assert_allclose(row, [m["frequency_hz"] for m in first], rtol=1e-4, atol=1e-9)
+    bad = CliRunner().invoke(main, [*base, "--values", "40:50:3 kg"])
+    assert bad.exit_code == 2 and "--values" in bad.stderr and "(N/m)" in bad.stderr
+    bad = CliRunner().invoke(main, ["sweep", "spur-ch2", "--param", "K1", "--values", "1:2:3 mm", "--quiet"])
+    assert bad.exit_code == 2 and "dimensionless" in bad.stderr

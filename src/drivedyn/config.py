@@ -518,6 +518,16 @@ _PRESET_COUPLING = {"stiffness": ("km", "kb"), "helix_angle_deg": ("beta_deg", N
                     "twist_stiffness": (None, "KTz"), "center_distance": (None, "C")}  # fmt: skip
 
 
+def parameter_unit(name: str) -> str:
+    """SI unit of a swept parameter: a file key path (``shafts[1].diameter`` -> ``m``) or a preset symbol
+    (``km`` -> ``N/m``); ``""`` for a dimensionless group (K1) or a name not known here."""
+    m = re.fullmatch(r"(shafts|disks|meshes|belts)\[\d+\]\.(\w+)", name)
+    if m:
+        key = {"shafts": SHAFT_KEYS, "disks": DISK_KEYS, "meshes": MESH_KEYS, "belts": BELT_KEYS}[m.group(1)].get(m.group(2))
+        return key.unit if key is not None and key.kind == "quantity" else ""
+    return next((p.table[name][1] for p in PRESETS.values() if name in p.table), "")
+
+
 def preset_symbol(preset: str, field: str) -> str | None:
     """The preset symbol behind a model field name (``disks.gear1.position`` -> ``a`` for spur-ch2)."""
     parts = field.split(".")

@@ -53,19 +53,9 @@ _OTHER = ("#7f8c8d", "#d4ac0d", "#935116", "#2e4053")
 
 def param_label(name: str) -> str:
     """The swept parameter with its SI unit: ``shafts[1].diameter (m)``, ``km (N/m)``; groups (K1) as they are."""
-    import re
+    from ..config import parameter_unit
 
-    from ..config import BELT_KEYS, DISK_KEYS, MESH_KEYS, SHAFT_KEYS
-    from ..presets import PRESETS
-
-    unit = ""
-    m = re.fullmatch(r"(shafts|disks|meshes|belts)\[\d+\]\.(\w+)", name)
-    if m:
-        key = {"shafts": SHAFT_KEYS, "disks": DISK_KEYS, "meshes": MESH_KEYS, "belts": BELT_KEYS}[m.group(1)].get(m.group(2))
-        unit = key.unit if key is not None else ""
-    else:
-        unit = next((p.table[name][1] for p in PRESETS.values() if name in p.table), "")
-    unit = unit.replace(" ", "·").replace("^2", "²").replace("^3", "³")
+    unit = parameter_unit(name).replace(" ", "·").replace("^2", "²").replace("^3", "³")
     return f"{name} ({unit})" if unit else name
 
 def dominant_categories(result: SweepResult, label: int) -> np.ndarray:

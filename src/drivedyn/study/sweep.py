@@ -577,16 +577,35 @@ def _clean_veerings(found: list[Veering], x: np.ndarray, F: np.ndarray, labels: 
 # ------------------------------------------------------------------------------------------------
 # command line (registered in drivedyn.cli.LAZY_COMMANDS; options and SYSTEM handling from there)
 # ------------------------------------------------------------------------------------------------
-def parse_values(text: str) -> np.ndarray:
-    """``START:STOP:N`` (N ≥ 2 evenly spaced values, finite START < STOP) or a comma list of ≥ 2 numbers."""
+def parse_values(text: str, param: str | None = None) -> np.ndarray:
+    """``START:STOP:N`` (N ≥ 2 evenly spaced values, finite START < STOP) or a comma list of ≥ 2 numbers,
+    optionally followed by one unit for all (``"40:60:11 mm"``), converted to the SI unit of ``param``."""
     from ..cli import parse_range
+    from ..units import _split_unit
 
-    vals = np.asarray(parse_range(text, "--values", minimum=None), dtype=float)
+    numbers, unit = _split_unit(text)
+    vals = np.asarray(parse_range(numbers, "--values", minimum=None), dtype=float)
+    if unit:
+        vals = vals * _unit_factor(text, unit, param)
     if vals.size < 2:
         raise InputError("--values", text, "START:STOP:N with N >= 2, or at least two comma-separated values")
     if ":" in text and not vals[0] < vals[-1]:
         raise InputError("--values", text, "START:STOP:N with START < STOP")
     return vals
+
+
+def _unit_factor(text: str, unit: str, param: str | None) -> float:
+    """SI value of one ``unit`` of ``param`` (its unit from the file's keys or the preset's table)."""
+    from ..config import parameter_unit
+    from ..units import registry
+
+    si = parameter_unit(param or "")
+    if not si:
+        raise InputError("--values", text, f"numbers without a unit ({param} is dimensionless or has no known unit)")
+    try:
+        return float(registry().Quantity(1.0, unit.replace("·", " ")).to(si.replace("·", " ")).magnitude)
+    except Exception:  # noqa: BLE001 -- pint: undefined unit or wrong dimension
+        raise InputError("--values", text, f"values in a unit of {param} ({si}), e.g. '40:60:11 mm' for a length") from None
 
 
 @dataclass(frozen=True)
@@ -650,7 +669,8 @@ def _make_command():
     @click.option("--param", required=True, help="Parameter to sweep: a preset symbol (SI), K1..K8 or lengths_scale; "
                   "for a parts file a key path such as shafts[1].length.")  # fmt: skip
     @click.option(
-        "--values", "values_text", required=True, metavar="START:STOP:N", help="N evenly spaced values (or a comma list)."
+        "--values", "values_text", required=True, metavar="START:STOP:N [UNIT]",
+        help="N evenly spaced values (or a comma list), in SI or with one unit: '40:60:11 mm'."
     )
     @click.option("--count", type=click.IntRange(min=1), default=30, show_default=True, help="Modes reported per value.")
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout.")
@@ -688,7 +708,7 @@ def _make_command():
         """
         from ..cli import _check_plot_path, echo_json
 
-        values = parse_values(values_text)
+        values = parse_values(values_text, param)
         _check_plot_path(plot_file)
         with strict(strict_units):  # the file is read again at every value
             factory, setup = command_factory(system, sets, param, formulation, bending, torsion, omega, rpm)
@@ -706,11 +726,15 @@ def _make_command():
         if as_json:
             echo_json(res.to_dict())
             return
-        click.echo(f"{res.system}: {count} modes over {param} = {values[0]:g} … {values[-1]:g} ({values.size} values); "
-                   f"branches named by sorted rank at {param} = {res.reference:g}")  # fmt: skip
-        click.echo(f"{param:>12} " + " ".join(f"{k:>9d}" for k in range(1, count + 1)))
+        from ..config import parameter_unit
+
+        unit = parameter_unit(param)
+        unit = f" {unit}" if unit else ""
+        click.echo(f"{res.system}: {count} modes over {param} = {values[0]:g} … {values[-1]:g}{unit} ({values.size} values); "
+                   f"branches named by sorted rank at {param} = {res.reference:g}{unit}; natural frequencies in Hz")  # fmt: skip
+        click.echo(f"{param:>12} " + " ".join(f"{'f' + str(k):>9}" for k in range(1, count + 1)))
         for j, v in enumerate(res.values):
-            click.echo(f"{v:>12.6g} " + " ".join(f"{f:>9.3f}" for f in res.frequencies[j]))
+            click.echo(f"{v:>12.6g} " + " ".join(f"{f:>9.5g}" for f in res.frequencies_hz[j]))
         click.echo("tracked branch of each sorted mode:")
         for j, v in enumerate(res.values):
             click.echo(f"{v:>12.6g} " + " ".join(f"{lab:>9d}" for lab in res.labels[j]))
