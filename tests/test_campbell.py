@@ -423,3 +423,16 @@ def test_campbell_on_processes_and_the_cli_workers_equal_serial(drives):
     serial, parallel = CliRunner().invoke(main, args), CliRunner().invoke(main, [*args, "--workers", "2"])
     assert serial.exit_code == 0 and parallel.exit_code == 0, serial.output + parallel.output
     assert json.loads(serial.stdout) == json.loads(parallel.stdout)
+
+
+def test_print_campbell_result_is_the_cli_table():
+    from pathlib import Path
+
+    import drivedyn as dd
+
+    path = str(Path(__file__).resolve().parents[1] / "examples" / "spur_custom.toml")
+    out = CliRunner().invoke(main, ["campbell", path, "--speeds", "0:3000:4 rpm", "--count", "5", "--teeth", "25"]).output
+    d = dd.load(path)
+    res = campbell(d, speeds_from_rpm(d, np.linspace(0, 3000, 4)), count=5, teeth=25)
+    assert out.startswith(str(res) + "\n")  # then the separation margins to the file's 1500 rpm
+    assert "f in Hz" in repr(res).splitlines()[0] and len(repr(res)) < 5000  # a table, not a dump of the arrays

@@ -167,6 +167,16 @@ class CampbellResult(EigenvalueView):
     def count(self) -> int:
         return self.eigenvalues.shape[1]
 
+    def table(self, dimensionless: bool = False) -> str:
+        """The table ``drivedyn campbell`` prints: frequencies in Hz at every speed (rpm), critical speeds, unstable
+        ranges, veerings; ``dimensionless=True``: the dimensionless ω, as for speeds given as bare Ω."""
+        return _table(self.drive.system.name, self, not dimensionless)
+
+    def __repr__(self) -> str:  # print(result) is the CLI table, not a dump of the arrays
+        return self.table()
+
+    __str__ = __repr__
+
 
     @property
     def frequencies_hz(self) -> np.ndarray:
