@@ -290,3 +290,26 @@ def test_reproduce_summary_is_one_line_counting_the_verdicts(tmp_path):
     line = summary("ch2", tmp_path)
     assert "\n" not in line and line.startswith("ch2: 2 figures and report.md written to ")
     assert "claims: 2 hold, 1 do not, 1 not checked" in line
+
+
+def test_response_plot_linear_with_mesh_markers(tmp_path, monkeypatch):
+    """--linear draws µm/mrad/N axes; a geometry file's teeth mark the mesh frequency (z·rpm/60) on the FRF."""
+    import drivedyn.plot.response as pr
+    from drivedyn.templates import TEMPLATES
+
+    seen = {}
+    real = pr.plot_frf
+
+    def spy(resp, path=None, **kw):
+        seen.update(kw)
+        return real(resp, path, **kw)
+
+    monkeypatch.setattr(pr, "plot_frf", spy)
+    path = tmp_path / "spur.toml"
+    path.write_text(TEMPLATES["spur"], encoding="utf-8")  # pinion z = 16 at the file's 1500 rpm
+    png = tmp_path / "frf.png"
+    r = run("response", str(path), "--frequencies", "100:1000:5 Hz", "--damping", "0.02", "--plot", str(png), "--linear",
+            "--bending", "8", "--torsion", "6")  # fmt: skip
+    assert r.exit_code == 0 and png.stat().st_size > 10_000
+    assert seen["db"] is False
+    assert [f for _, f in seen["markers"]] == pytest.approx([16 * 1500 / 60 * k for k in (1, 2, 3)])

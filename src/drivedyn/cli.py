@@ -514,9 +514,14 @@ def _parse_modes(text: str | None) -> list[int] | None:
 @click.option("--modes", "mode_list", default=None, metavar="LIST", help="Modal superposition over these modes only, e.g. 20,22,26.")
 @click.option("--dimensionless", is_flag=True, help="Outputs in the dissertation's dimensionless units instead of SI.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
-@click.option("--plot", type=str, default=None, metavar="FILE", help="Write a figure of the amplitudes in dB (.png/.pdf/.svg).")
+@click.option("--plot", type=str, default=None, metavar="FILE",
+              help="Write the FRF: magnitude (dB re 1 µm, 1 mrad, 1 N) per unit and phase (.png/.pdf/.svg).")  # fmt: skip
+@click.option("--linear", is_flag=True, help="Magnitudes of --plot on linear axes (µm, mrad, N) instead of dB.")
+@click.option("--teeth", type=click.IntRange(min=1), default=None,
+              help="Teeth N1 of gear 1: marks the mesh frequency and its harmonics on --plot (default: from a file's gear teeth).")  # fmt: skip
 def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, ...], amplitude: str | None, mesh_name: str | None,
-             mode_list: str | None, dimensionless: bool, as_json: bool, plot: str | None) -> None:  # fmt: skip
+             mode_list: str | None, dimensionless: bool, as_json: bool, plot: str | None, linear: bool = False,
+             teeth: int | None = None) -> None:  # fmt: skip
     """Forced response: loaded STE for gear meshes, a harmonic shaft force for belts (or with --force)."""
     from .analysis import STE
     from .model import GearMesh
@@ -550,7 +555,13 @@ def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, 
         from .plot.response import plot_frf
 
         rpm = setup.scales.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi)
-        plot_frf(resp, plot, scales=setup.scales, title=f"{setup.label}, damping ratio {damping:g}, {rpm:.5g} rpm")
+        teeth = teeth if teeth is not None else setup.teeth
+        markers = []  # the mesh frequency and its harmonics at this speed, where a gear drive's teeth are known
+        if meshes and teeth and rpm > 0 and not dimensionless:
+            fm = teeth * rpm / 60
+            markers = [(f"mesh {k}× ({k * fm:.4g} Hz)" if k == 1 else f"{k}× mesh", k * fm) for k in (1, 2, 3)]
+        plot_frf(resp, plot, scales=setup.scales, db=not linear, dimensionless=dimensionless, markers=markers,
+                 title=f"{setup.label}, damping ratio {damping:g}, {rpm:.5g} rpm")  # fmt: skip
     if as_json:
         out = {"system": setup.label, "formulation": setup.formulation, "speed_dimensionless": setup.speed_dimensionless,
                "speed_rpm": float(setup.scales.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi)),
