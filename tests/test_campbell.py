@@ -436,3 +436,15 @@ def test_print_campbell_result_is_the_cli_table():
     res = campbell(d, speeds_from_rpm(d, np.linspace(0, 3000, 4)), count=5, teeth=25)
     assert out.startswith(str(res) + "\n")  # then the separation margins to the file's 1500 rpm
     assert "f in Hz" in repr(res).splitlines()[0] and len(repr(res)) < 5000  # a table, not a dump of the arrays
+
+
+def test_cli_dimensionless_on_request(tmp_path):
+    png = tmp_path / "c.png"
+    args = ["campbell", "helical-ch3", "--speeds", "0:40000:5 rpm", "--count", "6"]
+    hz = CliRunner().invoke(main, args).output.splitlines()
+    dim = CliRunner().invoke(main, [*args, "--dimensionless", "--plot", str(png)]).output.splitlines()
+    assert "f in Hz" in hz[0] and "ω dimensionless" in dim[0] and dim[1].split()[2] == "ω2"
+    d = Drive(helical_pair_ch3())
+    ratio = float(hz[2].split()[2]) / float(dim[2].split()[2])  # Hz per unit of ω: 1/(2π·T0)
+    assert ratio == pytest.approx(float(d.scales.frequency_hz(1.0)), rel=1e-4)
+    assert png.stat().st_size > 10_000

@@ -1019,6 +1019,7 @@ def make_command():
                        "of every critical speed (default: the file's speed).")  # fmt: skip
     @click.option("--color-by", "color_by", type=click.Choice(["whirl", "log-dec"]), default="whirl", show_default=True,
                   help="Colour the branches by whirl direction or by logarithmic decrement (plot).")  # fmt: skip
+    @click.option("--dimensionless", is_flag=True, help="Table and plot in the dissertation's Ω and ω instead of rpm and Hz.")
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
     @click.option("--plot", default=None, metavar="FILE", help="Write the Campbell diagram (.png/.pdf/.svg).")
     @click.option("--backend", type=click.Choice(["serial", "processes", "dask"]), default=None,
@@ -1027,7 +1028,7 @@ def make_command():
     @click.option("--scheduler", default=None, metavar="ADDR", help="Dask scheduler address (implies --backend dask).")
     def campbell_command(
         setup, speed_text: str | None, count: int, rpm_text: str | None, teeth: int | None, orders_text: str, operating_text: str | None,
-        color_by: str, as_json: bool, plot: str | None, backend, workers, scheduler
+        color_by: str, dimensionless: bool, as_json: bool, plot: str | None, backend, workers, scheduler
     ) -> None:
         """Campbell diagram of SYSTEM: modes over speed, critical speeds, stability, veering."""
         from ..units import parse_values
@@ -1060,8 +1061,9 @@ def make_command():
         if plot:
             from ..plot.campbell import plot_campbell
 
-            plot_campbell(res, plot, operating_speed=operating, color_by="log_decrement" if color_by == "log-dec" else "whirl",
-                          title=f"{setup.label}: Campbell diagram ({setup.formulation})")  # fmt: skip
+            op = operating if operating is None or not dimensionless else tuple(float(v) for v in speeds_from_rpm(drive, operating))
+            plot_campbell(res, plot, operating_speed=op, color_by="log_decrement" if color_by == "log-dec" else "whirl",
+                          dimensionless=dimensionless, title=f"{setup.label}: Campbell diagram ({setup.formulation})")  # fmt: skip
         if as_json:
             out = {"system": setup.label, **res.to_dict()}
             if operating is not None:
@@ -1069,7 +1071,7 @@ def make_command():
                 out["separation_margins"] = [_margin_json(m) for m in margins]
             echo_json(out)
         else:
-            click.echo(_table(setup.label, res, in_rpm))
+            click.echo(_table(setup.label, res, in_rpm and not dimensionless))
             if operating is not None:
                 click.echo(_margin_table(margins, operating))
             if plot:
