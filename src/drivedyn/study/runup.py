@@ -116,54 +116,18 @@ class Runup:
         save(fig, path)
 
 
-def runup(
-    drive: Drive,
-    speeds: Sequence[float],
-    orders: Sequence[float],
-    excitation,
-    outputs: Sequence[str] | None = None,
-    damping: float = 0.02,
-    progress: bool = False,
-    dimensionless: bool = False,
-) -> Runup:
-    """Response of ``outputs`` to ``excitation`` at p = k·Ω for every order k and speed Ω.
-
-    ``speeds`` are dimensionless speeds of shaft 1 (> 0); ``excitation`` is any drivedyn
-    excitation (STE, ShaftForce, ShaftTorque) or a list of them, with its amplitude per order the
-    same at every speed.  The amplitudes are in SI, each output named with its unit as
-    :meth:`Response.si` names it (``mesh_deflection_m``, ``mesh_force_N``, ``disk1_torsion_rad``,
-    ``belt_tension_N``); ``dimensionless=True`` keeps the dissertation's outputs (``mesh_deflection``
-    in L1).  ``outputs`` may name either spelling (``mesh_force`` or ``mesh_force_N``).
-    """
-    from ..analysis import Drive
-
-    if not isinstance(drive, Drive):
-        raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")
-    try:
-        sp, od = np.asarray(speeds, dtype=float), np.asarray(orders, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError("speeds, orders", (speeds, orders), "lists of numbers") from None
-    if sp.ndim != 1 or sp.size < 2 or not np.all(np.isfinite(sp)) or np.any(sp <= 0):
-        raise InputError("speeds", [float(v) for v in np.atleast_1d(speeds)], "at least two finite speeds > 0")
-    if od.ndim != 1 or od.size < 1 or not np.all(np.isfinite(od)) or np.any(od <= 0):
-        raise InputError("orders", [float(v) for v in np.atleast_1d(orders)], "one or more finite orders > 0")
+def _responses(drive: Drive, sp: np.ndarray, od: np.ndarray, excitation, outputs, damping: float, dimensionless: bool = False):
+    """Amplitudes {output: (speeds, orders)} and units of one run of speeds (one modal solve each); SI outputs
+    named with their unit unless ``dimensionless``."""
     amp: dict[str, np.ndarray] = {}
     units: dict[str, str] = {}
     for i, w in enumerate(sp):
         r = drive.response(excitation, od * w, damping=damping, speed=float(w))
         vals, unit_of = (r.outputs, r.units) if dimensionless else r.si()
-        names = [_output_name(n, vals) for n in outputs] if outputs else list(vals)
-        for name in names:
+        for name in [_output_name(n, vals) for n in outputs] if outputs else list(vals):
             amp.setdefault(name, np.zeros((sp.size, od.size)))[i] = np.abs(vals[name])
             units[name] = unit_of[name]
-        if progress:
-            print(f"\rrun-up {i + 1}/{sp.size}", end="", file=sys.stderr)
-    if progress:
-        print(file=sys.stderr)
-    sc = drive.scales
-    rpm_per_unit = 60.0 / (2 * np.pi) / sc.time
-    meta = {"system": drive.system.name, "formulation": drive.formulation, "dimensionless": bool(dimensionless)}
-    return Runup(sp, od, amp, units, rpm_per_unit, 1.0 / sc.time / (2 * np.pi), float(damping), meta)
+    return amp, units
 
 
 def _output_name(name: str, vals: dict) -> str:
@@ -176,6 +140,104 @@ def _output_name(name: str, vals: dict) -> str:
         if k.rsplit("_", 1)[0] == stem or name.rsplit("_", 1)[0] == k:
             return k
     raise InputError("output", name, f"one of {sorted(vals)}")
+
+
+_DRIVES: dict = {}
+
+
+def _runup_chunk(task):
+    """One chunk of speeds in a worker: the drive built once per process (BLAS single-threaded)."""
+    index, what, sp, od, excitation, outputs, damping, dimensionless = task
+    if _DRIVES.get("key") != what:  # compared by value: tasks arrive unpickled
+        from .batch import blas_threads
+
+        blas_threads(1).__enter__()  # kept for the worker's life
+        _DRIVES.update(key=what, drive=Drive(*what))
+    return index, _responses(_DRIVES["drive"], sp, od, excitation, outputs, damping, dimensionless)
+
+
+def runup(
+    drive: Drive,
+    speeds: Sequence[float],
+    orders: Sequence[float],
+    excitation,
+    outputs: Sequence[str] | None = None,
+    damping: float = 0.02,
+    progress: bool = False,
+    *,
+    backend: str = "serial",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    chunk: int = 16,
+    dimensionless: bool = False,
+) -> Runup:
+    """Response of ``outputs`` to ``excitation`` at p = k·Ω for every order k and speed Ω.
+
+    ``speeds`` are dimensionless speeds of shaft 1 (> 0); ``excitation`` is any drivedyn
+    excitation (STE, ShaftForce, ShaftTorque) or a list of them, with its amplitude per order the
+    same at every speed.  The amplitudes are in SI, each output named with its unit as
+    :meth:`Response.si` names it (``mesh_deflection_m``, ``mesh_force_N``, ``disk1_torsion_rad``,
+    ``belt_tension_N``); ``dimensionless=True`` keeps the dissertation's outputs (``mesh_deflection``
+    in L1).  ``outputs`` may name either spelling (``mesh_force`` or ``mesh_force_N``).
+    ``backend``/``workers``/``scheduler``: the chunks of ``chunk`` speeds run serially, on local
+    processes or on Dask; every speed is solved alone with BLAS on one thread, so every back-end
+    returns the same numbers bit for bit.
+    """
+    import os
+
+    from .backends import BACKENDS
+    from .batch import blas_threads
+
+    if not isinstance(drive, Drive):
+        raise InputError("drive", type(drive).__name__, "a drivedyn.Drive")
+    try:
+        sp, od = np.asarray(speeds, dtype=float), np.asarray(orders, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("speeds, orders", (speeds, orders), "lists of numbers") from None
+    if sp.ndim != 1 or sp.size < 2 or not np.all(np.isfinite(sp)) or np.any(sp <= 0):
+        raise InputError("speeds", [float(v) for v in np.atleast_1d(speeds)], "at least two finite speeds > 0")
+    if od.ndim != 1 or od.size < 1 or not np.all(np.isfinite(od)) or np.any(od <= 0):
+        raise InputError("orders", [float(v) for v in np.atleast_1d(orders)], "one or more finite orders > 0")
+    if backend not in BACKENDS:
+        raise InputError("--backend", backend, f"one of {list(BACKENDS)}")
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise InputError("--chunk", chunk, "an integer >= 1")
+    if scheduler is not None:
+        from .backends import _check_scheduler
+
+        _check_scheduler(scheduler)
+        backend = "dask"
+    outputs = list(outputs) if outputs else None
+    with blas_threads(1):
+        _responses(drive, sp[:1], od, excitation, outputs, damping, dimensionless)  # unknown outputs fail here, in one line
+    what = (drive.system, drive.basis, drive.formulation, drive.disk_lever)
+    tasks = [(k, what, sp[a : a + chunk], od, excitation, outputs, damping, dimensionless) for k, a in enumerate(range(0, sp.size, chunk))]
+    parts: dict[int, tuple] = {}
+
+    def record(result) -> None:
+        parts[result[0]] = result[1]
+        if progress:
+            done = sum(next(iter(a.values())).shape[0] for a, _ in parts.values())
+            print(f"\rrun-up {done}/{sp.size}", end="", file=sys.stderr)
+
+    if backend == "serial" or len(tasks) <= 1:
+        with blas_threads(1):
+            for t in tasks:
+                record((t[0], _responses(drive, *t[2:])))
+    else:
+        from . import backends
+
+        workers = (os.cpu_count() or 1) if workers is None else workers
+        run = backends._run_processes if backend == "processes" else (lambda ts, w, rec, fn: backends._run_dask(ts, w, scheduler, rec, fn=fn))
+        run(tasks, workers, record, fn=_runup_chunk)
+    if progress:
+        print(file=sys.stderr)
+    units = parts[0][1]
+    amp = {name: np.concatenate([parts[k][0][name] for k in range(len(tasks))]) for name in parts[0][0]}
+    sc = drive.scales
+    rpm_per_unit = 60.0 / (2 * np.pi) / sc.time
+    meta = {"system": drive.system.name, "formulation": drive.formulation, "dimensionless": bool(dimensionless)}
+    return Runup(sp, od, amp, units, rpm_per_unit, 1.0 / sc.time / (2 * np.pi), float(damping), meta)
 
 
 def make_command():
@@ -204,13 +266,21 @@ def make_command():
     @click.option("--dimensionless", is_flag=True, help="Outputs in the dissertation's dimensionless units instead of SI.")
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
     @click.option("--plot", default=None, metavar="FILE", help="Order tracks and order map of the first output (.png/.pdf/.svg).")
-    def runup_command(setup, speed_text, rpm_text, orders_text, excitation, shaft, x_frac, plane, amplitude, damping, outputs,
-                      dimensionless, as_json, plot):  # fmt: skip
+    @click.option("--out", default=None, metavar="FILE.nc", help="Also write the order tracks to a netCDF file (dims speed, order).")
+    @click.option("--backend", type=click.Choice(["serial", "processes", "dask"]), default=None,
+                  help="Where the speeds are solved (default: serial, or processes with --workers).")  # fmt: skip
+    @click.option("--workers", type=click.IntRange(min=1), default=None, help="Local processes or Dask workers.")
+    @click.option("--scheduler", default=None, metavar="ADDR", help="Dask scheduler address (implies --backend dask).")
+    @click.option("--chunk", type=click.IntRange(min=1), default=16, show_default=True, help="Speeds per task (the results do not depend on it).")
+    @click.option("--quiet", is_flag=True, help="No progress on stderr.")
+    def runup_command(setup, speed_text, rpm_text, orders_text, excitation, shaft, x_frac, plane, amplitude, damping, outputs, dimensionless,
+                      as_json, plot, out, backend, workers, scheduler, chunk, quiet):  # fmt: skip
         """Run-up of SYSTEM: response at engine or mesh orders over a speed sweep (order tracks)."""
         from ..guards import check_output_file
         from ..units import parse_values
 
         check_output_file("--plot", plot)
+        check_output_file("--out", out, (".nc",))
         if (speed_text is None) == (rpm_text is None):
             raise InputError("--speeds", speed_text, "given, or --rpm, but not both ('600:6000:31 rpm' or --rpm 600:6000:31)")
         name, text = ("--speeds", speed_text) if rpm_text is None else ("--rpm", rpm_text)
@@ -245,13 +315,18 @@ def make_command():
                 raise InputError("--shaft", shaft, f"in 1..{len(drive.system.shafts)}")
             x = x_frac * drive.system.shafts[shaft - 1].length
             exc = ShaftTorque(shaft, x, e0) if kind == "torque" else ShaftForce(shaft, plane, x, e0)
+        backend = backend or ("processes" if workers is not None and workers > 1 else "serial")
         try:
-            res = runup(drive, speeds, orders, exc, list(outputs) or None, damping, progress=sys.stderr.isatty() and not as_json,
-                        dimensionless=dimensionless)  # fmt: skip
+            res = runup(drive, speeds, orders, exc, list(outputs) or None, damping, progress=sys.stderr.isatty() and not as_json and not quiet,
+                        backend=backend, workers=workers, scheduler=scheduler, chunk=chunk, dimensionless=dimensionless)  # fmt: skip
         except InputError as e:
             if e.field != "output":
                 raise
             raise InputError("--output", e.value, e.rule) from None
+        if out:
+            from .campbell import write_netcdf
+
+            write_netcdf(res.to_xarray().assign_attrs(system=setup.label, excitation=kind), out)
         if plot:  # the first output the excitation reaches (not the round-off of an uncoupled plane)
             from ..plot.response import reached_outputs
 
@@ -269,5 +344,7 @@ def make_command():
                 click.echo(f"{name}: peak {pk['amplitude']:.6g} {res.units[name]} at order {pk['order']:g}, {pk['rpm']:.1f} rpm")
             if plot:
                 click.echo(f"figure written to {plot}")
+            if out:
+                click.echo(f"order tracks written to {out}")
 
     return runup_command
