@@ -300,3 +300,16 @@ def test_sweep_values_take_a_unit_and_the_table_is_in_hz():
     assert bad.exit_code == 2 and "--values" in bad.stderr and "(N/m)" in bad.stderr
     bad = CliRunner().invoke(main, ["sweep", "spur-ch2", "--param", "K1", "--values", "1:2:3 mm", "--quiet"])
     assert bad.exit_code == 2 and "dimensionless" in bad.stderr
+
+
+def test_study_values_take_a_unit(tmp_path):
+    import xarray as xr
+
+    base = ["study", "spur-ch2", "--param", "km", "--count", "4", "--bending", "8", "--torsion", "6", "--quiet", "--backend", "serial"]
+    a, b = tmp_path / "a.nc", tmp_path / "b.nc"
+    assert CliRunner().invoke(main, [*base, "--values", "40:50:3 kN/m", "--out", str(a)]).exit_code == 0
+    assert CliRunner().invoke(main, [*base, "--values", "40000:50000:3", "--out", str(b)]).exit_code == 0
+    with xr.open_dataset(a) as da, xr.open_dataset(b) as db:
+        np.testing.assert_array_equal(da["frequency_hz"].values, db["frequency_hz"].values)
+    bad = CliRunner().invoke(main, [*base, "--values", "40:50:3 mm", "--out", str(tmp_path / "c.nc")])
+    assert bad.exit_code == 2 and "--values" in bad.stderr and not (tmp_path / "c.nc").exists()

@@ -503,7 +503,16 @@ ALIASES = {"spur": "spur-ch2", "helical": "helical-ch3", "belt": "belt-ch4"}
 
 
 def _values(text: str, name: str) -> list[float]:
-    """``START:STOP:N`` (ends included) or a comma list."""
+    """``START:STOP:N`` (ends included) or a comma list, optionally followed by one unit for all
+    (``"40:60:11 mm"``: converted to the SI unit of parameter ``name``, as ``sweep --values``)."""
+    from ..units import _split_unit
+
+    numbers, unit = _split_unit(text)
+    if unit and name != SPEED:
+        from .sweep import _unit_factor
+
+        factor = _unit_factor(text, unit, name)
+        return [v * factor for v in _values(numbers, name)]
 
     def num(s: str) -> float:
         try:
