@@ -223,8 +223,9 @@ def test_campbell_shows_the_operating_speed_and_separation_margins(spur_si):
     assert "separation margin (%)" in text and "required (%)" in text
     # mesh-order critical speeds: 25 teeth x rpm/60 = f, so each critical rpm is 60 f / 25; their margins are
     # |rpm - 1500| / 1500 and must read "inside the margin" exactly when below 16 % (under) or 26 % (over)
-    rows = re.findall(r"<tr><td>(\d+)</td><td>([\d.]+)</td><td>([\d.]+)</td><td>\d+</td><td>mode crosses the mesh order</td><td>-</td>"
-                      r"<td>([\d.]+)</td><td>(\d+)</td><td>([a-z ]+)</td></tr>", spur_si.read_text(encoding="utf-8"))  # fmt: skip
+    # (this undamped drive: AF = ∞, the strictest requirement)
+    rows = re.findall(r"<tr><td>(\d+)</td><td>([\d.]+)</td><td>([\d.]+)</td><td>\d+</td><td>mode crosses the mesh order 25×</td><td>-</td>"
+                      r"<td>∞ \(undamped\)</td><td>([\d.]+)</td><td>(\d+)</td><td>([a-z ]+)</td></tr>", spur_si.read_text(encoding="utf-8"))  # fmt: skip
     assert rows
     for _, rpm, f, margin, req, verdict in rows:
         assert float(rpm) == pytest.approx(60 * float(f) / 25, rel=1e-4)
