@@ -79,7 +79,7 @@ def test_runup_out_matches_its_json(tmp_path):
     nc = tmp_path / "r.nc"
     js = json.loads(invoke([*COMMANDS["runup"], "--json", "--out", str(nc)]))
     ds = xr.load_dataset(nc)
-    np.testing.assert_array_equal(ds["mesh_force"].values, js["outputs"]["mesh_force"]["amplitude"])
+    np.testing.assert_array_equal(ds["mesh_force_N"].values, js["outputs"]["mesh_force_N"]["amplitude"])  # SI, named with its unit
     np.testing.assert_array_equal(ds["rpm"].values, js["rpm"])
 
 
