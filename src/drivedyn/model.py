@@ -99,6 +99,8 @@ class Bearing:
     bearing flexibility of the dissertation's §5.2.1.  With
     ``angle_deg`` the "coupled" springs act along n = (sin a, cos a) in the y–z plane and the
     "uncoupled" ones along (cos a, −sin a), e.g. a tensioner arm stiff along the arm only.
+    ``mass_coupled`` is a mass that moves with the journal along the "coupled" direction only: the
+    inertia I/l² of a pivoted arm of length l carrying the journal (:meth:`Bearing.tensioner`).
 
     ``axial`` (any kind; used only on a shaft with an axial field, ``Shaft.axial_rigidity``):
     ``"free"`` (a floating bearing, the default), ``"rigid"`` (the shaft end held axially: a = 0)
@@ -115,6 +117,7 @@ class Bearing:
     damping_uncoupled: float = 0.0  # N s/m, viscous damper beside the "uncoupled" spring
     damping_coupled: float = 0.0  # N s/m, viscous damper beside the "coupled" spring
     coefficients: BearingCoefficients | None = None  # kind "coefficients" only
+    mass_coupled: float = 0.0  # kg, moving with the journal along the "coupled" direction (a tensioner arm)
     axial: Literal["free", "rigid", "flexible"] = "free"  # axial support of the shaft end
     axial_stiffness: float = 0.0  # N/m, thrust spring (axial = "flexible")
     axial_damping: float = 0.0  # N s/m, beside the thrust spring (axial = "flexible")
@@ -144,6 +147,8 @@ class Bearing:
         for attr in ("damping_uncoupled", "damping_coupled"):
             if require_nonnegative(f"bearing.{attr}", getattr(self, attr)) and self.kind != "flexible":
                 raise InputError(f"bearing.{attr}", getattr(self, attr), "0 for a rigid bearing (dampers sit on flexible ones)")
+        if require_nonnegative("bearing.mass_coupled", self.mass_coupled) and self.kind != "flexible":
+            raise InputError("bearing.mass_coupled", self.mass_coupled, f"0 for a {self.kind} bearing (an arm's mass sits on flexible ones)")
 
     @property
     def clamps(self) -> bool:
@@ -158,6 +163,26 @@ class Bearing:
     def flexible(cls, stiffness: float, tilt_stiffness: float = 0.0, damping: float = 0.0) -> Bearing:
         """Isotropic flexible bearing (the same springs, and dampers, in both planes)."""
         return cls("flexible", stiffness, stiffness, tilt_stiffness, tilt_stiffness, 0.0, damping, damping)
+
+    @classmethod
+    def tensioner(cls, arm_length: float, arm_inertia: float, arm_stiffness: float, arm_damping: float = 0.0, *,
+                  angle_deg: float, along_stiffness: float, tilt_stiffness: float = 0.0) -> Bearing:  # fmt: skip
+        """A pivoted tensioner arm of length l carrying the journal (the base of a tensioner pulley's hub).
+
+        The arm turns by φ about its pivot and moves the journal by l·φ across the arm, along
+        n = (sin a, cos a) with a = ``angle_deg``: its spring k (N m/rad), damper c (N m s/rad) and
+        inertia I about the pivot (kg m², the arm's own, without the pulley) act there as k/l², c/l²
+        and a mass I/l².  Along the arm a stiff spring ``along_stiffness`` (N/m) holds it.  Small
+        arm rotations about the linearised operating point; a one-way clutch or the friction of a
+        real tensioner's damper are not modelled (viscous damping only).
+        """
+        p = "bearing.tensioner"
+        ell = require_positive(f"{p}.arm_length", arm_length)
+        require_nonnegative(f"{p}.arm_inertia", arm_inertia)
+        require_positive(f"{p}.arm_stiffness", arm_stiffness)
+        require_nonnegative(f"{p}.arm_damping", arm_damping)
+        return cls("flexible", along_stiffness, arm_stiffness / ell**2, tilt_stiffness, tilt_stiffness, angle_deg,
+                   0.0, arm_damping / ell**2, mass_coupled=arm_inertia / ell**2)  # fmt: skip
 
     @classmethod
     def by_coefficients(cls, coefficients: BearingCoefficients) -> Bearing:
@@ -394,6 +419,11 @@ class BeltSpan:
     senses; an open span (False) has them turn alike and stretch R1θ1 − R2θ2 − vc1 + vc2.
     ``line_angle_deg`` turns the strand in the y–z plane as for :class:`GearMesh`.
     ``center_distance`` (C) is recorded for drawings; the spring model does not use it.
+
+    With ``mass_per_length`` > 0 the span also vibrates transversely, in the plane of the drive and
+    normal to the strand, as an axially moving string of that mass, steady ``tension`` and
+    ``free_length``, its ends carried by the two pulley centres and its material running at the
+    pulleys' surface speed (:mod:`drivedyn.moving_belt`); 0 (the default) is the spring span.
     """
 
     name: str
@@ -404,6 +434,9 @@ class BeltSpan:
     center_distance: float | None = None  # m
     counter_rotating: bool = True
     line_angle_deg: float = 0.0  # α
+    free_length: float | None = None  # m, the span's length between its tangent points
+    mass_per_length: float = 0.0  # kg/m; > 0: a moving-string span
+    tension: float = 0.0  # N, steady span tension (moving-string spans)
 
     def __post_init__(self) -> None:
         for attr in ("name", "disk_1", "disk_2"):
@@ -415,6 +448,20 @@ class BeltSpan:
         require_range(f"{p}.line_angle_deg", self.line_angle_deg, -180.0, 180.0)
         if self.center_distance is not None:
             require_positive(f"{p}.center_distance", self.center_distance)
+        if self.free_length is not None:
+            require_positive(f"{p}.free_length", self.free_length)
+        require_nonnegative(f"{p}.tension", self.tension)
+        if require_nonnegative(f"{p}.mass_per_length", self.mass_per_length):
+            require_positive(f"{p}.tension", self.tension)
+            if self.free_length is None:
+                raise InputError(f"{p}.free_length", None, "a length > 0 m for a span with mass_per_length (a moving string)")
+        elif self.tension:
+            raise InputError(f"{p}.tension", self.tension, "0 unless mass_per_length > 0 (only a moving-string span uses it)")
+
+    @property
+    def moving(self) -> bool:
+        """Whether the span vibrates transversely as a moving string."""
+        return self.mass_per_length > 0
 
 
 Coupling = GearMesh | BeltSpan
