@@ -20,6 +20,14 @@ eigenvalues as a fresh :class:`~drivedyn.analysis.Drive` at that point.
 
 The pseudo-parameter ``speed`` (the dimensionless speed Ω of shaft 1) may be swept like any
 other: Ω·G and Ω²·Kc are added per point.
+
+Non-spinning blocks that the parameters move are solved on a Ritz subspace of the nominal point
+(its lowest modes, the static responses to the parameters' matrix terms and a few Krylov levels
+of those; :meth:`ParametricModel._ritz_basis`): one small dense eigen-solve per point instead of
+one of the block's size.  Nothing is assumed of the subspace: every Ritz pair's relative residual
+on the block's full matrices and Sylvester's inertia of K − σM (that no eigenvalue below the
+highest Ritz value was missed) are checked per point, and a point that fails either is solved in
+full.  Blocks that no parameter moves are solved once.
 """
 
 from __future__ import annotations
@@ -86,6 +94,8 @@ COEFFICIENT_FIELDS = frozenset(
 
 #: largest backward error accepted from the Ritz projection of a spinning solve (else solved in full)
 SPIN_TOL = 1e-8
+#: where the chunks of a study run (drivedyn.study.backends); here so that a serial run imports no back-end
+BACKENDS = ("serial", "processes", "dask")
 
 
 def blas_threads(n: int | None):
@@ -371,6 +381,69 @@ def _sygvd(M: np.ndarray, K: np.ndarray, count: int, vectors: bool) -> tuple[np.
     return w2, X
 
 
+@dataclass
+class RitzBasis:
+    """A block's Ritz subspace V (n, r) with the projected parameter terms: Vᵀ K_j V, K_j V and,
+    when no parameter moves the mass, Vᵀ M V and M V (None otherwise)."""
+
+    V: np.ndarray
+    VKV: np.ndarray
+    KV: np.ndarray
+    VMV: np.ndarray | None
+    MV: np.ndarray | None
+    SV: np.ndarray | None = None  # signature rows on V (set when signatures are asked)
+
+
+#: largest relative residual ‖K x − ω²M x‖ / (ω²‖M x‖) accepted from a Ritz pair of a non-spinning
+#: block (else that point is solved in full): eigenvalues then carry errors of order its square
+RITZ_TOL = 1e-10
+
+
+def _ritz_symmetric(R: RitzBasis, M: np.ndarray, K: np.ndarray, coef: np.ndarray, count: int, vectors: bool):
+    """:func:`_sygvd` on the Ritz subspace of the block (one r × r dsygvd per point instead of
+    n × n), every wanted pair checked by its relative residual on the block's full matrices and
+    by an inertia count; the points where either fails are solved in full.  Same outputs as
+    :func:`_sygvd`.  The projections are combinations of the parameters' projected terms."""
+    N = M.shape[0]
+    if R.VMV is None:  # a parameter moves the (condensed) mass: project it per point
+        MV = M @ R.V
+        Mr = R.V.T @ MV
+    else:
+        MV = np.broadcast_to(R.MV, (N,) + R.MV.shape)
+        Mr = np.broadcast_to(R.VMV, (N,) + R.VMV.shape)
+    w2, Y = _sygvd(Mr, _combine(R.VKV, coef), count, True)
+    X = R.V @ Y
+    MX = MV @ Y
+    rel = np.linalg.norm(_combine(R.KV, coef) @ Y - MX * w2[:, None, :], axis=1) / (w2 * np.linalg.norm(MX, axis=1))
+    ok = rel.max(axis=1) <= RITZ_TOL
+    # small residuals prove the pairs are eigenpairs, not that they are the lowest: Sylvester's
+    # inertia of K − σM (one LDLᵀ, a tenth of the eigen-solve) counts the eigenvalues below σ
+    for i in np.flatnonzero(ok):
+        ok[i] = _count_below(K[i] - (w2[i, -1] * (1 + 1e-9)) * M[i]) == count
+    bad = np.flatnonzero(~ok)
+    if bad.size:
+        w2[bad], X[bad] = _sygvd(M[bad], K[bad], count, True)
+    return w2, X if vectors else None, bad
+
+
+def _count_below(A: np.ndarray) -> int:
+    """Number of negative eigenvalues of the symmetric A: the inertia of D in A = L D Lᵀ (dsytrf)."""
+    lu, ipiv, info = sla.lapack.dsytrf(A, lower=1)
+    if info < 0:
+        raise np.linalg.LinAlgError("dsytrf failed")
+    d = np.diagonal(lu)
+    neg = ipiv < 0  # rows of 2 × 2 pivots: consecutive pairs (IPIV(k) = IPIV(k+1) < 0)
+    if not neg.any():
+        return int(np.sum(d < 0))
+    i = np.arange(d.size)
+    run = np.maximum.accumulate(np.where(neg & ~np.r_[False, neg[:-1]], i, 0))  # start of each run of 2 × 2 rows
+    first = neg & ((i - run) % 2 == 0)
+    one = ~(first | np.r_[False, first[:-1]])
+    a, c, e = d[first], d[np.flatnonzero(first) + 1], np.diagonal(lu, -1)[first[:-1]]
+    det = a * c - e**2  # a 2 × 2 block has one negative eigenvalue if det < 0, else two or none (the sign of a)
+    return int(np.sum(d[one] < 0) + np.sum(det < 0) + 2 * np.sum((det >= 0) & (a < 0)))
+
+
 def _hermitian_gyroscopic(M: np.ndarray, G: np.ndarray, K: np.ndarray, count: int, method: str) -> tuple[np.ndarray, np.ndarray]:
     """Lowest ``count`` modes of M q̈ + G q̇ + K q = 0 for stacks with M, K > 0 (G skew).
 
@@ -427,7 +500,11 @@ class SpinSubspace:
             # coordinates for helical-ch3: 1000 speeds in 0.8 s instead of 1.3 s, same 4e-12).
             # Small models too: a 42-dof shaft asked for 20 modes is solved on 25 coordinates
             # instead of in full (2.4x faster; it was slower than the same shaft at basis 18)
-            r = min(m, n_el)
+            # A drive of several couplings (a train, a serpentine loop) needs a larger start: with
+            # 10 modes more, every speed of 3- and 5-shaft trains passed the check (53 and 24 of
+            # 64 speeds failed and were re-solved in full with the bare start: 7x and 6.6x faster);
+            # a single mesh does not (helical-ch3: 0 failures either way, 1.5x slower with 10 more)
+            r = min(m, n_el + (10 if len(drive.system.couplings) > 1 else 0))
             _, X = symmetric_modes(drive.M, drive.K, r)
             blocks, Y, size = [X], X[:, :n_el], r
             # spin (G, Kc) and bearing dampers (C) change the shapes: their static responses
@@ -657,6 +734,15 @@ def _spin_eigenvalues(sub: SpinSubspace, speeds: np.ndarray, n_el: int) -> np.nd
     return out
 
 
+def _repeat(a, n: int):
+    """A one-point result (array, or dict of arrays) repeated for n points (None stays None)."""
+    if a is None:
+        return None
+    if isinstance(a, dict):
+        return {k: np.repeat(v, n, axis=0) for k, v in a.items()}
+    return np.repeat(a, n, axis=0)
+
+
 def _strain(Kx: np.ndarray, X: np.ndarray) -> np.ndarray:
     """½ Re(x̄ᵀ K x) per column: (N, m, m) or (m, m) with (N, m, k) -> (N, k)."""
     return 0.5 * np.einsum("nik,nik->nk", X.conj(), Kx @ X).real
@@ -685,6 +771,13 @@ class _Block:
     # signature rows on the block's elastic and rigid coordinates (set when signatures are asked)
     ST: np.ndarray | None = None
     SR: np.ndarray | None = None
+    # which parts the parameters move (set by ParametricModel._block); a block they do not move
+    # is solved once and shared by every point, an unmoved mass is condensed once
+    mass_varies: bool = True
+    varies: bool = True
+    M_nominal: np.ndarray | None = None
+    once: dict = field(default_factory=dict)
+    ritz: dict = field(default_factory=dict)  # k -> RitzBasis of the lowest k modes (or None)
 
     @property
     def dof(self) -> int:
@@ -836,6 +929,16 @@ class ParametricModel:
             np.array([red(T, T, t.C) for t in terms]) if self.damped else None,
         )
         blk.factorize()
+
+        def moves(stack: np.ndarray | None) -> bool:
+            if stack is None or stack.shape[0] < 2 or stack[0].size == 0:
+                return False
+            return bool(np.abs(stack[1:]).max() > 1e-13 * max(np.abs(stack[0]).max(), 1e-300))
+
+        blk.mass_varies = any(moves(s) for s in (blk.Mzz, blk.Mzr, blk.Mrr))
+        blk.varies = blk.mass_varies or any(len(js) > 1 for js in active.values()) or any(moves(s) for s in (blk.G, blk.Kc, blk.C))
+        if not blk.mass_varies:
+            blk.M_nominal = self.mass(blk, np.eye(1, len(terms)))[0]
         return blk
 
     def _derivative(self, name: str) -> Matrices:
@@ -873,6 +976,8 @@ class ParametricModel:
     @staticmethod
     def mass(b: _Block, coef: np.ndarray) -> np.ndarray:
         """Mass matrices of a block's elastic coordinates with its rigid coordinates condensed out."""
+        if b.M_nominal is not None:  # no parameter moves this block's mass
+            return np.broadcast_to(b.M_nominal, (coef.shape[0],) + b.M_nominal.shape)
         Mzz = _combine(b.Mzz, coef)
         if not b.rigid_count:
             return Mzz
@@ -1004,6 +1109,97 @@ class ParametricModel:
             S = self.signature_rows[:, b.index]
             b.ST, b.SR = S @ b.T, S @ b.R
 
+    def _block_points(self, b: _Block, coef, om, k, gyro, energies, shapes, method, sens, signatures):
+        """One block at a set of points: eigenvalues, vectors, energies, ∂ω/∂p, signatures, rigid signatures."""
+        M = self.mass(b, coef)
+        K = self.stiffness(b, coef)
+        d = {}
+        R = None
+        if gyro:
+            X, ev = self._gyroscopic(b, M, K, coef, om, k, "subset" if method in ("auto", "lapack") else method)
+        else:
+            vectors = energies or shapes or sens
+            R = self._ritz_basis(b, k) if method == "auto" and b.varies else None
+            if R is not None:
+                w2, X, bad = _ritz_symmetric(R, M, K, coef, k, vectors)
+            else:
+                w2, X = _symmetric_batch(M, K, k, "lapack" if method == "auto" else method, vectors=vectors)
+            if X is not None:
+                X = self._canonical_pairs(b, coef, w2, X)
+            ev = 1j * np.sqrt(np.maximum(w2, 0.0))
+            if sens:
+                d = {n: self._d_omega(b, coef, j, X, w2) for j, n in enumerate(self.linear, start=1)}
+        sg = rg = None
+        if signatures:
+            self._signature_blocks(b)
+            if R is None:
+                sg = b.ST @ X
+            else:  # X = V·(VᵀX) where the Ritz pairs were kept: 298 × r instead of 298 × n per mode
+                if R.SV is None:
+                    R.SV = b.ST @ R.V
+                sg = R.SV @ (R.V.T @ X)
+                if bad.size:
+                    sg[bad] = b.ST @ X[bad]
+            if b.rigid_count:
+                # q = T x + R α with the rigid coordinate condensed out (see _full_shapes)
+                Mzr, Mrr = _combine(b.Mzr, coef), _combine(b.Mrr, coef)
+                sg = sg - b.SR @ np.linalg.solve(Mrr, np.swapaxes(Mzr, -1, -2) @ X)
+                w, u = np.linalg.eigh(Mrr)
+                rg = b.SR @ (u / np.sqrt(w)[:, None, :])
+        e = b.energies(coef, X, self.categories) if energies else {c: np.zeros(ev.shape) for c in self.categories}
+        return ev, X, e, d, sg, rg
+
+    def _ritz_basis(self, b: _Block, k: int) -> RitzBasis | None:
+        """An orthonormal subspace (n, r) holding the block's lowest ``k`` modes at every point
+        of the parameters, or None where it would not be much smaller than the block (built once
+        per block and k, from the nominal point alone: the same subspace in every process).
+
+        The lowest k + 10 modes X0 at the nominal point, then the static responses
+        K0⁻¹·∂K_j·X0 and K0⁻¹·∂M_j·X0·Λ0 to the parameters' changes and up to seven Krylov levels
+        K0⁻¹M0 of those (the next terms of (K − ω²M)⁻¹), each orthogonalised twice against the
+        rest.  A mesh stiffness is a rank-one change, so the whole correction is a few vectors.
+        Nothing is assumed: every Ritz pair is checked by its residual (:func:`_ritz_symmetric`)."""
+        if k in b.ritz:
+            return b.ritz[k]
+        n = b.dof
+        V = None
+        if n >= 48:
+            e0 = np.eye(1, len(self._terms))
+            M0, K0 = self.mass(b, e0)[0], self.stiffness(b, e0)[0]
+            w, X0 = sla.eigh(K0, M0, subset_by_index=(0, min(n, k + 10) - 1))
+            cho = sla.cho_factor(K0)
+            dK = [self.stiffness(b, e0 + np.eye(1, len(self._terms), j))[0] - K0 for j in range(1, len(self._terms))]
+            dM = [self.mass(b, e0 + np.eye(1, len(self._terms), j))[0] - M0 for j in range(1, len(self._terms))]
+            V = _orth(X0)
+            Y = sla.cho_solve(cho, np.hstack([A @ X0 for A in dK] + [(A @ X0) * w for A in dM]))
+            for _ in range(8):
+                for _ in range(2):
+                    Y = Y - V @ (V.T @ Y)
+                Y = _orth(Y, 1e-8)
+                if Y.shape[1] == 0 or V.shape[1] + Y.shape[1] > 0.75 * n:
+                    break
+                V = np.hstack([V, Y])
+                Y = sla.cho_solve(cho, M0 @ Y)
+            if V.shape[1] > 0.75 * n:
+                V = None
+        R = None
+        if V is not None:
+            KV = b.K @ V
+            MV = None if b.M_nominal is None else b.M_nominal @ V
+            R = RitzBasis(V, V.T @ KV, KV, None if MV is None else V.T @ MV, MV)
+            # worth it only if it holds away from the nominal point: probed at p0 ± 50 % of each
+            # parameter (a 5-shaft train's km: 9 of 16 points failed and were solved twice), a
+            # decision taken from the model alone, so every process and chunking takes the same
+            steps = [0.5 * abs(p) or 1.0 for p in self.nominal[self._cols]]
+            probes = np.vstack([e0 + sign * h * np.eye(1, len(self._terms), j + 1) for j, h in enumerate(steps) for sign in (-1, 1)])
+            try:
+                if _ritz_symmetric(R, self.mass(b, probes), self.stiffness(b, probes), probes, k, False)[2].size:
+                    R = None
+            except np.linalg.LinAlgError:  # a probe outside the model's range (a second rigid mode, …)
+                R = None
+        b.ritz[k] = R
+        return R
+
     def _solve_points(self, coef, om, n_el, gyro, energies, shapes, method, sensitivities=False, signatures=False):
         """Eigenvalues (N, n_el), energies {cat: (N, n_el)}, full shapes, ∂ω/∂p, signatures of a set of points.
 
@@ -1013,33 +1209,27 @@ class ParametricModel:
         sens = sensitivities and not gyro
         ds: dict[str, list[np.ndarray]] = {n: [] for n in self.linear}
         blocks = self.blocks(gyro)
+        N = coef.shape[0]
         for b in blocks:
             k = min(n_el, b.dof)
-            M = self.mass(b, coef)
-            K = self.stiffness(b, coef)
-            if gyro:
-                X, ev = self._gyroscopic(b, M, K, coef, om, k, "subset" if method in ("auto", "lapack") else method)
+            if not gyro and not b.varies and N > 1:
+                # no parameter moves this block (e.g. the uncoupled bending plane in a km sweep):
+                # solved once at the nominal point, the same for every point and every chunk
+                key = (k, energies, shapes, sens, signatures, method)
+                if key not in b.once:
+                    b.once[key] = self._block_points(b, np.eye(1, coef.shape[1]), om[:1], k, gyro, energies, shapes, method, sens, signatures)
+                ev, X, e, d, sg, rg = (_repeat(a, N) for a in b.once[key])
             else:
-                w2, X = _symmetric_batch(M, K, k, "lapack" if method == "auto" else method, vectors=energies or shapes or sens)
-                if X is not None:
-                    X = self._canonical_pairs(b, coef, w2, X)
-                ev = 1j * np.sqrt(np.maximum(w2, 0.0))
-                if sens:
-                    for j, n in enumerate(self.linear, start=1):
-                        ds[n].append(self._d_omega(b, coef, j, X, w2))
+                ev, X, e, d, sg, rg = self._block_points(b, coef, om, k, gyro, energies, shapes, method, sens, signatures)
             evs.append(ev)
             xs.append(X)
+            if sens:
+                for n in self.linear:
+                    ds[n].append(d[n])
             if signatures:
-                self._signature_blocks(b)
-                sg = b.ST @ X
-                if b.rigid_count:
-                    # q = T x + R α with the rigid coordinate condensed out (see _full_shapes)
-                    Mzr, Mrr = _combine(b.Mzr, coef), _combine(b.Mrr, coef)
-                    sg = sg - b.SR @ np.linalg.solve(Mrr, np.swapaxes(Mzr, -1, -2) @ X)
-                    w, u = np.linalg.eigh(Mrr)
-                    rig.append(b.SR @ (u / np.sqrt(w)[:, None, :]))
                 sgs.append(sg)
-            e = b.energies(coef, X, self.categories) if energies else {c: np.zeros(ev.shape) for c in self.categories}
+                if rg is not None:
+                    rig.append(rg)
             for c in self.categories:
                 ens[c].append(e[c])
         # merge the blocks: the lowest n_el by frequency; a degenerate group (to 1e-9, e.g. a u/v
