@@ -161,6 +161,11 @@ def test_response_frequencies_in_hz_and_outputs_named_with_units():
     # a string of frequencies with a unit in the API gives the same
     r2 = drive.response(dd.STE(amplitude_m=5e-6), "100:2000:7 Hz", 0.03)
     np.testing.assert_allclose(np.abs(r2.si()[0]["mesh_force_N"]), doc["outputs"]["mesh_force_N"]["amplitude"], rtol=1e-9)
+    # ... and so does the amplitude with its unit, as --amplitude takes it
+    r3 = drive.response(dd.STE("mesh", "5 um"), "100:2000:7 Hz", 0.03)
+    np.testing.assert_allclose(np.abs(r3.si()[0]["mesh_force_N"]), doc["outputs"]["mesh_force_N"]["amplitude"], rtol=1e-9)
+    with pytest.raises(dd.InputError, match="amplitude"):
+        drive.response(dd.STE("mesh", "5 kg"), "100 Hz", 0.03)
 
 
 def test_print_response_is_the_cli_table():
@@ -200,6 +205,14 @@ def test_force_amplitude_and_position_with_units():
     b = json.loads(run(*belt, "--force", "shaft=1,x=0.5", "--amplitude", "10 N").output)
     assert a["excitation"][0]["amplitude_N"] == pytest.approx(10.0) and a["excitation"][0]["x_m"] == pytest.approx(0.045)
     np.testing.assert_allclose(a["outputs"]["belt_tension_N"]["amplitude"], b["outputs"]["belt_tension_N"]["amplitude"], rtol=1e-12)
+    # the API takes the same quantities: position and amplitude with their units
+    drive = dd.Drive(dd.belt_span_ch4(), dd.BasisSizes(8, 6))
+    p = np.linspace(0.01, 0.5, 4)
+    r = drive.response(dd.ShaftForce(1, "coupled", "45 mm", "10 N"), p, 0.04)
+    np.testing.assert_allclose(np.abs(r.si()[0]["belt_tension_N"]), a["outputs"]["belt_tension_N"]["amplitude"], rtol=1e-9)
+    t1 = drive.response(dd.ShaftTorque(1, "45 mm", "2 N m"), p, 0.04)
+    t2 = drive.response(dd.ShaftTorque(1, 0.045, amplitude_newton_metre=2.0), p, 0.04)
+    np.testing.assert_allclose(t1.outputs["belt_stretch"], t2.outputs["belt_stretch"], rtol=1e-12)
 
 
 # -- campbell in rpm and Hz ----------------------------------------------------------------------
@@ -238,6 +251,19 @@ def test_implausible_bare_numbers_warn_and_strict_units_refuses_them(tmp_path):
         assert r.exit_code == 2
         assert r.stderr.strip() == "drivedyn: error: drive.toml: shafts[1].length: must be given with a unit (--strict-units), e.g. '0.4 m', got 0.4"
     assert CliRunner().invoke(main, ["check", SPUR_FILE, "--strict-units"]).exit_code == 0  # every value has its unit
+    # study reads its file as every command does: refused before any point is solved
+    r = CliRunner().invoke(main, ["study", fine, "--strict-units", "--param", "shafts[1].diameter", "--values", "0.04,0.05",
+                                  "--out", str(tmp_path / "s.nc"), "--quiet"])  # fmt: skip
+    assert r.exit_code == 2 and "shafts[1].length: must be given with a unit (--strict-units)" in r.stderr
+    assert not (tmp_path / "s.nc").exists()
+
+
+def test_every_command_reading_a_file_has_strict_units():
+    for name in main.list_commands(None):
+        if name in ("init", "reproduce"):  # they read no system file
+            continue
+        help_text = CliRunner().invoke(main, [name, "--help"]).output
+        assert "--strict-units" in help_text, name
 
 
 # -- `drivedyn --help` loads no numerics ---------------------------------------------------------
@@ -264,3 +290,26 @@ def test_reproduce_summary_is_one_line_counting_the_verdicts(tmp_path):
     line = summary("ch2", tmp_path)
     assert "\n" not in line and line.startswith("ch2: 2 figures and report.md written to ")
     assert "claims: 2 hold, 1 do not, 1 not checked" in line
+
+
+def test_response_plot_linear_with_mesh_markers(tmp_path, monkeypatch):
+    """--linear draws µm/mrad/N axes; a geometry file's teeth mark the mesh frequency (z·rpm/60) on the FRF."""
+    import drivedyn.plot.response as pr
+    from drivedyn.templates import TEMPLATES
+
+    seen = {}
+    real = pr.plot_frf
+
+    def spy(resp, path=None, **kw):
+        seen.update(kw)
+        return real(resp, path, **kw)
+
+    monkeypatch.setattr(pr, "plot_frf", spy)
+    path = tmp_path / "spur.toml"
+    path.write_text(TEMPLATES["spur"], encoding="utf-8")  # pinion z = 16 at the file's 1500 rpm
+    png = tmp_path / "frf.png"
+    r = run("response", str(path), "--frequencies", "100:1000:5 Hz", "--damping", "0.02", "--plot", str(png), "--linear",
+            "--bending", "8", "--torsion", "6")  # fmt: skip
+    assert r.exit_code == 0 and png.stat().st_size > 10_000
+    assert seen["db"] is False
+    assert [f for _, f in seen["markers"]] == pytest.approx([16 * 1500 / 60 * k for k in (1, 2, 3)])

@@ -47,7 +47,7 @@ import math
 import re
 import tomllib
 from collections.abc import Callable
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -435,6 +435,7 @@ class SystemFile:
     speed_rad_s: float | None = None
     speed_dimensionless: float | None = None
     derived: tuple[str, ...] = ()  # one line per part given by geometry: what followed from it
+    teeth: dict[str, int] = field(default_factory=dict)  # disk name -> number of teeth, for gears given by geometry
 
     def speed(self) -> float | None:
         """The file's shaft-1 speed as the dimensionless Ω (None when the file gives none)."""
@@ -543,6 +544,16 @@ _PRESET_COUPLING = {"stiffness": ("km", "kb"), "helix_angle_deg": ("beta_deg", N
                     "twist_stiffness": (None, "KTz"), "center_distance": (None, "C")}  # fmt: skip
 
 
+def parameter_unit(name: str) -> str:
+    """SI unit of a swept parameter: a file key path (``shafts[1].diameter`` -> ``m``) or a preset symbol
+    (``km`` -> ``N/m``); ``""`` for a dimensionless group (K1) or a name not known here."""
+    m = re.fullmatch(r"(shafts|disks|meshes|belts)\[\d+\]\.(\w+)", name)
+    if m:
+        key = {"shafts": SHAFT_KEYS, "disks": DISK_KEYS, "meshes": MESH_KEYS, "belts": BELT_KEYS}[m.group(1)].get(m.group(2))
+        return key.unit if key is not None and key.kind == "quantity" else ""
+    return next((p.table[name][1] for p in PRESETS.values() if name in p.table), "")
+
+
 def preset_symbol(preset: str, field: str) -> str | None:
     """The preset symbol behind a model field name (``disks.gear1.position`` -> ``a`` for spur-ch2)."""
     parts = field.split(".")
@@ -648,7 +659,8 @@ def _load_parts(rd: _Reader, doc: dict) -> SystemFile:
         plates.append(_build(rd, lambda kw=kw: AnnularPlate(**{k: v for k, v in kw.items() if v is not None}), paths))
     system_name = rd.value(doc, "name", "", PARTS_TOP, Path(rd.source).stem)
     system = _build(rd, lambda: DriveSystem(system_name, tuple(shafts), tuple(disks), tuple(couplings), tuple(plates)), paths)
-    return SystemFile(system, rd.source, **_options(rd, doc, PARTS_TOP), derived=tuple(rd.derived))
+    teeth = {n: int(g.teeth) for n, g in rd.geometry.items() if hasattr(g, "teeth")}
+    return SystemFile(system, rd.source, **_options(rd, doc, PARTS_TOP), derived=tuple(rd.derived), teeth=teeth)
 
 
 def _coupling(rd: _Reader, group: str, t: dict, p: str, name: str, paths: dict) -> GearMesh | BeltSpan:
