@@ -21,7 +21,7 @@ import html
 import io
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -72,6 +72,8 @@ FIELD_UNITS: dict[str, str | None] = {
     "twist_stiffness": "N·m/rad",
     "center_distance": "m",
     "counter_rotating": None,
+    "free_length": "m",
+    "tension": "N",
     # Bearing
     "kind": None,
     "stiffness_uncoupled": "N/m",
@@ -81,6 +83,7 @@ FIELD_UNITS: dict[str, str | None] = {
     "angle_deg": "deg",
     "damping_uncoupled": "N·s/m",
     "damping_coupled": "N·s/m",
+    "mass_coupled": "kg",
     "coefficients": None,  # a BearingCoefficients table (N/m, N·s/m), see _bearing_text
     "axial": None,
     "axial_stiffness": "N/m",
@@ -158,6 +161,7 @@ h3 { font-size: 1.05em; margin-bottom: 0.3em; }
 table { border-collapse: collapse; font-size: 0.88em; }
 th, td { border: 1px solid #d5d8dc; padding: 0.2em 0.55em; text-align: right; vertical-align: top; }
 td { white-space: nowrap; } td.l { white-space: normal; overflow-wrap: anywhere; min-width: 8em; }
+td.w { white-space: normal; min-width: 14em; text-align: left; }
 th { background: #f4f6f7; } td.l, th.l { text-align: left; }
 tr.rigid td { color: #888; } .note { color: #555; font-size: 0.9em; } .ok { color: #117a65; } .warn { color: #b9770e; }
 img { max-width: 100%; height: auto; display: block; margin: 0.5em 0; }
@@ -175,7 +179,9 @@ def _table(head: Sequence[str], rows: Sequence[Sequence[Any]], left: int | set[i
     lefts = set(range(left)) if isinstance(left, int) else left
 
     def cell(tag: str, j: int, v: Any) -> str:
-        cls = ' class="l"' if j in lefts else ""
+        # a long text (a bearing's springs) wraps: unwrapped it set a column wider than the page, and the
+        # right-aligned numbers of that column sat out of sight at 1280 px
+        cls = ' class="l"' if j in lefts else ' class="w"' if isinstance(v, str) and len(v) > 40 else ""
         return f"<{tag}{cls}>{_e(v)}</{tag}>"
 
     def th(j: int, h: Any) -> str:  # long snake_case headers may break after an underscore
@@ -257,8 +263,8 @@ def _radial_text(b) -> str:
         return "by coefficients" + sp + ": " + ", ".join(f"{k} = {', '.join(f'{x:.4g}' for x in getattr(c, k))} " + ("N/m" if k[0] == "k" else "N·s/m")
                                                          for k in ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy"))  # fmt: skip
     parts = [f"{f.name} = {format_quantity(getattr(b, f.name), FIELD_UNITS[f.name])}" for f in fields(b)
-             if f.name not in ("kind", "coefficients") and not f.name.startswith("axial")]  # fmt: skip
-    return f"{b.kind}: " + ", ".join(parts)
+             if f.name not in ("kind", "coefficients") and not f.name.startswith("axial") and getattr(b, f.name)]  # fmt: skip
+    return f"{b.kind}: " + (", ".join(parts) or "no springs")  # zero springs and dampers left out
 
 
 def _inputs_section(setup: Setup, system_arg: str, sets: Sequence[str]) -> str:
@@ -333,7 +339,7 @@ def _groups_section(setup: Setup) -> str:
 def _larger_basis(basis):
     from .assemble import BasisSizes
 
-    return BasisSizes(min(basis.bending + 6, 60), min(basis.torsion + 4, 60), basis.family, min(basis.axial + 4, 60))
+    return BasisSizes(min(basis.bending + 6, 60), min(basis.torsion + 4, 60), basis.family, axial=min(basis.axial + 4, 60), span=min(basis.span + 6, 60))
 
 
 @dataclass
@@ -354,7 +360,9 @@ def _convergence(setup: Setup, modes, count: int) -> tuple[str, float]:
     big = _larger_basis(setup.basis)
     if (big.bending, big.torsion) == (setup.basis.bending, setup.basis.torsion):
         return "<h2>Convergence check</h2><p class='warn'>Basis already at the largest size (60): not checked.</p>", math.nan
-    other = Drive(setup.system, big, setup.formulation).modes(count, modes.speed_dimensionless)
+    # flexible gear bodies: their radial plate basis grows too (it is part of the system)
+    plates = tuple(replace(p, radial_size=min(p.radial_size + 4, 40)) for p in setup.system.plates)
+    other = Drive(setup.system.with_(plates=plates), big, setup.formulation).modes(count, modes.speed_dimensionless)
     f0, f1 = modes.frequencies_hz, other.frequencies_hz
     el = ~np.asarray(modes.rigid)
     rel = np.where(el, np.abs(f1 - f0) / np.where(f0 > 0, f0, 1.0), 0.0)
@@ -365,7 +373,9 @@ def _convergence(setup: Setup, modes, count: int) -> tuple[str, float]:
     text = (
         "<h2>Convergence check</h2>"
         f"<p>Frequencies with the basis used (bending/torsion functions per segment {setup.basis.bending}/{setup.basis.torsion}) "
-        f"against a larger basis ({big.bending}/{big.torsion}): largest relative change of the {int(el.sum())} elastic modes "
+        f"against a larger basis ({big.bending}/{big.torsion}"
+        + "".join(f"; plate {p.disk} radial functions {p.radial_size} → {q.radial_size}" for p, q in zip(setup.system.plates, plates, strict=True))
+        + f"): largest relative change of the {int(el.sum())} elastic modes "
         f"<b class='{verdict[0]}'>{worst:.2e}</b> — {verdict[1]}.</p>"
         + _table(head, rows, left=0)
     )
@@ -385,13 +395,13 @@ def _modes_section(setup: Setup, modes, shapes: int) -> str:
     cats = list(fr)
     spin = modes.drive.first_order and (modes.speed_dimensionless > 0 or modes.drive.damped)
     wide = len(cats) <= 8
-    head = ["mode", "ω (dimensionless)", "f (Hz)"] + (["growth rate", "whirl"] if spin else [])
+    head = ["mode", "f (Hz)", "ω (dimensionless)"] + (["growth rate (1/s)", "whirl"] if spin else [])
     head += [f"{c} (%)" for c in cats] if wide else ["dominant strain energy"]
     rows, classes = [], []
     for k in range(modes.count):
-        r: list[Any] = [k + 1, f"{modes.frequencies_dimensionless[k]:.6g}", f"{modes.frequencies_hz[k]:.6g}"]
-        if spin:
-            r += [f"{modes.growth_rates_dimensionless[k]:.3g}", modes.whirl[k] or "—"]
+        r: list[Any] = [k + 1, f"{modes.frequencies_hz[k]:.6g}", f"{modes.frequencies_dimensionless[k]:.6g}"]
+        if spin:  # Re λ in 1/s: the dimensionless rate over the time scale
+            r += [f"{float(modes.drive.scales.speed_rad_s(modes.growth_rates_dimensionless[k])):.3g}", modes.whirl[k] or "—"]
         if modes.rigid[k]:
             r += ["rigid-body rotation"] + [""] * (len(cats) - 1 if wide else 0)
         elif wide:
@@ -402,7 +412,7 @@ def _modes_section(setup: Setup, modes, shapes: int) -> str:
         classes.append("rigid" if modes.rigid[k] else "")
     out = [
         "<h2>Natural modes</h2>",
-        (f"<p>{modes.count} modes at Ω = {modes.speed_dimensionless:g}; mode 1 is the rigid-body rotation of the drive at 0 Hz "
+        (f"<p>{modes.count} modes at {modes.speed_rpm:.6g} rpm of shaft 1 (Ω = {modes.speed_dimensionless:g}); mode 1 is the rigid-body rotation of the drive at 0 Hz "
         "(torsion is free at the bearings). Energy columns: fractions of the modal strain energy per category "
         "(bending i = shaft i in the coupled/uncoupled plane, torsion i, the coupling springs). "
         "The full table is in <code>modes.csv</code>.</p>"),
@@ -450,21 +460,23 @@ def _campbell_section(setup: Setup, drive, modes, count: int, speeds: np.ndarray
         "shaft speeds follow the gear or pulley ratios. "
         + ("Forward whirl red, backward blue, not whirling grey; " if drive.formulation == "inertial" else "")
         + "dashed: each shaft's 1× line" + (f", dash-dot: the mesh order {teeth}×" if teeth else "")
-        + (f"; green: the operating speed {op:.6g} rpm with the API 684 separation-margin bands (amplification factor "
-           "unknown: 16 % below, 26 % above)" if op else "") + ".</p>",
+        + (f"; green: the operating speed {op:.6g} rpm with the API 684 separation-margin bands (drawn for an unknown "
+           "amplification factor: 16 % below, 26 % above; the table below holds each critical speed to the margin its "
+           "own AF ≈ π/δ requires)" if op else "") + ".</p>",
         _img(fig, "Campbell diagram"),
     ]  # fmt: skip
     rows = critical_speed_rows(res, operating_speed=op)
     if rows:
         head = ["#", "critical speed (rpm)", "f (Hz)", "mode", "excitation", "whirl"]
         what = {"zero_frequency": "rotating-frame frequency reaches zero", "1x": "forward whirl crosses the 1× line of shaft {}",
-                "mesh_order": "mode crosses the mesh order"}  # fmt: skip
+                "mesh_order": f"mode crosses the mesh order {teeth}×"}  # fmt: skip
         body = [[r["n"], f"{r['speed']:.6g}", f"{r['frequency']:.6g}", r["mode"] or "—", what.get(r["code"], r["kind"]).format(r["shaft"]),
                  r["whirl"]] for r in rows]  # fmt: skip
         if op:
-            head += ["separation margin (%)", "required (%)", "API 684"]
+            head += ["AF ≈ π/δ", "separation margin (%)", "required (%)", "API 684"]
             for b, r in zip(body, rows):
-                b += [f"{100 * r['margin']:.1f}", f"{100 * r['required']:.0f}", "clear" if r["clear"] else "inside the margin"]
+                af = "∞ (undamped)" if math.isinf(r["af"]) else f"{r['af']:.3g}"
+                b += [af, f"{100 * r['margin']:.1f}", f"{100 * r['required']:.0f}", "clear" if r["clear"] else "inside the margin"]
         out.append(_table(head, body, left=0))
     else:
         out.append("<p>No critical speed in this range.</p>")
@@ -682,7 +694,7 @@ def report_command(setup: Setup, out_dir: str, count: int, shapes: int, damping:
     if not (math.isfinite(damping) and 0 < damping < 1):
         raise InputError("--damping", damping, "a damping ratio within (0, 1)")
     res = write_report(setup, out_dir, system_arg=params["system"], sets=params["sets"], count=count, shapes=shapes,
-                       damping=damping, campbell_speeds=speeds, teeth=teeth)  # fmt: skip
+                       damping=damping, campbell_speeds=speeds, teeth=teeth if teeth is not None else setup.teeth)  # fmt: skip
     el = res.frequencies_hz[res.frequencies_hz > 0]
     click.echo(f"{setup.label}: report written to {res.path}")
     click.echo(f"  lowest elastic frequencies (Hz): {', '.join(f'{f:.5g}' for f in el[:5])}")

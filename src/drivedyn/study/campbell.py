@@ -93,7 +93,9 @@ class CriticalSpeed:
     """A speed where a branch meets an excitation (or, rotating frame, zero frequency).
 
     ``kind``: ``"zero_frequency"`` (rotating-frame critical speed), ``"1x"`` (a shaft's 1× line,
-    ``shaft`` 1-based) or ``"mesh_order"`` (p = N1·Ω).
+    ``shaft`` 1-based), ``"order"`` (a shaft's n× line, n = ``order``) or ``"mesh_order"`` (p = N1·Ω).
+    ``log_decrement``: δ = −2π·Re λ/|Im λ| of the crossing mode at that speed (0 for an undamped drive);
+    :attr:`amplification_factor` is its API 684 estimate AF = π/δ.
     """
 
     speed_dimensionless: float
@@ -105,8 +107,17 @@ class CriticalSpeed:
     mode: int | None  # sorted mode number at that speed (1-based, rigid mode = 1)
     branch: int | None  # tracked label of the branch
     whirl: str | None
+    order: float | None = None  # the excitation order of the line crossed (1 for "1x", N1 for "mesh_order")
+    log_decrement: float | None = None
+
+    @property
+    def amplification_factor(self) -> float:
+        """AF ≈ π/δ (API 684 for light damping); infinite for an undamped drive."""
+        d = self.log_decrement
+        return math.inf if d is None or d <= 0 else math.pi / d
 
     def to_dict(self) -> dict:
+        af = self.amplification_factor
         return {
             "speed_dimensionless": self.speed_dimensionless,
             "speed_rpm": self.speed_rpm,
@@ -117,6 +128,9 @@ class CriticalSpeed:
             "mode": self.mode,
             "tracked_index": self.branch,
             "whirl": self.whirl,
+            "order": self.order,
+            "log_decrement": self.log_decrement,
+            "amplification_factor": af if math.isfinite(af) else None,  # JSON has no inf: undamped
         }
 
 
@@ -142,6 +156,7 @@ class CampbellResult(EigenvalueView):
     crossings: list[CriticalSpeed]  # every crossing of an excitation line, critical or not
     unstable_ranges: list[dict]
     teeth: int | None = None
+    orders: tuple[float, ...] = (1.0,)  # the n× lines whose crossings were solved (1× always)
     backward_error: float = 0.0  # largest over all speeds and modes
     exact_speeds: int = 0  # speeds solved without the Ritz projection
     ritz_size: int = 0  # dimension of the Ritz subspace (= dof when exact)
@@ -152,6 +167,16 @@ class CampbellResult(EigenvalueView):
     @property
     def count(self) -> int:
         return self.eigenvalues.shape[1]
+
+    def table(self, dimensionless: bool = False) -> str:
+        """The table ``drivedyn campbell`` prints: frequencies in Hz at every speed (rpm), critical speeds, unstable
+        ranges, veerings; ``dimensionless=True``: the dimensionless ω, as for speeds given as bare Ω."""
+        return _table(self.drive.system.name, self, not dimensionless)
+
+    def __repr__(self) -> str:  # print(result) is the CLI table, not a dump of the arrays
+        return self.table()
+
+    __str__ = __repr__
 
 
     @property
@@ -259,6 +284,7 @@ class CampbellResult(EigenvalueView):
             "unstable_ranges": [dict(u) for u in self.unstable_ranges],
             "veerings": [v.to_dict() for v in self.veerings],
             "teeth": self.teeth,
+            "orders": list(self.orders),
             "interrupted": self.interrupted,
         }
 
@@ -367,6 +393,7 @@ def campbell(
     progress: Progress | None = None,
     *,
     teeth: int | None = None,
+    orders: Sequence[float] = (1,),
     tol: float = 1e-8,
     growth_tol: float = 1e-8,
     chunk: int = 64,
@@ -390,6 +417,9 @@ def campbell(
         between batches returns the speeds finished so far (``interrupted=True``).
     teeth:
         Number of teeth N1 of gear 1: adds the mesh-order line p = N1·Ω and its crossings.
+    orders:
+        Excitation orders n whose n× lines of every spinning shaft are crossed (1× is always solved):
+        every crossing of an n× (n ≠ 1) or mesh-order line is a critical speed, solved exactly.
     tol:
         Largest backward error accepted from the Ritz projection before a speed is solved again
         on the full matrices.
@@ -412,6 +442,12 @@ def campbell(
     chunk = _int("chunk", chunk, 1)
     if teeth is not None:
         teeth = _int("teeth", teeth, 1)
+    try:
+        orders = tuple(sorted({1.0, *(float(n) for n in orders)}))
+    except (TypeError, ValueError):
+        raise InputError("orders", orders, "a list of numbers > 0") from None
+    if not all(math.isfinite(n) and n > 0 for n in orders):
+        raise InputError("orders", list(orders), "finite numbers > 0")
     nr = drive.red.rigid_count
     n_el = count - nr
     if n_el < 1:
@@ -419,7 +455,7 @@ def campbell(
     if n_el > drive.dof:
         raise InputError("count", count, f"<= {drive.dof + nr} for this basis (increase the basis sizes)")
 
-    from .backends import BACKENDS
+    from .batch import BACKENDS
 
     if backend not in BACKENDS:
         raise InputError("--backend", backend, f"one of {list(BACKENDS)}")
@@ -450,7 +486,7 @@ def campbell(
     s = s[:done]
     fields = [f for f in _Chunk.__dataclass_fields__ if f != "exact"]
     ch = _Chunk(*(np.concatenate([getattr(c, f) for c in chunks], axis=1 if f == "energies" else 0) for f in fields))
-    return _result(drive, solver, s, ch, teeth, growth_tol, interrupted)
+    return _result(drive, solver, s, ch, teeth, growth_tol, interrupted, orders)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -471,7 +507,7 @@ def _chol_M(drive: Drive) -> np.ndarray:
     return L
 
 
-def _result(drive: Drive, solver: _Solver, s: np.ndarray, ch: _Chunk, teeth, growth_tol, interrupted) -> CampbellResult:
+def _result(drive: Drive, solver: _Solver, s: np.ndarray, ch: _Chunk, teeth, growth_tol, interrupted, orders=(1.0,)) -> CampbellResult:
     nr = drive.red.rigid_count
     S, n_el = ch.lam.shape
     count = nr + n_el
@@ -504,6 +540,7 @@ def _result(drive: Drive, solver: _Solver, s: np.ndarray, ch: _Chunk, teeth, gro
         crossings=[],
         unstable_ranges=[],
         teeth=teeth,
+        orders=tuple(orders),
         backward_error=float(ch.berr.max()) if ch.berr.size else 0.0,
         exact_speeds=solver.exact_speeds,
         ritz_size=solver.sub.size,
@@ -564,8 +601,8 @@ def _veerings(solver: _Solver, s: np.ndarray, freqs: np.ndarray, sig: np.ndarray
     return sorted(out, key=lambda v: v.value)
 
 
-def _locate(res: CampbellResult, solver: _Solver, found: list[tuple[float, np.ndarray, float]]) -> list[tuple[int, int] | None]:
-    """Sorted mode number and tracked branch of each (speed, eigenvector x (dof,), frequency).
+def _locate(res: CampbellResult, solver: _Solver, found: list[tuple[float, np.ndarray, float]]) -> list[tuple[int, int, float] | None]:
+    """Sorted mode number, tracked branch and log decrement of each (speed, eigenvector x (dof,), frequency).
 
     None where no computed mode has that frequency (the crossing belongs to a mode above
     ``count``: the conditions are solved on the whole discretisation).
@@ -575,7 +612,7 @@ def _locate(res: CampbellResult, solver: _Solver, found: list[tuple[float, np.nd
     nr = res.drive.red.rigid_count
     w = np.array([f[0] for f in found])
     lam = solver.eigenvalues(w)  # one batch for all of them
-    out: list[tuple[int, int] | None] = []
+    out: list[tuple[int, int, float] | None] = []
     for i, (speed, x, freq) in enumerate(found):
         # a damped drive's crossings are those of its undamped rotor (the undamped critical speed
         # map of API 684): matched to the damped branch nearest in frequency, within 5 %
@@ -587,7 +624,9 @@ def _locate(res: CampbellResult, solver: _Solver, found: list[tuple[float, np.nd
             continue
         j = int(np.argmin(np.abs(res.speeds_dimensionless - speed)))
         mac = mac_matrix(_signatures(res.drive, x[:, None]), res.signatures[j])[0]
-        out.append((nr + k + 1, int(res.labels[j, nr + int(np.argmax(mac))])))
+        z = lam[i, k]
+        delta = float(-2 * math.pi * z.real / abs(z.imag)) + 0.0 if abs(z.imag) > 0 else math.inf  # + 0.0: no −0
+        out.append((nr + k + 1, int(res.labels[j, nr + int(np.argmax(mac))]), delta))
     return out
 
 
@@ -603,12 +642,16 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
             w = 1.0 / math.sqrt(mu[i])
             if lo <= w <= hi:
                 found.append((w, X[:, i], 0.0, "zero_frequency", None))
-    lines = [("1x", i + 1, abs(r)) for i, r in enumerate(ratios) if r != 0]
-    if teeth is not None:
-        lines.append(("mesh_order", None, float(teeth)))
-    for kind, shaft, slope in lines:
+    lines = [("mesh_order", None, float(teeth), float(teeth))] if teeth is not None else []
+    lines += [("1x" if n == 1 else "order", i + 1, n * abs(r), n) for n in res.orders for i, r in enumerate(ratios) if r != 0]
+    # a line drawn twice (2× of a half-speed shaft is 1× of shaft 1, N1× is the mesh order) is solved once, by its first name
+    lines = [ln for j, ln in enumerate(lines) if all(abs(ln[2] - o[2]) > 1e-12 * ln[2] for o in lines[:j])]
+    order_of = {}
+    for kind, shaft, slope, n in lines:
         if drive.speed_dependent:  # K(Ω), C(Ω) tabulated: no linear eigenproblem gives the crossings
-            found += [(w, x, f, kind, shaft) for w, x, f in _branch_crossings(res, solver, slope)]
+            for w, x, f in _branch_crossings(res, solver, slope):
+                found.append((w, x, f, kind, shaft))
+                order_of[len(found) - 1] = n
             continue
         # λ = i·s·Ω on a branch:  (s²M − i·s·G + Kc) x = Ω⁻² K x  (Kc = 0 in the inertial frame)
         nu, X = sla.eigh(slope**2 * drive.M - 1j * slope * drive.G + drive.Kc, drive.K)
@@ -616,11 +659,12 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
             w = 1.0 / math.sqrt(nu[i])
             if lo <= w <= hi and w > 0:
                 found.append((w, X[:, i], slope * w, kind, shaft))
+                order_of[len(found) - 1] = n
     crit, cross = [], []
-    for (w, x, f, kind, shaft), where in zip(found, _locate(res, solver, [(w, x, f) for w, x, f, *_ in found])):
+    for i, ((w, x, f, kind, shaft), where) in enumerate(zip(found, _locate(res, solver, [(w, x, f) for w, x, f, *_ in found]))):
         if where is None:
             continue
-        mode, branch = where
+        mode, branch, delta = where
         wl, is_critical = None, kind != "1x"
         if drive.formulation == "inertial" and kind != "zero_frequency":
             q = (drive.red.T @ x)[:, None]
@@ -632,7 +676,8 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
                 size = np.where(np.asarray(ratios) != 0, np.abs(orb[:, 0]), -1.0)
                 is_critical = wl == "forward" and int(np.argmax(size)) == shaft - 1
         c = CriticalSpeed(
-            w, float(speeds_to_rpm(drive, w)), f, float(drive.scales.frequency_hz(f)), kind, shaft, mode, branch, wl
+            w, float(speeds_to_rpm(drive, w)), f, float(drive.scales.frequency_hz(f)), kind, shaft, mode, branch, wl,
+            order_of.get(i), delta if math.isfinite(delta) and kind != "zero_frequency" else None,
         )
         (cross if kind != "zero_frequency" else crit).append(c)
         if kind != "zero_frequency" and is_critical and (kind == "mesh_order" or drive.formulation == "inertial"):
@@ -769,6 +814,7 @@ def _table(label: str, res: CampbellResult, in_rpm: bool) -> str:
         lines.append("critical speeds:")
         for c in res.critical_speeds:
             what = {"zero_frequency": "rotating-frame frequency reaches zero", "1x": f"forward whirl crosses the 1× line of shaft {c.shaft}",
+                    "order": f"mode crosses the {c.order or 1:g}× line of shaft {c.shaft}",
                     "mesh_order": f"mode crosses the mesh order {res.teeth}×Ω"}[c.kind]  # fmt: skip
             at = f"{c.frequency_dimensionless * hz:.5g} Hz" if in_rpm else f"ω = {c.frequency_dimensionless:.5g}"
             lines.append(f"  Ω = {c.speed_dimensionless:.6g} ({c.speed_rpm:.6g} rpm): mode {c.mode} (branch {c.branch}) at {at}: {what}")
@@ -782,6 +828,41 @@ def _table(label: str, res: CampbellResult, in_rpm: bool) -> str:
         )
     if res.interrupted:
         lines.append(f"interrupted: {res.speeds_dimensionless.size} speeds done")
+    return "\n".join(lines)
+
+
+def _operating_speed(text: str | None, drive: Drive, file_speed: float) -> tuple[float, float] | None:
+    """``--operating-speed`` as a (min, max) range in rpm; default the file's speed (None: no speed)."""
+    if text is None:
+        return (float(speeds_to_rpm(drive, file_speed)),) * 2 if file_speed > 0 else None
+    from ..units import parse_values
+
+    values, with_unit = parse_values(text, "speed", "--operating-speed")
+    if len(values) not in (1, 2) or (len(values) == 2 and values[1] < values[0]) or max(values) <= 0:
+        raise InputError("--operating-speed", text, "one speed > 0 or a range 'MIN,MAX' with a unit, '3000 rpm' or '2800,3200 rpm'")
+    omega = drive.scales.speed_dimensionless(np.asarray(values)) if with_unit else np.asarray(values)  # (rad/s from a unit)
+    rpm = speeds_to_rpm(drive, omega)
+    return float(rpm[0]), float(rpm[-1])
+
+
+def _margin_json(row: dict) -> dict:
+    af = row["af"]
+    return {"critical_speed_rpm": row["speed"], "frequency_hz": row["frequency"], "mode": row["mode"], "excitation": row["kind"],
+            "log_decrement": row["log_decrement"], "amplification_factor": af if math.isfinite(af) else None,
+            "separation_margin": row["margin"], "required_margin": row["required"], "clear": bool(row["clear"])}  # fmt: skip
+
+
+def _margin_table(rows: list[dict], operating: tuple[float, float]) -> str:
+    lo, hi = operating
+    what = f"{lo:.6g} rpm" if lo == hi else f"{lo:.6g} … {hi:.6g} rpm"
+    lines = [f"API 684 separation margins to the operating speed {what} (AF ≈ π/δ; an undamped mode has AF = ∞: 16 % below, 26 % above)"]
+    if not rows:
+        return lines[0] + ": no critical speed in the range"
+    lines.append(f"{'rpm':>10} {'f [Hz]':>9} {'mode':>5} {'excitation':<14} {'AF':>7} {'SM %':>7} {'req. %':>7}  verdict")
+    for r in rows:
+        af = "inf" if math.isinf(r["af"]) else f"{r['af']:.3g}"
+        verdict = "clear" if r["clear"] else "INSIDE the margin"
+        lines.append(f"{r['speed']:>10.6g} {r['frequency']:>9.5g} {r['mode']:>5} {r['kind']:<14} {af:>7} {100 * r['margin']:>7.1f} {100 * r['required']:>7.1f}  {verdict}")
     return "\n".join(lines)
 
 
@@ -805,8 +886,17 @@ def make_command():
     )
     @click.option("--rpm", "rpm_text", default=None, metavar="START:STOP:N", help="Shaft-1 speeds in rpm (same as --speeds 'START:STOP:N rpm').")
     @click.option(
-        "--teeth", type=click.IntRange(min=1), default=None, help="Teeth N1 of gear 1: adds the mesh-order line p = N1·Ω."
+        "--teeth", type=click.IntRange(min=1), default=None,
+        help="Teeth N1 of gear 1: adds the mesh-order line p = N1·Ω (default: from a file's gear teeth)."
     )
+    @click.option("--orders", "orders_text", default="1", show_default=True, metavar="LIST",
+                  help="Excitation orders n of every spinning shaft, e.g. 1,2: n× lines drawn, their crossings solved as critical speeds.")  # fmt: skip
+    @click.option("--operating-speed", "operating_text", default=None, metavar="SPEED[,MAX] [UNIT]",
+                  help="Operating speed (or 'MIN,MAX' range) of shaft 1 with a unit, '3000 rpm': API 684 separation margins "
+                       "of every critical speed (default: the file's speed).")  # fmt: skip
+    @click.option("--color-by", "color_by", type=click.Choice(["whirl", "log-dec"]), default="whirl", show_default=True,
+                  help="Colour the branches by whirl direction or by logarithmic decrement (plot).")  # fmt: skip
+    @click.option("--dimensionless", is_flag=True, help="Table and plot in the dissertation's Ω and ω instead of rpm and Hz.")
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
     @click.option("--plot", default=None, metavar="FILE", help="Write the Campbell diagram (.png/.pdf/.svg).")
     @click.option("--backend", type=click.Choice(["serial", "processes", "dask"]), default=None,
@@ -817,8 +907,8 @@ def make_command():
     @click.option("--out", default=None, metavar="FILE.nc", help="Also write the diagram to a netCDF file (dims speed, mode, category).")
     @click.option("--quiet", is_flag=True, help="No progress on stderr.")
     def campbell_command(
-        setup, speed_text: str | None, count: int, rpm_text: str | None, teeth: int | None, as_json: bool, plot: str | None, backend,
-        workers, scheduler, chunk, out, quiet
+        setup, speed_text: str | None, count: int, rpm_text: str | None, teeth: int | None, orders_text: str, operating_text: str | None,
+        color_by: str, dimensionless: bool, as_json: bool, plot: str | None, backend, workers, scheduler, chunk, out, quiet
     ) -> None:
         """Campbell diagram of SYSTEM: modes over speed, critical speeds, stability, veering."""
         from ..units import parse_values
@@ -831,26 +921,43 @@ def make_command():
             raise InputError(name, speed_text or rpm_text, "START:STOP:N with N >= 2 (or a list of two or more speeds)")
         check_output_path("--plot", plot, ("png", "pdf", "svg"))  # before the work
         check_output_path("--out", out, ("nc",))
+        from ..cli import parse_range
+
+        orders = parse_range(orders_text, "--orders", minimum=None)
+        if any(not n > 0 for n in orders):
+            raise InputError("--orders", orders_text, "orders > 0, e.g. 1,2")
         drive = setup.drive()
         speeds = drive.scales.speed_dimensionless(np.asarray(values)) if in_rpm else np.asarray(values)  # (rad/s from a unit)
         check_speeds(speeds, name, drive.scales.speed_rad_s(1.0) * 60 / (2 * math.pi))
+        operating = _operating_speed(operating_text, drive, setup.speed_dimensionless)
         show = sys.stderr.isatty() and not as_json and not quiet
         progress = (lambda d, n: click.echo(f"\r{d}/{n} speeds", err=True, nl=d == n)) if show else None
         backend = backend or ("processes" if workers is not None and workers > 1 else "serial")
-        res = campbell(drive, speeds, count, progress, teeth=teeth, backend=backend, workers=workers, scheduler=scheduler,
+        teeth = teeth if teeth is not None else setup.teeth  # a file's gears give their teeth: the mesh order is known
+        res = campbell(drive, speeds, count, progress, teeth=teeth, orders=orders, backend=backend, workers=workers, scheduler=scheduler,
                        chunk=chunk or 64)  # fmt: skip
         if out:
             write_netcdf(res.to_xarray().assign_attrs(system=setup.label), out)
+        from ..plot.campbell import critical_speed_rows
+
+        # the separation margin of every critical speed to the operating speed, in rpm, with its AF ≈ π/δ
+        margins = critical_speed_rows(res, operating_speed=operating) if operating is not None else []
         if plot:
             from ..plot.campbell import plot_campbell
 
-            # rpm and Hz; the file's speed, when it states one, is the operating speed (API 684 margins drawn)
-            op = float(speeds_to_rpm(drive, setup.speed_dimensionless)) if setup.speed_dimensionless > 0 else None
-            plot_campbell(res, plot, operating_speed=op, title=f"{setup.label}: Campbell diagram ({setup.formulation})")
+            op = operating if operating is None or not dimensionless else tuple(float(v) for v in speeds_from_rpm(drive, operating))
+            plot_campbell(res, plot, operating_speed=op, color_by="log_decrement" if color_by == "log-dec" else "whirl",
+                          dimensionless=dimensionless, title=f"{setup.label}: Campbell diagram ({setup.formulation})")  # fmt: skip
         if as_json:
-            echo_json({"system": setup.label, **res.to_dict()})
+            doc = {"system": setup.label, **res.to_dict()}
+            if operating is not None:
+                doc["operating_speed_rpm"] = list(operating)
+                doc["separation_margins"] = [_margin_json(m) for m in margins]
+            echo_json(doc)
         else:
-            click.echo(_table(setup.label, res, in_rpm))
+            click.echo(_table(setup.label, res, in_rpm and not dimensionless))
+            if operating is not None:
+                click.echo(_margin_table(margins, operating))
             if plot:
                 click.echo(f"figure written to {plot}")
             if out:
