@@ -58,10 +58,13 @@ HARNESS = textwrap.dedent(
 )
 
 
-def _env(locking: bool = True, **extra) -> dict[str, str]:
+def _env(locking: bool | None = True, **extra) -> dict[str, str]:
+    """``locking`` None: HDF5_USE_FILE_LOCKING unset (HDF5's default, locking on)."""
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).parents[1] / "src"), env.get("PYTHONPATH", "")])
-    env["HDF5_USE_FILE_LOCKING"] = "TRUE" if locking else "FALSE"
+    env.pop("HDF5_USE_FILE_LOCKING", None)
+    if locking is not None:
+        env["HDF5_USE_FILE_LOCKING"] = "TRUE" if locking else "FALSE"
     env.update(extra)
     return env
 
@@ -465,3 +468,135 @@ def test_a_file_replaced_behind_a_running_study_is_not_written_into(tmp_path):
     ds = store.load(out)  # the other study, untouched
     np.testing.assert_array_equal(ds["km"].values, [33.0, 44.0])
     assert _assert_consistent(out) == 2
+
+
+# ------------------------------------------------------------------------------------------------
+# readers and writers of the study file outside drivedyn (HDF5 file locking on)
+# ------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("locking", [None, True], ids=["hdf5-default", "HDF5_USE_FILE_LOCKING=TRUE"])
+def test_a_reader_holding_the_file_open_does_not_stop_the_study(tmp_path, locking):
+    """xarray/h5py/ncdump holding S.nc open takes HDF5's shared lock (a BlockingIOError traceback
+    on the next chunk write): the study goes on writing, or where the user made HDF5's locks
+    binding, stops in one line keeping its chunks."""
+    import h5py
+
+    out = tmp_path / "S.nc"
+    study = _paused_study(tmp_path, out, _grid_args(out), locking=locking)
+    try:
+        _wait_for(Path(str(out) + ".paused"), study)
+        reader = h5py.File(out, "r", locking=True)  # held open across the remaining chunk writes
+    finally:
+        Path(str(out) + ".go").write_text("")
+    try:
+        _, err = study.communicate(timeout=60)
+    finally:
+        reader.close()
+    assert "Traceback" not in err, err
+    if locking is None:
+        assert study.returncode == 0, err
+        assert _assert_consistent(out) == 8
+    else:
+        assert study.returncode == 2 and len(err.strip().splitlines()) == 1, err
+        assert "--out" in err and "HDF5_USE_FILE_LOCKING" in err and "rerun" in err
+        assert _assert_consistent(out) == 2
+        assert _cli(_grid_args(out)).returncode == 0 and _assert_consistent(out) == 8
+
+
+def test_a_process_holding_the_file_open_for_writing_is_named(tmp_path):
+    import h5py
+
+    out = tmp_path / "S.nc"
+    study = _paused_study(tmp_path, out, _grid_args(out), locking=True)
+    try:
+        _wait_for(Path(str(out) + ".paused"), study)
+        writer = h5py.File(out, "r+", locking=True)  # an exclusive HDF5 lock: writing beside it could corrupt the file
+    finally:
+        Path(str(out) + ".go").write_text("")
+    try:
+        _, err = study.communicate(timeout=60)
+    finally:
+        writer.close()
+    assert study.returncode == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+    assert "--out" in err and "open for writing" in err and "rerun" in err
+    assert _assert_consistent(out) == 2  # the chunk written before is kept
+    r = _cli(_grid_args(out))  # and the rerun resumes to the whole study
+    assert r.returncode == 0, r.stderr
+    assert _assert_consistent(out) == 8
+
+
+# ------------------------------------------------------------------------------------------------
+# the Dask back-end under Ctrl-C and SIGKILL; a peer that is not a Dask scheduler
+# ------------------------------------------------------------------------------------------------
+DASK_STUDY = ["study", "spur", "--param", "km", "--values", "20:80:16", *COMMON, "--backend", "dask", "--workers", "2"]
+
+
+def test_ctrl_c_stops_dask_workers_and_keeps_finished_chunks(tmp_path):
+    pytest.importorskip("distributed")
+    out = tmp_path / "S.nc"
+    proc = _paused_study(tmp_path, out, [*DASK_STUDY, "--out", str(out)], start_new_session=True)
+    try:
+        _wait_for(Path(str(out) + ".paused"), proc, timeout=120)
+        workers = [int(p) for p in Path(str(out) + ".paused").read_text().split()]
+        assert workers
+        os.killpg(proc.pid, signal.SIGINT)  # as from a terminal: every process of the group gets it
+    finally:
+        Path(str(out) + ".go").write_text("")
+        _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + signal.SIGINT, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err  # no worker's KeyboardInterrupt
+    assert "interrupted by SIGINT: 2 of 16 points kept" in err
+    assert _wait_gone(workers) == []
+    assert _assert_consistent(out) == 2 and not Path(str(out) + ".lock").exists()
+
+
+def test_dask_workers_exit_when_the_study_is_killed(tmp_path):
+    pytest.importorskip("distributed")
+    out = tmp_path / "S.nc"
+    proc = _paused_study(tmp_path, out, [*DASK_STUDY, "--out", str(out)])
+    try:
+        _wait_for(Path(str(out) + ".paused"), proc, timeout=120)
+        workers = [int(p) for p in Path(str(out) + ".paused").read_text().split()]
+        assert workers and all(_running(p) for p in workers)
+        proc.kill()
+        proc.communicate(timeout=30)
+        assert _wait_gone(workers) == [], "Dask workers outlived their study"
+    finally:
+        Path(str(out) + ".go").write_text("")
+    assert _assert_consistent(out) == 2
+
+
+PEER = textwrap.dedent(
+    """
+    import socket, sys, threading, time
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    s.listen()
+    print(s.getsockname()[1], flush=True)
+    while True:
+        c, _ = s.accept()
+        if sys.argv[1] == "http":
+            c.sendall(b"HTTP/1.1 400 Bad Request\\r\\n\\r\\n")
+        threading.Thread(target=lambda c=c: (time.sleep(60), c.close()), daemon=True).start()
+    """
+)
+
+
+@pytest.mark.parametrize("peer", ["http", "silent"])
+def test_a_peer_that_is_not_a_dask_scheduler_is_one_line(tmp_path, peer):
+    """Something listens at --scheduler but does not speak Dask: an HTTP server (whose bytes Dask
+    took for a frame of 3 EiB: MemoryError traceback) or a service that never answers."""
+    pytest.importorskip("distributed")
+    script = tmp_path / "peer.py"
+    script.write_text(PEER)
+    server = subprocess.Popen([sys.executable, str(script), peer], stdout=subprocess.PIPE, text=True)
+    try:
+        port = int(server.stdout.readline())
+        out = tmp_path / "S.nc"
+        r = _cli(["study", "spur", "--param", "km", "--values", "20:80:8", *COMMON, "--out", str(out),
+                  "--scheduler", f"tcp://127.0.0.1:{port}"], timeout=40)  # fmt: skip
+    finally:
+        server.kill()
+        server.wait()
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr, r.stderr
+    assert "--scheduler" in r.stderr and "does not answer as one" in r.stderr
+    assert not out.exists()

@@ -22,6 +22,7 @@ import signal
 import sys
 import threading
 import time
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
@@ -373,6 +374,26 @@ def _check_scheduler(address: str, timeout: float = 3.0) -> None:
     except OSError as e:
         why = "timed out" if isinstance(e, TimeoutError) else (e.strerror or str(e)).lower()
         raise InputError("--scheduler", address, f"the address of a running Dask scheduler (cannot connect: {why})") from None
+    try:  # something listens there: does it answer Dask's handshake?  (another service sends bytes
+        from distributed.comm import connect  # Dask reads as a frame length of exabytes, or nothing)
+    except ImportError:  # pragma: no cover - _run_dask names the missing package
+        return
+    import asyncio
+
+    async def handshake():
+        comm = await connect(address, timeout=timeout)
+        await comm.close()
+
+    try:
+        asyncio.run(asyncio.wait_for(handshake(), timeout + 1))
+    except Exception as e:  # noqa: BLE001 -- OSError, MemoryError, TimeoutError, … from a non-Dask peer
+        why = "no answer" if isinstance(e, TimeoutError) else "it answered something else" if isinstance(e, MemoryError) else _short(e)
+        raise InputError("--scheduler", address, f"the address of a running Dask scheduler (it does not answer as one: {why})") from None
+
+
+def _short(e: BaseException) -> str:
+    text = " ".join(str(e).split()) or type(e).__name__
+    return text if len(text) <= 120 else text[:117] + "..."
 
 
 def _run_dask(tasks, workers: int, scheduler: str | None, record, fn=None) -> None:
@@ -385,11 +406,21 @@ def _run_dask(tasks, workers: int, scheduler: str | None, record, fn=None) -> No
     if scheduler is not None:
         try:
             client = Client(scheduler, timeout=10)
-        except OSError as e:  # reachable by TCP, but no scheduler answers
-            raise InputError("--scheduler", scheduler, f"the address of a running Dask scheduler ({' '.join(str(e).split())})") from None
+        except Exception as e:  # noqa: BLE001 -- reachable by TCP, but no scheduler answers (see _check_scheduler)
+            raise InputError("--scheduler", scheduler, f"the address of a running Dask scheduler ({_short(e)})") from None
         cluster = None
     else:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
+        # workers start with SIGINT ignored (as in _run_processes: a Ctrl-C reaches the whole
+        # process group, and Dask's workers would each print a KeyboardInterrupt traceback); the
+        # main process stops them by closing the cluster
+        old = signal.signal(signal.SIGINT, signal.SIG_IGN) if threading.current_thread() is threading.main_thread() else None
+        try:
+            with warnings.catch_warnings():  # its HTTP server moves to a free port: nothing to tell
+                warnings.filterwarnings("ignore", message="Port .* is already in use")
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
+        finally:
+            if old is not None:
+                signal.signal(signal.SIGINT, old)
         client = Client(cluster)
     try:
         futures = client.map(fn or _evaluate, tasks, pure=False)

@@ -107,9 +107,7 @@ def write(path: str | Path, start: int, stop: int, data: Mapping[str, np.ndarray
     """Write points start..stop-1 (arrays keyed like the variables) and then flag them done.
 
     With ``fingerprint``, refuse to write into a file that no longer holds that study."""
-    import h5netcdf
-
-    with h5netcdf.File(path, "r+") as f:
+    with _open_for_write(path) as f:
         if fingerprint is not None and f.attrs.get("fingerprint") != fingerprint:
             raise InputError("--out", str(path), "the file this study is writing (another process replaced it while the study ran)")
         for name, arr in data.items():
@@ -119,6 +117,48 @@ def write(path: str | Path, start: int, stop: int, data: Mapping[str, np.ndarray
             f.variables["checksum"][start // chunk] = _crc({k: f.variables[k].dtype for k in data}, data, stop - start)
         f.flush()
         f.variables["completed"][start:stop] = 1
+
+
+def _open_for_write(path: str | Path, wait: float = 5.0):
+    """The study file opened for writing, also while a reader holds it open.
+
+    A reader (xarray, h5py, ncdump) holds HDF5's shared file lock for as long as it keeps the file
+    open, and HDF5 then refuses a writer (BlockingIOError).  No other study can be writing (the
+    study holds its :class:`StudyLock`), and a chunk write changes only data in place, never the
+    file's structure, so the write goes ahead without HDF5's lock.  Where that cannot be (a
+    process holds the file open *for writing*, or ``HDF5_USE_FILE_LOCKING=TRUE`` makes HDF5 insist
+    on its lock), a short holder is waited for and a long one named in one line: the chunks
+    written so far are kept."""
+    import fcntl
+
+    import h5netcdf
+
+    t0 = time.monotonic()
+    delay = 0.05
+    while True:
+        try:
+            return h5netcdf.File(path, "r+")
+        except BlockingIOError:
+            pass
+        with open(path, "rb") as fh:  # flock locks belong to the open file: this one is ours alone
+            try:
+                fcntl.flock(fh, fcntl.LOCK_SH | fcntl.LOCK_NB)
+                fcntl.flock(fh, fcntl.LOCK_UN)
+                readers_only = True
+            except BlockingIOError:
+                readers_only = False
+        if readers_only and os.environ.get("HDF5_USE_FILE_LOCKING", "").upper() != "TRUE":
+            try:
+                return h5netcdf.File(path, "r+", locking=False)
+            except BlockingIOError:
+                pass
+        if time.monotonic() - t0 > wait:
+            how = "no other process holds open for writing" if not readers_only else \
+                  "no other process holds open (HDF5_USE_FILE_LOCKING=TRUE keeps readers' locks binding)"  # fmt: skip
+            raise InputError("--out", str(path), f"a study file {how}; close it and rerun the same command to resume "
+                                                 "(every finished chunk is kept)")  # fmt: skip
+        time.sleep(delay)
+        delay = min(2 * delay, 0.5)
 
 
 def _crc(dtypes: Mapping[str, np.dtype], data: Mapping[str, np.ndarray], n: int) -> int:
