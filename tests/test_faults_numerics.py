@@ -5,6 +5,8 @@ solve or a property (monotonicity, limits), never from the code under test."""
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -399,3 +401,61 @@ def test_a_file_of_20k_shafts_is_refused_before_its_values_are_read(tmp_path):
     for cmd in ("check", "modes"):
         code, out = run_cli([cmd, str(tmp_path / "many.toml")])
         assert code == 2 and "shafts: must be at most 1000 [[shafts]] tables" in out, out
+
+
+def test_a_huge_campbell_diagram_is_refused_before_solving(tmp_path, monkeypatch):
+    """`campbell --speeds 0:2:100000` kept every mode's coordinates and signature per speed:
+    tens of GiB after hours of solving; now the memory is estimated first."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("DRIVEDYN_MAX_MEMORY", "2 GiB")
+    code, out = run_cli(["campbell", "spur", "--speeds", "0:2:100000"])
+    assert code == 2 and "--speeds: must be small enough for memory" in out and "100000 speeds × 20 modes" in out, out
+    code, out = run_cli(["campbell", "spur", "--rpm", "0:6000:100000", "--count", "30"])
+    assert code == 2 and "--rpm: must be small enough for memory" in out, out
+    drive = dd.Drive(dd.spur_pair_ch2(), dd.BasisSizes(6, 4))
+    with pytest.raises(dd.InputError, match="speeds: must be small enough for memory"):
+        dd.campbell(drive, np.linspace(0.0, 2.0, 10_000_000))
+
+
+def test_campbell_progress_reaches_a_log_file_too():
+    """Off a terminal (a log, a pipe, a batch job) a long diagram prints a progress line every
+    few seconds with the time left; a short one prints none."""
+    import io
+    import sys as _sys
+
+    from drivedyn.study.campbell import _progress_line
+
+    err, old = io.StringIO(), _sys.stderr
+    _sys.stderr = err
+    try:
+        quiet = _progress_line(tty=False, every=3600.0)
+        quiet(10, 100)
+        quiet(100, 100)
+        assert err.getvalue() == ""
+        talk = _progress_line(tty=False, every=0.0)
+        talk(25, 100)
+        talk(100, 100)  # the end prints nothing: the table follows
+    finally:
+        _sys.stderr = old
+    lines = err.getvalue().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("campbell: 25/100 speeds (25 %)") and "left" in lines[0], lines
+
+
+def test_stdout_that_cannot_be_written_is_one_line(tmp_path):
+    """`> /dev/full`: the disk-full error of the final write, one line, not an OSError traceback;
+    a reader that leaves the pipe early (`| head`) gets no traceback either."""
+    import subprocess
+    import sys as _sys
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
+    code = "import sys; from drivedyn import cli; cli.main(sys.argv[1:])"
+    args = [_sys.executable, "-c", code, "modes", "spur", "--bending", "6", "--torsion", "4", "--count", "5"]
+    if Path("/dev/full").exists():
+        with open("/dev/full", "w") as full:
+            r = subprocess.run(args, check=False, stdout=full, stderr=subprocess.PIPE, text=True, env=env, timeout=120)
+        assert r.returncode == 2 and r.stderr.strip() == "drivedyn: error: stdout: could not be written (No space left on device)", r.stderr
+    p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    p.stdout.close()  # the reader is gone before the first line
+    err = p.stderr.read()
+    p.wait(timeout=120)
+    assert "Traceback" not in err and "Exception ignored" not in err, err

@@ -12,11 +12,13 @@ Every input error leaves with exit code 2 and one line on stderr naming the fiel
 
 from __future__ import annotations
 
+import errno
 import functools
 import importlib
 import json
 import math
 import os
+import signal
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -132,12 +134,27 @@ class DrivedynGroup(click.Group):
         try:
             rv = super().main(args, prog_name or "drivedyn", complete_var, standalone_mode=False, **extra)
             held.release()
+            sys.stdout.flush()  # a full disk or a closed pipe shows here, in this try, not at exit
         except SystemExit as e:
             if e.code in (None, 0):
                 held.release()
             raise
-        except click.exceptions.Abort:
+        except click.exceptions.Abort as e:  # click's form of Ctrl-C (KeyboardInterrupt) or EOF
+            if isinstance(e.__cause__, KeyboardInterrupt):
+                _fail("interrupted (Ctrl-C): nothing written after this point", 128 + signal.SIGINT)
             _fail("aborted", 1)
+        except BrokenPipeError:  # the reader of stdout left (`| head`): nothing more to say
+            sys.stdout = open(os.devnull, "w")  # noqa: SIM115 -- so that the flush at exit stays quiet
+            sys.exit(1)
+        except OSError as e:  # writing stdout or a file failed after the checks (disk full, …)
+            if debug:
+                raise
+            where = e.filename or ("stdout" if e.errno in (errno.ENOSPC, errno.EIO, errno.EDQUOT) else "output")
+            _fail(f"{where}: could not be written ({e.strerror or e})")
+        except MemoryError:
+            if debug:
+                raise
+            _fail("out of memory: reduce the sizes asked for (basis, count, points, frequencies) or raise DRIVEDYN_MAX_MEMORY", 2)
         except click.ClickException as e:
             where = e.ctx.command_path if isinstance(e, click.UsageError) and e.ctx else "drivedyn"
             msg = e.format_message()

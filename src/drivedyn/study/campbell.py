@@ -520,6 +520,16 @@ def _eigenvalues(sub: _Subspace, speeds: np.ndarray, n_el: int) -> np.ndarray:
     return out
 
 
+def check_size(drive: Drive, n_speeds: int, count: int, field: str = "speeds") -> None:
+    """Refuse, before solving, a diagram whose results would not fit in memory: per speed and mode
+    the coordinates of the mode, its signature and their temporary copies (16·dof bytes each),
+    energies per category and orbits per shaft."""
+    from ..guards import check_memory
+
+    per = count * (3 * 16 * drive.dof + 8 * (2 * len(drive.mats.K_parts) + len(drive.system.shafts)) + 96)
+    check_memory(field, n_speeds, float(n_speeds) * per, f"a Campbell diagram of {n_speeds} speeds × {count} modes")
+
+
 def campbell(
     drive: Drive,
     speeds: Sequence[float] | np.ndarray,
@@ -578,6 +588,8 @@ def campbell(
         raise InputError("count", count, f"> {nr} (the rigid-body modes)")
     if n_el > drive.dof:
         raise InputError("count", count, f"<= {drive.dof + nr} for this basis (increase the basis sizes)")
+
+    check_size(drive, s.size, count)
 
     from .backends import BACKENDS
 
@@ -910,6 +922,39 @@ def _table(label: str, res: CampbellResult, in_rpm: bool) -> str:
     return "\n".join(lines)
 
 
+def _progress_line(tty: bool, every: float = 10.0):
+    """``progress(done, total)`` for the CLI: on a terminal a line rewritten in place; elsewhere
+    (a log, a pipe, a batch job) one line every ``every`` seconds once the work has run that long,
+    with the time left, so that a long diagram is never silent and a short one adds nothing."""
+    import sys
+    import time
+
+    import click
+
+    t0 = time.monotonic()
+    last = [t0]
+
+    def progress(done: int, total: int) -> None:
+        now = time.monotonic()
+        if tty:
+            click.echo(f"\r{done}/{total} speeds", err=True, nl=done == total)
+        elif now - last[0] >= every and done < total:
+            last[0] = now
+            left = (now - t0) * (total - done) / max(done, 1)
+            print(f"campbell: {done}/{total} speeds ({100 * done / total:.3g} %), {now - t0:.0f} s, about {_duration(left)} left",
+                  file=sys.stderr, flush=True)  # fmt: skip
+
+    return progress
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
 def make_command():
     import sys
 
@@ -955,8 +1000,8 @@ def make_command():
         drive = setup.drive()
         speeds = drive.scales.speed_dimensionless(np.asarray(values)) if in_rpm else np.asarray(values)  # (rad/s from a unit)
         check_speeds(speeds, name, drive.scales.speed_rad_s(1.0) * 60 / (2 * math.pi))
-        show = sys.stderr.isatty() and not as_json
-        progress = (lambda d, n: click.echo(f"\r{d}/{n} speeds", err=True, nl=d == n)) if show else None
+        check_size(drive, speeds.size, count, name)
+        progress = _progress_line(sys.stderr.isatty() and not as_json)
         backend = backend or ("processes" if workers is not None and workers > 1 else "serial")
         res = campbell(drive, speeds, count, progress, teeth=teeth, backend=backend, workers=workers, scheduler=scheduler)
         if plot:
