@@ -459,3 +459,35 @@ def test_stdout_that_cannot_be_written_is_one_line(tmp_path):
     err = p.stderr.read()
     p.wait(timeout=120)
     assert "Traceback" not in err and "Exception ignored" not in err, err
+
+
+def test_every_solve_path_warns_where_slow_modes_lose_digits(tmp_path):
+    """Ω = 1e6 on helical-ch3: the slow precession modes (ω ~ 1/Ω) sit beside eigenvalues of 2e6,
+    about 3e-3 relative left.  Drive.modes warned; campbell, sweep, study and response computed
+    the same numbers silently.  Every path now warns with the estimate (and stays silent at 1e3)."""
+    import warnings
+
+    from drivedyn.errors import AccuracyWarning
+    from drivedyn.study.backends import run_study
+    from drivedyn.study.batch import SystemSpec
+    from drivedyn.study.sweep import preset_factory, sweep
+
+    drive = dd.Drive(dd.helical_pair_ch3(), dd.BasisSizes(8, 6))
+    spec = SystemSpec.of("helical-ch3", basis=dd.BasisSizes(8, 6))
+    paths = {
+        "campbell": lambda om: dd.campbell(drive, [0.0, om], count=6),
+        "sweep": lambda om: sweep(preset_factory(dd.PRESETS["helical-ch3"]), "km", [40.0, 60.0], count=6,
+                                     basis=dd.BasisSizes(8, 6), speed=om, progress=False),
+        "study": lambda om: run_study(spec, ("speed",), np.array([[0.0], [om]]), tmp_path / f"s{om:g}.nc", count=6,
+                                      backend="serial", progress=False),
+        "response": lambda om: drive.response(dd.STE(), [0.5, 1.0], damping=0.02, speed=om),
+    }
+    for name, run in paths.items():
+        for om, expected in ((1e6, True), (1e3, False)):
+            with warnings.catch_warnings(record=True) as got:
+                warnings.simplefilter("always")
+                run(om)
+            acc = [w for w in got if issubclass(w.category, AccuracyWarning)]
+            assert bool(acc) == expected, (name, om, [str(w.message) for w in got])
+            if expected:
+                assert "resolved to about" in str(acc[0].message) and "Ω = 1e+06" in str(acc[0].message), (name, acc[0].message)
