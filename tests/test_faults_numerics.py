@@ -137,6 +137,10 @@ def test_cli_stiff_bearing_file(tmp_path):
         (["runup", "spur", "--rpm", "100:1e20:3", "--orders", "1"], "--rpm"),
         (["campbell", "spur", "--rpm", "0:1e12:3"], "--rpm"),
         (["modes", "spur", "--speed", "1e12 rpm"], "--speed"),
+        # these three printed numbers for 1e12 rpm (exit 0) before they shared the guard
+        (["unbalance", "spur", "--disk", "gear1", "--amount", "50 g mm", "--speeds", "0:1e12:5 rpm"], "speeds"),
+        (["stability", "spur", "--teeth", "20", "--speeds", "100:1e12:5 rpm", "--variation", "0.1", "--damping", "0.02"], "--speeds"),
+        (["report", "spur", "--out", "rep", "--campbell-rpm", "0:1e12:5"], "--campbell-rpm"),
     ],
 )
 def test_one_speed_guard_names_the_option(args, field, tmp_path, monkeypatch):
@@ -491,3 +495,38 @@ def test_every_solve_path_warns_where_slow_modes_lose_digits(tmp_path):
             assert bool(acc) == expected, (name, om, [str(w.message) for w in got])
             if expected:
                 assert "resolved to about" in str(acc[0].message) and "Ω = 1e+06" in str(acc[0].message), (name, acc[0].message)
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [  # a parametric-stability chart that would take hours: many modes (tiny steps), a huge grid
+        (["--modes", "100000"], "modes: must be a smaller chart"),
+        (["--speeds", "1000:2000:2000 rpm", "--variation", "0:0.5:2000"], "variation: must be a smaller chart"),
+    ],
+)
+def test_a_stability_chart_of_hours_is_refused_before_integrating(args, needle):
+    base = {"--speeds": "1000:2000:5 rpm", "--variation": "0.1"}
+    for k, v in zip(args[::2], args[1::2]):
+        base[k] = v
+    cmd = ["stability", "spur", "--teeth", "20", "--damping", "0.02", *[x for kv in base.items() for x in kv]]
+    if "--modes" in args:
+        cmd += ["--modes", "100000"]
+    code, out = run_cli(cmd)
+    assert code == 2 and needle in out and "Magnus steps" in out, out
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["--seed", "-1"], "--seed: must be an integer within 0"),
+        (["--seed", "99999999999999999999999"], "--seed: must be an integer within 0"),  # (a netCDF attribute traceback)
+        (["--out", "S.txt"], "--out: must be a file ending in .nc"),
+    ],
+)
+def test_study_seed_and_out_suffix_are_named(args, needle, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    out = [] if "--out" in args else ["--out", "S.nc"]
+    code, text = run_cli(["study", "spur", "--samples", "4", "--dist", "km=uniform:5%", "--count", "6", "--bending", "6", "--torsion", "4",
+                          "--backend", "serial", "--quiet", *out, *args])  # fmt: skip
+    assert code == 2 and needle in text and "Traceback" not in text, text
+    assert not list(tmp_path.iterdir())

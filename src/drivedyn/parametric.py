@@ -189,6 +189,12 @@ def _check(name: str, value, rule: str, ok: bool) -> None:
         raise InputError(name, value, rule)
 
 
+#: Magnus steps one mesh period may take, and one chart in all (counted as steps of a 12-mode
+#: system, about 1 ms each: the cost of a step grows as the cube of the modes kept)
+MAX_STEPS_PER_PERIOD = 1e5
+MAX_WORK = 5e5
+
+
 def mesh_stability(drive, teeth: int, speeds, variation, damping: float, *, mesh: str | None = None, modes: int = 12,
                    steps_per_cycle: int = 8, progress=None) -> StabilityChart:  # fmt: skip
     """Parametric-stability chart of ``drive`` (a :class:`drivedyn.Drive`).
@@ -234,6 +240,19 @@ def mesh_stability(drive, teeth: int, speeds, variation, damping: float, *, mesh
     K1 = X.T @ Kmesh @ X
     G, Kc, Cd = (X.T @ A @ X for A in (drive.G, drive.Kc, drive.C))
     Cm = np.diag(2 * damping * w) + Cd
+    # the work before it is done: each mesh period takes steps_per_cycle steps per period of the
+    # highest kept mode, each a matrix exponential of the 2·count states (cost ~ count³), so many
+    # modes at a low speed, or a large grid, would run for hours
+    per = steps_per_cycle * float(w[-1]) / (teeth * speeds)
+    if per.max() > MAX_STEPS_PER_PERIOD:
+        j = int(np.argmax(per))
+        _check("modes", modes, f"fewer modes, or speeds above {speeds[j]:.4g}: mode {count} ({float(drive.scales.frequency_hz(w[-1])):.4g} Hz) "
+               f"needs {per[j]:.3g} steps per mesh period there (at most {MAX_STEPS_PER_PERIOD:g})", False)  # fmt: skip
+    work = eps.size * float(np.maximum(64, np.ceil(per)).sum()) * max(1.0, (count / 12) ** 3)
+    if work > MAX_WORK:  # named by what makes it large: the modes kept, or the grid
+        big = "modes" if (count / 12) ** 3 > eps.size * speeds.size else "variation"
+        _check(big, f"{eps.size} values × {speeds.size} speeds × {count} modes",
+               f"a smaller chart: it needs {work:.3g} Magnus steps of a 12-mode system (at most {MAX_WORK:g}, minutes)", False)  # fmt: skip
     mu = np.empty((eps.size, speeds.size))
     steps_used = []
     for j, om in enumerate(speeds):

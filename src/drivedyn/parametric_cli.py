@@ -47,6 +47,10 @@ def make_command():
         speeds = setup.scales.speed_dimensionless(np.asarray(values)) if si else np.asarray(values)
         if not np.all(speeds > 0):
             raise InputError("--speeds", speed_text, "speeds > 0 (the mesh period is 1/(teeth·speed))")
+        from .guards import check_speeds
+
+        per = setup.scales.speed_rad_s(1.0) * 60 / (2 * math.pi)  # rpm per unit Ω: the speeds shown in rpm
+        check_speeds(speeds * per, "--speeds", per, in_rpm=True)
         eps = np.asarray(parse_range(variation_text, "--variation", 0.0), float)
         if not np.all(eps < 1):
             raise InputError("--variation", variation_text, "values within [0, 1) (km·(1 ± ε) stays positive)")

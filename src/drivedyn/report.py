@@ -675,6 +675,9 @@ def report_command(setup: Setup, out_dir: str, count: int, shapes: int, damping:
         if rpm.size < 2 or np.any(np.diff(rpm) <= 0):
             raise InputError("--campbell-rpm", campbell_rpm, "START:STOP:N with N >= 2 and STOP > START (increasing speeds)")
         speeds = setup.scales.speed_dimensionless(rpm * 2 * math.pi / 60)
+        from .guards import check_speeds
+
+        check_speeds(rpm, "--campbell-rpm", setup.scales.speed_rad_s(1.0) * 60 / (2 * math.pi), in_rpm=True)
     if not (math.isfinite(damping) and 0 < damping < 1):
         raise InputError("--damping", damping, "a damping ratio within (0, 1)")
     res = write_report(setup, out_dir, system_arg=params["system"], sets=params["sets"], count=count, shapes=shapes,

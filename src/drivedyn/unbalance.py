@@ -362,6 +362,9 @@ def unbalance_response(
     sp = np.asarray(speeds_rpm, dtype=float)
     if sp.ndim != 1 or sp.size == 0 or not np.all(np.isfinite(sp)) or np.any(sp < 0):
         raise InputError("speeds", speeds_rpm, "a non-empty list of finite speeds >= 0 rpm")
+    from .guards import check_speeds
+
+    check_speeds(sp, "speeds", drive.scales.speed_rad_s(1.0) * 60 / (2 * math.pi), in_rpm=True)  # (rpm shown as given)
     if operating_rpm is not None:
         lo, hi = (float(v) for v in operating_rpm)
         if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo <= hi):

@@ -676,7 +676,7 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
         raise InputError("--modes", mode_list, f"mode numbers within 1..{count}")
     if hist and not modes:
         raise InputError("--hist", hist, "given with --modes")
-    check_output_path("--out", out)  # before the work, not after it
+    check_output_path("--out", out, ("nc",))  # before the work, not after it (a netCDF file, as campbell/runup --out)
     check_output_path("--hist", hist, FIGURE_SUFFIXES)
     check_output_path("--plot", plot_file, FIGURE_SUFFIXES)
     try:

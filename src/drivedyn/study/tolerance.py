@@ -64,6 +64,8 @@ def sample_points(
     from ..guards import check_memory
 
     check_memory("--samples", samples, 16.0 * samples * len(distributions), f"{samples:.3g} random points")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**63:
+        raise InputError("--seed", seed, "an integer within 0 … 2^63 − 1")
     rng = np.random.default_rng(seed)
     names = tuple(distributions)
     cols = []
