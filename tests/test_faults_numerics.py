@@ -530,3 +530,33 @@ def test_study_seed_and_out_suffix_are_named(args, needle, tmp_path, monkeypatch
                           "--backend", "serial", "--quiet", *out, *args])  # fmt: skip
     assert code == 2 and needle in text and "Traceback" not in text, text
     assert not list(tmp_path.iterdir())
+
+
+def test_figures_and_reports_are_written_atomically(tmp_path):
+    """A write that stops half-way (Ctrl-C, disk full) leaves the previous file whole and no
+    temporary file behind; a finished one has the mode a plain open gives."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from drivedyn.guards import save_figure, write_atomically
+
+    target = tmp_path / "f.png"
+    target.write_bytes(b"previous")
+
+    def torn(tmp):
+        Path(tmp).write_bytes(b"half")
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        write_atomically(target, torn)
+    assert target.read_bytes() == b"previous" and [p.name for p in tmp_path.iterdir()] == ["f.png"]
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1])
+    save_figure(fig, target, dpi=50)
+    plt.close(fig)
+    assert target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and [p.name for p in tmp_path.iterdir()] == ["f.png"]
+    mask = os.umask(0)
+    os.umask(mask)
+    assert target.stat().st_mode & 0o777 == 0o666 & ~mask

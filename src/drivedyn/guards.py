@@ -27,6 +27,8 @@ __all__ = [
     "check_speeds",
     "memory_limit",
     "read_text",
+    "save_figure",
+    "write_atomically",
 ]
 
 # Beyond this the first-order problem has no correct digits left (Ω²·Kc and Ω·G swamp K: the
@@ -213,3 +215,32 @@ def check_output_dir(field: str, path: str | Path) -> None:
     if not parent.is_dir():
         raise InputError(field, str(path), f"a directory that can be created ({parent} is not a directory)")
     _probe_dir(field, path, parent)
+
+
+def write_atomically(path: str | Path, write) -> None:
+    """Write ``path`` by ``write(tmp)`` into a private temporary file beside it, then rename it into
+    place: an interrupted command leaves no torn file, two at once leave one whole file."""
+    import tempfile
+
+    p = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=p.suffix, dir=p.resolve().parent)
+    os.close(fd)
+    try:
+        write(tmp)
+        mask = os.umask(0)  # mkstemp makes the file private; give it the mode a plain open would
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)
+        os.replace(tmp, p)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def save_figure(fig, path, **kw) -> None:
+    """``fig.savefig(path, **kw)`` written atomically (the format from the file's suffix); a file
+    object or buffer is written directly."""
+    if not isinstance(path, (str, os.PathLike)):
+        fig.savefig(path, **kw)
+        return
+    fmt = kw.pop("format", None) or Path(path).suffix[1:].lower() or None
+    write_atomically(path, lambda tmp: fig.savefig(tmp, format=fmt, **kw))

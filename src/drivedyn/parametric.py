@@ -180,7 +180,9 @@ class StabilityChart:
         ax.set_xlabel("shaft-1 speed (rpm)")
         ax.set_ylabel("mesh-stiffness variation ε (–)")
         ax.set_title(title or f"parametric stability, {self.teeth} teeth, damping ratio {self.damping:g}", fontsize=10)
-        fig.savefig(path, dpi=120)
+        from .guards import save_figure
+
+        save_figure(fig, path, dpi=120)
         plt.close(fig)
 
 

@@ -589,7 +589,9 @@ def write_report(
     if count > total:
         raise InputError("--count", count, f"<= {total} for this basis (increase --bending/--torsion)")
     modes = drive.modes(count, setup.speed_dimensionless)
-    modes.to_dataframe().to_csv(out / "modes.csv")
+    from .guards import write_atomically
+
+    write_atomically(out / "modes.csv", modes.to_dataframe().to_csv)
     sc = setup.scales
     rpm = sc.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi)
     ratios = setup.system.speed_ratios()
@@ -643,7 +645,9 @@ def write_report(
         "</body></html>",
     ]
     path = out / REPORT_FILE
-    path.write_text("\n".join(page), encoding="utf-8")
+    from .guards import write_atomically
+
+    write_atomically(path, lambda tmp: Path(tmp).write_text("\n".join(page), encoding="utf-8"))  # never a torn page
     return ReportSummary(path, modes.frequencies_hz, worst, crit, unstable, what)
 
 

@@ -296,7 +296,9 @@ class UnbalanceResponse:
         ax_pol.set_title("polar plot (µm, phase)", fontsize=10)
         if target is None:
             return fig
-        fig.savefig(target, dpi=120)
+        from .guards import save_figure
+
+        save_figure(fig, target, dpi=120)
         plt.close(fig)
         return None
 

@@ -45,6 +45,8 @@ def figure(nrows: int = 1, ncols: int = 1, *, width: float = 6.4, height: float 
 
 def save(fig, path) -> None:
     """Write PNG/PDF/SVG (by the file's suffix) and release the figure."""
+    from ..guards import save_figure
+
     with plt.rc_context(STYLE):
-        fig.savefig(path)
+        save_figure(fig, path)  # atomically: an interrupted or doubled command leaves one whole file
     plt.close(fig)
