@@ -600,3 +600,16 @@ def test_a_peer_that_is_not_a_dask_scheduler_is_one_line(tmp_path, peer):
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr, r.stderr
     assert "--scheduler" in r.stderr and "does not answer as one" in r.stderr
     assert not out.exists()
+
+
+def test_a_parts_file_study_warns_once_not_per_point(tmp_path):
+    """--values of a key path are SI numbers: a 1e13 N/m bearing sweep printed a "has no unit"
+    plausibility warning for every point (twice for some); now nothing per point."""
+    r = _cli(["init", "spur"])
+    assert r.returncode == 0, r.stderr
+    src = tmp_path / "d.toml"
+    src.write_text(r.stdout.replace('left_bearing = "pinned"', 'left_bearing = { stiffness = "2e8 N/m" }', 1))
+    r = _cli(["study", str(src), "--param", "shafts[1].left_bearing.stiffness", "--values", "1e12:1e14:4", *COMMON,
+              "--backend", "serial", "--out", str(tmp_path / "S.nc")])  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert "4 of 4 points" in r.stdout and "has no unit" not in r.stderr, r.stderr

@@ -190,10 +190,11 @@ class HeldWarnings:
         self.released = False
 
     def __call__(self, line: str) -> None:
+        if line in self.lines:  # once: a study that builds a drive per point repeats its warnings
+            return
+        self.lines.append(line)
         if self.released:
             print(line, file=sys.stderr)
-        elif line not in self.lines:
-            self.lines.append(line)
 
     def release(self) -> None:
         if not self.released:

@@ -452,8 +452,15 @@ class SystemFileBuilder:
     def __call__(self, **values: float):
         from ..cli import parse_sets
         from ..config import parse_system_file
+        from ..units import _WARNING_SINK
 
-        return parse_system_file(self.text, self.source, {**parse_sets(self.sets), **values}).system
+        # the point's values are SI numbers by definition (--values): no "has no unit" warning per
+        # point (the file and --set were read, and warned about, once before the study)
+        token = _WARNING_SINK.set(lambda line: None)
+        try:
+            return parse_system_file(self.text, self.source, {**parse_sets(self.sets), **values}).system
+        finally:
+            _WARNING_SINK.reset(token)
 
     def nominal(self, key: str) -> float:
         """The file's value at key path ``key`` (after ``--set``), in SI."""
