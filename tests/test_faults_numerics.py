@@ -187,6 +187,24 @@ def test_two_couplings_of_one_name_are_refused():
         system.with_(couplings=(mesh, mesh))
 
 
+@pytest.mark.parametrize(
+    ("edit", "needle"),
+    [  # the duplicate was told as a wrong reference ("disks[2].shaft: must be one of ['input', 'input']",
+       # "meshes[1].stiffness: missing"); now at the table that repeats the name
+        (('name = "output"', 'name = "input"'), "shafts[2].name: must be a name no other shaft has (shafts[1] is also 'input')"),
+        (('name = "wheel"', 'name = "pinion"'), "disks[2].name: must be a name no other disk has (disks[1] is also 'pinion')"),
+        (('speed = "1500 rpm"', 'speed = "1e12 rpm"'), "d.toml: speed: must be <= 1e+06"),  # the file's speed, in rpm
+    ],
+)
+def test_a_file_names_its_own_faults(edit, needle, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, text = run_cli(["init", "spur"])
+    assert code == 0
+    (tmp_path / "d.toml").write_text(text.replace(*edit, 1))
+    code, out = run_cli(["modes", "d.toml", "--bending", "6", "--torsion", "4", "--count", "4"])
+    assert code == 2 and needle in out and len(out.strip().splitlines()) == 1, out
+
+
 # -- files read: bounded, never a device -------------------------------------------------------
 def test_check_refuses_devices_directories_and_huge_files(tmp_path):
     big = tmp_path / "big.toml"

@@ -285,7 +285,10 @@ def resolve_setup(
 
     rpm_per_unit = setup.scales.speed_rad_s(1.0) * 60 / (2 * math.pi)
     field = "--speed" if speed is not None else "--rpm" if rpm is not None else "--omega" if omega is not None else "speed"
-    check_speed(setup.speed_dimensionless, field, rpm_per_unit, speed if speed is not None else rpm)
+    shown = speed if speed is not None else rpm
+    if field == "speed" and file_speed is not None:  # the file's speed: named in the file, in rpm
+        field, shown = f"{system}: speed", f"{setup.speed_dimensionless * rpm_per_unit:.6g} rpm"
+    check_speed(setup.speed_dimensionless, field, rpm_per_unit, shown)
     return setup
 
 

@@ -594,6 +594,7 @@ def _load_parts(rd: _Reader, doc: dict) -> SystemFile:
         p = f"shafts[{i}]"
         rd.check_keys(t, p, SHAFT_KEYS)
         name = rd.value(t, "name", p, SHAFT_KEYS, f"shaft{i}")
+        _unique(rd, paths, "shafts", name, p)
         paths[("shafts", name)] = p
         shafts.append(_shaft(rd, t, p, name))
     disks = []
@@ -601,6 +602,7 @@ def _load_parts(rd: _Reader, doc: dict) -> SystemFile:
         p = f"disks[{i}]"
         rd.check_keys(t, p, DISK_KEYS)
         name = rd.value(t, "name", p, DISK_KEYS, f"disk{i}")
+        _unique(rd, paths, "disks", name, p)
         paths[("disks", name)] = p
         disks.append(_disk(rd, t, p, name, shafts))
         rd.radii[name] = disks[-1].radius if "kind" not in t or t["kind"] != "gear" else None
@@ -611,11 +613,20 @@ def _load_parts(rd: _Reader, doc: dict) -> SystemFile:
             p = f"{group}[{i}]"
             rd.check_keys(t, p, schema)
             name = rd.value(t, "name", p, schema, stem if i == 1 else f"{stem}{i}")
+            _unique(rd, paths, "couplings", name, p)
             paths[(group, name)] = paths[("couplings", name)] = p
             couplings.append(_coupling(rd, group, t, p, name, paths))
     system_name = rd.value(doc, "name", "", PARTS_TOP, Path(rd.source).stem)
     system = _build(rd, lambda: DriveSystem(system_name, tuple(shafts), tuple(disks), tuple(couplings)), paths)
     return SystemFile(system, rd.source, **_options(rd, doc, PARTS_TOP), derived=tuple(rd.derived))
+
+
+def _unique(rd: _Reader, paths: dict, group: str, name, p: str) -> None:
+    """Names are references (a disk's shaft, a mesh's disks): a second part of one name is refused
+    at its own table, before a reference to it is misread (as "not one of the shaft names")."""
+    if (group, name) in paths:
+        what = {"shafts": "shaft", "disks": "disk", "couplings": "mesh or belt"}[group]
+        raise rd.fail(f"{p}.name", name, f"a name no other {what} has ({paths[(group, name)]} is also {name!r})")
 
 
 def _coupling(rd: _Reader, group: str, t: dict, p: str, name: str, paths: dict) -> GearMesh | BeltSpan:
