@@ -613,3 +613,19 @@ def test_a_parts_file_study_warns_once_not_per_point(tmp_path):
               "--backend", "serial", "--out", str(tmp_path / "S.nc")])  # fmt: skip
     assert r.returncode == 0, r.stderr
     assert "4 of 4 points" in r.stdout and "has no unit" not in r.stderr, r.stderr
+
+
+def test_a_symlink_to_a_running_study_shares_its_lock(tmp_path):
+    out = tmp_path / "S.nc"
+    first = _paused_study(tmp_path, out, _grid_args(out))
+    try:
+        _wait_for(Path(str(out) + ".paused"), first)
+        link = tmp_path / "link.nc"
+        link.symlink_to(out)
+        second = _cli(_grid_args(link))
+    finally:
+        Path(str(out) + ".go").write_text("")
+        _, err = first.communicate(timeout=60)
+    assert first.returncode == 0, err
+    assert second.returncode == 2 and f"PID {first.pid}" in second.stderr and len(second.stderr.strip().splitlines()) == 1, second.stderr
+    assert _assert_consistent(out) == 8

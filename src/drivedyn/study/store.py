@@ -258,7 +258,9 @@ def as_grid(ds: xr.Dataset) -> xr.Dataset:
 # the study lock
 # ------------------------------------------------------------------------------------------------
 def lock_path(path: str | Path) -> Path:
-    return Path(str(path) + ".lock")
+    """The lock file beside the study file the path leads to: a symlink to S.nc (or S.nc through
+    a linked directory) shares S.nc's lock, so two spellings of one file cannot both write it."""
+    return Path(os.path.realpath(path) + ".lock")
 
 
 def _process_start(pid: int) -> str | None:
