@@ -578,3 +578,14 @@ def test_figures_and_reports_are_written_atomically(tmp_path):
     mask = os.umask(0)
     os.umask(mask)
     assert target.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+@pytest.mark.parametrize("value", ["-5", "0", "inf", "abc", "4 XB"])
+def test_a_memory_limit_that_is_no_size_is_named(value, monkeypatch):
+    from drivedyn.guards import memory_limit
+
+    monkeypatch.setenv("DRIVEDYN_MAX_MEMORY", value)
+    with pytest.raises(dd.InputError, match=r"DRIVEDYN_MAX_MEMORY: must be a size > 0"):
+        memory_limit()
+    monkeypatch.setenv("DRIVEDYN_MAX_MEMORY", "1.5 GiB")
+    assert memory_limit() == int(1.5 * 1024**3)

@@ -11,6 +11,7 @@ Importing this module costs nothing (no numerics).
 
 from __future__ import annotations
 
+import math
 import os
 import stat
 from pathlib import Path
@@ -87,9 +88,12 @@ def memory_limit() -> int:
         num = text.rstrip("abcdefghijklmnopqrstuvwxyz")
         unit = text[len(num) :]
         try:
-            return int(float(num) * _UNITS[unit])
+            size = float(num) * _UNITS[unit]
         except (ValueError, KeyError):
-            raise InputError("DRIVEDYN_MAX_MEMORY", os.environ["DRIVEDYN_MAX_MEMORY"], "a size such as '4 GiB' or 4e9") from None
+            size = math.nan
+        if not (math.isfinite(size) and size > 0):  # (0 or -5 refused every request, naming a limit of "-5 B")
+            raise InputError("DRIVEDYN_MAX_MEMORY", os.environ["DRIVEDYN_MAX_MEMORY"], "a size > 0 such as '4 GiB' or 4e9")
+        return int(size)
     try:
         page = os.sysconf("SC_PAGE_SIZE")
         ram = page * os.sysconf("SC_PHYS_PAGES")
