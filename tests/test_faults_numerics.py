@@ -4,6 +4,7 @@ solve or a property (monotonicity, limits), never from the code under test."""
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from pathlib import Path
@@ -589,3 +590,35 @@ def test_a_memory_limit_that_is_no_size_is_named(value, monkeypatch):
         memory_limit()
     monkeypatch.setenv("DRIVEDYN_MAX_MEMORY", "1.5 GiB")
     assert memory_limit() == int(1.5 * 1024**3)
+
+
+@pytest.mark.parametrize(("preset", "symbol", "speed"), [("spur-ch2", "km", 0.0), ("helical-ch3", "km", 0.3), ("belt-ch4", "kb", 0.0)])
+def test_very_stiff_meshes_and_belts_converge_to_the_rigid_coupling(preset, symbol, speed):
+    """Couplings were refused beyond 1e10 × the reference stiffness (a penalty's drift feared);
+    kept apart by their factors they are exact: frequencies change as 1/k (each hundredfold
+    step shrinks the change a hundredfold) up to 1e16, and the batch engine and the Campbell
+    solver give the same numbers."""
+    from drivedyn.config import build_preset, preset_overrides
+    from drivedyn.study.batch import SystemSpec, solve_points
+
+    p, basis = dd.PRESETS[preset], dd.BasisSizes(8, 6)
+    sc = dd.Drive(build_preset(p, {}), basis).scales.translational_stiffness
+    ratios = [1e8, 1e10, 1e12, 1e14, 1e16]
+    f = []
+    for r in ratios:
+        d = dd.Drive(build_preset(p, preset_overrides(p, {symbol: r * sc})), basis)
+        f.append(d.modes(10, speed).frequencies_dimensionless[1:])
+    f = np.array(f)
+    steps = np.abs(np.diff(f, axis=0)).max(axis=1) / f[-1].max()
+    # 1/k convergence down to round-off: ~1e-13 for the symmetric solver; the first-order one
+    # (spinning) resolves about ε·sqrt(k) of the frequencies, 2e-9 at 1e16 (analysis.BEARING_SPRING_MAX)
+    floor = 1e-8 if speed else 1e-12
+    for a, b in itertools.pairwise(steps):
+        assert b <= max(0.02 * a, floor), steps
+    res = solve_points(SystemSpec.of(preset, basis=basis), (symbol,), np.array([[1e12 * sc], [1e16 * sc]]), count=10, speed=speed)
+    np.testing.assert_allclose(res.frequencies_dimensionless[:, 1:], f[[2, 4]], rtol=1e-9)
+    if speed:
+        cb = dd.campbell(d, [0.0, speed], count=10).frequencies_dimensionless[-1, 1:]
+        np.testing.assert_allclose(cb, f[-1], rtol=1e-7)
+    with pytest.raises(dd.InputError, match=r"within \[1e-15, 1e\+16\] × its reference scale"):
+        dd.Drive(build_preset(p, preset_overrides(p, {symbol: 1e17 * sc})), basis)

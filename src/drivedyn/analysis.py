@@ -74,10 +74,11 @@ _SCALE_UNIT = {"length": "m", "mass_per_length": "kg/m", "bending_rigidity": "N�
 # round-off beside the shaft: the rigid motion it holds has no resolvable stiffness.
 BEARING_SPRING_MAX = 1e16
 BEARING_SPRING_MIN = 1e-12
-# a mesh or belt spring far stiffer than its shafts is a constraint in all but name: beyond about
-# 1e12 × the reference stiffness the other frequencies drift (1e-4 at 1e12 for helical-ch3)
-# before any solver fails, so couplings stop at 1e10 (real drives sit near 1e0…1e4)
-COUPLING_SPRING_MAX = 1e10
+# a mesh or belt spring far stiffer than its shafts is solved exactly the same way (its factor
+# kept apart, solve.stiff_springs): frequencies converge as 1/k to the rigid-coupling limit up
+# to 1e16 × the reference stiffness on spur-ch2, helical-ch3 and belt-ch4 (tests/test_faults_numerics),
+# so couplings stop where bearings do
+COUPLING_SPRING_MAX = BEARING_SPRING_MAX
 
 
 def check_scales(system: DriveSystem) -> None:
