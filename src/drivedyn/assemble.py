@@ -17,6 +17,7 @@ import numpy as np
 
 from .basis import SegmentBasis
 from .model import Disk, DriveSystem, GearMesh
+from .plate import PlateCoordinates, contact_angles
 from .scales import Scales
 
 __all__ = ["FIELDS", "PLANES", "BasisSizes", "Discretization", "Matrices", "assemble"]
@@ -109,6 +110,11 @@ class Discretization:
                     n += b.size
                 segs.append(Segment(i, len(segs), x0, x1, bases, slices))
             self.segments.append(segs)
+        # flexible gear bodies: their plate coordinates follow the shafts'
+        self.plates: list[PlateCoordinates] = []
+        for p in system.plates:
+            self.plates.append(PlateCoordinates(p, system.shaft_index(system.disk(p.disk).shaft), L, n))
+            n = self.plates[-1].stop
         self.n = n
 
     # -- rows of linear functionals ----------------------------------------------------------------
@@ -202,6 +208,11 @@ class Discretization:
         """Whether shaft index ``shaft`` carries an axial (bar) field."""
         return "axial" in self.segments[shaft][0].bases
 
+    def plates_of(self, *disks: str) -> list[PlateCoordinates | None]:
+        """The plate coordinates of each named disk (None for a rigid one)."""
+        by = {pc.plate.disk: pc for pc in self.plates}
+        return [by.get(d) for d in disks]
+
     def is_tip(self, disk: Disk) -> bool:
         return math.isclose(disk.position, self.system.shaft(disk.shaft).length)
 
@@ -229,6 +240,9 @@ class Matrices:
     # the journal's (u, v) deflection); bearings by coefficients add their speed-dependent
     # stiffness and damping through these rows (Drive.bearing_matrices), not through K_parts
     supports: list[tuple[str, int, Any, np.ndarray]] = field(default_factory=list)
+    # circulatory stiffness of the shafts' internal damping per unit speed Ω of shaft 1 (K − Ω²Kc +
+    # Ω·Kq); None without internal damping
+    Kq: np.ndarray | None = None
 
     @property
     def K(self) -> np.ndarray:
@@ -278,6 +292,7 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
 
     whirl = []
     damping = None
+    Kq = None
     supports = []
     for i, shaft in enumerate(system.shafts):
         mA = shaft.mass_per_length / sc.mass_per_length
@@ -294,6 +309,7 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
             raise InputError(f"shafts.{shaft.name}.theory", shaft.theory, "'euler-bernoulli' in the dissertation formulation")
         sigma = ratios[i] if formulation == "dissertation" else 0.0
         J = np.zeros((n, n))
+        M_before = M.copy() if shaft.rayleigh_alpha else None
         for seg in disc.segments[i]:
             su, sv, st = seg.slices["u"], seg.slices["v"], seg.slices["theta"]
             # u and v share one basis on a segment, so ∫φuφv is the same Gram matrix as ∫φuφu
@@ -320,6 +336,9 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
                 Kc[su, su] += sigma**2 * mA * gram
                 Kc[sv, sv] += sigma**2 * mA * gram
             J[su, sv] += mA * gram
+        if shaft.internal_damping or shaft.rayleigh_alpha or shaft.rayleigh_beta:
+            damping = np.zeros((n, n)) if damping is None else damping
+            Kq = _shaft_damping(disc, i, shaft, formulation, cats, K, M - M_before if M_before is not None else None, damping, Kq, ratios[i])
         for d in system.disks_on(shaft.name):
             r = disc.disk_rows(d)
             m = d.mass / sc.mass
@@ -378,6 +397,22 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
                     damping = np.zeros((n, n)) if damping is None else damping
                     damping += c / (sc.translational_stiffness * sc.time) * np.outer(row, row)
 
+    for pc in disc.plates:
+        # a flexible body: ½ρh∫(D(X + w)/Dt)² less the hub's rigid part ½ρh∫(DX/Dt)², which the disk
+        # carries exactly (in-plane motion included); D/Dt = ∂/∂t + σΩ ∂/∂φ in the fixed frame
+        d = system.disk(pc.plate.disk)
+        if formulation == "dissertation":
+            from .errors import InputError
+
+            raise InputError(f"plates.{d.name}", "dissertation", "used in the 'inertial' formulation (the rotating-frame model has rigid disks)")
+        r = disc.disk_rows(d)
+        w, total, total_phi, rigid, rigid_phi = pc.kinetic_rows(n, r["psi"], r["gamma"], r["axial"])
+        rho_h = pc.plate.mass_per_area * L**2 / sc.mass
+        s = ratios[pc.shaft] if formulation == "inertial" else 0.0
+        add_kinetic(rho_h * w, total, total_phi, s)
+        add_kinetic(-rho_h * w, rigid, rigid_phi, s)
+        K[f"plate_{d.name}"] = pc.stiffness(n, pc.plate.flexural_rigidity * L / sc.bending_rigidity)
+
     for c in system.couplings:
         rows = coupling_rows(disc, c.name)
         cat = coupling_categories(system, c)
@@ -407,8 +442,42 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
     if not spinning:
         G[...] = 0.0
         Kc[...] = 0.0
+        Kq = None
     springs = {c: np.vstack(f) for c, f in factors.items() if not c.startswith(("bending", "torsion"))}
-    return Matrices(disc, formulation, M, K, G, Kc, C, whirl, damping, springs, supports)
+    return Matrices(disc, formulation, M, K, G, Kc, C, whirl, damping, springs, supports, Kq)
+
+
+def _shaft_damping(disc, i: int, shaft, formulation: str, cats, K, M_shaft, damping, Kq, ratio: float):
+    """Add shaft ``i``'s own damping to ``damping``; return Kq with its circulatory part added.
+
+    Stationary Rayleigh damping α·M_s + β·K_s (M_s, K_s the shaft's own mass and strain: bending
+    and torsion).  Internal (material) damping with retardation time β_i acts on the strain rate
+    seen in the shaft's own, rotating frame: with r = u + i·v and the shaft turning at σΩ, the
+    rotating-frame force −β_i·K_b·(ṙ − iσΩ·r) is, in the fixed frame, the damping β_i·K_b plus
+    the circulatory stiffness σΩ·β_i·(K_u·P − K_v·Pᵀ), P moving a v-field onto the u-field's
+    coordinates (u and v share one basis on a segment).  Torsion strain rate is the same in both
+    frames (and axial strain): they get β_i·K only.  Exact for equal bending rigidities in the two planes.
+    """
+    from .errors import InputError
+
+    if formulation == "dissertation":
+        attr = next(a for a in ("internal_damping", "rayleigh_alpha", "rayleigh_beta") if getattr(shaft, a))
+        raise InputError(f"shafts.{shaft.name}.{attr}", getattr(shaft, attr), "0 in the dissertation formulation (shaft damping is modelled in the inertial one)")
+    n, T0 = disc.n, disc.scales.time
+    strain = sum(K.get(cats[f], 0.0) for f in ("u", "v", "theta", "axial"))
+    if M_shaft is not None:
+        damping += shaft.rayleigh_alpha * T0 * M_shaft
+    damping += (shaft.rayleigh_beta + shaft.internal_damping) / T0 * strain
+    if shaft.internal_damping and formulation == "inertial" and ratio:
+        P = np.zeros((n, n))
+        for seg in disc.segments[i]:
+            for fu, fv in (("u", "v"), ("phi_u", "phi_v")):
+                if fu in seg.slices:
+                    su, sv = seg.slices[fu], seg.slices[fv]
+                    P[su, sv] = np.eye(su.stop - su.start)
+        Ku, Kv = K.get(cats["u"], np.zeros((n, n))), K.get(cats["v"], np.zeros((n, n)))
+        Kq = (np.zeros((n, n)) if Kq is None else Kq) + ratio * shaft.internal_damping / T0 * (Ku @ P - Kv @ P.T)
+    return Kq
 
 
 def _timoshenko_segment(disc, seg, shaft, sc, cats, rig, M, G, K, add_k, sigma: float) -> None:
@@ -482,8 +551,12 @@ def coupling_rows(disc: Discretization, name: str) -> dict[str, np.ndarray]:
     if isinstance(c, GearMesh):
         b = c.helix_angle
         tilt_m = [-(sa * r["psi"] + ca * r["gamma"]) for r in (r1, r2)]
+        axial = R1 * tilt_n[0] + R2 * tilt_n[1] + r1["axial"] - r2["axial"]  # contact 1 less contact 2, rigid bodies
+        for pc, phi in zip(disc.plates_of(d1.name, d2.name), contact_angles(c.line_angle_deg), strict=True):
+            if pc is not None:  # a flexible body adds its deflection at the contact point
+                axial = axial + (1 if pc.plate.disk == d1.name else -1) * pc.rim_rows(disc.n, (R1 if pc.plate.disk == d1.name else R2), phi)
         return {
-            "delta": math.sin(b) * (R1 * tilt_n[0] + R2 * tilt_n[1] + r1["axial"] - r2["axial"]) + math.cos(b) * tangential,
+            "delta": math.sin(b) * axial + math.cos(b) * tangential,
             "tilt": tilt_m[1] - tilt_m[0],
         }
     return {"delta": tangential, "tilt": tilt_n[0] - tilt_n[1]}
