@@ -416,12 +416,14 @@ def _run_dask(tasks, workers: int, scheduler: str | None, record, fn=None) -> No
     else:
         # workers start with SIGINT ignored (as in _run_processes: a Ctrl-C reaches the whole
         # process group, and Dask's workers would each print a KeyboardInterrupt traceback); the
-        # main process stops them by closing the cluster
+        # main process stops them by closing the cluster.  Their logs stay silent below CRITICAL: a
+        # worker whose scheduler closes under it logs a heartbeat traceback at ERROR, and a task's
+        # own error reaches this process as the exception of its future anyway
         old = signal.signal(signal.SIGINT, signal.SIG_IGN) if threading.current_thread() is threading.main_thread() else None
         try:
             with warnings.catch_warnings():  # its HTTP server moves to a free port: nothing to tell
                 warnings.filterwarnings("ignore", message="Port .* is already in use")
-                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.CRITICAL)
         finally:
             if old is not None:
                 signal.signal(signal.SIGINT, old)
