@@ -72,6 +72,8 @@ FIELD_UNITS: dict[str, str | None] = {
     "twist_stiffness": "N·m/rad",
     "center_distance": "m",
     "counter_rotating": None,
+    "free_length": "m",
+    "tension": "N",
     # Bearing
     "kind": None,
     "stiffness_uncoupled": "N/m",
@@ -81,6 +83,7 @@ FIELD_UNITS: dict[str, str | None] = {
     "angle_deg": "deg",
     "damping_uncoupled": "N·s/m",
     "damping_coupled": "N·s/m",
+    "mass_coupled": "kg",
     "coefficients": None,  # a BearingCoefficients table (N/m, N·s/m), see _bearing_text
     "axial": None,
     "axial_stiffness": "N/m",
@@ -333,7 +336,7 @@ def _groups_section(setup: Setup) -> str:
 def _larger_basis(basis):
     from .assemble import BasisSizes
 
-    return BasisSizes(min(basis.bending + 6, 60), min(basis.torsion + 4, 60), basis.family)
+    return BasisSizes(min(basis.bending + 6, 60), min(basis.torsion + 4, 60), basis.family, axial=basis.axial, span=min(basis.span + 6, 60))
 
 
 @dataclass
