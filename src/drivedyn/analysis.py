@@ -255,9 +255,14 @@ class Modes(EigenvalueView):
     def __iter__(self):
         return (self[n] for n in range(1, self.count + 1))
 
-    def field(self, n: int, shaft: int, fld: str, x, deriv: int = 0) -> np.ndarray:
+    def field(self, n: int, shaft: int, fld: str, x, deriv: int = 0, *, dimensionless: bool = False) -> np.ndarray:
         """Mode n's (1-based) field ('u', 'v', 'theta', or 'axial' on a shaft with an axial field) on shaft
-        ``shaft`` (1-based) at stations x (m), mass-normalised."""
+        ``shaft`` (1-based) at stations x (m).
+
+        In SI: deflections u, v (and the axial displacement) in m, the twist θ in rad, their ``deriv``-th
+        derivatives per m^deriv (slope in m/m, curvature in 1/m, ...), for the mass-normalised mode (unit
+        modal coordinate).  ``dimensionless=True``: the dissertation's fields, x and displacements in units of L1.
+        """
         k = self._number(n) - 1
         nshafts = len(self.drive.system.shafts)
         if isinstance(shaft, bool) or not isinstance(shaft, (int, np.integer)) or not 1 <= shaft <= nshafts:
@@ -268,8 +273,13 @@ class Modes(EigenvalueView):
             raise InputError("field", fld, f"'u', 'v' or 'theta' (shaft {shaft} has no axial field: give it axial_rigidity)")
         if deriv not in (0, 1, 2, 3):
             raise InputError("deriv", deriv, "0, 1, 2 or 3")
-        xs = _as_floats("x", x, "stations in m (numbers)") / self.drive.scales.length
-        return self.drive.disc.field_values(self.shapes[:, k], int(shaft) - 1, fld, xs, deriv)
+        L = self.drive.scales.length
+        xs = _as_floats("x", x, "stations (numbers)" if dimensionless else "stations in m (numbers)") / (1.0 if dimensionless else L)
+        val = self.drive.disc.field_values(self.shapes[:, k], int(shaft) - 1, fld, xs, deriv)
+        if dimensionless:
+            return val
+        # d^k/dx^k in 1/m^k: the dimensionless derivative over L^k; a deflection in L1 is L metres
+        return val * ((L if fld != "theta" else 1.0) / L**deriv)
 
     @property
     def speed_rpm(self) -> float:
@@ -380,7 +390,8 @@ class STE:
     The mesh spring carries the deflection less the error, so its energy is ½·km·(δ − e)² and the
     mesh force is km·(δ − e): gears that turn freely (δ = e) carry none.  (The dissertation writes
     e inside δ with the opposite sign; only phases differ.)  E0 is ``amplitude_dimensionless`` (in
-    units of L1, as in the dissertation) unless ``amplitude_m`` (metres) is given.
+    units of L1, as in the dissertation) unless ``amplitude_m`` (metres) is given; the amplitude may
+    also be a quantity with its unit, ``STE("mesh", "1 um")``, as ``--amplitude`` takes it.
     """
 
     mesh: str = "mesh"
@@ -390,7 +401,7 @@ class STE:
     def amplitude(self, scales) -> float:
         if self.amplitude_m is not None:
             return require_finite("amplitude_m", self.amplitude_m) / scales.length
-        return require_finite("amplitude_dimensionless", self.amplitude_dimensionless)
+        return _amplitude(self.amplitude_dimensionless, "length", scales)
 
 
 @dataclass(frozen=True)
@@ -398,7 +409,8 @@ class ShaftForce:
     """Harmonic force on a shaft at station ``x`` (m) in plane 'coupled' (v) or 'uncoupled' (u).
 
     The amplitude is ``amplitude_dimensionless`` (in units of E1·Isy1/L1², the dissertation's
-    E0) unless ``amplitude_newton`` is given.
+    E0) unless ``amplitude_newton`` is given, or a quantity with its unit (``"100 N"``); ``x`` may
+    be a length with its unit (``"200 mm"``).
     """
 
     shaft: int = 1  # 1-based
@@ -411,7 +423,7 @@ class ShaftForce:
     def amplitude(self, scales) -> float:
         if self.amplitude_newton is not None:
             return require_finite("amplitude_newton", self.amplitude_newton) / scales.force
-        return require_finite("amplitude_dimensionless", self.amplitude_dimensionless)
+        return _amplitude(self.amplitude_dimensionless, "force", scales)
 
 
 @dataclass(frozen=True)
@@ -419,7 +431,8 @@ class ShaftTorque:
     """Harmonic torque about a shaft's axis at station ``x`` (m): e.g. crankshaft torque fluctuation.
 
     The amplitude is ``amplitude_dimensionless`` (in units of E1·Isy1/L1) unless
-    ``amplitude_newton_metre`` is given.
+    ``amplitude_newton_metre`` is given, or a quantity with its unit (``"20 N m"``); ``x`` may be a
+    length with its unit.
     """
 
     shaft: int = 1  # 1-based
@@ -431,7 +444,16 @@ class ShaftTorque:
     def amplitude(self, scales) -> float:
         if self.amplitude_newton_metre is not None:
             return require_finite("amplitude_newton_metre", self.amplitude_newton_metre) / scales.rotational_stiffness
-        return require_finite("amplitude_dimensionless", self.amplitude_dimensionless)
+        return _amplitude(self.amplitude_dimensionless, "torque", scales)
+
+
+def _amplitude(value, kind: str, scales) -> float:
+    """An excitation's E0: a number as it is (dimensionless), a quantity string (``"1 um"``) by the drive's scales."""
+    if isinstance(value, str):
+        from .units import dimensionless
+
+        return require_finite("amplitude", dimensionless(value, kind, scales, "amplitude"))
+    return require_finite("amplitude_dimensionless", value)
 
 
 Excitation = STE | ShaftForce | ShaftTorque
@@ -745,6 +767,10 @@ class Drive:
         """
         count = _check_count(count)
         speed = self.speed_of(speed, rpm)
+        if self.disc.spans:  # a moving-string span diverges where its belt speed reaches its wave speed
+            from .moving_belt import check_subcritical
+
+            check_subcritical(self, speed)
         r = self.red.rigid_count
         n_el = max(count - r, 0)
         reduced = None
@@ -909,7 +935,14 @@ class Drive:
             if excitation.shaft not in range(1, nshafts + 1):
                 raise InputError(f"{key}.shaft", excitation.shaft, f"in 1..{nshafts}")
             shaft = self.system.shafts[excitation.shaft - 1]
-            x = require_finite(f"{key}.x", excitation.x)
+            x = excitation.x
+            if isinstance(x, str):  # a position with its unit, "200 mm"
+                from .units import to_si
+
+                x, with_unit = to_si(x, "length", f"{key}.x")
+                if not with_unit:
+                    raise InputError(f"{key}.x", excitation.x, "a position in m or with a unit ('200 mm')")
+            x = require_finite(f"{key}.x", x)
             if not 0 <= x <= shaft.length:
                 raise InputError(f"{key}.x", x, f"within [0, {shaft.length:g}] m")
             if isinstance(excitation, ShaftForce):
@@ -958,6 +991,11 @@ class Drive:
                 rows["belt_stretch" + suffix] = cr["delta"]
                 rows["belt_twist" + suffix] = cr["tilt"]
                 units |= {"belt_stretch" + suffix: "L1", "belt_twist" + suffix: "rad"}
+                if c.name in self.disc.spans:  # a moving-string span: its transverse motion at mid-span
+                    from .moving_belt import span_row
+
+                    rows["belt_transverse_midspan" + suffix] = span_row(self.disc, c.name, 0.5)
+                    units["belt_transverse_midspan" + suffix] = "L1"
         return rows, units
 
     def axial_loads(self) -> dict[str, np.ndarray]:
@@ -994,6 +1032,10 @@ class Drive:
         if not np.all(np.isfinite(zeta_in)) or np.any(zeta_in < 0) or np.any(zeta_in >= 1):
             raise InputError("damping", damping, "within [0, 1)")
         speed = self.speed_of(speed, rpm)
+        if self.disc.spans:
+            from .moving_belt import check_subcritical
+
+            check_subcritical(self, speed)
         exc = _excitations(excitation)
         f = sum(self.load_vector(e) for e in exc)
         r = self.red.rigid_count

@@ -191,6 +191,7 @@ class Setup:
     formulation: str
     basis: Any  # BasisSizes
     speed_dimensionless: float = 0.0
+    teeth: int | None = None  # mesh order per shaft-1 revolution of the first mesh, when the file gives its gears' teeth
 
     def drive(self):
         from .analysis import Drive
@@ -257,7 +258,7 @@ def resolve_setup(
     if len(given) > 1:
         raise InputError(given[1], {"--omega": omega, "--rpm": rpm}.get(given[1]), f"given without {given[0]} (they set the same speed)")
     name = ALIASES.get(system, system)
-    file_speed = None
+    file_speed = file_teeth = None
     if name in PRESETS:
         preset = PRESETS[name]
         drive_system = build_preset(preset, preset_overrides(preset, overrides))
@@ -266,13 +267,14 @@ def resolve_setup(
         sf = load_system_file(system, overrides)
         drive_system, label, file_form, file_basis = sf.system, sf.system.name, sf.formulation, sf.basis
         file_speed = sf.speed()
+        file_teeth = _mesh_order(sf)
     else:
         get_preset(system)  # raises with a did-you-mean hint
         raise AssertionError
     check_conditioning(drive_system)
     base = file_basis or BasisSizes()
     basis = BasisSizes(bending if bending is not None else base.bending, torsion if torsion is not None else base.torsion, base.family, axial=base.axial, span=base.span)
-    setup = Setup(label, drive_system, formulation or file_form or "inertial", basis)
+    setup = Setup(label, drive_system, formulation or file_form or "inertial", basis, teeth=file_teeth)
     if speed is not None:
         from .units import to_si
 
@@ -294,6 +296,20 @@ def resolve_setup(
         field, shown = f"{system}: speed", f"{setup.speed_dimensionless * rpm_per_unit:.6g} rpm"
     check_speed(setup.speed_dimensionless, field, rpm_per_unit, shown)
     return setup
+
+
+def _mesh_order(sf) -> int | None:
+    """Teeth passing the first gear mesh per revolution of shaft 1 (z·|speed ratio| of its first gear), when the
+    file gives that gear's teeth and the order is a whole number; None otherwise."""
+    from .model import GearMesh
+
+    mesh = next((c for c in sf.system.couplings if isinstance(c, GearMesh)), None)
+    if mesh is None or mesh.disk_1 not in sf.teeth:
+        return None
+    disk = next(d for d in sf.system.disks if d.name == mesh.disk_1)
+    shaft = [s.name for s in sf.system.shafts].index(disk.shaft)
+    order = sf.teeth[mesh.disk_1] * abs(sf.system.speed_ratios()[shaft])
+    return round(order) if abs(order - round(order)) < 1e-9 * order else None
 
 
 def system_options(speed: bool = True) -> Callable:
@@ -522,9 +538,14 @@ def _parse_modes(text: str | None) -> list[int] | None:
 @click.option("--modes", "mode_list", default=None, metavar="LIST", help="Modal superposition over these modes only, e.g. 20,22,26.")
 @click.option("--dimensionless", is_flag=True, help="Outputs in the dissertation's dimensionless units instead of SI.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of a table.")
-@click.option("--plot", type=str, default=None, metavar="FILE", help="Write a figure of the amplitudes in dB (.png/.pdf/.svg).")
+@click.option("--plot", type=str, default=None, metavar="FILE",
+              help="Write the FRF: magnitude (dB re 1 µm, 1 mrad, 1 N) per unit and phase (.png/.pdf/.svg).")  # fmt: skip
+@click.option("--linear", is_flag=True, help="Magnitudes of --plot on linear axes (µm, mrad, N) instead of dB.")
+@click.option("--teeth", type=click.IntRange(min=1), default=None,
+              help="Teeth N1 of gear 1: marks the mesh frequency and its harmonics on --plot (default: from a file's gear teeth).")  # fmt: skip
 def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, ...], amplitude: str | None, mesh_name: str | None,
-             mode_list: str | None, dimensionless: bool, as_json: bool, plot: str | None) -> None:  # fmt: skip
+             mode_list: str | None, dimensionless: bool, as_json: bool, plot: str | None, linear: bool = False,
+             teeth: int | None = None) -> None:  # fmt: skip
     """Forced response: loaded STE for gear meshes, a harmonic shaft force for belts (or with --force)."""
     from .analysis import STE
     from .model import GearMesh
@@ -558,7 +579,13 @@ def response(setup: Setup, frequencies: str, damping: float, forces: tuple[str, 
         from .plot.response import plot_frf
 
         rpm = setup.scales.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi)
-        plot_frf(resp, plot, scales=setup.scales, title=f"{setup.label}, damping ratio {damping:g}, {rpm:.5g} rpm")
+        teeth = teeth if teeth is not None else setup.teeth
+        markers = []  # the mesh frequency and its harmonics at this speed, where a gear drive's teeth are known
+        if meshes and teeth and rpm > 0 and not dimensionless:
+            fm = teeth * rpm / 60
+            markers = [(f"mesh {k}× ({k * fm:.4g} Hz)" if k == 1 else f"{k}× mesh", k * fm) for k in (1, 2, 3)]
+        plot_frf(resp, plot, scales=setup.scales, db=not linear, dimensionless=dimensionless, markers=markers,
+                 title=f"{setup.label}, damping ratio {damping:g}, {rpm:.5g} rpm")  # fmt: skip
     if as_json:
         out = {"system": setup.label, "formulation": setup.formulation, "speed_dimensionless": setup.speed_dimensionless,
                "speed_rpm": float(setup.scales.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi)),
@@ -589,8 +616,9 @@ def _describe(e, scales) -> dict:
 def init(kind: str, dissertation: bool) -> None:
     """Print a commented TOML system file to start from.
 
-    KIND spur, helical or belt: a realistic steel drive built from gear/pulley geometry (its source
-    named in the file); with --dissertation, or for any preset name, the dissertation's data.
+    KIND spur, helical, belt or moving-belt: a realistic steel drive built from gear/pulley geometry
+    (its source named in the file; moving-belt: belt spans as moving strings and a tensioner arm);
+    with --dissertation, or for any preset name, the dissertation's data.
     """
     import difflib
 
@@ -603,7 +631,7 @@ def init(kind: str, dissertation: bool) -> None:
         return
     name = ALIASES.get(kind, kind)
     if name not in PRESETS:
-        names = [*ALIASES, *PRESETS]
+        names = list(dict.fromkeys([*ALIASES, *TEMPLATES, *PRESETS]))
         hint = difflib.get_close_matches(kind, names, n=1)
         raise InputError("KIND", kind, f"one of {names}" + (f" (did you mean {hint[0]!r}?)" if hint else ""))
     click.echo(preset_template(name), nl=False)

@@ -182,21 +182,26 @@ class SweepResult:
     def to_dict(self) -> dict:
         """The ``sweep --json`` object: per value, the modes in sorted order with their tracked label."""
         cats = list(self.fractions)
+        # whole arrays to Python numbers at once (the same floats as float() per element, faster)
+        F, H, L = self.frequencies.tolist(), self.frequencies_hz.tolist(), self.labels.tolist()
+        fr = {c: self.fractions[c].tolist() for c in cats}
+        en = {c: self.energies[c].tolist() for c in cats}
+        rigid = self.rigid.tolist() if self.rigid.size else None
         modes = []
         for j in range(self.values.size):
             row = []
             for k in range(self.count):
                 d = {
                     "index": k + 1,
-                    "frequency_dimensionless": float(self.frequencies[j, k]),
-                    "frequency_hz": float(self.frequencies_hz[j, k]),
-                    "energy_fractions": {c: float(self.fractions[c][j, k]) for c in cats},
+                    "frequency_dimensionless": F[j][k],
+                    "frequency_hz": H[j][k],
+                    "energy_fractions": {c: fr[c][j][k] for c in cats},
                     # absolute strain energy of the mass-normalised mode, ½φᵀK_cφ (dimensionless;
                     # a mode's energies sum to ω²/2 with its dimensionless ω)
-                    "energies": {c: float(self.energies[c][j, k]) for c in cats},
-                    "tracked_index": int(self.labels[j, k]),
+                    "energies": {c: en[c][j][k] for c in cats},
+                    "tracked_index": L[j][k],
                 }
-                if self.rigid.size and self.rigid[j, k]:
+                if rigid is not None and rigid[j][k]:
                     d["rigid_body"] = True
                 row.append(d)
             modes.append(row)
@@ -436,7 +441,7 @@ def sweep(
         ``"serial"`` (default), ``"processes"`` (``workers`` local processes) or ``"dask"``
         (a ``scheduler`` address, or a local cluster of ``workers``); points per task.
     """
-    from .backends import BACKENDS
+    from .batch import BACKENDS
 
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise InputError("count", count, "an integer >= 1")
@@ -579,16 +584,35 @@ def _clean_veerings(found: list[Veering], x: np.ndarray, F: np.ndarray, labels: 
 # ------------------------------------------------------------------------------------------------
 # command line (registered in drivedyn.cli.LAZY_COMMANDS; options and SYSTEM handling from there)
 # ------------------------------------------------------------------------------------------------
-def parse_values(text: str) -> np.ndarray:
-    """``START:STOP:N`` (N ≥ 2 evenly spaced values, finite START < STOP) or a comma list of ≥ 2 numbers."""
+def parse_values(text: str, param: str | None = None) -> np.ndarray:
+    """``START:STOP:N`` (N ≥ 2 evenly spaced values, finite START < STOP) or a comma list of ≥ 2 numbers,
+    optionally followed by one unit for all (``"40:60:11 mm"``), converted to the SI unit of ``param``."""
     from ..cli import parse_range
+    from ..units import _split_unit
 
-    vals = np.asarray(parse_range(text, "--values", minimum=None), dtype=float)
+    numbers, unit = _split_unit(text)
+    vals = np.asarray(parse_range(numbers, "--values", minimum=None), dtype=float)
+    if unit:
+        vals = vals * _unit_factor(text, unit, param)
     if vals.size < 2:
         raise InputError("--values", text, "START:STOP:N with N >= 2, or at least two comma-separated values")
     if ":" in text and not vals[0] < vals[-1]:
         raise InputError("--values", text, "START:STOP:N with START < STOP")
     return vals
+
+
+def _unit_factor(text: str, unit: str, param: str | None) -> float:
+    """SI value of one ``unit`` of ``param`` (its unit from the file's keys or the preset's table)."""
+    from ..config import parameter_unit
+    from ..units import registry
+
+    si = parameter_unit(param or "")
+    if not si:
+        raise InputError("--values", text, f"numbers without a unit ({param} is dimensionless or has no known unit)")
+    try:
+        return float(registry().Quantity(1.0, unit.replace("·", " ")).to(si.replace("·", " ")).magnitude)
+    except Exception:  # noqa: BLE001 -- pint: undefined unit or wrong dimension
+        raise InputError("--values", text, f"values in a unit of {param} ({si}), e.g. '40:60:11 mm' for a length") from None
 
 
 @dataclass(frozen=True)
@@ -652,7 +676,8 @@ def _make_command():
     @click.option("--param", required=True, help="Parameter to sweep: a preset symbol (SI), K1..K8 or lengths_scale; "
                   "for a parts file a key path such as shafts[1].length.")  # fmt: skip
     @click.option(
-        "--values", "values_text", required=True, metavar="START:STOP:N", help="N evenly spaced values (or a comma list)."
+        "--values", "values_text", required=True, metavar="START:STOP:N [UNIT]",
+        help="N evenly spaced values (or a comma list), in SI or with one unit: '40:60:11 mm'."
     )
     @click.option("--count", type=click.IntRange(min=1), default=30, show_default=True, help="Modes reported per value.")
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout.")
@@ -690,7 +715,7 @@ def _make_command():
         """
         from ..cli import _check_plot_path, echo_json
 
-        values = parse_values(values_text)
+        values = parse_values(values_text, param)
         _check_plot_path(plot_file)
         with strict(strict_units):  # the file is read again at every value
             factory, setup = command_factory(system, sets, param, formulation, bending, torsion, omega, rpm)
@@ -708,11 +733,15 @@ def _make_command():
         if as_json:
             echo_json(res.to_dict())
             return
-        click.echo(f"{res.system}: {count} modes over {param} = {values[0]:g} … {values[-1]:g} ({values.size} values); "
-                   f"branches named by sorted rank at {param} = {res.reference:g}")  # fmt: skip
-        click.echo(f"{param:>12} " + " ".join(f"{k:>9d}" for k in range(1, count + 1)))
+        from ..config import parameter_unit
+
+        unit = parameter_unit(param)
+        unit = f" {unit}" if unit else ""
+        click.echo(f"{res.system}: {count} modes over {param} = {values[0]:g} … {values[-1]:g}{unit} ({values.size} values); "
+                   f"branches named by sorted rank at {param} = {res.reference:g}{unit}; natural frequencies in Hz")  # fmt: skip
+        click.echo(f"{param:>12} " + " ".join(f"{'f' + str(k):>9}" for k in range(1, count + 1)))
         for j, v in enumerate(res.values):
-            click.echo(f"{v:>12.6g} " + " ".join(f"{f:>9.3f}" for f in res.frequencies[j]))
+            click.echo(f"{v:>12.6g} " + " ".join(f"{f:>9.5g}" for f in res.frequencies_hz[j]))
         click.echo("tracked branch of each sorted mode:")
         for j, v in enumerate(res.values):
             click.echo(f"{v:>12.6g} " + " ".join(f"{lab:>9d}" for lab in res.labels[j]))
