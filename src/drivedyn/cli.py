@@ -616,9 +616,10 @@ def _describe(e, scales) -> dict:
 def init(kind: str, dissertation: bool) -> None:
     """Print a commented TOML system file to start from.
 
-    KIND spur, helical, belt or moving-belt: a realistic steel drive built from gear/pulley geometry
-    (its source named in the file; moving-belt: belt spans as moving strings and a tensioner arm);
-    with --dissertation, or for any preset name, the dissertation's data.
+    KIND spur, helical, belt, moving-belt or plate-gear: a realistic steel drive built from gear/pulley
+    geometry (its source named in the file; moving-belt: belt spans as moving strings and a tensioner
+    arm; plate-gear: a spur stage whose thin wheel is an annular plate); with --dissertation, or for
+    any preset name, the dissertation's data.
     """
     import difflib
 
@@ -630,6 +631,8 @@ def init(kind: str, dissertation: bool) -> None:
         click.echo(TEMPLATES[kind], nl=False)
         return
     name = ALIASES.get(kind, kind)
+    if kind in TEMPLATES and name not in PRESETS:
+        raise InputError("--dissertation", kind, f"used with one of {[*ALIASES, *PRESETS]} (the dissertation has no {kind} drive)")
     if name not in PRESETS:
         names = list(dict.fromkeys([*ALIASES, *TEMPLATES, *PRESETS]))
         hint = difflib.get_close_matches(kind, names, n=1)
