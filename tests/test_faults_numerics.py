@@ -4,7 +4,10 @@ solve or a property (monotonicity, limits), never from the code under test."""
 
 from __future__ import annotations
 
+import itertools
 import math
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -135,6 +138,10 @@ def test_cli_stiff_bearing_file(tmp_path):
         (["runup", "spur", "--rpm", "100:1e20:3", "--orders", "1"], "--rpm"),
         (["campbell", "spur", "--rpm", "0:1e12:3"], "--rpm"),
         (["modes", "spur", "--speed", "1e12 rpm"], "--speed"),
+        # these three printed numbers for 1e12 rpm (exit 0) before they shared the guard
+        (["unbalance", "spur", "--disk", "gear1", "--amount", "50 g mm", "--speeds", "0:1e12:5 rpm"], "speeds"),
+        (["stability", "spur", "--teeth", "20", "--speeds", "100:1e12:5 rpm", "--variation", "0.1", "--damping", "0.02"], "--speeds"),
+        (["report", "spur", "--out", "rep", "--campbell-rpm", "0:1e12:5"], "--campbell-rpm"),
     ],
 )
 def test_one_speed_guard_names_the_option(args, field, tmp_path, monkeypatch):
@@ -179,6 +186,24 @@ def test_two_couplings_of_one_name_are_refused():
     mesh = system.couplings[0]
     with pytest.raises(dd.InputError, match="couplings: must be uniquely named"):
         system.with_(couplings=(mesh, mesh))
+
+
+@pytest.mark.parametrize(
+    ("edit", "needle"),
+    [  # the duplicate was told as a wrong reference ("disks[2].shaft: must be one of ['input', 'input']",
+       # "meshes[1].stiffness: missing"); now at the table that repeats the name
+        (('name = "output"', 'name = "input"'), "shafts[2].name: must be a name no other shaft has (shafts[1] is also 'input')"),
+        (('name = "wheel"', 'name = "pinion"'), "disks[2].name: must be a name no other disk has (disks[1] is also 'pinion')"),
+        (('speed = "1500 rpm"', 'speed = "1e12 rpm"'), "d.toml: speed: must be <= 1e+06"),  # the file's speed, in rpm
+    ],
+)
+def test_a_file_names_its_own_faults(edit, needle, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, text = run_cli(["init", "spur"])
+    assert code == 0
+    (tmp_path / "d.toml").write_text(text.replace(*edit, 1))
+    code, out = run_cli(["modes", "d.toml", "--bending", "6", "--torsion", "4", "--count", "4"])
+    assert code == 2 and needle in out and len(out.strip().splitlines()) == 1, out
 
 
 # -- files read: bounded, never a device -------------------------------------------------------
@@ -399,3 +424,201 @@ def test_a_file_of_20k_shafts_is_refused_before_its_values_are_read(tmp_path):
     for cmd in ("check", "modes"):
         code, out = run_cli([cmd, str(tmp_path / "many.toml")])
         assert code == 2 and "shafts: must be at most 1000 [[shafts]] tables" in out, out
+
+
+def test_a_huge_campbell_diagram_is_refused_before_solving(tmp_path, monkeypatch):
+    """`campbell --speeds 0:2:100000` kept every mode's coordinates and signature per speed:
+    tens of GiB after hours of solving; now the memory is estimated first."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("DRIVEDYN_MAX_MEMORY", "2 GiB")
+    code, out = run_cli(["campbell", "spur", "--speeds", "0:2:100000"])
+    assert code == 2 and "--speeds: must be small enough for memory" in out and "100000 speeds × 20 modes" in out, out
+    code, out = run_cli(["campbell", "spur", "--rpm", "0:6000:100000", "--count", "30"])
+    assert code == 2 and "--rpm: must be small enough for memory" in out, out
+    drive = dd.Drive(dd.spur_pair_ch2(), dd.BasisSizes(6, 4))
+    with pytest.raises(dd.InputError, match="speeds: must be small enough for memory"):
+        dd.campbell(drive, np.linspace(0.0, 2.0, 10_000_000))
+
+
+def test_campbell_progress_reaches_a_log_file_too():
+    """Off a terminal (a log, a pipe, a batch job) a long diagram prints a progress line every
+    few seconds with the time left; a short one prints none."""
+    import io
+    import sys as _sys
+
+    from drivedyn.study.campbell import _progress_line
+
+    err, old = io.StringIO(), _sys.stderr
+    _sys.stderr = err
+    try:
+        quiet = _progress_line(tty=False, every=3600.0)
+        quiet(10, 100)
+        quiet(100, 100)
+        assert err.getvalue() == ""
+        talk = _progress_line(tty=False, every=0.0)
+        talk(25, 100)
+        talk(100, 100)  # the end prints nothing: the table follows
+    finally:
+        _sys.stderr = old
+    lines = err.getvalue().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("campbell: 25/100 speeds (25 %)") and "left" in lines[0], lines
+
+
+def test_stdout_that_cannot_be_written_is_one_line(tmp_path):
+    """`> /dev/full`: the disk-full error of the final write, one line, not an OSError traceback;
+    a reader that leaves the pipe early (`| head`) gets no traceback either."""
+    import subprocess
+    import sys as _sys
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
+    code = "import sys; from drivedyn import cli; cli.main(sys.argv[1:])"
+    args = [_sys.executable, "-c", code, "modes", "spur", "--bending", "6", "--torsion", "4", "--count", "5"]
+    if Path("/dev/full").exists():
+        with open("/dev/full", "w") as full:
+            r = subprocess.run(args, check=False, stdout=full, stderr=subprocess.PIPE, text=True, env=env, timeout=120)
+        assert r.returncode == 2 and r.stderr.strip() == "drivedyn: error: stdout: could not be written (No space left on device)", r.stderr
+    p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    p.stdout.close()  # the reader is gone before the first line
+    err = p.stderr.read()
+    p.wait(timeout=120)
+    assert "Traceback" not in err and "Exception ignored" not in err, err
+
+
+def test_every_solve_path_warns_where_slow_modes_lose_digits(tmp_path):
+    """Ω = 1e6 on helical-ch3: the slow precession modes (ω ~ 1/Ω) sit beside eigenvalues of 2e6,
+    about 3e-3 relative left.  Drive.modes warned; campbell, sweep, study and response computed
+    the same numbers silently.  Every path now warns with the estimate (and stays silent at 1e3)."""
+    import warnings
+
+    from drivedyn.errors import AccuracyWarning
+    from drivedyn.study.backends import run_study
+    from drivedyn.study.batch import SystemSpec
+    from drivedyn.study.sweep import preset_factory, sweep
+
+    drive = dd.Drive(dd.helical_pair_ch3(), dd.BasisSizes(8, 6))
+    spec = SystemSpec.of("helical-ch3", basis=dd.BasisSizes(8, 6))
+    paths = {
+        "campbell": lambda om: dd.campbell(drive, [0.0, om], count=6),
+        "sweep": lambda om: sweep(preset_factory(dd.PRESETS["helical-ch3"]), "km", [40.0, 60.0], count=6,
+                                     basis=dd.BasisSizes(8, 6), speed=om, progress=False),
+        "study": lambda om: run_study(spec, ("speed",), np.array([[0.0], [om]]), tmp_path / f"s{om:g}.nc", count=6,
+                                      backend="serial", progress=False),
+        "response": lambda om: drive.response(dd.STE(), [0.5, 1.0], damping=0.02, speed=om),
+    }
+    for name, run in paths.items():
+        for om, expected in ((1e6, True), (1e3, False)):
+            with warnings.catch_warnings(record=True) as got:
+                warnings.simplefilter("always")
+                run(om)
+            acc = [w for w in got if issubclass(w.category, AccuracyWarning)]
+            assert bool(acc) == expected, (name, om, [str(w.message) for w in got])
+            if expected:
+                assert "resolved to about" in str(acc[0].message) and "Ω = 1e+06" in str(acc[0].message), (name, acc[0].message)
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [  # a parametric-stability chart that would take hours: many modes (tiny steps), a huge grid
+        (["--modes", "100000"], "modes: must be a smaller chart"),
+        (["--speeds", "1000:2000:2000 rpm", "--variation", "0:0.5:2000"], "variation: must be a smaller chart"),
+    ],
+)
+def test_a_stability_chart_of_hours_is_refused_before_integrating(args, needle):
+    base = {"--speeds": "1000:2000:5 rpm", "--variation": "0.1"}
+    for k, v in zip(args[::2], args[1::2]):
+        base[k] = v
+    cmd = ["stability", "spur", "--teeth", "20", "--damping", "0.02", *[x for kv in base.items() for x in kv]]
+    if "--modes" in args:
+        cmd += ["--modes", "100000"]
+    code, out = run_cli(cmd)
+    assert code == 2 and needle in out and "Magnus steps" in out, out
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["--seed", "-1"], "--seed: must be an integer within 0"),
+        (["--seed", "99999999999999999999999"], "--seed: must be an integer within 0"),  # (a netCDF attribute traceback)
+        (["--out", "S.txt"], "--out: must be a file ending in .nc"),
+    ],
+)
+def test_study_seed_and_out_suffix_are_named(args, needle, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    out = [] if "--out" in args else ["--out", "S.nc"]
+    code, text = run_cli(["study", "spur", "--samples", "4", "--dist", "km=uniform:5%", "--count", "6", "--bending", "6", "--torsion", "4",
+                          "--backend", "serial", "--quiet", *out, *args])  # fmt: skip
+    assert code == 2 and needle in text and "Traceback" not in text, text
+    assert not list(tmp_path.iterdir())
+
+
+def test_figures_and_reports_are_written_atomically(tmp_path):
+    """A write that stops half-way (Ctrl-C, disk full) leaves the previous file whole and no
+    temporary file behind; a finished one has the mode a plain open gives."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from drivedyn.guards import save_figure, write_atomically
+
+    target = tmp_path / "f.png"
+    target.write_bytes(b"previous")
+
+    def torn(tmp):
+        Path(tmp).write_bytes(b"half")
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        write_atomically(target, torn)
+    assert target.read_bytes() == b"previous" and [p.name for p in tmp_path.iterdir()] == ["f.png"]
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1])
+    save_figure(fig, target, dpi=50)
+    plt.close(fig)
+    assert target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and [p.name for p in tmp_path.iterdir()] == ["f.png"]
+    mask = os.umask(0)
+    os.umask(mask)
+    assert target.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+@pytest.mark.parametrize("value", ["-5", "0", "inf", "abc", "4 XB"])
+def test_a_memory_limit_that_is_no_size_is_named(value, monkeypatch):
+    from drivedyn.guards import memory_limit
+
+    monkeypatch.setenv("DRIVEDYN_MAX_MEMORY", value)
+    with pytest.raises(dd.InputError, match=r"DRIVEDYN_MAX_MEMORY: must be a size > 0"):
+        memory_limit()
+    monkeypatch.setenv("DRIVEDYN_MAX_MEMORY", "1.5 GiB")
+    assert memory_limit() == int(1.5 * 1024**3)
+
+
+@pytest.mark.parametrize(("preset", "symbol", "speed"), [("spur-ch2", "km", 0.0), ("helical-ch3", "km", 0.3), ("belt-ch4", "kb", 0.0)])
+def test_very_stiff_meshes_and_belts_converge_to_the_rigid_coupling(preset, symbol, speed):
+    """Couplings were refused beyond 1e10 × the reference stiffness (a penalty's drift feared);
+    kept apart by their factors they are exact: frequencies change as 1/k (each hundredfold
+    step shrinks the change a hundredfold) up to 1e16, and the batch engine and the Campbell
+    solver give the same numbers."""
+    from drivedyn.config import build_preset, preset_overrides
+    from drivedyn.study.batch import SystemSpec, solve_points
+
+    p, basis = dd.PRESETS[preset], dd.BasisSizes(8, 6)
+    sc = dd.Drive(build_preset(p, {}), basis).scales.translational_stiffness
+    ratios = [1e8, 1e10, 1e12, 1e14, 1e16]
+    f = []
+    for r in ratios:
+        d = dd.Drive(build_preset(p, preset_overrides(p, {symbol: r * sc})), basis)
+        f.append(d.modes(10, speed).frequencies_dimensionless[1:])
+    f = np.array(f)
+    steps = np.abs(np.diff(f, axis=0)).max(axis=1) / f[-1].max()
+    # 1/k convergence down to round-off: ~1e-13 for the symmetric solver; the first-order one
+    # (spinning) resolves about ε·sqrt(k) of the frequencies, 2e-9 at 1e16 (analysis.BEARING_SPRING_MAX)
+    floor = 1e-8 if speed else 1e-12
+    for a, b in itertools.pairwise(steps):
+        assert b <= max(0.02 * a, floor), steps
+    res = solve_points(SystemSpec.of(preset, basis=basis), (symbol,), np.array([[1e12 * sc], [1e16 * sc]]), count=10, speed=speed)
+    np.testing.assert_allclose(res.frequencies_dimensionless[:, 1:], f[[2, 4]], rtol=1e-9)
+    if speed:
+        cb = dd.campbell(d, [0.0, speed], count=10).frequencies_dimensionless[-1, 1:]
+        np.testing.assert_allclose(cb, f[-1], rtol=1e-7)
+    with pytest.raises(dd.InputError, match=r"within \[1e-15, 1e\+16\] × its reference scale"):
+        dd.Drive(build_preset(p, preset_overrides(p, {symbol: 1e17 * sc})), basis)

@@ -75,10 +75,11 @@ _SCALE_UNIT = {"length": "m", "mass_per_length": "kg/m", "bending_rigidity": "N�
 # round-off beside the shaft: the rigid motion it holds has no resolvable stiffness.
 BEARING_SPRING_MAX = 1e16
 BEARING_SPRING_MIN = 1e-12
-# a mesh or belt spring far stiffer than its shafts is a constraint in all but name: beyond about
-# 1e12 × the reference stiffness the other frequencies drift (1e-4 at 1e12 for helical-ch3)
-# before any solver fails, so couplings stop at 1e10 (real drives sit near 1e0…1e4)
-COUPLING_SPRING_MAX = 1e10
+# a mesh or belt spring far stiffer than its shafts is solved exactly the same way (its factor
+# kept apart, solve.stiff_springs): frequencies converge as 1/k to the rigid-coupling limit up
+# to 1e16 × the reference stiffness on spur-ch2, helical-ch3 and belt-ch4 (tests/test_faults_numerics),
+# so couplings stop where bearings do
+COUPLING_SPRING_MAX = BEARING_SPRING_MAX
 
 
 def check_scales(system: DriveSystem) -> None:
@@ -810,7 +811,16 @@ class Drive:
         whirl = [None if rigid[k] else w for k, w in enumerate(whirl)]
         return Modes(self, float(speed), lam, shapes, energies, rigid, whirl)
 
-    def _warn_accuracy(self, speed: float, lam: np.ndarray, r: int) -> None:
+    def check_accuracy(self, speed: float | None = None) -> None:
+        """Warn (:class:`~drivedyn.errors.AccuracyWarning`, with the estimated error) where modes
+        at ``speed`` are resolved to fewer than four digits; every solve path calls it (modes,
+        response, Campbell diagrams, sweeps and studies at their highest speed)."""
+        speed = self.speed_of(speed, None)
+        if self._first_order_at(speed):
+            lam, _, _, keep = self._gyroscopic_system(speed)
+            self._warn_accuracy(speed, lam[keep], self.red.rigid_count, stacklevel=4)
+
+    def _warn_accuracy(self, speed: float, lam: np.ndarray, r: int, stacklevel: int = 3) -> None:
         """Speed against the drive's frequencies: the eigen-solver resolves every eigenvalue to about
         ε·max|λ| (the fastest ones grow with Ω), so slow modes beside fast ones lose digits."""
         top = float(np.abs(self._gyroscopic_system(speed)[0]).max())
@@ -825,7 +835,7 @@ class Drive:
             from .errors import AccuracyWarning
 
             warnings.warn(AccuracyWarning(f"speed Ω = {speed:g}: mode {k + 1 + r} (ω = {f[k]:.4g}) is resolved to about {est[k]:.0e} "
-                                          f"relative only, beside eigenvalues of {top:.3g} (lower the speed)"), stacklevel=3)  # fmt: skip
+                                          f"relative only, beside eigenvalues of {top:.3g} (lower the speed)"), stacklevel=stacklevel)  # fmt: skip
 
     @functools.cached_property
     def _plane_projection(self) -> np.ndarray:
@@ -1122,6 +1132,7 @@ class Drive:
         otherwise only the modes ``idx``.
         """
         lam, V, P, keep = self._gyroscopic_system(speed)
+        self._warn_accuracy(speed, lam[keep], self.red.rigid_count, stacklevel=4)
         m = self.dof
         fr = self.red.T.T @ f
         c = P @ fr  # participation of each eigenvector (state x = [q; q̇])

@@ -604,7 +604,9 @@ def write_report(
     if count > total:
         raise InputError("--count", count, f"<= {total} for this basis (increase --bending/--torsion)")
     modes = drive.modes(count, setup.speed_dimensionless)
-    modes.to_dataframe().to_csv(out / "modes.csv")
+    from .guards import write_atomically
+
+    write_atomically(out / "modes.csv", modes.to_dataframe().to_csv)
     sc = setup.scales
     rpm = sc.speed_rad_s(setup.speed_dimensionless) * 60 / (2 * math.pi)
     ratios = setup.system.speed_ratios()
@@ -659,7 +661,9 @@ def write_report(
         "</body></html>",
     ]
     path = out / REPORT_FILE
-    path.write_text("\n".join(page), encoding="utf-8")
+    from .guards import write_atomically
+
+    write_atomically(path, lambda tmp: Path(tmp).write_text("\n".join(page), encoding="utf-8"))  # never a torn page
     return ReportSummary(path, modes.frequencies_hz, worst, crit, unstable, what)
 
 
@@ -691,6 +695,9 @@ def report_command(setup: Setup, out_dir: str, count: int, shapes: int, damping:
         if rpm.size < 2 or np.any(np.diff(rpm) <= 0):
             raise InputError("--campbell-rpm", campbell_rpm, "START:STOP:N with N >= 2 and STOP > START (increasing speeds)")
         speeds = setup.scales.speed_dimensionless(rpm * 2 * math.pi / 60)
+        from .guards import check_speeds
+
+        check_speeds(rpm, "--campbell-rpm", setup.scales.speed_rad_s(1.0) * 60 / (2 * math.pi), in_rpm=True)
     if not (math.isfinite(damping) and 0 < damping < 1):
         raise InputError("--damping", damping, "a damping ratio within (0, 1)")
     res = write_report(setup, out_dir, system_arg=params["system"], sets=params["sets"], count=count, shapes=shapes,

@@ -22,6 +22,7 @@ import signal
 import sys
 import threading
 import time
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
@@ -238,6 +239,10 @@ def _run_locked(spec, names, values, out, count, speed, backend, workers, schedu
             for v in {values[:, j].min(), values[:, j].max()}:
                 spec.build({n: float(v)})
     probe = solve_points(spec, names, values[:1], count=count, speed=speed, energies=False)
+    sp = values[:, names.index(SPEED)] if SPEED in names else np.full(N, float(speed))
+    top = int(np.argmax(sp))
+    if sp[top] > 0:  # slow modes beside fast ones lose digits, most at the highest speed: one solve tells
+        spec.drive({n: float(values[top, j]) for j, n in enumerate(names) if n != SPEED}).check_accuracy(float(sp[top]))
     categories = list(probe.energies)
     fp = _fingerprint(spec, names, values, count, speed, chunk) + ("+sensitivities" if sensitivities else "")
     meta = {
@@ -372,6 +377,26 @@ def _check_scheduler(address: str, timeout: float = 3.0) -> None:
     except OSError as e:
         why = "timed out" if isinstance(e, TimeoutError) else (e.strerror or str(e)).lower()
         raise InputError("--scheduler", address, f"the address of a running Dask scheduler (cannot connect: {why})") from None
+    try:  # something listens there: does it answer Dask's handshake?  (another service sends bytes
+        from distributed.comm import connect  # Dask reads as a frame length of exabytes, or nothing)
+    except ImportError:  # pragma: no cover - _run_dask names the missing package
+        return
+    import asyncio
+
+    async def handshake():
+        comm = await connect(address, timeout=timeout)
+        await comm.close()
+
+    try:
+        asyncio.run(asyncio.wait_for(handshake(), timeout + 1))
+    except Exception as e:  # noqa: BLE001 -- OSError, MemoryError, TimeoutError, … from a non-Dask peer
+        why = "no answer" if isinstance(e, TimeoutError) else "it answered something else" if isinstance(e, MemoryError) else _short(e)
+        raise InputError("--scheduler", address, f"the address of a running Dask scheduler (it does not answer as one: {why})") from None
+
+
+def _short(e: BaseException) -> str:
+    text = " ".join(str(e).split()) or type(e).__name__
+    return text if len(text) <= 120 else text[:117] + "..."
 
 
 def _run_dask(tasks, workers: int, scheduler: str | None, record, fn=None) -> None:
@@ -384,11 +409,23 @@ def _run_dask(tasks, workers: int, scheduler: str | None, record, fn=None) -> No
     if scheduler is not None:
         try:
             client = Client(scheduler, timeout=10)
-        except OSError as e:  # reachable by TCP, but no scheduler answers
-            raise InputError("--scheduler", scheduler, f"the address of a running Dask scheduler ({' '.join(str(e).split())})") from None
+        except Exception as e:  # noqa: BLE001 -- reachable by TCP, but no scheduler answers (see _check_scheduler)
+            raise InputError("--scheduler", scheduler, f"the address of a running Dask scheduler ({_short(e)})") from None
         cluster = None
     else:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
+        # workers start with SIGINT ignored (as in _run_processes: a Ctrl-C reaches the whole
+        # process group, and Dask's workers would each print a KeyboardInterrupt traceback); the
+        # main process stops them by closing the cluster.  Their logs stay silent below CRITICAL: a
+        # worker whose scheduler closes under it logs a heartbeat traceback at ERROR, and a task's
+        # own error reaches this process as the exception of its future anyway
+        old = signal.signal(signal.SIGINT, signal.SIG_IGN) if threading.current_thread() is threading.main_thread() else None
+        try:
+            with warnings.catch_warnings():  # its HTTP server moves to a free port: nothing to tell
+                warnings.filterwarnings("ignore", message="Port .* is already in use")
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.CRITICAL)
+        finally:
+            if old is not None:
+                signal.signal(signal.SIGINT, old)
         client = Client(cluster)
     try:
         futures = client.map(fn or _evaluate, tasks, pure=False)
@@ -416,8 +453,15 @@ class SystemFileBuilder:
     def __call__(self, **values: float):
         from ..cli import parse_sets
         from ..config import parse_system_file
+        from ..units import _WARNING_SINK
 
-        return parse_system_file(self.text, self.source, {**parse_sets(self.sets), **values}).system
+        # the point's values are SI numbers by definition (--values): no "has no unit" warning per
+        # point (the file and --set were read, and warned about, once before the study)
+        token = _WARNING_SINK.set(lambda line: None)
+        try:
+            return parse_system_file(self.text, self.source, {**parse_sets(self.sets), **values}).system
+        finally:
+            _WARNING_SINK.reset(token)
 
     def nominal(self, key: str) -> float:
         """The file's value at key path ``key`` (after ``--set``), in SI."""
@@ -652,7 +696,7 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
         raise InputError("--modes", mode_list, f"mode numbers within 1..{count}")
     if hist and not modes:
         raise InputError("--hist", hist, "given with --modes")
-    check_output_path("--out", out)  # before the work, not after it
+    check_output_path("--out", out, ("nc",))  # before the work, not after it (a netCDF file, as campbell/runup --out)
     check_output_path("--hist", hist, FIGURE_SUFFIXES)
     check_output_path("--plot", plot_file, FIGURE_SUFFIXES)
     try:

@@ -386,6 +386,16 @@ def _distributed(drive, n_el, tol, exact, s, starts, chunk, backend, workers, sc
     return chunks, sum(c.lam.shape[0] for c in chunks)
 
 
+def check_size(drive: Drive, n_speeds: int, count: int, field: str = "speeds") -> None:
+    """Refuse, before solving, a diagram whose results would not fit in memory: per speed and mode
+    the coordinates of the mode, its signature and their temporary copies (16·dof bytes each),
+    energies per category and orbits per shaft."""
+    from ..guards import check_memory
+
+    per = count * (3 * 16 * drive.dof + 8 * (2 * len(drive.mats.K_parts) + len(drive.system.shafts)) + 96)
+    check_memory(field, n_speeds, float(n_speeds) * per, f"a Campbell diagram of {n_speeds} speeds × {count} modes")
+
+
 def campbell(
     drive: Drive,
     speeds: Sequence[float] | np.ndarray,
@@ -455,6 +465,8 @@ def campbell(
     if n_el > drive.dof:
         raise InputError("count", count, f"<= {drive.dof + nr} for this basis (increase the basis sizes)")
 
+    check_size(drive, s.size, count)
+
     from .batch import BACKENDS
 
     if backend not in BACKENDS:
@@ -484,6 +496,7 @@ def campbell(
             raise
         interrupted = True
     s = s[:done]
+    drive.check_accuracy(float(s[-1]))  # the slowest modes beside the fastest: worst at the top speed
     fields = [f for f in _Chunk.__dataclass_fields__ if f != "exact"]
     ch = _Chunk(*(np.concatenate([getattr(c, f) for c in chunks], axis=1 if f == "energies" else 0) for f in fields))
     return _result(drive, solver, s, ch, teeth, growth_tol, interrupted, orders)
@@ -831,6 +844,39 @@ def _table(label: str, res: CampbellResult, in_rpm: bool) -> str:
     return "\n".join(lines)
 
 
+def _progress_line(tty: bool, every: float = 10.0):
+    """``progress(done, total)`` for the CLI: on a terminal a line rewritten in place; elsewhere
+    (a log, a pipe, a batch job) one line every ``every`` seconds once the work has run that long,
+    with the time left, so that a long diagram is never silent and a short one adds nothing."""
+    import sys
+    import time
+
+    import click
+
+    t0 = time.monotonic()
+    last = [t0]
+
+    def progress(done: int, total: int) -> None:
+        now = time.monotonic()
+        if tty:
+            click.echo(f"\r{done}/{total} speeds", err=True, nl=done == total)
+        elif now - last[0] >= every and done < total:
+            last[0] = now
+            left = (now - t0) * (total - done) / max(done, 1)
+            print(f"campbell: {done}/{total} speeds ({100 * done / total:.3g} %), {now - t0:.0f} s, about {_duration(left)} left",
+                  file=sys.stderr, flush=True)  # fmt: skip
+
+    return progress
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
+
+
 def _operating_speed(text: str | None, drive: Drive, file_speed: float) -> tuple[float, float] | None:
     """``--operating-speed`` as a (min, max) range in rpm; default the file's speed (None: no speed)."""
     if text is None:
@@ -929,9 +975,9 @@ def make_command():
         drive = setup.drive()
         speeds = drive.scales.speed_dimensionless(np.asarray(values)) if in_rpm else np.asarray(values)  # (rad/s from a unit)
         check_speeds(speeds, name, drive.scales.speed_rad_s(1.0) * 60 / (2 * math.pi))
+        check_size(drive, speeds.size, count, name)
         operating = _operating_speed(operating_text, drive, setup.speed_dimensionless)
-        show = sys.stderr.isatty() and not as_json and not quiet
-        progress = (lambda d, n: click.echo(f"\r{d}/{n} speeds", err=True, nl=d == n)) if show else None
+        progress = _progress_line(sys.stderr.isatty() and not as_json) if not quiet else None
         backend = backend or ("processes" if workers is not None and workers > 1 else "serial")
         teeth = teeth if teeth is not None else setup.teeth  # a file's gears give their teeth: the mesh order is known
         res = campbell(drive, speeds, count, progress, teeth=teeth, orders=orders, backend=backend, workers=workers, scheduler=scheduler,

@@ -512,6 +512,8 @@ def sweep(
             interrupted = True
             parts = {k: parts[k] for k in range(done)}
     keys = sorted(parts)
+    if speed > 0:  # slow modes beside fast ones at this speed: one solve of the full drive tells
+        spec.drive({param: float(x[0])}).check_accuracy(float(speed))
     lam = np.concatenate([parts[k][0] for k in keys])
     hz = np.concatenate([parts[k][1] for k in keys])
     cats = list(parts[keys[0]][2])
