@@ -69,6 +69,15 @@ def test_ranges_carry_one_unit():
     np.testing.assert_allclose(v, np.linspace(100, 2000, 400))
     assert parse_values("50,60 Hz", "frequency", "--frequencies") == ([50.0, 60.0], True)
     assert parse_values("1e-3:2e-3:2", "frequency", "--frequencies") == ([1e-3, 2e-3], False)
+    # blanks beside the separators are the same list (they once parsed as one huge quantity)
+    assert parse_values("50 ,700 , 1500 Hz", "frequency", "--frequencies") == ([50.0, 700.0, 1500.0], True)
+    assert parse_values("0 : 60 : 3 rpm", "speed", "--speeds")[0] == pytest.approx([0.0, math.pi, 2 * math.pi])
+
+
+def test_a_wrong_unit_on_a_list_quotes_the_users_text():
+    with pytest.raises(dd.InputError) as e:
+        parse_values("3000 Hz", "speed", "--operating-speed")
+    assert "Hz is ambiguous" in str(e.value) and str(e.value).endswith("got '3000 Hz'")
 
 
 @pytest.mark.parametrize(

@@ -15,6 +15,7 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import math
+import re
 import sys
 from typing import Any
 
@@ -94,7 +95,11 @@ def _quantity(text: str, kind: str, name: str) -> float:
 
 
 def _split_unit(text: str) -> tuple[str, str]:
-    """``"0:6000:121 rpm"`` -> ``("0:6000:121", "rpm")``; ``"1,2,3"`` -> ``("1,2,3", "")``."""
+    """``"0:6000:121 rpm"`` -> ``("0:6000:121", "rpm")``; ``"1,2,3"`` -> ``("1,2,3", "")``.
+
+    Blanks beside the separators are dropped first (``"50 ,700 Hz"`` is ``"50,700 Hz"``).
+    """
+    text = re.sub(r"\s*([,:])\s*", r"\1", text)
     head, _, tail = text.strip().partition(" ")
     if tail and any(c.isalpha() for c in tail) and not any(c.isalpha() and c not in "eE" for c in head):
         return head, tail.strip()
@@ -115,7 +120,10 @@ def parse_values(text: str, kind: str, name: str, minimum: float | None = 0.0) -
     values = parse_range(numbers, name, minimum)
     if not unit:
         return values, False
-    scale, _ = to_si(f"1 {unit}", kind, name)  # the units here are linear (no offsets): one factor for all
+    try:  # the units here are linear (no offsets): one factor for all
+        scale, _ = to_si(f"1 {unit}", kind, name)
+    except InputError as error:  # name the user's text, not the probe "1 <unit>"
+        raise InputError(name, text, error.rule) from None
     return [v * scale for v in values], True
 
 
