@@ -45,7 +45,9 @@ HARNESS = textwrap.dedent(
         written[0] += 1
         if written[0] == pause_after:
             import multiprocessing  # the paused file lists the worker processes
-            Path(str(out) + ".paused").write_text(" ".join(str(p.pid) for p in multiprocessing.active_children()))
+            # written whole, then renamed: the test waits for the name and must never read it half-written
+            Path(str(out) + ".paused.tmp").write_text(" ".join(str(p.pid) for p in multiprocessing.active_children()))
+            os.replace(str(out) + ".paused.tmp", str(out) + ".paused")
             go = Path(str(out) + ".go")
             t0 = time.monotonic()
             while not go.exists() and time.monotonic() - t0 < 60:
