@@ -54,8 +54,8 @@ resp = drive.response(dd.STE(amplitude_m=1e-6), f"20:3000:{hz.size} Hz", damping
 si, _ = resp.si()
 sb = math.sin(math.radians(mesh.helix_angle_deg))
 low = drive.response(dd.STE(amplitude_m=1e-6), "1 Hz", damping=0.0).si()[0]
-print(f"1 Hz: thrust loads / (sin beta x mesh force) = {abs(low['axial_load_input_left_N'][0]) / (sb * abs(low['mesh_force_N'][0])):.6f} (input), "
-      f"{abs(low['axial_load_output_left_N'][0]) / (sb * abs(low['mesh_force_N'][0])):.6f} (output); quasi-static: 1")
+print(f"1 Hz: thrust loads / (sin beta x mesh force) = {abs(low['bearing_input_left_force_axial_N'][0]) / (sb * abs(low['mesh_force_N'][0])):.6f} (input), "
+      f"{abs(low['bearing_output_left_force_axial_N'][0]) / (sb * abs(low['mesh_force_N'][0])):.6f} (output); quasi-static: 1")
 
 fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11.0, 4.2), constrained_layout=True)
 sc = ax1.scatter(np.repeat(betas, count), freqs.ravel(), c=shares.ravel(), cmap="viridis", vmin=0, vmax=1, s=12)
@@ -66,7 +66,7 @@ ax1.set_xlabel("helix angle β (deg), mesh stiffness held")
 ax1.set_ylabel("natural frequency at rest (Hz)")
 ax1.set_title("modes below 1200 Hz: axial share of strain energy", fontsize=9)
 fig.colorbar(sc, ax=ax1, label="axial fraction (bars + thrust bearings)")
-for name, label in (("axial_load_input_left_N", "pinion shaft thrust bearing"), ("axial_load_output_left_N", "wheel shaft thrust bearing")):
+for name, label in (("bearing_input_left_force_axial_N", "pinion shaft thrust bearing"), ("bearing_output_left_force_axial_N", "wheel shaft thrust bearing")):
     ax2.semilogy(hz, np.abs(si[name]), label=label)
 ax2.semilogy(hz, sb * np.abs(si["mesh_force_N"]), color="0.4", ls="--", lw=0.9, label="sin β × dynamic mesh force")
 ax2.set_xlabel("mesh (excitation) frequency (Hz)")
@@ -77,6 +77,6 @@ ax2.grid(True, which="both", lw=0.3)
 fig.suptitle(system.name + ": axial shaft vibration", fontsize=10)
 fig.savefig("helical_axial.png", dpi=130)
 print("wrote helical_axial.png")
-rows = np.c_[hz, np.abs(si["axial_load_input_left_N"]), np.abs(si["axial_load_output_left_N"]), np.abs(si["mesh_force_N"])]
-np.savetxt("helical_axial.csv", rows, delimiter=",", header="frequency_hz,axial_load_input_left_N,axial_load_output_left_N,mesh_force_N", comments="")
+rows = np.c_[hz, np.abs(si["bearing_input_left_force_axial_N"]), np.abs(si["bearing_output_left_force_axial_N"]), np.abs(si["mesh_force_N"])]
+np.savetxt("helical_axial.csv", rows, delimiter=",", header="frequency_hz,bearing_input_left_force_axial_N,bearing_output_left_force_axial_N,mesh_force_N", comments="")
 print("wrote helical_axial.csv")

@@ -231,13 +231,13 @@ def test_rigid_axial_bearing_load_matches_the_closed_form():
     hz = np.array([50.0, 700.0, 1500.0, 2500.0, 6000.0])
     resp = drive.response(dd.ShaftForce(1, "axial", L, amplitude_newton=F), ",".join(f"{f:g}" for f in hz) + " Hz", damping=0.0)
     si, units = resp.si()
-    assert units["axial_load_s_left_N"] == "N"
+    assert units["bearing_s_left_force_axial_N"] == "N"
     beta = 2 * math.pi * hz / C
     exact = F / np.cos(beta * L)
-    np.testing.assert_allclose(si["axial_load_s_left_N"].real, exact, rtol=1e-7)
+    np.testing.assert_allclose(si["bearing_s_left_force_axial_N"].real, exact, rtol=1e-7)
     a_tip = F * np.sin(beta * L) / (EA * beta * np.cos(beta * L))
     direct = drive.direct_response(dd.ShaftForce(1, "axial", L, amplitude_newton=F), resp.frequencies_dimensionless)
-    np.testing.assert_allclose(direct["axial_load_s_left"].real * drive.scales.force, exact, rtol=1e-7)
+    np.testing.assert_allclose(direct["bearing_s_left_force_axial"].real * drive.scales.force, exact, rtol=1e-7)
     assert a_tip.size == hz.size
 
 
@@ -253,8 +253,8 @@ def test_thrust_spring_load_and_damper():
     kb = k + 1j * w * c
     a_end = F / kb
     np.testing.assert_allclose(si["axial_deflection_s_left_m"][0], a_end, rtol=2e-3)
-    np.testing.assert_allclose(si["axial_load_s_left_N"][0], F, rtol=2e-3)
-    assert abs(si["axial_load_s_left_N"][0].imag) > 0  # the damper's share is in the load
+    np.testing.assert_allclose(si["bearing_s_left_force_axial_N"][0], F, rtol=2e-3)
+    assert abs(si["bearing_s_left_force_axial_N"][0].imag) > 0  # the damper's share is in the load
 
 
 def test_helical_mesh_axial_force_reaches_the_thrust_bearings():
@@ -271,10 +271,10 @@ def test_helical_mesh_axial_force_reaches_the_thrust_bearings():
     sb = math.sin(math.radians(20.0))
     fm = si["mesh_force_N"][0]
     assert abs(fm) > 10.0
-    np.testing.assert_allclose(si["axial_load_shaft1_left_N"][0], -sb * fm, rtol=1e-5)
-    np.testing.assert_allclose(si["axial_load_shaft2_left_N"][0], sb * fm, rtol=1e-5)
+    np.testing.assert_allclose(si["bearing_shaft1_left_force_axial_N"][0], -sb * fm, rtol=1e-5)
+    np.testing.assert_allclose(si["bearing_shaft2_left_force_axial_N"][0], sb * fm, rtol=1e-5)
     spur = dd.Drive(_helical_axial(0.0, thrust=2e8)).response(torque, f"{1e-3 * f1} Hz")
-    assert np.abs(spur.si()[0]["axial_load_shaft2_left_N"]).max() == 0.0  # β = 0: no axial load at all
+    assert np.abs(spur.si()[0]["bearing_shaft2_left_force_axial_N"]).max() == 0.0  # β = 0: no axial load at all
 
 
 def _template(tmp_path, beta_deg: float | None = None) -> dd.Drive:
@@ -308,13 +308,13 @@ def test_helical_axial_template_runs_every_output(tmp_path):
     import json
 
     out = json.loads(r.stdout)["outputs"]
-    assert out["axial_load_input_left_N"]["unit"] == "N" and max(out["axial_load_input_left_N"]["amplitude"]) > 1.0
+    assert out["bearing_input_left_force_axial_N"]["unit"] == "N" and max(out["bearing_input_left_force_axial_N"]["amplitude"]) > 1.0
     ub = unbalance_response(drive, Unbalance(disk="pinion", amount=1e-4), np.linspace(100, 3000, 5))
-    assert np.abs(ub.axial_loads_N["axial_load_input_left"]).max() > 0
+    assert np.abs(ub.axial_loads_N["bearing_input_left_force_axial"]).max() > 0
     assert "axial_bearing_loads_N" in ub.to_dict() and "axial bearing loads" in ub.table()
     spur = unbalance_response(_template(tmp_path, 0.0), Unbalance(disk="pinion", amount=1e-4), np.linspace(100, 3000, 5))
     # β = 0: none but the round-off of the reduced coordinates (which mix all fields)
-    assert np.abs(spur.axial_loads_N["axial_load_input_left"]).max() < 1e-12 * np.abs(ub.axial_loads_N["axial_load_input_left"]).max()
+    assert np.abs(spur.axial_loads_N["bearing_input_left_force_axial"]).max() < 1e-12 * np.abs(ub.axial_loads_N["bearing_input_left_force_axial"]).max()
 
 
 def test_the_axial_basis_of_a_file_reaches_the_cli_and_the_report_check(tmp_path):

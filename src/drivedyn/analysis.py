@@ -607,7 +607,8 @@ class Response:
 
 
 def axial_load_rows(disc: Discretization, with_deflections: bool = False) -> tuple[dict[str, np.ndarray], dict[str, str]]:
-    """Rows of the dynamic axial load on each axially supporting bearing: ``axial_load_<shaft>_<side>``.
+    """Rows of the dynamic axial load on each axially supporting bearing:
+    ``bearing_<shaft>_<side>_force_axial`` (beside the radial ``..._force_uncoupled``/``_coupled``).
 
     The force the shaft end puts on the bearing along +x: a thrust spring's k·a(end) (a damper's
     c·ȧ is added by :meth:`Drive.response`, from the rows ``axial_deflection_<shaft>_<side>`` that
@@ -632,8 +633,8 @@ def axial_load_rows(disc: Discretization, with_deflections: bool = False) -> tup
             else:
                 ea = shaft.axial_rigidity * sc.length**2 / sc.bending_rigidity
                 row = (1.0 if side == "left" else -1.0) * ea * disc.row(i, "axial", x, 1)
-            rows[f"axial_load_{shaft.name}_{side}"] = row
-            units[f"axial_load_{shaft.name}_{side}"] = "E1·Isy1/L1²"
+            rows[f"bearing_{shaft.name}_{side}_force_axial"] = row
+            units[f"bearing_{shaft.name}_{side}_force_axial"] = "E1·Isy1/L1²"
     return rows, units
 
 
@@ -1099,7 +1100,7 @@ class Drive:
             for side, b in (("left", shaft.left_bearing), ("right", shaft.right_bearing)):
                 if b is not None and b.axial == "flexible" and b.axial_damping and self.disc.has_axial(i):
                     c = b.axial_damping / (self.scales.translational_stiffness * self.scales.time)
-                    outputs[f"axial_load_{shaft.name}_{side}"] = outputs[f"axial_load_{shaft.name}_{side}"] + 1j * p * c * outputs[f"axial_deflection_{shaft.name}_{side}"]
+                    outputs[f"bearing_{shaft.name}_{side}_force_axial"] = outputs[f"bearing_{shaft.name}_{side}_force_axial"] + 1j * p * c * outputs[f"axial_deflection_{shaft.name}_{side}"]
         for c in self.system.couplings:
             suffix = coupling_categories(self.system, c)["delta"].removeprefix("mesh").removeprefix("belt_longitudinal")
             k = c.stiffness / self.scales.translational_stiffness

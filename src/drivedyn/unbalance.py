@@ -252,7 +252,7 @@ class UnbalanceResponse:
         if loads:
             lines.append("max dynamic bearing loads (N, peak): " + ", ".join(f"{n} {v.max():.4g}" for n, v in loads.items()))
         if self.axial_loads_N:
-            lines.append("max dynamic axial bearing loads (N, peak): " + ", ".join(f"{n.removeprefix('axial_load_')} {np.abs(v).max():.4g}"
+            lines.append("max dynamic axial bearing loads (N, peak): " + ", ".join(f"{n.removeprefix('bearing_').removesuffix('_force_axial')} {np.abs(v).max():.4g}"
                                                                              for n, v in self.axial_loads_N.items()))  # fmt: skip
         for n, v in self.coupling_loads.items():
             lines.append(f"max {n}: {np.abs(v).max():.4g}")
@@ -451,7 +451,7 @@ def unbalance_response(
     axial = {}
     for i, shaft in enumerate(drive.system.shafts):
         for side, b in (("left", shaft.left_bearing), ("right", shaft.right_bearing)):
-            name = f"axial_load_{shaft.name}_{side}"
+            name = f"bearing_{shaft.name}_{side}_force_axial"
             if name in ax:  # thrust damper: c·ȧ beside the spring (the excitation frequency is ratio·Ω)
                 damper = 0.0 if not b.axial_damping else (1j * ratio * sp * math.pi / 30.0 * b.axial_damping
                                                           * ax[f"axial_deflection_{shaft.name}_{side}"] * sc.length)  # fmt: skip
