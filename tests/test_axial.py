@@ -327,3 +327,19 @@ def test_the_axial_basis_of_a_file_reaches_the_cli_and_the_report_check(tmp_path
     setup = resolve_setup(str(p), bending=20)
     assert (setup.basis.bending, setup.basis.axial) == (20, 10)
     assert _larger_basis(setup.basis).axial == 14
+
+
+def test_mode_shape_plots_draw_the_axial_field(tmp_path):
+    from drivedyn.plot.modeshape import mode_shape_lines
+
+    m = _template(tmp_path).modes(4)
+    L = m.drive.scales.length
+    n = max(range(2, 5), key=lambda k: m.energy_fractions(k)["axial_2"] + m.energy_fractions(k)["bearing_2_left_axial"])
+    lines = mode_shape_lines(m, n)
+    # independently of the plot's scaling: its axial line is the field itself, on the scale of u and v
+    x = np.linspace(0, m.drive.system.shafts[1].length, 241)
+    a = np.real(m.field(n, 2, "axial", x / L, dimensionless=True)) * L
+    v = np.real(m.field(n, 2, "v", x / L, dimensionless=True)) * L
+    assert "axial_mm" in lines[1] and np.abs(lines[1]["axial_mm"]).max() > 0.5  # the wheel's axial mode shows
+    k = np.argmax(np.abs(a))
+    assert lines[1]["axial_mm"][k] * v[k] == pytest.approx(lines[1]["v_mm"][k] * a[k], rel=1e-9, abs=1e-12)

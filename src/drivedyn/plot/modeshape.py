@@ -47,7 +47,10 @@ def mode_shape_lines(modes: Modes, number: int, stations: int = 241) -> list[dic
         r = _radius(system, shaft)
         u, v, th = (np.real(modes.field(number, i, f, x)) for f in ("u", "v", "theta"))
         rows.append({"shaft": shaft, "x_mm": 1e3 * x, "u": u, "v": v, "theta": th, "radius": r})  # m, m, rad
-    top = max(max(np.abs(s["u"]).max(), np.abs(s["v"]).max(), np.abs(s["theta"]).max() * (s["radius"] or 0.0)) for s in rows)
+        if modes.drive.disc.has_axial(i - 1):
+            rows[-1]["axial"] = np.real(modes.field(number, i, "axial", x))  # m
+    top = max(max(np.abs(s["u"]).max(), np.abs(s["v"]).max(), np.abs(s.get("axial", 0.0)).max(),
+                  np.abs(s["theta"]).max() * (s["radius"] or 0.0)) for s in rows)  # fmt: skip
     if top == 0:  # nothing but free twist of disk-less shafts: scale the twist instead
         top = max(np.abs(s["theta"]).max() for s in rows) or 1.0
     scale = 1e-3 * _TOP_MM / top  # m of shape → m drawn
