@@ -241,7 +241,7 @@ def test_unbalance_command_json_and_errors(tmp_path):
     path.write_text(FLUID_FILM)
     system = load_system_file(path).system
     assert load_system_file(_write(tmp_path / "again.toml", system_toml(system))).system == system  # files round-trip
-    args = ["unbalance", str(path), "--disk", "impeller", "--amount", "50 g*mm", "--phase", "30", "--speeds", "0:9000:91 rpm", "--operating", "3000:3600 rpm"]
+    args = ["unbalance", str(path), "--disk", "impeller", "--amount", "50 g*mm", "--phase", "30", "--speeds", "0:9000:91 rpm", "--operating-speed", "3000,3600 rpm"]
     r = CliRunner().invoke(main, [*args, "--json"])
     assert r.exit_code == 0, r.output
     out = json.loads(r.output)

@@ -267,6 +267,29 @@ def test_implausible_bare_numbers_warn_and_strict_units_refuses_them(tmp_path):
     assert not (tmp_path / "s.nc").exists()
 
 
+@pytest.mark.parametrize(
+    ("args", "option"),
+    [(["campbell", "--speeds", "0:3000:3"], "--speeds"), (["unbalance", "--disk", "pinion", "--amount", "50 g*mm", "--speeds", "0:3000:5"], "--speeds"),
+     (["response", "--frequencies", "50,60", "--damping", "0.02"], "--frequencies")],
+)  # fmt: skip
+def test_strict_units_refuses_bare_option_values(args, option):
+    r = CliRunner().invoke(main, [args[0], SPUR_FILE, *args[1:], "--strict-units"])
+    assert r.exit_code == 2 and r.stderr.count("\n") == 1, r.stderr
+    assert r.stderr.startswith(f"drivedyn: error: {option}: must be given with a unit (--strict-units)")
+    with_unit = [a + (" rpm" if a.startswith("0:3000") else " Hz" if a == "50,60" else "") for a in args]
+    r = CliRunner().invoke(main, [with_unit[0], SPUR_FILE, *with_unit[1:], "--strict-units"])
+    assert r.exit_code == 0, r.stderr
+
+
+def test_operating_speed_is_one_option_in_campbell_and_unbalance():
+    base = ["--strict-units", "--operating-speed"]
+    camp = CliRunner().invoke(main, ["campbell", SPUR_FILE, "--speeds", "0:3000:4 rpm", "--json", *base, "2800:3200 rpm"])
+    unb = CliRunner().invoke(main, ["unbalance", SPUR_FILE, "--disk", "pinion", "--amount", "50 g*mm", "--speeds", "0:3000:4 rpm",
+                                    "--json", *base, "2800,3200 rpm"])  # fmt: skip
+    assert camp.exit_code == 0 and unb.exit_code == 0, camp.stderr + unb.stderr
+    assert "--operating-speed" in CliRunner().invoke(main, ["unbalance", "--help"]).output
+
+
 def test_every_command_reading_a_file_has_strict_units():
     for name in main.list_commands(None):
         if name in ("init", "reproduce"):  # they read no system file

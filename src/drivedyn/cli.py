@@ -319,9 +319,9 @@ def system_options(speed: bool = True) -> Callable:
     def deco(f: Callable) -> Callable:
         @functools.wraps(f)
         def wrapper(system, sets, formulation, bending, torsion, strict_units=False, omega=None, rpm=None, speed_value=None, **kw):
-            with strict(strict_units):
+            with strict(strict_units):  # the options' own values too (--speeds, --frequencies, ...)
                 setup = resolve_setup(system, sets, formulation, bending, torsion, omega, rpm, speed_value)
-            return f(setup=setup, **kw)
+                return f(setup=setup, **kw)
 
         opts = [
             click.argument("system", metavar="SYSTEM"),
@@ -348,7 +348,7 @@ def system_options(speed: bool = True) -> Callable:
 
 
 STRICT_UNITS_OPTION = click.option("--strict-units", "strict_units", is_flag=True,
-                                   help="Refuse a bare number for a dimensional value in a system file (ask for a unit).")  # fmt: skip
+                                   help="Refuse a bare number for a dimensional value in a system file or an option (ask for a unit).")  # fmt: skip
 
 
 def strict(on: bool):

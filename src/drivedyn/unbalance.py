@@ -467,8 +467,12 @@ def parse_speeds_rpm(text: str, name: str = "--speeds") -> np.ndarray:
     """``"0:9000:181 rpm"`` or ``"1000,2000 rpm"`` (rpm without a unit; ``rad/s`` converted)."""
     from .cli import parse_range
 
+    from .units import KINDS, is_strict
+
     body, _, unit = text.strip().rpartition(" ")
     if not body or not re.fullmatch(r"[A-Za-z/]+", unit):
+        if is_strict():
+            raise InputError(name, text, f"given with a unit (--strict-units), e.g. {KINDS['speed'][1]}")
         body, unit = text.strip(), "rpm"
     scale = {"rpm": 1.0, "rad/s": 30.0 / math.pi}.get(unit)
     if scale is None:
@@ -494,8 +498,8 @@ def make_command():
                   help="ISO 21940-11 grade instead of --amount, e.g. 'G 2.5': U = m·G/Ω with m the disk's mass, Ω the top operating (or swept) speed.")
     @click.option("--phase", "phases", multiple=True, type=float, metavar="DEG", help="Angle of each unbalance from the y axis (deg, default 0).")
     @click.option("--speeds", "speeds_text", required=True, metavar="START:STOP:N UNIT", help="Speeds of shaft 1, e.g. '0:9000:181 rpm'.")
-    @click.option("--operating", "operating_text", default=None, metavar="MIN:MAX UNIT",
-                  help="Operating speed range of shaft 1 for the API 684 separation margins, e.g. '3000:3600 rpm'.")
+    @click.option("--operating-speed", "operating_text", default=None, metavar="SPEED[,MAX] UNIT",
+                  help="Operating speed (or range) of shaft 1 for the API 684 separation margins, e.g. '3000,3600 rpm'.")
     @click.option("--station", "stations", multiple=True, metavar="NAME",
                   help="Output station: a disk, a bearing (SHAFT.left/right) or SHAFT@X (default: every disk and bearing).")
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (SI; speeds in rpm).")
@@ -507,10 +511,10 @@ def make_command():
         sp = parse_speeds_rpm(speeds_text)
         operating = None
         if operating_text is not None:
-            ov = parse_speeds_rpm(operating_text.replace(":", ","), "--operating")
-            if ov.size != 2:
-                raise InputError("--operating", operating_text, "MIN:MAX with a unit, e.g. '3000:3600 rpm'")
-            operating = (float(ov[0]), float(ov[1]))
+            ov = parse_speeds_rpm(operating_text.replace(":", ","), "--operating-speed")
+            if ov.size not in (1, 2) or ov[-1] < ov[0] or ov.max() <= 0:
+                raise InputError("--operating-speed", operating_text, "one speed > 0 or a range 'MIN,MAX' with a unit, '3000 rpm' or '3000,3600 rpm'")
+            operating = (float(ov[0]), float(ov[-1]))
         if (grade is None) == (not amounts):
             raise InputError("--amount", list(amounts), "given, or else --grade (one of the two)")
         for opt, vals in (("--amount", amounts), ("--phase", phases)):

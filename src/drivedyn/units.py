@@ -119,6 +119,8 @@ def parse_values(text: str, kind: str, name: str, minimum: float | None = 0.0) -
     numbers, unit = _split_unit(text)
     values = parse_range(numbers, name, minimum)
     if not unit:
+        if is_strict():
+            raise InputError(name, text, f"given with a unit (--strict-units), e.g. {KINDS[kind][1]}")
         return values, False
     try:  # the units here are linear (no offsets): one factor for all
         scale, _ = to_si(f"1 {unit}", kind, name)

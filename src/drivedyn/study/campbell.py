@@ -883,6 +883,9 @@ def _operating_speed(text: str | None, drive: Drive, file_speed: float) -> tuple
         return (float(speeds_to_rpm(drive, file_speed)),) * 2 if file_speed > 0 else None
     from ..units import parse_values
 
+    head, _, tail = text.strip().partition(" ")
+    if head.count(":") == 1:  # 'MIN:MAX rpm' is the range 'MIN,MAX rpm' (not START:STOP:N)
+        text = f"{head.replace(':', ',')} {tail}"
     values, with_unit = parse_values(text, "speed", "--operating-speed")
     if len(values) not in (1, 2) or (len(values) == 2 and values[1] < values[0]) or max(values) <= 0:
         raise InputError("--operating-speed", text, "one speed > 0 or a range 'MIN,MAX' with a unit, '3000 rpm' or '2800,3200 rpm'")
