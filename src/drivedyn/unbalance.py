@@ -466,7 +466,6 @@ def unbalance_response(
 def parse_speeds_rpm(text: str, name: str = "--speeds") -> np.ndarray:
     """``"0:9000:181 rpm"`` or ``"1000,2000 rpm"`` (rpm without a unit; ``rad/s`` converted)."""
     from .cli import parse_range
-
     from .units import KINDS, is_strict
 
     body, _, unit = text.strip().rpartition(" ")
