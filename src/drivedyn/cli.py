@@ -397,6 +397,18 @@ def echo_json(obj: Any) -> None:
     click.echo(json.dumps(obj, allow_nan=False))
 
 
+def echo_result(result, as_json: bool, plot: str | None) -> None:
+    """A command's result object out: its figure (``result.plot``), then its JSON (``to_dict``) or table."""
+    if plot:
+        result.plot(plot)
+    if as_json:
+        echo_json(result.to_dict())
+    else:
+        click.echo(result.table())
+        if plot:
+            click.echo(f"figure written to {plot}")
+
+
 FIGURE_SUFFIXES = ("png", "pdf", "svg", "jpg", "jpeg", "eps", "ps", "tif", "tiff", "webp")
 
 

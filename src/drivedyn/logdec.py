@@ -122,7 +122,7 @@ def make_command():
     """The ``drivedyn logdec`` click command (built on first use, see cli.LAZY_COMMANDS)."""
     import click
 
-    from .cli import _check_plot_path, echo_json, system_options
+    from .cli import _check_plot_path, echo_result, system_options
 
     @click.command("logdec")
     @system_options(speed=False)
@@ -142,14 +142,6 @@ def make_command():
         from .unbalance import parse_speeds_rpm
 
         _check_plot_path(plot)
-        res = logdec_map(setup.drive(), parse_speeds_rpm(speeds_text), count)
-        if plot:
-            res.plot(plot)
-        if as_json:
-            echo_json(res.to_dict())
-        else:
-            click.echo(res.table())
-            if plot:
-                click.echo(f"figure written to {plot}")
+        echo_result(logdec_map(setup.drive(), parse_speeds_rpm(speeds_text), count), as_json, plot)
 
     return logdec_command

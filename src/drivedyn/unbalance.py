@@ -464,27 +464,21 @@ def unbalance_response(
 
 
 def parse_speeds_rpm(text: str, name: str = "--speeds") -> np.ndarray:
-    """``"0:9000:181 rpm"`` or ``"1000,2000 rpm"`` (rpm without a unit; ``rad/s`` converted)."""
+    """``"0:9000:181 rpm"`` or ``"1000,2000 rpm"`` (rpm without a unit; any speed unit converted)."""
     from .cli import parse_range
-    from .units import KINDS, is_strict
+    from .units import _split_unit, is_strict, parse_values
 
-    body, _, unit = text.strip().rpartition(" ")
-    if not body or not re.fullmatch(r"[A-Za-z/]+", unit):
-        if is_strict():
-            raise InputError(name, text, f"given with a unit (--strict-units), e.g. {KINDS['speed'][1]}")
-        body, unit = text.strip(), "rpm"
-    scale = {"rpm": 1.0, "rad/s": 30.0 / math.pi}.get(unit)
-    if scale is None:
-        raise InputError(name, text, "speeds in rpm or rad/s, e.g. '0:9000:181 rpm'")
-    return np.asarray(parse_range(body.strip(), name), dtype=float) * scale
+    if not _split_unit(text)[1] and not is_strict():  # a bare number is rpm here (refused under --strict-units)
+        return np.asarray(parse_range(text.strip(), name), dtype=float)
+    values, _ = parse_values(text, "speed", name)  # rad/s
+    return np.asarray(values, dtype=float) * (30.0 / math.pi)
 
 
 def make_command():
-    import sys
 
     import click
 
-    from .cli import _check_plot_path, echo_json, system_options
+    from .cli import _check_plot_path, echo_result, system_options
     from .config import quantity
 
     @click.command("unbalance")
@@ -546,14 +540,6 @@ def make_command():
                 ubs.append(Unbalance(amount, shaft=shaft, x=xv, phase_deg=phase))
             else:
                 ubs.append(Unbalance(amount, disk=d, phase_deg=phase))
-        res = unbalance_response(drive, ubs, sp, list(stations) or None, operating)
-        if plot:
-            res.plot(plot)
-        if as_json:
-            echo_json(res.to_dict())
-        else:
-            click.echo(res.table())
-            if plot:
-                click.echo(f"figure written to {plot}", file=sys.stdout)
+        echo_result(unbalance_response(drive, ubs, sp, list(stations) or None, operating), as_json, plot)
 
     return unbalance_command
