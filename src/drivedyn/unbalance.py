@@ -464,14 +464,19 @@ def unbalance_response(
 
 
 def parse_speeds_rpm(text: str, name: str = "--speeds") -> np.ndarray:
-    """``"0:9000:181 rpm"`` or ``"1000,2000 rpm"`` (rpm without a unit; any speed unit converted)."""
+    """``"0:9000:181 rpm"`` or ``"1000,2000 rpm"`` (rpm without a unit; ``rad/s`` converted)."""
     from .cli import parse_range
-    from .units import _split_unit, is_strict, parse_values
+    from .units import KINDS, is_strict
 
-    if not _split_unit(text)[1] and not is_strict():  # a bare number is rpm here (refused under --strict-units)
-        return np.asarray(parse_range(text.strip(), name), dtype=float)
-    values, _ = parse_values(text, "speed", name)  # rad/s
-    return np.asarray(values, dtype=float) * (30.0 / math.pi)
+    body, _, unit = text.strip().rpartition(" ")
+    if not body or not re.fullmatch(r"[A-Za-z/]+", unit):
+        if is_strict():
+            raise InputError(name, text, f"given with a unit (--strict-units), e.g. {KINDS['speed'][1]}")
+        body, unit = text.strip(), "rpm"
+    scale = {"rpm": 1.0, "rad/s": 30.0 / math.pi}.get(unit)  # rpm exactly: no round trip through rad/s
+    if scale is None:
+        raise InputError(name, text, "speeds in rpm or rad/s, e.g. '0:9000:181 rpm'")
+    return np.asarray(parse_range(body.strip(), name), dtype=float) * scale
 
 
 def make_command():
