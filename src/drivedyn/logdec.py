@@ -7,7 +7,9 @@ decrement first crosses zero, interpolated linearly between the two speeds that 
 (Not to be confused with ``drivedyn stability``, the parametric — Floquet — stability under a
 time-varying mesh stiffness, :mod:`drivedyn.parametric`.)  API 617 asks for a log decrement of
 at least 0.1 of every mode within the operating range (the level-I screening); the verdict the
-table prints is computed from that number.
+table prints is computed from that number.  With an operating speed (or range) the check is made
+there: the least log decrement of the modes at both ends of the range and at every speed of the
+map inside it (the ends solved on their own when they are not speeds of the map).
 """
 
 from __future__ import annotations
@@ -34,6 +36,8 @@ class LogDecMap:
     log_decrements: np.ndarray  # (speeds, modes)
     whirl: np.ndarray  # (speeds, modes) "forward" / "backward" / "" (not spinning)
     first_mode: int = 1  # number of the first mode listed, as Drive.modes numbers it (after rigid-body modes)
+    operating_rpm: tuple[float, float] | None = None
+    api617: dict | None = None  # the API 617 check at the operating speed (see logdec_map)
 
     @property
     def first_unstable_rpm(self) -> float | None:
@@ -56,8 +60,12 @@ class LogDecMap:
 
         modes = [{"mode": self.first_mode + k, "frequency_hz": self.frequencies_hz[:, k].tolist(), "log_decrement": finite(self.log_decrements[:, k]),
                   "whirl": self.whirl[:, k].tolist()} for k in range(self.log_decrements.shape[1])]  # fmt: skip
-        return {"system": self.system, "speeds_rpm": self.speeds_rpm.tolist(), "modes": modes,
-                "first_unstable_rpm": self.first_unstable_rpm, "min_log_decrement": float(self.log_decrements.min())}  # fmt: skip
+        out = {"system": self.system, "speeds_rpm": self.speeds_rpm.tolist(), "modes": modes,
+               "first_unstable_rpm": self.first_unstable_rpm, "min_log_decrement": float(self.log_decrements.min())}  # fmt: skip
+        if self.operating_rpm is not None:
+            out["operating_speed_rpm"] = list(self.operating_rpm)
+            out["api617"] = self.api617
+        return out
 
     def table(self) -> str:
         """Least log decrement per speed, its mode, and the first unstable speed."""
@@ -73,6 +81,12 @@ class LogDecMap:
         lines.append(
             "stable at every speed" if first is None else f"first unstable speed: {first:.6g} rpm (log decrement crosses 0)"
         )
+        if self.api617 is not None:
+            a, (lo, hi) = self.api617, self.operating_rpm
+            where = f"{lo:.6g} rpm" if lo == hi else f"{lo:.6g} … {hi:.6g} rpm"
+            lines.append(f"API 617 level I at the operating speed {where}: least log decrement {a['min_log_decrement']:.4g} "
+                         f"(mode {a['mode']}, {a['whirl'] or 'no'} whirl, at {a['speed_rpm']:.6g} rpm) >= {a['required']:g}: "
+                         + ("pass" if a["pass"] else "FAIL"))  # fmt: skip
         return "\n".join(lines)
 
     def plot(self, target) -> None:
@@ -88,6 +102,10 @@ class LogDecMap:
             ax_d.plot(self.speeds_rpm, self.log_decrements[:, k], lw=1.2, color=line.get_color())
         ax_d.axhline(0.0, color="k", lw=0.8)
         ax_d.axhline(API617_MIN_LOG_DEC, color="tab:red", lw=0.8, ls="--", label=f"API 617 minimum {API617_MIN_LOG_DEC:g}")
+        if self.operating_rpm is not None:
+            lo, hi = self.operating_rpm
+            for ax in (ax_f, ax_d):  # the operating range, where API 617 is checked
+                ax.axvspan(lo, hi, color="0.85", zorder=0, lw=0.8, ec="0.6", label="operating speed" if ax is ax_d else None)
         first = self.first_unstable_rpm
         if first is not None:
             ax_d.axvline(first, color="tab:red", lw=0.8, ls=":", label=f"first unstable {first:.0f} rpm")
@@ -101,21 +119,51 @@ class LogDecMap:
         plt.close(fig)
 
 
-def logdec_map(drive, speeds_rpm: Sequence[float] | np.ndarray, count: int = 8) -> LogDecMap:
-    """Damped frequencies and log decrements of the lowest ``count`` elastic modes at each speed of shaft 1 (rpm)."""
+def logdec_map(
+    drive, speeds_rpm: Sequence[float] | np.ndarray, count: int = 8, operating_rpm: float | tuple[float, float] | None = None
+) -> LogDecMap:
+    """Damped frequencies and log decrements of the lowest ``count`` elastic modes at each speed of shaft 1 (rpm).
+
+    ``operating_rpm``: the operating speed or range (MIN, MAX) of shaft 1, where the API 617 level-I
+    check (least log decrement >= 0.1) is made: :attr:`LogDecMap.api617` holds the least log decrement
+    there, its mode, whirl and speed, the required value and the verdict.
+    """
     sp = np.asarray(speeds_rpm, dtype=float)
     if sp.ndim != 1 or sp.size == 0 or not np.all(np.isfinite(sp)) or np.any(sp < 0):
         raise InputError("speeds", speeds_rpm, "a non-empty list of finite speeds >= 0 rpm")
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 1 <= count <= drive.dof:
         raise InputError("modes", count, f"an integer within 1..{drive.dof}")
+    if operating_rpm is not None:
+        lo, hi = (float(operating_rpm),) * 2 if np.isscalar(operating_rpm) else (float(v) for v in operating_rpm)
+        if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo <= hi):
+            raise InputError("operating speed", operating_rpm, "one speed > 0 rpm or a range (MIN, MAX) with 0 < MIN <= MAX")
+        operating_rpm = (lo, hi)
     r = drive.red.rigid_count
-    f, d, w = [], [], []
-    for rpm in sp:
-        md = drive.modes(int(count) + r, rpm=float(rpm))
-        f.append(md.frequencies_hz[r:])
-        d.append(md.log_decrements[r:])
-        w.append([x or "" for x in md.whirl[r:]])
-    return LogDecMap(drive.system.name, sp, np.array(f), np.array(d), np.array(w, dtype=object), r + 1)
+
+    def solve(rpms):
+        f, d, w = [], [], []
+        for rpm in rpms:
+            md = drive.modes(int(count) + r, rpm=float(rpm))
+            f.append(md.frequencies_hz[r:])
+            d.append(md.log_decrements[r:])
+            w.append([x or "" for x in md.whirl[r:]])
+        n = (len(rpms), int(count))
+        return np.reshape(f, n), np.reshape(d, n), np.array(w, dtype=object).reshape(n)
+
+    f, d, w = solve(sp)
+    api = None
+    if operating_rpm is not None:
+        lo, hi = operating_rpm
+        inside = (sp >= lo) & (sp <= hi)
+        ends = [v for v in dict.fromkeys((lo, hi)) if not np.any(sp == v)]  # the ends, unless the map has them
+        _, de, we = solve(ends)
+        at = np.concatenate([sp[inside], ends])
+        dd, ww = np.concatenate([d[inside], de]), np.concatenate([w[inside], we])
+        j, k = np.unravel_index(int(np.argmin(dd)), dd.shape)
+        least = float(dd[j, k])
+        api = {"min_log_decrement": least, "speed_rpm": float(at[j]), "mode": int(r + 1 + k), "whirl": ww[j, k] or None,
+               "required": API617_MIN_LOG_DEC, "pass": bool(least >= API617_MIN_LOG_DEC)}  # fmt: skip
+    return LogDecMap(drive.system.name, sp, f, d, w, r + 1, operating_rpm, api)
 
 
 def make_command():
@@ -133,15 +181,18 @@ def make_command():
         "--modes", "count", type=click.IntRange(min=1), default=8, show_default=True, help="Lowest elastic modes followed."
     )
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (speeds in rpm, frequencies in Hz).")
+    @click.option("--operating-speed", "operating_text", default=None, metavar="SPEED[,MAX] UNIT",
+                  help="Operating speed (or range) of shaft 1 where the API 617 level-I log decrement is checked, e.g. '3000,3600 rpm'.")  # fmt: skip
     @click.option(
         "--plot", default=None, metavar="FILE", help="Damped frequencies and log decrements over speed (.png/.pdf/.svg)."
     )
-    def logdec_command(setup, speeds_text, count, as_json, plot):
+    def logdec_command(setup, speeds_text, count, as_json, operating_text, plot):
         """Log decrements of SYSTEM's damped modes over speed and the first unstable speed
         (rotordynamic stability: cross-coupled bearings, internal damping)."""
-        from .unbalance import parse_speeds_rpm
+        from .unbalance import parse_operating_rpm, parse_speeds_rpm
 
         _check_plot_path(plot)
-        echo_result(logdec_map(setup.drive(), parse_speeds_rpm(speeds_text), count), as_json, plot)
+        sp, operating = parse_speeds_rpm(speeds_text), parse_operating_rpm(operating_text)
+        echo_result(logdec_map(setup.drive(), sp, count, operating), as_json, plot)
 
     return logdec_command

@@ -479,6 +479,16 @@ def parse_speeds_rpm(text: str, name: str = "--speeds") -> np.ndarray:
     return np.asarray(parse_range(body.strip(), name), dtype=float) * scale
 
 
+def parse_operating_rpm(text: str | None, name: str = "--operating-speed") -> tuple[float, float] | None:
+    """``--operating-speed``: one speed or a range ``MIN,MAX`` (or ``MIN:MAX``) with a unit, as (min, max) rpm."""
+    if text is None:
+        return None
+    ov = parse_speeds_rpm(text.replace(":", ","), name)
+    if ov.size not in (1, 2) or ov[-1] < ov[0] or ov.max() <= 0:
+        raise InputError(name, text, "one speed > 0 or a range 'MIN,MAX' with a unit, '3000 rpm' or '3000,3600 rpm'")
+    return float(ov[0]), float(ov[-1])
+
+
 def make_command():
 
     import click
@@ -507,12 +517,7 @@ def make_command():
         amplification factors and API 684 separation margins."""
         _check_plot_path(plot)
         sp = parse_speeds_rpm(speeds_text)
-        operating = None
-        if operating_text is not None:
-            ov = parse_speeds_rpm(operating_text.replace(":", ","), "--operating-speed")
-            if ov.size not in (1, 2) or ov[-1] < ov[0] or ov.max() <= 0:
-                raise InputError("--operating-speed", operating_text, "one speed > 0 or a range 'MIN,MAX' with a unit, '3000 rpm' or '3000,3600 rpm'")
-            operating = (float(ov[0]), float(ov[-1]))
+        operating = parse_operating_rpm(operating_text)
         if (grade is None) == (not amounts):
             raise InputError("--amount", list(amounts), "given, or else --grade (one of the two)")
         for opt, vals in (("--amount", amounts), ("--phase", phases)):
