@@ -352,6 +352,7 @@ class ReportSummary:
     critical_speeds_rpm: list[float]
     unstable: bool
     excitation: str
+    campbell_range_rpm: tuple[float, float] = (0.0, 0.0)
 
 
 def _convergence(setup: Setup, modes, count: int) -> tuple[str, float]:
@@ -437,12 +438,25 @@ def _modes_section(setup: Setup, modes, shapes: int) -> str:
     return "\n".join(out)
 
 
+def _table_top(setup: Setup) -> float:
+    """The highest shaft-1 speed (Ω) at which every bearing table still holds data (∞ without tables):
+    beyond it the coefficients are only held constant, so the report does not draw there by default."""
+    top = math.inf
+    for s, r in zip(setup.system.shafts, setup.system.speed_ratios()):
+        for b in (s.left_bearing, s.right_bearing):
+            if b is not None and b.coefficients is not None and b.coefficients.speeds_rpm and r != 0:
+                rad_s = max(b.coefficients.speeds_rpm) * 2 * math.pi / 60 / abs(r)
+                top = min(top, rad_s * setup.scales.time)
+    return top
+
+
 def _default_campbell_speeds(setup: Setup, modes, count: int) -> np.ndarray:
-    """0 … 2Ω when the drive runs at Ω > 0; else up to where shaft 1's 1× line passes the shown modes."""
+    """0 … 2Ω when the drive runs at Ω > 0; else up to where shaft 1's 1× line passes the shown modes;
+    never past the speeds the bearing tables hold."""
     top = 2.0 * setup.speed_dimensionless
     if top <= 0:
         top = 1.1 * float(modes.frequencies_dimensionless[: count].max())
-    return np.linspace(0.0, top, 81)
+    return np.linspace(0.0, min(top, _table_top(setup)), 81)
 
 
 def _campbell_section(setup: Setup, drive, modes, count: int, speeds: np.ndarray | None, teeth: int | None):
@@ -484,7 +498,7 @@ def _campbell_section(setup: Setup, drive, modes, count: int, speeds: np.ndarray
         lo, hi = (float(v) for v in np.asarray(drive.scales.speed_rad_s(np.array([u["start"], u["end"]]))) * 60 / (2 * math.pi))
         out.append(f"<p class='warn'>Unstable ({_e(u['kind'])}) from {lo:.6g} to {hi:.6g} rpm (Ω {u['start']:.5g} … {u['end']:.5g}), "
                    f"growth rate up to {u['max_growth_rate']:.3g}.</p>")  # fmt: skip
-    return "\n".join(out), [c.speed_rpm for c in res.critical_speeds], bool(res.unstable_ranges)
+    return "\n".join(out), [c.speed_rpm for c in res.critical_speeds], bool(res.unstable_ranges), (float(rpm[0]), float(rpm[-1]))
 
 
 def _force_station(system) -> float:
@@ -614,17 +628,15 @@ def write_report(
     conv_html, worst = _convergence(setup, modes, count)
     modes_html = _modes_section(setup, modes, shapes)
     ncamp = campbell_count or min(count, 10)
-    if drive.damped:  # Campbell diagrams are built on undamped solutions
-        camp_html, crit, unstable = "<h2>Campbell diagram</h2><p>Not drawn: the drive has bearing dampers.</p>", [], []
-    else:
-        camp_html, crit, unstable = _campbell_section(setup, drive, modes, ncamp, campbell_speeds, teeth)
+    camp_html, crit, unstable, camp_rpm = _campbell_section(setup, drive, modes, ncamp, campbell_speeds, teeth)
     resp_html, what = _response_section(setup, drive, modes, damping, teeth)
 
     el = ~np.asarray(modes.rigid)
     first = f"{modes.frequencies_hz[el][0]:.5g} Hz (mode {int(np.flatnonzero(el)[0]) + 1})" if el.any() else "—"
     summary = [
         f"lowest elastic natural frequency {first}, at {rpm:.6g} rpm of shaft 1",
-        "critical speeds in the Campbell range: " + (", ".join(f"{c:.5g} rpm" for c in sorted(crit)) or "none"),
+        f"critical speeds in the Campbell range {camp_rpm[0]:.5g} … {camp_rpm[-1]:.5g} rpm: "
+        + (", ".join(f"{c:.5g} rpm" for c in sorted(crit)) or "none"),
         "<span class='warn'>unstable speed ranges: see the Campbell diagram</span>" if unstable else "stable over the Campbell range",
         ("convergence: not checked" if math.isnan(worst) else
          f"convergence: largest relative change {worst:.1e} with a larger basis"),
@@ -636,7 +648,7 @@ def write_report(
          (f"family {setup.basis.family}; {drive.dof} independent coordinates after the matching constraints, "
          f"{drive.red.rigid_count} rigid-body mode(s)")],
         ["speed", f"{rpm:.6g} rpm (Ω = {setup.speed_dimensionless:g})", "speed of shaft 1; shafts: "
-         + ", ".join(f"{s.name} {r * rpm:+.5g} rpm" for s, r in zip(setup.system.shafts, ratios))],
+         + ", ".join(f"{s.name} {r * rpm + 0.0:+.5g} rpm" for s, r in zip(setup.system.shafts, ratios))],
     ]  # fmt: skip
     label = setup.label
     page = [
@@ -664,7 +676,7 @@ def write_report(
     from .guards import write_atomically
 
     write_atomically(path, lambda tmp: Path(tmp).write_text("\n".join(page), encoding="utf-8"))  # never a torn page
-    return ReportSummary(path, modes.frequencies_hz, worst, crit, unstable, what)
+    return ReportSummary(path, modes.frequencies_hz, worst, crit, unstable, what, camp_rpm)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -705,6 +717,7 @@ def report_command(setup: Setup, out_dir: str, count: int, shapes: int, damping:
     el = res.frequencies_hz[res.frequencies_hz > 0]
     click.echo(f"{setup.label}: report written to {res.path}")
     click.echo(f"  lowest elastic frequencies (Hz): {', '.join(f'{f:.5g}' for f in el[:5])}")
-    click.echo("  critical speeds (rpm): " + (", ".join(f"{c:.5g}" for c in sorted(res.critical_speeds_rpm)) or "none in range"))
+    lo, hi = res.campbell_range_rpm
+    click.echo(f"  critical speeds (rpm, Campbell range {lo:.5g} … {hi:.5g}): " + (", ".join(f"{c:.5g}" for c in sorted(res.critical_speeds_rpm)) or "none"))
     if not math.isnan(res.convergence):
         click.echo(f"  convergence: largest relative change {res.convergence:.1e} with a larger basis")
