@@ -295,3 +295,19 @@ def test_geometry_drive_with_a_spring_bearing_reads_at_1280_px(tmp_path):
     m = re.search(r'data-scrolling="([^"]*)"', dom)
     assert m, "the page did not finish loading in the browser"
     assert m.group(1) == "none", f"tables scrolling sideways at 1280 px: {m.group(1)}"
+
+
+def test_damped_drive_gets_a_campbell_diagram_within_its_bearing_tables(tmp_path):
+    """A drive on fluid-film bearings (speed tables to 9000 rpm of shaft 1): the report draws its damped
+    Campbell diagram, by default only over the tabulated speeds, and each reported critical speed is
+    where a forward mode's damped frequency meets the 1× line, checked by solving the drive at it."""
+    setup = resolve_setup(str(EXAMPLES / "gear-pair-fluid-film.toml"), bending=6, torsion=4)
+    summary = write_report(setup, tmp_path, count=6, shapes=0)
+    assert summary.campbell_range_rpm == pytest.approx((0.0, 9000.0), rel=1e-12)
+    page = summary.path.read_text(encoding="utf-8")
+    assert "Campbell diagram" in page and "Not drawn" not in page
+    assert summary.critical_speeds_rpm
+    rpm_per_unit = 60 / (2 * math.pi) / setup.scales.time
+    for rpm in summary.critical_speeds_rpm:
+        m = setup.drive().modes(6, rpm / rpm_per_unit)
+        assert np.min(np.abs(np.asarray(m.frequencies_hz) - rpm / 60)) < 1e-9 * rpm / 60  # solved, not interpolated
