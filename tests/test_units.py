@@ -345,3 +345,12 @@ def test_response_plot_linear_with_mesh_markers(tmp_path, monkeypatch):
     assert r.exit_code == 0 and png.stat().st_size > 10_000
     assert seen["db"] is False
     assert [f for _, f in seen["markers"]] == pytest.approx([16 * 1500 / 60 * k for k in (1, 2, 3)])
+
+
+def test_field_of_a_real_mode_is_real_and_of_a_whirling_mode_complex():
+    rest = dd.Drive(dd.spur_pair_ch2()).modes(6)
+    x = [0.1, 0.2]
+    assert np.isrealobj(rest.field(3, 1, "v", x))
+    assert np.all(np.isfinite(rest.field(3, 1, "v", x))) and np.any(rest.field(3, 1, "v", x) != 0)
+    spin = dd.Drive(dd.helical_pair_ch3()).modes(6, 0.3)
+    assert np.iscomplexobj(spin.field(3, 1, "v", x)) and np.any(spin.field(3, 1, "v", x).imag != 0)

@@ -262,6 +262,7 @@ class Modes(EigenvalueView):
         In SI: deflections u, v (and the axial displacement) in m, the twist θ in rad, their ``deriv``-th
         derivatives per m^deriv (slope in m/m, curvature in 1/m, ...), for the mass-normalised mode (unit
         modal coordinate).  ``dimensionless=True``: the dissertation's fields, x and displacements in units of L1.
+        Real for a real mode (a drive at rest without dampers), complex for a whirling or damped one.
         """
         k = self._number(n) - 1
         nshafts = len(self.drive.system.shafts)
@@ -275,7 +276,10 @@ class Modes(EigenvalueView):
             raise InputError("deriv", deriv, "0, 1, 2 or 3")
         L = self.drive.scales.length
         xs = _as_floats("x", x, "stations (numbers)" if dimensionless else "stations in m (numbers)") / (1.0 if dimensionless else L)
-        val = self.drive.disc.field_values(self.shapes[:, k], int(shaft) - 1, fld, xs, deriv)
+        q = self.shapes[:, k]
+        if not np.any(q.imag):  # a real mode (non-spinning, undamped): real fields, not +0j
+            q = q.real
+        val = self.drive.disc.field_values(q, int(shaft) - 1, fld, xs, deriv)
         if dimensionless:
             return val
         # d^k/dx^k in 1/m^k: the dimensionless derivative over L^k; a deflection in L1 is L metres
