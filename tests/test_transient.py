@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 import drivedyn as dd
 from drivedyn.transient import runup_transient
@@ -45,3 +46,108 @@ def test_slow_runup_follows_the_steady_state():
     keep = sp > 0.7 * nc  # after the start-up transient has decayed
     steady = unbalance_response(drive, Unbalance(1e-5, disk="rotor", phase_deg=40.0), sp[keep], stations=["rotor"])
     np.testing.assert_allclose(env[keep], steady.orbit("rotor")["major_m"], rtol=2e-2)
+
+
+# ------------------------------------------------------------------------------------------------
+# STE: a spinning spur pair, mesh order N (the phase N·φ(t) integrated from the varying speed)
+# ------------------------------------------------------------------------------------------------
+ORDER, ZETA = 20, 0.05
+
+
+def gear_pair() -> dd.Drive:
+    b = dd.Bearing.flexible(2e8, damping=2e3)
+    s1 = dd.Shaft.circular("s1", 0.5, 0.05, E, G, RHO, left_bearing=b, right_bearing=b)
+    s2 = dd.Shaft.circular("s2", 0.5, 0.06, E, G, RHO, left_bearing=b, right_bearing=b)
+    p = dd.Disk("pinion", "s1", 0.25, 0.0, 0.0, 5.0, 0.02, 0.01, 0.01, 0.05)
+    w = dd.Disk("wheel", "s2", 0.25, 0.0, 0.0, 15.0, 0.15, 0.08, 0.08, 0.1)
+    return dd.Drive(dd.DriveSystem("gear pair", (s1, s2), (p, w), (dd.GearMesh("mesh", "pinion", "wheel", 3e8),)), dd.BasisSizes(6, 4))
+
+
+def ste_steady_mesh_force(drive, ste, rpm) -> np.ndarray:
+    """|km·(δ − E0)| (N) at p = N·Ω by a direct solve of the full reduced model, (K − p²M + ip(ΩG + C + Cζ)) q = f,
+    the modal damping Cζ = MΦ diag(2ζω) ΦᵀM from every undamped mode (scipy's eigh, not the code under test)."""
+    import scipy.linalg as sla
+
+    from drivedyn.assemble import coupling_rows
+
+    w2, Phi = sla.eigh(drive.K, drive.M)
+    Cz = drive.M @ Phi @ np.diag(2 * ZETA * np.sqrt(w2)) @ Phi.T @ drive.M
+    f = drive.red.T.T @ drive.load_vector(ste)
+    row = coupling_rows(drive.disc, "mesh")["delta"] @ drive.red.T
+    km = drive.system.couplings[0].stiffness / drive.scales.translational_stiffness
+    out = []
+    for n in rpm:
+        w = n * np.pi / 30 * drive.scales.time
+        p = ORDER * w
+        q = np.linalg.solve(drive.K - p**2 * drive.M + 1j * p * (w * drive.G + drive.C + Cz), f)
+        out.append(abs(km * (row @ q - ste.amplitude(drive.scales))) * drive.scales.force)
+    return np.array(out)
+
+
+def first_mode_runup(drive):
+    """(critical speed in rpm of the lowest mode on the mesh order, its ω in rad/s)."""
+    w = float(drive.modes(2).frequencies_hz[1]) * 2 * np.pi
+    return w / ORDER * 30 / np.pi, w
+
+
+def test_ste_modal_model_converges_to_the_full_steady_state():
+    """The modal model's steady state (lowest modes + the static residual of the rest) → the direct solve as modes are added."""
+    from drivedyn.analysis import STE
+
+    drive = gear_pair()
+    ste = STE("mesh", amplitude_m=1e-6)
+    nc, _ = first_mode_runup(drive)
+    sp = np.linspace(0.5 * nc, 1.3 * nc, 25)
+    ref = ste_steady_mesh_force(drive, ste, sp)
+    err = []
+    for m in (12, 20, 30):
+        model = runup_transient(drive, [], 0.5 * nc, 0.501 * nc, 1e4, modes=m, excitations=[(ste, ORDER)], damping=ZETA)
+        err.append(np.abs(model.steady_state("mesh_force_N", sp) / ref - 1).max())
+    assert err[0] > err[1] > err[2] and err[1] < 1e-2 and err[2] < 2e-3  # measured 8.0e-2, 7.5e-3, 1.1e-3
+
+
+def test_ste_slow_runup_follows_the_steady_state_and_balances_energy():
+    """A slow run-up below the first mesh-order critical speed: the envelope (largest value per revolution)
+    follows the steady state of the same modal model at each speed; the STE's work is the energy."""
+    from drivedyn.analysis import STE
+
+    drive = gear_pair()
+    ste = STE("mesh", amplitude_m=1e-6)
+    nc, w = first_mode_runup(drive)
+    # rate of the mesh frequency 0.15·(ζω)² (quasi-static when ≪ (ζω)²), in rpm/s of shaft 1
+    rate = 0.15 * (ZETA * w) ** 2 / ORDER * 30 / np.pi
+    slow = runup_transient(drive, [], 0.5 * nc, 0.85 * nc, rate, stations=["pinion"], modes=5, excitations=[(ste, ORDER)], damping=ZETA)
+    assert slow.energy_error < 1e-6 and slow.work_in_J.max() > 0 and slow.dissipated_J[-1] > 0
+    for name in ("mesh_force_N", "pinion", "disk1_torsion_rad"):
+        sp, env = slow.envelope(name)
+        keep = sp > 0.6 * nc  # after the start-up transient (decay time 1/ζω ≈ 0.02 s of a 2 s run)
+        np.testing.assert_allclose(env[keep], slow.steady_state(name, sp[keep]), rtol=2e-2)  # measured 1.2e-2
+
+
+def test_ste_fast_runup_through_the_mesh_critical_peaks_late_and_low():
+    from drivedyn.analysis import STE
+
+    drive = gear_pair()
+    ste = STE("mesh", amplitude_m=1e-6)
+    nc, w = first_mode_runup(drive)
+    fast = runup_transient(drive, [], 0.8 * nc, 1.3 * nc, 20 * (ZETA * w) ** 2 / ORDER * 30 / np.pi, modes=5,
+                           excitations=[(ste, ORDER)], damping=ZETA)  # fmt: skip
+    assert fast.energy_error < 1e-6
+    sp = np.linspace(0.8 * nc, 1.3 * nc, 401)
+    steady = fast.steady_state("mesh_force_N", sp)
+    speed, amp = fast.peak("mesh_force_N")
+    assert sp[np.argmax(steady)] == pytest.approx(nc, rel=1e-2)  # the steady peak is at the critical speed
+    assert speed > sp[np.argmax(steady)] + 0.01 * nc and amp < 0.95 * steady.max()
+
+
+def test_runup_transient_refuses_bad_excitations():
+    from drivedyn.analysis import STE
+    from drivedyn.errors import InputError
+
+    drive = gear_pair()
+    for kw, field in (({"excitations": [STE("mesh", amplitude_m=1e-6)]}, "excitations"), ({"excitations": [(STE("mesh", amplitude_m=1e-6), 0.0)]}, "order"),
+                      ({"excitations": [("ste", 20)]}, "excitation"), ({}, "excitation"),
+                      ({"excitations": [(STE("mesh", amplitude_m=1e-6), 20)], "damping": 1.5}, "damping")):  # fmt: skip
+        with pytest.raises(InputError) as e:
+            runup_transient(drive, [], 100.0, 200.0, 100.0, modes=4, **kw)
+        assert e.value.field == field

@@ -1,172 +1,415 @@
 """Run-up transient: time integration of the modal model through critical speeds.
 
 Shaft 1 accelerates at a constant rate, Ω(t) = Ω0 + a·t, the angle turned is φ(t) = Ω0·t + a·t²/2.
-An unbalance U at angle φu on a shaft of signed speed ratio r (sense s = sign r, |r| = ρ) loads the
-shaft with the inertial reaction of its mass point,
+Every excitation is a harmonic of that angle, of order k (signed, in orders of shaft 1), so its
+phase is integrated from the varying speed, not taken as k·Ω·t:
 
-    F(t) = U·[ρ²φ̇²·(cos ψ, sin ψ) − s·ρ·φ̈·(−sin ψ, cos ψ)],   ψ = s·ρ·φ + φu   (in y, z),
+* an unbalance U at angle φu on a shaft of signed speed ratio r (k = r) loads the shaft with the
+  inertial reaction of its mass point, F = −Re[U·e^{iφu}·(y − i·z)·d²/dt² e^{ikφ}], i.e.
 
-the centrifugal term and the tangential one of the angular acceleration.  The reduced equations
-M q̈ + D(Ω) q̇ + K(Ω) q = f(t), D = ΩG + C (+ bearings by coefficients), K = K (+ bearings), are
-projected on the lowest ``modes`` undamped modes at rest (mass-normalised, q = Φη): the modal
-model η̈ + Φᵀ D Φ η̇ + Φᵀ K Φ η = Φᵀ f, integrated by an explicit Runge–Kutta method of order 8
-(scipy's DOP853) with the work of the force and the dissipated energy carried as two more states,
-so that the energy balance E(t) = W_in(t) − W_diss(t) is checkable (:attr:`RunupTransient.energy_error`).
+      F(t) = U·[k²φ̇²·(cos ψ, sin ψ) − k·φ̈·(−sin ψ, cos ψ)],   ψ = k·φ + φu   (in y, z),
+
+  the centrifugal term and the tangential one of the angular acceleration;
+* an :class:`~drivedyn.analysis.STE` (mesh transmission error e(t) = E0·cos kφ, k the mesh order,
+  N1 for a gear of N1 teeth on shaft 1), a :class:`~drivedyn.analysis.ShaftTorque` or a
+  :class:`~drivedyn.analysis.ShaftForce` of amplitude F: Re[F·e^{ikφ}] (F as
+  :meth:`Drive.load_vector` gives it, its phase included), the same amplitude at every speed, as
+  ``drivedyn runup`` takes it.
+
+The reduced equations M q̈ + D(Ω) q̇ + K(Ω) q = f(t), D = ΩG + C (+ bearings by coefficients),
+K = K (+ bearings), are projected on the lowest ``modes`` undamped modes at the start speed
+(mass-normalised, q = Φη), with a modal damping ratio ζ (``damping``) added as 2ζω_k on each of
+them — the damping ``drivedyn runup`` and :meth:`Drive.response` use — and integrated by an
+explicit Runge–Kutta method of order 8 (scipy's DOP853) with the work of the forces and the
+dissipated energy carried as two more states, so that the energy balance E(t) = W_in(t) − W_diss(t)
+is checkable (:attr:`RunupTransient.energy_error`).
 
 The envelope of a station's orbit is the largest radius √(y² + z²) within each revolution of
-shaft 1, plotted at that revolution's mean speed.  A fast run-up peaks later (at a higher speed)
-and lower than the steady-state response; a slow one follows it.
+shaft 1, at the speed where it occurs (of an output, the largest |x|).  The steady state
+of the same modal model at each speed (:meth:`RunupTransient.steady_state`, every harmonic solved in
+the frequency domain and summed over one revolution) is the limit of an infinitely slow run-up: a
+fast run-up peaks later (at a higher speed) and lower; a slow one follows it.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from .errors import InputError, require_positive
 from .solve import symmetric_modes
-from .unbalance import Unbalance, _shaft_rows, _station_rows
+from .unbalance import Unbalance, _describe, _shaft_rows, _station_rows
 
 __all__ = ["RunupTransient", "runup_transient"]
+
+#: samples of the steady-state response per period of the highest order (the envelope over a revolution)
+_STEADY_SAMPLES = 64
 
 
 @dataclass
 class RunupTransient:
-    """Time history of a run-up (SI): time, shaft-1 speed, station displacements, energies."""
+    """Time history of a run-up (SI): time, shaft-1 speed, station displacements, outputs, energies."""
 
     time_s: np.ndarray
     speed_rpm: np.ndarray
     stations: dict[str, np.ndarray]  # name -> (2, nt) y, z displacement (m)
     energy_J: np.ndarray  # kinetic + strain energy of the modal model
-    work_in_J: np.ndarray  # work done by the unbalance forces
+    work_in_J: np.ndarray  # work done by the excitation forces
     dissipated_J: np.ndarray  # energy dissipated by the damping
     revolutions: np.ndarray  # revolutions of shaft 1 (φ/2π)
+    outputs: dict[str, np.ndarray] = field(default_factory=dict)  # name with unit (mesh_force_N, disk1_torsion_rad) -> (nt,)
+    acceleration_rpm_per_s: float = 0.0
+    damping: float = 0.0
+    system: str = "drive"
+    _model: object = field(default=None, repr=False, compare=False)
 
     @property
     def energy_error(self) -> float:
-        """max |E − (W_in − W_diss)| / max W_in over the run (round-off and integration error)."""
+        """max |E − (W_in − W_diss)| / max |W_in| over the run (round-off and integration error)."""
         scale = max(float(np.abs(self.work_in_J).max()), 1e-300)
         return float(np.abs(self.energy_J - (self.work_in_J - self.dissipated_J)).max() / scale)
 
-    def envelope(self, station: str) -> tuple[np.ndarray, np.ndarray]:
-        """(speed in rpm, largest orbit radius in m) per revolution of shaft 1."""
-        if station not in self.stations:
-            raise InputError("station", station, f"one of {sorted(self.stations)}")
-        y, z = self.stations[station]
-        r = np.hypot(y, z)
+    def _series(self, name: str) -> np.ndarray:
+        if name in self.stations:
+            return np.hypot(*self.stations[name])
+        if name in self.outputs:
+            return np.abs(self.outputs[name])
+        raise InputError("station", name, f"one of {sorted(self.stations) + sorted(self.outputs)}")
+
+    def envelope(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """(speed in rpm, largest orbit radius in m) per revolution of shaft 1 of station ``name``;
+        of an output (``mesh_force_N``), its largest magnitude.  The speed is that of the largest
+        sample (not the revolution's mean: near a resonance the amplitude changes within a revolution)."""
+        r = self._series(name)
         rev = np.floor(self.revolutions).astype(int)
         edges = np.flatnonzero(np.diff(rev)) + 1
-        groups = np.split(np.arange(r.size), edges)
-        groups = [g for g in groups if g.size]
-        return np.array([self.speed_rpm[g].mean() for g in groups]), np.array([r[g].max() for g in groups])
+        top = [g[np.argmax(r[g])] for g in np.split(np.arange(r.size), edges) if g.size]
+        return self.speed_rpm[top], r[top]
 
-    def peak(self, station: str) -> tuple[float, float]:
-        """(speed in rpm, radius in m) of the envelope's maximum."""
-        sp, env = self.envelope(station)
+    def peak(self, name: str) -> tuple[float, float]:
+        """(speed in rpm, radius in m or the output's unit) of the envelope's maximum."""
+        sp, env = self.envelope(name)
         k = int(np.argmax(env))
         return float(sp[k]), float(env[k])
+
+    def steady_state(self, name: str, speeds_rpm) -> np.ndarray:
+        """The steady-state envelope of the same modal model (same modes and damping) at constant
+        speeds: every harmonic solved in the frequency domain, their sum's largest value over a
+        revolution of shaft 1 (the limit of an infinitely slow run-up; without the tangential force)."""
+        self._series(name)  # the name is known
+        return self._model.steady(name, np.atleast_1d(np.asarray(speeds_rpm, dtype=float)))
+
+    def names(self) -> list[str]:
+        """Stations, then the outputs the excitation reaches (not the round-off of an uncoupled plane)."""
+        from .plot.response import reached_outputs
+
+        return list(self.stations) + (reached_outputs(self.outputs) if self.outputs else [])
+
+    def to_dict(self) -> dict:
+        """What ``drivedyn runup --acceleration`` prints as JSON (SI, speeds in rpm)."""
+        sp = self.envelope(next(iter(self.names())))[0]
+        peaks = []
+
+        def entry(name):
+            env = self.envelope(name)[1]
+            ss = self.steady_state(name, sp)
+            k, j = int(np.argmax(env)), int(np.argmax(ss))
+            peaks.append({"name": name, "speed_rpm": float(sp[k]), "amplitude": float(env[k]), "steady_state_speed_rpm": float(sp[j]),
+                          "steady_state_amplitude": float(ss[j]), "lag_rpm": float(sp[k] - sp[j]),
+                          "amplitude_ratio": float(env[k] / ss[j]) if ss[j] > 0 else None})  # fmt: skip
+            return env, ss
+
+        stations = {}
+        for nm in self.stations:
+            env, ss = entry(nm)
+            stations[nm] = {"envelope_m": env.tolist(), "steady_state_m": ss.tolist()}
+        outputs = {}
+        for nm in self.names()[len(self.stations) :]:
+            env, ss = entry(nm)
+            outputs[nm] = {"envelope": env.tolist(), "steady_state": ss.tolist(), "unit": nm.rsplit("_", 1)[1]}
+        return {"system": self.system, "acceleration_rpm_per_s": self.acceleration_rpm_per_s, "damping_ratio": self.damping,
+                "modes": self._model.modes, "excitations": self._model.described, "speeds_rpm": sp.tolist(), "stations": stations,
+                "outputs": outputs, "peaks": peaks, "energy_balance_error": self.energy_error,
+                "time_s": float(self.time_s[-1]), "revolutions": float(self.revolutions[-1])}  # fmt: skip
+
+    def table(self) -> str:
+        """Peaks of every station and output against the steady state, and the energy balance."""
+        d = self.to_dict()
+        lines = [(f"Run-up transient of {self.system!r}: {self.speed_rpm[0]:.6g} … {self.speed_rpm[-1]:.6g} rpm at "
+                  f"{self.acceleration_rpm_per_s:.6g} rpm/s ({d['time_s']:.4g} s, {d['revolutions']:.6g} revolutions of shaft 1), "
+                  f"{d['modes']} modes, modal damping ratio {self.damping:g}"),
+                 "excitation: " + "; ".join(d["excitations"]),
+                 f"{'station / output':<30} {'unit':>4} {'peak':>11} {'at rpm':>9} {'steady peak':>11} {'at rpm':>9} {'lag rpm':>8} {'ratio':>6}"]  # fmt: skip
+        for p in d["peaks"]:
+            unit = "um" if p["name"] in self.stations else p["name"].rsplit("_", 1)[1]
+            f = 1e6 if unit == "um" else 1.0
+            ratio = "-" if p["amplitude_ratio"] is None else f"{p['amplitude_ratio']:.3g}"
+            lines.append(f"{p['name']:<30} {unit:>4} {p['amplitude'] * f:>11.5g} {p['speed_rpm']:>9.6g} {p['steady_state_amplitude'] * f:>11.5g} "
+                         f"{p['steady_state_speed_rpm']:>9.6g} {p['lag_rpm']:>8.4g} {ratio:>6}")  # fmt: skip
+        lines.append(f"energy balance |E − (W_in − W_diss)| / max W_in = {self.energy_error:.2g}")
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return self.table()
+
+    def plot(self, target=None, names: Sequence[str] | None = None):
+        """Envelope against speed of every station (and reached output), the steady state beside it."""
+        from .plot.response import display_unit
+        from .plot.style import figure
+
+        names = list(names) if names is not None else self.names()[:4]
+        fig, axes = figure(len(names), 1, width=8.0, height=2.6 * len(names), sharex=True)
+        axes = np.atleast_1d(axes)
+        for ax, nm in zip(axes, names):
+            sp, env = self.envelope(nm)
+            unit = "m" if nm in self.stations else nm.rsplit("_", 1)[1]
+            shown, factor = display_unit(unit)
+            ss = self.steady_state(nm, sp)
+            ax.plot(sp, ss * factor, color="0.45", ls="--", lw=1.2, label="steady state")
+            ax.plot(sp, env * factor, color="tab:blue", lw=1.2, label=f"run-up at {self.acceleration_rpm_per_s:.4g} rpm/s")
+            k, j = int(np.argmax(env)), int(np.argmax(ss))
+            ax.plot(sp[k], env[k] * factor, "o", color="tab:blue", ms=4)
+            ax.plot(sp[j], ss[j] * factor, "o", color="0.45", ms=4)
+            stem = nm.removesuffix(f"_{unit}") if nm not in self.stations else f"{nm}: orbit radius"
+            ax.set_ylabel(f"{stem.replace('_', ' ')} ({shown})")
+            ax.set_title(f"{nm}: peak {env[k] * factor:.4g} {shown} at {sp[k]:.0f} rpm, steady {ss[j] * factor:.4g} {shown} at {sp[j]:.0f} rpm",
+                         loc="left", fontsize=8)  # fmt: skip
+            ax.legend(fontsize=7, loc="upper left")
+        axes[-1].set_xlabel("speed of shaft 1 (rpm)")
+        fig.suptitle(f"{self.system}: run-up envelope (energy balance error {self.energy_error:.1g})", fontsize=10)
+        if target is None:
+            return fig
+        from .plot.style import save
+
+        save(fig, target)
+        return None
+
+
+def _excitation_harmonic(drive, exc, order: float) -> tuple[np.ndarray, str]:
+    """Force pattern (full coordinates, complex) of an STE, ShaftTorque or ShaftForce at ``order``, and a description."""
+    from .analysis import STE, ShaftForce, ShaftTorque
+
+    if not isinstance(exc, (STE, ShaftForce, ShaftTorque)):
+        raise InputError("excitation", type(exc).__name__, "an STE, ShaftTorque or ShaftForce with its order")
+    try:
+        k = float(order)
+    except (TypeError, ValueError):
+        raise InputError("order", order, "a number: the excitation's order of shaft-1 speed") from None
+    if not (math.isfinite(k) and k > 0):
+        raise InputError("order", order, "> 0 (orders of shaft-1 speed)")
+    sc = drive.scales
+    if isinstance(exc, STE):
+        what = f"STE {exc.amplitude(sc) * sc.length * 1e6:.4g} um at mesh {exc.mesh!r}"
+    elif isinstance(exc, ShaftTorque):
+        what = f"torque {exc.amplitude(sc) * sc.rotational_stiffness:.4g} N m on shaft {exc.shaft}"
+    else:
+        what = f"force {exc.amplitude(sc) * sc.force:.4g} N on shaft {exc.shaft} ({exc.plane})"
+    return np.asarray(drive.load_vector(exc), dtype=complex), f"{what}, order {k:g}"
+
+
+class _Model:
+    """The modal model of a run-up: matrices at a speed, the harmonics of the excitation, output rows."""
+
+    def __init__(self, drive, Phi, w2, zeta, harmonics, rows, ste, modes, described, Ks):
+        sc = drive.scales
+        self.drive, self.sc, self.modes, self.described = drive, sc, modes, described
+        self.G = Phi.T @ drive.G @ Phi
+        self.C0 = Phi.T @ drive.C @ Phi + np.diag(2.0 * zeta * np.sqrt(np.maximum(w2, 0.0)))
+        self.K0 = Phi.T @ drive.K @ Phi
+        self.Kq = None if drive.Kq is None else Phi.T @ drive.Kq @ Phi  # internal damping: circulatory, ∝ speed
+        TPhi = drive.red.T @ Phi
+        self.brg = [(i, b, r @ TPhi) for _, i, b, r in drive.coefficient_bearings]
+        self.k = np.array([h[0] for h in harmonics])  # signed orders of shaft-1 speed
+        self.F = np.array([h[1] @ TPhi for h in harmonics]).reshape(len(harmonics), modes)  # modal force per harmonic
+        self.unb = np.array([h[2] for h in harmonics], dtype=bool)  # unbalance: the inertial reaction −U·d²/dt² e^{ikφ}
+        self.ste = ste  # per harmonic: (mesh name, E0) of an STE, or None
+        # residual flexibility of the modes left out (mode-acceleration correction): the static response
+        # (K⁻¹ − Φ Λ⁻¹ Φᵀ) f of each harmonic's pattern, added quasi-statically to every output.  An STE
+        # loads the stiff mesh spring, whose static deflection the lowest modes alone miss (35 % of
+        # the mesh force with 10 of 53 modes in tests/test_transient.py)
+        P = np.array([drive.red.T.T @ h[1] for h in harmonics]).T.reshape(-1, len(harmonics))
+        resid = drive.red.T @ (np.linalg.solve(Ks, P) - Phi @ ((Phi.T @ P) / w2[:, None]))  # full coordinates
+        self.rows = {nm: (R, resid_rows @ resid, f, km, mesh) for nm, (R, resid_rows, f, km, mesh) in rows.items()}
+
+    def matrices(self, speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """Modal damping and stiffness matrices at the (dimensionless) speed of shaft 1."""
+        D, K = self.C0 + speed * self.G, self.K0 if self.Kq is None else self.K0 + speed * self.Kq
+        st = self.sc.translational_stiffness
+        for i, b, R in self.brg:
+            k, c = b.matrices_at(self.drive.journal_rpm(i, speed))
+            K = K + R.T @ np.asarray(k) @ R / st
+            D = D + R.T @ np.asarray(c) @ R / (st * self.sc.time)
+        return D, K
+
+    def factors(self, phi, dphi, ddphi) -> np.ndarray:
+        """Time factor of each harmonic's force pattern: e^{ikφ}, times k²φ̇² − ikφ̈ for an unbalance (harmonics × times)."""
+        phi, dphi, ddphi = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float)) for v in (phi, dphi, ddphi)))
+        k, unb = self.k[:, None], self.unb[:, None]
+        return np.exp(1j * k * phi[None, :]) * np.where(unb, k**2 * dphi[None, :] ** 2 - 1j * k * ddphi[None, :], 1.0)
+
+    def force(self, phi: float, dphi: float, ddphi: float) -> np.ndarray:
+        return (self.factors(phi, dphi, ddphi)[:, 0] @ self.F).real
+
+    def mesh_error(self, mesh: str, phi: np.ndarray) -> np.ndarray:
+        """The STE e(t) of a mesh (dimensionless), summed over its harmonics."""
+        e = np.zeros_like(phi)
+        for h, s in enumerate(self.ste):
+            if s is not None and s[0] == mesh:
+                e += s[1] * np.cos(self.k[h] * phi)
+        return e
+
+    def value(self, name: str, eta: np.ndarray, phi: np.ndarray, dphi: np.ndarray, ddphi: float) -> np.ndarray:
+        """A station's (2, nt) displacement or an output's (nt,) time history in SI."""
+        R, Rres, factor, km, mesh = self.rows[name]
+        x = R @ eta + (Rres @ self.factors(phi, dphi, ddphi)).real
+        if km is not None:  # mesh force: the spring carries the deflection less the transmission error
+            x = km * (x - self.mesh_error(mesh, phi))
+        return x[0] * factor if R.shape[0] == 1 else x * factor
+
+    def steady(self, name: str, rpm: np.ndarray) -> np.ndarray:
+        R, Rres, factor, km, mesh = self.rows[name]
+        T0 = self.sc.time
+        kmax = float(np.abs(self.k).max())
+        phi = np.linspace(0.0, 2 * math.pi, max(int(_STEADY_SAMPLES * max(kmax, 1.0)), _STEADY_SAMPLES), endpoint=False)
+        out = np.zeros(rpm.size)
+        for j, n in enumerate(rpm):
+            w = n * math.pi / 30 * T0
+            D, K = self.matrices(w)
+            x = np.zeros((R.shape[0], phi.size))
+            for h, k in enumerate(self.k):
+                p = k * w
+                amp = self.F[h] * (k**2 * w**2 if self.unb[h] else 1.0)
+                X = R @ np.linalg.solve(K - p**2 * np.eye(K.shape[0]) + 1j * p * D, amp) + Rres[:, h] * (k**2 * w**2 if self.unb[h] else 1.0)
+                if km is not None:
+                    s = self.ste[h]
+                    X = km * (X - (s[1] if s is not None and s[0] == mesh else 0.0))
+                x += (X[:, None] * np.exp(1j * k * phi)[None, :]).real
+            out[j] = float(np.sqrt((x**2).sum(axis=0)).max()) * factor
+        return out
 
 
 def runup_transient(
     drive,
-    unbalances: Unbalance | Sequence[Unbalance],
-    start_rpm: float,
-    stop_rpm: float,
-    acceleration_rpm_per_s: float,
+    unbalances: Unbalance | Sequence[Unbalance] = (),
+    start_rpm: float = 0.0,
+    stop_rpm: float = 0.0,
+    acceleration_rpm_per_s: float = 0.0,
     stations: Sequence[str] | None = None,
     modes: int = 20,
     samples_per_revolution: int = 32,
     rtol: float = 1e-9,
+    *,
+    excitations: Sequence[tuple] = (),
+    damping: float = 0.0,
 ) -> RunupTransient:
-    """Integrate a run-up of shaft 1 from ``start_rpm`` to ``stop_rpm`` at a constant rate.
+    """Integrate a run-up of shaft 1 from ``start_rpm`` to ``stop_rpm`` at a constant rate (rpm/s).
 
-    ``modes``: undamped modes at rest kept in the modal model (rigid-body modes are deflated).
+    ``unbalances``: :class:`~drivedyn.unbalance.Unbalance` (one or several); ``excitations``: pairs
+    (excitation, order) of an :class:`~drivedyn.analysis.STE`, ``ShaftTorque`` or ``ShaftForce`` and its
+    order of shaft-1 speed (the mesh order N1 for STE), its phase k·φ(t) integrated from the speed.
+    ``modes``: undamped modes at the start speed kept in the modal model (rigid-body modes are
+    deflated); ``damping``: modal damping ratio ζ on each of them (0: the drive's own damping only).
+    ``stations``: disks, bearings (SHAFT.left/right) or SHAFT@X (default: every disk, or the bearings);
+    ``samples_per_revolution``: samples per period of the highest order at the top speed.
     The drive starts at rest in its static position (zero displacement and velocity).
     """
     from scipy.integrate import solve_ivp
+
+    from .analysis import STE
+    from .assemble import coupling_categories
+    from .model import GearMesh
+    from .results import SI_UNITS
 
     if drive.formulation != "inertial":
         raise InputError("formulation", drive.formulation, "'inertial' for a run-up transient (a fixed-frame model)")
     a_rpm = require_positive("acceleration", acceleration_rpm_per_s)
     if not (math.isfinite(start_rpm) and math.isfinite(stop_rpm) and 0 <= start_rpm < stop_rpm):
         raise InputError("speeds", (start_rpm, stop_rpm), "0 <= start < stop (rpm)")
-    if not isinstance(modes, int) or not 1 <= modes <= drive.dof:
+    if isinstance(modes, bool) or not isinstance(modes, (int, np.integer)) or not 1 <= modes <= drive.dof:
         raise InputError("modes", modes, f"an integer within 1..{drive.dof}")
+    modes = int(modes)
+    if not (isinstance(damping, (int, float)) and math.isfinite(damping) and 0 <= damping < 1):
+        raise InputError("damping", damping, "a modal damping ratio within [0, 1)")
     ubs = [unbalances] if isinstance(unbalances, Unbalance) else list(unbalances)
+    excs = list(excitations)
+    if not ubs and not excs:
+        raise InputError("excitation", "none", "at least one unbalance or (excitation, order)")
     sc = drive.scales
     T0 = sc.time
     Ks = drive.stiffness_at(start_rpm * math.pi / 30 * T0)
     w2, Phi = symmetric_modes(drive.M, 0.5 * (Ks + Ks.T), modes)  # mass-normalised, at the start speed
-    TPhi = drive.red.T @ Phi  # full coordinates of the modes
     ratios = drive.speed_ratios
-    # force pattern of each unbalance in modal coordinates: (ρ, s, φu, U/sc.force, modal rows of y and z)
-    loads = []
+    # harmonics (signed order k, force pattern on the full coordinates, unbalance?) and the STE of each
+    harmonics, ste, described = [], [], []
     for u in ubs:
         ru, rv, i = _station_rows(drive, u.disk) if u.disk is not None else _shaft_rows(drive, u.shaft, u.x, "unbalance.x")
         r = float(ratios[i])
         if r == 0.0:
             raise InputError("unbalance", u.disk or u.shaft, "on a shaft that spins")
-        loads.append((abs(r), math.copysign(1.0, r), math.radians(u.phase_deg), u.amount / (sc.force * T0**2), ru @ TPhi, rv @ TPhi))
-    names = list(stations) if stations is not None else [d.name for d in drive.system.disks] or [nm for nm, *_ in drive.mats.supports]
+        harmonics.append((r, u.amount / (sc.force * T0**2) * np.exp(1j * math.radians(u.phase_deg)) * (ru - 1j * rv), True))
+        ste.append(None)
+        described.append(f"unbalance {_describe(u)}")
+    for item in excs:
+        if not (isinstance(item, tuple) and len(item) == 2):
+            raise InputError("excitations", item, "pairs (excitation, order), e.g. (STE('mesh', '1 um'), 23)")
+        exc, order = item
+        f, what = _excitation_harmonic(drive, exc, order)
+        harmonics.append((float(order), f, False))
+        ste.append((exc.mesh, exc.amplitude(sc)) if isinstance(exc, STE) else None)
+        described.append(what)
+    # output rows: stations (y, z) and the mesh, torsion outputs of Drive.output_rows, in SI
+    TPhi = drive.red.T @ Phi
+    names = list(stations) if stations is not None else [d.name for d in drive.system.disks] or [nm for nm, *_ in drive.mats.supports]  # fmt: skip
     sup = {nm: rows for nm, _, _, rows in drive.mats.supports}
-    out_rows = {nm: (sup[nm][0], sup[nm][1]) if nm in sup else _station_rows(drive, nm)[:2] for nm in names}
+    rows = {}
+    for nm in names:
+        ru, rv = (sup[nm][0], sup[nm][1]) if nm in sup else _station_rows(drive, nm)[:2]
+        rows[nm] = (np.array([ru, rv]) @ TPhi, np.array([ru, rv]), sc.length, None, None)
+    station_names = list(rows)
+    out_rows, units = drive.output_rows()
+    for nm, row in out_rows.items():
+        if nm.startswith("mesh_deflection") or nm.endswith("_torsion"):
+            si, attr = SI_UNITS[units[nm]]
+            rows[f"{nm}_{si}"] = (row[None, :] @ TPhi, row[None, :], getattr(sc, attr) if attr else 1.0, None, None)
+    for c in drive.system.couplings:
+        if isinstance(c, GearMesh):
+            suffix = coupling_categories(drive.system, c)["delta"].removeprefix("mesh")
+            row = out_rows["mesh_deflection" + suffix][None, :]
+            rows[f"mesh_force{suffix}_N"] = (row @ TPhi, row, sc.force,
+                                             c.stiffness / sc.translational_stiffness, c.name)  # fmt: skip
+    model = _Model(drive, Phi, w2, float(damping), harmonics, rows, ste, modes, described, 0.5 * (Ks + Ks.T))
     # dimensionless speed and acceleration of shaft 1 (time unit T0)
     w0 = start_rpm * math.pi / 30 * T0
     acc = a_rpm * math.pi / 30 * T0**2
     t_end = (stop_rpm - start_rpm) * math.pi / 30 * T0 / acc
-    # modal matrices: constant parts projected once; bearings by coefficients through their
-    # modal rows (2 × modes), so that a right-hand side costs O(modes²)
-    G = Phi.T @ drive.G @ Phi
-    C0 = Phi.T @ drive.C @ Phi
-    K0 = Phi.T @ drive.K @ Phi
-    Kq = None if drive.Kq is None else Phi.T @ drive.Kq @ Phi  # internal damping: circulatory, ∝ speed
-    brg = [(i, b, rows @ TPhi) for _, i, b, rows in drive.coefficient_bearings]
     m = modes
-
-    def matrices(speed: float) -> tuple[np.ndarray, np.ndarray]:
-        D, K = C0 + speed * G, K0 if Kq is None else K0 + speed * Kq
-        for i, b, R in brg:
-            k, c = b.matrices_at(drive.journal_rpm(i, speed))
-            K = K + R.T @ np.asarray(k) @ R / sc.translational_stiffness
-            D = D + R.T @ np.asarray(c) @ R / (sc.translational_stiffness * T0)
-        return D, K
-
-    def force(t: float) -> np.ndarray:
-        phi = w0 * t + 0.5 * acc * t**2
-        dphi = w0 + acc * t
-        f = np.zeros(m)
-        for rho, s, phu, U, fy, fz in loads:
-            psi = s * rho * phi + phu
-            cen = U * rho**2 * dphi**2  # centrifugal, along (cos ψ, sin ψ)
-            tan = -s * U * rho * acc  # reaction to the tangential acceleration, along (−sin ψ, cos ψ)
-            f += (cen * math.cos(psi) - tan * math.sin(psi)) * fy + (cen * math.sin(psi) + tan * math.cos(psi)) * fz
-        return f
-
     h = 1e-6 * max(w0 + acc * t_end, 1e-3)
 
     def rhs(t: float, x: np.ndarray) -> np.ndarray:
         eta, deta = x[:m], x[m : 2 * m]
         speed = w0 + acc * t
-        D, K = matrices(speed)
-        f = force(t)
+        D, K = model.matrices(speed)
+        f = model.force(w0 * t + 0.5 * acc * t**2, speed, acc)
         # energy: d/dt(½η̇ᵀη̇ + ½ηᵀK_sym η) = fᵀη̇ − η̇ᵀD_sym η̇ − η̇ᵀK_skew η + ½ηᵀ(dK_sym/dt)η; the skew
         # part of D (gyroscopic) does no work, the skew part of K (circulatory) does
         loss = deta @ D @ deta + deta @ (0.5 * (K - K.T)) @ eta
-        if brg:
-            dK = (matrices(speed + h)[1] - matrices(speed - h)[1]) / (2 * h) * acc
+        if model.brg:
+            dK = (model.matrices(speed + h)[1] - model.matrices(speed - h)[1]) / (2 * h) * acc
             loss -= 0.5 * eta @ (0.5 * (dK + dK.T)) @ eta
         return np.concatenate([deta, f - D @ deta - K @ eta, [f @ deta, loss]])
 
-    # samples: a fixed count per revolution of shaft 1 at the top speed
+    # samples: a fixed count per period of the highest order at the top speed
+    kmax = max(float(np.abs(model.k).max()), 1.0)
     revs = (w0 * t_end + 0.5 * acc * t_end**2) / (2 * math.pi)
-    nt = int(min(max(revs * samples_per_revolution, 200), 2_000_000))
+    nt = int(min(max(revs * kmax * samples_per_revolution, 200), 2_000_000))
     t_eval = np.linspace(0.0, t_end, nt)
-    top = stop_rpm * math.pi / 30 * T0 * max(abs(float(r)) for r in ratios)  # highest forcing frequency
+    top = (w0 + acc * t_end) * float(np.abs(model.k).max())  # highest forcing frequency
     # absolute tolerances from the size of the response: the largest force over the lowest stiffness
-    fmax = max(float(np.abs(force(t)).max()) for t in np.linspace(0.0, t_end, 64))
+    ts = np.linspace(0.0, t_end, 64)
+    fmax = max(float(np.abs(model.force(w0 * t + 0.5 * acc * t**2, w0 + acc * t, acc)).max()) for t in ts)
     disp = max(fmax / float(w2.min()), 1e-300)
     atol = np.concatenate([np.full(m, disp), np.full(m, disp * top), [fmax * disp, fmax * disp]]) * rtol * 1e-3
     sol = solve_ivp(rhs, (0.0, t_end), np.zeros(2 * m + 2), method="DOP853", t_eval=t_eval, rtol=rtol, atol=atol,
@@ -174,15 +417,15 @@ def runup_transient(
     if not sol.success:
         raise InputError("run-up", sol.message, "an integrable run-up (try fewer modes or a slower rate)")
     eta, deta = sol.y[:m], sol.y[m : 2 * m]
-    Ksym = [matrices(w0 + acc * t)[1] for t in sol.t] if (brg or Kq is not None) else None
-    if Ksym is None:
-        strain = 0.5 * np.einsum("it,ij,jt->t", eta, 0.5 * (K0 + K0.T), eta)
-    else:
+    if model.brg or model.Kq is not None:
+        Ksym = [model.matrices(w0 + acc * t)[1] for t in sol.t]
         strain = np.array([0.5 * eta[:, j] @ (0.5 * (K + K.T)) @ eta[:, j] for j, K in enumerate(Ksym)])
+    else:
+        strain = 0.5 * np.einsum("it,ij,jt->t", eta, 0.5 * (model.K0 + model.K0.T), eta)
     energy = (0.5 * np.sum(deta**2, axis=0) + strain) * sc.force * sc.length
-    q = TPhi @ eta
-    st = {nm: np.array([ru @ q, rv @ q]) * sc.length for nm, (ru, rv) in out_rows.items()}
-    speed = (w0 + acc * sol.t) / T0 * 30 / math.pi
     phi = w0 * sol.t + 0.5 * acc * sol.t**2
+    st = {nm: model.value(nm, eta, phi, w0 + acc * sol.t, acc) for nm in station_names}
+    outs = {nm: model.value(nm, eta, phi, w0 + acc * sol.t, acc) for nm in rows if nm not in st}
+    speed = (w0 + acc * sol.t) / T0 * 30 / math.pi
     return RunupTransient(sol.t * T0, speed, st, energy, sol.y[2 * m] * sc.force * sc.length, sol.y[2 * m + 1] * sc.force * sc.length,
-                          phi / (2 * math.pi))  # fmt: skip
+                          phi / (2 * math.pi), outs, float(a_rpm), float(damping), drive.system.name, model)  # fmt: skip
