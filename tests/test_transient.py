@@ -151,3 +151,50 @@ def test_runup_transient_refuses_bad_excitations():
         with pytest.raises(InputError) as e:
             runup_transient(drive, [], 100.0, 200.0, 100.0, modes=4, **kw)
         assert e.value.field == field
+
+
+def test_runup_acceleration_command_matches_the_api_and_refuses_bad_input(tmp_path):
+    """`drivedyn runup --acceleration` (unbalance as `unbalance` takes it): the API's numbers, JSON with units, a figure."""
+    import json
+
+    from click.testing import CliRunner
+
+    from drivedyn.cli import main
+    from drivedyn.config import system_toml
+
+    path = tmp_path / "rotor.toml"
+    path.write_text(system_toml(rotor().system))
+    drive = dd.load(str(path))
+    nc = first_critical_rpm(drive)
+    lo, hi = round(0.8 * nc), round(1.2 * nc)
+    args = ["runup", str(path), "--acceleration", "6000 rpm/s", "--speeds", f"{lo},{hi} rpm", "--disk", "rotor", "--amount", "10 g*mm",
+            "--phase", "30", "--modes", "6"]  # fmt: skip
+    r = CliRunner().invoke(main, [*args, "--json", "--plot", str(tmp_path / "r.png")])
+    assert r.exit_code == 0, r.output
+    out = json.loads(r.output)
+    api = runup_transient(drive, Unbalance(1e-5, disk="rotor", phase_deg=30.0), lo, hi, 6000.0, modes=6)
+    sp, env = api.envelope("rotor")
+    assert out["damping_ratio"] == 0.0  # a drive with bearing dampers keeps its own damping, as `unbalance`
+    np.testing.assert_allclose(out["speeds_rpm"], sp, rtol=1e-12)
+    np.testing.assert_allclose(out["stations"]["rotor"]["envelope_m"], env, rtol=1e-9)
+    assert out["energy_balance_error"] < 1e-6
+    assert out["outputs"] == {} and (tmp_path / "r.png").stat().st_size > 0  # the torsion is not reached by an unbalance
+    (peak,) = out["peaks"]
+    assert peak["lag_rpm"] > 0 and peak["amplitude_ratio"] < 1  # fast: later and lower than the steady state
+    steady = unbalance_response(drive, Unbalance(1e-5, disk="rotor", phase_deg=30.0), out["steady_state"]["speeds_rpm"], stations=["rotor"])
+    # 6 modes (+ the static residual of the rest) vs the direct solve: measured 2.0e-2 (10 modes: 4.5e-3)
+    np.testing.assert_allclose(out["steady_state"]["values"]["rotor"], steady.orbit("rotor")["major_m"], rtol=2.5e-2)
+    for bad, field in ((["--acceleration", "0 rpm/s"], "--acceleration"), (["--acceleration", "500 Hz"], "--acceleration"),
+                       (["--acceleration", "fast"], "--acceleration"), (["--station", "nowhere"], "--station"),
+                       (["--modes", "999"], "--modes"), (["--out", str(tmp_path / "x.nc")], "--out"), (["--amount", "-1 g*mm"], "--amount")):  # fmt: skip
+        r = CliRunner().invoke(main, [*args, *bad])
+        assert r.exit_code == 2 and field in r.output and "Traceback" not in r.output, (bad, r.output)
+    r = CliRunner().invoke(main, ["runup", str(path), "--speeds", f"{lo}:{hi}:3 rpm", "--disk", "rotor", "--amount", "10 g*mm"])
+    assert r.exit_code == 2 and "--disk" in r.output and "--acceleration" in r.output
+    from drivedyn.errors import InputError
+    from drivedyn.transient import parse_acceleration
+    from drivedyn.units import strict_units
+
+    assert parse_acceleration("6000") == 6000.0 and parse_acceleration("10 rad/s^2") == pytest.approx(300 / np.pi, rel=1e-12)
+    with strict_units(), pytest.raises(InputError, match="--acceleration"):
+        parse_acceleration("6000")  # a bare rate under --strict-units

@@ -24,8 +24,8 @@ explicit Runge–Kutta method of order 8 (scipy's DOP853) with the work of the f
 dissipated energy carried as two more states, so that the energy balance E(t) = W_in(t) − W_diss(t)
 is checkable (:attr:`RunupTransient.energy_error`).
 
-The envelope of a station's orbit is the largest radius √(y² + z²) within each revolution of
-shaft 1, at the speed where it occurs (of an output, the largest |x|).  The steady state
+The envelope of a station's orbit is the largest radius √(y² + z²) within each period of the
+slowest excitation order (a revolution of shaft 1 for an unbalance on it), at the speed where it occurs (of an output, the largest |x|).  The steady state
 of the same modal model at each speed (:meth:`RunupTransient.steady_state`, every harmonic solved in
 the frequency domain and summed over one revolution) is the limit of an infinitely slow run-up: a
 fast run-up peaks later (at a higher speed) and lower; a slow one follows it.
@@ -79,12 +79,18 @@ class RunupTransient:
             return np.abs(self.outputs[name])
         raise InputError("station", name, f"one of {sorted(self.stations) + sorted(self.outputs)}")
 
+    @property
+    def cycles(self) -> np.ndarray:
+        """Periods of the slowest excitation order elapsed (revolutions of shaft 1 for an unbalance on it)."""
+        return self.revolutions * float(np.abs(self._model.k).min()) if self._model is not None else self.revolutions
+
     def envelope(self, name: str) -> tuple[np.ndarray, np.ndarray]:
-        """(speed in rpm, largest orbit radius in m) per revolution of shaft 1 of station ``name``;
-        of an output (``mesh_force_N``), its largest magnitude.  The speed is that of the largest
-        sample (not the revolution's mean: near a resonance the amplitude changes within a revolution)."""
+        """(speed in rpm, largest orbit radius in m) of station ``name`` per period of the slowest excitation
+        order (per revolution of shaft 1 for an unbalance on it, per mesh period for an STE alone); of an
+        output (``mesh_force_N``), its largest magnitude.  The speed is that of the largest sample (not the
+        period's mean: near a resonance the amplitude changes within a period)."""
         r = self._series(name)
-        rev = np.floor(self.revolutions).astype(int)
+        rev = np.floor(self.cycles).astype(int)
         edges = np.flatnonzero(np.diff(rev)) + 1
         top = [g[np.argmax(r[g])] for g in np.split(np.arange(r.size), edges) if g.size]
         return self.speed_rpm[top], r[top]
@@ -103,41 +109,42 @@ class RunupTransient:
         return self._model.steady(name, np.atleast_1d(np.asarray(speeds_rpm, dtype=float)))
 
     def names(self) -> list[str]:
-        """Stations, then the outputs the excitation reaches (not the round-off of an uncoupled plane)."""
-        from .plot.response import reached_outputs
+        """Stations, then the outputs the excitation reaches (mesh forces first): the largest in the drive's
+        own units (deflection / L1, force / its scale) above 1e-9 of the largest of all, not the round-off
+        of an output it does not reach (the torsion of a rotor under unbalance)."""
+        size = {nm: float(self._series(nm).max()) / self._model.rows[nm][2] for nm in [*self.stations, *self.outputs]}
+        top = max(size.values(), default=0.0)
+        reached = [nm for nm in self.outputs if size[nm] > 1e-9 * top]
+        return list(self.stations) + sorted(reached, key=lambda nm: (not nm.startswith("mesh_force"), not nm.startswith("mesh")))
 
-        return list(self.stations) + (reached_outputs(self.outputs) if self.outputs else [])
-
-    def to_dict(self) -> dict:
-        """What ``drivedyn runup --acceleration`` prints as JSON (SI, speeds in rpm)."""
-        sp = self.envelope(next(iter(self.names())))[0]
-        peaks = []
-
-        def entry(name):
-            env = self.envelope(name)[1]
-            ss = self.steady_state(name, sp)
-            k, j = int(np.argmax(env)), int(np.argmax(ss))
-            peaks.append({"name": name, "speed_rpm": float(sp[k]), "amplitude": float(env[k]), "steady_state_speed_rpm": float(sp[j]),
-                          "steady_state_amplitude": float(ss[j]), "lag_rpm": float(sp[k] - sp[j]),
-                          "amplitude_ratio": float(env[k] / ss[j]) if ss[j] > 0 else None})  # fmt: skip
-            return env, ss
-
-        stations = {}
-        for nm in self.stations:
-            env, ss = entry(nm)
-            stations[nm] = {"envelope_m": env.tolist(), "steady_state_m": ss.tolist()}
-        outputs = {}
-        for nm in self.names()[len(self.stations) :]:
-            env, ss = entry(nm)
-            outputs[nm] = {"envelope": env.tolist(), "steady_state": ss.tolist(), "unit": nm.rsplit("_", 1)[1]}
+    def to_dict(self, steady_speeds_rpm=None) -> dict:
+        """What ``drivedyn runup --acceleration`` prints as JSON (SI, speeds in rpm): per station
+        (output) the envelope and the steady state at the envelope's speeds, the steady state also on
+        ``steady_speeds_rpm`` (default 401 speeds over the run), and per name the peak of each and the lag."""
+        fine = np.linspace(self.speed_rpm[0], self.speed_rpm[-1], 401) if steady_speeds_rpm is None else np.asarray(steady_speeds_rpm, float)
+        names = self.names()
+        peaks, stations, outputs, curve = [], {}, {}, {}
+        sp = None
+        for nm in names:
+            sp, env = self.envelope(nm)
+            ss, ssf = self.steady_state(nm, sp), self.steady_state(nm, fine)
+            k, j = int(np.argmax(env)), int(np.argmax(ssf))
+            peaks.append({"name": nm, "speed_rpm": float(sp[k]), "amplitude": float(env[k]), "steady_state_speed_rpm": float(fine[j]),
+                          "steady_state_amplitude": float(ssf[j]), "lag_rpm": float(sp[k] - fine[j]),
+                          "amplitude_ratio": float(env[k] / ssf[j]) if ssf[j] > 0 else None})  # fmt: skip
+            if nm in self.stations:
+                stations[nm] = {"envelope_m": env.tolist(), "steady_state_m": ss.tolist()}
+            else:
+                outputs[nm] = {"envelope": env.tolist(), "steady_state": ss.tolist(), "unit": nm.rsplit("_", 1)[1]}
+            curve[nm] = ssf.tolist()
         return {"system": self.system, "acceleration_rpm_per_s": self.acceleration_rpm_per_s, "damping_ratio": self.damping,
-                "modes": self._model.modes, "excitations": self._model.described, "speeds_rpm": sp.tolist(), "stations": stations,
-                "outputs": outputs, "peaks": peaks, "energy_balance_error": self.energy_error,
-                "time_s": float(self.time_s[-1]), "revolutions": float(self.revolutions[-1])}  # fmt: skip
+                "modes": self._model.modes, "excitations": self._model.described, "speeds_rpm": [] if sp is None else sp.tolist(),
+                "stations": stations, "outputs": outputs, "steady_state": {"speeds_rpm": fine.tolist(), "values": curve}, "peaks": peaks,
+                "energy_balance_error": self.energy_error, "time_s": float(self.time_s[-1]), "revolutions": float(self.revolutions[-1])}  # fmt: skip
 
-    def table(self) -> str:
+    def table(self, steady_speeds_rpm=None) -> str:
         """Peaks of every station and output against the steady state, and the energy balance."""
-        d = self.to_dict()
+        d = self.to_dict(steady_speeds_rpm)
         lines = [(f"Run-up transient of {self.system!r}: {self.speed_rpm[0]:.6g} … {self.speed_rpm[-1]:.6g} rpm at "
                   f"{self.acceleration_rpm_per_s:.6g} rpm/s ({d['time_s']:.4g} s, {d['revolutions']:.6g} revolutions of shaft 1), "
                   f"{d['modes']} modes, modal damping ratio {self.damping:g}"),
@@ -155,29 +162,33 @@ class RunupTransient:
     def __repr__(self) -> str:
         return self.table()
 
-    def plot(self, target=None, names: Sequence[str] | None = None):
-        """Envelope against speed of every station (and reached output), the steady state beside it."""
+    def plot(self, target=None, names: Sequence[str] | None = None, steady_speeds_rpm=None):
+        """Envelope against speed of the stations (two) and reached outputs (two), the steady state beside it."""
         from .plot.response import display_unit
         from .plot.style import figure
 
-        names = list(names) if names is not None else self.names()[:4]
-        fig, axes = figure(len(names), 1, width=8.0, height=2.6 * len(names), sharex=True)
+        if names is None:
+            every = self.names()
+            names = [nm for nm in every if nm in self.stations][:2] + [nm for nm in every if nm not in self.stations][:2]
+        names = list(names)
+        fine = np.linspace(self.speed_rpm[0], self.speed_rpm[-1], 401) if steady_speeds_rpm is None else np.asarray(steady_speeds_rpm, float)
+        fig, axes = figure(len(names), 1, width=8.0, height=2.4 * len(names) + 0.4, sharex=True)
         axes = np.atleast_1d(axes)
         for ax, nm in zip(axes, names):
             sp, env = self.envelope(nm)
             unit = "m" if nm in self.stations else nm.rsplit("_", 1)[1]
             shown, factor = display_unit(unit)
-            ss = self.steady_state(nm, sp)
-            ax.plot(sp, ss * factor, color="0.45", ls="--", lw=1.2, label="steady state")
+            ss = self.steady_state(nm, fine)
+            ax.plot(fine, ss * factor, color="0.45", ls="--", lw=1.2, label="steady state")
             ax.plot(sp, env * factor, color="tab:blue", lw=1.2, label=f"run-up at {self.acceleration_rpm_per_s:.4g} rpm/s")
             k, j = int(np.argmax(env)), int(np.argmax(ss))
             ax.plot(sp[k], env[k] * factor, "o", color="tab:blue", ms=4)
-            ax.plot(sp[j], ss[j] * factor, "o", color="0.45", ms=4)
-            stem = nm.removesuffix(f"_{unit}") if nm not in self.stations else f"{nm}: orbit radius"
-            ax.set_ylabel(f"{stem.replace('_', ' ')} ({shown})")
-            ax.set_title(f"{nm}: peak {env[k] * factor:.4g} {shown} at {sp[k]:.0f} rpm, steady {ss[j] * factor:.4g} {shown} at {sp[j]:.0f} rpm",
+            ax.plot(fine[j], ss[j] * factor, "o", color="0.45", ms=4)
+            stem = f"{nm}: orbit radius" if nm in self.stations else nm.removesuffix(f"_{unit}")
+            ax.set_ylabel(f"{stem.replace('_', ' ')} ({shown})", fontsize=8)
+            ax.set_title(f"{nm}: peak {env[k] * factor:.4g} {shown} at {sp[k]:.0f} rpm, steady {ss[j] * factor:.4g} {shown} at {fine[j]:.0f} rpm",
                          loc="left", fontsize=8)  # fmt: skip
-            ax.legend(fontsize=7, loc="upper left")
+            ax.legend(fontsize=7, loc="best")
         axes[-1].set_xlabel("speed of shaft 1 (rpm)")
         fig.suptitle(f"{self.system}: run-up envelope (energy balance error {self.energy_error:.1g})", fontsize=10)
         if target is None:
@@ -429,3 +440,61 @@ def runup_transient(
     speed = (w0 + acc * sol.t) / T0 * 30 / math.pi
     return RunupTransient(sol.t * T0, speed, st, energy, sol.y[2 * m] * sc.force * sc.length, sol.y[2 * m + 1] * sc.force * sc.length,
                           phi / (2 * math.pi), outs, float(a_rpm), float(damping), drive.system.name, model)  # fmt: skip
+
+
+def parse_acceleration(text: str, name: str = "--acceleration") -> float:
+    """``"500 rpm/s"`` (or any angular acceleration pint converts, ``"50 rad/s^2"``) in rpm/s; a bare number is rpm/s."""
+    from .config import quantity
+    from .units import is_strict
+
+    t = str(text).strip()
+    try:
+        float(t)
+        bare = True
+    except ValueError:
+        bare = False
+    if bare and is_strict():
+        raise InputError(name, text, "given with a unit (--strict-units), e.g. '500 rpm/s'")
+    try:
+        value = quantity(t, "rpm/s")
+    except ValueError as e:
+        raise InputError(name, text, f"an angular acceleration such as '500 rpm/s' ({e})") from None
+    if not (math.isfinite(value) and value > 0):
+        raise InputError(name, text, "> 0, e.g. '500 rpm/s'")
+    return value
+
+
+def transient_command(setup, drive, rpm, acceleration_text, excitations, orders, disks, amounts, phases, stations, modes, damping, as_json, plot):
+    """``drivedyn runup --acceleration``: the run-up in time from the first to the last speed, printed or as JSON, and its figure."""
+    import click
+
+    from .cli import echo_json
+    from .unbalance import unbalances_from_options
+
+    rate = parse_acceleration(acceleration_text)
+    if (amounts or phases) and not disks:
+        raise InputError("--amount" if amounts else "--phase", list(amounts or phases), "with --disk (the unbalance's disk or SHAFT@X)")
+    if disks and not amounts:
+        raise InputError("--amount", [], "given with --disk, e.g. '50 g*mm'")
+    ubs = unbalances_from_options(drive, disks, amounts, phases, None, float(rpm.max())) if disks else []
+    if modes is not None and modes > drive.dof:
+        raise InputError("--modes", modes, f"<= {drive.dof} (the drive's coordinates; increase the basis sizes for more)")
+    count = modes if modes is not None else min(20, drive.dof)
+    for st in stations:  # one line naming the option, before the integration
+        if st not in {nm for nm, *_ in drive.mats.supports}:
+            try:
+                _station_rows(drive, st)
+            except InputError as e:
+                raise InputError("--station", st, e.rule) from None
+    res = runup_transient(drive, ubs, float(rpm[0]), float(rpm[-1]), rate, list(stations) or None, count,
+                          excitations=[(e, k) for e in excitations for k in orders], damping=float(damping))  # fmt: skip
+    res.system = setup.label
+    fine = rpm if rpm.size > 2 else None  # START:STOP:N: the steady state at those N speeds (default 401)
+    if plot:
+        res.plot(plot, steady_speeds_rpm=fine)
+    if as_json:
+        echo_json(res.to_dict(fine))
+    else:
+        click.echo(res.table(fine))
+        if plot:
+            click.echo(f"figure written to {plot}")

@@ -489,12 +489,48 @@ def parse_operating_rpm(text: str | None, name: str = "--operating-speed") -> tu
     return float(ov[0]), float(ov[-1])
 
 
+def unbalances_from_options(drive, disks, amounts, phases, grade: str | None, service_rpm: float) -> list[Unbalance]:
+    """The unbalances of ``--disk``/``--amount``/``--phase`` (or ``--grade`` at ``service_rpm``), as the commands take them."""
+    from .config import quantity
+
+    if (grade is None) == (not amounts):
+        raise InputError("--amount", list(amounts), "given, or else --grade (one of the two)")
+    for opt, vals in (("--amount", amounts), ("--phase", phases)):
+        if len(vals) not in (0, 1, len(disks)):
+            raise InputError(opt, list(vals), f"one value or one per --disk ({len(disks)})")
+    ubs = []
+    for j, d in enumerate(disks):
+        phase = phases[j if len(phases) > 1 else 0] if phases else 0.0
+        if grade is not None:
+            mass = drive.system.disk(d).mass if d in [x.name for x in drive.system.disks] else None
+            if mass is None:
+                raise InputError("--grade", grade, "used with disks (a station has no mass of its own: give --amount)")
+            amount = iso_unbalance(grade, mass, service_rpm)
+        else:
+            text = amounts[j if len(amounts) > 1 else 0]
+            try:
+                amount = quantity(text, "kg*m")
+            except ValueError as e:
+                raise InputError("--amount", text, str(e)) from None
+            if not (math.isfinite(amount) and amount > 0):
+                raise InputError("--amount", text, "> 0 (mass × eccentricity, e.g. '50 g*mm')")
+        if "@" in d:
+            shaft, _, x = d.partition("@")
+            try:
+                xv = float(x)
+            except ValueError:
+                raise InputError("--disk", d, "a disk name or SHAFT@X with X in m") from None
+            ubs.append(Unbalance(amount, shaft=shaft, x=xv, phase_deg=phase))
+        else:
+            ubs.append(Unbalance(amount, disk=d, phase_deg=phase))
+    return ubs
+
+
 def make_command():
 
     import click
 
     from .cli import _check_plot_path, echo_result, system_options
-    from .config import quantity
 
     @click.command("unbalance")
     @system_options(speed=False)
@@ -518,38 +554,9 @@ def make_command():
         _check_plot_path(plot)
         sp = parse_speeds_rpm(speeds_text)
         operating = parse_operating_rpm(operating_text)
-        if (grade is None) == (not amounts):
-            raise InputError("--amount", list(amounts), "given, or else --grade (one of the two)")
-        for opt, vals in (("--amount", amounts), ("--phase", phases)):
-            if len(vals) not in (0, 1, len(disks)):
-                raise InputError(opt, list(vals), f"one value or one per --disk ({len(disks)})")
         drive = setup.drive()
-        ubs = []
-        for j, d in enumerate(disks):
-            phase = phases[j if len(phases) > 1 else 0] if phases else 0.0
-            if grade is not None:
-                mass = drive.system.disk(d).mass if d in [x.name for x in drive.system.disks] else None
-                if mass is None:
-                    raise InputError("--grade", grade, "used with disks (a station has no mass of its own: give --amount)")
-                service = operating[1] if operating else float(sp.max())
-                amount = iso_unbalance(grade, mass, service)
-            else:
-                text = amounts[j if len(amounts) > 1 else 0]
-                try:
-                    amount = quantity(text, "kg*m")
-                except ValueError as e:
-                    raise InputError("--amount", text, str(e)) from None
-                if not (math.isfinite(amount) and amount > 0):
-                    raise InputError("--amount", text, "> 0 (mass × eccentricity, e.g. '50 g*mm')")
-            if "@" in d:
-                shaft, _, x = d.partition("@")
-                try:
-                    xv = float(x)
-                except ValueError:
-                    raise InputError("--disk", d, "a disk name or SHAFT@X with X in m") from None
-                ubs.append(Unbalance(amount, shaft=shaft, x=xv, phase_deg=phase))
-            else:
-                ubs.append(Unbalance(amount, disk=d, phase_deg=phase))
+        service = operating[1] if operating else float(sp.max())
+        ubs = unbalances_from_options(drive, disks, amounts, phases, grade, service)
         echo_result(unbalance_response(drive, ubs, sp, list(stations) or None, operating), as_json, plot)
 
     return unbalance_command

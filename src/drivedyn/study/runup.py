@@ -282,7 +282,8 @@ def make_command():
     @click.option("--amplitude", default=None, metavar="VALUE",
                   help="Amplitude with a unit: '20 N m' (torque), '100 N' (force), '1 um' (STE); default 1 of that unit; "
                        "a bare number is the dimensionless E0, as in response.")  # fmt: skip
-    @click.option("--damping", type=click.FloatRange(0.0, 1.0, max_open=True), default=0.02, show_default=True, help="Modal damping ratio.")
+    @click.option("--damping", type=click.FloatRange(0.0, 1.0, max_open=True), default=None,
+                  help="Modal damping ratio (default 0.02; 0 for an unbalance run-up with --acceleration on a drive with dampers of its own, as `unbalance`).")  # fmt: skip
     @click.option("--output", "outputs", multiple=True, help="Output(s) to track (default: all).")
     @click.option("--dimensionless", is_flag=True, help="Outputs in the dissertation's dimensionless units instead of SI.")
     @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
@@ -294,24 +295,50 @@ def make_command():
     @click.option("--scheduler", default=None, metavar="ADDR", help="Dask scheduler address (implies --backend dask).")
     @click.option("--chunk", type=click.IntRange(min=1), default=16, show_default=True, help="Speeds per task (the results do not depend on it).")
     @click.option("--quiet", is_flag=True, help="No progress on stderr.")
+    @click.option("--acceleration", "acceleration_text", default=None, metavar="RATE",
+                  help="Run-up rate of shaft 1, e.g. '500 rpm/s': integrate the run-up in time (the modal model, from START to "
+                       "STOP of --speeds) instead of the steady order tracks; envelope per revolution beside the steady state.")  # fmt: skip
+    @click.option("--disk", "disks", multiple=True, metavar="NAME",
+                  help="With --acceleration: unbalance at a disk or SHAFT@X, as `drivedyn unbalance` takes it; repeat for several.")  # fmt: skip
+    @click.option("--amount", "amounts", multiple=True, metavar="U", help="Unbalance mass × eccentricity, e.g. '50 g*mm' (one, or one per --disk).")
+    @click.option("--phase", "phases", multiple=True, type=float, metavar="DEG", help="Angle of each unbalance from the y axis (deg, default 0).")
+    @click.option("--station", "stations", multiple=True, metavar="NAME",
+                  help="With --acceleration: output station, a disk, a bearing (SHAFT.left/right) or SHAFT@X (default: every disk).")  # fmt: skip
+    @click.option("--modes", "modes", type=click.IntRange(min=1), default=None,
+                  help="With --acceleration: undamped modes in the modal model (default 20, or all when fewer).")  # fmt: skip
     def runup_command(setup, speed_text, rpm_text, orders_text, excitation, shaft, x_frac, plane, amplitude, damping, outputs, dimensionless,
-                      as_json, plot, out, backend, workers, scheduler, chunk, quiet):  # fmt: skip
-        """Run-up of SYSTEM: response at engine or mesh orders over a speed sweep (order tracks)."""
+                      as_json, plot, out, backend, workers, scheduler, chunk, quiet, acceleration_text, disks, amounts, phases, stations,
+                      modes):  # fmt: skip
+        """Run-up of SYSTEM: response at engine or mesh orders over a speed sweep (order tracks), or with
+        --acceleration the run-up integrated in time (unbalance, STE, torque), its envelope against the steady state."""
         from ..guards import check_output_file
         from ..units import parse_values
 
         check_output_file("--plot", plot)
         check_output_file("--out", out, (".nc",))
+        transient = acceleration_text is not None
+        if not transient:
+            for opt, given in (("--disk", disks), ("--amount", amounts), ("--phase", phases), ("--station", stations), ("--modes", modes)):
+                if given:
+                    raise InputError(opt, list(given) if isinstance(given, tuple) else given,
+                                     "used with --acceleration (the run-up in time; the steady unbalance response is `drivedyn unbalance`)")  # fmt: skip
+        else:
+            for opt, given in (("--out", out), ("--backend", backend), ("--workers", workers), ("--scheduler", scheduler),
+                               ("--output", outputs), ("--dimensionless", dimensionless)):  # fmt: skip
+                if given:
+                    raise InputError(opt, list(given) if isinstance(given, tuple) else given, "not with --acceleration (the run-up in time)")
         if (speed_text is None) == (rpm_text is None):
             raise InputError("--speeds", speed_text, "given, or --rpm, but not both ('600:6000:31 rpm' or --rpm 600:6000:31)")
         name, text = ("--speeds", speed_text) if rpm_text is None else ("--rpm", rpm_text)
         values, with_unit = parse_values(text if rpm_text is None else f"{rpm_text} rpm", "speed", name)
-        if len(values) < 2 or min(values) <= 0:
-            raise InputError(name, text, "START:STOP:N with N >= 2 and speeds > 0")
+        if len(values) < 2 or min(values) < 0 or (min(values) == 0 and not transient):
+            raise InputError(name, text, "START:STOP:N with N >= 2 and speeds > 0" if not transient else "START,STOP (or START:STOP:N) with 0 <= START < STOP")
         gears = [c.name for c in setup.system.couplings if type(c).__name__ == "GearMesh"]
-        kind = excitation or ("ste" if gears else "torque")
+        kind = excitation or (None if disks else "ste" if gears else "torque")
         if orders_text is None:  # STE acts at the mesh frequency: its order is the teeth count, when the file gives it
             orders_text = str(setup.teeth) if kind == "ste" and setup.teeth else "1"
+        elif kind is None:
+            raise InputError("--orders", orders_text, "with --excitation (an unbalance turns with its shaft: order 1 of that shaft)")
         orders = parse_range(orders_text, "--orders")
         if any(k <= 0 for k in orders):
             raise InputError("--orders", orders_text, "orders > 0")
@@ -322,6 +349,13 @@ def make_command():
         speeds = sc.speed_dimensionless(np.asarray(values)) if with_unit else np.asarray(values)  # rad/s from a unit
         rpm = speeds * sc.speed_rad_s(1.0) * 60 / (2 * np.pi)
         check_speeds(rpm, name, sc.speed_rad_s(1.0) * 60 / (2 * np.pi), in_rpm=True)
+        if damping is None:  # an unbalance in time on a drive with dampers: its own damping (the slow limit is `drivedyn unbalance`)
+            damping = 0.0 if transient and kind is None and drive.damped else 0.02
+        if kind is None:  # unbalance only, in time
+            from ..transient import transient_command
+
+            return transient_command(setup, drive, rpm, acceleration_text, [], [], disks, amounts, phases, stations, modes, damping,
+                                     as_json, plot)  # fmt: skip
         from ..units import dimensionless as to_e0  # one parser for every amplitude option
 
         unit_kind = {"ste": "length", "torque": "torque", "force": "force"}[kind]
@@ -336,6 +370,11 @@ def make_command():
                 raise InputError("--shaft", shaft, f"in 1..{len(drive.system.shafts)}")
             x = x_frac * drive.system.shafts[shaft - 1].length
             exc = ShaftTorque(shaft, x, e0) if kind == "torque" else ShaftForce(shaft, plane, x, e0)
+        if transient:
+            from ..transient import transient_command
+
+            return transient_command(setup, drive, rpm, acceleration_text, [exc], orders, disks, amounts, phases, stations, modes, damping,
+                                     as_json, plot)  # fmt: skip
         backend = backend or ("processes" if workers is not None and workers > 1 else "serial")
         try:
             res = runup(drive, speeds, orders, exc, list(outputs) or None, damping, progress=sys.stderr.isatty() and not as_json and not quiet,
