@@ -29,7 +29,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import optimize, special
 
 from .basis import SegmentBasis
 from .errors import InputError
@@ -47,6 +46,8 @@ def _edge_matrix(k: float, a: float, n: int, nu: float) -> np.ndarray:
     Columns J, Y, I, K; the I column is scaled by e^(−k) and the K column by e^(ka) (a positive
     factor per column keeps the roots and their signs and avoids overflow).
     """
+    from scipy import special  # here, not at module level: scipy.special costs every command ~0.1 s to import
+
     b = 1.0
     funcs = (special.jvp, special.yvp, special.ivp, special.kvp)
     lap_sign = (-1.0, -1.0, 1.0, 1.0)  # ∇² Zn(kr) cos nφ = ∓k² Zn(kr) cos nφ
@@ -68,6 +69,8 @@ def exact_frequency_parameters(ratio: float, nodal_diameters: int, count: int, p
 
     The roots are bracketed by a scan in k (step 0.01, then refined by Brent's method to 1e-14).
     """
+    from scipy import optimize  # only the exact plate reference needs it (~0.3 s to import)
+
     a, n, nu = float(ratio), int(nodal_diameters), float(poisson_ratio)
     if not 0.0 < a < 1.0:
         raise InputError("ratio", ratio, "within (0, 1)")

@@ -111,6 +111,8 @@ def run_study(
     resume: bool = True,
     on_chunk: Callable[[int, int], None] | None = None,
     sensitivities: bool = False,
+    *,
+    as_dataset: bool = True,
 ):
     """Compute the modes at every point and return them as an xarray Dataset.
 
@@ -118,6 +120,8 @@ def run_study(
     the same study (same spec, points, count, speed, chunking) only the missing chunks are
     computed.  ``on_chunk(done_points, total_points)`` is called after each chunk is written.
     ``sensitivities`` adds ∂f/∂p (Hz per unit) of the linear parameters at non-spinning points.
+    Without ``out`` the results are held in memory; ``as_dataset=False`` then returns them as a
+    :class:`~drivedyn.study.store.MemoryStudy` (numpy arrays, xarray never imported).
     """
 
     names = tuple(names)
@@ -145,8 +149,9 @@ def run_study(
     try:
         with _interrupts() as signum:
             try:
-                return _run_locked(spec, names, values, out, count, speed, backend, workers, scheduler, chunk, progress, attrs,
-                                   resume, on_chunk, sensitivities)  # fmt: skip
+                res = _run_locked(spec, names, values, out, count, speed, backend, workers, scheduler, chunk, progress, attrs,
+                                  resume, on_chunk, sensitivities)  # fmt: skip
+                return res.to_dataset() if as_dataset and isinstance(res, store.MemoryStudy) else res
             except KeyboardInterrupt:
                 signame = signal.Signals(signum[0] or signal.SIGINT).name
                 raise StudyInterrupted(f"interrupted by {signame}", out, _kept(out), values.shape[0], 128 + (signum[0] or signal.SIGINT)) from None
@@ -220,8 +225,6 @@ def _writing():
 
 
 def _run_locked(spec, names, values, out, count, speed, backend, workers, scheduler, chunk, progress, attrs, resume, on_chunk, sensitivities):
-    import tempfile
-
     N = values.shape[0]
     # the file and the returned dataset hold frequencies, growth rates and energies per mode
     check_memory("--values" if (attrs or {}).get("kind") != "samples" else "--samples", N, 8.0 * N * count * 24,
@@ -262,34 +265,35 @@ def _run_locked(spec, names, values, out, count, speed, backend, workers, schedu
         "fingerprint": fp,
         **dict(attrs or {}),
     }
-    tmpdir = None
-    if out is None:
-        tmpdir = tempfile.TemporaryDirectory()
-        path = Path(tmpdir.name) / "study.nc"
+    memory = path = None
+    if out is None:  # held in memory: no file, and no netCDF or xarray to import
+        memory = store.MemoryStudy(names, values, count, categories, meta, sensitivities)
+        done = np.zeros(N, dtype=bool)
     else:
         path = Path(out)
-    if path.exists() and resume and store.fingerprint_of(path) == fp:
-        done = store.completed(path)
-    else:
-        if path.exists() and resume:
-            raise InputError("--out", str(path), "a file of this same study to resume (remove it or pass --overwrite)")
-        store.create(path, names, values, count, categories, meta, sensitivities)
-        done = np.zeros(N, dtype=bool)
+        if path.exists() and resume and store.fingerprint_of(path) == fp:
+            done = store.completed(path)
+        else:
+            if path.exists() and resume:
+                raise InputError("--out", str(path), "a file of this same study to resume (remove it or pass --overwrite)")
+            store.create(path, names, values, count, categories, meta, sensitivities)
+            done = np.zeros(N, dtype=bool)
     tasks = [
         (spec, names, values[s : min(s + chunk, N)], s, min(s + chunk, N), count, speed, categories, sensitivities)
         for s in range(0, N, chunk)
         if not done[s : min(s + chunk, N)].all()
     ]
-    from tqdm import tqdm
-
-    bar = tqdm(total=N, initial=int(done.sum()), file=sys.stderr, disable=not progress, unit="pt", desc=spec.label, dynamic_ncols=True)
+    bar = _progress_bar(N, int(done.sum()), progress, spec.label)
     finished = int(done.sum())
 
     def record(result) -> None:
         nonlocal finished
         start, stop, data = result
-        with _writing():
-            store.write(path, start, stop, data, fingerprint=fp)
+        if memory is not None:
+            memory.write(start, stop, data)
+        else:
+            with _writing():
+                store.write(path, start, stop, data, fingerprint=fp)
         finished += stop - start - int(done[start:stop].sum())
         bar.update(stop - start - int(done[start:stop].sum()))
         if on_chunk is not None:
@@ -305,10 +309,24 @@ def _run_locked(spec, names, values, out, count, speed, backend, workers, schedu
             _run_dask(tasks, workers, scheduler, record)
     finally:
         bar.close()
-    ds = store.load(path)
-    if tmpdir is not None:
-        tmpdir.cleanup()
-    return ds
+    return memory if memory is not None else store.load(path)
+
+
+class _NoBar:
+    def update(self, n: int) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def _progress_bar(total: int, initial: int, enabled: bool, label: str):
+    """A tqdm bar on stderr (tqdm imported only when it is shown)."""
+    if not enabled:
+        return _NoBar()
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=initial, file=sys.stderr, unit="pt", desc=label, dynamic_ncols=True)
 
 
 def _run_processes(tasks, workers: int, record, fn=None) -> None:
@@ -700,19 +718,21 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
     check_output_path("--hist", hist, FIGURE_SUFFIXES)
     check_output_path("--plot", plot_file, FIGURE_SUFFIXES)
     try:
-        ds = run_study(spec, names, values, out, count, omega, backend, workers, scheduler, chunk, not quiet, extra,
-                       resume=not overwrite, sensitivities=sensitivities)  # fmt: skip
+        res = run_study(spec, names, values, out, count, omega, backend, workers, scheduler, chunk, not quiet, extra,
+                        resume=not overwrite, sensitivities=sensitivities, as_dataset=False)  # fmt: skip
     except StudyStopped as e:
         click.echo(f"drivedyn study: {e}", err=True)
         raise click.exceptions.Exit(e.exit_code) from None
     from .sweep import plot_study, study_dict
 
+    # the figure, statistics and histogram read a Dataset; the JSON alone needs none (no xarray)
+    ds = res.to_dataset() if isinstance(res, store.MemoryStudy) and (plot_file or modes or not as_json) else res
     if plot_file:
         plot_study(ds, plot_file)
     if as_json:
         from ..cli import echo_json
 
-        obj = study_dict(ds)
+        obj = study_dict(res)
         if modes:
             obj["statistics"] = tolerance.statistics(ds, modes, exc)
         echo_json(obj)

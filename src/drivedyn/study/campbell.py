@@ -987,10 +987,12 @@ def make_command():
                        chunk=chunk or 64)  # fmt: skip
         if out:
             write_netcdf(res.to_xarray().assign_attrs(system=setup.label), out)
-        from ..plot.campbell import critical_speed_rows
+        margins = []
+        if operating is not None:  # (plot.campbell imports matplotlib: only when needed)
+            from ..plot.campbell import critical_speed_rows
 
-        # the separation margin of every critical speed to the operating speed, in rpm, with its AF ≈ π/δ
-        margins = critical_speed_rows(res, operating_speed=operating) if operating is not None else []
+            # the separation margin of every critical speed to the operating speed, in rpm, with its AF ≈ π/δ
+            margins = critical_speed_rows(res, operating_speed=operating)
         if plot:
             from ..plot.campbell import plot_campbell
 

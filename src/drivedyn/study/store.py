@@ -33,14 +33,16 @@ import zlib
 from collections.abc import Mapping
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Self
+from typing import TYPE_CHECKING, Self
 
 import numpy as np
-import xarray as xr
 
 from ..errors import InputError
 
-__all__ = ["ENGINE", "StudyLock", "as_grid", "completed", "create", "fingerprint_of", "load", "write"]
+if TYPE_CHECKING:  # pragma: no cover
+    import xarray as xr
+
+__all__ = ["ENGINE", "MemoryStudy", "StudyLock", "as_grid", "completed", "create", "fingerprint_of", "load", "write"]
 
 ENGINE = "h5netcdf"
 FLOAT_VARIABLES = ("frequency_dimensionless", "frequency_hz", "growth_rate_dimensionless")
@@ -63,6 +65,17 @@ def create(
     With ``sensitivities`` the file also holds ``frequency_hz_sensitivity`` (point, mode,
     parameter): ∂f/∂p in Hz per unit of each parameter (NaN for non-linear parameters)."""
     path = Path(path)
+    ds = _empty_dataset(names, values, count, categories, attrs, sensitivities)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".part")
+    ds.to_netcdf(tmp, engine=ENGINE)
+    os.replace(tmp, path)
+
+
+def _empty_dataset(names, values, count, categories, attrs, sensitivities) -> xr.Dataset:
+    """The layout of a study (all NaN, nothing completed), as the file holds it."""
+    import xarray as xr
+
     N = values.shape[0]
     nan = np.full((N, count), np.nan)
     ds = xr.Dataset(
@@ -91,10 +104,7 @@ def create(
         ds["frequency_hz_sensitivity"] = (("point", "mode", "parameter"), np.full((N, count, len(names)), np.nan))
         ds = ds.assign_coords(parameter=np.array(names, dtype=object))
         ds["frequency_hz_sensitivity"].attrs = {"long_name": "∂f/∂p: Hz per unit of the parameter (linear parameters, non-spinning points)"}
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".part")
-    ds.to_netcdf(tmp, engine=ENGINE)
-    os.replace(tmp, path)
+    return ds
 
 
 def _attr(v):
@@ -235,6 +245,7 @@ def load(path: str | Path) -> xr.Dataset:
     if not Path(path).is_file():
         raise InputError("--out", str(path), "an existing study file")
     import h5netcdf
+    import xarray as xr
 
     try:
         with h5netcdf.File(path, "r") as f:
@@ -252,6 +263,35 @@ def as_grid(ds: xr.Dataset) -> xr.Dataset:
     combination was not part of the study)."""
     names = json.loads(ds.attrs["parameters"])
     return ds.drop_vars("point").set_index(point=names).unstack("point")
+
+
+class MemoryStudy:
+    """A study without a file (no ``--out``): the arrays a study file would hold, filled chunk by
+    chunk in memory.  Neither xarray nor netCDF is imported until :meth:`to_dataset` is asked for
+    (``study --json`` needs neither)."""
+
+    def __init__(self, names, values, count: int, categories, attrs: Mapping[str, object], sensitivities: bool = False):
+        N = values.shape[0]
+        self.names, self.values, self.count, self.categories = tuple(names), values, int(count), list(categories)
+        self.attrs, self.sensitivities = dict(attrs), sensitivities
+        self.data = {v: np.full((N, count), np.nan) for v in FLOAT_VARIABLES}
+        self.data["energy_fraction"] = np.full((N, count, len(self.categories)), np.nan)
+        if sensitivities:
+            self.data[_SENSITIVITY] = np.full((N, count, len(self.names)), np.nan)
+        self.completed = np.zeros(N, dtype=np.int8)
+
+    def write(self, start: int, stop: int, data: Mapping[str, np.ndarray]) -> None:
+        for name, arr in data.items():
+            self.data[name][start:stop, ...] = arr
+        self.completed[start:stop] = 1
+
+    def to_dataset(self) -> xr.Dataset:
+        """The study as :func:`load` returns a study file's (same variables, coordinates, attributes)."""
+        ds = _empty_dataset(self.names, self.values, self.count, self.categories, self.attrs, self.sensitivities)
+        for name, arr in self.data.items():
+            ds[name].values[...] = arr
+        ds["completed"].values[:] = self.completed
+        return ds
 
 
 # ------------------------------------------------------------------------------------------------

@@ -775,24 +775,35 @@ def _study_parameters(ds) -> list[str]:
 
 def study_dict(ds) -> dict:
     """The ``study --json`` object: per point its parameter values and, mode by mode (mode 1 the
-    rigid-body mode), frequencies, growth rates and energy fractions; points not computed are null."""
-    names = _study_parameters(ds)
-    done = ds["completed"].values.astype(bool)
+    rigid-body mode), frequencies, growth rates and energy fractions; points not computed are null.
+
+    ``ds``: the study's Dataset or a :class:`~drivedyn.study.store.MemoryStudy` (the same arrays)."""
+    from .store import MemoryStudy
+
+    if isinstance(ds, MemoryStudy):
+        names, system, count = list(ds.names), ds.attrs.get("system", ""), ds.count
+        done, values, var, categories = ds.completed.astype(bool), ds.values, ds.data, ds.categories
+    else:
+        names, system, count = _study_parameters(ds), ds.attrs.get("system", ""), int(ds.sizes["mode"])
+        done = ds["completed"].values.astype(bool)
+        values = np.column_stack([ds[n].values for n in names])
+        var = {k: ds[k].values for k in ("frequency_hz", "frequency_dimensionless", "growth_rate_dimensionless", "energy_fraction")}
+        categories = ds["category"].values
 
     def rows(a: np.ndarray) -> list:
         return [r.tolist() if ok else None for r, ok in zip(a, done)]
 
-    fr = ds["energy_fraction"].values
+    fr = var["energy_fraction"]
     return {
-        "system": str(ds.attrs.get("system", "")),
+        "system": str(system),
         "params": names,
-        "values": np.column_stack([ds[n].values for n in names]).tolist(),
-        "modes": int(ds.sizes["mode"]),
+        "values": np.asarray(values, dtype=float).tolist(),
+        "modes": int(count),
         "completed": int(done.sum()),
-        "frequency_hz": rows(ds["frequency_hz"].values),
-        "frequency_dimensionless": rows(ds["frequency_dimensionless"].values),
-        "growth_rate_dimensionless": rows(ds["growth_rate_dimensionless"].values),
-        "energy_fractions": {str(c): rows(fr[:, :, k]) for k, c in enumerate(ds["category"].values)},
+        "frequency_hz": rows(var["frequency_hz"]),
+        "frequency_dimensionless": rows(var["frequency_dimensionless"]),
+        "growth_rate_dimensionless": rows(var["growth_rate_dimensionless"]),
+        "energy_fractions": {str(c): rows(fr[:, :, k]) for k, c in enumerate(categories)},
     }
 
 

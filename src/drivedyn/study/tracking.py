@@ -16,7 +16,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 __all__ = ["Veering", "find_veerings", "mac_matrix", "signature", "signature_matrix", "track", "unit_columns"]
 
@@ -67,13 +66,37 @@ def mac_matrix(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return num / np.where(den > 0, den, 1.0)
 
 
-def track(signatures: list[np.ndarray], frequencies: np.ndarray, frequency_weight: float = 0.1) -> np.ndarray:
+def _step_gains(signatures, freqs: np.ndarray, frequency_weight: float, slab: int = 256) -> np.ndarray:
+    """Matching gains of every step j−1 → j at once, (n_points − 1, n_modes, n_modes), both in
+    sorted order: MAC of the signatures minus ``frequency_weight`` × the relative frequency jump
+    (capped at 1).  One batched product per slab of points instead of one small product per step."""
+    npts, nm = freqs.shape
+    out = np.empty((npts - 1, nm, nm))
+    for s in range(0, npts - 1, slab):
+        e = min(s + slab, npts - 1)
+        ab = np.asarray(signatures[s : e + 1])  # points s … e
+        if np.iscomplexobj(ab):
+            sq = np.einsum("psi,psi->pi", ab.conj(), ab).real
+            num = np.abs(np.matmul(np.swapaxes(ab[:-1].conj(), 1, 2), ab[1:])) ** 2
+        else:  # real signatures (non-spinning drives): no conjugate copies
+            sq = np.einsum("psi,psi->pi", ab, ab)
+            num = np.matmul(np.swapaxes(ab[:-1], 1, 2), ab[1:]) ** 2
+        den = sq[:-1, :, None] * sq[1:, None, :]
+        mac = num / np.where(den > 0, den, 1.0)
+        fa, fb = freqs[s:e], freqs[s + 1 : e + 1]
+        jump = np.abs(fb[:, None, :] - fa[:, :, None]) / np.maximum(np.abs(fa), 1e-12)[:, :, None]
+        out[s:e] = mac - frequency_weight * np.minimum(jump, 1.0)
+    return out
+
+
+def track(signatures: list[np.ndarray] | np.ndarray, frequencies: np.ndarray, frequency_weight: float = 0.1) -> np.ndarray:
     """Follow modes through a sweep by shape similarity.
 
     Parameters
     ----------
     signatures:
-        One (n_samples, n_modes) array per sweep point (modes in sorted order).
+        One (n_samples, n_modes) array per sweep point (modes in sorted order), or one array
+        (n_points, n_samples, n_modes).
     frequencies:
         (n_points, n_modes) sorted frequencies.
     frequency_weight:
@@ -85,23 +108,34 @@ def track(signatures: list[np.ndarray], frequencies: np.ndarray, frequency_weigh
     labels : (n_points, n_modes) int
         ``labels[j, k]`` is the branch (1-based: the sorted rank at the first point) that sorted
         mode k at point j belongs to.
+
+    Each step is the assignment of the modes at point j−1 to those at j that maximises the summed
+    gain (MAC minus the weighted frequency jump).  Where every mode's best match is strictly
+    better than its second best and no two modes share a best match, that row-wise choice *is*
+    the unique optimal assignment (each term is at its maximum), so only the other steps call
+    the Hungarian solver (``scipy.optimize.linear_sum_assignment``, imported only then).
     """
     freqs = np.asarray(frequencies, dtype=float)
     npts, nm = freqs.shape
     labels = np.zeros((npts, nm), dtype=int)
     labels[0] = np.arange(1, nm + 1)
-    prev_sig, prev_f, prev_lab = signatures[0], freqs[0], labels[0]
+    if npts < 2:
+        return labels
+    gain = _step_gains(signatures, freqs, frequency_weight)
+    best = np.argmax(gain, axis=2)  # (steps, nm): best match at j of sorted mode i at j − 1
+    top2 = -np.partition(-gain, 1, axis=2)[:, :, :2] if nm > 1 else None
+    strict = np.ones(npts - 1, dtype=bool) if top2 is None else np.all(top2[:, :, 0] > top2[:, :, 1], axis=1)
+    perm = np.all(np.sort(best, axis=1) == np.arange(nm), axis=1)
+    easy = strict & perm
     for j in range(1, npts):
-        mac = mac_matrix(prev_sig, signatures[j])
-        scale = np.maximum(np.abs(prev_f)[:, None], 1e-12)
-        jump = np.abs(freqs[j][None, :] - prev_f[:, None]) / scale
-        rows, cols = linear_sum_assignment(-(mac - frequency_weight * np.minimum(jump, 1.0)))
-        lab = np.zeros(nm, dtype=int)
-        lab[cols] = prev_lab[rows]
-        labels[j] = lab
-        # the branch's latest shape is the reference for the next step
-        order = np.argsort(lab)
-        prev_sig, prev_f, prev_lab = signatures[j][:, order], freqs[j][order], lab[order]
+        if easy[j - 1]:
+            labels[j, best[j - 1]] = labels[j - 1]
+            continue
+        from scipy.optimize import linear_sum_assignment
+
+        order = np.argsort(labels[j - 1])  # rows in branch order, as the solver has always seen them
+        rows, cols = linear_sum_assignment(-gain[j - 1][order])
+        labels[j, cols] = labels[j - 1, order[rows]]
     return labels
 
 
@@ -169,19 +203,26 @@ def find_veerings(
         return out
     jj = jj + 1
     # the window around each closest approach: out to where the gap has grown to three times its
-    # minimum on either side (or the sweep ends)
+    # minimum on either side (or the sweep ends).  Round-off makes many shallow "minima" in pairs
+    # whose gap hardly moves; their gap never triples, so their window is the whole sweep, known
+    # without a search
     lo = np.zeros(jj.size, dtype=int)
     hi = np.full(jj.size, npts - 1)
     t = np.arange(npts)
-    for s in range(0, jj.size, 1024):  # candidates in slabs: (slab, points) booleans at a time
-        c = slice(s, s + 1024)
+    grows = np.flatnonzero(3 * gaps[jj, pp] <= gaps.max(axis=0)[pp])
+    for s in range(0, grows.size, 1024):  # candidates in slabs: (slab, points) booleans at a time
+        c = grows[s : s + 1024]
         j = jj[c][:, None]
         wide = gaps[:, pp[c]].T >= 3 * gaps[jj[c], pp[c]][:, None]  # never at j itself (the gap there is > 0)
         lo[c] = np.maximum(np.where(wide & (t < j), t, -1).max(axis=1), 0)
         hi[c] = np.minimum(np.where(wide & (t > j), t, npts).min(axis=1), npts - 1)
     a, b = a_idx[pp], b_idx[pp]
-    # (candidates, samples): branch a's and b's signatures at the window's ends
-    sa0, sb0, sa1, sb1 = sig[lo, :, order[lo, a]], sig[lo, :, order[lo, b]], sig[hi, :, order[hi, a]], sig[hi, :, order[hi, b]]
+    # the exchange depends only on the pair and the window's ends: once per distinct window
+    keys, inverse = np.unique(np.column_stack([lo, hi, pp]), axis=0, return_inverse=True)
+    ulo, uhi, ua, ub = keys[:, 0], keys[:, 1], a_idx[keys[:, 2]], b_idx[keys[:, 2]]
+    # (windows, samples): branch a's and b's signatures at the window's ends
+    sa0, sb0 = sig[ulo, :, order[ulo, ua]], sig[ulo, :, order[ulo, ub]]
+    sa1, sb1 = sig[uhi, :, order[uhi, ua]], sig[uhi, :, order[uhi, ub]]
 
     def mac(u, v):
         den = np.sum(np.abs(u) ** 2, axis=1) * np.sum(np.abs(v) ** 2, axis=1)
@@ -189,7 +230,7 @@ def find_veerings(
 
     cross = mac(sa0, sb1) + mac(sb0, sa1)
     keep = mac(sa0, sa1) + mac(sb0, sb1)
-    exch = cross / np.maximum(cross + keep, 1e-300)
+    exch = (cross / np.maximum(cross + keep, 1e-300))[inverse.ravel()]
     for c in np.flatnonzero(exch >= min_exchange):
         j, pair = int(jj[c]), int(pp[c])
         gap, mean = gaps[:, pair], means[:, pair]
