@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from drivedyn import BasisSizes
 from drivedyn.study.backends import run_study
 from drivedyn.study.batch import SystemSpec
 from drivedyn.study.store import MemoryStudy
@@ -29,7 +30,7 @@ def loaded_after(args: list[str]) -> tuple[list[str], str]:
     )
     proc = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=300, check=True)
     line = next(x for x in proc.stderr.splitlines() if x.startswith("LOADED"))
-    return eval(line[len("LOADED ") :]), proc.stdout  # noqa: S307 -- our own repr of a list of names
+    return eval(line[len("LOADED ") :]), proc.stdout  # our own repr of a list of names
 
 
 @pytest.mark.parametrize(
@@ -62,9 +63,9 @@ def test_study_in_memory_equals_the_study_file(tmp_path):
     assert disk.exit_code == 0, disk.output
     assert mem.output == disk.output
 
-    spec = SystemSpec.of("spur-ch2", basis=__import__("drivedyn").BasisSizes(8, 6))
+    spec = SystemSpec.of("spur-ch2", basis=BasisSizes(8, 6))
     pts = np.array([[30.0, 1.0], [45.0, 1.2], [60.0, 1.4]])
-    kw = dict(count=6, backend="serial", chunk=2, progress=False, sensitivities=True)
+    kw = {"count": 6, "backend": "serial", "chunk": 2, "progress": False, "sensitivities": True}
     raw = run_study(spec, ("km", "K8"), pts, None, as_dataset=False, **kw)
     assert isinstance(raw, MemoryStudy) and raw.completed.all()
     in_memory = run_study(spec, ("km", "K8"), pts, None, **kw)
