@@ -6,18 +6,26 @@ against (a) the bare LAPACK eigen-solve of the same reduced matrices (the floor 
 
 Study kinds:
 
-* non-spinning sweep: `sweep` of spur-ch2 over km (1000 values, 30 modes, tracking, veering,
-  energies and signatures included), in process and through the command line with --json;
-* study point: `run_study` of spur-ch2 over a km × K8 grid (serial back-end, netCDF writes);
-* Campbell point: `campbell` of helical-ch3 (inertial, 200 speeds, 20 modes, critical speeds,
-  whirl, tracking and veering included) and of the single spinning shaft of the ROSS comparison
-  at the smallest basis meeting 1e-4.
+* the commands a user runs, timed as processes (start-up, imports, model build and the --json
+  output included; wall time and CPU time of every process, workers included):
+  `drivedyn sweep spur-ch2 --param km --values 0.5e8:2e8:1000 --json`, the same with
+  `--workers 2` (its output compared byte for byte with the serial one), `drivedyn study` over
+  the same points (serial and 2 workers) and `drivedyn campbell` of spur-ch2 and helical-ch3
+  over 1000 speeds (serial and 2 workers);
+* in process: the same km sweep (1000 values, 30 modes, tracking, veering, energies and
+  signatures included) at the default basis and at the FE's accuracy; `run_study` of spur-ch2
+  over a km × K8 grid (serial back-end, netCDF writes); `campbell` of helical-ch3 (inertial, 200
+  speeds, 20 modes, critical speeds, whirl, tracking and veering included) and of the single
+  spinning shaft of the ROSS comparison at the smallest basis meeting 1e-4.
 
 Floors: for a sweep or study point, one LAPACK dsygvd per invariant block (the matrices the
 engine solves, built before the clock starts); for a Campbell point, one zheevr for the wanted
 modes of the Hermitian first-order form of the drive's reduced matrices (full size, no Ritz
 projection: the Ritz subspace is part of the engine, so a Campbell point may beat this floor).
-Times are CPU seconds of this process (the machine is shared; wall time includes waits).
+FE: tests/fe_reference.py at the accuracy of drivedyn's default basis on the first 30 modes of
+spur-ch2 (sparse shift-invert Lanczos, matrices reused: one solve per point), timed in this run.
+In-process times are CPU seconds of this process (the machine is shared; wall time includes
+waits); command rows show both.
 """
 
 from __future__ import annotations
@@ -28,13 +36,14 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
 import scipy.linalg as sla
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import cpu, load_fe, machine
+from _timing import best_of, cpu, load_fe, machine
 
 import drivedyn as dd
 from drivedyn.study.backends import run_study
@@ -84,7 +93,7 @@ def hermitian_floor(drive: dd.Drive, speeds: np.ndarray, n_el: int) -> float:
 
 
 def fe_equal_accuracy(count: int, tol: float):
-    """(FE per-point solve s, FE dof, FE error, drivedyn basis meeting tol, its error) for spur-ch2."""
+    """(FE per-point solve: CPU s, wall s; FE dof, FE error, drivedyn basis meeting tol, its error) for spur-ch2."""
     fe = load_fe()
     system = dd.spur_pair_ch2()
     ref = dd.Drive(system, dd.BasisSizes(30, 26)).modes(count).frequencies_dimensionless
@@ -103,17 +112,20 @@ def fe_equal_accuracy(count: int, tol: float):
         if rel(w) <= tol:
             break
     t_fe = cpu(lambda: fe.static_modes(model, count, vectors=True))
-    return t_fe, model.n, rel(w), dd.BasisSizes(b, t), e_dd
+    t_fe_wall = best_of(lambda: fe.static_modes(model, count, vectors=True), 3)[0]
+    return t_fe, t_fe_wall, model.n, rel(w), dd.BasisSizes(b, t), e_dd
 
 
-def cli(args: list[str]) -> tuple[float, str]:
-    """CPU seconds (children included: workers too) of one `drivedyn ... --json --quiet` process and its output."""
+def cli(args: list[str]) -> tuple[float, float, str]:
+    """(wall s, CPU s of the process and its children: workers too, stdout) of one `drivedyn ... --json --quiet`."""
     args = [sys.executable, "-c", "from drivedyn.cli import main; main()", *args, "--json", "--quiet"]
-    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
-    r0 = os.times()
+    # as a user's shell runs it: bytecode cached (PYTHONDONTWRITEBYTECODE would recompile every
+    # module of drivedyn in every process, ~0.2 s), BLAS single-threaded as the CLI sets it anyway
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"} | {"OPENBLAS_NUM_THREADS": "1"}
+    r0, t0 = os.times(), time.perf_counter()
     out = subprocess.run(args, check=True, capture_output=True, text=True, env=env).stdout
-    r1 = os.times()
-    return (r1.children_user + r1.children_system) - (r0.children_user + r0.children_system), out
+    wall, r1 = time.perf_counter() - t0, os.times()
+    return wall, (r1.children_user + r1.children_system) - (r0.children_user + r0.children_system), out
 
 
 def ross_rows(skip: bool) -> list[str]:
@@ -193,31 +205,39 @@ print(json.dumps({"wd_hz": [float(x) / (2 * np.pi) for x in modal.wd], "modal_s"
 def main() -> None:
     skip_ross = "--no-ross" in sys.argv
     print(machine())
-    print("CPU time per point; ratios side by side from this one run\n")
+    print("per point; ratios side by side from this one run\n")
     count, n = 30, 1000
-    values = np.linspace(20.0, 80.0, n)
-    rows = []
+    km = f"0.5e8:2e8:{n}"
+    values = np.linspace(0.5e8, 2e8, n)
+    t_fe, t_fe_wall, fe_n, fe_err, eq_basis, eq_err = fe_equal_accuracy(count, 1e-6)
+    default_floor = sweep_floor(SystemSpec.of("spur-ch2"), values, count + max(8, count // 3))
 
-    # -- non-spinning sweep ------------------------------------------------------------------------
-    t_fe, fe_n, fe_err, eq_basis, eq_err = fe_equal_accuracy(count, 1e-6)
+    # -- the commands, as a user runs them (process start, imports, model build, JSON) -------------
+    commands = [
+        ("sweep", ["sweep", "spur-ch2", "--param", "km", "--values", km], n, default_floor),
+        ("study", ["study", "spur-ch2", "--param", "km", "--values", km, "--backend", "serial"], n, default_floor),
+        ("campbell spur-ch2", ["campbell", "spur-ch2", "--speeds", f"0:2:{n}"], n, None),
+        ("campbell helical-ch3", ["campbell", "helical-ch3", "--speeds", f"0:2:{n}", "--count", "20"], n, None),
+    ]
+    cmd_rows, same = [], {}
+    cli(["campbell", "helical-ch3", "--speeds", "0:2:3", "--count", "20"])  # writes the bytecode caches
+    for label, args, m, floor in commands:
+        serial = cli(args)
+        two = cli([*args, "--workers", "2", *(["--backend", "processes"] if args[0] == "study" else [])])
+        same[label] = serial[2] == two[2]
+        cmd_rows.append((f"`drivedyn {label} …:{m} --json`", serial[0] / m, serial[1] / m, floor))
+        cmd_rows.append((f"`drivedyn {label} … --workers 2 --json`", two[0] / m, two[1] / m, floor))
+
+    # -- in process --------------------------------------------------------------------------------
+    rows = []
     for label, basis in (("default basis 18/14", dd.BasisSizes()), (f"basis {eq_basis.bending}/{eq_basis.torsion} (1e-6, = FE)", eq_basis)):
         spec = SystemSpec.of("spur-ch2", basis=basis)
         sweep(preset_factory(SPUR), "km", values[:40], count, basis=basis, progress=False)  # warm the caches
         t = cpu(lambda b=basis: sweep(preset_factory(SPUR), "km", values, count, basis=b, progress=False), 2) / n
-        floor = sweep_floor(spec, values, count + max(8, count // 3))
+        floor = default_floor if label.startswith("default") else sweep_floor(spec, values, count + max(8, count // 3))
         rows.append((f"sweep km, {label}", t, floor, t_fe))
-    sweep_args = ["sweep", "spur-ch2", "--param", "km", "--values", f"20:80:{n}"]
-    t_cli, out = cli(sweep_args)
-    t_cli2, out2 = cli([*sweep_args, "--workers", "2"])
-    rows.append(("`drivedyn sweep … --json` (process start, JSON)", t_cli / n, rows[0][2], t_fe))
-    study_args = ["study", "spur-ch2", "--param", "km", "--values", f"20:80:{n}", "--backend", "serial"]
-    t_st, out_st = cli(study_args)
-    t_st2, out_st2 = cli([*study_args, "--workers", "2", "--backend", "processes"])
-    rows.append(("`drivedyn study … --json` (process start, JSON)", t_st / n, rows[0][2], t_fe))
-
-    # -- study point -------------------------------------------------------------------------------
     spec = SystemSpec.of("spur-ch2")
-    grid = np.array([[km, k8] for km in np.linspace(20, 80, 32) for k8 in np.linspace(0.8, 1.8, 32)])
+    grid = np.array([[k, k8] for k in np.linspace(0.5e8, 2e8, 32) for k8 in np.linspace(0.8, 1.8, 32)])
     with tempfile.TemporaryDirectory() as tmp:
         run_study(spec, ("km", "K8"), grid[:64], Path(tmp) / "w.nc", count, backend="serial", progress=False)
         t_study = cpu(lambda: run_study(spec, ("km", "K8"), grid, Path(tmp) / "s.nc", count, backend="serial", progress=False,
@@ -229,30 +249,28 @@ def main() -> None:
     with blas_threads(1):
         floor2 = cpu(lambda: [sygvd(M[i], K[i], jobz="V") for M, K in mats for i in range(grid.shape[0])]) / grid.shape[0]
     rows.append(("study km × K8 (1024 points, serial, netCDF)", t_study, floor2, t_fe))
-
-    # -- Campbell point ----------------------------------------------------------------------------
     helical = dd.Drive(dd.helical_pair_ch3())
     speeds = np.linspace(0.0, 2.0, 200)
     campbell(helical, speeds[:20], 20)
     t_camp = cpu(lambda: campbell(helical, speeds, 20), 3) / speeds.size
     floor3 = hermitian_floor(helical, speeds, 20 - helical.red.rigid_count)
-    rows.append(("Campbell point, helical-ch3 inertial, 20 modes", t_camp, floor3, float("nan")))
-    camp_args = ["campbell", "helical-ch3", "--speeds", "0:2:1000", "--count", "20"]
-    t_cc, out_cc = cli(camp_args)
-    t_cc2, out_cc2 = cli([*camp_args, "--workers", "2"])
-    floor3b = hermitian_floor(helical, np.linspace(0.0, 2.0, 1000)[::5], 20 - helical.red.rigid_count)
-    rows.append(("`drivedyn campbell … --speeds 0:2:1000 --json`", t_cc / 1000, floor3b, float("nan")))
+    rows.append(("Campbell point, helical-ch3 inertial, 20 modes", t_camp, floor3, t_fe))
+    spur = dd.Drive(dd.spur_pair_ch2())
+    spur_floor = hermitian_floor(spur, np.linspace(0.0, 2.0, 1000)[::5], 30 - spur.red.rigid_count)
+    heli_floor = hermitian_floor(helical, np.linspace(0.0, 2.0, 1000)[::5], 20 - helical.red.rigid_count)
+    cmd_rows = [(lab, w, c, floor if floor is not None else (spur_floor if "spur" in lab else heli_floor)) for lab, w, c, floor in cmd_rows]
 
-    print(f"{'study kind':<52} {'ms/point':>9} {'floor ms':>9} {'/ floor':>8} {'FE / this':>10}")
+    print(f"FE reference (tests/fe_reference.py, sparse shift-invert Lanczos, matrices reused): {fe_n} dof, "
+          f"{1e3 * t_fe:.2f} ms CPU ({1e3 * t_fe_wall:.2f} ms wall) per point at max rel error {fe_err:.1e} (30 modes); drivedyn basis "
+          f"{eq_basis.bending}/{eq_basis.torsion}: {eq_err:.1e}\n")  # fmt: skip
+    print(f"{'command (1000 points; whole process)':<58} {'wall ms/pt':>10} {'cpu ms/pt':>10} {'cpu/floor':>9} {'FE/wall':>8} {'FE/cpu':>7}")
+    for label, w, c, floor in cmd_rows:
+        print(f"{label:<58} {1e3 * w:>10.3f} {1e3 * c:>10.3f} {c / floor:>9.2f} {t_fe_wall / w:>8.1f} {t_fe / c:>7.1f}")
+    for label, ok in same.items():
+        print(f"`{label} --workers 2 --json` output identical to serial: {ok}")
+    print(f"\n{'in process (CPU)':<58} {'ms/point':>10} {'floor ms':>10} {'/ floor':>9} {'FE / this':>10}")
     for label, t, floor, fe in rows:
-        print(f"{label:<52} {1e3 * t:>9.3f} {1e3 * floor:>9.3f} {t / floor:>8.2f} {fe / t:>10.0f}")
-    print(f"\nFE reference (tests/fe_reference.py, sparse shift-invert Lanczos, matrices reused): {fe_n} dof, "
-          f"{1e3 * t_fe:.1f} ms per point at max rel error {fe_err:.1e} (30 modes); drivedyn basis "
-          f"{eq_basis.bending}/{eq_basis.torsion}: {eq_err:.1e}")  # fmt: skip
-    for name, a, b, ta, tb, m in (("sweep", out, out2, t_cli, t_cli2, n), ("study", out_st, out_st2, t_st, t_st2, n),
-                                  ("campbell", out_cc, out_cc2, t_cc, t_cc2, 1000)):  # fmt: skip
-        print(f"`{name} --workers 2 --json` output identical to serial: {a == b} (CPU of all processes: "
-              f"{1e3 * tb / m:.3f} ms/point vs {1e3 * ta / m:.3f} serial)")  # fmt: skip
+        print(f"{label:<58} {1e3 * t:>10.3f} {1e3 * floor:>10.3f} {t / floor:>9.2f} {fe / t:>10.0f}")
     print()
     for line in ross_rows(skip_ross):
         print(line)

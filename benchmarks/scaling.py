@@ -99,21 +99,30 @@ def family(label: str, builder, sizes, param: str, nominal: float, count: int = 
         print(f"growth exponent of the {what}: cost ∝ dof^{slope:.2f} (log-log fit over {np.array(dofs)[ok][0]}…{np.array(dofs)[ok][-1]} dof)")
 
 
-def workers() -> None:
-    """Throughput of one sweep on 1 and 2 worker processes, in this one run (same chunks)."""
+def workers(n_points: int = 2000) -> None:
+    """Throughput of one sweep on 1 and 2 worker processes and a local Dask cluster of 1 and 2
+    workers, in this one run (same chunks, so the results must be identical), with the peak
+    resident memory of the largest worker process (getrusage of the reaped children)."""
+    import resource
+
     from drivedyn.study.sweep import preset_factory, sweep
 
-    values = np.linspace(20.0, 80.0, 2000)
+    values = np.linspace(0.5e8, 2e8, n_points)
     f = preset_factory(dd.PRESETS["spur-ch2"])
-    print("\nthroughput: spur-ch2 km sweep, 2000 points, 30 modes (wall time: process start-up included)")
+    print(f"\nthroughput: spur-ch2 km sweep, {n_points} points, 30 modes (wall time: process start-up included)")
     ref = None
-    for backend, w in (("serial", 1), ("processes", 1), ("processes", 2), ("dask", 2)):
-        t0 = time.perf_counter()
+    for backend, w in (("serial", 1), ("processes", 1), ("processes", 2), ("dask", 1), ("dask", 2)):
+        t0, c0 = time.perf_counter(), time.process_time()
+        k0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         r = sweep(f, "km", values, 30, progress=False, backend=backend, workers=w)
-        wall = time.perf_counter() - t0
-        same = ref is None or np.array_equal(r.frequencies, ref)
-        ref = r.frequencies if ref is None else ref
-        print(f"  {backend:>9} × {w}: {wall:6.2f} s wall, {values.size / wall:7.0f} points/s, identical to serial: {same}")
+        wall, main_cpu = time.perf_counter() - t0, time.process_time() - c0
+        k1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        kids = (k1.ru_utime + k1.ru_stime) - (k0.ru_utime + k0.ru_stime)
+        same = ref is None or (np.array_equal(r.frequencies, ref.frequencies) and np.array_equal(r.labels, ref.labels))
+        ref = r if ref is None else ref
+        rss = f"{k1.ru_maxrss / 1024:.0f} MB" if backend != "serial" else "-"  # max over all children so far
+        print(f"  {backend:>9} × {w}: {wall:6.2f} s wall, {values.size / wall:7.0f} points/s, cores used {(main_cpu + kids) / wall:4.2f}, "
+              f"peak worker RSS {rss}, identical to serial: {same}")  # fmt: skip
 
 
 def main() -> None:

@@ -182,24 +182,26 @@ class SweepResult:
     def to_dict(self) -> dict:
         """The ``sweep --json`` object: per value, the modes in sorted order with their tracked label."""
         cats = list(self.fractions)
-        # whole arrays to Python numbers at once (the same floats as float() per element, faster)
+        # whole arrays to Python numbers at once (the same floats as float() per element, faster),
+        # the categories of a mode side by side so that each dict is one zip
         F, H, L = self.frequencies.tolist(), self.frequencies_hz.tolist(), self.labels.tolist()
-        fr = {c: self.fractions[c].tolist() for c in cats}
-        en = {c: self.energies[c].tolist() for c in cats}
+        shape = self.frequencies.shape + (len(cats),)
+        fr = np.stack([self.fractions[c] for c in cats], axis=-1).tolist() if cats else np.zeros(shape).tolist()
+        en = np.stack([self.energies[c] for c in cats], axis=-1).tolist() if cats else np.zeros(shape).tolist()
         rigid = self.rigid.tolist() if self.rigid.size else None
         modes = []
         for j in range(self.values.size):
             row = []
-            for k in range(self.count):
+            for k, (f, h, lab, frk, enk) in enumerate(zip(F[j], H[j], L[j], fr[j], en[j])):
                 d = {
                     "index": k + 1,
-                    "frequency_dimensionless": F[j][k],
-                    "frequency_hz": H[j][k],
-                    "energy_fractions": {c: fr[c][j][k] for c in cats},
+                    "frequency_dimensionless": f,
+                    "frequency_hz": h,
+                    "energy_fractions": dict(zip(cats, frk)),
                     # absolute strain energy of the mass-normalised mode, ½φᵀK_cφ (dimensionless;
                     # a mode's energies sum to ω²/2 with its dimensionless ω)
-                    "energies": {c: en[c][j][k] for c in cats},
-                    "tracked_index": L[j][k],
+                    "energies": dict(zip(cats, enk)),
+                    "tracked_index": lab,
                 }
                 if rigid is not None and rigid[j][k]:
                     d["rigid_body"] = True
@@ -208,7 +210,7 @@ class SweepResult:
         return {
             "system": self.system,
             "param": self.param,
-            "values": [float(v) for v in self.values],
+            "values": np.asarray(self.values, dtype=float).tolist(),
             "reference": float(self.reference),
             "modes": modes,
             "veerings": [v.to_dict() for v in self.veerings],
@@ -523,7 +525,7 @@ def sweep(
     x = x[: lam.shape[0]]
     F = np.abs(lam.imag)
     n = F.shape[1]
-    raw = track(list(sigs), F)
+    raw = track(sigs, F)
 
     # name the branches by their sorted rank at the reference point
     if reference is None:

@@ -50,7 +50,10 @@ def signature_matrix(drive, stations: int = 48) -> np.ndarray:
 
 def unit_columns(s: np.ndarray) -> np.ndarray:
     """Columns scaled to unit norm along axis −2 (zero columns left as they are)."""
-    norms = np.linalg.norm(s, axis=-2, keepdims=True)
+    s = np.asarray(s)
+    # (einsum: no |s|² temporary the size of s; stacks of signatures are ~100 MB in a long sweep)
+    sq = np.einsum("...ij,...ij->...j", s.conj(), s).real if np.iscomplexobj(s) else np.einsum("...ij,...ij->...j", s, s)
+    norms = np.sqrt(sq)[..., None, :]
     return s / np.where(norms > 0, norms, 1.0)
 
 
