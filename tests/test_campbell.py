@@ -13,7 +13,7 @@ from click.testing import CliRunner
 
 from drivedyn import Drive, InputError, belt_span_ch4, helical_pair_ch3
 from drivedyn.cli import main
-from drivedyn.study.campbell import campbell, speeds_from_rpm, speeds_to_rpm
+from drivedyn.study.campbell import BACKWARD_EXCITED_MIN, campbell, speeds_from_rpm, speeds_to_rpm
 
 
 @pytest.fixture(scope="module")
@@ -89,7 +89,8 @@ def test_forward_whirl_rises_backward_falls(drives, name):
 
 
 def test_inertial_1x_critical_speeds_are_forward_synchronous_modes(drives):
-    """At each reported 1× critical speed a forward mode of Drive.modes has ω = |σ_j|·Ω."""
+    """At each reported 1× critical speed a mode of Drive.modes has ω = |σ_j|·Ω, a forward whirl, or a backward
+    one whose orbit has a forward part (the mesh makes the gear shafts' supports anisotropic)."""
     d = drives[("ch3", "inertial")]
     res = campbell(d, np.linspace(0, 2, 51), 20)
     ratios = d.system.speed_ratios()
@@ -100,7 +101,9 @@ def test_inertial_1x_critical_speeds_are_forward_synchronous_modes(drives):
         line = abs(ratios[c.shaft - 1]) * c.speed_dimensionless
         k = int(np.argmin(np.abs(md.frequencies_dimensionless - line)))
         assert abs(md.frequencies_dimensionless[k] - line) < 1e-9 * line
-        assert md.whirl[k] == "forward" and k + 1 == c.mode
+        assert md.whirl[k] == c.whirl and k + 1 == c.mode
+        assert c.whirl == "forward" or (c.whirl == "backward" and c.forward_fraction >= BACKWARD_EXCITED_MIN)
+    assert any(c.whirl == "forward" for c in crit)
     # every crossing of a 1× line is listed, the critical ones among them
     assert len(res.crossings) > len(crit)
     # the mesh-order line appears with the number of teeth

@@ -251,8 +251,14 @@ def draw_campbell(
         else []
     )
     if crit:
-        ax.plot([c["speed"] for c in crit], [c["frequency"] for c in crit], "o", ms=5, mfc="white", mec="k", mew=1.0,
-                zorder=4, label="critical speed" + (" (numbered in the table)" if table_ax is not None else ""))  # fmt: skip
+        bw = [c for c in crit if c["whirl"] == "backward"]  # excited through anisotropic bearings: marked apart
+        fw = [c for c in crit if c["whirl"] != "backward"]
+        label = "critical speed" + (" (numbered in the table)" if table_ax is not None else "")
+        if fw:
+            ax.plot([c["speed"] for c in fw], [c["frequency"] for c in fw], "o", ms=5, mfc="white", mec="k", mew=1.0, zorder=4, label=label)
+        if bw:
+            ax.plot([c["speed"] for c in bw], [c["frequency"] for c in bw], "s", ms=5, mfc="white", mec=COLORS["backward"], mew=1.2,
+                    zorder=4, label=label.replace("critical speed", "critical speed, backward whirl"))  # fmt: skip
     ax.set_xlabel(u.xlabel)
     ax.set_ylabel(u.ylabel)
     if color_by == "log_decrement":
@@ -333,7 +339,8 @@ def critical_speed_rows(
         order = getattr(c, "order", None) or 1.0
         af = float(getattr(c, "amplification_factor", math.inf))
         row = {"n": len(rows) + 1, "speed": float(s), "frequency": float(f), "mode": c.mode, "branch": c.branch,
-               "kind": kinds.get(c.kind, c.kind).format(shaft=c.shaft, order=order), "code": c.kind, "shaft": c.shaft,
+               "kind": kinds.get(c.kind, c.kind).format(shaft=c.shaft, order=order) + (" backward" if c.whirl == "backward" else ""),
+               "code": c.kind, "shaft": c.shaft,
                "whirl": c.whirl or "-", "log_decrement": getattr(c, "log_decrement", None), "af": af}  # fmt: skip
         below, above = api684_margins(af) or (0.0, 0.0)
         if bands is not None:

@@ -30,7 +30,8 @@ Critical speeds (§3.6.1 and MODELS.md):
   each shaft's 1× line (s = |σ_j|, shaft 2 spins at Ω·R1/R2) and, with the number of teeth N1 of
   gear 1, the mesh order p = N1·Ω.  A 1× crossing is a critical speed when the crossing mode is a
   forward whirl of the shaft whose line it crosses (unbalance of a shaft drives a forward orbit of
-  that shaft).
+  that shaft), or a backward whirl whose elliptical orbit (anisotropic bearings) has a forward part
+  of at least ``BACKWARD_EXCITED_MIN`` of it (``CriticalSpeed.forward_fraction``).
 
 Branches are followed by the MAC of M-weighted eigenvectors (:mod:`drivedyn.study.tracking`).
 Veerings are found on the *sorted* curves (adjacent modes whose gap has a finite minimum and whose
@@ -109,6 +110,7 @@ class CriticalSpeed:
     whirl: str | None
     order: float | None = None  # the excitation order of the line crossed (1 for "1x", N1 for "mesh_order")
     log_decrement: float | None = None
+    forward_fraction: float | None = None  # of the orbit on the shaft crossed: see _forward_fraction
 
     @property
     def amplification_factor(self) -> float:
@@ -131,6 +133,7 @@ class CriticalSpeed:
             "order": self.order,
             "log_decrement": self.log_decrement,
             "amplification_factor": af if math.isfinite(af) else None,  # JSON has no inf: undamped
+            "forward_fraction": self.forward_fraction,
         }
 
 
@@ -643,6 +646,57 @@ def _locate(res: CampbellResult, solver: _Solver, found: list[tuple[float, np.nd
     return out
 
 
+#: a backward whirl crossing a shaft's 1× line is a critical speed when the part of its orbit that turns
+#: with the shaft (what an unbalance drives) is at least this fraction of the orbit: anisotropic
+#: bearings make backward orbits elliptical, on isotropic ones that part is round-off (1e-15)
+BACKWARD_EXCITED_MIN = 1e-3
+
+
+def _forward_fraction(drive: Drive, q: np.ndarray, shaft: int) -> float:
+    """Radius of the orbit circle turning with shaft ``shaft`` (0-based) over the orbit's major semi-axis, at the
+    station of the largest orbit among the shaft's disks and quarter points, for the mode q·e^{iωt}, ω > 0.
+
+    y = Re Y e^{iωt}, z = Re Z e^{iωt} is the sum of a circle |Y + iZ|/2 turning from y to z and one
+    |Y − iZ|/2 turning back; the one with the shaft's sense s is |Y + i·s·Z|/2.  An unbalance (a force
+    turning with the shaft) does work on a mode through that circle only.
+    """
+    sh = drive.system.shafts[shaft]
+    L = sh.length / drive.scales.length
+    rows = [(r["uc"], r["vc"]) for r in (drive.disc.disk_rows(d) for d in drive.system.disks_on(sh.name))]
+    rows += [(drive.disc.row(shaft, "u", f * L), drive.disc.row(shaft, "v", f * L)) for f in (0.25, 0.5, 0.75)]
+    Y, Z = np.array([ru @ q for ru, _ in rows]), np.array([rv @ q for _, rv in rows])
+    s = math.copysign(1.0, float(drive.system.speed_ratios()[shaft]))
+    co, counter = np.abs(Y + 1j * s * Z) / 2, np.abs(Y - 1j * s * Z) / 2
+    k = int(np.argmax(co + counter))  # at the station of the largest orbit (not a node's round-off)
+    return float(co[k] / max(float(co[k] + counter[k]), 1e-300))
+
+
+def _circular_pairs(drive: Drive, nu: np.ndarray, X: np.ndarray, ratios) -> np.ndarray:
+    """``X`` with each repeated root's eigenvectors rotated to the combinations that whirl purely forward or backward.
+
+    Where the forward and backward whirls meet a line at one speed (an isotropic rotor whose mode has no
+    gyroscopic coupling, e.g. a disk at mid-span), the crossing problem has a double root and returns
+    any two combinations of them, planar modes that do not whirl; the eigenvectors of the orbit
+    momentum form i·Σ s_j (J_j − J_jᵀ) within that root's space are the two circular whirls.
+    """
+    S = sum(math.copysign(1.0, r) * (J - J.T) for r, J in zip(ratios, drive.mats.whirl) if r)
+    if not isinstance(S, np.ndarray):
+        return X
+    T = drive.red.T
+    H = 1j * (T.T @ S @ T)
+    X = X.astype(complex)
+    start = 0
+    while start < nu.size:
+        end = start + 1
+        while end < nu.size and abs(nu[end] - nu[start]) <= 1e-8 * abs(nu[start]):
+            end += 1
+        if end - start > 1:
+            Xg = X[:, start:end]
+            X[:, start:end] = Xg @ np.linalg.eigh(Xg.conj().T @ H @ Xg)[1]
+        start = end
+    return X
+
+
 def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
     drive = res.drive
     lo, hi = float(res.speeds_dimensionless[0]), float(res.speeds_dimensionless[-1])
@@ -668,6 +722,8 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
             continue
         # λ = i·s·Ω on a branch:  (s²M − i·s·G + Kc) x = Ω⁻² K x  (Kc = 0 in the inertial frame)
         nu, X = sla.eigh(slope**2 * drive.M - 1j * slope * drive.G + drive.Kc, drive.K)
+        if drive.formulation == "inertial":
+            X = _circular_pairs(drive, nu, X, ratios)
         for i in np.flatnonzero(nu > 0):
             w = 1.0 / math.sqrt(nu[i])
             if lo <= w <= hi and w > 0:
@@ -678,19 +734,23 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
         if where is None:
             continue
         mode, branch, delta = where
-        wl, is_critical = None, kind != "1x"
+        wl, is_critical, ff = None, kind != "1x", None
         if drive.formulation == "inertial" and kind != "zero_frequency":
             q = (drive.red.T @ x)[:, None]
             orb = orbit_momenta(drive.mats.whirl, q, np.array([1j * f]))
             wl = whirl_labels(orb, ratios, np.real(q.conj().T @ drive.mats.M @ q)[0])[0]
+            if shaft is not None:
+                ff = _forward_fraction(drive, q[:, 0], shaft - 1)
             if kind == "1x":
-                # unbalance of shaft j drives a forward orbit of shaft j: the crossing mode must be a
-                # forward whirl whose largest orbit is on the shaft whose line it crosses
+                # unbalance of shaft j drives the orbit of shaft j that turns with it: the crossing mode's
+                # largest orbit must be on the shaft whose line it crosses, and be a forward whirl, or a
+                # backward one with a forward part (anisotropic bearings: an elliptical orbit)
                 size = np.where(np.asarray(ratios) != 0, np.abs(orb[:, 0]), -1.0)
-                is_critical = wl == "forward" and int(np.argmax(size)) == shaft - 1
+                excited = wl == "forward" or (wl == "backward" and ff >= BACKWARD_EXCITED_MIN)
+                is_critical = excited and int(np.argmax(size)) == shaft - 1
         c = CriticalSpeed(
             w, float(speeds_to_rpm(drive, w)), f, float(drive.scales.frequency_hz(f)), kind, shaft, mode, branch, wl,
-            order_of.get(i), delta if math.isfinite(delta) and kind != "zero_frequency" else None,
+            order_of.get(i), delta if math.isfinite(delta) and kind != "zero_frequency" else None, ff,
         )
         (cross if kind != "zero_frequency" else crit).append(c)
         if kind != "zero_frequency" and is_critical and (kind == "mesh_order" or drive.formulation == "inertial"):
@@ -826,9 +886,12 @@ def _table(label: str, res: CampbellResult, in_rpm: bool) -> str:
     if res.critical_speeds:
         lines.append("critical speeds:")
         for c in res.critical_speeds:
-            what = {"zero_frequency": "rotating-frame frequency reaches zero", "1x": f"forward whirl crosses the 1× line of shaft {c.shaft}",
-                    "order": f"mode crosses the {c.order or 1:g}× line of shaft {c.shaft}",
+            what = {"zero_frequency": "rotating-frame frequency reaches zero", "1x": f"{c.whirl} whirl crosses the 1× line of shaft {c.shaft}",
+                    "order": f"mode{f' ({c.whirl} whirl)' if c.whirl else ''} crosses the {c.order or 1:g}× line of shaft {c.shaft}",
                     "mesh_order": f"mode crosses the mesh order {res.teeth}×Ω"}[c.kind]  # fmt: skip
+            if c.whirl == "backward" and c.forward_fraction is not None:  # what an unbalance of the shaft excites
+                what += (f" (forward part {100 * c.forward_fraction:.3g} % of the orbit"
+                         f"{' >= ' + format(100 * BACKWARD_EXCITED_MIN, 'g') + ' %: excited by unbalance' if c.kind == '1x' else ''})")  # fmt: skip
             at = f"{c.frequency_dimensionless * hz:.5g} Hz" if in_rpm else f"ω = {c.frequency_dimensionless:.5g}"
             lines.append(f"  Ω = {c.speed_dimensionless:.6g} ({c.speed_rpm:.6g} rpm): mode {c.mode} (branch {c.branch}) at {at}: {what}")
     else:
@@ -907,11 +970,12 @@ def _margin_table(rows: list[dict], operating: tuple[float, float]) -> str:
     lines = [f"API 684 separation margins to the operating speed {what} (AF ≈ π/δ; an undamped mode has AF = ∞: 16 % below, 26 % above)"]
     if not rows:
         return lines[0] + ": no critical speed in the range"
-    lines.append(f"{'rpm':>10} {'f [Hz]':>9} {'mode':>5} {'excitation':<14} {'AF':>7} {'SM %':>7} {'req. %':>7}  verdict")
+    wk = max(14, *(len(r["kind"]) for r in rows))  # "1× shaft 1 backward"
+    lines.append(f"{'rpm':>10} {'f [Hz]':>9} {'mode':>5} {'excitation':<{wk}} {'AF':>7} {'SM %':>7} {'req. %':>7}  verdict")
     for r in rows:
         af = "inf" if math.isinf(r["af"]) else f"{r['af']:.3g}"
         verdict = "clear" if r["clear"] else "INSIDE the margin"
-        lines.append(f"{r['speed']:>10.6g} {r['frequency']:>9.5g} {r['mode']:>5} {r['kind']:<14} {af:>7} {100 * r['margin']:>7.1f} {100 * r['required']:>7.1f}  {verdict}")
+        lines.append(f"{r['speed']:>10.6g} {r['frequency']:>9.5g} {r['mode']:>5} {r['kind']:<{wk}} {af:>7} {100 * r['margin']:>7.1f} {100 * r['required']:>7.1f}  {verdict}")
     return "\n".join(lines)
 
 
