@@ -198,3 +198,21 @@ def test_runup_acceleration_command_matches_the_api_and_refuses_bad_input(tmp_pa
     assert parse_acceleration("6000") == 6000.0 and parse_acceleration("10 rad/s^2") == pytest.approx(300 / np.pi, rel=1e-12)
     with strict_units(), pytest.raises(InputError, match="--acceleration"):
         parse_acceleration("6000")  # a bare rate under --strict-units
+
+
+def test_bearings_by_coefficients_tabulated_once_are_exact_and_balance_energy():
+    """Speed-dependent bearings: the modal matrices, piecewise linear in speed between the tables' speeds, are
+    tabulated at those knots once; between them they equal the table look-up of every step to round-off."""
+    from pathlib import Path
+
+    drive = dd.load(str(Path(__file__).resolve().parent.parent / "examples" / "gear-pair-fluid-film.toml"))
+    run = runup_transient(drive, Unbalance(1.66e-4, disk="pinion"), 2900.0, 3100.0, 4000.0, modes=8)  # a table speed inside
+    model = run._model
+    w_knot = 3000.0 * np.pi / 30 * drive.scales.time  # the pinion bearings' 3000 rpm row
+    assert np.any(np.isclose(model.knots, w_knot, rtol=1e-12, atol=0))
+    for w in np.linspace(model.knots[0], model.knots[-1], 9):
+        D, K = model.matrices(w)
+        Db, Kb = model._bearings(w)
+        np.testing.assert_allclose(K, model.K0 + Kb, rtol=0, atol=1e-13 * np.abs(K).max())
+        np.testing.assert_allclose(D, model.C0 + w * model.G + Db, rtol=0, atol=1e-13 * np.abs(D).max())
+    assert run.energy_error < 1e-6

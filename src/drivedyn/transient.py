@@ -245,15 +245,60 @@ class _Model:
         resid = drive.red.T @ (np.linalg.solve(Ks, P) - Phi @ ((Phi.T @ P) / w2[:, None]))  # full coordinates
         self.rows = {nm: (R, resid_rows @ resid, f, km, mesh) for nm, (R, resid_rows, f, km, mesh) in rows.items()}
 
+    def _bearings(self, speed: float) -> tuple[np.ndarray, np.ndarray]:
+        """Modal damping and stiffness of the bearings by coefficients at the (dimensionless) speed of shaft 1."""
+        m, st = self.modes, self.sc.translational_stiffness
+        D, K = np.zeros((m, m)), np.zeros((m, m))
+        for i, b, R in self.brg:
+            k, c = b.matrices_at(self.drive.journal_rpm(i, speed))
+            K += R.T @ np.asarray(k) @ R / st
+            D += R.T @ np.asarray(c) @ R / (st * self.sc.time)
+        return D, K
+
+    def tabulate(self, lo: float, hi: float) -> None:
+        """Bearing matrices over the run's speeds [lo, hi] once: the coefficients are interpolated linearly in
+        journal speed, so the modal matrices are piecewise linear in Ω with knots at the tables' speeds, and
+        their values at the knots interpolated linearly are exact (no per-step table look-up)."""
+        self.knots = None
+        if not self.brg:
+            return
+        w = {lo, hi}
+        for i, b, _ in self.brg:
+            r = abs(float(self.drive.speed_ratios[i]))
+            if b.kind == "coefficients" and r > 0:
+                w |= {v * math.pi / 30 * self.sc.time / r for v in b.coefficients.speeds_rpm if lo < v * math.pi / 30 * self.sc.time / r < hi}
+        self.knots = np.array(sorted(w))
+        tab = [self._bearings(x) for x in self.knots]
+        self.Dk, self.Kk = np.array([t[0] for t in tab]), np.array([t[1] for t in tab])
+
+    def _segment(self, speed: float) -> tuple[int, float] | None:
+        kn = getattr(self, "knots", None)
+        if kn is None or kn.size < 2 or not kn[0] <= speed <= kn[-1]:
+            return None
+        j = int(min(max(np.searchsorted(kn, speed, side="right") - 1, 0), kn.size - 2))
+        return j, (speed - kn[j]) / (kn[j + 1] - kn[j])
+
     def matrices(self, speed: float) -> tuple[np.ndarray, np.ndarray]:
         """Modal damping and stiffness matrices at the (dimensionless) speed of shaft 1."""
         D, K = self.C0 + speed * self.G, self.K0 if self.Kq is None else self.K0 + speed * self.Kq
-        st = self.sc.translational_stiffness
-        for i, b, R in self.brg:
-            k, c = b.matrices_at(self.drive.journal_rpm(i, speed))
-            K = K + R.T @ np.asarray(k) @ R / st
-            D = D + R.T @ np.asarray(c) @ R / (st * self.sc.time)
+        if self.brg:
+            seg = self._segment(speed)
+            if seg is None:
+                Db, Kb = self._bearings(speed)
+            else:
+                j, t = seg
+                Db, Kb = self.Dk[j] + t * (self.Dk[j + 1] - self.Dk[j]), self.Kk[j] + t * (self.Kk[j + 1] - self.Kk[j])
+            D, K = D + Db, K + Kb
         return D, K
+
+    def stiffness_rate(self, speed: float) -> np.ndarray:
+        """dK/dΩ of the bearings by coefficients (on a knot: the slope of the segment above it)."""
+        seg = self._segment(speed)
+        if seg is None:
+            h = 1e-6 * max(abs(speed), 1e-3)
+            return (self._bearings(speed + h)[1] - self._bearings(speed - h)[1]) / (2 * h)
+        j = seg[0]
+        return (self.Kk[j + 1] - self.Kk[j]) / (self.knots[j + 1] - self.knots[j])
 
     def factors(self, phi, dphi, ddphi) -> np.ndarray:
         """Time factor of each harmonic's force pattern: e^{ikφ}, times k²φ̇² − ikφ̈ for an unbalance (harmonics × times)."""
@@ -397,7 +442,7 @@ def runup_transient(
     acc = a_rpm * math.pi / 30 * T0**2
     t_end = (stop_rpm - start_rpm) * math.pi / 30 * T0 / acc
     m = modes
-    h = 1e-6 * max(w0 + acc * t_end, 1e-3)
+    model.tabulate(w0, w0 + acc * t_end)
 
     def rhs(t: float, x: np.ndarray) -> np.ndarray:
         eta, deta = x[:m], x[m : 2 * m]
@@ -408,7 +453,7 @@ def runup_transient(
         # part of D (gyroscopic) does no work, the skew part of K (circulatory) does
         loss = deta @ D @ deta + deta @ (0.5 * (K - K.T)) @ eta
         if model.brg:
-            dK = (model.matrices(speed + h)[1] - model.matrices(speed - h)[1]) / (2 * h) * acc
+            dK = model.stiffness_rate(speed) * acc
             loss -= 0.5 * eta @ (0.5 * (dK + dK.T)) @ eta
         return np.concatenate([deta, f - D @ deta - K @ eta, [f @ deta, loss]])
 
