@@ -165,10 +165,11 @@ def test_count_below_is_the_inertia():
             assert _count_below(A) == int(np.sum(np.linalg.eigvalsh(A) < 0))
 
 
-@pytest.mark.parametrize("name, lo, hi", [("km", 20.0, 80.0), ("K8", 0.4, 1.8), ("Im2", None, None)])
-def test_ritz_blocks_equal_the_full_solve(name, lo, hi):
+@pytest.mark.parametrize("name, lo, hi, path", [("km", 20.0, 80.0, "secular"), ("K8", 0.4, 1.8, "ritz"), ("Im2", None, None, "ritz")])
+def test_ritz_blocks_equal_the_full_solve(name, lo, hi, path):
     """Non-spinning blocks are solved on a Ritz subspace of the nominal point (checked by residual
-    and inertia): the same modes as the full dsygvd of every block at every point."""
+    and inertia), or by the secular equation where the parameter is a rank-one stiffness (km):
+    the same modes as the full dsygvd of every block at every point."""
     from drivedyn.study.batch import parametric_model
 
     spec = SystemSpec.of("spur-ch2")
@@ -177,7 +178,10 @@ def test_ritz_blocks_equal_the_full_solve(name, lo, hi):
     v = np.linspace(lo or 0.5 * p0, hi or 2.0 * p0, 24)[:, None]
     a = pm.solve(v, 38, method="auto")
     b = pm.solve(v, 38, method="lapack")  # every block in full
-    assert any(R is not None for blk in pm.blocks(False) for R in blk.ritz.values())
+    if path == "ritz":
+        assert any(R is not None for blk in pm.blocks(False) for R in blk.ritz.values())
+    else:
+        assert any(blk.secular.get("form") is not None for blk in pm.blocks(False))
     np.testing.assert_allclose(a.frequencies_dimensionless, b.frequencies_dimensionless, rtol=1e-11, atol=1e-14)
     fa, fb = a.energy_fractions(), b.energy_fractions()
     f = b.frequencies_dimensionless

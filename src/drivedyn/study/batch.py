@@ -50,6 +50,7 @@ from ..presets import GROUPS, PRESETS, get_preset
 from ..scales import Scales, dimensionless_groups
 from ..solve import canonical_degenerate, first_order_eigenvalues, gyroscopic_eig, reduced_parts, split_pairs, symmetric_modes
 from ..whirl import orbit_momenta
+from . import secular
 from .tracking import signature_matrix, unit_columns
 
 __all__ = [
@@ -393,6 +394,10 @@ class RitzBasis:
     MV: np.ndarray | None
     SV: np.ndarray | None = None  # signature rows on V (set when signatures are asked)
 
+
+#: largest relative residual of the secular equation accepted for a pair of a rank-one block
+#: (drivedyn.study.secular.secular_roots; round-off gives ~1e-16), else the point is solved densely
+SECULAR_TOL = 1e-12
 
 #: largest relative residual ‖K x − ω²M x‖ / (ω²‖M x‖) accepted from a Ritz pair of a non-spinning
 #: block (else that point is solved in full): eigenvalues then carry errors of order its square
@@ -778,6 +783,8 @@ class _Block:
     M_nominal: np.ndarray | None = None
     once: dict = field(default_factory=dict)
     ritz: dict = field(default_factory=dict)  # k -> RitzBasis of the lowest k modes (or None)
+    # the rank-one (secular) form of the block and its projections (ParametricModel._rank_one)
+    secular: dict = field(default_factory=dict)
 
     @property
     def dof(self) -> int:
@@ -785,10 +792,13 @@ class _Block:
 
     def energies(self, coef: np.ndarray, X: np.ndarray, categories: list[str]) -> dict[str, np.ndarray]:
         """½ Re(x̄ᵀ K_c(p) x) per category for shapes X (N, m, k)."""
-        Y = self.factors.T @ X
+        return self.energies_of(coef, self.factors.T @ X, categories)
+
+    def energies_of(self, coef: np.ndarray, Y: np.ndarray, categories: list[str]) -> dict[str, np.ndarray]:
+        """:meth:`energies` from the shapes' projections on the factors, Y = Fᵀ X (N, R, k)."""
         W = (Y.conj() * Y).real  # (N, R, k)
         E = self.weights @ W  # (N, pairs, k)
-        out = {c: np.zeros((X.shape[0], X.shape[2])) for c in categories}
+        out = {c: np.zeros((Y.shape[0], Y.shape[2])) for c in categories}
         for row, (c, j) in enumerate(self.pairs):
             out[c] += 0.5 * coef[:, j, None] * E[:, row]
         return out
@@ -1111,6 +1121,90 @@ class ParametricModel:
 
     def _block_points(self, b: _Block, coef, om, k, gyro, energies, shapes, method, sens, signatures):
         """One block at a set of points: eigenvalues, vectors, energies, ∂ω/∂p, signatures, rigid signatures."""
+        ro = self._rank_one(b) if not gyro and method == "auto" and b.varies else None
+        if ro is not None:
+            return self._secular_points(b, ro, coef, k, energies, shapes, sens, signatures)
+        return self._dense_points(b, coef, om, k, gyro, energies, shapes, method, sens, signatures)
+
+    def _rank_one(self, b: _Block) -> secular.RankOne | None:
+        """The block's secular form where its mass is fixed and exactly one parameter moves its
+        stiffness, by a rank-one term (a mesh, a span spring, a bearing spring in one direction);
+        else None.  Decided and built once from the nominal model alone, so every process and
+        every chunking of the points takes the same path."""
+        if "form" not in b.secular:
+            ro = None
+            moving = [j for j in range(1, b.K.shape[0]) if np.abs(b.K[j]).max() > 1e-13 * np.abs(b.K[0]).max()]
+            if not b.mass_varies and len(moving) == 1:
+                e0 = np.eye(1, b.K.shape[0])
+                ro = secular.rank_one(self.mass(b, e0)[0], self.stiffness(b, e0)[0], b.K[moving[0]], moving[0])
+            b.secular["form"] = ro
+            b.secular["points"] = b.secular["fallback"] = 0
+        return b.secular["form"]
+
+    def _secular_points(self, b: _Block, ro: secular.RankOne, coef, k, energies, shapes, sens, signatures):
+        """:meth:`_dense_points` for a rank-one block (:mod:`drivedyn.study.secular`): the roots of the
+        secular equation per point, vectors y = (Λ − μ)⁻¹z in the nominal modes Φ; energies and
+        signatures as matrix products with Φ's projections (formed once), ∂ω/∂p = s·(zᵀy)²/(2ω).
+
+        Every point is checked: the secular residual of each pair (interlacing makes the roots
+        the lowest ones by construction), and a point with a (near-)repeated frequency (where
+        the dense path rotates the pair to its canonical basis) or that fails the check is
+        solved by :meth:`_dense_points`."""
+        N = coef.shape[0]
+        p = coef[:, ro.term]
+        w2, Y, res = secular.solve(ro, p * ro.s, k)
+        # a lowest root at round-off of the frequency scale: a new rigid-body mode (e.g. km → 0);
+        # the caller rebuilds these points, exactly as for the dense solve (_sygvd)
+        if np.any(w2[:, 0] <= 1e-12 * (ro.trace_K0 + p * ro.trace_Kj) / ro.trace_M):
+            raise np.linalg.LinAlgError("stiffness matrix is singular at some point")
+        close = np.diff(w2, axis=1) <= 1e-8 * np.abs(w2[:, 1:])
+        bad = np.flatnonzero(~np.all(res <= SECULAR_TOL, axis=1) | close.any(axis=1))
+        b.secular["points"] += N
+        b.secular["fallback"] += bad.size
+        cache = b.secular
+        ev = 1j * np.sqrt(np.maximum(w2, 0.0))
+        X = ro.Phi @ Y if shapes else None
+        d = {}
+        if sens:
+            zy = np.einsum("i,nik->nk", ro.z, Y)
+            d = {n: np.zeros(w2.shape) for n in self.linear}
+            d[self.linear[ro.term - 1]] = ro.s * zy**2 / (2 * np.sqrt(np.where(w2 > 0, w2, np.nan)))
+        sg = rg = None
+        if signatures:
+            self._signature_blocks(b)
+            if "S" not in cache:
+                S = b.ST
+                if b.rigid_count:  # q = T x + R α with the rigid coordinate condensed out (_full_shapes)
+                    S = S - b.SR @ np.linalg.solve(b.Mrr[0], b.Mzr[0].T)
+                    w, u = np.linalg.eigh(b.Mrr[0])
+                    cache["SR"] = b.SR @ (u / np.sqrt(w))
+                cache["S"] = S @ ro.Phi
+            sg = cache["S"] @ Y
+            if b.rigid_count:
+                rg = np.broadcast_to(cache["SR"], (N,) + cache["SR"].shape).copy()
+        if energies:
+            if "F" not in cache:
+                cache["F"] = b.factors.T @ ro.Phi
+            e = b.energies_of(coef, cache["F"] @ Y, self.categories)
+        else:
+            e = {c: np.zeros(ev.shape) for c in self.categories}
+        if bad.size:
+            evb, Xb, eb, db, sgb, rgb = self._dense_points(b, coef[bad], None, k, False, energies, shapes, "auto", sens, signatures)
+            ev[bad] = evb
+            if shapes:
+                X[bad] = Xb
+            for c in e:
+                e[c][bad] = eb[c]
+            for n in d:
+                d[n][bad] = db[n]
+            if signatures:
+                sg[bad] = sgb
+                if rg is not None:
+                    rg[bad] = rgb
+        return ev, X, e, d, sg, rg
+
+    def _dense_points(self, b: _Block, coef, om, k, gyro, energies, shapes, method, sens, signatures):
+        """:meth:`_block_points` by an eigen-solve per point (batched, or on the block's Ritz subspace)."""
         M = self.mass(b, coef)
         K = self.stiffness(b, coef)
         d = {}

@@ -1,0 +1,262 @@
+"""Exact eigenpairs of a block whose stiffness moves by a rank-one term: the secular equation.
+
+A mesh stiffness acts along one line of action, a belt span spring along one span, a bearing
+spring in one direction: in a block whose mass no parameter moves, such a parameter changes
+the stiffness by ρ·v vᵀ (``rank_one`` detects it numerically from the block's derivative).
+With the nominal block decomposed once, K0 Φ = M0 Φ Λ, ΦᵀM0Φ = I, every point is
+
+    Φᵀ K(p) Φ = Λ + ρ z zᵀ,   z = Φᵀ v,   ρ = Δp·s,
+
+and its eigenvalues are the roots of the secular equation f(μ) = 1/ρ + Σ z_i²/(λ_i − μ) = 0,
+one in each interval between consecutive poles λ_i (interlacing: for ρ > 0 root j lies in
+(λ_j, λ_j+1), the last in (λ_n, λ_n + ρ‖z‖²); ρ < 0 is the mirror image).  The eigenvector is
+y = (Λ − μ)⁻¹ z, x = Φ y.  This is not an approximation: it is the algorithm of LAPACK's
+divide-and-conquer (dlaed4), here vectorised over points × modes with numpy.
+
+Poles with z_i = 0 (modes the term does not touch) and repeated poles (rotated so that all but
+one member has z_i = 0) are deflated once, from the model alone: their eigenpairs do not move.
+Each root is found relative to its nearer pole (τ = μ − λ_origin, differences λ_i − λ_origin
+formed exactly), which keeps λ_i − μ and hence the eigenvector accurate to round-off even for
+roots a hair from a pole; the iteration is Li's "middle way" (a two-pole rational model of
+each side of the root, matched in value and slope), quadratically convergent, safeguarded by
+bisection of the interlacing bracket.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+#: a derivative is rank one when its other eigenvalues are below this fraction of the largest
+RANK_TOL = 1e-12
+#: z_i below this fraction of max |z| is a mode the term does not touch (deflated)
+ZERO_TOL = 1e-13
+#: poles closer than this (relative) are one repeated eigenvalue (rotated, all but one deflated)
+REPEAT_TOL = 1e-13
+#: iterations of the root finder (quadratic convergence: 4–6 are typical)
+MAXIT = 40
+
+_EPS = np.finfo(float).eps
+
+
+@dataclass
+class RankOne:
+    """A block's nominal decomposition with the rank-one derivative K_j = s·v vᵀ in its modes.
+
+    ``Phi`` (n, n) are the nominal modes, M0-orthonormal, columns rotated inside repeated
+    eigenvalues; ``lam`` their eigenvalues (ascending); ``z`` = Φᵀv; ``moving`` the indices
+    with z_i ≠ 0 (the secular poles, ascending), ``still`` the deflated ones."""
+
+    term: int
+    s: float
+    v: np.ndarray
+    lam: np.ndarray
+    Phi: np.ndarray
+    z: np.ndarray
+    moving: np.ndarray
+    still: np.ndarray
+    trace_K0: float
+    trace_Kj: float
+    trace_M: float
+
+
+def rank_one(M0: np.ndarray, K0: np.ndarray, Kj: np.ndarray, term: int) -> RankOne | None:
+    """The secular form of a block, or None where K_j is not rank one or K0 not positive definite."""
+    w, u = np.linalg.eigh(0.5 * (Kj + Kj.T))
+    big = int(np.argmax(np.abs(w)))
+    if w[big] == 0.0 or np.sort(np.abs(w))[-2] > RANK_TOL * abs(w[big]):
+        return None
+    v = u[:, big]
+    # M x = μ K0 x with K0 factored (as the dense path, batch._sygvd): the lowest eigenvalues,
+    # the ones asked for, carry relative accuracy
+    try:
+        mu, X = sla.eigh(M0, K0, driver="gvd")
+    except np.linalg.LinAlgError:
+        return None
+    if mu[0] <= 0:
+        return None
+    mu, X = mu[::-1], X[:, ::-1]
+    # unit M-norm and the Rayleigh quotients as the eigenvalues: the K-factored solve leaves a
+    # high mode's eigenvalue ε·λ/λ_1 off (5e10 across the belt drive's block), its quotient only
+    # the square of the vector's error (the off-diagonal remainders of ΦᵀKΦ, ΦᵀMΦ act at second order)
+    Phi = X / np.sqrt(np.einsum("ik,ik->k", X, M0 @ X))
+    lam = np.einsum("ik,ik->k", Phi, K0 @ Phi)
+    order = np.argsort(lam, kind="stable")  # (quotients of a near-repeated pair may swap)
+    lam, Phi = lam[order], Phi[:, order]
+    # verify the decomposition once (LAPACK's, but nothing is assumed): backward errors of the
+    # pairs and M-orthonormality (the high modes carry ε·λ/λ_1 of the K-factored solve, as dense)
+    MP = M0 @ Phi
+    nK, nM = np.linalg.norm(K0, 2), np.linalg.norm(M0, 2)
+    berr = np.linalg.norm(K0 @ Phi - MP * lam, axis=0) / ((nK + lam * nM) * np.linalg.norm(Phi, axis=0))
+    if berr.max() > 1e-12 or np.abs(Phi.T @ MP - np.eye(lam.size)).max() > 1e-6:
+        return None
+    z = Phi.T @ v
+    zmax = np.abs(z).max()
+    # repeated poles: rotate each group so that only its first member keeps a z component
+    i = 0
+    n = lam.size
+    while i < n:
+        k = i + 1
+        while k < n and lam[k] - lam[i] <= REPEAT_TOL * lam[k]:
+            k += 1
+        if k - i > 1:
+            g = z[i:k]
+            nz = np.linalg.norm(g)
+            if nz > ZERO_TOL * zmax:
+                # Householder reflection taking g to ±‖g‖ e_1 (an orthogonal map inside the group)
+                h = g.copy()
+                h[0] += np.copysign(nz, g[0])
+                Q = np.eye(k - i) - 2.0 * np.outer(h, h) / (h @ h)
+                Phi[:, i:k] = Phi[:, i:k] @ Q
+                z[i:k] = Q @ g
+                z[i + 1 : k] = 0.0
+                lam[i:k] = lam[i:k].mean()
+        i = k
+    still = np.abs(z) <= ZERO_TOL * zmax
+    z = np.where(still, 0.0, z)
+    return RankOne(term, float(w[big]), v, lam, Phi, z, np.flatnonzero(~still), np.flatnonzero(still),
+                   float(np.trace(K0)), float(np.trace(Kj)), float(np.trace(M0)))  # fmt: skip
+
+
+def secular_roots(d: np.ndarray, z2: np.ndarray, rho: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The ``count`` lowest eigenvalues of diag(d) + ρ z zᵀ for many ρ ≠ 0 (d ascending, z² > 0).
+
+    Returns (μ (P, count) ascending, δ (P, count, m) = d_i − μ formed accurately, relative
+    residual (P, count): |f(μ)| over the sum of the magnitudes of its terms, i.e. the relative
+    change of the secular equation's terms that makes μ an exact root; NaN where the iteration
+    did not converge (the caller solves such points otherwise)).
+    """
+    P = rho.size
+    m = d.size
+    c = min(count, m)
+    pos = rho > 0
+    r = np.abs(rho)
+    # ρ < 0: the roots of −diag(d) + |ρ| z zᵀ, negated (the mirror image); wanted are its highest.
+    # Every root is one row of the flattened (P·c, m) arrays below.
+    Ds = np.stack([d, -d[::-1]])  # orientation 0: ρ > 0, 1: ρ < 0
+    Zs = np.stack([z2, z2[::-1]])
+    side = np.repeat(np.where(pos, 0, 1), c)
+    J = np.where(pos[:, None], np.arange(c)[None], (m - 1 - np.arange(c))[None]).ravel()  # lower pole
+    inv_r = np.repeat(1.0 / r, c)
+    D, Z = Ds[side], Zs[side]  # (R, m)
+    rows = np.arange(J.size)
+    last = J == m - 1
+    Jn = np.minimum(J + 1, m - 1)
+    Dj, Dn = D[rows, J], D[rows, Jn]
+    zj, zn = Z[rows, J], np.where(last, 0.0, Z[rows, Jn])
+    gap = np.where(last, np.repeat(r * z2.sum(), c), Dn - Dj)
+    # origin: the pole nearer the root, by the sign of f at the middle of the interval; the first
+    # guess solves the equation with the two poles of the interval exact and the others' sum
+    # frozen at the middle (LAPACK dlaed4)
+    mid = Dj + 0.5 * gap
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_mid = Z / (D - mid[:, None])
+        near = zj / (Dj - mid) + np.where(last, 0.0, zn / (Dn - mid))
+    f_mid = inv_r + t_mid.sum(axis=1)
+    upper = (f_mid < 0) & ~last
+    O = np.where(upper, Jn, J)
+    DD = D - D[rows, O][:, None]  # (R, m): differences to the origin, formed once
+    lo = np.where(upper, -0.5 * gap, 0.0)
+    hi = np.where(upper, 0.0, np.where(last, gap, 0.5 * gap))
+    # the two-pole guess: w + zj/(aj − τ) + zn/(an − τ) = 0 with aj, an the poles from the origin
+    w = f_mid - near
+    aj, an = np.where(upper, -gap, 0.0), np.where(upper, 0.0, gap)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # w (aj − τ)(an − τ) + zj (an − τ) + zn (aj − τ) = 0: w τ² − A τ + B = 0
+        A = w * (aj + an) + zj + zn
+        B = w * aj * an + zj * an + zn * aj
+        disc = np.sqrt(np.abs(A * A - 4.0 * w * B))
+        den = A + np.copysign(disc, A)
+        g1, g2 = den / (2.0 * w), 2.0 * B / den
+        guess = np.where((g2 > lo) & (g2 < hi), g2, g1)
+    tau = np.where(np.isfinite(guess) & (guess > lo) & (guess < hi), guess, 0.5 * (lo + hi))
+    left = (np.arange(m)[None, :] <= J[:, None]).astype(float)  # poles at or below the lower pole
+    done = np.zeros(J.size, dtype=bool)
+    act = rows
+    for _ in range(MAXIT):
+        ta = tau[act]
+        rd = 1.0 / (DD[act] - ta[:, None])
+        t = Z[act] * rd
+        tp = t * rd
+        La = left[act]
+        psi = np.einsum("rm,rm->r", t, La)
+        phi = t.sum(axis=1) - psi
+        dpsi = np.einsum("rm,rm->r", tp, La)
+        dphi = tp.sum(axis=1) - dpsi
+        f = inv_r[act] + psi + phi
+        # LAPACK dlaed4's bound on the rounding error of f
+        err = 8.0 * (phi - psi) + inv_r[act] + np.abs(ta) * (dpsi + dphi)
+        ok = np.abs(f) <= 8.0 * _EPS * err
+        done[act[ok]] = True
+        keep = ~ok
+        if not keep.any():
+            break
+        act, f, ta, dpsi, dphi = act[keep], f[keep], ta[keep], dpsi[keep], dphi[keep]
+        lo[act] = np.where(f < 0, ta, lo[act])
+        hi[act] = np.where(f > 0, ta, hi[act])
+        la = last[act]
+        a = aj[act] - ta  # δ_j and δ_j+1 at τ
+        b = an[act] - ta
+        # middle way: ψ ≈ cψ + s/δ_j, φ ≈ cφ + S/δ_j+1, matched in value and slope at τ
+        s, S = a * a * dpsi, np.where(la, 0.0, b * b * dphi)
+        cc = f - a * dpsi - np.where(la, 0.0, b * dphi)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            # c η² − A η + B = 0 for the step η (B = δ_j δ_j+1 f); one root lies in (δ_j, δ_j+1)
+            A = cc * (a + b) + s + S
+            B = a * b * f
+            disc = np.sqrt(np.abs(A * A - 4.0 * cc * B))
+            den = A + np.copysign(disc, A)
+            e1, e2 = den / (2.0 * cc), 2.0 * B / den
+            eta = np.where((e2 > a) & (e2 < b), e2, e1)
+            eta = np.where(la, a + s / cc, eta)  # one pole: c + s/(δ_j − η) = 0
+        new = ta + eta
+        inside = np.isfinite(new) & (new > lo[act]) & (new < hi[act])
+        tau[act] = np.where(inside, new, 0.5 * (lo[act] + hi[act]))
+    delta = DD - tau[:, None]
+    t = Z / delta
+    res = np.abs(inv_r + t.sum(axis=1)) / (inv_r + np.abs(t).sum(axis=1))
+    res = np.where(done, res, np.nan)
+    mu = D[rows, O] + tau
+    # back to the original orientation: ascending μ, δ_i = d_i − μ (mirrored points: negate)
+    neg = side == 1
+    mu = np.where(neg, -mu, mu)
+    delta[neg] = -delta[neg][:, ::-1]
+    return mu.reshape(P, c), delta.reshape(P, c, m), res.reshape(P, c)
+
+
+def solve(ro: RankOne, rho: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The ``count`` lowest eigenpairs of Λ + ρ z zᵀ at each ρ: (ω² (P, count), Y (P, n, count)
+    in the coordinates of ``ro.Phi``, unit norm, relative residual (P, count), NaN where not converged).
+
+    ρ = 0 returns the nominal pairs."""
+    P, n = rho.size, ro.lam.size
+    mv, st = ro.moving, ro.still
+    c = min(count, mv.size)
+    w_s = np.empty((P, c))
+    Y_s = np.zeros((P, n, c))
+    res_s = np.zeros((P, c))
+    nz = rho != 0
+    if c:
+        zero = np.flatnonzero(~nz)
+        w_s[zero] = ro.lam[mv[:c]]
+        Y_s[zero[:, None], mv[:c][None, :], np.arange(c)[None, :]] = 1.0
+        idx = np.flatnonzero(nz)
+        if idx.size:
+            mu, delta, res = secular_roots(ro.lam[mv], ro.z[mv] ** 2, rho[idx], c)
+            y = ro.z[mv][None, None, :] / delta  # (p, c, m)
+            y /= np.linalg.norm(y, axis=2, keepdims=True)
+            w_s[idx] = mu
+            Y_s[idx[:, None], mv[None, :]] = np.swapaxes(y, 1, 2)
+            res_s[idx] = res
+    # the deflated pairs do not move; the lowest ``count`` of both sets
+    k_st = min(count, st.size)
+    w = np.concatenate([w_s, np.broadcast_to(ro.lam[st[:k_st]], (P, k_st))], axis=1)
+    res = np.concatenate([res_s, np.zeros((P, k_st))], axis=1)
+    order = np.argsort(w, axis=1, kind="stable")[:, :count]
+    Y = np.zeros((P, n, c + k_st))
+    Y[:, :, :c] = Y_s
+    Y[:, st[:k_st], c + np.arange(k_st)] = 1.0
+    take = np.take_along_axis
+    return take(w, order, axis=1), take(Y, order[:, None, :], axis=2), take(res, order, axis=1)

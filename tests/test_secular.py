@@ -1,0 +1,197 @@
+"""The secular-equation path of rank-one blocks (drivedyn.study.secular) against independent solves:
+exact rational arithmetic of the secular function, dense eigen-solves, Rayleigh quotients."""
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+from drivedyn.study import batch, secular
+from drivedyn.study.batch import ParametricModel, SystemSpec, _sygvd
+
+
+def _f_exact(d, z, rho, mu) -> Fraction:
+    """1/ρ + Σ z_i²/(d_i − μ) in exact rational arithmetic."""
+    m = Fraction(mu)
+    return 1 / Fraction(rho) + sum(Fraction(zi) ** 2 / (Fraction(di) - m) for zi, di in zip(z, d))
+
+
+@pytest.fixture(scope="module")
+def poles():
+    rng = np.random.default_rng(7)
+    d = np.sort(rng.uniform(1.0, 100.0, 30))
+    z = rng.standard_normal(30) * np.exp(rng.uniform(-6, 0, 30))
+    return d, z
+
+
+@pytest.mark.parametrize("rho", [-50.0, -0.3, 1e-9, 0.7, 40.0, -1e6, 1e6])
+def test_roots_match_a_dense_solve(poles, rho):
+    """Both signs of ρ, a tiny and a huge one: the lowest roots equal eigvalsh of diag(d) + ρzzᵀ
+    (to its own accuracy, ε‖A‖) and the eigenvectors (Λ − μ)⁻¹z are its eigenvectors."""
+    d, z = poles
+    mu, delta, res = secular.secular_roots(d, z**2, np.array([rho]), 20)
+    A = np.diag(d) + rho * np.outer(z, z)
+    w, V = np.linalg.eigh(A)
+    scale = np.abs(w).max() * 1e-14
+    np.testing.assert_allclose(mu[0], w[:20], rtol=1e-13, atol=scale)
+    assert np.all(res <= 1e-14)
+    y = z[None, :] / delta[0]
+    y /= np.linalg.norm(y, axis=1, keepdims=True)
+    gap = np.minimum(np.abs(np.diff(w)[:20]), np.abs(np.diff(np.r_[-np.inf, w])[:20]))
+    ok = gap > 1e-6 * np.abs(w[:20])
+    mac = np.abs(np.sum(y.T * V[:, :20], axis=0)) ** 2
+    np.testing.assert_allclose(mac[ok], 1.0, atol=1e-10)
+
+
+@pytest.mark.parametrize("rho", [-50.0, 0.7, 1e6])
+def test_roots_are_exact_to_round_off(poles, rho):
+    """The secular function in exact arithmetic changes sign within one part in 1e14 of each
+    computed root: the roots are exact to round-off (no reference eigen-solve needed)."""
+    d, z = poles
+    mu, _, _ = secular.secular_roots(d, z**2, np.array([rho]), 20)
+    for m in mu[0, ::3]:
+        h = 1e-14 * abs(m)
+        lo, hi = _f_exact(d, z, rho, m - h), _f_exact(d, z, rho, m + h)
+        assert lo * hi <= 0, (m, float(lo), float(hi))
+
+
+def _pencil(rng, n, repeated=True):
+    """K0, M0 (n × n, SPD) with known modes; an exactly repeated eigenvalue and a mode v misses."""
+    lam = np.sort(rng.uniform(1.0, 50.0, n))
+    if repeated:
+        lam[5] = lam[4]
+    Q, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    L = np.tril(rng.standard_normal((n, n))) + 3 * np.eye(n)
+    Minv_half = np.linalg.inv(L)  # Φ = L⁻ᵀ Q is M-orthonormal for M = L Lᵀ
+    Phi = Minv_half.T @ Q
+    M0 = L @ L.T
+    K0 = M0 @ Phi @ np.diag(lam) @ Phi.T @ M0
+    zt = rng.standard_normal(n)
+    zt[9] = 0.0  # mode 10 untouched by the term
+    v = M0 @ Phi @ zt
+    return 0.5 * (K0 + K0.T), M0, v / np.linalg.norm(v)
+
+
+@pytest.mark.parametrize("dp", [-2.0, 0.05, 3.0, 1e4])
+def test_rank_one_form_with_repeated_and_untouched_modes(dp):
+    """An exactly repeated eigenvalue (rotated, one member deflated) and a mode with z_i = 0:
+    eigenvalues equal the dense generalised solve, vectors satisfy K x = ω² M x."""
+    rng = np.random.default_rng(11)
+    K0, M0, v = _pencil(rng, 24)
+    s = 2.5
+    ro = secular.rank_one(M0, K0, s * np.outer(v, v), 1)
+    assert ro is not None and ro.still.size >= 2  # the repeated pair's second member and mode 10
+    w2, Y, res = secular.solve(ro, np.array([dp * s]), 12)
+    assert np.all(res <= 1e-14)
+    K = K0 + dp * s * np.outer(v, v)
+    ref = sla.eigh(K, M0, eigvals_only=True)[:12]
+    np.testing.assert_allclose(w2[0], ref, rtol=1e-12)
+    X = ro.Phi @ Y[0]
+    r = np.linalg.norm(K @ X - (M0 @ X) * w2[0], axis=0) / (w2[0] * np.linalg.norm(M0 @ X, axis=0))
+    assert r.max() < 1e-11
+    np.testing.assert_allclose(X.T @ M0 @ X, np.eye(12), atol=1e-10)
+
+
+def test_not_rank_one_is_refused():
+    rng = np.random.default_rng(2)
+    K0, M0, v = _pencil(rng, 10, repeated=False)
+    u = rng.standard_normal(10)
+    assert secular.rank_one(M0, K0, np.outer(v, v) + 1e-6 * np.outer(u, u), 1) is None
+
+
+def _rayleigh_reference(pm, b, coef, k):
+    """ω² of each block by two dense solves (K factored, as the engine, and M factored), each
+    refined to the Rayleigh quotient of its vector on the block's full matrices; per mode the
+    one of the smaller residual (factoring K loses ε·ω²/ω_1² on the high modes of a soft mesh,
+    factoring M loses ε·ω_max²/ω² on the low ones)."""
+    M, K = pm.mass(b, coef), pm.stiffness(b, coef)
+    _, X1 = _sygvd(M, K, k, True)
+    X2 = np.array([sla.eigh(K[i], M[i], subset_by_index=(0, k - 1))[1] for i in range(K.shape[0])])
+    out = []
+    for X in (X1, X2):
+        MX, KX = M @ X, K @ X
+        rq = np.einsum("nik,nik->nk", X, KX) / np.einsum("nik,nik->nk", X, MX)
+        res = np.linalg.norm(KX - MX * rq[:, None, :], axis=1) / (rq * np.linalg.norm(MX, axis=1))
+        out.append((rq, res, X))
+    (rq1, r1, X1), (rq2, r2, X2) = out
+    first = r1 <= r2
+    return np.where(first, rq1, rq2), np.where(first[:, None, :], X1, X2), M
+
+
+@pytest.mark.parametrize(
+    "preset, name",
+    [("spur-ch2", "km"), ("helical-ch3", "km"), ("helical-ch3", "KT"), ("belt-ch4", "kb"), ("gear-train-2stage", "km1")],
+)
+def test_blocks_equal_the_dense_solve(preset, name):
+    """Every rank-one block (mesh stiffness, mesh tilt stiffness, belt span spring) at points on
+    both sides of the nominal value, near zero and 50× beyond: frequencies equal the Rayleigh
+    quotients of the dense solve to 1e-12, shapes by MAC, energies and ∂ω/∂p as the dense path."""
+    pm = ParametricModel(SystemSpec.of(preset), (name,))
+    p0 = pm.nominal[0]
+    v = np.array([0.02, 0.5, 0.9, 1.0, 1.3, 2.0, 50.0]) * p0
+    coef = pm.coefficients(v[:, None])
+    used = 0
+    for b in pm.blocks(False):
+        if not b.varies:
+            continue
+        ro = pm._rank_one(b)
+        assert ro is not None
+        used += 1
+        k = min(30, b.dof)
+        ev, X, e, d, _, _ = pm._secular_points(b, ro, coef, k, True, True, True, False)
+        w2 = -(ev**2).real
+        rq, Xd, M = _rayleigh_reference(pm, b, coef, k)
+        # 1e-12 around the nominal value; the pencils 50× stiffer or softer are worse conditioned
+        # (a belt span at 0.02×: ω_1² = 2e-5 beside ω_max² = 6e7) and so are both references: far
+        # out the nominal modes' M-orthogonality (ε·λ/λ_1 in the high modes, as the dense path's)
+        # enters in proportion to Δp
+        rtol = 1e-12 * np.maximum.reduce([np.ones_like(v), np.abs(v / p0 - 1), p0 / v])[:, None]
+        assert np.all(np.abs(w2 - rq) <= rtol * rq), np.max(np.abs(w2 - rq) / rq)
+        # vectors, energies and sensitivities where the frequency is clear of its neighbours: the
+        # helical pair 17/18 (gap 1e-6) is determined only to ~1e-7 (two dense solves differ by that)
+        gap = np.diff(rq, axis=1) > 1e-4 * rq[:, 1:]
+        ok = np.ones(rq.shape, bool)
+        ok[:, 1:] &= gap
+        ok[:, :-1] &= gap
+        ok[:, -1] = False  # its upper neighbour is not computed
+        mac = np.einsum("nik,nik->nk", X, M @ Xd) ** 2
+        np.testing.assert_allclose(mac[ok], 1.0, atol=1e-9)
+        ed = b.energies(coef, Xd, pm.categories)  # of the reference vectors
+        for c in e:
+            np.testing.assert_allclose(e[c][ok] / w2[ok], ed[c][ok] / w2[ok], atol=1e-10, err_msg=c)
+        dd = pm._d_omega(b, coef, pm.linear.index(name) + 1, Xd, rq)
+        np.testing.assert_allclose(d[name][ok], dd[ok], rtol=1e-8, atol=1e-10 * np.abs(dd[ok]).max())
+    assert used
+
+
+def test_km_sweep_equals_the_full_solve_and_falls_back():
+    """Through ParametricModel.solve: the secular path equals every block's full dsygvd; a point
+    that fails its check is solved densely (forced here), giving the same modes; km → 0 adds a
+    rigid-body mode and is rebuilt per point like the dense path."""
+    pm = ParametricModel(SystemSpec.of("spur-ch2"), ("km",))
+    p0 = pm.nominal[0]
+    v = np.linspace(0.5 * p0, 2.0 * p0, 17)[:, None]
+    a = pm.solve(v, 38, signatures=True, sensitivities=True)
+    b = pm.solve(v, 38, method="lapack", signatures=True, sensitivities=True)
+    np.testing.assert_allclose(a.frequencies_dimensionless, b.frequencies_dimensionless, rtol=1e-12, atol=1e-14)
+    for c in a.energies:
+        np.testing.assert_allclose(a.energies[c], b.energies[c], rtol=1e-9, atol=1e-10 * np.abs(b.energies[c]).max(), err_msg=c)
+    blk = next(blk for blk in pm.blocks(False) if blk.secular.get("form") is not None)
+    before = blk.secular["fallback"]
+    tol = batch.SECULAR_TOL
+    try:
+        batch.SECULAR_TOL = -1.0  # every point fails its check
+        c = pm.solve(v, 38, signatures=True, sensitivities=True)
+    finally:
+        batch.SECULAR_TOL = tol
+    assert blk.secular["fallback"] - before == v.shape[0]
+    np.testing.assert_allclose(c.frequencies_dimensionless, a.frequencies_dimensionless, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(np.abs(np.sum(c.signatures * a.signatures, axis=1)), 1.0, atol=1e-9)
+    # km → 0: the lowest elastic frequency → 0 (the shafts uncouple); km·1e-6 still solved
+    # as the dense solve to the accuracy the pencil allows: K = K0 − (1 − 1e-6)·km0·K_m cancels
+    # six digits of the lowest eigenvalue in the dense matrices (ω_1² = 1e-3·ω_2²)
+    w = np.array([[1e-6 * p0], [1e-3 * p0]])
+    z, zd = pm.solve(w, 12), pm.solve(w, 12, method="lapack")
+    assert z.rigid_count.tolist() == zd.rigid_count.tolist() == [1, 1]
+    np.testing.assert_allclose(z.frequencies_dimensionless, zd.frequencies_dimensionless, rtol=1e-9)
