@@ -467,7 +467,42 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
         Kc[...] = 0.0
         Kq = None
     springs = {c: np.vstack(f) for c, f in factors.items() if not c.startswith(("bending", "torsion"))}
-    return Matrices(disc, formulation, M, K, G, Kc, C, whirl, damping, springs, supports, Kq)
+    mats = Matrices(disc, formulation, M, K, G, Kc, C, whirl, damping, springs, supports, Kq)
+    if system.damping:
+        mats.C = (np.zeros((n, n)) if mats.C is None else mats.C) + drive_damping(mats)
+    return mats
+
+
+def drive_damping(mats: Matrices) -> np.ndarray:
+    """The damping of the whole drive (:class:`~drivedyn.model.DriveDamping`) on the full coordinates.
+
+    Rayleigh: α·T0·M + β/T0·K (dimensionless; K every part's stiffness at rest).  Modal:
+    (M T Φ)·diag(2ζω)·(M T Φ)ᵀ with T the drive's reduced coordinates and Φ the mass-normalised
+    undamped modes on them at rest (bearings by coefficients at 0 rpm, symmetric part), so that
+    its reduced form is M_r Φ diag(2ζω) Φᵀ M_r and the rigid-body modes (M-orthogonal to T) get none.
+    """
+    from .errors import InputError
+    from .solve import reduce, reduced_stiffness, symmetric_modes
+
+    dd, sc = mats.disc.system.damping, mats.disc.scales
+    if mats.formulation == "dissertation":
+        attr = next(a for a in ("modal_ratio", "modal_ratios", "mass_proportional", "stiffness_proportional") if getattr(dd, a))
+        raise InputError(f"damping.{attr}", getattr(dd, attr), "0 in the dissertation formulation (drive damping is modelled in the inertial one)")
+    C = dd.mass_proportional * sc.time * mats.M + dd.stiffness_proportional / sc.time * mats.K
+    if dd.modal:
+        red = reduce(mats)
+        T = red.T
+        K = reduced_stiffness(mats, red)
+        for _, _, b, rows in mats.supports:
+            if b.kind == "coefficients":
+                k = np.asarray(b.matrices_at(0.0)[0], dtype=float)
+                R = rows @ T
+                K = K + R.T @ (0.5 * (k + k.T)) @ R / sc.translational_stiffness
+        w2, Y = symmetric_modes(T.T @ mats.M @ T, K)
+        w = np.sqrt(np.maximum(w2, 0.0))
+        F = mats.M @ (T @ Y)
+        C = C + (F * (2.0 * np.asarray(dd.ratios(w.size)) * w)) @ F.T
+    return C
 
 
 def _shaft_damping(disc, i: int, shaft, formulation: str, cats, K, M_shaft, damping, Kq, ratio: float):

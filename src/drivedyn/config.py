@@ -53,7 +53,18 @@ from typing import Any
 
 from .assemble import BasisSizes
 from .errors import InputError
-from .model import COEFFICIENT_NAMES, AnnularPlate, Bearing, BearingCoefficients, BeltSpan, Disk, DriveSystem, GearMesh, Shaft
+from .model import (
+    COEFFICIENT_NAMES,
+    AnnularPlate,
+    Bearing,
+    BearingCoefficients,
+    BeltSpan,
+    Disk,
+    DriveDamping,
+    DriveSystem,
+    GearMesh,
+    Shaft,
+)
 from .presets import GROUPS, PRESETS, Preset
 from .units import BareNumberError, refuse_bare, warn_implausible
 
@@ -290,6 +301,14 @@ COMMON_TOP = {
     "speed": _q("rad/s", ">= 0"),
     "omega": _q("", ">= 0"),
     "basis": Key("table"),
+    "damping": Key("table"),  # of the whole drive (model.DriveDamping), not a shaft's own (DAMPING_KEYS)
+}
+# [damping]: modal and Rayleigh damping of the whole drive
+DRIVE_DAMPING_KEYS: dict[str, Key] = {
+    "modal_ratio": Key("quantity", ""),  # within [0, 1), checked by _drive_damping
+    "modal_ratios": Key("array"),
+    "mass_proportional": _q("1/s", ">= 0"),
+    "stiffness_proportional": _q("s", ">= 0"),
 }
 PARTS_TOP = {**COMMON_TOP, "shafts": Key("array"), "disks": Key("array"), "meshes": Key("array"), "belts": Key("array"),
               "plates": Key("array")}  # fmt: skip
@@ -505,6 +524,26 @@ def _options(rd: _Reader, doc: dict, schema: dict[str, Key]) -> dict[str, Any]:
     return out
 
 
+def _drive_damping(rd: _Reader, doc: dict, system: DriveSystem) -> DriveSystem:
+    """The system with the file's ``[damping]`` table (damping of the whole drive), if any."""
+    if "damping" not in doc:
+        return system
+    t = rd.check_keys(doc["damping"], "damping", DRIVE_DAMPING_KEYS)
+    kw: dict[str, Any] = {k: rd.value(t, k, "damping", DRIVE_DAMPING_KEYS) for k in ("modal_ratio", "mass_proportional", "stiffness_proportional") if k in t}
+    rule = "within [0, 1) (an underdamped mode)"
+    if not 0.0 <= kw.get("modal_ratio", 0.0) < 1.0:
+        raise rd.fail("damping.modal_ratio", t["modal_ratio"], rule)
+    if "modal_ratios" in t:
+        raw = t["modal_ratios"]
+        if not isinstance(raw, list) or not raw:
+            raise rd.fail("damping.modal_ratios", raw, "a non-empty list of damping ratios within [0, 1)")
+        kw["modal_ratios"] = tuple(rd.number(z, f"damping.modal_ratios[{k}]", Key("quantity", "")) for k, z in enumerate(raw, start=1))
+        for k, z in enumerate(kw["modal_ratios"], start=1):
+            if not 0.0 <= z < 1.0:
+                raise rd.fail(f"damping.modal_ratios[{k}]", raw[k - 1], rule)
+    return _build(rd, lambda: system.with_(damping=DriveDamping(**kw)), {})
+
+
 def preset_overrides(preset: Preset, values: dict[str, Any], where: Callable[[str], str] = lambda k: f"--set {k}",
                      fail: Callable[..., Exception] | None = None) -> dict[str, float]:  # fmt: skip
     """Convert override values (numbers or unit strings) to SI floats in the units of the preset's table.
@@ -615,7 +654,7 @@ def _load_preset(rd: _Reader, doc: dict, cli_overrides: dict[str, Any]) -> Syste
     if "name" in doc:
         system = system.with_(name=rd.value(doc, "name", "", PRESET_TOP))
     opts = _options(rd, doc, PRESET_TOP)
-    return SystemFile(system, rd.source, preset=name, **opts)
+    return SystemFile(_drive_damping(rd, doc, system), rd.source, preset=name, **opts)
 
 
 def _load_parts(rd: _Reader, doc: dict) -> SystemFile:
@@ -662,6 +701,7 @@ def _load_parts(rd: _Reader, doc: dict) -> SystemFile:
         plates.append(_build(rd, lambda kw=kw: AnnularPlate(**{k: v for k, v in kw.items() if v is not None}), paths))
     system_name = rd.value(doc, "name", "", PARTS_TOP, Path(rd.source).stem)
     system = _build(rd, lambda: DriveSystem(system_name, tuple(shafts), tuple(disks), tuple(couplings), tuple(plates)), paths)
+    system = _drive_damping(rd, doc, system)
     teeth = {n: int(g.teeth) for n, g in rd.geometry.items() if hasattr(g, "teeth")}
     return SystemFile(system, rd.source, **_options(rd, doc, PARTS_TOP), derived=tuple(rd.derived), teeth=teeth)
 
@@ -1071,6 +1111,10 @@ def system_toml(system: DriveSystem, header: str = "") -> str:
     for p in system.plates:
         out += ["", "[[plates]]", *[f"{f.name} = {getattr(p, f.name)}" if f.name in ("nodal_diameters", "radial_size") else ln
                                     for f, ln in zip(fields(p), _fields_toml(p), strict=True)]]  # fmt: skip
+    dd = system.damping
+    if dd:
+        out += ["", "[damping]"] + [f"{k} = {_toml(getattr(dd, k))}" for k in ("modal_ratio", "mass_proportional", "stiffness_proportional") if getattr(dd, k)]
+        out += [f"modal_ratios = [{', '.join(_toml(z) for z in dd.modal_ratios)}]"] if dd.modal_ratios else []
     return "\n".join(out) + "\n"
 
 

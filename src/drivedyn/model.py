@@ -19,7 +19,7 @@ from typing import Literal
 
 from .errors import InputError, require_finite, require_nonnegative, require_positive, require_range
 
-__all__ = ["AnnularPlate", "Bearing", "BearingCoefficients", "BeltSpan", "Coupling", "Disk", "DriveSystem", "GearMesh", "Shaft"]
+__all__ = ["AnnularPlate", "Bearing", "BearingCoefficients", "BeltSpan", "Coupling", "Disk", "DriveDamping", "DriveSystem", "GearMesh", "Shaft"]
 
 
 COEFFICIENT_NAMES = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
@@ -535,6 +535,57 @@ class AnnularPlate:
 
 
 @dataclass(frozen=True)
+class DriveDamping:
+    """Damping of the whole drive (external, stationary), beside the parts' own dampers.
+
+    Added to the drive's damping matrix C on its reduced coordinates (the elastic modes; the
+    rigid-body rotation is left undamped):
+
+    * modal: C_modal = M·Φ·diag(2·ζ_k·ω_k)·Φᵀ·M, with Φ the mass-normalised undamped modes of the
+      drive at rest (all of them, the whole basis) and ω_k their frequencies (rad per unit time),
+      so that on its own it gives each non-spinning mode exactly λ = −ζω ± iω√(1 − ζ²).
+      ``modal_ratio`` ζ of every elastic mode; ``modal_ratios`` ζ of the first elastic modes in
+      ascending frequency (mode numbers as ``drivedyn modes`` prints them at rest, less the
+      rigid-body rotation), ``modal_ratio`` beyond the list.
+    * Rayleigh: ``mass_proportional`` α (1/s) and ``stiffness_proportional`` β (s),
+      C = α·M + β·K of the whole drive at rest (shafts, disks, meshes, belts, bearing springs),
+      a mode's ζ = α/(2ω) + β·ω/2 (ω in rad/s).  Not to be confused with a shaft's own
+      ``rayleigh_alpha``/``rayleigh_beta`` (:class:`Shaft`), which act on that shaft's mass and
+      strain only; given together, the two add.
+    """
+
+    modal_ratio: float = 0.0
+    modal_ratios: tuple[float, ...] = ()
+    mass_proportional: float = 0.0  # α, 1/s
+    stiffness_proportional: float = 0.0  # β, s
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= require_finite("damping.modal_ratio", self.modal_ratio) < 1.0:
+            raise InputError("damping.modal_ratio", self.modal_ratio, "within [0, 1) (an underdamped mode)")
+        try:
+            ratios = tuple(float(z) for z in self.modal_ratios)
+        except (TypeError, ValueError):
+            raise InputError("damping.modal_ratios", self.modal_ratios, "a list of damping ratios within [0, 1)") from None
+        for k, z in enumerate(ratios, start=1):
+            if not (math.isfinite(z) and 0.0 <= z < 1.0):
+                raise InputError(f"damping.modal_ratios[{k}]", z, "within [0, 1) (an underdamped mode)")
+        object.__setattr__(self, "modal_ratios", ratios)
+        require_nonnegative("damping.mass_proportional", self.mass_proportional)
+        require_nonnegative("damping.stiffness_proportional", self.stiffness_proportional)
+
+    @property
+    def modal(self) -> bool:
+        return self.modal_ratio > 0 or any(z > 0 for z in self.modal_ratios)
+
+    def __bool__(self) -> bool:
+        return self.modal or self.mass_proportional > 0 or self.stiffness_proportional > 0
+
+    def ratios(self, count: int) -> list[float]:
+        """ζ of the first ``count`` elastic modes."""
+        return [self.modal_ratios[k] if k < len(self.modal_ratios) else self.modal_ratio for k in range(count)]
+
+
+@dataclass(frozen=True)
 class DriveSystem:
     """Shafts, disks and couplings.  Shaft 1 (the first) is the reference for speed and scales."""
 
@@ -543,6 +594,7 @@ class DriveSystem:
     disks: tuple[Disk, ...]
     couplings: tuple[Coupling, ...] = ()
     plates: tuple[AnnularPlate, ...] = ()  # flexible bodies of some of the disks
+    damping: DriveDamping | None = None  # damping of the whole drive (modal, Rayleigh)
 
     def __post_init__(self) -> None:
         for attr, kinds, rule in (("shafts", Shaft, "Shaft"), ("disks", Disk, "Disk"), ("couplings", (GearMesh, BeltSpan), "GearMesh or BeltSpan"),
@@ -558,6 +610,8 @@ class DriveSystem:
             object.__setattr__(self, attr, items)
         if not self.shafts:
             raise InputError("shafts", [], "a non-empty list")
+        if self.damping is not None and not isinstance(self.damping, DriveDamping):
+            raise InputError("damping", type(self.damping).__name__, "a drivedyn.DriveDamping or None")
         names = [s.name for s in self.shafts]
         if len(set(names)) != len(names):
             raise InputError("shafts", names, "uniquely named")

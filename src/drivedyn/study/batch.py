@@ -247,6 +247,8 @@ def _probe(spec: SystemSpec, name: str) -> tuple[bool, tuple[float, float, float
             systems = [spec.build({name: v}) for v in triple]
         except InputError:
             continue
+        if any(s.damping is not None and s.damping.modal for s in systems):
+            return False, triple  # modal damping follows the modes: not affine in any parameter
         splits = [_split_fields(s) for s in systems]
         scales = [Scales.of(s) for s in systems]
         if any(g != splits[0][0] for g, _ in splits) or any(s != scales[0] for s in scales):
