@@ -163,7 +163,7 @@ def test_response_json_schema_and_peak_at_mode_20():
     expected = {"disk1_deflection_coupled_m", "disk1_torsion_rad", "disk2_deflection_coupled_m", "disk2_torsion_rad", "mesh_deflection_m", "mesh_force_N"}
     assert expected <= set(doc["outputs"])
     for name, o in doc["outputs"].items():
-        assert len(o["amplitude"]) == n and len(o["phase_deg"]) == n and name.endswith("_" + o["unit"])
+        assert len(o["amplitude"]) == n and len(o["phase_deg"]) == n and name.endswith("_" + o["unit"].replace("·", ""))  # (N·m: ..._Nm)
         assert all(v >= 0 and math.isfinite(v) for v in o["amplitude"])
     # the bare --amplitude 1 is E0 = 1 in units of L1 = 0.8 m
     assert doc["excitation"][0]["amplitude_m"] == pytest.approx(0.8, rel=1e-12)

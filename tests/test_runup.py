@@ -62,8 +62,8 @@ def test_runup_command(tmp_path):
     # every output in SI, named with its unit (issue 11: no L1 in a run-up of an SI drive)
     full = json.loads(CliRunner().invoke(main, ["runup", "belt-ch4", "--speeds", "2000:4000:3 rpm", "--json", "--bending", "8", "--torsion", "6"]).output)
     assert full["speeds_rpm"] == pytest.approx([2000, 3000, 4000])
-    assert {v["unit"] for v in full["outputs"].values()} == {"m", "rad", "N"}
-    assert all(k.endswith("_" + v["unit"]) for k, v in full["outputs"].items())
+    assert {v["unit"] for v in full["outputs"].values()} == {"m", "rad", "N", "N·m"}  # (N·m: moments at clamping bearings)
+    assert all(k.endswith("_" + v["unit"].replace("·", "")) for k, v in full["outputs"].items())  # (N·m: ..._Nm)
     same = full["outputs"]["belt_tension_N"]["amplitude"]
     dimless = json.loads(CliRunner().invoke(main, ["runup", "belt-ch4", "--rpm", "2000:4000:3", "--json", "--dimensionless", "--bending", "8", "--torsion", "6"]).output)
     np.testing.assert_allclose(dimless["outputs"]["belt_tension_newton"]["amplitude"], same, rtol=1e-12)

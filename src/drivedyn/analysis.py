@@ -504,7 +504,8 @@ class Response:
         if self.scales is None:
             raise InputError("response", "without scales", "a response computed by Drive.response (it knows the drive's scales)")
         vals, units = response_si(self, self.scales)
-        return ({f"{n}_{units[n]}": v for n, v in vals.items()}, {f"{n}_{units[n]}": units[n] for n in vals})
+        name = {n: f"{n}_{units[n].replace('·', '')}" for n in vals}  # a moment: ..._Nm, in N·m
+        return ({name[n]: v for n, v in vals.items()}, {name[n]: units[n] for n in vals})
 
     def to_dict(self, dimensionless: bool = False) -> dict:
         """What ``drivedyn response --json`` prints: outputs in SI named with their unit
@@ -735,6 +736,14 @@ class Drive:
         if speed is not None:
             self.speed_dimensionless = self.speed_of(speed)
 
+    @functools.cached_property
+    def constraint_reactions(self):
+        """Virtual-work rows of the loads at rigid and pinned bearings
+        (:class:`drivedyn.reactions.ConstraintReactions`; None without such bearings)."""
+        from .reactions import ConstraintReactions
+
+        return ConstraintReactions.of(self)
+
     def speed_of(self, speed=None, rpm: float | None = None) -> float:
         """A shaft-1 speed as the dimensionless Ω: ``speed`` a quantity (``"1500 rpm"``) or Ω itself,
         or ``rpm`` a number in rpm; neither: the drive's default speed (the file's, else 0)."""
@@ -926,9 +935,11 @@ class Drive:
         return list(whirl_labels(orbits, self.system.speed_ratios(), mass))
 
     # -- forced response ----------------------------------------------------------------------------
-    def load_vector(self, excitation: Excitation) -> np.ndarray:
-        """Generalised force on the full coordinates for unit time dependence."""
+    def load_vector(self, excitation: Excitation, disc: Discretization | None = None) -> np.ndarray:
+        """Generalised force on the full coordinates for unit time dependence (of ``disc``: another
+        discretisation of the same drive, e.g. the released one of the bearing reactions)."""
         sc = self.scales
+        disc = self.disc if disc is None else disc
         if isinstance(excitation, STE):
             mesh = next((c for c in self.system.couplings if c.name == excitation.mesh and isinstance(c, GearMesh)), None)
             if mesh is None:
@@ -936,7 +947,7 @@ class Drive:
                 raise InputError("excitation.mesh", excitation.mesh, f"one of the gear meshes {names}")
             km = mesh.stiffness / sc.translational_stiffness
             # mesh energy ½·km·(δ − e)²: the generalised force is +km·e·∂δ/∂q (δ = e without load)
-            return km * excitation.amplitude(sc) * coupling_rows(self.disc, mesh.name)["delta"]
+            return km * excitation.amplitude(sc) * coupling_rows(disc, mesh.name)["delta"]
         if isinstance(excitation, (ShaftForce, ShaftTorque)):
             key = "force" if isinstance(excitation, ShaftForce) else "torque"
             nshafts = len(self.system.shafts)
@@ -962,7 +973,7 @@ class Drive:
             else:
                 fld = "theta"
             amp = excitation.amplitude(sc) * np.exp(1j * math.radians(require_finite(f"{key}.phase_deg", excitation.phase_deg)))
-            return amp * self.disc.row(excitation.shaft - 1, fld, x / sc.length)
+            return amp * disc.row(excitation.shaft - 1, fld, x / sc.length)
         raise InputError("excitation", type(excitation).__name__, "an STE, ShaftForce or ShaftTorque")
 
     def output_rows(self) -> tuple[dict[str, np.ndarray], dict[str, str]]:
@@ -1070,6 +1081,10 @@ class Drive:
         n_out = R.shape[0]
         if supports:
             R = np.vstack([R, *(rws for _, _, _, rws in supports)])
+        # rigid and pinned bearings: the virtual-work rows of their reactions (drivedyn.reactions)
+        react, n_sup = self.constraint_reactions, R.shape[0]
+        if react is not None:
+            R = np.vstack([R, *react.matrices_at(speed)])
         if not self._first_order_at(speed):
             w2, Y = symmetric_modes(self.M, self.K, total - r)
             sel = idx - r
@@ -1096,6 +1111,14 @@ class Drive:
             for plane, row in (("uncoupled", 0), ("coupled", 1)):
                 outputs[f"{stem}_force_{plane}"] = F[row]
                 units[f"{stem}_force_{plane}"] = "E1·Isy1/L1²"
+        if react is not None:
+            m = len(react.names)
+            oK, oM, oD = (out[n_sup + j * m : n_sup + (j + 1) * m] for j in range(3))
+            work = react.load_work(sum(self.load_vector(e, react.disc) for e in exc), f)
+            F = -(oK - p**2 * oM + 1j * p * oD - work[:, None])
+            for name, unit, v in zip(react.names, react.units, F, strict=True):
+                outputs[name] = v
+                units[name] = unit
         for i, shaft in enumerate(self.system.shafts):  # thrust dampers: c·ȧ on top of the spring's k·a
             for side, b in (("left", shaft.left_bearing), ("right", shaft.right_bearing)):
                 if b is not None and b.axial == "flexible" and b.axial_damping and self.disc.has_axial(i):

@@ -24,6 +24,9 @@ from .scales import Scales
 __all__ = ["FIELDS", "PLANES", "BasisSizes", "Discretization", "Matrices", "assemble"]
 
 FIELDS = ("u", "v", "theta")
+# extra bending functions of a released discretisation: a clamped basis of N functions has degree
+# N + 3, a free one N − 1
+RELEASE = 4
 PLANES = {"u": "uncoupled", "v": "coupled"}
 Formulation = Literal["inertial", "dissertation", "static"]
 
@@ -68,8 +71,12 @@ class Segment:
 class Discretization:
     """Coordinates of a drive: one orthonormal polynomial expansion per field per shaft segment."""
 
-    def __init__(self, system: DriveSystem, sizes: BasisSizes | None = None):
+    def __init__(self, system: DriveSystem, sizes: BasisSizes | None = None, released: bool = False):
+        # ``released``: bending free at rigid and pinned bearings, with RELEASE more functions per
+        # field, so that it spans the held fields exactly (the virtual displacements of the
+        # constraint reactions, see drivedyn.reactions)
         self.system = system
+        self.released = released
         self.sizes = sizes or BasisSizes()
         self.scales = Scales.of(system)
         L = self.scales.length
@@ -93,8 +100,9 @@ class Discretization:
                 x0, x1 = cuts[k], cuts[k + 1]
                 left = shaft.left_bearing if k == 0 else None
                 right = shaft.right_bearing if k + 2 == len(cuts) else None
-                clamp_l, clamp_r = (b is not None and b.clamps for b in (left, right))
-                pins = {"pin_left": left is not None and left.pins, "pin_right": right is not None and right.pins}
+                clamp_l, clamp_r = (b is not None and b.clamps and not released for b in (left, right))
+                pins = {"pin_left": left is not None and left.pins and not released, "pin_right": right is not None and right.pins and not released}
+                extra = RELEASE if released else 0
                 bases, slices = {}, {}
                 for f in fields:
                     if f == "theta":
@@ -105,7 +113,7 @@ class Discretization:
                     else:
                         # a Timoshenko section rotation is free at a pin (only the deflection is held)
                         pin = {} if f.startswith("phi_") else pins
-                        b = SegmentBasis(x0, x1 - x0, self.sizes.bending, clamp_l, clamp_r, bending_order, self.sizes.family, **pin)
+                        b = SegmentBasis(x0, x1 - x0, self.sizes.bending + extra, clamp_l, clamp_r, bending_order, self.sizes.family, **pin)
                     bases[f] = b
                     slices[f] = slice(n, n + b.size)
                     n += b.size
@@ -473,6 +481,25 @@ def assemble(disc: Discretization, formulation: Formulation = "inertial", disk_l
     return mats
 
 
+def modal_damping_modes(mats: Matrices) -> tuple[np.ndarray, np.ndarray]:
+    """(X, g): the drive's mass-normalised undamped modes at rest on the full coordinates (T·Φ) and
+    2ζ_k·ω_k per mode, of its modal damping C_modal = (M X) diag(g) (M X)ᵀ."""
+    from .solve import reduce, reduced_stiffness, symmetric_modes
+
+    dd, sc = mats.disc.system.damping, mats.disc.scales
+    red = reduce(mats)
+    T = red.T
+    K = reduced_stiffness(mats, red)
+    for _, _, b, rows in mats.supports:
+        if b.kind == "coefficients":
+            k = np.asarray(b.matrices_at(0.0)[0], dtype=float)
+            R = rows @ T
+            K = K + R.T @ (0.5 * (k + k.T)) @ R / sc.translational_stiffness
+    w2, Y = symmetric_modes(T.T @ mats.M @ T, K)
+    w = np.sqrt(np.maximum(w2, 0.0))
+    return T @ Y, 2.0 * np.asarray(dd.ratios(w.size)) * w
+
+
 def drive_damping(mats: Matrices) -> np.ndarray:
     """The damping of the whole drive (:class:`~drivedyn.model.DriveDamping`) on the full coordinates.
 
@@ -482,7 +509,6 @@ def drive_damping(mats: Matrices) -> np.ndarray:
     its reduced form is M_r Φ diag(2ζω) Φᵀ M_r and the rigid-body modes (M-orthogonal to T) get none.
     """
     from .errors import InputError
-    from .solve import reduce, reduced_stiffness, symmetric_modes
 
     dd, sc = mats.disc.system.damping, mats.disc.scales
     if mats.formulation == "dissertation":
@@ -490,18 +516,9 @@ def drive_damping(mats: Matrices) -> np.ndarray:
         raise InputError(f"damping.{attr}", getattr(dd, attr), "0 in the dissertation formulation (drive damping is modelled in the inertial one)")
     C = dd.mass_proportional * sc.time * mats.M + dd.stiffness_proportional / sc.time * mats.K
     if dd.modal:
-        red = reduce(mats)
-        T = red.T
-        K = reduced_stiffness(mats, red)
-        for _, _, b, rows in mats.supports:
-            if b.kind == "coefficients":
-                k = np.asarray(b.matrices_at(0.0)[0], dtype=float)
-                R = rows @ T
-                K = K + R.T @ (0.5 * (k + k.T)) @ R / sc.translational_stiffness
-        w2, Y = symmetric_modes(T.T @ mats.M @ T, K)
-        w = np.sqrt(np.maximum(w2, 0.0))
-        F = mats.M @ (T @ Y)
-        C = C + (F * (2.0 * np.asarray(dd.ratios(w.size)) * w)) @ F.T
+        X, g = modal_damping_modes(mats)
+        F = mats.M @ X
+        C = C + (F * g) @ F.T
     return C
 
 

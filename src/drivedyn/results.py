@@ -48,6 +48,7 @@ __all__ = [
 SI_UNITS: dict[str, tuple[str, str | None]] = {
     "L1": ("m", "length"),
     "E1·Isy1/L1²": ("N", "force"),
+    "E1·Isy1/L1": ("N·m", "rotational_stiffness"),  # a moment (the reaction of a clamping bearing)
     "rad": ("rad", None),
     "N": ("N", None),
 }

@@ -155,6 +155,8 @@ class UnbalanceResponse:
     _orbits: dict = field(default_factory=dict, repr=False)
     # name -> (S,) complex axial force on each axially supporting bearing (N, along +x; shafts with an axial field)
     axial_loads_N: dict[str, np.ndarray] = field(default_factory=dict)
+    # name -> (2, S) complex moments (N m) on each clamping (rigid) bearing, in the u and v planes
+    bearing_moments_Nm: dict[str, np.ndarray] = field(default_factory=dict)
 
     def orbit(self, station: str) -> dict[str, np.ndarray]:
         """``major_m``, ``minor_m``, ``phase_deg`` (forward circle vs the unbalance), ``whirl``."""
@@ -177,8 +179,13 @@ class UnbalanceResponse:
         return self._orbits[station]
 
     def bearing_loads_N(self) -> dict[str, np.ndarray]:
-        """Peak dynamic load of each bearing (major semi-axis of its force ellipse, N)."""
+        """Peak dynamic load of each bearing (major semi-axis of its force ellipse, N): flexible and
+        coefficient bearings (K + iΩC)·w, rigid and pinned ones their reaction (drivedyn.reactions)."""
         return {n: orbit(F[0], F[1])["major_m"] for n, F in self.bearing_forces_N.items()}
+
+    def bearing_moments_peak_Nm(self) -> dict[str, np.ndarray]:
+        """Peak dynamic moment of each clamping bearing (major semi-axis of its moment ellipse, N m)."""
+        return {n: orbit(Mo[0], Mo[1])["major_m"] for n, Mo in self.bearing_moments_Nm.items()}
 
     def peaks(self, operating_rpm: tuple[float, float] | None = None, prominence: float = 0.05) -> list[Peak]:
         """Resonance peaks, one per critical speed (the station with the largest response there)."""
@@ -230,7 +237,8 @@ class UnbalanceResponse:
             "stations": stations,
             "bearing_loads_N": {n: v.tolist() for n, v in self.bearing_loads_N().items()},
             "peaks": peaks,
-        } | ({"axial_bearing_loads_N": {n: np.abs(v).tolist() for n, v in self.axial_loads_N.items()}} if self.axial_loads_N else {})
+        } | ({"axial_bearing_loads_N": {n: np.abs(v).tolist() for n, v in self.axial_loads_N.items()}} if self.axial_loads_N else {}) | (
+            {"bearing_moments_Nm": {n: v.tolist() for n, v in self.bearing_moments_peak_Nm().items()}} if self.bearing_moments_Nm else {})
 
     def table(self) -> str:
         """Peaks with amplification factors and API 684 separation margins (the sign-off lines)."""
@@ -251,6 +259,8 @@ class UnbalanceResponse:
         loads = self.bearing_loads_N()
         if loads:
             lines.append("max dynamic bearing loads (N, peak): " + ", ".join(f"{n} {v.max():.4g}" for n, v in loads.items()))
+        if self.bearing_moments_Nm:
+            lines.append("max dynamic bearing moments (N m, peak): " + ", ".join(f"{n} {v.max():.4g}" for n, v in self.bearing_moments_peak_Nm().items()))
         if self.axial_loads_N:
             lines.append("max dynamic axial bearing loads (N, peak): " + ", ".join(f"{n.removeprefix('bearing_').removesuffix('_force_axial')} {np.abs(v).max():.4g}"
                                                                              for n, v in self.axial_loads_N.items()))  # fmt: skip
@@ -313,22 +323,25 @@ def _describe(u: Unbalance) -> str:
     return f"{u.amount * 1e6:g} g·mm at {where}, {u.phase_deg:g}°"
 
 
-def _station_rows(drive, name: str) -> tuple[np.ndarray, np.ndarray, int]:
-    """(u row, v row, shaft index) of a disk centre or a shaft station "shaft@x" (x in m)."""
+def _station_rows(drive, name: str, disc=None) -> tuple[np.ndarray, np.ndarray, int]:
+    """(u row, v row, shaft index) of a disk centre or a shaft station "shaft@x" (x in m), on the
+    drive's coordinates or those of ``disc`` (another discretisation of it)."""
     system = drive.system
+    disc = drive.disc if disc is None else disc
     names = [d.name for d in system.disks]
     if "@" in name:
         shaft, _, x = name.partition("@")
-        return _shaft_rows(drive, shaft, x, name)
+        return _shaft_rows(drive, shaft, x, name, disc)
     if name not in names:
         raise InputError("disk", name, f"one of the disks {names} (or a station 'SHAFT@X' with X in m)")
     d = system.disk(name)
-    r = drive.disc.disk_rows(d)
+    r = disc.disk_rows(d)
     return r["uc"], r["vc"], system.shaft_index(d.shaft)
 
 
-def _shaft_rows(drive, shaft: str, x, where: str) -> tuple[np.ndarray, np.ndarray, int]:
+def _shaft_rows(drive, shaft: str, x, where: str, disc=None) -> tuple[np.ndarray, np.ndarray, int]:
     system = drive.system
+    disc = drive.disc if disc is None else disc
     names = [s.name for s in system.shafts]
     if shaft not in names:
         raise InputError(where, shaft, f"a shaft name, one of {names}")
@@ -344,7 +357,7 @@ def _shaft_rows(drive, shaft: str, x, where: str) -> tuple[np.ndarray, np.ndarra
         if d.position < xv < d.position + d.thickness and not drive.disc.is_tip(d):
             raise InputError(where, x, f"outside disk {d.name!r} (rigid from {d.position:g} to {d.position + d.thickness:g} m)")
     L = drive.scales.length
-    return drive.disc.row(i, "u", xv / L), drive.disc.row(i, "v", xv / L), i
+    return disc.row(i, "u", xv / L), disc.row(i, "v", xv / L), i
 
 
 def unbalance_response(
@@ -381,9 +394,13 @@ def unbalance_response(
     ratios = drive.speed_ratios
     n = drive.disc.n
     f0 = np.zeros(n, dtype=complex)
+    react = drive.constraint_reactions  # rigid and pinned bearings: their loads by virtual work
+    f0_released = np.zeros(react.disc.n if react is not None else 0, dtype=complex)
     ratio = None
     for u in ubs:
         ru, rv, i = _station_rows(drive, u.disk) if u.disk is not None else _shaft_rows(drive, u.shaft, u.x, "unbalance.x")
+        if react is not None:
+            ru_r, rv_r, _ = _station_rows(drive, u.disk, react.disc) if u.disk is not None else _shaft_rows(drive, u.shaft, u.x, "unbalance.x", react.disc)
         r = float(ratios[i])
         if r == 0.0:
             raise InputError("unbalance", u.disk or u.shaft, "on a shaft that spins (this one is not driven from shaft 1)")
@@ -395,6 +412,8 @@ def unbalance_response(
         s = math.copysign(1.0, r)
         e = u.amount * np.exp(1j * s * math.radians(u.phase_deg))  # force per unit (shaft speed)² (rad/s)²
         f0 += e * (ru - 1j * s * rv)
+        if react is not None:
+            f0_released += e * (ru_r - 1j * s * rv_r)
     if stations is None:  # every disk, the unbalance stations and the bearings
         here = [f"{u.shaft}@{u.x:g}" for u in ubs if u.disk is None]
         names = list(dict.fromkeys([d.name for d in drive.system.disks] + here + [nm for nm, *_ in drive.mats.supports]))
@@ -425,6 +444,8 @@ def unbalance_response(
     out_st = np.zeros((R.shape[0], sp.size), dtype=complex)
     out_sup = np.zeros((S.shape[0], sp.size), dtype=complex)
     out_c = np.zeros((Cr.shape[0], sp.size), dtype=complex)
+    out_r = np.zeros((len(react.names) if react is not None else 0, sp.size), dtype=complex)
+    work = react.load_work(f0_released, f0) if react is not None else None
     fr = T.T @ f0
     for j, rpm in enumerate(sp):
         omega = rpm * math.pi / 30.0  # rad/s of shaft 1
@@ -436,6 +457,9 @@ def unbalance_response(
         out_sup[:, j] = S @ q * sc.length
         out_c[:, j] = Cr @ q * sc.length
         out_ax[:, j] = Ar @ q
+        if react is not None:  # force (N) and moment (N m) on each rigid or pinned bearing
+            F = react.loads(q[:, None], [p], speed, work * (ratio * omega) ** 2 / sc.force)[:, 0]
+            out_r[:, j] = F * np.where(np.array(react.units) == "E1·Isy1/L1", sc.rotational_stiffness, sc.force)
     stations_out = {nm: out_st[2 * k : 2 * k + 2] for k, nm in enumerate(rows)}
     senses = {nm: math.copysign(1.0, float(ratios[t[2]])) if ratios[t[2]] else 1.0 for nm, t in rows.items()}
     forces = {}
@@ -446,6 +470,13 @@ def unbalance_response(
             kk, cc = (np.asarray(a) for a in b.matrices_at(drive.journal_rpm(i, rpm * math.pi / 30.0 * sc.time)))
             F[:, j] = (kk + 1j * ratio * rpm * math.pi / 30.0 * cc) @ w[:, j]
         forces[nm] = F
+    moments = {}
+    if react is not None:
+        for where in dict.fromkeys(react.bearings):
+            k = [j for j, b in enumerate(react.bearings) if b == where]
+            forces[where] = out_r[k[:2]]
+            if len(k) == 4:  # a clamp: its moments in the two planes (u, v)
+                moments[where] = out_r[k[2:]]
     loads = {nm: k * out_c[j] for j, (nm, k) in enumerate(cnames)}
     ax = dict(zip(arows, out_ax))
     axial = {}
@@ -460,7 +491,8 @@ def unbalance_response(
     first = ubs[0]
     i0 = drive.system.shaft_index(first.shaft if first.disk is None else drive.system.disk(first.disk).shaft)
     ref = math.copysign(1.0, float(ratios[i0])) * first.phase_deg
-    return UnbalanceResponse(drive.system.name, sp, stations_out, senses, forces, loads, ubs, ref, operating_rpm, axial_loads_N=axial)
+    return UnbalanceResponse(drive.system.name, sp, stations_out, senses, forces, loads, ubs, ref, operating_rpm, axial_loads_N=axial,
+                             bearing_moments_Nm=moments)  # fmt: skip
 
 
 def parse_speeds_rpm(text: str, name: str = "--speeds") -> np.ndarray:
