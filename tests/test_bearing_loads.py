@@ -3,7 +3,9 @@
 Checks: the static limit is the lever rule (a force at x on a shaft of length L loads the bearings
 with F·(L − x)/L and F·x/L); at resonance and beyond, the loads equal (K + i·p·C)·w with w the
 journal deflections of an independent direct solve (no modal expansion); on a spinning rotor on
-cross-coupled coefficient bearings, the same.
+cross-coupled coefficient bearings, the same.  Rigid and pinned bearings (held by the basis): their
+reactions against the lever rule and the fixed-end beam formulas, a Hermite-beam finite-element
+model written here, and flexible bearings of growing stiffness (the limit k → ∞).
 """
 
 import numpy as np

@@ -370,7 +370,8 @@ def unbalance_response(
     """Steady-state response to one or several unbalances at the speeds (rpm of shaft 1).
 
     ``stations``: disk names or "SHAFT@X" (X in m); by default every disk and every bearing journal.
-    Bearing loads are reported for every flexible or coefficient bearing, mesh forces and belt
+    Bearing loads are reported for every bearing (rigid and pinned ones: their reactions, with a
+    clamp's moments in ``bearing_moments_Nm``), mesh forces and belt
     tensions for every coupling.  Unbalances on shafts that turn at different speeds excite
     different frequencies and are refused together (run them one at a time).
     """
