@@ -56,6 +56,9 @@ U_AMOUNT = 1e-4  # kg·m (100 g·mm)
 RAYLEIGH = (2.0, 2e-5)  # stationary shaft damping α (1/s), β (s) of case "single_rayleigh" (ROSS ShaftElement alpha, beta)
 
 SINGLE = {"L": 1.0, "d": 0.05, "disk": (20.0, 0.12, 0.24), "x": 0.4, "N": 20}
+# case "single_timoshenko": a stubby shaft (L/d = 5) where shear and rotary inertia matter, Timoshenko in
+# both codes (ROSS: shear_effects, rotary_inertia and the shaft's own gyroscopics; Cowper's κ in both)
+SINGLE_T = {"L": 0.6, "d": 0.12, "disk": (20.0, 0.12, 0.24), "x": 0.25, "N": 12}
 SPUR = {"d": 0.045, "L1": 0.8, "L2": 1.0, "a": 0.4, "b": 0.5, "km": 2e8, "le": 0.05}
 GEAR1, GEAR2 = (3.0, 0.01687, 0.03375, 0.15), (3.75, 0.03296, 0.06592, 0.1875)  # m, Id, Ip, base radius (Table 2.3)
 TEETH = (40, 50)
@@ -66,10 +69,11 @@ def coefficients(tag: str) -> BearingCoefficients:
     return BearingCoefficients(TABLE_RPM, *((x, y) for x, y in zip(a, b, strict=True)))
 
 
-def single_system(rayleigh: tuple[float, float] = (0.0, 0.0)) -> DriveSystem:
-    s = SINGLE
+def single_system(rayleigh: tuple[float, float] = (0.0, 0.0), timoshenko: bool = False) -> DriveSystem:
+    s = SINGLE_T if timoshenko else SINGLE
     shaft = Shaft.circular("shaft", s["L"], s["d"], E, G, RHO, left_bearing=Bearing.by_coefficients(coefficients("A")),
-                           right_bearing=Bearing.by_coefficients(coefficients("B"))).with_(rayleigh_alpha=rayleigh[0], rayleigh_beta=rayleigh[1])  # fmt: skip
+                           right_bearing=Bearing.by_coefficients(coefficients("B")), theory="timoshenko" if timoshenko else "euler-bernoulli",
+                           ).with_(rayleigh_alpha=rayleigh[0], rayleigh_beta=rayleigh[1])  # fmt: skip
     m, i_d, i_p = s["disk"]
     return DriveSystem("single", (shaft,), (Disk("disk", "shaft", s["x"], 0.0, 0.0, m, i_p, i_d, i_d, s["d"]),), ())
 
@@ -121,9 +125,10 @@ ROSS_SCRIPT = textwrap.dedent(
         return rs.BearingElement(n=n, speed=table, **kw)  # against journal speed (ROSS: frequency= is whirl frequency)
 
     alpha, beta = spec["rayleigh"]
+    timo = spec.get("timoshenko", False)
 
     def shaft(length, d, n):
-        return [rs.ShaftElement(length / n, idl=0.0, odl=d, material=steel, shear_effects=False, rotary_inertia=False, gyroscopic=False,
+        return [rs.ShaftElement(length / n, idl=0.0, odl=d, material=steel, shear_effects=timo, rotary_inertia=timo, gyroscopic=timo,
                                 alpha=alpha, beta=beta) for _ in range(n)]
 
     def build(refine):
@@ -155,7 +160,7 @@ ROSS_SCRIPT = textwrap.dedent(
         return np.array([[v[0], v[1]], [v[2], v[3]]]), np.array([[v[4], v[5]], [v[6], v[7]]])
 
     out = {}
-    for refine in (1, 2):
+    for refine in spec.get("refine", (1, 2)):
         rotor, disks, brgs = build(refine)
         ndof = rotor.number_dof
         modal = {}
@@ -185,6 +190,9 @@ def ross_available() -> bool:
 
 
 def _spec(case: str, unbalance_disk: str) -> dict:
+    if case == "single_timoshenko":
+        # ROSS's Timoshenko element converges like h² (not h⁴): three meshes, the order observed
+        return _spec("single", unbalance_disk) | {"case": case, "single": SINGLE_T, "timoshenko": True, "refine": [1, 2, 4]}
     return {"case": case, "rayleigh": list(RAYLEIGH if case == "single_rayleigh" else (0.0, 0.0)), "E": E, "G": G, "rho": RHO, "table_rpm": list(TABLE_RPM), "brg": BRG, "modal_rpm": list(MODAL_RPM),
             "unb_rpm": list(UNB_RPM), "fmax_hz": FMAX_HZ, "amount": U_AMOUNT, "unbalance_disk": unbalance_disk,
             "single": SINGLE, "spur": SPUR, "gear1": GEAR1, "gear2": GEAR2, "teeth": TEETH}  # fmt: skip
@@ -202,15 +210,18 @@ def ross_raw(case: str, unbalance_disk: str) -> dict:
 
 
 def ross_results(raw: dict) -> dict:
-    """ROSS's results Richardson-extrapolated from N and 2N elements (same layout as drivedyn_results)."""
+    """ROSS's results Richardson-extrapolated from N and 2N elements (same layout as drivedyn_results);
+    with a third mesh (4N: the Timoshenko case) from 2N and 4N at order 2 (see observed_order)."""
 
     def cplx(a):
         return np.asarray(a[0]) + 1j * np.asarray(a[1])
 
-    def rich(a, b):
-        return b + (b - a) / 15.0
+    factor = 3.0 if "4" in raw else 15.0  # 2^p − 1
 
-    coarse, fine = raw["1"], raw["2"]
+    def rich(a, b):
+        return b + (b - a) / factor
+
+    coarse, fine = (raw["2"], raw["4"]) if "4" in raw else (raw["1"], raw["2"])
     modal = {}
     for rpm, lf in fine["modal"].items():
         lf = np.array([complex(*x) for x in lf])
@@ -221,6 +232,16 @@ def ross_results(raw: dict) -> dict:
     for key in ("disks", "bearings"):
         out[key] = {n: np.array([rich(cplx(coarse[key][n][j]), cplx(fine[key][n][j])) for j in (0, 1)]) for n in fine[key]}
     return out
+
+
+def observed_order(raw: dict) -> np.ndarray:
+    """Convergence order p = log2((f_N − f_2N)/(f_2N − f_4N)) of ROSS's damped frequencies (three meshes)."""
+    out = []
+    for rpm, lf in raw["4"]["modal"].items():
+        for x in (complex(*v) for v in lf):
+            f = [min((complex(*v) for v in raw[k]["modal"][rpm]), key=lambda y, x=x: abs(y - x)).imag for k in ("1", "2")] + [x.imag]
+            out.append(math.log2((f[0] - f[1]) / (f[1] - f[2])))
+    return np.array(out)
 
 
 def compare(dd: dict, ross: dict) -> dict:
@@ -260,7 +281,7 @@ def compare(dd: dict, ross: dict) -> dict:
 
 
 CASES = {"single": (single_system, "disk"), "geared": (geared_system, "gear1"),
-         "single_rayleigh": (lambda: single_system(RAYLEIGH), "disk")}  # fmt: skip
+         "single_rayleigh": (lambda: single_system(RAYLEIGH), "disk"), "single_timoshenko": (lambda: single_system(timoshenko=True), "disk")}  # fmt: skip
 REFERENCE = Path(__file__).resolve().parent.parent / "tests" / "data" / "ross_rotordynamics.json"
 
 

@@ -4,7 +4,8 @@ The ROSS side (benchmarks/ross_rotordynamics.py: ROSS on N and 2N elements, Rich
 is stored in tests/data/ross_rotordynamics.json, so the comparison runs without ROSS; the stored
 inputs are checked against the script's, and with the ROSS venv present and DRIVEDYN_ROSS=1 ROSS
 is run afresh.  Compared: every damped eigenvalue below 400 Hz at 0, 3000, 6000, 9000 rpm (single
-shaft and a spur pair, both with modes that cross-coupling makes unstable), the unbalance response
+shaft and a spur pair, both with modes that cross-coupling makes unstable; a stubby Timoshenko shaft,
+L/d = 5, with shear, rotary inertia and shaft gyroscopics in both codes), the unbalance response
 at the disks (complex: amplitude and phase) and the dynamic bearing forces over 18 speeds.
 """
 
@@ -13,6 +14,7 @@ import os
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
@@ -21,14 +23,16 @@ import ross_rotordynamics as rr
 STORED = json.loads(rr.REFERENCE.read_text())["cases"]
 
 
-@pytest.mark.parametrize("case", ["single", "geared", "single_rayleigh"])
+@pytest.mark.parametrize("case", ["single", "geared", "single_rayleigh", "single_timoshenko"])
 def test_against_stored_ross(case):
     entry = STORED[case]
     assert entry["spec"] == json.loads(json.dumps(rr._spec(case, rr.CASES[case][1])))  # the same inputs
     c = rr.run_case(case, entry["ross"])
-    assert len(c["rows"]) >= 20  # every mode below 400 Hz at four speeds
+    assert len(c["rows"]) >= (16 if case == "single_timoshenko" else 20)  # every mode below 400 Hz at four speeds (the stubby shaft: 4 each)
     if case == "single":  # cross-coupling makes its second mode unstable: stable and unstable roots both compared
         assert min(r[2] for r in c["rows"]) < 0 < max(r[2] for r in c["rows"])
+    if case == "single_timoshenko":  # ROSS's shear element converges like h² (three meshes): extrapolated at that order
+        assert np.all(np.abs(rr.observed_order(entry["ross"]) - 2.0) < 0.05)
     assert c["frequency"] < 1e-7  # ROSS's extrapolated FE error is about 1e-9
     assert c["log_dec"] < 1e-7
     assert c["response"] < 1e-6 and c["response_phase_deg"] < 1e-4
