@@ -1077,7 +1077,8 @@ class Drive:
         rows, units = self.output_rows()
         # the outputs (and the forces of every coupling) at every frequency are what is kept;
         # the work arrays below are bounded by a block of frequencies
-        check_memory("frequencies", p.size, 16.0 * p.size * (len(rows) + 2 * len(self.system.couplings) + 2),
+        n_react = len(self.constraint_reactions.names) if self.constraint_reactions is not None else 0
+        check_memory("frequencies", p.size, 16.0 * p.size * (len(rows) + 2 * len(self.system.couplings) + 2 + 2 * len(self.mats.supports) + n_react),
                      "the outputs at every frequency")  # fmt: skip
         R = np.array(list(rows.values())) if rows else np.zeros((0, self.disc.n))  # outputs × full coords
         # journal deflections (u, v) of every flexible or coefficient bearing: their dynamic loads
@@ -1089,6 +1090,18 @@ class Drive:
         react, n_sup = self.constraint_reactions, R.shape[0]
         if react is not None:
             R = np.vstack([R, *react.matrices_at(speed)])
+        if react is not None:
+            m = len(react.names)
+            work = react.load_work(sum(self.load_vector(e, react.disc) for e in exc), f)
+
+        def kept(block: np.ndarray, ps: np.ndarray) -> np.ndarray:
+            """The block's outputs, the reactions' three rows per component combined (force on the bearing)."""
+            if react is None:
+                return block
+            oK, oM, oD = (block[n_sup + j * m : n_sup + (j + 1) * m] for j in range(3))
+            return np.vstack([block[:n_sup], -(oK - ps**2 * oM + 1j * ps * oD - work[:, None])])
+
+        out = np.empty((n_sup + (m if react is not None else 0), p.size), dtype=complex)
         if not self._first_order_at(speed):
             w2, Y = symmetric_modes(self.M, self.K, total - r)
             sel = idx - r
@@ -1096,14 +1109,13 @@ class Drive:
             w = np.sqrt(w2[sel])
             modal_force = phi.T @ f
             Rphi, z = R @ phi, zeta[idx][None, :]
-            out = np.empty((R.shape[0], p.size), dtype=complex)
             for s in range(0, p.size, 4096):  # frequency blocks: memory independent of their number
                 ps = p[s : s + 4096, None]
-                out[:, s : s + 4096] = Rphi @ (modal_force[:, None] / (w[None, :] ** 2 - ps**2 + 2j * z * w[None, :] * ps).T)
+                out[:, s : s + 4096] = kept(Rphi @ (modal_force[:, None] / (w[None, :] ** 2 - ps**2 + 2j * z * w[None, :] * ps).T), ps[:, 0])
         else:
-            out = np.empty((R.shape[0], p.size), dtype=complex)
             for s in range(0, p.size, 4096):  # frequency blocks, as above
-                out[:, s : s + 4096] = self._gyroscopic_response(R, f, p[s : s + 4096], speed, idx, zeta, complete=modes is None and count is None)
+                block = self._gyroscopic_response(R, f, p[s : s + 4096], speed, idx, zeta, complete=modes is None and count is None)
+                out[:, s : s + 4096] = kept(block, p[s : s + 4096])
         outputs = {k: out[j] for j, k in enumerate(rows)}
         for j, (name, i, b, _) in enumerate(supports):
             # force on the bearing (K + i·p·C)·w, the coefficients at the journal's speed
@@ -1116,11 +1128,7 @@ class Drive:
                 outputs[f"{stem}_force_{plane}"] = F[row]
                 units[f"{stem}_force_{plane}"] = "E1·Isy1/L1²"
         if react is not None:
-            m = len(react.names)
-            oK, oM, oD = (out[n_sup + j * m : n_sup + (j + 1) * m] for j in range(3))
-            work = react.load_work(sum(self.load_vector(e, react.disc) for e in exc), f)
-            F = -(oK - p**2 * oM + 1j * p * oD - work[:, None])
-            for name, unit, v in zip(react.names, react.units, F, strict=True):
+            for name, unit, v in zip(react.names, react.units, out[n_sup:], strict=True):
                 outputs[name] = v
                 units[name] = unit
         for i, shaft in enumerate(self.system.shafts):  # thrust dampers: c·ȧ on top of the spring's k·a
