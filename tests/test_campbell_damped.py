@@ -4,10 +4,13 @@ the damped branches refined to round-off."""
 
 import dataclasses
 import math
+from pathlib import Path
 
 import numpy as np
+import pytest
 
-from drivedyn import Bearing, Disk, Drive, DriveSystem, Shaft
+from drivedyn import BasisSizes, Bearing, Disk, Drive, DriveSystem, Shaft
+from drivedyn.logdec import logdec_map
 from drivedyn.model import BearingCoefficients
 from drivedyn.study.campbell import campbell
 
@@ -52,3 +55,65 @@ def test_sensitivities_of_a_drive_on_coefficient_bearings_match_finite_differenc
     np.testing.assert_allclose(
         s.d_eigenvalue["mass"], fd, rtol=1e-5, atol=1e-6 * np.abs(fd).max()
     )  # modes 4, 5: a node at the disk
+
+
+# ------------------------------------------------------------------------------------------------
+# the damped solve on a Ritz subspace: the roots of Drive.modes, never a full solve per speed
+# ------------------------------------------------------------------------------------------------
+FLUID_FILM = Path(__file__).resolve().parents[1] / "examples" / "gear-pair-fluid-film.toml"
+
+
+def _modes_agree(drive: Drive, res, rpm: np.ndarray, count: int) -> None:
+    """Every root of the diagram within 1e-9 (relative) of Drive.modes' full QZ at that speed, and the
+    log decrements within 1e-9 (absolute)."""
+    for j, n in enumerate(rpm):
+        md = drive.modes(count, rpm=float(n))
+        np.testing.assert_allclose(res.eigenvalues[j], md.eigenvalues, rtol=1e-9, atol=0)
+        np.testing.assert_allclose(res.log_decrements[j], md.log_decrements, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("basis", [None, BasisSizes(30, 8)])
+def test_campbell_of_bearings_by_coefficients_on_the_ritz_subspace_matches_drive_modes(basis):
+    """The fluid-film gear pair (eight coefficients against speed on four journals) and the rotor
+    with internal damping (Ω·Kq) at basis 30: the tables' journal terms are projected on the
+    subspace (no full solve at any speed) and the roots are those of the full first-order problem."""
+    drive = Drive(FLUID_FILM) if basis is None else Drive(rotor().system, basis)
+    rpm = np.linspace(0.0, 6000.0, 5)
+    res = campbell(drive, rpm * math.pi / 30 * drive.scales.time, 10)
+    assert res.exact_speeds == 0 and res.ritz_size < 0.5 * drive.dof, (res.exact_speeds, res.ritz_size, drive.dof)
+    assert res.backward_error <= 1e-8
+    _modes_agree(drive, res, rpm, 10)
+
+
+def test_logdec_map_equals_drive_modes_at_every_speed():
+    drive = Drive(FLUID_FILM)
+    rpm = np.linspace(0.0, 9000.0, 7)
+    ld = logdec_map(drive, rpm, 8)
+    r = drive.red.rigid_count
+    for j, n in enumerate(rpm):
+        md = drive.modes(8 + r, rpm=float(n))
+        np.testing.assert_allclose(ld.frequencies_hz[j], md.frequencies_hz[r:], rtol=1e-9, atol=0)
+        np.testing.assert_allclose(ld.log_decrements[j], md.log_decrements[r:], rtol=0, atol=1e-9)
+        assert list(ld.whirl[j]) == [w or "" for w in md.whirl[r:]]
+
+
+def test_serpentine_campbell_is_solved_on_its_subspace():
+    """The damped serpentine preset (tensioner arm damper, 349 coordinates): every speed on a Ritz
+    subspace of a fifth of the size, none solved again in full; the top speed against Drive.modes."""
+    drive = Drive("serpentine")
+    rpm = np.array([0.0, 1500.0, 3000.0])
+    res = campbell(drive, rpm * math.pi / 30 * drive.scales.time, 12)
+    assert drive.damped and res.exact_speeds == 0 and res.ritz_size < 0.25 * drive.dof, (res.ritz_size, drive.dof)
+    md = drive.modes(12, rpm=3000.0)
+    np.testing.assert_allclose(res.eigenvalues[-1], md.eigenvalues, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(res.log_decrements[-1], md.log_decrements, rtol=0, atol=1e-9)
+
+
+def test_largest_root_for_the_accuracy_estimate_equals_the_full_spectrum():
+    """The accuracy estimate's max |λ| by Arnoldi (no full eigen-solve) against all eigenvalues."""
+    from drivedyn.solve import first_order_eigenvalues
+
+    drive = Drive(FLUID_FILM)
+    w = float(drive.speed_of(rpm=6000.0))
+    full = np.abs(first_order_eigenvalues(drive.M, drive.damping_at(w), drive.stiffness_at(w))).max()
+    assert drive._largest_root(w) == pytest.approx(full, rel=1e-6)

@@ -790,8 +790,8 @@ class Drive:
                 reduced = canonical_degenerate(w2, reduced, self._plane_projection)
             lam = np.concatenate([np.zeros(r), 1j * np.sqrt(np.maximum(w2, 0.0))])
         else:
-            lam, reduced = self._gyroscopic_modes(speed, n_el)
-            self._warn_accuracy(speed, lam, r)
+            lam, reduced, top = self._gyroscopic_modes(speed, n_el)
+            self._warn_accuracy(speed, lam, r, top=top)
             lam = np.concatenate([np.zeros(r), lam])
         lam = lam[:count]
         reduced = reduced[:, : max(count - r, 0)]
@@ -812,19 +812,64 @@ class Drive:
         whirl = [None if rigid[k] else w for k, w in enumerate(whirl)]
         return Modes(self, float(speed), lam, shapes, energies, rigid, whirl)
 
-    def check_accuracy(self, speed: float | None = None) -> None:
+    def check_accuracy(self, speed: float | None = None, lowest: np.ndarray | None = None) -> None:
         """Warn (:class:`~drivedyn.errors.AccuracyWarning`, with the estimated error) where modes
         at ``speed`` are resolved to fewer than four digits; every solve path calls it (modes,
         response, Campbell diagrams, sweeps and studies at their highest speed)."""
         speed = self.speed_of(speed, None)
         if self._first_order_at(speed):
-            lam, _, _, keep = self._gyroscopic_system(speed)
-            self._warn_accuracy(speed, lam[keep], self.red.rigid_count, stacklevel=4)
+            lam = self._lowest_roots(speed) if lowest is None else np.asarray(lowest)
+            self._warn_accuracy(speed, lam, self.red.rigid_count, stacklevel=4, top=self._largest_root(speed))
 
-    def _warn_accuracy(self, speed: float, lam: np.ndarray, r: int, stacklevel: int = 3) -> None:
+    def _lowest_roots(self, speed: float, count: int = 40) -> np.ndarray:
+        """The lowest ``count`` elastic roots at a speed (for the accuracy estimate): from the cached
+        full solve, else by the Campbell solver (a Ritz subspace, every pair checked on the full matrices)."""
+        if self._gyro_cache is not None and self._gyro_cache[0] == float(speed):
+            lam, _, _, keep = self._gyro_cache[1]
+            return lam[keep]
+        from .study.batch import SpinSolver
+
+        return SpinSolver(self, min(count, self.dof), 1e-8, exact=False).eigenvalues(np.array([float(speed)]))[0]
+
+    def _largest_root(self, speed: float) -> float:
+        """max |λ| of the first-order problem at a speed, without a full eigen-solve.
+
+        Arnoldi (ARPACK) on x ↦ −A⁻¹Bx of the pencil λA + B of :func:`drivedyn.solve.gyroscopic_eig`
+        (A = diag(K, M), solves by an LU of K and a Cholesky factor of M: the largest roots are
+        insensitive to M's conditioning) to 1e-10; the full eigenvalues where that cannot be used
+        (K singular, no convergence).  Only the accuracy estimate of :meth:`_warn_accuracy` needs it."""
+        if self._gyro_cache is not None and self._gyro_cache[0] == float(speed):
+            return float(np.abs(self._gyro_cache[1][0]).max())
+        import scipy.linalg as sla
+
+        from .solve import first_order_eigenvalues
+
+        K, D, m = self.stiffness_at(speed), self.damping_at(speed), self.dof
+        try:
+            if 2 * m < 40:
+                raise ValueError("small: solved in full")
+            import scipy.sparse.linalg as spla
+
+            lu = sla.lu_factor(K, check_finite=False)
+            if np.min(np.abs(np.diag(lu[0]))) <= 1e-12 * np.abs(lu[0]).max():
+                raise ValueError("K singular")
+            cM = sla.cho_factor(self.M, check_finite=False)
+
+            def op(x):
+                x = np.asarray(x).ravel()
+                q, v = x[:m], x[m:]
+                return np.concatenate([v, -sla.cho_solve(cM, K @ q + D @ v, check_finite=False)])  # ẋ = −A⁻¹B x
+
+            L = spla.LinearOperator((2 * m, 2 * m), matvec=op, dtype=float)
+            ncv = min(2 * m - 1, 40)
+            return float(np.abs(spla.eigs(L, k=4, which="LM", ncv=ncv, tol=1e-10, maxiter=50 * m, return_eigenvectors=False)).max())
+        except (ValueError, RuntimeError, sla.LinAlgError, np.linalg.LinAlgError, ArithmeticError):  # (ARPACK errors are RuntimeErrors)
+            return float(np.abs(first_order_eigenvalues(self.M, D, K)).max())
+
+    def _warn_accuracy(self, speed: float, lam: np.ndarray, r: int, stacklevel: int = 3, top: float | None = None) -> None:
         """Speed against the drive's frequencies: the eigen-solver resolves every eigenvalue to about
         ε·max|λ| (the fastest ones grow with Ω), so slow modes beside fast ones lose digits."""
-        top = float(np.abs(self._gyroscopic_system(speed)[0]).max())
+        top = float(np.abs(self._gyroscopic_system(speed)[0]).max()) if top is None else top
         f = np.abs(lam)
         if not f.size or not np.all(f > 0):
             return
@@ -854,14 +899,22 @@ class Drive:
         """Stiffness and damping of the bearings by coefficients at dimensionless speed Ω
         (dimensionless, reduced coordinates; full coordinates with ``full``)."""
         n = self.disc.n if full else self.dof
-        Kb, Cb = np.zeros((n, n)), np.zeros((n, n))
+        if not self.coefficient_bearings:
+            return np.zeros((n, n)), np.zeros((n, n))
         sc = self.scales
-        for _, i, b, rows in self.coefficient_bearings:
-            R = rows if full else rows @ self.red.T
-            k, c = b.matrices_at(self.journal_rpm(i, speed))
-            Kb += R.T @ np.asarray(k) @ R / sc.translational_stiffness
-            Cb += R.T @ np.asarray(c) @ R / (sc.translational_stiffness * sc.time)
-        return Kb, Cb
+        B = len(self.coefficient_bearings)
+        k, c = np.zeros((2 * B, 2 * B)), np.zeros((2 * B, 2 * B))
+        for a, (_, i, b, _) in enumerate(self.coefficient_bearings):
+            kk, cc = b.matrices_at(self.journal_rpm(i, speed))
+            k[2 * a : 2 * a + 2, 2 * a : 2 * a + 2], c[2 * a : 2 * a + 2, 2 * a : 2 * a + 2] = kk, cc
+        R = self._journal_rows[1 if full else 0]  # all journals' rows at once (2B × n): Σ Rᵀ k R = R̃ᵀ k̃ R̃
+        return R.T @ (k / sc.translational_stiffness) @ R, R.T @ (c / (sc.translational_stiffness * sc.time)) @ R
+
+    @functools.cached_property
+    def _journal_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """Journal rows (u, v) of the bearings by coefficients, stacked: (reduced, full) coordinates."""
+        full = np.vstack([rows for *_, rows in self.coefficient_bearings])
+        return full @ self.red.T, full
 
     def stiffness_at(self, speed: float) -> np.ndarray:
         """Reduced stiffness at speed Ω: K − Ω²Kc + Ω·Kq plus the bearings by coefficients (may be unsymmetric)."""
@@ -903,17 +956,25 @@ class Drive:
         self._gyro_cache = (key, out)
         return out
 
-    def _gyroscopic_modes(self, speed: float, count: int) -> tuple[np.ndarray, np.ndarray]:
-        lam, V, _, keep = self._gyroscopic_system(speed)
-        keep = keep[:count]
+    def _gyroscopic_modes(self, speed: float, count: int) -> tuple[np.ndarray, np.ndarray, float]:
+        """(λ, q, max |λ|) of the lowest ``count`` first-order modes at a speed."""
         K = self.stiffness_at(speed)
+        if self.damped and not (self._gyro_cache is not None and self._gyro_cache[0] == float(speed)):
+            # a damped drive is solved by QZ whatever the speed: right eigenvectors only (the left
+            # ones, for a response's participations, are computed where a response asks)
+            from .solve import first_order_eig
+
+            lam, V = first_order_eig(self.M, self.damping_at(speed), K)
+        else:
+            lam, V, _, _ = self._gyroscopic_system(speed)
+        keep = split_pairs(lam)[:count]
         K = 0.5 * (K + K.T)
         q = V[: self.dof, keep]
         # normalise ⟨A φ̄, φ⟩ = 1 (A = diag(K, M)) where it is positive; otherwise unit M-norm
         b = 2 * self._strain_energy(self.M, q)
         a = np.abs(lam[keep]) ** 2 * b + 2 * self._strain_energy(K, q)
         q = q / np.sqrt(np.where(a > 1e-12 * np.abs(b).max(), a, b))
-        return lam[keep], q
+        return lam[keep], q, float(np.abs(lam).max())
 
     @staticmethod
     def _strain_energy(K: np.ndarray, shapes: np.ndarray) -> np.ndarray:

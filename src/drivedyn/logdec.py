@@ -108,14 +108,34 @@ def logdec_map(drive, speeds_rpm: Sequence[float] | np.ndarray, count: int = 8) 
         raise InputError("speeds", speeds_rpm, "a non-empty list of finite speeds >= 0 rpm")
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 1 <= count <= drive.dof:
         raise InputError("modes", count, f"an integer within 1..{drive.dof}")
+    from .study.batch import SpinSolver
+    from .whirl import whirl_labels
+
     r = drive.red.rigid_count
-    f, d, w = [], [], []
-    for rpm in sp:
-        md = drive.modes(int(count) + r, rpm=float(rpm))
-        f.append(md.frequencies_hz[r:])
-        d.append(md.log_decrements[r:])
-        w.append([x or "" for x in md.whirl[r:]])
-    return LogDecMap(drive.system.name, sp, np.array(f), np.array(d), np.array(w, dtype=object), r + 1)
+    speeds = np.array([drive.speed_of(rpm=float(x)) for x in sp])  # (as Drive.modes converts rpm)
+    if drive.disc.spans:  # a moving-string span diverges where its belt speed reaches its wave speed
+        from .moving_belt import check_subcritical
+
+        for w in speeds:
+            check_subcritical(drive, float(w))
+    # the Campbell solver: one Ritz subspace for every speed, each eigenpair checked by its backward
+    # error on the full matrices (a speed that fails is solved in full): the roots of Drive.modes
+    solver = SpinSolver(drive, int(count), 1e-8, exact=False)
+    chunks = [solver(speeds[a : a + 64]) for a in range(0, speeds.size, 64)]
+    lam = np.concatenate([c.lam for c in chunks])
+    drive.check_accuracy(float(speeds.max()), lowest=lam[int(np.argmax(speeds))])
+    whirl = np.full(lam.shape, "", dtype=object)
+    if (drive.spinning or drive.Kq is not None) and drive.formulation == "inertial":  # (a fixed-frame notion, as Drive.modes)
+        orbits, scale = np.concatenate([c.orbits for c in chunks]), np.concatenate([c.scale for c in chunks])
+        moving = speeds > 0
+        if moving.any():
+            whirl[moving] = np.array(whirl_labels(orbits[moving], drive.system.speed_ratios(), scale[moving]), dtype=object)
+        whirl[np.equal(whirl, None)] = ""
+    w = np.abs(lam.imag)
+    f = np.asarray(drive.scales.frequency_hz(w))
+    with np.errstate(divide="ignore", invalid="ignore"):  # as EigenvalueView.log_decrements: ±inf without frequency
+        d = np.where(w > 0, -2 * np.pi * lam.real / np.where(w > 0, w, 1.0), np.where(lam.real == 0, 0.0, -np.sign(lam.real) * np.inf))
+    return LogDecMap(drive.system.name, sp, f, d, whirl, r + 1)
 
 
 def make_command():

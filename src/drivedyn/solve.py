@@ -8,6 +8,7 @@ and projected out (M-orthogonal complement Z), so it never shows up as a tiny ne
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -18,6 +19,7 @@ from .assemble import Matrices
 __all__ = [
     "Reduction",
     "canonical_degenerate",
+    "first_order_eig",
     "first_order_eigenvalues",
     "gyroscopic_eig",
     "reduce",
@@ -400,21 +402,50 @@ def gyroscopic_eig(M: np.ndarray, G: np.ndarray, K: np.ndarray, *, participation
     return (lam, V, W, P) if participation else (lam, V, W)
 
 
-def first_order_eigenvalues(M: np.ndarray, D: np.ndarray, K: np.ndarray) -> np.ndarray:
-    """Eigenvalues only of M q̈ + D q̇ + K q = 0 (stacks allowed), by QZ on the pencil of
-    :func:`gyroscopic_eig` (M never inverted; no eigenvectors: several times cheaper)."""
+def _first_order_pencil(M: np.ndarray, D: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(A, B) of one first-order pencil λA + B (state [q; q̇]) that never inverts M:
+    A = diag(K, M), B = [[0, −K], [K, D]] (:func:`gyroscopic_eig`); where K is singular (a
+    rotating-frame critical speed) the companion pencil [[D, M], [M, 0]], [[K, 0], [0, −M]] of the
+    same state, which stays regular.  K's conditioning is LAPACK's estimate (gecon on its LU
+    factors, 1-norm) rather than an SVD per pencil."""
+    m = M.shape[-1]
+    z = np.zeros((m, m))
+    try:
+        with warnings.catch_warnings():  # an exactly singular K is what the estimate is for
+            warnings.simplefilter("ignore", sla.LinAlgWarning)
+            lu = sla.lu_factor(K, check_finite=False)
+        rcond = sla.get_lapack_funcs("gecon", (lu[0],))(lu[0], np.linalg.norm(K, 1), norm="1")[0]
+    except (sla.LinAlgError, ValueError):
+        rcond = 0.0
+    if rcond > 1e-10:
+        return np.block([[K, z], [z, M]]), np.block([[z, -K], [K, D]])
+    return np.block([[D, M], [M, z]]), np.block([[K, z], [z, -M]])
+
+
+def first_order_eig(M: np.ndarray, D: np.ndarray, K: np.ndarray, vectors: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+    """Eigenvalues λ (…, 2m) and, with ``vectors``, the displacement part q (…, m, 2m) of the right
+    eigenvectors of M q̈ + D q̇ + K q = 0 (stacks allowed), by QZ on a pencil that never inverts M
+    (:func:`_first_order_pencil`).  No left eigenvectors: what a modal solve (frequencies, damping,
+    shapes) needs, about half the cost of :func:`gyroscopic_eig`'s general branch."""
     m = M.shape[-1]
     shape = np.broadcast_shapes(M.shape, D.shape, K.shape)
     M, D, K = (np.broadcast_to(a, shape) for a in (M, D, K))
-    out = np.empty(shape[:-2] + (2 * m,), dtype=complex)
-    z = np.zeros((m, m))
+    lam = np.empty(shape[:-2] + (2 * m,), dtype=complex)
+    Q = np.empty(shape[:-2] + (m, 2 * m), dtype=complex) if vectors else None
     for idx in np.ndindex(*shape[:-2]):
-        if np.linalg.cond(K[idx]) < 1e10:
-            a, b = np.block([[K[idx], z], [z, M[idx]]]), np.block([[z, -K[idx]], [K[idx], D[idx]]])
-        else:  # the companion pencil that stays regular when K is singular (see gyroscopic_eig)
-            a, b = np.block([[D[idx], M[idx]], [M[idx], z]]), np.block([[K[idx], z], [z, -M[idx]]])
-        out[idx] = sla.eigvals(-b, a)
-    return out
+        a, b = _first_order_pencil(M[idx], D[idx], K[idx])
+        if not vectors:
+            lam[idx] = sla.eigvals(-b, a, check_finite=False)
+            continue
+        lam[idx], V = sla.eig(-b, a, check_finite=False)
+        Q[idx] = V[:m]  # both pencils' states are [q; q̇]
+    return lam, Q
+
+
+def first_order_eigenvalues(M: np.ndarray, D: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """Eigenvalues only of M q̈ + D q̇ + K q = 0 (stacks allowed), by QZ on the pencil of
+    :func:`gyroscopic_eig` (M never inverted; no eigenvectors: several times cheaper)."""
+    return first_order_eig(M, D, K, vectors=False)[0]
 
 
 def split_pairs(lam: np.ndarray, rtol: float | None = None) -> np.ndarray:

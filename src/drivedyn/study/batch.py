@@ -48,7 +48,7 @@ from ..guards import check_speeds
 from ..model import DriveSystem
 from ..presets import GROUPS, PRESETS, get_preset
 from ..scales import Scales, dimensionless_groups
-from ..solve import canonical_degenerate, first_order_eigenvalues, gyroscopic_eig, reduced_parts, split_pairs, symmetric_modes
+from ..solve import canonical_degenerate, first_order_eig, first_order_eigenvalues, reduced_parts, split_pairs, symmetric_modes
 from ..whirl import orbit_momenta
 from .tracking import signature_matrix, unit_columns
 
@@ -490,10 +490,11 @@ class SpinSubspace:
     def __init__(self, drive: Drive, n_el: int, exact: bool = False):
         m = drive.dof
         P = None
-        # bearings by coefficients and internal damping change the matrices with speed beyond ΩG and
-        # Ω²Kc: solved in full at every speed, their terms added per speed (Drive.speed_terms)
-        self.terms = drive if drive.speed_dependent else None
-        if not exact and self.terms is None:
+        # bearings by coefficients change K and C with speed by Rᵀk(Ω)R and Rᵀc(Ω)R on their journal
+        # rows R (rank two each); internal damping adds Ω·Kq: both are kept as such, projected once
+        # (JournalTerms), never re-assembled per speed
+        journals = JournalTerms(drive) if drive.speed_dependent else None
+        if not exact:
             # the wanted number of undamped modes is enough: the spin corrections below carry what
             # the speed adds, and every eigenpair's backward error is checked on the full matrices
             # (a speed that fails is solved in full), so a larger start only costs (27 vs 37
@@ -504,13 +505,29 @@ class SpinSubspace:
             # 10 modes more, every speed of 3- and 5-shaft trains passed the check (53 and 24 of
             # 64 speeds failed and were re-solved in full with the bare start: 7x and 6.6x faster);
             # a single mesh does not (helical-ch3: 0 failures either way, 1.5x slower with 10 more)
-            r = min(m, n_el + (10 if len(drive.system.couplings) > 1 else 0))
-            _, X = symmetric_modes(drive.M, drive.K, r)
+            # Damped drives too (their complex shapes mix more undamped modes): on the fluid-film
+            # gear pair the 10 more brought the largest backward error from 3e-9 to 5e-11 and the
+            # eigenvalues' from 8e-9 to 6e-12 (relative to the full solve)
+            r = min(m, n_el + (10 if len(drive.system.couplings) > 1 or drive.damped else 0))
+            # on bearings by coefficients the undamped modes are those with the bearings' softest
+            # direct stiffness (what makes K definite, see solve.check_supported)
+            K0 = drive.K if journals is None else drive.K + journals.reference
+            _, X = symmetric_modes(drive.M, K0, r)
             blocks, Y, size = [X], X[:, :n_el], r
-            # spin (G, Kc) and bearing dampers (C) change the shapes: their static responses
-            spin = [A for A in (drive.G, drive.Kc, drive.C) if np.any(A)]
+            # spin (G, Kc), dampers (C) and internal damping (Kq) change the shapes: their static responses
+            spin = [A for A in (drive.G, drive.Kc, drive.C, drive.Kq) if A is not None and np.any(A)]
+            cho = sla.cho_factor(K0) if spin or journals is not None else None
+            if journals is not None and journals.R.size:
+                # the static responses to forces on the journals span what any change of the bearing
+                # coefficients (stiffness or damping, at any speed) does to first order; K⁻¹M of
+                # them twice, the next terms of the dynamic response (K − ω²M)⁻¹Rᵀ (fluid-film gear
+                # pair: every speed failed the check without them, largest backward error 7e-8)
+                Yb = journals.R.T
+                for _ in range(3):
+                    Yb = _orth_scaled(sla.cho_solve(cho, Yb if len(blocks) == 1 else drive.M @ Yb))
+                    blocks.append(Yb)
+                    size += Yb.shape[1]
             if spin:
-                cho = sla.cho_factor(drive.K)
                 for level in range(3):
                     # K⁻¹G·Y, K⁻¹Kc·Y: the static response to the spin forces of Y; from the second
                     # level also K⁻¹M·Y, the next term of (K − ω²M)⁻¹ = K⁻¹ + ω²K⁻¹MK⁻¹ + …
@@ -530,6 +547,7 @@ class SpinSubspace:
         P = self.P
         self.M, self.G, self.K, self.Kc, self.C = (P.T @ A @ P for A in (drive.M, drive.G, drive.K, drive.Kc, drive.C))
         self.damped = drive.damped
+        self.terms = None if journals is None else journals.on(P)
         T = drive.red.T @ P  # full coordinates of the subspace
         self.K_parts = reduced_parts(drive.mats, drive.red, T)  # stiff springs from their factors
         self.whirl = [T.T @ J @ T for J in drive.mats.whirl]
@@ -545,6 +563,69 @@ class SpinSubspace:
         return self.M.shape[0]
 
 
+class JournalTerms:
+    """What a drive's matrices add with speed beyond Ω·G and Ω²·Kc (:meth:`Drive.speed_terms`),
+    kept low-rank: ΔK(Ω) = Σ Rᵀk(Ω)R + Ω·Kq and ΔC(Ω) = Σ Rᵀc(Ω)R over the bearings by
+    coefficients (journal rows R, 2 × dof; k, c their interpolated 2 × 2 tables) and the
+    internal-damping circulation Kq.  :meth:`on` projects them on a subspace P once; per speed
+    only the 2 × 2 tables are interpolated."""
+
+    def __init__(self, drive: Drive):
+        sc = drive.scales
+        self.drive = drive
+        self.bearings = [(i, b) for _, i, b, _ in drive.coefficient_bearings]
+        rows = [r @ drive.red.T for *_, r in drive.coefficient_bearings]
+        self.R = np.vstack(rows) if rows else np.zeros((0, drive.dof))  # (2B, dof)
+        self.k_unit, self.c_unit = sc.translational_stiffness, sc.translational_stiffness * sc.time
+        # the softest direct stiffness of each bearing (as solve.check_supported): K + this is definite
+        kmin = [np.diag([min(b.coefficients.kxx), min(b.coefficients.kyy)]) / self.k_unit for _, b in self.bearings]
+        self.reference = self.R.T @ sla.block_diag(*kmin) @ self.R if kmin else np.zeros((drive.dof,) * 2)
+        self.Kq = drive.Kq
+        # ‖Rᵀ k̃ R‖₂ = ‖Rr k̃ Rrᵀ‖₂ with Rᵀ = Q Rr (the backward error's scale, without a dof-size SVD)
+        self.Rr = np.linalg.qr(self.R.T, mode="r") if self.R.size else np.zeros((0, 0))
+        self.Kq_norm = 0.0 if self.Kq is None else float(np.linalg.norm(self.Kq, 2))
+        self.P = None
+
+    def on(self, P: np.ndarray) -> JournalTerms:
+        out = JournalTerms.__new__(JournalTerms)
+        out.__dict__.update(self.__dict__)
+        out.P = P
+        out.RP = self.R @ P  # journal displacements of the subspace coordinates
+        out.Kq_P = None if self.Kq is None else P.T @ self.Kq @ P
+        out.KqP = None if self.Kq is None else self.Kq @ P  # full rows, for the residual
+        return out
+
+    def tables(self, speeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Block-diagonal k̃(Ω), c̃(Ω) (S, 2B, 2B) of all bearings by coefficients, dimensionless."""
+        S, B = speeds.size, len(self.bearings)
+        k = np.zeros((S, 2 * B, 2 * B))
+        c = np.zeros_like(k)
+        for j, w in enumerate(speeds):
+            for a, (i, b) in enumerate(self.bearings):
+                kk, cc = b.matrices_at(self.drive.journal_rpm(i, float(w)))
+                k[j, 2 * a : 2 * a + 2, 2 * a : 2 * a + 2] = kk
+                c[j, 2 * a : 2 * a + 2, 2 * a : 2 * a + 2] = cc
+        return k / self.k_unit, c / self.c_unit
+
+    def projected(self, speeds: np.ndarray, k: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(ΔK, ΔC) on the subspace at each speed (S, n, n)."""
+        RP = self.RP
+        dK = np.swapaxes(RP, 0, 1)[None] @ k @ RP[None]
+        dC = np.swapaxes(RP, 0, 1)[None] @ c @ RP[None]
+        if self.Kq_P is not None:
+            dK = dK + speeds[:, None, None] * self.Kq_P[None]
+        return dK, dC
+
+    def norms(self, speeds: np.ndarray, k: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Upper bounds of ‖ΔK‖₂, ‖ΔC‖₂ on the full matrices (exact for the bearings alone)."""
+        if self.Rr.size:
+            nk = np.linalg.norm(self.Rr[None] @ k @ self.Rr.T[None], 2, axis=(1, 2))
+            nc = np.linalg.norm(self.Rr[None] @ c @ self.Rr.T[None], 2, axis=(1, 2))
+        else:
+            nk = nc = np.zeros(speeds.size)
+        return nk + speeds * self.Kq_norm, nc
+
+
 def _orth_scaled(Y: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
     """Orthonormal basis of the span of Y's columns (rank-revealing SVD of the column-scaled Y)."""
     return _orth(Y / np.maximum(np.linalg.norm(Y, axis=0), 1e-300), rtol)
@@ -554,7 +635,7 @@ def _spin_matrices(sub: SpinSubspace, speeds: np.ndarray) -> tuple[np.ndarray, n
     Kw = sub.K[None] - speeds[:, None, None] ** 2 * sub.Kc[None]
     Dw = speeds[:, None, None] * sub.G[None] + sub.C[None]
     if sub.terms is not None:
-        dK, dC = sub.terms.speed_terms(speeds)
+        dK, dC = sub.terms.projected(speeds, *sub.terms.tables(speeds))
         Kw, Dw = Kw + dK, Dw + dC
     return Kw, Dw
 
@@ -580,12 +661,12 @@ def _spin_solve(sub: SpinSubspace, speeds: np.ndarray, n_el: int) -> tuple[np.nd
         # state x = C⁻ᵀz with C = diag(L_K, L_M): displacements q = L_K⁻ᵀ z[:n]
         y_out[idx] = np.linalg.solve(np.swapaxes(LK, 1, 2).astype(complex), Z[:, :n, n : n + n_el])
     idx = np.flatnonzero(~pd)
-    if idx.size:
-        lam, V, _ = gyroscopic_eig(sub.M, Dw[idx], Kw[idx])
+    if idx.size:  # QZ, right eigenvectors only (M never inverted)
+        lam, Q = first_order_eig(sub.M, Dw[idx], Kw[idx])
         for jj, j in enumerate(idx):
             keep = split_pairs(lam[jj])[:n_el]
             lam_out[j] = lam[jj, keep]
-            y_out[j] = V[jj, :n, keep].T
+            y_out[j] = Q[jj][:, keep]
     # normalise as Drive.modes does: ⟨Aφ̄, φ⟩ = 1 where positive, else unit M-norm
     b = np.einsum("sik,sik->sk", y_out.conj(), sub.M @ y_out).real
     a = np.abs(lam_out) ** 2 * b + np.einsum("sik,sik->sk", y_out.conj(), (0.5 * (Kw + np.swapaxes(Kw, 1, 2))) @ y_out).real
@@ -624,7 +705,7 @@ def _hermitian_matrix(LMi: np.ndarray, LK: np.ndarray, Ghat: np.ndarray) -> np.n
 def _spin_definite(sub: SpinSubspace, Kw: np.ndarray) -> np.ndarray:
     """Which speeds have the Hermitian form: K − Ω²Kc positive definite (all of them when Kc = 0)
     and no dampers (a damped drive is solved in general first-order form at every speed)."""
-    if sub.damped:
+    if sub.damped or sub.terms is not None:  # (internal damping's Ω·Kq is not symmetric either)
         return np.zeros(Kw.shape[0], dtype=bool)
     if not np.any(sub.Kc):
         return np.ones(Kw.shape[0], dtype=bool)
@@ -641,10 +722,15 @@ def _spin_backward_error(sub: SpinSubspace, speeds: np.ndarray, lam: np.ndarray,
         res = res + CP @ (y * lam[:, None, :])
     qn = np.linalg.norm(y, axis=1)  # P has orthonormal columns
     scale = (np.abs(lam) ** 2 * nM + np.abs(lam) * (W * nG + nC) + nK + W**2 * nKc) * np.maximum(qn, 1e-300)
-    if sub.terms is not None:  # (solved in full: P = I)
-        dK, dC = sub.terms.speed_terms(speeds)
-        res = res + dK @ y + dC @ (y * lam[:, None, :])
-        scale = scale + (np.linalg.norm(dK, 2, axis=(1, 2))[:, None] + np.abs(lam) * np.linalg.norm(dC, 2, axis=(1, 2))[:, None]) * qn
+    if sub.terms is not None:  # journals (Rᵀ(k + λc)R y) and internal damping on the full rows
+        t = sub.terms
+        k, c = t.tables(speeds)
+        ry = t.RP[None] @ y
+        res = res + t.R.T[None] @ (k @ ry + c @ (ry * lam[:, None, :]))
+        if t.KqP is not None:
+            res = res + speeds[:, None, None] * (t.KqP @ y)
+        nk, nc = t.norms(speeds, k, c)
+        scale = scale + (nk[:, None] + np.abs(lam) * nc[:, None]) * qn
     return np.linalg.norm(res, axis=1) / scale
 
 
@@ -718,7 +804,7 @@ def _spin_eigenvalues(sub: SpinSubspace, speeds: np.ndarray, n_el: int) -> np.nd
         H, _ = _spin_hermitian(sub, speeds[idx], Kw[idx])
         out[idx] = 1j * np.linalg.eigvalsh(H)[:, n : n + n_el]  # ascending positive half
     idx = np.flatnonzero(~pd)
-    if idx.size and sub.damped:  # QZ: M⁻¹ explicit would cost a lightly damped mode's decay rate digits
+    if idx.size and (sub.damped or sub.terms is not None):  # QZ: M⁻¹ explicit would cost a lightly damped mode's decay rate digits
         lam = first_order_eigenvalues(sub.M, Dw[idx], Kw[idx])
         for jj, j in enumerate(idx):
             out[j] = lam[jj, split_pairs(lam[jj])[:n_el]]
@@ -1309,12 +1395,13 @@ class ParametricModel:
             lam, Q = _hermitian_gyroscopic(M, G, Kw, n_el, method)
         except np.linalg.LinAlgError:
             # K − Ω²Kc indefinite (rotating frame past a critical speed): general first-order solve
-            lam_all, V, _ = gyroscopic_eig(M, G, Kw)
+            # (QZ, right eigenvectors only: M never inverted, no left eigenvectors)
+            lam_all, V = first_order_eig(M, G, Kw)
             keeps = [split_pairs(lam_all[k])[:n_el] for k in range(M.shape[0])]
             if any(k.size < n_el for k in keeps):
                 raise np.linalg.LinAlgError("fewer modes than asked") from None
             lam = np.array([lam_all[k, keep] for k, keep in enumerate(keeps)])
-            Q = np.array([V[k, : b.dof, keep].T for k, keep in enumerate(keeps)])
+            Q = np.array([V[k][:, keep] for k, keep in enumerate(keeps)])
         # normalise ⟨A φ̄, φ⟩ = 1 (A = diag(K − Ω²Kc, M)) where positive, else unit M-norm (as Drive)
         bb = 2 * _strain(M, Q)
         a = np.abs(lam) ** 2 * bb + 2 * _strain(Kw, Q)

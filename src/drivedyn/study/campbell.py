@@ -496,7 +496,8 @@ def campbell(
             raise
         interrupted = True
     s = s[:done]
-    drive.check_accuracy(float(s[-1]))  # the slowest modes beside the fastest: worst at the top speed
+    # the slowest modes beside the fastest: worst at the top speed (the modes asked for, solved above)
+    drive.check_accuracy(float(s[-1]), lowest=chunks[-1].lam[-1])
     fields = [f for f in _Chunk.__dataclass_fields__ if f != "exact"]
     ch = _Chunk(*(np.concatenate([getattr(c, f) for c in chunks], axis=1 if f == "energies" else 0) for f in fields))
     return _result(drive, solver, s, ch, teeth, growth_tol, interrupted, orders)
@@ -726,8 +727,9 @@ def _branch_crossings(res: CampbellResult, solver: _Solver, slope: float) -> lis
                 b, gb = c, gc
                 if abs(b - a) <= 1e-13 * abs(b) or gc == 0.0:
                     break
-            _, V, _, keep = drive._gyroscopic_system(b)
-            out.append((float(b), V[: drive.dof, keep[k]], slope * float(b)))
+            # the shape from the Campbell solver (its eigenpairs checked on the full matrices), not a
+            # full first-order solve with left eigenvectors per crossing
+            out.append((float(b), solver(np.array([b])).coords[0][:, k], slope * float(b)))
     return out
 
 
