@@ -117,3 +117,22 @@ def test_largest_root_for_the_accuracy_estimate_equals_the_full_spectrum():
     w = float(drive.speed_of(rpm=6000.0))
     full = np.abs(first_order_eigenvalues(drive.M, drive.damping_at(w), drive.stiffness_at(w))).max()
     assert drive._largest_root(w) == pytest.approx(full, rel=1e-6)
+
+
+def test_damped_study_points_on_the_block_subspace_match_drive_modes():
+    """A sweep of the serpentine's tensioner spring (damped: every point first order): the points are
+    solved on the block's damped Ritz subspace, each pair checked on the block's own matrices, and
+    give Drive.modes' roots and energies at each point (the drive rebuilt there)."""
+    from drivedyn.study.batch import ParametricModel, SystemSpec
+
+    spec = SystemSpec.of("serpentine")
+    pm = ParametricModel(spec, ("k_arm",))
+    values = np.array([[10.0], [30.0], [60.0]])
+    res = pm.solve(values, count=12)
+    assert any(V is not None and V.shape[1] < 0.25 * b.dof for b in pm.blocks(True) for V in b.ritz.values())
+    for j, (k_arm,) in enumerate(values):
+        md = spec.drive({"k_arm": float(k_arm)}).modes(12)
+        np.testing.assert_allclose(res.eigenvalues[j], md.eigenvalues, rtol=1e-9, atol=0)
+        total = sum(np.abs(e).max() for e in md.energies.values())
+        for c, e in res.energies.items():
+            np.testing.assert_allclose(e[j], md.energies[c], rtol=0, atol=1e-9 * total)

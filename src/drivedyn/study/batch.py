@@ -820,6 +820,62 @@ def _spin_eigenvalues(sub: SpinSubspace, speeds: np.ndarray, n_el: int) -> np.nd
     return out
 
 
+def _first_order_points(M: np.ndarray, D: np.ndarray, K: np.ndarray, n_el: int, V: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest ``n_el`` roots λ (N, n_el) and displacements (N, m, n_el) of M q̈ + D q̇ + K q = 0 at
+    N points (QZ, right eigenvectors only, M never inverted).
+
+    With a subspace V (m, r) the pencil is solved on VᵀMV, VᵀDV, VᵀKV and every pair is checked by
+    its backward error on the full M, D, K of its point, ‖(λ²M + λD + K)q‖ / ((|λ|²‖M‖ + |λ|‖D‖ +
+    ‖K‖)‖q‖) ≤ SPIN_TOL (norms by power iteration: lower bounds, so the check is if anything
+    stricter); a point that fails is solved in full.
+    """
+
+    def pick(lam_all, Q):
+        keeps = [split_pairs(lam_all[k])[:n_el] for k in range(lam_all.shape[0])]
+        if any(k.size < n_el for k in keeps):
+            raise np.linalg.LinAlgError("fewer modes than asked")
+        return np.array([lam_all[k, keep] for k, keep in enumerate(keeps)]), np.array([Q[k][:, keep] for k, keep in enumerate(keeps)])
+
+    if V is None:
+        lam, q = pick(*first_order_eig(M, D, K))
+        return lam, _normalised(M, K, q, lam)
+    MV, DV, KV = M @ V, D @ V, K @ V
+    Vt = V.T[None]
+    Ms, Ks = Vt @ MV, Vt @ KV
+    lam, Y = pick(*first_order_eig(Ms, Vt @ DV, Ks))
+    Y = _normalised(Ms, Ks, Y, lam)  # (the same ⟨Aφ̄, φ⟩ as on the full matrices: Vᵀ·V = I)
+    q = V @ Y
+    res = MV @ (Y * (lam**2)[:, None, :]) + DV @ (Y * lam[:, None, :]) + KV @ Y
+    norms = [_norm_estimate(A) for A in (M, D, K)]
+    a = np.abs(lam)
+    scale = (a**2 * norms[0][:, None] + a * norms[1][:, None] + norms[2][:, None]) * np.linalg.norm(q, axis=1)
+    bad = np.flatnonzero((np.linalg.norm(res, axis=1) > SPIN_TOL * scale).any(axis=1))
+    if bad.size:
+        lam[bad], q[bad] = pick(*first_order_eig(M[bad], D[bad], K[bad]))
+        q[bad] = _normalised(M[bad], K[bad], q[bad], lam[bad])
+    return lam, q
+
+
+def _normalised(M: np.ndarray, K: np.ndarray, Q: np.ndarray, lam: np.ndarray) -> np.ndarray:
+    """Displacements scaled to ⟨A φ̄, φ⟩ = 1 (A = diag(K, M)) where positive, else unit M-norm (as Drive)."""
+    bb = 2 * _strain(M, Q)
+    a = np.abs(lam) ** 2 * bb + 2 * _strain(K, Q)
+    ok = a > 1e-12 * np.abs(bb).max(axis=1, keepdims=True)
+    return Q / np.sqrt(np.where(ok, a, bb))[:, None, :]
+
+
+def _norm_estimate(A: np.ndarray, steps: int = 4) -> np.ndarray:
+    """Lower bounds of ‖A_i‖₂ for a stack (N, m, m): power iteration on AᵀA from a fixed start."""
+    x = np.ones(A.shape[:-1] + (1,)) / math.sqrt(A.shape[-1])
+    est = np.zeros(A.shape[0])
+    for _ in range(steps):
+        y = A @ x
+        est = np.maximum(est, np.linalg.norm(y, axis=(1, 2)))
+        x = np.swapaxes(A, -1, -2) @ y
+        x /= np.maximum(np.linalg.norm(x, axis=(1, 2), keepdims=True), 1e-300)
+    return est
+
+
 def _repeat(a, n: int):
     """A one-point result (array, or dict of arrays) repeated for n points (None stays None)."""
     if a is None:
@@ -1137,6 +1193,12 @@ class ParametricModel:
                 for mask, gyro in ((still, False), (~still, True)):
                     if mask.any():
                         sub = idx[mask]
+                        if gyro and self.drive.speed_dependent and (self.linear or method != "auto"):
+                            # bearings by coefficients (tables against speed) and internal damping are
+                            # not in the affine split: each point is rebuilt and solved as Drive.modes
+                            for i in sub:
+                                self._fallback(i, v[i], om[i], count, lam, en, shp, rigid_count, sig)
+                            continue
                         try:
                             if gyro and method == "auto" and not self.linear:
                                 # only the speed varies: the Campbell solver (a Ritz subspace built once)
@@ -1394,19 +1456,50 @@ class ParametricModel:
                 raise np.linalg.LinAlgError("damped: not Hermitian")  # the general solve below
             lam, Q = _hermitian_gyroscopic(M, G, Kw, n_el, method)
         except np.linalg.LinAlgError:
-            # K − Ω²Kc indefinite (rotating frame past a critical speed): general first-order solve
-            # (QZ, right eigenvectors only: M never inverted, no left eigenvectors)
-            lam_all, V = first_order_eig(M, G, Kw)
-            keeps = [split_pairs(lam_all[k])[:n_el] for k in range(M.shape[0])]
-            if any(k.size < n_el for k in keeps):
-                raise np.linalg.LinAlgError("fewer modes than asked") from None
-            lam = np.array([lam_all[k, keep] for k, keep in enumerate(keeps)])
-            Q = np.array([V[k][:, keep] for k, keep in enumerate(keeps)])
-        # normalise ⟨A φ̄, φ⟩ = 1 (A = diag(K − Ω²Kc, M)) where positive, else unit M-norm (as Drive)
-        bb = 2 * _strain(M, Q)
-        a = np.abs(lam) ** 2 * bb + 2 * _strain(Kw, Q)
-        ok = a > 1e-12 * np.abs(bb).max(axis=1, keepdims=True)
-        return Q / np.sqrt(np.where(ok, a, bb))[:, None, :], lam
+            # dampers, or K − Ω²Kc indefinite (rotating frame past a critical speed): general
+            # first-order solve, on the block's damped Ritz subspace where it has one
+            V = self._damped_ritz(b, n_el) if method == "subset" else None
+            lam, Q = _first_order_points(M, G, Kw, n_el, V)  # (normalised there)
+            return Q, lam
+        return _normalised(M, Kw, Q, lam), lam
+
+    def _damped_ritz(self, b: _Block, k: int) -> np.ndarray | None:
+        """An orthonormal subspace (n, r) for the lowest ``k`` first-order modes of a block at every
+        point (damped or spinning), or None where it would not be much smaller than the block.
+
+        Built once per block from the nominal point, as SpinSubspace is for the speed: the lowest
+        k + 10 undamped modes X0, the static responses K0⁻¹·[∂K_j, ∂M_j·Λ0, C, ∂C_j, G, Kc]·X0
+        to the parameters' changes, the dampers and the spin, and two Krylov levels K0⁻¹[M0, C0, G0]
+        of those.  Nothing is assumed: every pair is checked on the block's own matrices at its
+        point (:func:`_first_order_points`) and a point that fails is solved in full."""
+        key = ("first_order", k)
+        if key in b.ritz:
+            return b.ritz[key]
+        n, J = b.dof, len(self._terms)
+        V = None
+        if n >= 48:
+            e0 = np.eye(1, J)
+            M0, K0 = self.mass(b, e0)[0], self.stiffness(b, e0)[0]
+            w, X0 = symmetric_modes(M0, K0, min(n, k + 10))
+            cho = sla.cho_factor(K0)
+            steps = [e0 + np.eye(1, J, j) for j in range(1, J)]
+            C0, G0, Kc0 = (None if A is None else _combine(A, e0)[0] for A in (b.C, b.G, b.Kc))
+            rates = [A for A in (C0, G0, Kc0) if A is not None and np.any(A)]
+            moved = [A @ X0 for A in [*(self.stiffness(b, e)[0] - K0 for e in steps), *rates]]
+            moved += [((self.mass(b, e)[0] - M0) @ X0) * w for e in steps]
+            moved += [(_combine(b.C, e)[0] - C0) @ X0 for e in steps] if b.C is not None else []
+            Y = _orth_scaled(sla.cho_solve(cho, np.hstack(moved))) if moved else np.zeros((n, 0))
+            blocks = [X0, Y]
+            for _ in range(2):
+                Y = _orth_scaled(sla.cho_solve(cho, np.hstack([A @ Y for A in [M0, *rates]])))
+                if sum(x.shape[1] for x in blocks) + Y.shape[1] > 0.75 * n:
+                    break
+                blocks.append(Y)
+            V = _orth_scaled(np.hstack(blocks))
+            if V.shape[1] > 0.75 * n:
+                V = None
+        b.ritz[key] = V
+        return V
 
     def _full_shapes(self, blocks: list[_Block], coef: np.ndarray, xs: list[np.ndarray], order: np.ndarray) -> np.ndarray:
         """Full coordinates: rigid modes first, then q = T x + R α with α condensed out."""
