@@ -9,6 +9,10 @@ Study kinds:
 * non-spinning sweep: `sweep` of spur-ch2 over km (1000 values, 30 modes, tracking, veering,
   energies and signatures included), in process and through the command line with --json;
 * study point: `run_study` of spur-ch2 over a km × K8 grid (serial back-end, netCDF writes);
+* damped Campbell point: `campbell` of the serpentine preset (tensioner arm damper) and of the
+  fluid-film gear pair (bearing tables against speed), 50 speeds, 20 modes; floor: one dggev
+  (eigenvalues and right vectors) of the full reduced first-order pencil, and beside it the dggev
+  of the Ritz subspace the engine solves;
 * Campbell point: `campbell` of helical-ch3 (inertial, 200 speeds, 20 modes, critical speeds,
   whirl, tracking and veering included) and of the single spinning shaft of the ROSS comparison
   at the smallest basis meeting 1e-4.
@@ -81,6 +85,40 @@ def hermitian_floor(drive: dd.Drive, speeds: np.ndarray, n_el: int) -> float:
 
     with blas_threads(1):
         return cpu(run) / speeds.size
+
+
+def damped_floor(M: np.ndarray, D: np.ndarray, K: np.ndarray) -> float:
+    """One LAPACK dggev (eigenvalues and right eigenvectors) of the first-order pencil of these
+    matrices, λ·diag(K, M) + [[0, −K], [K, D]]: the pencil a damped solve needs (M never inverted)."""
+    m = M.shape[0]
+    z = np.zeros((m, m))
+    a, b = np.block([[K, z], [z, M]]), np.block([[z, -K], [K, D]])
+    with blas_threads(1):
+        return cpu(lambda: sla.eig(-b, a, check_finite=False), 1)
+
+
+def damped_campbell_rows() -> list[tuple[str, float, float, float]]:
+    """Damped Campbell points (serpentine preset: tensioner arm damper; the fluid-film gear pair:
+    bearing tables against speed) against dggev on the drive's full reduced matrices at one speed
+    (the floor of the issue) and on the Ritz subspace the engine solves (its own inner solve)."""
+    from drivedyn.study.batch import SpinSolver, _spin_matrices
+    from drivedyn.study.campbell import speeds_from_rpm
+
+    rows = []
+    for label, system, top in (("serpentine (arm damper)", "serpentine", 3000.0),
+                               ("fluid-film gear pair (bearing tables)", HERE.parent / "examples" / "gear-pair-fluid-film.toml", 6000.0)):  # fmt: skip
+        drive = dd.Drive(system)
+        speeds = speeds_from_rpm(drive, np.linspace(0.0, top, 50))
+        campbell(drive, speeds[:3], 20)  # warm
+        with blas_threads(1):
+            t = cpu(lambda d=drive, s=speeds: campbell(d, s, 20), 1) / speeds.size
+        w = float(speeds[-1])
+        floor = damped_floor(drive.M, drive.damping_at(w), drive.stiffness_at(w))
+        sub = SpinSolver(drive, 20 - drive.red.rigid_count, 1e-8, False).sub
+        Kw, Dw = _spin_matrices(sub, speeds[-1:])
+        inner = damped_floor(sub.M, Dw[0], Kw[0])
+        rows.append((f"damped Campbell, {label}, {drive.dof} dof", t, floor, inner, sub.size))
+    return rows
 
 
 def fe_equal_accuracy(count: int, tol: float):
@@ -246,6 +284,12 @@ def main() -> None:
     print(f"{'study kind':<52} {'ms/point':>9} {'floor ms':>9} {'/ floor':>8} {'FE / this':>10}")
     for label, t, floor, fe in rows:
         print(f"{label:<52} {1e3 * t:>9.3f} {1e3 * floor:>9.3f} {t / floor:>8.2f} {fe / t:>10.0f}")
+    # -- damped Campbell point (50 speeds, 20 modes; floor: dggev of the full reduced pencil) ----------
+    damped = damped_campbell_rows()
+    for label, t, floor, inner, size in damped:
+        print(f"{label:<52} {1e3 * t:>9.3f} {1e3 * floor:>9.3f} {t / floor:>8.2f} {'':>10}")
+    for label, t, floor, inner, size in damped:
+        print(f"  {label}: dggev on its {size}-coordinate Ritz subspace {1e3 * inner:.2f} ms, a Campbell point {t / inner:.2f}x that")
     print(f"\nFE reference (tests/fe_reference.py, sparse shift-invert Lanczos, matrices reused): {fe_n} dof, "
           f"{1e3 * t_fe:.1f} ms per point at max rel error {fe_err:.1e} (30 modes); drivedyn basis "
           f"{eq_basis.bending}/{eq_basis.torsion}: {eq_err:.1e}")  # fmt: skip

@@ -1,8 +1,9 @@
 """Log-decrement map (``drivedyn logdec``): damped modes against speed, first unstable speed.
 
 The rotordynamic stability of a spinning drive (cross-coupled bearings, internal shaft damping):
-one damped eigen-solve per speed (:meth:`drivedyn.Drive.modes`), the lowest ``count`` elastic
-modes listed by frequency at each speed.  The first unstable speed is where the smallest log
+the damped roots of :meth:`drivedyn.Drive.modes` at each speed, solved by the Campbell solver (one
+Ritz subspace for all speeds, each eigenpair checked by its backward error on the full matrices,
+a speed that fails solved in full), the lowest ``count`` elastic modes listed by frequency.  The first unstable speed is where the smallest log
 decrement first crosses zero, interpolated linearly between the two speeds that bracket it.
 (Not to be confused with ``drivedyn stability``, the parametric — Floquet — stability under a
 time-varying mesh stiffness, :mod:`drivedyn.parametric`.)  API 617 asks for a log decrement of

@@ -651,7 +651,7 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
     found: list[tuple] = []  # (speed, x, frequency, kind, shaft, slope)
     if drive.formulation == "dissertation" and np.any(drive.Kc) and not drive.speed_dependent:
         # rotating frame: ω = 0 where K − Ω²Kc is singular, i.e. Kc x = Ω⁻² K x
-        mu, X = sla.eigh(drive.Kc, drive.K)
+        mu, X = _above(drive.Kc, drive.K, hi)
         for i in np.flatnonzero(mu > 0):
             w = 1.0 / math.sqrt(mu[i])
             if lo <= w <= hi:
@@ -668,7 +668,7 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
                 order_of[len(found) - 1] = n
             continue
         # λ = i·s·Ω on a branch:  (s²M − i·s·G + Kc) x = Ω⁻² K x  (Kc = 0 in the inertial frame)
-        nu, X = sla.eigh(slope**2 * drive.M - 1j * slope * drive.G + drive.Kc, drive.K)
+        nu, X = _above(slope**2 * drive.M - 1j * slope * drive.G + drive.Kc, drive.K, hi)
         for i in np.flatnonzero(nu > 0):
             w = 1.0 / math.sqrt(nu[i])
             if lo <= w <= hi and w > 0:
@@ -698,6 +698,14 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
             crit.append(c)
     res.crossings = sorted(cross, key=lambda c: c.speed_dimensionless)
     res.critical_speeds = sorted(crit, key=lambda c: c.speed_dimensionless)
+
+
+def _above(A: np.ndarray, K: np.ndarray, hi: float) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenpairs of A x = ν K x with ν ≥ Ω⁻² for the speeds Ω ≤ hi only (LAPACK's subset solve:
+    the crossings beyond the diagram are not computed), with a margin the caller's range test trims."""
+    if not hi > 0:
+        return np.zeros(0), np.zeros((K.shape[0], 0))
+    return sla.eigh(A, K, subset_by_value=(0.5 / hi**2, np.inf))
 
 
 def _branch_crossings(res: CampbellResult, solver: _Solver, slope: float) -> list[tuple[float, np.ndarray, float]]:
