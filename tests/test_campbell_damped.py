@@ -136,3 +136,25 @@ def test_damped_study_points_on_the_block_subspace_match_drive_modes():
         total = sum(np.abs(e).max() for e in md.energies.values())
         for c, e in res.energies.items():
             np.testing.assert_allclose(e[j], md.energies[c], rtol=0, atol=1e-9 * total)
+
+
+def test_study_of_a_drive_with_bearing_tables_rebuilds_each_point():
+    """The affine split of a study has no bearing tables: a linear parameter of the fluid-film pair
+    (its mesh stiffness) was a TypeError in the block model; each point is now rebuilt and solved
+    as Drive.modes, at rest and spinning."""
+    from drivedyn.config import load_system_file
+    from drivedyn.study.batch import ParametricModel, SystemSpec
+
+    base = load_system_file(FLUID_FILM).system
+
+    def build(km: float = 5e8):
+        return base.with_(couplings=(dataclasses.replace(base.couplings[0], stiffness=km),))
+
+    spec = SystemSpec(preset=None, builder=build, nominal_values=(("km", 5e8),))
+    pm = ParametricModel(spec, ("km",))
+    values = np.array([[4e8], [6e8]])
+    for speed in (0.0, float(Drive(build()).speed_of(rpm=3000.0))):
+        res = pm.solve(values, count=6, speed=speed)
+        for j, (km,) in enumerate(values):
+            lam = Drive(build(float(km))).modes(6, speed=speed).eigenvalues
+            np.testing.assert_allclose(res.eigenvalues[j], lam, rtol=1e-12, atol=0)
