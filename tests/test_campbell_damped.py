@@ -136,6 +136,14 @@ def test_damped_study_points_on_the_block_subspace_match_drive_modes():
         total = sum(np.abs(e).max() for e in md.energies.values())
         for c, e in res.energies.items():
             np.testing.assert_allclose(e[j], md.energies[c], rtol=0, atol=1e-9 * total)
+    # spinning too: the speed beside the parameter (Ω·G + C per point on the same subspace)
+    pm = ParametricModel(spec, ("k_arm", "speed"))
+    w = float(pm.drive.speed_of(rpm=3000.0))
+    values = np.array([[15.0, w], [45.0, 0.5 * w]])
+    res = pm.solve(values, count=12)
+    for j, (k_arm, speed) in enumerate(values):
+        lam = spec.drive({"k_arm": float(k_arm)}).modes(12, speed=float(speed)).eigenvalues
+        np.testing.assert_allclose(res.eigenvalues[j], lam, rtol=1e-9, atol=0)
 
 
 def test_study_of_a_drive_with_bearing_tables_rebuilds_each_point():
