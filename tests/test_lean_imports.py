@@ -71,3 +71,24 @@ def test_study_in_memory_equals_the_study_file(tmp_path):
     in_memory = run_study(spec, ("km", "K8"), pts, None, **kw)
     on_disk = run_study(spec, ("km", "K8"), pts, tmp_path / "t.nc", **kw)
     xr.testing.assert_identical(in_memory.drop_vars("checksum"), on_disk.drop_vars("checksum"))
+
+
+def test_json_output_refuses_nan_and_writes_to_any_stdout():
+    """orjson writes NaN as null: the output still refuses it (ValueError), keeps legitimate nulls,
+    equals the standard library's document, and reaches a text-only stdout too."""
+    import contextlib
+    import io
+
+    from drivedyn.cli import dumps_json, echo_json
+
+    doc = {"a": [1.0, 1e-5, 2.5e16, -0.0], "b": None, "c": "Ω ↔", "d": {"e": [True, 3]}}
+    assert json.loads(dumps_json(doc)) == doc
+    assert json.loads(dumps_json({"x": np.arange(3.0), "y": np.float64(0.1)})) == {"x": [0.0, 1.0, 2.0], "y": 0.1}
+    assert json.loads(dumps_json({1: "int key"})) == {"1": "int key"}  # the standard library's rule
+    for bad in (float("nan"), float("inf"), np.array([1.0, np.nan])):
+        with pytest.raises(ValueError):
+            dumps_json({"v": bad})
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        echo_json(doc)
+    assert json.loads(out.getvalue()) == doc

@@ -406,13 +406,23 @@ def dumps_json(obj: Any) -> bytes:
     except TypeError:  # a type orjson does not know (e.g. int keys): the standard library's rules
         data = None
     if data is None or b"null" in data:
-        data = json.dumps(obj, allow_nan=False, separators=(",", ":"), ensure_ascii=False).encode()
+        data = json.dumps(obj, allow_nan=False, separators=(",", ":"), ensure_ascii=False, default=_json_default).encode()
     return data
+
+
+def _json_default(o: Any):
+    if hasattr(o, "tolist"):  # numpy arrays and scalars, as orjson writes them
+        return o.tolist()
+    raise TypeError(f"Object of type {type(o).__name__} is not JSON serializable")
 
 
 def echo_json(obj: Any) -> None:
     """One JSON object on stdout; a NaN or infinity is a bug, never silently written."""
-    click.echo(dumps_json(obj))
+    data = dumps_json(obj)
+    if getattr(sys.stdout, "buffer", None) is not None:
+        click.echo(data)  # bytes straight to the binary stream (UTF-8 whatever the locale)
+    else:  # a text-only stdout (e.g. contextlib.redirect_stdout to a StringIO)
+        click.echo(data.decode("utf-8"))
 
 
 def echo_result(result, as_json: bool, plot: str | None) -> None:
