@@ -3,6 +3,7 @@ drives of 3…12 pulleys, for a stiffness sweep point (batch engine) and a Campb
 growth exponent of a log-log fit; then throughput on 1 and 2 worker processes, measured in one run.
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/scaling.py
+    OPENBLAS_NUM_THREADS=1 python benchmarks/scaling.py --workers-only [N]    # throughput alone, N points
 
 The drives are generic (steel shafts 0.5 m × 40 mm; gears of 3 kg at 0.3 L and 0.6 L; pulleys
 of 1 kg on 80 mm overhangs around a circle); basis 8/6 per segment.  Times are CPU seconds of
@@ -99,10 +100,39 @@ def family(label: str, builder, sizes, param: str, nominal: float, count: int = 
         print(f"growth exponent of the {what}: cost ∝ dof^{slope:.2f} (log-log fit over {np.array(dofs)[ok][0]}…{np.array(dofs)[ok][-1]} dof)")
 
 
+class _PeakChildMemory:
+    """Largest resident set of any live child process (the workers), sampled every 0.1 s with psutil
+    (a dependency of Dask's distributed): getrusage's children maximum would count the parent's
+    pages that a freshly forked worker shares before it execs Python."""
+
+    def __enter__(self):
+        import threading
+
+        import psutil
+
+        self.peak, self._stop, me = 0, threading.Event(), psutil.Process()
+
+        def sample():
+            while not self._stop.wait(0.1):
+                for c in me.children(recursive=True):
+                    try:
+                        self.peak = max(self.peak, c.memory_info().rss)
+                    except psutil.Error:
+                        pass
+
+        self._thread = threading.Thread(target=sample, daemon=True)
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+
+
 def workers(n_points: int = 2000) -> None:
     """Throughput of one sweep on 1 and 2 worker processes and a local Dask cluster of 1 and 2
-    workers, in this one run (same chunks, so the results must be identical), with the peak
-    resident memory of the largest worker process (getrusage of the reaped children)."""
+    workers, in this one run (same chunks, so the results must be identical), with the cores the
+    run got (CPU of all processes over wall) and the peak resident memory of a worker."""
     import resource
 
     from drivedyn.study.sweep import preset_factory, sweep
@@ -114,19 +144,23 @@ def workers(n_points: int = 2000) -> None:
     for backend, w in (("serial", 1), ("processes", 1), ("processes", 2), ("dask", 1), ("dask", 2)):
         t0, c0 = time.perf_counter(), time.process_time()
         k0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        r = sweep(f, "km", values, 30, progress=False, backend=backend, workers=w)
+        with _PeakChildMemory() as mem:
+            r = sweep(f, "km", values, 30, progress=False, backend=backend, workers=w)
         wall, main_cpu = time.perf_counter() - t0, time.process_time() - c0
         k1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         kids = (k1.ru_utime + k1.ru_stime) - (k0.ru_utime + k0.ru_stime)
         same = ref is None or (np.array_equal(r.frequencies, ref.frequencies) and np.array_equal(r.labels, ref.labels))
         ref = r if ref is None else ref
-        rss = f"{k1.ru_maxrss / 1024:.0f} MB" if backend != "serial" else "-"  # max over all children so far
+        rss = f"{mem.peak / 2**20:.0f} MB" if backend != "serial" else "-"
         print(f"  {backend:>9} × {w}: {wall:6.2f} s wall, {values.size / wall:7.0f} points/s, cores used {(main_cpu + kids) / wall:4.2f}, "
               f"peak worker RSS {rss}, identical to serial: {same}")  # fmt: skip
 
 
 def main() -> None:
     print(machine())
+    if "--workers-only" in sys.argv:
+        workers(int(sys.argv[-1]) if sys.argv[-1].isdigit() else 2000)
+        return
     family("gear trains (chain of shafts, one mesh between neighbours)", GearTrain, (2, 3, 5, 8, 12, 16, 20), "km", 2e8)
     family("serpentine belt drives (one loop around n pulleys)", Serpentine, (3, 5, 7, 9, 12), "EA", 1.2e5)
     workers()
