@@ -92,3 +92,13 @@ def test_json_output_refuses_nan_and_writes_to_any_stdout():
     with contextlib.redirect_stdout(out):
         echo_json(doc)
     assert json.loads(out.getvalue()) == doc
+
+
+def test_json_with_legitimate_nulls_is_searched_for_nan():
+    from drivedyn.cli import dumps_json
+
+    ok = {"a": None, "b": [1.0, None, {"c": np.float32(2.0)}], "d": (3.0,)}
+    assert json.loads(dumps_json(ok)) == {"a": None, "b": [1.0, None, {"c": 2.0}], "d": [3.0]}
+    for bad in ([None, float("nan")], [None, {"x": -float("inf")}], [None, np.float32("nan")], [None, np.array([[1.0], [np.inf]])]):
+        with pytest.raises(ValueError):
+            dumps_json({"v": bad})
