@@ -496,7 +496,8 @@ def campbell(
             raise
         interrupted = True
     s = s[:done]
-    drive.check_accuracy(float(s[-1]))  # the slowest modes beside the fastest: worst at the top speed
+    # the slowest modes beside the fastest: worst at the top speed (the modes asked for, solved above)
+    drive.check_accuracy(float(s[-1]), lowest=chunks[-1].lam[-1])
     fields = [f for f in _Chunk.__dataclass_fields__ if f != "exact"]
     ch = _Chunk(*(np.concatenate([getattr(c, f) for c in chunks], axis=1 if f == "energies" else 0) for f in fields))
     return _result(drive, solver, s, ch, teeth, growth_tol, interrupted, orders)
@@ -650,7 +651,7 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
     found: list[tuple] = []  # (speed, x, frequency, kind, shaft, slope)
     if drive.formulation == "dissertation" and np.any(drive.Kc) and not drive.speed_dependent:
         # rotating frame: ω = 0 where K − Ω²Kc is singular, i.e. Kc x = Ω⁻² K x
-        mu, X = sla.eigh(drive.Kc, drive.K)
+        mu, X = _above(drive.Kc, drive.K, hi)
         for i in np.flatnonzero(mu > 0):
             w = 1.0 / math.sqrt(mu[i])
             if lo <= w <= hi:
@@ -667,7 +668,7 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
                 order_of[len(found) - 1] = n
             continue
         # λ = i·s·Ω on a branch:  (s²M − i·s·G + Kc) x = Ω⁻² K x  (Kc = 0 in the inertial frame)
-        nu, X = sla.eigh(slope**2 * drive.M - 1j * slope * drive.G + drive.Kc, drive.K)
+        nu, X = _above(slope**2 * drive.M - 1j * slope * drive.G + drive.Kc, drive.K, hi)
         for i in np.flatnonzero(nu > 0):
             w = 1.0 / math.sqrt(nu[i])
             if lo <= w <= hi and w > 0:
@@ -699,6 +700,14 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
     res.critical_speeds = sorted(crit, key=lambda c: c.speed_dimensionless)
 
 
+def _above(A: np.ndarray, K: np.ndarray, hi: float) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenpairs of A x = ν K x with ν ≥ Ω⁻² for the speeds Ω ≤ hi only (LAPACK's subset solve:
+    the crossings beyond the diagram are not computed), with a margin the caller's range test trims."""
+    if not hi > 0:
+        return np.zeros(0), np.zeros((K.shape[0], 0))
+    return sla.eigh(A, K, subset_by_value=(0.5 / hi**2, np.inf))
+
+
 def _branch_crossings(res: CampbellResult, solver: _Solver, slope: float) -> list[tuple[float, np.ndarray, float]]:
     """(speed, eigenvector, frequency) where a damped frequency crosses the line ω = slope·Ω.
 
@@ -726,8 +735,9 @@ def _branch_crossings(res: CampbellResult, solver: _Solver, slope: float) -> lis
                 b, gb = c, gc
                 if abs(b - a) <= 1e-13 * abs(b) or gc == 0.0:
                     break
-            _, V, _, keep = drive._gyroscopic_system(b)
-            out.append((float(b), V[: drive.dof, keep[k]], slope * float(b)))
+            # the shape from the Campbell solver (its eigenpairs checked on the full matrices), not a
+            # full first-order solve with left eigenvectors per crossing
+            out.append((float(b), solver(np.array([b])).coords[0][:, k], slope * float(b)))
     return out
 
 
