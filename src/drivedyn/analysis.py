@@ -508,7 +508,8 @@ class Response:
         if self.scales is None:
             raise InputError("response", "without scales", "a response computed by Drive.response (it knows the drive's scales)")
         vals, units = response_si(self, self.scales)
-        return ({f"{n}_{units[n]}": v for n, v in vals.items()}, {f"{n}_{units[n]}": units[n] for n in vals})
+        name = {n: f"{n}_{units[n].replace('·', '')}" for n in vals}  # a moment: ..._Nm, in N·m
+        return ({name[n]: v for n, v in vals.items()}, {name[n]: units[n] for n in vals})
 
     def to_dict(self, dimensionless: bool = False) -> dict:
         """What ``drivedyn response --json`` prints: outputs in SI named with their unit
@@ -739,6 +740,14 @@ class Drive:
         if speed is not None:
             self.speed_dimensionless = self.speed_of(speed)
 
+    @functools.cached_property
+    def constraint_reactions(self):
+        """Virtual-work rows of the loads at rigid and pinned bearings
+        (:class:`drivedyn.reactions.ConstraintReactions`; None without such bearings)."""
+        from .reactions import ConstraintReactions
+
+        return ConstraintReactions.of(self)
+
     def speed_of(self, speed=None, rpm: float | None = None) -> float:
         """A shaft-1 speed as the dimensionless Ω: ``speed`` a quantity (``"1500 rpm"``) or Ω itself,
         or ``rpm`` a number in rpm; neither: the drive's default speed (the file's, else 0)."""
@@ -794,8 +803,8 @@ class Drive:
                 reduced = canonical_degenerate(w2, reduced, self._plane_projection)
             lam = np.concatenate([np.zeros(r), 1j * np.sqrt(np.maximum(w2, 0.0))])
         else:
-            lam, reduced = self._gyroscopic_modes(speed, n_el)
-            self._warn_accuracy(speed, lam, r)
+            lam, reduced, top = self._gyroscopic_modes(speed, n_el)
+            self._warn_accuracy(speed, lam, r, top=top)
             lam = np.concatenate([np.zeros(r), lam])
         lam = lam[:count]
         reduced = reduced[:, : max(count - r, 0)]
@@ -816,19 +825,64 @@ class Drive:
         whirl = [None if rigid[k] else w for k, w in enumerate(whirl)]
         return Modes(self, float(speed), lam, shapes, energies, rigid, whirl)
 
-    def check_accuracy(self, speed: float | None = None) -> None:
+    def check_accuracy(self, speed: float | None = None, lowest: np.ndarray | None = None) -> None:
         """Warn (:class:`~drivedyn.errors.AccuracyWarning`, with the estimated error) where modes
         at ``speed`` are resolved to fewer than four digits; every solve path calls it (modes,
         response, Campbell diagrams, sweeps and studies at their highest speed)."""
         speed = self.speed_of(speed, None)
         if self._first_order_at(speed):
-            lam, _, _, keep = self._gyroscopic_system(speed)
-            self._warn_accuracy(speed, lam[keep], self.red.rigid_count, stacklevel=4)
+            lam = self._lowest_roots(speed) if lowest is None else np.asarray(lowest)
+            self._warn_accuracy(speed, lam, self.red.rigid_count, stacklevel=4, top=self._largest_root(speed))
 
-    def _warn_accuracy(self, speed: float, lam: np.ndarray, r: int, stacklevel: int = 3) -> None:
+    def _lowest_roots(self, speed: float, count: int = 40) -> np.ndarray:
+        """The lowest ``count`` elastic roots at a speed (for the accuracy estimate): from the cached
+        full solve, else by the Campbell solver (a Ritz subspace, every pair checked on the full matrices)."""
+        if self._gyro_cache is not None and self._gyro_cache[0] == float(speed):
+            lam, _, _, keep = self._gyro_cache[1]
+            return lam[keep]
+        from .study.batch import SpinSolver
+
+        return SpinSolver(self, min(count, self.dof), 1e-8, exact=False).eigenvalues(np.array([float(speed)]))[0]
+
+    def _largest_root(self, speed: float) -> float:
+        """max |λ| of the first-order problem at a speed, without a full eigen-solve.
+
+        Arnoldi (ARPACK) on x ↦ −A⁻¹Bx of the pencil λA + B of :func:`drivedyn.solve.gyroscopic_eig`
+        (A = diag(K, M), solves by an LU of K and a Cholesky factor of M: the largest roots are
+        insensitive to M's conditioning) to 1e-10; the full eigenvalues where that cannot be used
+        (K singular, no convergence).  Only the accuracy estimate of :meth:`_warn_accuracy` needs it."""
+        if self._gyro_cache is not None and self._gyro_cache[0] == float(speed):
+            return float(np.abs(self._gyro_cache[1][0]).max())
+        import scipy.linalg as sla
+
+        from .solve import first_order_eigenvalues
+
+        K, D, m = self.stiffness_at(speed), self.damping_at(speed), self.dof
+        try:
+            if 2 * m < 40:
+                raise ValueError("small: solved in full")
+            import scipy.sparse.linalg as spla
+
+            lu = sla.lu_factor(K, check_finite=False)
+            if np.min(np.abs(np.diag(lu[0]))) <= 1e-12 * np.abs(lu[0]).max():
+                raise ValueError("K singular")
+            cM = sla.cho_factor(self.M, check_finite=False)
+
+            def op(x):
+                x = np.asarray(x).ravel()
+                q, v = x[:m], x[m:]
+                return np.concatenate([v, -sla.cho_solve(cM, K @ q + D @ v, check_finite=False)])  # ẋ = −A⁻¹B x
+
+            L = spla.LinearOperator((2 * m, 2 * m), matvec=op, dtype=float)
+            ncv = min(2 * m - 1, 40)
+            return float(np.abs(spla.eigs(L, k=4, which="LM", ncv=ncv, tol=1e-10, maxiter=50 * m, return_eigenvectors=False)).max())
+        except (ValueError, RuntimeError, sla.LinAlgError, np.linalg.LinAlgError, ArithmeticError):  # (ARPACK errors are RuntimeErrors)
+            return float(np.abs(first_order_eigenvalues(self.M, D, K)).max())
+
+    def _warn_accuracy(self, speed: float, lam: np.ndarray, r: int, stacklevel: int = 3, top: float | None = None) -> None:
         """Speed against the drive's frequencies: the eigen-solver resolves every eigenvalue to about
         ε·max|λ| (the fastest ones grow with Ω), so slow modes beside fast ones lose digits."""
-        top = float(np.abs(self._gyroscopic_system(speed)[0]).max())
+        top = float(np.abs(self._gyroscopic_system(speed)[0]).max()) if top is None else top
         f = np.abs(lam)
         if not f.size or not np.all(f > 0):
             return
@@ -858,14 +912,22 @@ class Drive:
         """Stiffness and damping of the bearings by coefficients at dimensionless speed Ω
         (dimensionless, reduced coordinates; full coordinates with ``full``)."""
         n = self.disc.n if full else self.dof
-        Kb, Cb = np.zeros((n, n)), np.zeros((n, n))
+        if not self.coefficient_bearings:
+            return np.zeros((n, n)), np.zeros((n, n))
         sc = self.scales
-        for _, i, b, rows in self.coefficient_bearings:
-            R = rows if full else rows @ self.red.T
-            k, c = b.matrices_at(self.journal_rpm(i, speed))
-            Kb += R.T @ np.asarray(k) @ R / sc.translational_stiffness
-            Cb += R.T @ np.asarray(c) @ R / (sc.translational_stiffness * sc.time)
-        return Kb, Cb
+        B = len(self.coefficient_bearings)
+        k, c = np.zeros((2 * B, 2 * B)), np.zeros((2 * B, 2 * B))
+        for a, (_, i, b, _) in enumerate(self.coefficient_bearings):
+            kk, cc = b.matrices_at(self.journal_rpm(i, speed))
+            k[2 * a : 2 * a + 2, 2 * a : 2 * a + 2], c[2 * a : 2 * a + 2, 2 * a : 2 * a + 2] = kk, cc
+        R = self._journal_rows[1 if full else 0]  # all journals' rows at once (2B × n): Σ Rᵀ k R = R̃ᵀ k̃ R̃
+        return R.T @ (k / sc.translational_stiffness) @ R, R.T @ (c / (sc.translational_stiffness * sc.time)) @ R
+
+    @functools.cached_property
+    def _journal_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """Journal rows (u, v) of the bearings by coefficients, stacked: (reduced, full) coordinates."""
+        full = np.vstack([rows for *_, rows in self.coefficient_bearings])
+        return full @ self.red.T, full
 
     def stiffness_at(self, speed: float) -> np.ndarray:
         """Reduced stiffness at speed Ω: K − Ω²Kc + Ω·Kq plus the bearings by coefficients (may be unsymmetric)."""
@@ -907,17 +969,25 @@ class Drive:
         self._gyro_cache = (key, out)
         return out
 
-    def _gyroscopic_modes(self, speed: float, count: int) -> tuple[np.ndarray, np.ndarray]:
-        lam, V, _, keep = self._gyroscopic_system(speed)
-        keep = keep[:count]
+    def _gyroscopic_modes(self, speed: float, count: int) -> tuple[np.ndarray, np.ndarray, float]:
+        """(λ, q, max |λ|) of the lowest ``count`` first-order modes at a speed."""
         K = self.stiffness_at(speed)
+        if self.damped and not (self._gyro_cache is not None and self._gyro_cache[0] == float(speed)):
+            # a damped drive is solved by QZ whatever the speed: right eigenvectors only (the left
+            # ones, for a response's participations, are computed where a response asks)
+            from .solve import first_order_eig
+
+            lam, V = first_order_eig(self.M, self.damping_at(speed), K)
+        else:
+            lam, V, _, _ = self._gyroscopic_system(speed)
+        keep = split_pairs(lam)[:count]
         K = 0.5 * (K + K.T)
         q = V[: self.dof, keep]
         # normalise ⟨A φ̄, φ⟩ = 1 (A = diag(K, M)) where it is positive; otherwise unit M-norm
         b = 2 * self._strain_energy(self.M, q)
         a = np.abs(lam[keep]) ** 2 * b + 2 * self._strain_energy(K, q)
         q = q / np.sqrt(np.where(a > 1e-12 * np.abs(b).max(), a, b))
-        return lam[keep], q
+        return lam[keep], q, float(np.abs(lam).max())
 
     @staticmethod
     def _strain_energy(K: np.ndarray, shapes: np.ndarray) -> np.ndarray:
@@ -930,9 +1000,11 @@ class Drive:
         return list(whirl_labels(orbits, self.system.speed_ratios(), mass))
 
     # -- forced response ----------------------------------------------------------------------------
-    def load_vector(self, excitation: Excitation) -> np.ndarray:
-        """Generalised force on the full coordinates for unit time dependence."""
+    def load_vector(self, excitation: Excitation, disc: Discretization | None = None) -> np.ndarray:
+        """Generalised force on the full coordinates for unit time dependence (of ``disc``: another
+        discretisation of the same drive, e.g. the released one of the bearing reactions)."""
         sc = self.scales
+        disc = self.disc if disc is None else disc
         if isinstance(excitation, STE):
             mesh = next((c for c in self.system.couplings if c.name == excitation.mesh and isinstance(c, GearMesh)), None)
             if mesh is None:
@@ -940,7 +1012,7 @@ class Drive:
                 raise InputError("excitation.mesh", excitation.mesh, f"one of the gear meshes {names}")
             km = mesh.stiffness / sc.translational_stiffness
             # mesh energy ½·km·(δ − e)²: the generalised force is +km·e·∂δ/∂q (δ = e without load)
-            return km * excitation.amplitude(sc) * coupling_rows(self.disc, mesh.name)["delta"]
+            return km * excitation.amplitude(sc) * coupling_rows(disc, mesh.name)["delta"]
         if isinstance(excitation, (ShaftForce, ShaftTorque)):
             key = "force" if isinstance(excitation, ShaftForce) else "torque"
             nshafts = len(self.system.shafts)
@@ -966,7 +1038,7 @@ class Drive:
             else:
                 fld = "theta"
             amp = excitation.amplitude(sc) * np.exp(1j * math.radians(require_finite(f"{key}.phase_deg", excitation.phase_deg)))
-            return amp * self.disc.row(excitation.shaft - 1, fld, x / sc.length)
+            return amp * disc.row(excitation.shaft - 1, fld, x / sc.length)
         raise InputError("excitation", type(excitation).__name__, "an STE, ShaftForce or ShaftTorque")
 
     def output_rows(self) -> tuple[dict[str, np.ndarray], dict[str, str]]:
@@ -1066,7 +1138,8 @@ class Drive:
         rows, units = self.output_rows()
         # the outputs (and the forces of every coupling) at every frequency are what is kept;
         # the work arrays below are bounded by a block of frequencies
-        check_memory("frequencies", p.size, 16.0 * p.size * (len(rows) + 2 * len(self.system.couplings) + 2),
+        n_react = len(self.constraint_reactions.names) if self.constraint_reactions is not None else 0
+        check_memory("frequencies", p.size, 16.0 * p.size * (len(rows) + 2 * len(self.system.couplings) + 2 + 2 * len(self.mats.supports) + n_react),
                      "the outputs at every frequency")  # fmt: skip
         R = np.array(list(rows.values())) if rows else np.zeros((0, self.disc.n))  # outputs × full coords
         # journal deflections (u, v) of every flexible or coefficient bearing: their dynamic loads
@@ -1074,6 +1147,22 @@ class Drive:
         n_out = R.shape[0]
         if supports:
             R = np.vstack([R, *(rws for _, _, _, rws in supports)])
+        # rigid and pinned bearings: the virtual-work rows of their reactions (drivedyn.reactions)
+        react, n_sup = self.constraint_reactions, R.shape[0]
+        if react is not None:
+            R = np.vstack([R, *react.matrices_at(speed)])
+        if react is not None:
+            m = len(react.names)
+            work = react.load_work(sum(self.load_vector(e, react.disc) for e in exc), f)
+
+        def kept(block: np.ndarray, ps: np.ndarray) -> np.ndarray:
+            """The block's outputs, the reactions' three rows per component combined (force on the bearing)."""
+            if react is None:
+                return block
+            oK, oM, oD = (block[n_sup + j * m : n_sup + (j + 1) * m] for j in range(3))
+            return np.vstack([block[:n_sup], -(oK - ps**2 * oM + 1j * ps * oD - work[:, None])])
+
+        out = np.empty((n_sup + (m if react is not None else 0), p.size), dtype=complex)
         if not self._first_order_at(speed):
             w2, Y = symmetric_modes(self.M, self.K, total - r)
             sel = idx - r
@@ -1081,14 +1170,13 @@ class Drive:
             w = np.sqrt(w2[sel])
             modal_force = phi.T @ f
             Rphi, z = R @ phi, zeta[idx][None, :]
-            out = np.empty((R.shape[0], p.size), dtype=complex)
             for s in range(0, p.size, 4096):  # frequency blocks: memory independent of their number
                 ps = p[s : s + 4096, None]
-                out[:, s : s + 4096] = Rphi @ (modal_force[:, None] / (w[None, :] ** 2 - ps**2 + 2j * z * w[None, :] * ps).T)
+                out[:, s : s + 4096] = kept(Rphi @ (modal_force[:, None] / (w[None, :] ** 2 - ps**2 + 2j * z * w[None, :] * ps).T), ps[:, 0])
         else:
-            out = np.empty((R.shape[0], p.size), dtype=complex)
             for s in range(0, p.size, 4096):  # frequency blocks, as above
-                out[:, s : s + 4096] = self._gyroscopic_response(R, f, p[s : s + 4096], speed, idx, zeta, complete=modes is None and count is None)
+                block = self._gyroscopic_response(R, f, p[s : s + 4096], speed, idx, zeta, complete=modes is None and count is None)
+                out[:, s : s + 4096] = kept(block, p[s : s + 4096])
         outputs = {k: out[j] for j, k in enumerate(rows)}
         for j, (name, i, b, _) in enumerate(supports):
             # force on the bearing (K + i·p·C)·w, the coefficients at the journal's speed
@@ -1100,6 +1188,10 @@ class Drive:
             for plane, row in (("uncoupled", 0), ("coupled", 1)):
                 outputs[f"{stem}_force_{plane}"] = F[row]
                 units[f"{stem}_force_{plane}"] = "E1·Isy1/L1²"
+        if react is not None:
+            for name, unit, v in zip(react.names, react.units, out[n_sup:], strict=True):
+                outputs[name] = v
+                units[name] = unit
         for i, shaft in enumerate(self.system.shafts):  # thrust dampers: c·ȧ on top of the spring's k·a
             for side, b in (("left", shaft.left_bearing), ("right", shaft.right_bearing)):
                 if b is not None and b.axial == "flexible" and b.axial_damping and self.disc.has_axial(i):

@@ -1,8 +1,9 @@
 """Log-decrement map (``drivedyn logdec``): damped modes against speed, first unstable speed.
 
 The rotordynamic stability of a spinning drive (cross-coupled bearings, internal shaft damping):
-one damped eigen-solve per speed (:meth:`drivedyn.Drive.modes`), the lowest ``count`` elastic
-modes listed by frequency at each speed.  The first unstable speed is where the smallest log
+the damped roots of :meth:`drivedyn.Drive.modes` at each speed, solved by the Campbell solver (one
+Ritz subspace for all speeds, each eigenpair checked by its backward error on the full matrices,
+a speed that fails solved in full), the lowest ``count`` elastic modes listed by frequency.  The first unstable speed is where the smallest log
 decrement first crosses zero, interpolated linearly between the two speeds that bracket it.
 (Not to be confused with ``drivedyn stability``, the parametric — Floquet — stability under a
 time-varying mesh stiffness, :mod:`drivedyn.parametric`.)  API 617 asks for a log decrement of
@@ -140,15 +141,37 @@ def logdec_map(
         operating_rpm = (lo, hi)
     r = drive.red.rigid_count
 
+    from .study.batch import SpinSolver
+    from .whirl import whirl_labels
+
+    # the Campbell solver: one Ritz subspace for every speed, each eigenpair checked by its backward
+    # error on the full matrices (a speed that fails is solved in full): the roots of Drive.modes
+    solver = SpinSolver(drive, int(count), 1e-8, exact=False)
+
     def solve(rpms):
-        f, d, w = [], [], []
-        for rpm in rpms:
-            md = drive.modes(int(count) + r, rpm=float(rpm))
-            f.append(md.frequencies_hz[r:])
-            d.append(md.log_decrements[r:])
-            w.append([x or "" for x in md.whirl[r:]])
+        speeds = np.array([drive.speed_of(rpm=float(x)) for x in rpms])  # (as Drive.modes converts rpm)
         n = (len(rpms), int(count))
-        return np.reshape(f, n), np.reshape(d, n), np.array(w, dtype=object).reshape(n)
+        if not speeds.size:
+            return np.zeros(n), np.zeros(n), np.zeros(n, dtype=object)
+        if drive.disc.spans:  # a moving-string span diverges where its belt speed reaches its wave speed
+            from .moving_belt import check_subcritical
+
+            for x in speeds:
+                check_subcritical(drive, float(x))
+        chunks = [solver(speeds[a : a + 64]) for a in range(0, speeds.size, 64)]
+        lam = np.concatenate([c.lam for c in chunks])
+        drive.check_accuracy(float(speeds.max()), lowest=lam[int(np.argmax(speeds))])
+        whirl = np.full(lam.shape, "", dtype=object)
+        if (drive.spinning or drive.Kq is not None) and drive.formulation == "inertial":  # (a fixed-frame notion, as Drive.modes)
+            orbits, scale = np.concatenate([c.orbits for c in chunks]), np.concatenate([c.scale for c in chunks])
+            moving = speeds > 0
+            if moving.any():
+                whirl[moving] = np.array(whirl_labels(orbits[moving], drive.system.speed_ratios(), scale[moving]), dtype=object)
+            whirl[np.equal(whirl, None)] = ""
+        w = np.abs(lam.imag)
+        with np.errstate(divide="ignore", invalid="ignore"):  # as EigenvalueView.log_decrements: ±inf without frequency
+            d = np.where(w > 0, -2 * np.pi * lam.real / np.where(w > 0, w, 1.0), np.where(lam.real == 0, 0.0, -np.sign(lam.real) * np.inf))
+        return np.asarray(drive.scales.frequency_hz(w)), d, whirl
 
     f, d, w = solve(sp)
     api = None

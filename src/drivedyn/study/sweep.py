@@ -182,24 +182,26 @@ class SweepResult:
     def to_dict(self) -> dict:
         """The ``sweep --json`` object: per value, the modes in sorted order with their tracked label."""
         cats = list(self.fractions)
-        # whole arrays to Python numbers at once (the same floats as float() per element, faster)
+        # whole arrays to Python numbers at once (the same floats as float() per element, faster),
+        # the categories of a mode side by side so that each dict is one zip
         F, H, L = self.frequencies.tolist(), self.frequencies_hz.tolist(), self.labels.tolist()
-        fr = {c: self.fractions[c].tolist() for c in cats}
-        en = {c: self.energies[c].tolist() for c in cats}
+        shape = self.frequencies.shape + (len(cats),)
+        fr = np.stack([self.fractions[c] for c in cats], axis=-1).tolist() if cats else np.zeros(shape).tolist()
+        en = np.stack([self.energies[c] for c in cats], axis=-1).tolist() if cats else np.zeros(shape).tolist()
         rigid = self.rigid.tolist() if self.rigid.size else None
         modes = []
         for j in range(self.values.size):
             row = []
-            for k in range(self.count):
+            for k, (f, h, lab, frk, enk) in enumerate(zip(F[j], H[j], L[j], fr[j], en[j])):
                 d = {
                     "index": k + 1,
-                    "frequency_dimensionless": F[j][k],
-                    "frequency_hz": H[j][k],
-                    "energy_fractions": {c: fr[c][j][k] for c in cats},
+                    "frequency_dimensionless": f,
+                    "frequency_hz": h,
+                    "energy_fractions": dict(zip(cats, frk)),
                     # absolute strain energy of the mass-normalised mode, ½φᵀK_cφ (dimensionless;
                     # a mode's energies sum to ω²/2 with its dimensionless ω)
-                    "energies": {c: en[c][j][k] for c in cats},
-                    "tracked_index": L[j][k],
+                    "energies": dict(zip(cats, enk)),
+                    "tracked_index": lab,
                 }
                 if rigid is not None and rigid[j][k]:
                     d["rigid_body"] = True
@@ -208,7 +210,7 @@ class SweepResult:
         return {
             "system": self.system,
             "param": self.param,
-            "values": [float(v) for v in self.values],
+            "values": np.asarray(self.values, dtype=float).tolist(),
             "reference": float(self.reference),
             "modes": modes,
             "veerings": [v.to_dict() for v in self.veerings],
@@ -523,7 +525,7 @@ def sweep(
     x = x[: lam.shape[0]]
     F = np.abs(lam.imag)
     n = F.shape[1]
-    raw = track(list(sigs), F)
+    raw = track(sigs, F)
 
     # name the branches by their sorted rank at the reference point
     if reference is None:
@@ -775,24 +777,35 @@ def _study_parameters(ds) -> list[str]:
 
 def study_dict(ds) -> dict:
     """The ``study --json`` object: per point its parameter values and, mode by mode (mode 1 the
-    rigid-body mode), frequencies, growth rates and energy fractions; points not computed are null."""
-    names = _study_parameters(ds)
-    done = ds["completed"].values.astype(bool)
+    rigid-body mode), frequencies, growth rates and energy fractions; points not computed are null.
+
+    ``ds``: the study's Dataset or a :class:`~drivedyn.study.store.MemoryStudy` (the same arrays)."""
+    from .store import MemoryStudy
+
+    if isinstance(ds, MemoryStudy):
+        names, system, count = list(ds.names), ds.attrs.get("system", ""), ds.count
+        done, values, var, categories = ds.completed.astype(bool), ds.values, ds.data, ds.categories
+    else:
+        names, system, count = _study_parameters(ds), ds.attrs.get("system", ""), int(ds.sizes["mode"])
+        done = ds["completed"].values.astype(bool)
+        values = np.column_stack([ds[n].values for n in names])
+        var = {k: ds[k].values for k in ("frequency_hz", "frequency_dimensionless", "growth_rate_dimensionless", "energy_fraction")}
+        categories = ds["category"].values
 
     def rows(a: np.ndarray) -> list:
         return [r.tolist() if ok else None for r, ok in zip(a, done)]
 
-    fr = ds["energy_fraction"].values
+    fr = var["energy_fraction"]
     return {
-        "system": str(ds.attrs.get("system", "")),
+        "system": str(system),
         "params": names,
-        "values": np.column_stack([ds[n].values for n in names]).tolist(),
-        "modes": int(ds.sizes["mode"]),
+        "values": np.asarray(values, dtype=float).tolist(),
+        "modes": int(count),
         "completed": int(done.sum()),
-        "frequency_hz": rows(ds["frequency_hz"].values),
-        "frequency_dimensionless": rows(ds["frequency_dimensionless"].values),
-        "growth_rate_dimensionless": rows(ds["growth_rate_dimensionless"].values),
-        "energy_fractions": {str(c): rows(fr[:, :, k]) for k, c in enumerate(ds["category"].values)},
+        "frequency_hz": rows(var["frequency_hz"]),
+        "frequency_dimensionless": rows(var["frequency_dimensionless"]),
+        "growth_rate_dimensionless": rows(var["growth_rate_dimensionless"]),
+        "energy_fractions": {str(c): rows(fr[:, :, k]) for k, c in enumerate(categories)},
     }
 
 
