@@ -179,3 +179,24 @@ def test_damping_table_in_a_file(tmp_path):
         assert out.exit_code == 2
         assert msg in out.stderr and "Traceback" not in out.stderr
         assert len(out.stderr.strip().splitlines()) == 1
+
+
+def modal_rotor(mass: float = 10.0) -> DriveSystem:
+    """A builder for the studies: the rotor with modal damping, its disk mass a parameter."""
+    sh = Shaft.circular("s", 1.0, 0.05, E, G, RHO, left_bearing=Bearing("pinned"), right_bearing=Bearing("pinned"))
+    return DriveSystem("rotor", (sh,), (Disk("disk", "s", 0.4, 0.0, 0.0, mass, 0.15, 0.1, 0.06, 0.06),), (), damping=DriveDamping(modal_ratio=0.03))
+
+
+def test_studies_of_a_modally_damped_drive_follow_its_modes():
+    """Modal damping follows the modes, so it is not affine in any parameter: a study rebuilds each
+    point, and the sensitivities are central differences that equal those of Drive.modes."""
+    from drivedyn.study.batch import SystemSpec, is_linear
+    from drivedyn.study.sensitivity import frequency_sensitivities
+
+    spec = SystemSpec(preset=None, builder=modal_rotor, nominal_values=(("mass", 10.0),))
+    assert not is_linear(spec, "mass")
+    s = frequency_sensitivities(spec, ("mass",), modes=[2, 3, 4, 5], speed=0.5)
+    h = 1e-4
+    lo, hi = (Drive(modal_rotor(10.0 + d)).modes(5, speed=0.5).eigenvalues[1:] for d in (-h, h))
+    fd = (hi - lo) / (2 * h)
+    np.testing.assert_allclose(s.d_eigenvalue["mass"], fd, rtol=1e-5, atol=1e-6 * np.abs(fd).max())
