@@ -294,7 +294,7 @@ def main() -> None:
     floor3 = hermitian_floor(helical, speeds, 20 - helical.red.rigid_count)
     rows.append(("Campbell point, helical-ch3 inertial, 20 modes", t_camp, floor3, t_fe))
     spur = dd.Drive(dd.spur_pair_ch2())
-    spur_floor = hermitian_floor(spur, np.linspace(0.0, 2.0, 1000)[::5], 30 - spur.red.rigid_count)
+    spur_floor = hermitian_floor(spur, np.linspace(0.0, 2.0, 1000)[::5], 20 - spur.red.rigid_count)  # campbell default: 20 modes
     heli_floor = hermitian_floor(helical, np.linspace(0.0, 2.0, 1000)[::5], 20 - helical.red.rigid_count)
     cmd_rows = [(lab, w, c, floor if floor is not None else (spur_floor if "spur" in lab else heli_floor)) for lab, w, c, floor in cmd_rows]
 
