@@ -166,3 +166,19 @@ def test_study_of_a_drive_with_bearing_tables_rebuilds_each_point():
         for j, (km,) in enumerate(values):
             lam = Drive(build(float(km))).modes(6, speed=speed).eigenvalues
             np.testing.assert_allclose(res.eigenvalues[j], lam, rtol=1e-12, atol=0)
+
+
+def test_campbell_with_drive_level_damping_matches_drive_modes():
+    """Modal damping of the whole drive (C = MΦ diag(2ζω) ΦᵀM, dense) on helical-ch3: the roots of
+    Drive.modes at every speed, the speeds solved on the Ritz subspace."""
+    from drivedyn import get_preset
+    from drivedyn.model import DriveDamping
+
+    drive = Drive(get_preset("helical-ch3").build().with_(damping=DriveDamping(modal_ratio=0.02)))
+    speeds = np.linspace(0.0, 2.0, 5)
+    res = campbell(drive, speeds, 12)
+    assert res.exact_speeds == 0 and res.ritz_size < drive.dof, (res.exact_speeds, res.ritz_size)
+    for j, w in enumerate(speeds):
+        md = drive.modes(12, speed=float(w))
+        np.testing.assert_allclose(res.eigenvalues[j], md.eigenvalues, rtol=1e-9, atol=0)
+        np.testing.assert_allclose(res.log_decrements[j], md.log_decrements, rtol=0, atol=1e-9)

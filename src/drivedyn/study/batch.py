@@ -507,10 +507,12 @@ class SpinSubspace:
             # 10 modes more, every speed of 3- and 5-shaft trains passed the check (53 and 24 of
             # 64 speeds failed and were re-solved in full with the bare start: 7x and 6.6x faster);
             # a single mesh does not (helical-ch3: 0 failures either way, 1.5x slower with 10 more)
-            # Damped drives too (their complex shapes mix more undamped modes): on the fluid-film
-            # gear pair the 10 more brought the largest backward error from 3e-9 to 5e-11 and the
-            # eigenvalues' from 8e-9 to 6e-12 (relative to the full solve)
-            r = min(m, n_el + (10 if len(drive.system.couplings) > 1 or drive.damped else 0))
+            # Damped drives need 20 more (their complex shapes mix more undamped modes): on the
+            # fluid-film gear pair 10 more brought the largest backward error from 3e-9 to 5e-11 and
+            # the eigenvalues' from 8e-9 to 6e-12 (relative to the full solve); helical-ch3 with
+            # drive-level modal or Rayleigh damping still failed the check at 20 of 26 speeds with
+            # 10 more, at none or one with 20 (9 ms a speed instead of 28)
+            r = min(m, n_el + (20 if drive.damped else 10 if len(drive.system.couplings) > 1 else 0))
             # on bearings by coefficients the undamped modes are those with the bearings' softest
             # direct stiffness (what makes K definite, see solve.check_supported)
             K0 = drive.K if journals is None else drive.K + journals.reference
