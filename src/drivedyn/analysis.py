@@ -508,7 +508,8 @@ class Response:
         if self.scales is None:
             raise InputError("response", "without scales", "a response computed by Drive.response (it knows the drive's scales)")
         vals, units = response_si(self, self.scales)
-        return ({f"{n}_{units[n]}": v for n, v in vals.items()}, {f"{n}_{units[n]}": units[n] for n in vals})
+        name = {n: f"{n}_{units[n].replace('·', '')}" for n in vals}  # a moment: ..._Nm, in N·m
+        return ({name[n]: v for n, v in vals.items()}, {name[n]: units[n] for n in vals})
 
     def to_dict(self, dimensionless: bool = False) -> dict:
         """What ``drivedyn response --json`` prints: outputs in SI named with their unit
@@ -738,6 +739,14 @@ class Drive:
         self.speed_dimensionless = file_speed or 0.0
         if speed is not None:
             self.speed_dimensionless = self.speed_of(speed)
+
+    @functools.cached_property
+    def constraint_reactions(self):
+        """Virtual-work rows of the loads at rigid and pinned bearings
+        (:class:`drivedyn.reactions.ConstraintReactions`; None without such bearings)."""
+        from .reactions import ConstraintReactions
+
+        return ConstraintReactions.of(self)
 
     def speed_of(self, speed=None, rpm: float | None = None) -> float:
         """A shaft-1 speed as the dimensionless Ω: ``speed`` a quantity (``"1500 rpm"``) or Ω itself,
@@ -991,9 +1000,11 @@ class Drive:
         return list(whirl_labels(orbits, self.system.speed_ratios(), mass))
 
     # -- forced response ----------------------------------------------------------------------------
-    def load_vector(self, excitation: Excitation) -> np.ndarray:
-        """Generalised force on the full coordinates for unit time dependence."""
+    def load_vector(self, excitation: Excitation, disc: Discretization | None = None) -> np.ndarray:
+        """Generalised force on the full coordinates for unit time dependence (of ``disc``: another
+        discretisation of the same drive, e.g. the released one of the bearing reactions)."""
         sc = self.scales
+        disc = self.disc if disc is None else disc
         if isinstance(excitation, STE):
             mesh = next((c for c in self.system.couplings if c.name == excitation.mesh and isinstance(c, GearMesh)), None)
             if mesh is None:
@@ -1001,7 +1012,7 @@ class Drive:
                 raise InputError("excitation.mesh", excitation.mesh, f"one of the gear meshes {names}")
             km = mesh.stiffness / sc.translational_stiffness
             # mesh energy ½·km·(δ − e)²: the generalised force is +km·e·∂δ/∂q (δ = e without load)
-            return km * excitation.amplitude(sc) * coupling_rows(self.disc, mesh.name)["delta"]
+            return km * excitation.amplitude(sc) * coupling_rows(disc, mesh.name)["delta"]
         if isinstance(excitation, (ShaftForce, ShaftTorque)):
             key = "force" if isinstance(excitation, ShaftForce) else "torque"
             nshafts = len(self.system.shafts)
@@ -1027,7 +1038,7 @@ class Drive:
             else:
                 fld = "theta"
             amp = excitation.amplitude(sc) * np.exp(1j * math.radians(require_finite(f"{key}.phase_deg", excitation.phase_deg)))
-            return amp * self.disc.row(excitation.shaft - 1, fld, x / sc.length)
+            return amp * disc.row(excitation.shaft - 1, fld, x / sc.length)
         raise InputError("excitation", type(excitation).__name__, "an STE, ShaftForce or ShaftTorque")
 
     def output_rows(self) -> tuple[dict[str, np.ndarray], dict[str, str]]:
@@ -1127,7 +1138,8 @@ class Drive:
         rows, units = self.output_rows()
         # the outputs (and the forces of every coupling) at every frequency are what is kept;
         # the work arrays below are bounded by a block of frequencies
-        check_memory("frequencies", p.size, 16.0 * p.size * (len(rows) + 2 * len(self.system.couplings) + 2),
+        n_react = len(self.constraint_reactions.names) if self.constraint_reactions is not None else 0
+        check_memory("frequencies", p.size, 16.0 * p.size * (len(rows) + 2 * len(self.system.couplings) + 2 + 2 * len(self.mats.supports) + n_react),
                      "the outputs at every frequency")  # fmt: skip
         R = np.array(list(rows.values())) if rows else np.zeros((0, self.disc.n))  # outputs × full coords
         # journal deflections (u, v) of every flexible or coefficient bearing: their dynamic loads
@@ -1135,6 +1147,22 @@ class Drive:
         n_out = R.shape[0]
         if supports:
             R = np.vstack([R, *(rws for _, _, _, rws in supports)])
+        # rigid and pinned bearings: the virtual-work rows of their reactions (drivedyn.reactions)
+        react, n_sup = self.constraint_reactions, R.shape[0]
+        if react is not None:
+            R = np.vstack([R, *react.matrices_at(speed)])
+        if react is not None:
+            m = len(react.names)
+            work = react.load_work(sum(self.load_vector(e, react.disc) for e in exc), f)
+
+        def kept(block: np.ndarray, ps: np.ndarray) -> np.ndarray:
+            """The block's outputs, the reactions' three rows per component combined (force on the bearing)."""
+            if react is None:
+                return block
+            oK, oM, oD = (block[n_sup + j * m : n_sup + (j + 1) * m] for j in range(3))
+            return np.vstack([block[:n_sup], -(oK - ps**2 * oM + 1j * ps * oD - work[:, None])])
+
+        out = np.empty((n_sup + (m if react is not None else 0), p.size), dtype=complex)
         if not self._first_order_at(speed):
             w2, Y = symmetric_modes(self.M, self.K, total - r)
             sel = idx - r
@@ -1142,14 +1170,13 @@ class Drive:
             w = np.sqrt(w2[sel])
             modal_force = phi.T @ f
             Rphi, z = R @ phi, zeta[idx][None, :]
-            out = np.empty((R.shape[0], p.size), dtype=complex)
             for s in range(0, p.size, 4096):  # frequency blocks: memory independent of their number
                 ps = p[s : s + 4096, None]
-                out[:, s : s + 4096] = Rphi @ (modal_force[:, None] / (w[None, :] ** 2 - ps**2 + 2j * z * w[None, :] * ps).T)
+                out[:, s : s + 4096] = kept(Rphi @ (modal_force[:, None] / (w[None, :] ** 2 - ps**2 + 2j * z * w[None, :] * ps).T), ps[:, 0])
         else:
-            out = np.empty((R.shape[0], p.size), dtype=complex)
             for s in range(0, p.size, 4096):  # frequency blocks, as above
-                out[:, s : s + 4096] = self._gyroscopic_response(R, f, p[s : s + 4096], speed, idx, zeta, complete=modes is None and count is None)
+                block = self._gyroscopic_response(R, f, p[s : s + 4096], speed, idx, zeta, complete=modes is None and count is None)
+                out[:, s : s + 4096] = kept(block, p[s : s + 4096])
         outputs = {k: out[j] for j, k in enumerate(rows)}
         for j, (name, i, b, _) in enumerate(supports):
             # force on the bearing (K + i·p·C)·w, the coefficients at the journal's speed
@@ -1161,6 +1188,10 @@ class Drive:
             for plane, row in (("uncoupled", 0), ("coupled", 1)):
                 outputs[f"{stem}_force_{plane}"] = F[row]
                 units[f"{stem}_force_{plane}"] = "E1·Isy1/L1²"
+        if react is not None:
+            for name, unit, v in zip(react.names, react.units, out[n_sup:], strict=True):
+                outputs[name] = v
+                units[name] = unit
         for i, shaft in enumerate(self.system.shafts):  # thrust dampers: c·ȧ on top of the spring's k·a
             for side, b in (("left", shaft.left_bearing), ("right", shaft.right_bearing)):
                 if b is not None and b.axial == "flexible" and b.axial_damping and self.disc.has_axial(i):
