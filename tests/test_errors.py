@@ -193,7 +193,7 @@ def test_installed_entry_point_reports_one_line():
 
 
 # -- fuzz: random option values give a result or one input-error line, never a traceback or a NaN --------
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 _texts = st.one_of(
@@ -211,6 +211,7 @@ _option = st.one_of(
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(system=st.sampled_from(["spur-ch2", "helical-ch3", "belt-ch4"]), options=st.lists(_option, max_size=3))
+@example(system="spur-ch2", options=[("--set", "L1=21"), ("--count", "55")])  # a warning line before the error
 def test_fuzz_modes_arguments(system, options):
     args = ["modes", system, "--bending", "6", "--torsion", "4", "--count", "4"]
     for opt, value in options:
@@ -221,5 +222,7 @@ def test_fuzz_modes_arguments(system, options):
         assert all(m["frequency_dimensionless"] >= 0 for m in doc["modes"])
         return
     assert result.exit_code == 2, (args, result.exit_code, result.exception)
-    assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
+    # one error line; a plausibility warning about an input (e.g. `--set L1=21` read as 21 m) may precede it
+    errors = [ln for ln in result.stderr.splitlines() if not ln.startswith("warning:")]
+    assert len(errors) == 1 and errors[0].startswith("drivedyn: error:") and "Traceback" not in result.stderr, result.stderr
     assert "Out of range float" not in result.stderr, "a NaN result reported as an input error"
