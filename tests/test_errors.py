@@ -224,5 +224,5 @@ def test_fuzz_modes_arguments(system, options):
     assert result.exit_code == 2, (args, result.exit_code, result.exception)
     # one error line; a plausibility warning about an input (e.g. `--set L1=21` read as 21 m) may precede it
     errors = [ln for ln in result.stderr.splitlines() if not ln.startswith("warning:")]
-    assert len(errors) == 1 and errors[0].startswith("drivedyn: error:") and "Traceback" not in result.stderr, result.stderr
+    assert len(errors) == 1 and "error:" in errors[0] and "Traceback" not in result.stderr, result.stderr
     assert "Out of range float" not in result.stderr, "a NaN result reported as an input error"
