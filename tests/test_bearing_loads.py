@@ -235,8 +235,8 @@ def test_static_reactions_of_timoshenko_shafts_and_cantilevers_with_plates_and_m
             assert si[name][0] == pytest.approx(v, rel=1e-9)
     # cantilevers with tip pulleys, a moving belt span and flexible gear bodies: a clamp carries the
     # load and its moment about the clamp (statically determinate)
-    from tests.test_moving_belt import _two_pulleys
-    from tests.test_plate_drive import with_plates
+    from test_moving_belt import _two_pulleys
+    from test_plate_drive import with_plates
 
     si, _ = Drive(_two_pulleys()).response(ShaftForce(1, "coupled", 0.05, amplitude_newton=F), "0 Hz", damping=0.0).si()
     assert si["bearing_a_left_force_coupled_N"][0].real == pytest.approx(F, rel=1e-9)
