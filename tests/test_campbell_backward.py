@@ -74,3 +74,16 @@ def test_campbell_command_labels_backward_critical_speeds(tmp_path):
     assert r.exit_code == 0 and (tmp_path / "c.png").stat().st_size > 0
     line = next(ln for ln in r.output.splitlines() if "backward whirl crosses the 1× line" in ln)
     assert "forward part" in line and f">= {100 * BACKWARD_EXCITED_MIN:g} %: excited by unbalance" in line
+
+
+def test_planar_modes_of_strongly_anisotropic_bearings_are_critical_where_the_response_peaks():
+    """A disk at mid-span on bearings three times stiffer in one plane: the modes cross 1× as straight-line
+    orbits (no whirl, half forward); both are critical speeds, where the unbalance response peaks."""
+    drive = rotor(6e6, disk_at=0.4)
+    res = campbell(drive, speeds_from_rpm(drive, np.linspace(100.0, 6000.0, 30)), 6)
+    planar = [c for c in res.crossings if c.kind == "1x" and c.whirl is None]
+    assert len(planar) == 2 and all(c in res.critical_speeds and abs(c.forward_fraction - 0.5) < 1e-6 for c in planar)
+    peaks = unbalance_response(drive, Unbalance(1e-4, disk="rotor"), np.linspace(2500.0, 4500.0, 2001), stations=["rotor"]).peaks()
+    assert len(peaks) == 2
+    for c, p in zip(planar, peaks):
+        assert abs(c.speed_rpm - p.speed_rpm) < 5.0

@@ -651,6 +651,9 @@ def _locate(res: CampbellResult, solver: _Solver, found: list[tuple[float, np.nd
 #: with the shaft (what an unbalance drives) is at least this fraction of the orbit: anisotropic
 #: bearings make backward orbits elliptical, on isotropic ones that part is round-off (1e-15)
 BACKWARD_EXCITED_MIN = 1e-3
+#: a crossing mode without whirl (a planar orbit, e.g. on strongly anisotropic bearings without
+#: gyroscopic coupling) is a critical speed of a shaft holding at least this part of its strain energy in bending
+PLANAR_BENDING_MIN = 0.5
 
 
 def _forward_fraction(drive: Drive, q: np.ndarray, shaft: int) -> float:
@@ -749,6 +752,13 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
                 size = np.where(np.asarray(ratios) != 0, np.abs(orb[:, 0]), -1.0)
                 excited = wl == "forward" or (wl == "backward" and ff >= BACKWARD_EXCITED_MIN)
                 is_critical = excited and int(np.argmax(size)) == shaft - 1
+                if wl is None and ff >= BACKWARD_EXCITED_MIN:  # a planar orbit (half forward): the mode must be
+                    # a bending mode of this shaft, by its strain energy (bending and bearings) at that speed
+                    j = int(np.argmin(np.abs(res.speeds_dimensionless - w)))
+                    share = [sum(float(v[j, mode - 1]) for cat, v in res.energies.items() if cat.startswith((f"bending_{k + 1}_", f"bearing_{k + 1}_")))
+                             if ratios[k] else -1.0 for k in range(len(ratios))]  # fmt: skip
+                    total = sum(float(v[j, mode - 1]) for v in res.energies.values())  # the categories' sum
+                    is_critical = int(np.argmax(share)) == shaft - 1 and share[shaft - 1] >= PLANAR_BENDING_MIN * total
         c = CriticalSpeed(
             w, float(speeds_to_rpm(drive, w)), f, float(drive.scales.frequency_hz(f)), kind, shaft, mode, branch, wl,
             order_of.get(i), delta if math.isfinite(delta) and kind != "zero_frequency" else None, ff,
@@ -896,7 +906,7 @@ def _table(label: str, res: CampbellResult, in_rpm: bool) -> str:
     if res.critical_speeds:
         lines.append("critical speeds:")
         for c in res.critical_speeds:
-            what = {"zero_frequency": "rotating-frame frequency reaches zero", "1x": f"{c.whirl} whirl crosses the 1× line of shaft {c.shaft}",
+            what = {"zero_frequency": "rotating-frame frequency reaches zero", "1x": f"{c.whirl or 'planar (no whirl)'} mode crosses the 1× line of shaft {c.shaft}" if c.whirl is None else f"{c.whirl} whirl crosses the 1× line of shaft {c.shaft}",
                     "order": f"mode{f' ({c.whirl} whirl)' if c.whirl else ''} crosses the {c.order or 1:g}× line of shaft {c.shaft}",
                     "mesh_order": f"mode crosses the mesh order {res.teeth}×Ω"}[c.kind]  # fmt: skip
             if c.whirl == "backward" and c.forward_fraction is not None:  # what an unbalance of the shaft excites
