@@ -30,13 +30,13 @@ def test_roots_match_a_dense_solve(poles, rho):
     """Both signs of ρ, a tiny and a huge one: the lowest roots equal eigvalsh of diag(d) + ρzzᵀ
     (to its own accuracy, ε‖A‖) and the eigenvectors (Λ − μ)⁻¹z are its eigenvectors."""
     d, z = poles
-    mu, delta, res = secular.secular_roots(d, z**2, np.array([rho]), 20)
+    mu, rd, res = secular.secular_roots(d, z**2, np.array([rho]), 20)
     A = np.diag(d) + rho * np.outer(z, z)
     w, V = np.linalg.eigh(A)
     scale = np.abs(w).max() * 1e-14
     np.testing.assert_allclose(mu[0], w[:20], rtol=1e-13, atol=scale)
     assert np.all(res <= 1e-14)
-    y = z[None, :] / delta[0]
+    y = z[None, :] * rd[0]  # (Λ − μ)⁻¹z
     y /= np.linalg.norm(y, axis=1, keepdims=True)
     gap = np.minimum(np.abs(np.diff(w)[:20]), np.abs(np.diff(np.r_[-np.inf, w])[:20]))
     ok = gap > 1e-6 * np.abs(w[:20])
@@ -142,10 +142,10 @@ def test_blocks_equal_the_dense_solve(preset, name):
         ev, X, e, d, _, _ = pm._secular_points(b, ro, coef, k, True, True, True, False)
         w2 = -(ev**2).real
         rq, Xd, M = _rayleigh_reference(pm, b, coef, k)
-        # 1e-12 around the nominal value; the pencils 50× stiffer or softer are worse conditioned
-        # (a belt span at 0.02×: ω_1² = 2e-5 beside ω_max² = 6e7) and so are both references: far
-        # out the nominal modes' M-orthogonality (ε·λ/λ_1 in the high modes, as the dense path's)
-        # enters in proportion to Δp
+        # 1e-12 around the nominal value; the pencils 50× softer are worse conditioned (a belt
+        # span at 0.02×: ω_1² = 2e-5 beside ω_max² = 6e7), and 50× stiffer the reference's matrix
+        # carries Δp × the round-off of the split's finite-difference derivative (the secular
+        # path takes the term as exactly rank one: see the fresh-Drive check below)
         rtol = 1e-12 * np.maximum.reduce([np.ones_like(v), np.abs(v / p0 - 1), p0 / v])[:, None]
         assert np.all(np.abs(w2 - rq) <= rtol * rq), np.max(np.abs(w2 - rq) / rq)
         # vectors, energies and sensitivities where the frequency is clear of its neighbours: the
@@ -188,10 +188,14 @@ def test_km_sweep_equals_the_full_solve_and_falls_back():
     assert blk.secular["fallback"] - before == v.shape[0]
     np.testing.assert_allclose(c.frequencies_dimensionless, a.frequencies_dimensionless, rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(np.abs(np.sum(c.signatures * a.signatures, axis=1)), 1.0, atol=1e-9)
-    # km → 0: the lowest elastic frequency → 0 (the shafts uncouple); km·1e-6 still solved
-    # as the dense solve to the accuracy the pencil allows: K = K0 − (1 − 1e-6)·km0·K_m cancels
-    # six digits of the lowest eigenvalue in the dense matrices (ω_1² = 1e-3·ω_2²)
-    w = np.array([[1e-6 * p0], [1e-3 * p0]])
-    z, zd = pm.solve(w, 12), pm.solve(w, 12, method="lapack")
-    assert z.rigid_count.tolist() == zd.rigid_count.tolist() == [1, 1]
-    np.testing.assert_allclose(z.frequencies_dimensionless, zd.frequencies_dimensionless, rtol=1e-9)
+    # km → 0 (the shafts uncouple, ω_1 → 0) and the stiff meshes of the command-line sweep
+    # (0.5e8…2e8 N/m against 47 nominal): against a fresh Drive at each value.  (The affine split's
+    # dense solve is off by Δp × the round-off of its finite-difference derivative there: 2e-8
+    # at 0.5e8, 8e-8 at 2e8; the mesh term taken as exactly rank one is not.)
+    spec = SystemSpec.of("spur-ch2")
+    # (at km·1e-6, ω_1² = 1e-7·ω_2²: both solves carry ε·ω_2²/ω_1² there)
+    for km, rtol in ((1e-6 * p0, 1e-8), (1e-3 * p0, 1e-11), (0.5e8, 1e-11), (2e8, 1e-11)):
+        z = pm.solve(np.array([[km]]), 12)
+        md = spec.drive({"km": km}).modes(12)
+        assert z.rigid_count[0] == int(md.rigid.sum()) == 1
+        np.testing.assert_allclose(z.frequencies_dimensionless[0], md.frequencies_dimensionless, rtol=rtol, err_msg=str(km))

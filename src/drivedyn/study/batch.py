@@ -892,6 +892,15 @@ def _repeat(a, n: int):
     return np.repeat(a, n, axis=0)
 
 
+def _columns(a, k: int):
+    """The first k modes (last axis) of an array or of a dict of arrays (None stays None)."""
+    if a is None:
+        return None
+    if isinstance(a, dict):
+        return {n: v[..., :k] for n, v in a.items()}
+    return a[..., :k]
+
+
 def _strain(Kx: np.ndarray, X: np.ndarray) -> np.ndarray:
     """½ Re(x̄ᵀ K x) per column: (N, m, m) or (m, m) with (N, m, k) -> (N, k)."""
     return 0.5 * np.einsum("nik,nik->nk", X.conj(), Kx @ X).real
@@ -1009,6 +1018,9 @@ class ParametricModel:
     >>> pm = ParametricModel(SystemSpec.of("spur-ch2"), ["km", "K8"])      # doctest: +SKIP
     >>> res = pm.solve(np.array([[47.0, 1.4], [60.0, 1.2]]), count=30)  # doctest: +SKIP
     """
+
+    #: solve rank-one blocks by the secular equation (off: the dense path, for comparisons)
+    use_secular = True
 
     def __init__(self, spec: SystemSpec, names: Sequence[str]):
         self.spec = spec
@@ -1189,7 +1201,6 @@ class ParametricModel:
         en = {c: np.zeros((N, count)) for c in self.categories}
         rigid_count = np.full(N, r)
         shp: list = [None] * N
-        sig = np.zeros((N, self.signature_rows.shape[0], count), dtype=complex if self.spinning else float) if signatures else None
         dw = {n: np.full((N, count), np.nan) for n in self.linear} if sensitivities else None
         if dw is not None:
             for n in self.linear:
@@ -1197,6 +1208,10 @@ class ParametricModel:
         om = self.speeds(v, speed)
         if np.any(om < 0):
             raise InputError(SPEED, float(om.min()), ">= 0")
+        # real signatures where every point is at rest and undamped (a complex stack of a 1000-point
+        # sweep is 190 MB, and normalising it cost more than solving the points)
+        real = not self.damped and (not self.spinning or not np.any(om))
+        sig = np.zeros((N, self.signature_rows.shape[0], count), dtype=float if real else complex) if signatures else None
         with blas_threads(threads):
             for start in range(0, N, batch):
                 idx = np.arange(start, min(start + batch, N))
@@ -1226,7 +1241,7 @@ class ParametricModel:
                         ev, ee, qq, dd, sg = res
                         lam[sub, r:] = ev
                         if sig is not None:
-                            sig[sub] = sg
+                            sig[sub] = unit_columns(sg)  # per chunk: no temporary the size of the stack
                         if dw is not None and dd is not None:
                             for n in self.linear:
                                 dw[n][sub, r:] = dd[n]
@@ -1235,10 +1250,7 @@ class ParametricModel:
                         if shapes:
                             for k, i in enumerate(sub):
                                 shp[i] = qq[k]
-        if sig is not None and not self.spinning:
-            sig = sig.real
-        return BatchResult(self.names, v, lam, en, np.full(N, self.scales.time), rigid_count, shp if shapes else None, dw,
-                           None if sig is None else unit_columns(sig))  # fmt: skip
+        return BatchResult(self.names, v, lam, en, np.full(N, self.scales.time), rigid_count, shp if shapes else None, dw, sig)
 
     def _spin_points(self, om: np.ndarray, n_el: int, shapes: bool, signatures: bool):
         """Spinning points that share the nominal coefficients (a speed sweep) by the
@@ -1269,12 +1281,35 @@ class ParametricModel:
             S = self.signature_rows[:, b.index]
             b.ST, b.SR = S @ b.T, S @ b.R
 
-    def _block_points(self, b: _Block, coef, om, k, gyro, energies, shapes, method, sens, signatures):
+    def _block_points(self, b: _Block, coef, om, k, gyro, energies, shapes, method, sens, signatures, k_all=None):
         """One block at a set of points: eigenvalues, vectors, energies, ∂ω/∂p, signatures, rigid signatures."""
-        ro = self._rank_one(b) if not gyro and method == "auto" and b.varies else None
+        ro = self._rank_one(b) if not gyro and method == "auto" and b.varies and self.use_secular else None
         if ro is not None:
-            return self._secular_points(b, ro, coef, k, energies, shapes, sens, signatures)
+            return self._secular_points(b, ro, coef, k, energies, shapes, sens, signatures, k_all)
         return self._dense_points(b, coef, om, k, gyro, energies, shapes, method, sens, signatures)
+
+    def _needed(self, b: _Block, blocks: list[_Block], n_el: int, k: int) -> int:
+        """How many modes of a rank-one block can be among the drive's lowest ``n_el``, where every
+        other block is fixed: its q-th (0-based) is at least its nominal eigenvalue q − 1 at any
+        value of the parameter (interlacing), so once ``n_el − q`` modes of the fixed blocks lie
+        clearly below that, it is not (spur-ch2 km: 26 of 39).  One more is kept, so that a pair
+        degenerate across the cut is seen (:meth:`_secular_points`).  From the model alone."""
+        ro = self._rank_one(b) if self.use_secular else None
+        if ro is None or any(o.varies for o in blocks if o is not b):
+            return k
+        key = ("needed", n_el, k)
+        if key not in b.secular:
+            others = np.sort(np.concatenate([self._nominal_w2(o) for o in blocks if o is not b] + [np.zeros(0)]))
+            need = next((q for q in range(1, k) if np.sum(others < ro.lam[q - 1] * (1 - 1e-6)) >= n_el - q), k)
+            b.secular[key] = min(k, need + 1)
+        return b.secular[key]
+
+    def _nominal_w2(self, b: _Block) -> np.ndarray:
+        """All eigenvalues ω² of a block at the nominal point (once)."""
+        if "w2" not in b.secular:
+            e0 = np.eye(1, b.K.shape[0])
+            b.secular["w2"] = sla.eigh(self.stiffness(b, e0)[0], self.mass(b, e0)[0], eigvals_only=True)
+        return b.secular["w2"]
 
     def _rank_one(self, b: _Block) -> secular.RankOne | None:
         """The block's secular form where its mass is fixed and exactly one parameter moves its
@@ -1291,7 +1326,7 @@ class ParametricModel:
             b.secular["points"] = b.secular["fallback"] = 0
         return b.secular["form"]
 
-    def _secular_points(self, b: _Block, ro: secular.RankOne, coef, k, energies, shapes, sens, signatures):
+    def _secular_points(self, b: _Block, ro: secular.RankOne, coef, k, energies, shapes, sens, signatures, k_all=None):
         """:meth:`_dense_points` for a rank-one block (:mod:`drivedyn.study.secular`): the roots of the
         secular equation per point, vectors y = (Λ − μ)⁻¹z in the nominal modes Φ; energies and
         signatures as matrix products with Φ's projections (formed once), ∂ω/∂p = s·(zᵀy)²/(2ω).
@@ -1313,14 +1348,27 @@ class ParametricModel:
         b.secular["fallback"] += bad.size
         cache = b.secular
         ev = 1j * np.sqrt(np.maximum(w2, 0.0))
-        X = ro.Phi @ Y if shapes else None
+        e = {c: np.zeros(ev.shape) for c in self.categories}
+        scale = None
+        if energies or shapes or sens:
+            # M-normalised: ‖Φy‖²_M = yᵀΦᵀK(p)Φy/ω², the energies' sum (exact for an eigenpair; Y is
+            # in the right-eigenvector frame, where ΦᵀM0Φ = I only to ε·λ/λ_1 in the high modes)
+            if "F" not in cache:
+                cache["F"] = b.factors.T @ ro.Phi
+            e = b.energies_of(coef, cache["F"] @ Y, self.categories)
+            scale = w2 / (2 * sum(e.values()))
+            e = {c: v * scale for c, v in e.items()}
+            if not energies:
+                e = {c: np.zeros(ev.shape) for c in self.categories}
+        X = ro.Phi @ (Y * np.sqrt(scale)[:, None, :]) if shapes else None
         d = {}
         if sens:
-            zy = np.einsum("i,nik->nk", ro.z, Y)
+            uy = np.einsum("i,nik->nk", ro.u, Y)
             d = {n: np.zeros(w2.shape) for n in self.linear}
-            d[self.linear[ro.term - 1]] = ro.s * zy**2 / (2 * np.sqrt(np.where(w2 > 0, w2, np.nan)))
+            d[self.linear[ro.term - 1]] = ro.s * uy**2 * scale / (2 * np.sqrt(np.where(w2 > 0, w2, np.nan)))
         sg = rg = None
         if signatures:
+            # (scale-free: the signatures are unit columns)
             self._signature_blocks(b)
             if "S" not in cache:
                 S = b.ST
@@ -1332,14 +1380,11 @@ class ParametricModel:
             sg = cache["S"] @ Y
             if b.rigid_count:
                 rg = np.broadcast_to(cache["SR"], (N,) + cache["SR"].shape).copy()
-        if energies:
-            if "F" not in cache:
-                cache["F"] = b.factors.T @ ro.Phi
-            e = b.energies_of(coef, cache["F"] @ Y, self.categories)
-        else:
-            e = {c: np.zeros(ev.shape) for c in self.categories}
         if bad.size:
-            evb, Xb, eb, db, sgb, rgb = self._dense_points(b, coef[bad], None, k, False, energies, shapes, "auto", sens, signatures)
+            # the whole block as today (a degenerate group rotated in full), then this block's share
+            out = self._dense_points(b, coef[bad], None, k_all or k, False, energies, shapes, "auto", sens, signatures)
+            evb, Xb, eb, db, sgb = (_columns(a, k) for a in out[:5])
+            rgb = out[5]
             ev[bad] = evb
             if shapes:
                 X[bad] = Xb
@@ -1456,15 +1501,21 @@ class ParametricModel:
         N = coef.shape[0]
         for b in blocks:
             k = min(n_el, b.dof)
+            if not gyro and b.varies and method == "auto":
+                k = self._needed(b, blocks, n_el, k)
             if not gyro and not b.varies and N > 1:
                 # no parameter moves this block (e.g. the uncoupled bending plane in a km sweep):
                 # solved once at the nominal point, the same for every point and every chunk
                 key = (k, energies, shapes, sens, signatures, method)
                 if key not in b.once:
                     b.once[key] = self._block_points(b, np.eye(1, coef.shape[1]), om[:1], k, gyro, energies, shapes, method, sens, signatures)
-                ev, X, e, d, sg, rg = (_repeat(a, N) for a in b.once[key])
+                ev, X, e, d, sg, rg = b.once[key]
+                # repeated per point, but the shapes only when asked and the signatures never (a
+                # stack per point of a fixed block: 80 MB in a 1000-point sweep; gathered below)
+                ev, e, d, rg = (_repeat(a, N) for a in (ev, e, d, rg))
+                X = _repeat(X, N) if shapes else None
             else:
-                ev, X, e, d, sg, rg = self._block_points(b, coef, om, k, gyro, energies, shapes, method, sens, signatures)
+                ev, X, e, d, sg, rg = self._block_points(b, coef, om, k, gyro, energies, shapes, method, sens, signatures, min(n_el, b.dof))
             evs.append(ev)
             xs.append(X)
             if sens:
@@ -1505,7 +1556,8 @@ class ParametricModel:
             start = 0
             for sg in sgs:
                 nn, pp = np.nonzero((order >= start) & (order < start + sg.shape[2]))
-                sig[nn, :, nr + pp] = sg[nn, :, order[nn, pp] - start]
+                # (a fixed block's one stack serves every point)
+                sig[nn, :, nr + pp] = sg[nn if sg.shape[0] == order.shape[0] else 0, :, order[nn, pp] - start]
                 start += sg.shape[2]
         return take(ev, order, axis=1), energies_out, full, d_out, sig
 
@@ -1622,7 +1674,8 @@ class ParametricModel:
     def _fallback(self, i, values, om, count, lam, en, shp, rigid_count, sig=None) -> None:
         md = self.spec.drive(dict(zip(self.names, values))).modes(count, float(om))
         if sig is not None:
-            sig[i] = signature_matrix(md.drive) @ md.shapes
+            s = signature_matrix(md.drive) @ md.shapes
+            sig[i] = unit_columns(s if np.iscomplexobj(sig) else s.real)  # (real where the stack is: at rest, undamped)
         lam[i] = md.eigenvalues
         for c in self.categories:
             en[c][i] = md.energies.get(c, 0.0)

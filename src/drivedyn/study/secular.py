@@ -46,17 +46,22 @@ class RankOne:
     """A block's nominal decomposition with the rank-one derivative K_j = s·v vᵀ in its modes.
 
     ``Phi`` (n, n) are the nominal modes, M0-orthonormal, columns rotated inside repeated
-    eigenvalues; ``lam`` their eigenvalues (ascending); ``z`` = Φᵀv; ``moving`` the indices
-    with z_i ≠ 0 (the secular poles, ascending), ``still`` the deflated ones."""
+    eigenvalues; the derivative in these coordinates is s·w uᵀ with ``u`` = Φᵀv and ``w`` =
+    (M0Φ)⁻¹v (equal up to round-off); ``moving`` the indices with u_i ≠ 0 (the secular poles,
+    ascending), ``still`` the deflated ones (eigenpairs that do not move), ``tied`` the members
+    of repeated eigenvalues after the first, ``tied_head`` their first member's place in ``moving``."""
 
     term: int
     s: float
     v: np.ndarray
     lam: np.ndarray
     Phi: np.ndarray
-    z: np.ndarray
+    u: np.ndarray
+    w: np.ndarray
     moving: np.ndarray
     still: np.ndarray
+    tied: np.ndarray
+    tied_head: np.ndarray
     trace_K0: float
     trace_Kj: float
     trace_M: float
@@ -92,38 +97,52 @@ def rank_one(M0: np.ndarray, K0: np.ndarray, Kj: np.ndarray, term: int) -> RankO
     berr = np.linalg.norm(K0 @ Phi - MP * lam, axis=0) / ((nK + lam * nM) * np.linalg.norm(Phi, axis=0))
     if berr.max() > 1e-12 or np.abs(Phi.T @ MP - np.eye(lam.size)).max() > 1e-6:
         return None
-    z = Phi.T @ v
-    zmax = np.abs(z).max()
-    # repeated poles: rotate each group so that only its first member keeps a z component
+    # K(p)Φ = M0Φ(Λ + ρ w uᵀ) + (K0Φ − M0ΦΛ) exactly, with u = Φᵀv and w solving M0Φ w = v: the
+    # frame's rank-one term is taken two-sided, so that the high modes' loss of M-orthogonality
+    # (ΦΦᵀM0 ≠ I by ε·λ/λ_1, 1e-9 on spur-ch2) does not enter ∝ ρ (a mesh 1e6× stiffer than
+    # nominal: 1e-7 on the frequencies with z = Φᵀv on both sides, round-off with this form)
+    u = Phi.T @ v
+    w_ = np.linalg.solve(M0 @ Phi, v)
+    umax = np.abs(u).max()
+    # repeated poles: a reflection inside each group leaves u on its first member only; the
+    # others' eigenpairs do not move, but their w (≈ 0) still enters the moving vectors
     i = 0
     n = lam.size
+    head = np.arange(n)
     while i < n:
         k = i + 1
         while k < n and lam[k] - lam[i] <= REPEAT_TOL * lam[k]:
             k += 1
         if k - i > 1:
-            g = z[i:k]
+            g = u[i:k]
             nz = np.linalg.norm(g)
-            if nz > ZERO_TOL * zmax:
-                # Householder reflection taking g to ±‖g‖ e_1 (an orthogonal map inside the group)
+            if nz > ZERO_TOL * umax:
                 h = g.copy()
                 h[0] += np.copysign(nz, g[0])
-                Q = np.eye(k - i) - 2.0 * np.outer(h, h) / (h @ h)
+                Q = np.eye(k - i) - 2.0 * np.outer(h, h) / (h @ h)  # symmetric, orthogonal
                 Phi[:, i:k] = Phi[:, i:k] @ Q
-                z[i:k] = Q @ g
-                z[i + 1 : k] = 0.0
+                u[i:k] = Q @ g
+                u[i + 1 : k] = 0.0
+                w_[i:k] = Q @ w_[i:k]
                 lam[i:k] = lam[i:k].mean()
+                head[i + 1 : k] = i
         i = k
-    still = np.abs(z) <= ZERO_TOL * zmax
-    z = np.where(still, 0.0, z)
-    return RankOne(term, float(w[big]), v, lam, Phi, z, np.flatnonzero(~still), np.flatnonzero(still),
+    uw = u * w_
+    # untouched: u_i at round-off; a small u_i whose w_i has the other sign is round-off too
+    untouched = ((np.abs(u) <= ZERO_TOL * umax) | ((uw <= 0) & (np.abs(u) <= 1e-8 * umax))) & (head == np.arange(n))
+    moving = np.flatnonzero(~untouched & (head == np.arange(n)))
+    if np.any(uw[moving] <= 0):  # the secular form needs u_i w_i > 0 (= z_i² up to round-off)
+        return None
+    still = np.flatnonzero(untouched | (head != np.arange(n)))
+    tied = np.flatnonzero(head != np.arange(n))
+    return RankOne(term, float(w[big]), v, lam, Phi, u, w_, moving, still, tied, np.searchsorted(moving, head[tied]),
                    float(np.trace(K0)), float(np.trace(Kj)), float(np.trace(M0)))  # fmt: skip
 
 
 def secular_roots(d: np.ndarray, z2: np.ndarray, rho: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The ``count`` lowest eigenvalues of diag(d) + ρ z zᵀ for many ρ ≠ 0 (d ascending, z² > 0).
 
-    Returns (μ (P, count) ascending, δ (P, count, m) = d_i − μ formed accurately, relative
+    Returns (μ (P, count) ascending, 1/δ (P, count, m) with δ_i = d_i − μ formed accurately, relative
     residual (P, count): |f(μ)| over the sum of the magnitudes of its terms, i.e. the relative
     change of the secular equation's terms that makes μ an exact root; NaN where the iteration
     did not converge (the caller solves such points otherwise)).
@@ -174,22 +193,31 @@ def secular_roots(d: np.ndarray, z2: np.ndarray, rho: np.ndarray, count: int) ->
     tau = np.where(np.isfinite(guess) & (guess > lo) & (guess < hi), guess, 0.5 * (lo + hi))
     left = (np.arange(m)[None, :] <= J[:, None]).astype(float)  # poles at or below the lower pole
     done = np.zeros(J.size, dtype=bool)
+    rd_out = np.empty_like(DD)  # 1/δ at each converged root
+    res = np.full(J.size, np.nan)
     act = rows
     for _ in range(MAXIT):
+        full = act.size == J.size  # (no gathers while every root is active)
         ta = tau[act]
-        rd = 1.0 / (DD[act] - ta[:, None])
-        t = Z[act] * rd
+        rd = 1.0 / ((DD if full else DD[act]) - ta[:, None])
+        t = (Z if full else Z[act]) * rd
         tp = t * rd
-        La = left[act]
-        psi = np.einsum("rm,rm->r", t, La)
+        La = left if full else left[act]
+        psi = np.einsum("rm,rm->r", t, La)  # ≤ 0: the poles below the root
         phi = t.sum(axis=1) - psi
         dpsi = np.einsum("rm,rm->r", tp, La)
         dphi = tp.sum(axis=1) - dpsi
-        f = inv_r[act] + psi + phi
+        ir = inv_r[act]
+        f = ir + psi + phi
         # LAPACK dlaed4's bound on the rounding error of f
-        err = 8.0 * (phi - psi) + inv_r[act] + np.abs(ta) * (dpsi + dphi)
+        err = 8.0 * (phi - psi) + ir + np.abs(ta) * (dpsi + dphi)
         ok = np.abs(f) <= 8.0 * _EPS * err
-        done[act[ok]] = True
+        if ok.any():
+            idx = act[ok]
+            done[idx] = True
+            rd_out[idx] = rd[ok]
+            # the residual: |f| relative to the sum of its terms' magnitudes
+            res[idx] = np.abs(f[ok]) / (ir[ok] + phi[ok] - psi[ok])
         keep = ~ok
         if not keep.any():
             break
@@ -214,26 +242,35 @@ def secular_roots(d: np.ndarray, z2: np.ndarray, rho: np.ndarray, count: int) ->
         new = ta + eta
         inside = np.isfinite(new) & (new > lo[act]) & (new < hi[act])
         tau[act] = np.where(inside, new, 0.5 * (lo[act] + hi[act]))
-    delta = DD - tau[:, None]
-    t = Z / delta
-    res = np.abs(inv_r + t.sum(axis=1)) / (inv_r + np.abs(t).sum(axis=1))
-    res = np.where(done, res, np.nan)
+    rd_out[~done] = np.nan
     mu = D[rows, O] + tau
-    # back to the original orientation: ascending μ, δ_i = d_i − μ (mirrored points: negate)
+    # back to the original orientation: ascending μ, 1/δ_i = 1/(d_i − μ) (mirrored points: negate)
     neg = side == 1
     mu = np.where(neg, -mu, mu)
-    delta[neg] = -delta[neg][:, ::-1]
-    return mu.reshape(P, c), delta.reshape(P, c, m), res.reshape(P, c)
+    rd_out[neg] = -rd_out[neg][:, ::-1]
+    return mu.reshape(P, c), rd_out.reshape(P, c, m), res.reshape(P, c)
+
+
+def _moving_needed(ro: RankOne, count: int) -> int:
+    """How many of the moving roots can be among the lowest ``count`` eigenvalues at any ρ: the
+    q-th (0-based) is at least the moving pole q − 1 (interlacing, both signs of ρ), so it is not
+    needed once ``count − q`` deflated eigenvalues lie strictly below that pole."""
+    d, still = ro.lam[ro.moving], ro.lam[ro.still]
+    for q in range(1, min(count, d.size)):
+        if np.sum(still < d[q - 1]) >= count - q:
+            return q
+    return min(count, d.size)
 
 
 def solve(ro: RankOne, rho: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The ``count`` lowest eigenpairs of Λ + ρ z zᵀ at each ρ: (ω² (P, count), Y (P, n, count)
-    in the coordinates of ``ro.Phi``, unit norm, relative residual (P, count), NaN where not converged).
+    """The ``count`` lowest eigenpairs of Λ + ρ w uᵀ at each ρ: (ω² (P, count), Y (P, n, count)
+    in the coordinates of ``ro.Phi`` (unit Euclidean norm, not yet M-normalised: see
+    ParametricModel._secular_points), relative residual (P, count), NaN where not converged).
 
     ρ = 0 returns the nominal pairs."""
     P, n = rho.size, ro.lam.size
     mv, st = ro.moving, ro.still
-    c = min(count, mv.size)
+    c = _moving_needed(ro, count)
     w_s = np.empty((P, c))
     Y_s = np.zeros((P, n, c))
     res_s = np.zeros((P, c))
@@ -244,11 +281,16 @@ def solve(ro: RankOne, rho: np.ndarray, count: int) -> tuple[np.ndarray, np.ndar
         Y_s[zero[:, None], mv[:c][None, :], np.arange(c)[None, :]] = 1.0
         idx = np.flatnonzero(nz)
         if idx.size:
-            mu, delta, res = secular_roots(ro.lam[mv], ro.z[mv] ** 2, rho[idx], c)
-            y = ro.z[mv][None, None, :] / delta  # (p, c, m)
+            mu, rd, res = secular_roots(ro.lam[mv], (ro.u * ro.w)[mv], rho[idx], c)
+            # right eigenvectors y_i = w_i/(λ_i − μ): the moving poles, and the repeated members
+            # (u_i = 0) through their group's first pole
+            y = np.zeros((idx.size, c, n))
+            y[:, :, mv] = ro.w[mv] * rd
+            if ro.tied.size:
+                y[:, :, ro.tied] = ro.w[ro.tied] * rd[:, :, ro.tied_head]
             y /= np.linalg.norm(y, axis=2, keepdims=True)
             w_s[idx] = mu
-            Y_s[idx[:, None], mv[None, :]] = np.swapaxes(y, 1, 2)
+            Y_s[idx] = np.swapaxes(y, 1, 2)
             res_s[idx] = res
     # the deflated pairs do not move; the lowest ``count`` of both sets
     k_st = min(count, st.size)
