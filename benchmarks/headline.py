@@ -166,6 +166,50 @@ def cli(args: list[str]) -> tuple[float, float, str]:
     return wall, (r1.children_user + r1.children_system) - (r0.children_user + r0.children_system), out
 
 
+def secular_rows(t_fe: float, t_fe_wall: float, n: int = 1000) -> list[str]:
+    """The rank-one (secular-equation) path of the batch engine against the dense path it replaces,
+    side by side: spur-ch2 km over the command line's range, 40 modes (30 + the sweep's margin)
+    with energies and signatures, per point; and the sweep command itself with the path off."""
+    values = np.linspace(0.5e8, 2e8, n)[:, None]
+    spec = SystemSpec.of("spur-ch2")
+    models = {}
+    for label, on in (("secular", True), ("dense", False)):
+        pm = ParametricModel(spec, ("km",))
+        pm.use_secular = on
+        models[label] = pm
+    t = {}
+    with blas_threads(1):
+        for label, pm in models.items():
+            pm.solve(values[:64], 40, signatures=True)  # nominal decomposition / Ritz subspace built
+            t[label] = cpu(lambda pm=pm: pm.solve(values, 40, signatures=True, batch=63), 3) / n
+        t["eigenvalues only"] = cpu(lambda: models["secular"].solve(values, 40, energies=False, batch=63), 3) / n
+    fb = next(b.secular for b in models["secular"].blocks(False) if b.secular.get("form") is not None)
+    floor = sweep_floor(spec, values[:, 0], 40)
+    off = "import drivedyn.study.batch as b; b.ParametricModel.use_secular = False; "
+    args = ["sweep", "spur-ch2", "--param", "km", "--values", f"0.5e8:2e8:{n}"]
+    on_w, on_c, on_out = cli(args)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"} | {"OPENBLAS_NUM_THREADS": "1"}
+    r0, t0 = os.times(), time.perf_counter()
+    off_out = subprocess.run([sys.executable, "-c", off + "from drivedyn.cli import main; main()", *args, "--json", "--quiet"],
+                             check=True, capture_output=True, text=True, env=env).stdout  # fmt: skip
+    off_w, r1 = time.perf_counter() - t0, os.times()
+    off_c = (r1.children_user + r1.children_system) - (r0.children_user + r0.children_system)
+    rows = [f"{'rank-one blocks (spur-ch2 km 0.5e8…2e8, 40 modes, CPU)':<58} {'ms/point':>10} {'floor ms':>10} {'/ floor':>9} {'FE / this':>10}"]
+    for label in ("secular", "eigenvalues only", "dense"):
+        name = {"secular": "secular path (energies, signatures)", "eigenvalues only": "secular path, eigenvalues only",
+                "dense": "dense path it replaces (Ritz dsygvd + checks)"}[label]  # fmt: skip
+        rows.append(f"{name:<58} {1e3 * t[label]:>10.3f} {1e3 * floor:>10.3f} {t[label] / floor:>9.2f} {t_fe / t[label]:>10.0f}")
+    rows.append(f"  secular points solved densely after their check: {fb['fallback']} of {fb['points']}")
+    rows.append(f"`drivedyn sweep spur-ch2 --param km --values 0.5e8:2e8:{n} --json`: secular {1e3 * on_w / n:.3f} ms wall, "
+                f"{1e3 * on_c / n:.3f} ms CPU per point; with the path off {1e3 * off_w / n:.3f} ms wall, {1e3 * off_c / n:.3f} ms CPU "
+                f"(FE / this: {t_fe_wall / on_w * n:.1f} wall, {t_fe / on_c * n:.1f} CPU)")  # fmt: skip
+    fa, fb = ([[m["frequency_hz"] for m in pt] for pt in json.loads(o)["modes"]] for o in (on_out, off_out))
+    fa, fb = np.array(fa), np.array(fb)
+    diff = np.max(np.abs(fa[:, 1:] - fb[:, 1:]) / fb[:, 1:])
+    rows.append(f"  its frequencies against the dense path's: max relative difference {diff:.1e}")
+    return rows
+
+
 def ross_rows(skip: bool) -> list[str]:
     """ROSS 3.x against drivedyn on the single spinning shaft of benchmarks/ross_single_shaft.py:
     modal solve and a 200-speed Campbell diagram, each at the coarsest model meeting 1e-4 on the
@@ -315,6 +359,9 @@ def main() -> None:
         print(f"{label:<58} {1e3 * t:>10.3f} {1e3 * floor:>10.3f} {t / floor:>9.2f} {'':>10}")
     for label, t, floor, inner, size in damped:
         print(f"  {label}: dggev on its {size}-coordinate Ritz subspace {1e3 * inner:.2f} ms, a Campbell point {t / inner:.2f}x that")
+    print()
+    for line in secular_rows(t_fe, t_fe_wall):
+        print(line)
     print()
     for line in ross_rows(skip_ross):
         print(line)
