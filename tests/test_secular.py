@@ -199,3 +199,29 @@ def test_km_sweep_equals_the_full_solve_and_falls_back():
         md = spec.drive({"km": km}).modes(12)
         assert z.rigid_count[0] == int(md.rigid.sum()) == 1
         np.testing.assert_allclose(z.frequencies_dimensionless[0], md.frequencies_dimensionless, rtol=rtol, err_msg=str(km))
+
+
+def flexible_spur(kbc: float = 100.0):
+    """spur-ch2 with a flexible bearing at the left end of shaft 1 (its "coupled" spring swept)."""
+    import dataclasses
+
+    import drivedyn as dd
+    from drivedyn.model import Bearing
+
+    s = dd.spur_pair_ch2()
+    shafts = list(s.shafts)
+    shafts[0] = dataclasses.replace(shafts[0], left_bearing=Bearing("flexible", stiffness_uncoupled=300.0, stiffness_coupled=kbc))
+    return dataclasses.replace(s, shafts=tuple(shafts))
+
+
+def test_a_bearing_spring_equals_fresh_drives():
+    """A bearing spring in one direction is a rank-one stiffness too: frequencies at values from
+    1/50 to 50× nominal equal a fresh Drive's (an independent assembly and solve) to 1e-12."""
+    spec = SystemSpec(preset=None, builder=flexible_spur, nominal_values=(("kbc", 100.0),))
+    pm = ParametricModel(spec, ("kbc",))
+    v = np.array([[2.0], [50.0], [100.0], [400.0], [5000.0]])
+    res = pm.solve(v, 30)
+    assert any(b.secular.get("form") is not None for b in pm.blocks(False))
+    for i, kb in enumerate(v[:, 0]):
+        md = spec.drive({"kbc": kb}).modes(30)
+        np.testing.assert_allclose(res.frequencies_dimensionless[i], md.frequencies_dimensionless, rtol=1e-12, err_msg=str(kb))

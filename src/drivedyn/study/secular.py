@@ -97,12 +97,11 @@ def rank_one(M0: np.ndarray, K0: np.ndarray, Kj: np.ndarray, term: int) -> RankO
     berr = np.linalg.norm(K0 @ Phi - MP * lam, axis=0) / ((nK + lam * nM) * np.linalg.norm(Phi, axis=0))
     if berr.max() > 1e-12 or np.abs(Phi.T @ MP - np.eye(lam.size)).max() > 1e-6:
         return None
-    # K(p)Φ = M0Φ(Λ + ρ w uᵀ) + (K0Φ − M0ΦΛ) exactly, with u = Φᵀv and w solving M0Φ w = v: the
-    # frame's rank-one term is taken two-sided, so that the high modes' loss of M-orthogonality
-    # (ΦΦᵀM0 ≠ I by ε·λ/λ_1, 1e-9 on spur-ch2) does not enter ∝ ρ (a mesh 1e6× stiffer than
-    # nominal: 1e-7 on the frequencies with z = Φᵀv on both sides, round-off with this form)
+    # the term in these coordinates: s·u uᵀ, u = Φᵀv.  (A two-sided form s·w uᵀ with M0Φw = v, exact
+    # for a Φ that is not quite M-orthonormal, was tried: w inherits cond(M0Φ) and a flexible
+    # bearing's lowest frequency moved by 5e-10 against a fresh Drive; the symmetric form: 2e-14)
     u = Phi.T @ v
-    w_ = np.linalg.solve(M0 @ Phi, v)
+    w_ = u.copy()
     umax = np.abs(u).max()
     # repeated poles: a reflection inside each group leaves u on its first member only; the
     # others' eigenpairs do not move, but their w (≈ 0) still enters the moving vectors
