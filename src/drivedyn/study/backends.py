@@ -638,8 +638,9 @@ def _pairs(items: Sequence[str], option: str) -> dict[str, str]:
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object on stdout (per point: values, frequencies, energy fractions).")
 @click.option("--plot", "plot_file", default=None, metavar="FILE", help="Frequencies against the first parameter (.png/.pdf/.svg).")
 @click.option("--overwrite", is_flag=True, help="Start afresh even if FILE.nc holds a study.")
-@click.option("--backend", type=click.Choice(list(BACKENDS)), default="processes", show_default=True)
-@click.option("--workers", type=click.IntRange(min=1), default=None, help="Processes or Dask workers (default: all cores).")
+@click.option("--backend", type=click.Choice(list(BACKENDS)), default=None,
+              help="Where the points are solved (default: serial, or processes with --workers).")
+@click.option("--workers", type=click.IntRange(min=1), default=None, help="Local processes or Dask workers (with --backend and no --workers: all cores).")
 @click.option("--scheduler", default=None, metavar="ADDR", help="Dask scheduler address, e.g. tcp://10.0.0.5:8786 (implies --backend dask).")
 @click.option("--chunk", type=click.IntRange(min=1), default=None, help="Points per task and per write.")
 @click.option("--modes", "mode_list", default=None, metavar="LIST", help="Summarise these modes (e.g. 20,22,26).")
@@ -718,6 +719,8 @@ def study_command(system, params, value_lists, samples, dists, seed, sets, count
     check_output_path("--hist", hist, FIGURE_SUFFIXES)
     check_output_path("--plot", plot_file, FIGURE_SUFFIXES)
     try:
+        # as sweep and campbell: serial unless workers are asked for (starting them costs ~1 s each)
+        backend = backend or ("processes" if workers is not None and workers > 1 else "serial")
         res = run_study(spec, names, values, out, count, omega, backend, workers, scheduler, chunk, not quiet, extra,
                         resume=not overwrite, sensitivities=sensitivities, as_dataset=False)  # fmt: skip
     except StudyStopped as e:
