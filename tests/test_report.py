@@ -300,7 +300,7 @@ def test_geometry_drive_with_a_spring_bearing_reads_at_1280_px(tmp_path):
 def test_damped_drive_gets_a_campbell_diagram_within_its_bearing_tables(tmp_path):
     """A drive on fluid-film bearings (speed tables to 9000 rpm of shaft 1): the report draws its damped
     Campbell diagram, by default only over the tabulated speeds, and each reported critical speed is
-    where a forward mode's damped frequency meets the 1× line, checked by solving the drive at it."""
+    where a whirling mode's damped frequency meets the 1× line, checked by solving the drive at it."""
     setup = resolve_setup(str(EXAMPLES / "gear-pair-fluid-film.toml"), bending=6, torsion=4)
     summary = write_report(setup, tmp_path, count=6, shapes=0)
     assert summary.campbell_range_rpm == pytest.approx((0.0, 9000.0), rel=1e-12)
@@ -310,4 +310,7 @@ def test_damped_drive_gets_a_campbell_diagram_within_its_bearing_tables(tmp_path
     rpm_per_unit = 60 / (2 * math.pi) / setup.scales.time
     for rpm in summary.critical_speeds_rpm:
         m = setup.drive().modes(6, rpm / rpm_per_unit)
-        assert np.min(np.abs(np.asarray(m.frequencies_hz) - rpm / 60)) < 1e-9 * rpm / 60  # solved, not interpolated
+        gap = np.abs(np.asarray(m.frequencies_hz) - rpm / 60)
+        k = int(np.argmin(gap))
+        assert gap[k] < 1e-9 * rpm / 60  # solved, not interpolated
+        assert m.whirl[k] in ("forward", "backward")  # a whirling mode (backward ones with a forward part count)

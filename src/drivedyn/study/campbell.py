@@ -906,12 +906,13 @@ def _table(label: str, res: CampbellResult, in_rpm: bool) -> str:
     if res.critical_speeds:
         lines.append("critical speeds:")
         for c in res.critical_speeds:
-            what = {"zero_frequency": "rotating-frame frequency reaches zero", "1x": f"{c.whirl or 'planar (no whirl)'} mode crosses the 1× line of shaft {c.shaft}" if c.whirl is None else f"{c.whirl} whirl crosses the 1× line of shaft {c.shaft}",
+            what = {"zero_frequency": "rotating-frame frequency reaches zero", "1x": f"planar (no whirl) mode crosses the 1× line of shaft {c.shaft}" if c.whirl is None else f"{c.whirl} whirl crosses the 1× line of shaft {c.shaft}",
                     "order": f"mode{f' ({c.whirl} whirl)' if c.whirl else ''} crosses the {c.order or 1:g}× line of shaft {c.shaft}",
                     "mesh_order": f"mode crosses the mesh order {res.teeth}×Ω"}[c.kind]  # fmt: skip
             if c.whirl == "backward" and c.forward_fraction is not None:  # what an unbalance of the shaft excites
-                what += (f" (forward part {100 * c.forward_fraction:.3g} % of the orbit"
-                         f"{' >= ' + format(100 * BACKWARD_EXCITED_MIN, 'g') + ' %: excited by unbalance' if c.kind == '1x' else ''})")  # fmt: skip
+                excited = c.forward_fraction >= BACKWARD_EXCITED_MIN
+                what += (f" (forward part {100 * c.forward_fraction:.3g} % of the orbit {'>=' if excited else '<'} "
+                         f"{100 * BACKWARD_EXCITED_MIN:g} %: {'excited' if excited else 'not excited'} by unbalance)")  # fmt: skip
             at = f"{c.frequency_dimensionless * hz:.5g} Hz" if in_rpm else f"ω = {c.frequency_dimensionless:.5g}"
             lines.append(f"  Ω = {c.speed_dimensionless:.6g} ({c.speed_rpm:.6g} rpm): mode {c.mode} (branch {c.branch}) at {at}: {what}")
     else:
