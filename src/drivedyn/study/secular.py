@@ -46,22 +46,17 @@ class RankOne:
     """A block's nominal decomposition with the rank-one derivative K_j = s·v vᵀ in its modes.
 
     ``Phi`` (n, n) are the nominal modes, M0-orthonormal, columns rotated inside repeated
-    eigenvalues; the derivative in these coordinates is s·w uᵀ with ``u`` = Φᵀv and ``w`` =
-    (M0Φ)⁻¹v (equal up to round-off); ``moving`` the indices with u_i ≠ 0 (the secular poles,
-    ascending), ``still`` the deflated ones (eigenpairs that do not move), ``tied`` the members
-    of repeated eigenvalues after the first, ``tied_head`` their first member's place in ``moving``."""
+    eigenvalues; the derivative in these coordinates is s·u uᵀ with ``u`` = Φᵀv; ``moving`` the
+    indices with u_i ≠ 0 (the secular poles, ascending), ``still`` the deflated ones (eigenpairs
+    that do not move: u_i at round-off, and the members of a repeated eigenvalue after the first)."""
 
     term: int
     s: float
-    v: np.ndarray
     lam: np.ndarray
     Phi: np.ndarray
     u: np.ndarray
-    w: np.ndarray
     moving: np.ndarray
     still: np.ndarray
-    tied: np.ndarray
-    tied_head: np.ndarray
     trace_K0: float
     trace_Kj: float
     trace_M: float
@@ -101,10 +96,9 @@ def rank_one(M0: np.ndarray, K0: np.ndarray, Kj: np.ndarray, term: int) -> RankO
     # for a Φ that is not quite M-orthonormal, was tried: w inherits cond(M0Φ) and a flexible
     # bearing's lowest frequency moved by 5e-10 against a fresh Drive; the symmetric form: 2e-14)
     u = Phi.T @ v
-    w_ = u.copy()
     umax = np.abs(u).max()
     # repeated poles: a reflection inside each group leaves u on its first member only; the
-    # others' eigenpairs do not move, but their w (≈ 0) still enters the moving vectors
+    # others' eigenpairs do not move
     i = 0
     n = lam.size
     head = np.arange(n)
@@ -122,20 +116,14 @@ def rank_one(M0: np.ndarray, K0: np.ndarray, Kj: np.ndarray, term: int) -> RankO
                 Phi[:, i:k] = Phi[:, i:k] @ Q
                 u[i:k] = Q @ g
                 u[i + 1 : k] = 0.0
-                w_[i:k] = Q @ w_[i:k]
                 lam[i:k] = lam[i:k].mean()
                 head[i + 1 : k] = i
         i = k
-    uw = u * w_
-    # untouched: u_i at round-off; a small u_i whose w_i has the other sign is round-off too
-    untouched = ((np.abs(u) <= ZERO_TOL * umax) | ((uw <= 0) & (np.abs(u) <= 1e-8 * umax))) & (head == np.arange(n))
-    moving = np.flatnonzero(~untouched & (head == np.arange(n)))
-    if np.any(uw[moving] <= 0):  # the secular form needs u_i w_i > 0 (= z_i² up to round-off)
-        return None
-    still = np.flatnonzero(untouched | (head != np.arange(n)))
-    tied = np.flatnonzero(head != np.arange(n))
-    return RankOne(term, float(w[big]), v, lam, Phi, u, w_, moving, still, tied, np.searchsorted(moving, head[tied]),
-                   float(np.trace(K0)), float(np.trace(Kj)), float(np.trace(M0)))  # fmt: skip
+    first = head == np.arange(n)
+    untouched = np.abs(u) <= ZERO_TOL * umax  # u_i at round-off: the pair does not move
+    moving = np.flatnonzero(~untouched & first)
+    still = np.flatnonzero(untouched | ~first)
+    return RankOne(term, float(w[big]), lam, Phi, u, moving, still, float(np.trace(K0)), float(np.trace(Kj)), float(np.trace(M0)))
 
 
 def secular_roots(d: np.ndarray, z2: np.ndarray, rho: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -280,13 +268,10 @@ def solve(ro: RankOne, rho: np.ndarray, count: int) -> tuple[np.ndarray, np.ndar
         Y_s[zero[:, None], mv[:c][None, :], np.arange(c)[None, :]] = 1.0
         idx = np.flatnonzero(nz)
         if idx.size:
-            mu, rd, res = secular_roots(ro.lam[mv], (ro.u * ro.w)[mv], rho[idx], c)
-            # right eigenvectors y_i = w_i/(λ_i − μ): the moving poles, and the repeated members
-            # (u_i = 0) through their group's first pole
+            mu, rd, res = secular_roots(ro.lam[mv], ro.u[mv] ** 2, rho[idx], c)
+            # eigenvectors y_i = u_i/(λ_i − μ) on the moving poles (the deflated ones have u_i = 0)
             y = np.zeros((idx.size, c, n))
-            y[:, :, mv] = ro.w[mv] * rd
-            if ro.tied.size:
-                y[:, :, ro.tied] = ro.w[ro.tied] * rd[:, :, ro.tied_head]
+            y[:, :, mv] = ro.u[mv] * rd
             y /= np.linalg.norm(y, axis=2, keepdims=True)
             w_s[idx] = mu
             Y_s[idx] = np.swapaxes(y, 1, 2)
