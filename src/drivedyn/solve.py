@@ -387,13 +387,7 @@ def gyroscopic_eig(M: np.ndarray, G: np.ndarray, K: np.ndarray, *, participation
     W = np.empty(B.shape, dtype=complex)
     P = np.empty(shape[:-2] + (2 * m, m), dtype=complex)
     for idx in np.ndindex(*shape[:-2]):
-        if np.linalg.cond(K[idx]) < 1e10:
-            a, b, force_rows = A[idx], B[idx], slice(m, None)  # F = [0; f]
-        else:
-            # diag(K, M) is singular with K (a rotating-frame critical speed): the companion pencil
-            # [[G, M], [M, 0]], [[K, 0], [0, −M]] of the same state stays regular, F = [f; 0]
-            z = np.zeros((m, m))
-            a, b, force_rows = np.block([[G[idx], M[idx]], [M[idx], z]]), np.block([[K[idx], z], [z, -M[idx]]]), slice(None, m)
+        a, b, force_rows = _first_order_pencil(M[idx], G[idx], K[idx])
         lam[idx], U, V[idx] = sla.eig(-b, a, left=True, right=True)
         Uh = U.conj().T
         N = Uh @ a @ V[idx]  # block diagonal (diagonal for simple roots)
@@ -402,12 +396,12 @@ def gyroscopic_eig(M: np.ndarray, G: np.ndarray, K: np.ndarray, *, participation
     return (lam, V, W, P) if participation else (lam, V, W)
 
 
-def _first_order_pencil(M: np.ndarray, D: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(A, B) of one first-order pencil λA + B (state [q; q̇]) that never inverts M:
-    A = diag(K, M), B = [[0, −K], [K, D]] (:func:`gyroscopic_eig`); where K is singular (a
-    rotating-frame critical speed) the companion pencil [[D, M], [M, 0]], [[K, 0], [0, −M]] of the
-    same state, which stays regular.  K's conditioning is LAPACK's estimate (gecon on its LU
-    factors, 1-norm) rather than an SVD per pencil."""
+def _first_order_pencil(M: np.ndarray, D: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray, slice]:
+    """(A, B, force rows) of one first-order pencil λA + B (state [q; q̇]) that never inverts M:
+    A = diag(K, M), B = [[0, −K], [K, D]] (:func:`gyroscopic_eig`), a force f entering as [0; f];
+    where K is singular (a rotating-frame critical speed) the companion pencil [[D, M], [M, 0]],
+    [[K, 0], [0, −M]] of the same state, which stays regular, f entering as [f; 0].  K's
+    conditioning is LAPACK's estimate (gecon on its LU factors, 1-norm) rather than an SVD."""
     m = M.shape[-1]
     z = np.zeros((m, m))
     try:
@@ -418,8 +412,8 @@ def _first_order_pencil(M: np.ndarray, D: np.ndarray, K: np.ndarray) -> tuple[np
     except (sla.LinAlgError, ValueError):
         rcond = 0.0
     if rcond > 1e-10:
-        return np.block([[K, z], [z, M]]), np.block([[z, -K], [K, D]])
-    return np.block([[D, M], [M, z]]), np.block([[K, z], [z, -M]])
+        return np.block([[K, z], [z, M]]), np.block([[z, -K], [K, D]]), slice(m, None)
+    return np.block([[D, M], [M, z]]), np.block([[K, z], [z, -M]]), slice(None, m)
 
 
 def first_order_eig(M: np.ndarray, D: np.ndarray, K: np.ndarray, vectors: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
@@ -433,7 +427,7 @@ def first_order_eig(M: np.ndarray, D: np.ndarray, K: np.ndarray, vectors: bool =
     lam = np.empty(shape[:-2] + (2 * m,), dtype=complex)
     Q = np.empty(shape[:-2] + (m, 2 * m), dtype=complex) if vectors else None
     for idx in np.ndindex(*shape[:-2]):
-        a, b = _first_order_pencil(M[idx], D[idx], K[idx])
+        a, b, _ = _first_order_pencil(M[idx], D[idx], K[idx])
         if not vectors:
             lam[idx] = sla.eigvals(-b, a, check_finite=False)
             continue
