@@ -21,6 +21,7 @@ from .solve import (
     Reduction,
     canonical_degenerate,
     gyroscopic_eig,
+    normalise_modes,
     reduce,
     reduced_stiffness,
     split_pairs,
@@ -981,12 +982,7 @@ class Drive:
         else:
             lam, V, _, _ = self._gyroscopic_system(speed)
         keep = split_pairs(lam)[:count]
-        K = 0.5 * (K + K.T)
-        q = V[: self.dof, keep]
-        # normalise ⟨A φ̄, φ⟩ = 1 (A = diag(K, M)) where it is positive; otherwise unit M-norm
-        b = 2 * self._strain_energy(self.M, q)
-        a = np.abs(lam[keep]) ** 2 * b + 2 * self._strain_energy(K, q)
-        q = q / np.sqrt(np.where(a > 1e-12 * np.abs(b).max(), a, b))
+        q = normalise_modes(self.M, K, V[: self.dof, keep], lam[keep])
         return lam[keep], q, float(np.abs(lam).max())
 
     @staticmethod

@@ -436,6 +436,16 @@ def first_order_eig(M: np.ndarray, D: np.ndarray, K: np.ndarray, vectors: bool =
     return lam, Q
 
 
+def normalise_modes(M: np.ndarray, K: np.ndarray, Q: np.ndarray, lam: np.ndarray) -> np.ndarray:
+    """Displacements Q (…, m, k) of first-order modes λ (…, k) scaled to ⟨A φ̄, φ⟩ = 1 with
+    A = diag(K, M), i.e. |λ|²·q̄ᵀMq + q̄ᵀKq = 1, where that is positive; else to unit M-norm
+    (a mode at λ ≈ 0 of a K that is not positive definite)."""
+    b = np.einsum("...ik,...ik->...k", Q.conj(), M @ Q).real
+    a = np.abs(lam) ** 2 * b + np.einsum("...ik,...ik->...k", Q.conj(), K @ Q).real  # Re: K's skew part drops out
+    ok = a > 1e-12 * np.abs(b).max(axis=-1, keepdims=True)
+    return Q / np.sqrt(np.where(ok, a, b))[..., None, :]
+
+
 def first_order_eigenvalues(M: np.ndarray, D: np.ndarray, K: np.ndarray) -> np.ndarray:
     """Eigenvalues only of M q̈ + D q̇ + K q = 0 (stacks allowed), by QZ on the pencil of
     :func:`gyroscopic_eig` (M never inverted; no eigenvectors: several times cheaper)."""

@@ -48,7 +48,15 @@ from ..guards import check_speeds
 from ..model import DriveSystem
 from ..presets import GROUPS, PRESETS, get_preset
 from ..scales import Scales, dimensionless_groups
-from ..solve import canonical_degenerate, first_order_eig, first_order_eigenvalues, reduced_parts, split_pairs, symmetric_modes
+from ..solve import (
+    canonical_degenerate,
+    first_order_eig,
+    first_order_eigenvalues,
+    normalise_modes,
+    reduced_parts,
+    split_pairs,
+    symmetric_modes,
+)
 from ..whirl import orbit_momenta
 from . import secular
 from .tracking import signature_matrix, unit_columns
@@ -676,12 +684,7 @@ def _spin_solve(sub: SpinSubspace, speeds: np.ndarray, n_el: int) -> tuple[np.nd
             keep = split_pairs(lam[jj])[:n_el]
             lam_out[j] = lam[jj, keep]
             y_out[j] = Q[jj][:, keep]
-    # normalise as Drive.modes does: ⟨Aφ̄, φ⟩ = 1 where positive, else unit M-norm
-    b = np.einsum("sik,sik->sk", y_out.conj(), sub.M @ y_out).real
-    a = np.abs(lam_out) ** 2 * b + np.einsum("sik,sik->sk", y_out.conj(), (0.5 * (Kw + np.swapaxes(Kw, 1, 2))) @ y_out).real
-    bmax = np.abs(b).max(axis=1, keepdims=True)
-    y_out /= np.sqrt(np.where(a > 1e-12 * bmax, a, b))[:, None, :]
-    return lam_out, y_out
+    return lam_out, normalise_modes(sub.M, Kw, y_out, lam_out)  # as Drive.modes
 
 
 def _spin_hermitian(sub: SpinSubspace, speeds: np.ndarray, Kw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -847,12 +850,12 @@ def _first_order_points(M: np.ndarray, D: np.ndarray, K: np.ndarray, n_el: int, 
 
     if V is None:
         lam, q = pick(*first_order_eig(M, D, K))
-        return lam, _normalised(M, K, q, lam)
+        return lam, normalise_modes(M, K, q, lam)
     MV, DV, KV = M @ V, D @ V, K @ V
     Vt = V.T[None]
     Ms, Ks = Vt @ MV, Vt @ KV
     lam, Y = pick(*first_order_eig(Ms, Vt @ DV, Ks))
-    Y = _normalised(Ms, Ks, Y, lam)  # (the same ⟨Aφ̄, φ⟩ as on the full matrices: Vᵀ·V = I)
+    Y = normalise_modes(Ms, Ks, Y, lam)  # (the same ⟨Aφ̄, φ⟩ as on the full matrices: Vᵀ·V = I)
     q = V @ Y
     res = MV @ (Y * (lam**2)[:, None, :]) + DV @ (Y * lam[:, None, :]) + KV @ Y
     norms = [_norm_estimate(A) for A in (M, D, K)]
@@ -861,16 +864,8 @@ def _first_order_points(M: np.ndarray, D: np.ndarray, K: np.ndarray, n_el: int, 
     bad = np.flatnonzero((np.linalg.norm(res, axis=1) > SPIN_TOL * scale).any(axis=1))
     if bad.size:
         lam[bad], q[bad] = pick(*first_order_eig(M[bad], D[bad], K[bad]))
-        q[bad] = _normalised(M[bad], K[bad], q[bad], lam[bad])
+        q[bad] = normalise_modes(M[bad], K[bad], q[bad], lam[bad])
     return lam, q
-
-
-def _normalised(M: np.ndarray, K: np.ndarray, Q: np.ndarray, lam: np.ndarray) -> np.ndarray:
-    """Displacements scaled to ⟨A φ̄, φ⟩ = 1 (A = diag(K, M)) where positive, else unit M-norm (as Drive)."""
-    bb = 2 * _strain(M, Q)
-    a = np.abs(lam) ** 2 * bb + 2 * _strain(K, Q)
-    ok = a > 1e-12 * np.abs(bb).max(axis=1, keepdims=True)
-    return Q / np.sqrt(np.where(ok, a, bb))[:, None, :]
 
 
 def _norm_estimate(A: np.ndarray, steps: int = 4) -> np.ndarray:
@@ -901,11 +896,6 @@ def _columns(a, k: int):
     if isinstance(a, dict):
         return {n: v[..., :k] for n, v in a.items()}
     return a[..., :k]
-
-
-def _strain(Kx: np.ndarray, X: np.ndarray) -> np.ndarray:
-    """½ Re(x̄ᵀ K x) per column: (N, m, m) or (m, m) with (N, m, k) -> (N, k)."""
-    return 0.5 * np.einsum("nik,nik->nk", X.conj(), Kx @ X).real
 
 
 @dataclass
@@ -1611,7 +1601,7 @@ class ParametricModel:
             V = self._damped_ritz(b, n_el) if method == "subset" else None
             lam, Q = _first_order_points(M, G, Kw, n_el, V)  # (normalised there)
             return Q, lam
-        return _normalised(M, Kw, Q, lam), lam
+        return normalise_modes(M, Kw, Q, lam), lam
 
     def _damped_ritz(self, b: _Block, k: int) -> np.ndarray | None:
         """An orthonormal subspace (n, r) for the lowest ``k`` first-order modes of a block at every
