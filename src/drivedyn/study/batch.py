@@ -1713,6 +1713,9 @@ def solve_points(
         check_speeds(v[:, names.index(SPEED)], "speed")
     lin = [j for j, n in enumerate(names) if is_linear(spec, n)]
     non = [j for j in range(len(names)) if j not in lin]
+    if not non:  # one geometry: its model's result as it is (no regathering, real signatures kept real)
+        return parametric_model(spec, names).solve(v, count, speed, energies, shapes, method, threads=threads,
+                                                   sensitivities=sensitivities, signatures=signatures)  # fmt: skip
     N = v.shape[0]
     out: BatchResult | None = None
     keys = [tuple(row) for row in v[:, non]] if non else [()] * N
