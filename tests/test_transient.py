@@ -54,8 +54,9 @@ def test_slow_runup_follows_the_steady_state():
 ORDER, ZETA = 20, 0.05
 
 
-def gear_pair() -> dd.Drive:
-    b = dd.Bearing.flexible(2e8, damping=2e3)
+def gear_pair(bearing_damping: float = 0.0) -> dd.Drive:
+    """Undamped by default: ``damping=ZETA`` then damps every mode (it goes only to modes without damping of their own)."""
+    b = dd.Bearing.flexible(2e8, damping=bearing_damping)
     s1 = dd.Shaft.circular("s1", 0.5, 0.05, E, G, RHO, left_bearing=b, right_bearing=b)
     s2 = dd.Shaft.circular("s2", 0.5, 0.06, E, G, RHO, left_bearing=b, right_bearing=b)
     p = dd.Disk("pinion", "s1", 0.25, 0.0, 0.0, 5.0, 0.02, 0.01, 0.01, 0.05)
@@ -122,6 +123,28 @@ def test_ste_slow_runup_follows_the_steady_state_and_balances_energy():
         sp, env = slow.envelope(name)
         keep = sp > 0.6 * nc  # after the start-up transient (decay time 1/ζω ≈ 0.02 s of a 2 s run)
         np.testing.assert_allclose(env[keep], slow.steady_state(name, sp[keep]), rtol=2e-2)  # measured 1.2e-2
+
+
+def test_ste_runup_on_a_damped_drive_adds_damping_as_drive_response():
+    """Bearing dampers damp every mode the STE reaches: ``damping`` adds nothing to them, as in Drive.response,
+    so the modal model's steady state is the full drive's steady response (its complex modes, not the code
+    under test) at the mesh order, and a slow run-up follows it."""
+    from drivedyn.analysis import STE
+
+    drive = gear_pair(bearing_damping=2e5)  # own modal damping ratio 0.047 of the lowest mode
+    ste = STE("mesh", amplitude_m=1e-6)
+    nc, w = first_mode_runup(drive)
+    sc = drive.scales
+    sp = np.array([0.6, 0.8, 0.9]) * nc
+    ref = np.array([abs(drive.response(ste, [ORDER * n * np.pi / 30 * sc.time], damping=ZETA, speed=n * np.pi / 30 * sc.time).outputs["mesh_force"][0])
+                    for n in sp]) * sc.force  # fmt: skip
+    model = runup_transient(drive, [], 0.5 * nc, 0.501 * nc, 1e4, modes=40, excitations=[(ste, ORDER)], damping=ZETA)
+    np.testing.assert_allclose(model.steady_state("mesh_force_N", sp), ref, rtol=2e-3)  # measured 1.0e-3 (ζ added on every mode: 0.23)
+    slow = runup_transient(drive, [], 0.5 * nc, 0.85 * nc, 0.15 * (0.04 * w) ** 2 / ORDER * 30 / np.pi, modes=8, excitations=[(ste, ORDER)],
+                           damping=ZETA)  # fmt: skip
+    sp, env = slow.envelope("mesh_force_N")
+    keep = sp > 0.6 * nc
+    np.testing.assert_allclose(env[keep], slow.steady_state("mesh_force_N", sp[keep]), rtol=2e-2)  # measured 1.6e-2
 
 
 def test_ste_fast_runup_through_the_mesh_critical_peaks_late_and_low():

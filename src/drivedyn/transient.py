@@ -19,7 +19,9 @@ phase is integrated from the varying speed, not taken as k·Ω·t:
 The reduced equations M q̈ + D(Ω) q̇ + K(Ω) q = f(t), D = ΩG + C (+ bearings by coefficients),
 K = K (+ bearings), are projected on the lowest ``modes`` undamped modes at the start speed
 (mass-normalised, q = Φη), with a modal damping ratio ζ (``damping``) added as 2ζω_k on each of
-them — the damping ``drivedyn runup`` and :meth:`Drive.response` use — and integrated by an
+them that has no damping of its own (diag(ΦᵀDΦ)_k ≤ 1e-8·2ω_k at the start speed, D the drive's
+damping; as :meth:`Drive.response` and ``drivedyn runup`` add it only to modes with no growth
+rate of their own) — and integrated by an
 explicit Runge–Kutta method of order 8 (scipy's DOP853) with the work of the forces and the
 dissipated energy carried as two more states, so that the energy balance E(t) = W_in(t) − W_diss(t)
 is checkable (:attr:`RunupTransient.energy_error`).
@@ -228,7 +230,7 @@ class _Model:
         sc = drive.scales
         self.drive, self.sc, self.modes, self.described = drive, sc, modes, described
         self.G = Phi.T @ drive.G @ Phi
-        self.C0 = Phi.T @ drive.C @ Phi + np.diag(2.0 * zeta * np.sqrt(np.maximum(w2, 0.0)))
+        self.C0 = Phi.T @ drive.C @ Phi + np.diag(2.0 * zeta * np.sqrt(np.maximum(w2, 0.0)))  # zeta: per mode
         self.K0 = Phi.T @ drive.K @ Phi
         self.Kq = None if drive.Kq is None else Phi.T @ drive.Kq @ Phi  # internal damping: circulatory, ∝ speed
         TPhi = drive.red.T @ Phi
@@ -367,7 +369,8 @@ def runup_transient(
     (excitation, order) of an :class:`~drivedyn.analysis.STE`, ``ShaftTorque`` or ``ShaftForce`` and its
     order of shaft-1 speed (the mesh order N1 for STE), its phase k·φ(t) integrated from the speed.
     ``modes``: undamped modes at the start speed kept in the modal model (rigid-body modes are
-    deflated); ``damping``: modal damping ratio ζ on each of them (0: the drive's own damping only).
+    deflated); ``damping``: modal damping ratio ζ on each of them that the drive's own damping leaves
+    undamped, as :meth:`Drive.response` (0: the drive's own damping only).
     ``stations``: disks, bearings (SHAFT.left/right) or SHAFT@X (default: every disk, or the bearings);
     ``samples_per_revolution``: samples per period of the highest order at the top speed.
     The drive starts at rest in its static position (zero displacement and velocity).
@@ -436,9 +439,12 @@ def runup_transient(
             row = out_rows["mesh_deflection" + suffix][None, :]
             rows[f"mesh_force{suffix}_N"] = (row @ TPhi, row, sc.force,
                                              c.stiffness / sc.translational_stiffness, c.name)  # fmt: skip
-    model = _Model(drive, Phi, w2, float(damping), harmonics, rows, ste, modes, described, 0.5 * (Ks + Ks.T))
-    # dimensionless speed and acceleration of shaft 1 (time unit T0)
+    # modal damping only on the modes the drive leaves undamped (Drive.response: |Re λ| <= 1e-8·|λ|)
     w0 = start_rpm * math.pi / 30 * T0
+    own = np.diag(Phi.T @ drive.damping_at(w0) @ Phi) / (2.0 * np.sqrt(np.maximum(w2, 1e-300)))
+    zeta = np.where(np.abs(own) <= 1e-8, float(damping), 0.0)
+    model = _Model(drive, Phi, w2, zeta, harmonics, rows, ste, modes, described, 0.5 * (Ks + Ks.T))
+    # dimensionless speed and acceleration of shaft 1 (time unit T0)
     acc = a_rpm * math.pi / 30 * T0**2
     t_end = (stop_rpm - start_rpm) * math.pi / 30 * T0 / acc
     m = modes
