@@ -174,6 +174,8 @@ def test_runup_transient_refuses_bad_excitations():
         with pytest.raises(InputError) as e:
             runup_transient(drive, [], 100.0, 200.0, 100.0, modes=4, **kw)
         assert e.value.field == field
+    with pytest.raises(TypeError, match="start_rpm"):  # the speeds and the rate have no default to fail on later
+        runup_transient(drive, [], excitations=[(STE("mesh", amplitude_m=1e-6), 20)])
 
 
 def test_runup_acceleration_command_matches_the_api_and_refuses_bad_input(tmp_path):

@@ -351,10 +351,10 @@ class _Model:
 
 def runup_transient(
     drive,
-    unbalances: Unbalance | Sequence[Unbalance] = (),
-    start_rpm: float = 0.0,
-    stop_rpm: float = 0.0,
-    acceleration_rpm_per_s: float = 0.0,
+    unbalances: Unbalance | Sequence[Unbalance],
+    start_rpm: float,
+    stop_rpm: float,
+    acceleration_rpm_per_s: float,
     stations: Sequence[str] | None = None,
     modes: int = 20,
     samples_per_revolution: int = 32,
@@ -365,7 +365,7 @@ def runup_transient(
 ) -> RunupTransient:
     """Integrate a run-up of shaft 1 from ``start_rpm`` to ``stop_rpm`` at a constant rate (rpm/s).
 
-    ``unbalances``: :class:`~drivedyn.unbalance.Unbalance` (one or several); ``excitations``: pairs
+    ``unbalances``: :class:`~drivedyn.unbalance.Unbalance` (one or several, ``[]`` for none); ``excitations``: pairs
     (excitation, order) of an :class:`~drivedyn.analysis.STE`, ``ShaftTorque`` or ``ShaftForce`` and its
     order of shaft-1 speed (the mesh order N1 for STE), its phase k·φ(t) integrated from the speed.
     ``modes``: undamped modes at the start speed kept in the modal model (rigid-body modes are
