@@ -351,30 +351,27 @@ def make_command():
         check_speeds(rpm, name, sc.speed_rad_s(1.0) * 60 / (2 * np.pi), in_rpm=True)
         if damping is None:  # an unbalance in time on a drive with dampers: its own damping (the slow limit is `drivedyn unbalance`)
             damping = 0.0 if transient and kind is None and drive.damped else 0.02
-        if kind is None:  # unbalance only, in time
-            from ..transient import transient_command
+        exc = None  # an unbalance alone (in time) has no steady excitation
+        if kind is not None:
+            from ..units import dimensionless as to_e0  # one parser for every amplitude option
 
-            return transient_command(setup, drive, rpm, acceleration_text, [], [], disks, amounts, phases, stations, modes, damping,
-                                     as_json, plot)  # fmt: skip
-        from ..units import dimensionless as to_e0  # one parser for every amplitude option
-
-        unit_kind = {"ste": "length", "torque": "torque", "force": "force"}[kind]
-        default = {"ste": "1 um", "torque": "1 N m", "force": "1 N"}[kind]
-        e0 = to_e0(amplitude if amplitude is not None else default, unit_kind, sc, "--amplitude")
-        if kind == "ste":
-            if not gears:
-                raise InputError("--excitation", "ste", "torque or force: this drive has no gear mesh")
-            exc = STE(gears[0], e0)
-        else:
-            if shaft > len(drive.system.shafts):
-                raise InputError("--shaft", shaft, f"in 1..{len(drive.system.shafts)}")
-            x = x_frac * drive.system.shafts[shaft - 1].length
-            exc = ShaftTorque(shaft, x, e0) if kind == "torque" else ShaftForce(shaft, plane, x, e0)
+            unit_kind = {"ste": "length", "torque": "torque", "force": "force"}[kind]
+            default = {"ste": "1 um", "torque": "1 N m", "force": "1 N"}[kind]
+            e0 = to_e0(amplitude if amplitude is not None else default, unit_kind, sc, "--amplitude")
+            if kind == "ste":
+                if not gears:
+                    raise InputError("--excitation", "ste", "torque or force: this drive has no gear mesh")
+                exc = STE(gears[0], e0)
+            else:
+                if shaft > len(drive.system.shafts):
+                    raise InputError("--shaft", shaft, f"in 1..{len(drive.system.shafts)}")
+                x = x_frac * drive.system.shafts[shaft - 1].length
+                exc = ShaftTorque(shaft, x, e0) if kind == "torque" else ShaftForce(shaft, plane, x, e0)
         if transient:
             from ..transient import transient_command
 
-            return transient_command(setup, drive, rpm, acceleration_text, [exc], orders, disks, amounts, phases, stations, modes, damping,
-                                     as_json, plot)  # fmt: skip
+            return transient_command(setup, drive, rpm, acceleration_text, [] if exc is None else [exc], orders, disks, amounts, phases, stations,
+                                     modes, damping, as_json, plot)  # fmt: skip
         backend = backend or ("processes" if workers is not None and workers > 1 else "serial")
         try:
             res = runup(drive, speeds, orders, exc, list(outputs) or None, damping, progress=sys.stderr.isatty() and not as_json and not quiet,
