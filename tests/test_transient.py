@@ -201,10 +201,12 @@ def test_runup_acceleration_command_matches_the_api_and_refuses_bad_input(tmp_pa
     sp, env = api.envelope("rotor")
     assert out["damping_ratio"] == 0.0  # a drive with bearing dampers keeps its own damping, as `unbalance`
     np.testing.assert_allclose(out["speeds_rpm"], sp, rtol=1e-12)
-    np.testing.assert_allclose(out["stations"]["rotor"]["envelope_m"], env, rtol=1e-9)
+    np.testing.assert_allclose(out["stations"]["rotor"]["envelope"], env, rtol=1e-9)
+    assert out["stations"]["rotor"]["unit"] == "m" and out["steady_state"]["units"] == {"rotor": "m"}
     assert out["energy_balance_error"] < 1e-6
     assert out["outputs"] == {} and (tmp_path / "r.png").stat().st_size > 0  # the torsion is not reached by an unbalance
     (peak,) = out["peaks"]
+    assert peak["unit"] == "m" and peak["amplitude"] == pytest.approx(env.max(), rel=1e-9)
     assert peak["lag_rpm"] > 0 and peak["amplitude_ratio"] < 1  # fast: later and lower than the steady state
     steady = unbalance_response(drive, Unbalance(1e-5, disk="rotor", phase_deg=30.0), out["steady_state"]["speeds_rpm"], stations=["rotor"])
     # 6 modes (+ the static residual of the rest) vs the direct solve: measured 2.0e-2 (10 modes: 4.5e-3)

@@ -119,6 +119,10 @@ class RunupTransient:
         reached = [nm for nm in self.outputs if size[nm] > 1e-9 * top]
         return list(self.stations) + sorted(reached, key=lambda nm: (not nm.startswith("mesh_force"), not nm.startswith("mesh")))
 
+    def unit(self, name: str) -> str:
+        """SI unit of a station's radius (m) or an output (the suffix of its name: mesh_force_N -> N)."""
+        return "m" if name in self.stations else name.rsplit("_", 1)[1]
+
     def to_dict(self, steady_speeds_rpm=None) -> dict:
         """What ``drivedyn runup --acceleration`` prints as JSON (SI, speeds in rpm): per station
         (output) the envelope and the steady state at the envelope's speeds, the steady state also on
@@ -127,21 +131,21 @@ class RunupTransient:
         names = self.names()
         peaks, stations, outputs, curve = [], {}, {}, {}
         sp = None
+        units = {}
         for nm in names:
             sp, env = self.envelope(nm)
             ss, ssf = self.steady_state(nm, sp), self.steady_state(nm, fine)
             k, j = int(np.argmax(env)), int(np.argmax(ssf))
+            units[nm] = self.unit(nm)
             peaks.append({"name": nm, "speed_rpm": float(sp[k]), "amplitude": float(env[k]), "steady_state_speed_rpm": float(fine[j]),
-                          "steady_state_amplitude": float(ssf[j]), "lag_rpm": float(sp[k] - fine[j]),
+                          "steady_state_amplitude": float(ssf[j]), "unit": units[nm], "lag_rpm": float(sp[k] - fine[j]),
                           "amplitude_ratio": float(env[k] / ssf[j]) if ssf[j] > 0 else None})  # fmt: skip
-            if nm in self.stations:
-                stations[nm] = {"envelope_m": env.tolist(), "steady_state_m": ss.tolist()}
-            else:
-                outputs[nm] = {"envelope": env.tolist(), "steady_state": ss.tolist(), "unit": nm.rsplit("_", 1)[1]}
+            # as `drivedyn runup` and `response` print an output: its values and their "unit"
+            (stations if nm in self.stations else outputs)[nm] = {"envelope": env.tolist(), "steady_state": ss.tolist(), "unit": units[nm]}
             curve[nm] = ssf.tolist()
         return {"system": self.system, "acceleration_rpm_per_s": self.acceleration_rpm_per_s, "damping_ratio": self.damping,
                 "modes": self._model.modes, "excitations": self._model.described, "speeds_rpm": [] if sp is None else sp.tolist(),
-                "stations": stations, "outputs": outputs, "steady_state": {"speeds_rpm": fine.tolist(), "values": curve}, "peaks": peaks,
+                "stations": stations, "outputs": outputs, "steady_state": {"speeds_rpm": fine.tolist(), "values": curve, "units": units}, "peaks": peaks,
                 "energy_balance_error": self.energy_error, "time_s": float(self.time_s[-1]), "revolutions": float(self.revolutions[-1])}  # fmt: skip
 
     def table(self, steady_speeds_rpm=None) -> str:
@@ -178,7 +182,7 @@ class RunupTransient:
         axes = np.atleast_1d(axes)
         for ax, nm in zip(axes, names):
             sp, env = self.envelope(nm)
-            unit = "m" if nm in self.stations else nm.rsplit("_", 1)[1]
+            unit = self.unit(nm)
             shown, factor = display_unit(unit)
             ss = self.steady_state(nm, fine)
             ax.plot(fine, ss * factor, color="0.45", ls="--", lw=1.2, label="steady state")
