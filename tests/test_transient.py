@@ -161,6 +161,12 @@ def test_ste_fast_runup_through_the_mesh_critical_peaks_late_and_low():
     speed, amp = fast.peak("mesh_force_N")
     assert sp[np.argmax(steady)] == pytest.approx(nc, rel=1e-2)  # the steady peak is at the critical speed
     assert speed > sp[np.argmax(steady)] + 0.01 * nc and amp < 0.95 * steady.max()
+    # the table in the units the figures and the other commands show (µm, mrad), not "um"
+    rows = {line.split()[0]: line.split()[1:3] for line in fast.table().splitlines()[3:-1]}
+    assert rows["mesh_force_N"][0] == "N" and float(rows["mesh_force_N"][1]) == pytest.approx(amp, rel=1e-4)
+    unit, value = rows["mesh_deflection_m"]
+    assert unit == "µm" and float(value) == pytest.approx(fast.peak("mesh_deflection_m")[1] * 1e6, rel=1e-4)
+    assert rows["disk1_torsion_rad"][0] == "mrad"
 
 
 def test_runup_transient_refuses_bad_excitations():

@@ -156,9 +156,10 @@ class RunupTransient:
                   f"{d['modes']} modes, modal damping ratio {self.damping:g}"),
                  "excitation: " + "; ".join(d["excitations"]),
                  f"{'station / output':<30} {'unit':>4} {'peak':>11} {'at rpm':>9} {'steady peak':>11} {'at rpm':>9} {'lag rpm':>8} {'ratio':>6}"]  # fmt: skip
+        from .plot.response import display_unit  # µm, mrad: as the figures and other tables show them
+
         for p in d["peaks"]:
-            unit = "um" if p["name"] in self.stations else p["name"].rsplit("_", 1)[1]
-            f = 1e6 if unit == "um" else 1.0
+            unit, f = display_unit(p["unit"])
             ratio = "-" if p["amplitude_ratio"] is None else f"{p['amplitude_ratio']:.3g}"
             lines.append(f"{p['name']:<30} {unit:>4} {p['amplitude'] * f:>11.5g} {p['speed_rpm']:>9.6g} {p['steady_state_amplitude'] * f:>11.5g} "
                          f"{p['steady_state_speed_rpm']:>9.6g} {p['lag_rpm']:>8.4g} {ratio:>6}")  # fmt: skip
@@ -219,7 +220,7 @@ def _excitation_harmonic(drive, exc, order: float) -> tuple[np.ndarray, str]:
         raise InputError("order", order, "> 0 (orders of shaft-1 speed)")
     sc = drive.scales
     if isinstance(exc, STE):
-        what = f"STE {exc.amplitude(sc) * sc.length * 1e6:.4g} um at mesh {exc.mesh!r}"
+        what = f"STE {exc.amplitude(sc) * sc.length * 1e6:.4g} µm at mesh {exc.mesh!r}"
     elif isinstance(exc, ShaftTorque):
         what = f"torque {exc.amplitude(sc) * sc.rotational_stiffness:.4g} N m on shaft {exc.shaft}"
     else:
