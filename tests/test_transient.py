@@ -235,7 +235,8 @@ def test_runup_acceleration_command_matches_the_api_and_refuses_bad_input(tmp_pa
 
 def test_bearings_by_coefficients_tabulated_once_are_exact_and_balance_energy():
     """Speed-dependent bearings: the modal matrices, piecewise linear in speed between the tables' speeds, are
-    tabulated at those knots once; between them they equal the table look-up of every step to round-off."""
+    tabulated at those knots once; between them they equal the projection ΦᵀK(Ω)Φ, ΦᵀD(Ω)Φ of the drive's own
+    full matrices at that speed (Drive.stiffness_at, damping_at: their table look-up) to round-off."""
     from pathlib import Path
 
     drive = dd.load(str(Path(__file__).resolve().parent.parent / "examples" / "gear-pair-fluid-film.toml"))
@@ -245,7 +246,7 @@ def test_bearings_by_coefficients_tabulated_once_are_exact_and_balance_energy():
     assert np.any(np.isclose(model.knots, w_knot, rtol=1e-12, atol=0))
     for w in np.linspace(model.knots[0], model.knots[-1], 9):
         D, K = model.matrices(w)
-        Db, Kb = model._bearings(w)
-        np.testing.assert_allclose(K, model.K0 + Kb, rtol=0, atol=1e-13 * np.abs(K).max())
-        np.testing.assert_allclose(D, model.C0 + w * model.G + Db, rtol=0, atol=1e-13 * np.abs(D).max())
+        K_ref, D_ref = (model.Phi.T @ A @ model.Phi for A in (drive.stiffness_at(w), drive.damping_at(w)))  # no --damping here
+        np.testing.assert_allclose(K, K_ref, rtol=0, atol=1e-12 * np.abs(K_ref).max())
+        np.testing.assert_allclose(D, D_ref, rtol=0, atol=1e-12 * np.abs(D_ref).max())
     assert run.energy_error < 1e-6

@@ -233,7 +233,7 @@ class _Model:
 
     def __init__(self, drive, Phi, w2, zeta, harmonics, rows, ste, modes, described, Ks):
         sc = drive.scales
-        self.drive, self.sc, self.modes, self.described = drive, sc, modes, described
+        self.drive, self.sc, self.modes, self.described, self.Phi = drive, sc, modes, described, Phi
         self.G = Phi.T @ drive.G @ Phi
         self.C0 = Phi.T @ drive.C @ Phi + np.diag(2.0 * zeta * np.sqrt(np.maximum(w2, 0.0)))  # zeta: per mode
         self.K0 = Phi.T @ drive.K @ Phi
