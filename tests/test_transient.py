@@ -54,8 +54,9 @@ def test_slow_runup_follows_the_steady_state():
 ORDER, ZETA = 20, 0.05
 
 
-def gear_pair() -> dd.Drive:
-    b = dd.Bearing.flexible(2e8, damping=2e3)
+def gear_pair(bearing_damping: float = 0.0) -> dd.Drive:
+    """Undamped by default: ``damping=ZETA`` then damps every mode (it goes only to modes without damping of their own)."""
+    b = dd.Bearing.flexible(2e8, damping=bearing_damping)
     s1 = dd.Shaft.circular("s1", 0.5, 0.05, E, G, RHO, left_bearing=b, right_bearing=b)
     s2 = dd.Shaft.circular("s2", 0.5, 0.06, E, G, RHO, left_bearing=b, right_bearing=b)
     p = dd.Disk("pinion", "s1", 0.25, 0.0, 0.0, 5.0, 0.02, 0.01, 0.01, 0.05)
@@ -124,6 +125,28 @@ def test_ste_slow_runup_follows_the_steady_state_and_balances_energy():
         np.testing.assert_allclose(env[keep], slow.steady_state(name, sp[keep]), rtol=2e-2)  # measured 1.2e-2
 
 
+def test_ste_runup_on_a_damped_drive_adds_damping_as_drive_response():
+    """Bearing dampers damp every mode the STE reaches: ``damping`` adds nothing to them, as in Drive.response,
+    so the modal model's steady state is the full drive's steady response (its complex modes, not the code
+    under test) at the mesh order, and a slow run-up follows it."""
+    from drivedyn.analysis import STE
+
+    drive = gear_pair(bearing_damping=2e5)  # own modal damping ratio 0.047 of the lowest mode
+    ste = STE("mesh", amplitude_m=1e-6)
+    nc, w = first_mode_runup(drive)
+    sc = drive.scales
+    sp = np.array([0.6, 0.8, 0.9]) * nc
+    ref = np.array([abs(drive.response(ste, [ORDER * n * np.pi / 30 * sc.time], damping=ZETA, speed=n * np.pi / 30 * sc.time).outputs["mesh_force"][0])
+                    for n in sp]) * sc.force  # fmt: skip
+    model = runup_transient(drive, [], 0.5 * nc, 0.501 * nc, 1e4, modes=40, excitations=[(ste, ORDER)], damping=ZETA)
+    np.testing.assert_allclose(model.steady_state("mesh_force_N", sp), ref, rtol=2e-3)  # measured 1.0e-3 (ζ added on every mode: 0.23)
+    slow = runup_transient(drive, [], 0.5 * nc, 0.85 * nc, 0.15 * (0.04 * w) ** 2 / ORDER * 30 / np.pi, modes=8, excitations=[(ste, ORDER)],
+                           damping=ZETA)  # fmt: skip
+    sp, env = slow.envelope("mesh_force_N")
+    keep = sp > 0.6 * nc
+    np.testing.assert_allclose(env[keep], slow.steady_state("mesh_force_N", sp[keep]), rtol=2e-2)  # measured 1.6e-2
+
+
 def test_ste_fast_runup_through_the_mesh_critical_peaks_late_and_low():
     from drivedyn.analysis import STE
 
@@ -138,6 +161,12 @@ def test_ste_fast_runup_through_the_mesh_critical_peaks_late_and_low():
     speed, amp = fast.peak("mesh_force_N")
     assert sp[np.argmax(steady)] == pytest.approx(nc, rel=1e-2)  # the steady peak is at the critical speed
     assert speed > sp[np.argmax(steady)] + 0.01 * nc and amp < 0.95 * steady.max()
+    # the table in the units the figures and the other commands show (µm, mrad), not "um"
+    rows = {line.split()[0]: line.split()[1:3] for line in fast.table().splitlines()[3:-1]}
+    assert rows["mesh_force_N"][0] == "N" and float(rows["mesh_force_N"][1]) == pytest.approx(amp, rel=1e-4)
+    unit, value = rows["mesh_deflection_m"]
+    assert unit == "µm" and float(value) == pytest.approx(fast.peak("mesh_deflection_m")[1] * 1e6, rel=1e-4)
+    assert rows["disk1_torsion_rad"][0] == "mrad"
 
 
 def test_runup_transient_refuses_bad_excitations():
@@ -151,6 +180,8 @@ def test_runup_transient_refuses_bad_excitations():
         with pytest.raises(InputError) as e:
             runup_transient(drive, [], 100.0, 200.0, 100.0, modes=4, **kw)
         assert e.value.field == field
+    with pytest.raises(TypeError, match="start_rpm"):  # the speeds and the rate have no default to fail on later
+        runup_transient(drive, [], excitations=[(STE("mesh", amplitude_m=1e-6), 20)])
 
 
 def test_runup_acceleration_command_matches_the_api_and_refuses_bad_input(tmp_path):
@@ -176,10 +207,12 @@ def test_runup_acceleration_command_matches_the_api_and_refuses_bad_input(tmp_pa
     sp, env = api.envelope("rotor")
     assert out["damping_ratio"] == 0.0  # a drive with bearing dampers keeps its own damping, as `unbalance`
     np.testing.assert_allclose(out["speeds_rpm"], sp, rtol=1e-12)
-    np.testing.assert_allclose(out["stations"]["rotor"]["envelope_m"], env, rtol=1e-9)
+    np.testing.assert_allclose(out["stations"]["rotor"]["envelope"], env, rtol=1e-9)
+    assert out["stations"]["rotor"]["unit"] == "m" and out["steady_state"]["units"] == {"rotor": "m"}
     assert out["energy_balance_error"] < 1e-6
     assert out["outputs"] == {} and (tmp_path / "r.png").stat().st_size > 0  # the torsion is not reached by an unbalance
     (peak,) = out["peaks"]
+    assert peak["unit"] == "m" and peak["amplitude"] == pytest.approx(env.max(), rel=1e-9)
     assert peak["lag_rpm"] > 0 and peak["amplitude_ratio"] < 1  # fast: later and lower than the steady state
     steady = unbalance_response(drive, Unbalance(1e-5, disk="rotor", phase_deg=30.0), out["steady_state"]["speeds_rpm"], stations=["rotor"])
     # 6 modes (+ the static residual of the rest) vs the direct solve: measured 2.0e-2 (10 modes: 4.5e-3)
@@ -202,7 +235,8 @@ def test_runup_acceleration_command_matches_the_api_and_refuses_bad_input(tmp_pa
 
 def test_bearings_by_coefficients_tabulated_once_are_exact_and_balance_energy():
     """Speed-dependent bearings: the modal matrices, piecewise linear in speed between the tables' speeds, are
-    tabulated at those knots once; between them they equal the table look-up of every step to round-off."""
+    tabulated at those knots once; between them they equal the projection ΦᵀK(Ω)Φ, ΦᵀD(Ω)Φ of the drive's own
+    full matrices at that speed (Drive.stiffness_at, damping_at: their table look-up) to round-off."""
     from pathlib import Path
 
     drive = dd.load(str(Path(__file__).resolve().parent.parent / "examples" / "gear-pair-fluid-film.toml"))
@@ -212,7 +246,7 @@ def test_bearings_by_coefficients_tabulated_once_are_exact_and_balance_energy():
     assert np.any(np.isclose(model.knots, w_knot, rtol=1e-12, atol=0))
     for w in np.linspace(model.knots[0], model.knots[-1], 9):
         D, K = model.matrices(w)
-        Db, Kb = model._bearings(w)
-        np.testing.assert_allclose(K, model.K0 + Kb, rtol=0, atol=1e-13 * np.abs(K).max())
-        np.testing.assert_allclose(D, model.C0 + w * model.G + Db, rtol=0, atol=1e-13 * np.abs(D).max())
+        K_ref, D_ref = (model.Phi.T @ A @ model.Phi for A in (drive.stiffness_at(w), drive.damping_at(w)))  # no --damping here
+        np.testing.assert_allclose(K, K_ref, rtol=0, atol=1e-12 * np.abs(K_ref).max())
+        np.testing.assert_allclose(D, D_ref, rtol=0, atol=1e-12 * np.abs(D_ref).max())
     assert run.energy_error < 1e-6

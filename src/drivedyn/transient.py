@@ -19,7 +19,9 @@ phase is integrated from the varying speed, not taken as k·Ω·t:
 The reduced equations M q̈ + D(Ω) q̇ + K(Ω) q = f(t), D = ΩG + C (+ bearings by coefficients),
 K = K (+ bearings), are projected on the lowest ``modes`` undamped modes at the start speed
 (mass-normalised, q = Φη), with a modal damping ratio ζ (``damping``) added as 2ζω_k on each of
-them — the damping ``drivedyn runup`` and :meth:`Drive.response` use — and integrated by an
+them that has no damping of its own (diag(ΦᵀDΦ)_k ≤ 1e-8·2ω_k at the start speed, D the drive's
+damping; as :meth:`Drive.response` and ``drivedyn runup`` add it only to modes with no growth
+rate of their own) — and integrated by an
 explicit Runge–Kutta method of order 8 (scipy's DOP853) with the work of the forces and the
 dissipated energy carried as two more states, so that the energy balance E(t) = W_in(t) − W_diss(t)
 is checkable (:attr:`RunupTransient.energy_error`).
@@ -117,6 +119,10 @@ class RunupTransient:
         reached = [nm for nm in self.outputs if size[nm] > 1e-9 * top]
         return list(self.stations) + sorted(reached, key=lambda nm: (not nm.startswith("mesh_force"), not nm.startswith("mesh")))
 
+    def unit(self, name: str) -> str:
+        """SI unit of a station's radius (m) or an output (the suffix of its name: mesh_force_N -> N)."""
+        return "m" if name in self.stations else name.rsplit("_", 1)[1]
+
     def to_dict(self, steady_speeds_rpm=None) -> dict:
         """What ``drivedyn runup --acceleration`` prints as JSON (SI, speeds in rpm): per station
         (output) the envelope and the steady state at the envelope's speeds, the steady state also on
@@ -125,21 +131,21 @@ class RunupTransient:
         names = self.names()
         peaks, stations, outputs, curve = [], {}, {}, {}
         sp = None
+        units = {}
         for nm in names:
             sp, env = self.envelope(nm)
             ss, ssf = self.steady_state(nm, sp), self.steady_state(nm, fine)
             k, j = int(np.argmax(env)), int(np.argmax(ssf))
+            units[nm] = self.unit(nm)
             peaks.append({"name": nm, "speed_rpm": float(sp[k]), "amplitude": float(env[k]), "steady_state_speed_rpm": float(fine[j]),
-                          "steady_state_amplitude": float(ssf[j]), "lag_rpm": float(sp[k] - fine[j]),
+                          "steady_state_amplitude": float(ssf[j]), "unit": units[nm], "lag_rpm": float(sp[k] - fine[j]),
                           "amplitude_ratio": float(env[k] / ssf[j]) if ssf[j] > 0 else None})  # fmt: skip
-            if nm in self.stations:
-                stations[nm] = {"envelope_m": env.tolist(), "steady_state_m": ss.tolist()}
-            else:
-                outputs[nm] = {"envelope": env.tolist(), "steady_state": ss.tolist(), "unit": nm.rsplit("_", 1)[1]}
+            # as `drivedyn runup` and `response` print an output: its values and their "unit"
+            (stations if nm in self.stations else outputs)[nm] = {"envelope": env.tolist(), "steady_state": ss.tolist(), "unit": units[nm]}
             curve[nm] = ssf.tolist()
         return {"system": self.system, "acceleration_rpm_per_s": self.acceleration_rpm_per_s, "damping_ratio": self.damping,
                 "modes": self._model.modes, "excitations": self._model.described, "speeds_rpm": [] if sp is None else sp.tolist(),
-                "stations": stations, "outputs": outputs, "steady_state": {"speeds_rpm": fine.tolist(), "values": curve}, "peaks": peaks,
+                "stations": stations, "outputs": outputs, "steady_state": {"speeds_rpm": fine.tolist(), "values": curve, "units": units}, "peaks": peaks,
                 "energy_balance_error": self.energy_error, "time_s": float(self.time_s[-1]), "revolutions": float(self.revolutions[-1])}  # fmt: skip
 
     def table(self, steady_speeds_rpm=None) -> str:
@@ -150,9 +156,10 @@ class RunupTransient:
                   f"{d['modes']} modes, modal damping ratio {self.damping:g}"),
                  "excitation: " + "; ".join(d["excitations"]),
                  f"{'station / output':<30} {'unit':>4} {'peak':>11} {'at rpm':>9} {'steady peak':>11} {'at rpm':>9} {'lag rpm':>8} {'ratio':>6}"]  # fmt: skip
+        from .plot.response import display_unit  # µm, mrad: as the figures and other tables show them
+
         for p in d["peaks"]:
-            unit = "um" if p["name"] in self.stations else p["name"].rsplit("_", 1)[1]
-            f = 1e6 if unit == "um" else 1.0
+            unit, f = display_unit(p["unit"])
             ratio = "-" if p["amplitude_ratio"] is None else f"{p['amplitude_ratio']:.3g}"
             lines.append(f"{p['name']:<30} {unit:>4} {p['amplitude'] * f:>11.5g} {p['speed_rpm']:>9.6g} {p['steady_state_amplitude'] * f:>11.5g} "
                          f"{p['steady_state_speed_rpm']:>9.6g} {p['lag_rpm']:>8.4g} {ratio:>6}")  # fmt: skip
@@ -176,7 +183,7 @@ class RunupTransient:
         axes = np.atleast_1d(axes)
         for ax, nm in zip(axes, names):
             sp, env = self.envelope(nm)
-            unit = "m" if nm in self.stations else nm.rsplit("_", 1)[1]
+            unit = self.unit(nm)
             shown, factor = display_unit(unit)
             ss = self.steady_state(nm, fine)
             ax.plot(fine, ss * factor, color="0.45", ls="--", lw=1.2, label="steady state")
@@ -213,7 +220,7 @@ def _excitation_harmonic(drive, exc, order: float) -> tuple[np.ndarray, str]:
         raise InputError("order", order, "> 0 (orders of shaft-1 speed)")
     sc = drive.scales
     if isinstance(exc, STE):
-        what = f"STE {exc.amplitude(sc) * sc.length * 1e6:.4g} um at mesh {exc.mesh!r}"
+        what = f"STE {exc.amplitude(sc) * sc.length * 1e6:.4g} µm at mesh {exc.mesh!r}"
     elif isinstance(exc, ShaftTorque):
         what = f"torque {exc.amplitude(sc) * sc.rotational_stiffness:.4g} N m on shaft {exc.shaft}"
     else:
@@ -226,9 +233,9 @@ class _Model:
 
     def __init__(self, drive, Phi, w2, zeta, harmonics, rows, ste, modes, described, Ks):
         sc = drive.scales
-        self.drive, self.sc, self.modes, self.described = drive, sc, modes, described
+        self.drive, self.sc, self.modes, self.described, self.Phi = drive, sc, modes, described, Phi
         self.G = Phi.T @ drive.G @ Phi
-        self.C0 = Phi.T @ drive.C @ Phi + np.diag(2.0 * zeta * np.sqrt(np.maximum(w2, 0.0)))
+        self.C0 = Phi.T @ drive.C @ Phi + np.diag(2.0 * zeta * np.sqrt(np.maximum(w2, 0.0)))  # zeta: per mode
         self.K0 = Phi.T @ drive.K @ Phi
         self.Kq = None if drive.Kq is None else Phi.T @ drive.Kq @ Phi  # internal damping: circulatory, ∝ speed
         TPhi = drive.red.T @ Phi
@@ -349,10 +356,10 @@ class _Model:
 
 def runup_transient(
     drive,
-    unbalances: Unbalance | Sequence[Unbalance] = (),
-    start_rpm: float = 0.0,
-    stop_rpm: float = 0.0,
-    acceleration_rpm_per_s: float = 0.0,
+    unbalances: Unbalance | Sequence[Unbalance],
+    start_rpm: float,
+    stop_rpm: float,
+    acceleration_rpm_per_s: float,
     stations: Sequence[str] | None = None,
     modes: int = 20,
     samples_per_revolution: int = 32,
@@ -363,11 +370,12 @@ def runup_transient(
 ) -> RunupTransient:
     """Integrate a run-up of shaft 1 from ``start_rpm`` to ``stop_rpm`` at a constant rate (rpm/s).
 
-    ``unbalances``: :class:`~drivedyn.unbalance.Unbalance` (one or several); ``excitations``: pairs
+    ``unbalances``: :class:`~drivedyn.unbalance.Unbalance` (one or several, ``[]`` for none); ``excitations``: pairs
     (excitation, order) of an :class:`~drivedyn.analysis.STE`, ``ShaftTorque`` or ``ShaftForce`` and its
     order of shaft-1 speed (the mesh order N1 for STE), its phase k·φ(t) integrated from the speed.
     ``modes``: undamped modes at the start speed kept in the modal model (rigid-body modes are
-    deflated); ``damping``: modal damping ratio ζ on each of them (0: the drive's own damping only).
+    deflated); ``damping``: modal damping ratio ζ on each of them that the drive's own damping leaves
+    undamped, as :meth:`Drive.response` (0: the drive's own damping only).
     ``stations``: disks, bearings (SHAFT.left/right) or SHAFT@X (default: every disk, or the bearings);
     ``samples_per_revolution``: samples per period of the highest order at the top speed.
     The drive starts at rest in its static position (zero displacement and velocity).
@@ -436,9 +444,12 @@ def runup_transient(
             row = out_rows["mesh_deflection" + suffix][None, :]
             rows[f"mesh_force{suffix}_N"] = (row @ TPhi, row, sc.force,
                                              c.stiffness / sc.translational_stiffness, c.name)  # fmt: skip
-    model = _Model(drive, Phi, w2, float(damping), harmonics, rows, ste, modes, described, 0.5 * (Ks + Ks.T))
-    # dimensionless speed and acceleration of shaft 1 (time unit T0)
+    # modal damping only on the modes the drive leaves undamped (Drive.response: |Re λ| <= 1e-8·|λ|)
     w0 = start_rpm * math.pi / 30 * T0
+    own = np.diag(Phi.T @ drive.damping_at(w0) @ Phi) / (2.0 * np.sqrt(np.maximum(w2, 1e-300)))
+    zeta = np.where(np.abs(own) <= 1e-8, float(damping), 0.0)
+    model = _Model(drive, Phi, w2, zeta, harmonics, rows, ste, modes, described, 0.5 * (Ks + Ks.T))
+    # dimensionless speed and acceleration of shaft 1 (time unit T0)
     acc = a_rpm * math.pi / 30 * T0**2
     t_end = (stop_rpm - start_rpm) * math.pi / 30 * T0 / acc
     m = modes
