@@ -87,3 +87,21 @@ def test_planar_modes_of_strongly_anisotropic_bearings_are_critical_where_the_re
     assert len(peaks) == 2
     for c, p in zip(planar, peaks):
         assert abs(c.speed_rpm - p.speed_rpm) < 5.0
+
+
+def test_a_coupled_mode_seen_at_the_pinion_is_named_where_the_pinion_unbalance_response_peaks():
+    """The fluid-film gear pair: a wheel-dominated mode (largest orbit on the wheel shaft) crosses the pinion's
+    1× line at ≈5860 rpm with a forward circle on the pinion of about a third of its orbit: an unbalance of the
+    pinion drives it (the response peaks there), so it is a critical speed of shaft 1.  Every named 1× critical
+    has a response peak within 1 % and every response peak a named critical; a coupled mode whose pinion circle
+    is below COUPLED_EXCITED_MIN of its orbit (≈6670 rpm, 12 %) has no peak and is not named."""
+    from pathlib import Path
+
+    drive = dd.Drive(dd.load_system(Path(__file__).resolve().parents[1] / "examples" / "gear-pair-fluid-film.toml"))
+    res = campbell(drive, speeds_from_rpm(drive, np.linspace(0.0, 9000.0, 61)), 8)
+    named = np.array([c.speed_rpm for c in res.critical_speeds if c.kind == "1x" and c.shaft == 1])
+    peaks = np.array([p.speed_rpm for p in unbalance_response(drive, Unbalance(1e-4, disk="pinion"), np.linspace(4000.0, 9000.0, 1001)).peaks()])
+    assert named.size and peaks.size
+    assert np.all(np.min(np.abs(named[:, None] - peaks[None, :]) / named[:, None], axis=1) < 0.01), (named, peaks)
+    assert np.all(np.min(np.abs(peaks[:, None] - named[None, :]) / peaks[:, None], axis=1) < 0.01), (named, peaks)
+    assert np.any(np.abs(named - 5860.0) < 60.0)  # the wheel-dominated mode, inside the 5000–6000 rpm range

@@ -654,6 +654,24 @@ BACKWARD_EXCITED_MIN = 1e-3
 #: a crossing mode without whirl (a planar orbit, e.g. on strongly anisotropic bearings without
 #: gyroscopic coupling) is a critical speed of a shaft holding at least this part of its strain energy in bending
 PLANAR_BENDING_MIN = 0.5
+#: a whirling mode whose largest orbit is on another shaft (a coupled mode of a gear pair) is a critical
+#: speed of the shaft whose 1× line it crosses when the circle turning with that shaft is at least this
+#: fraction of the mode's largest orbit (major semi-axis) on any spinning shaft: an unbalance there drives it
+COUPLED_EXCITED_MIN = 0.2
+
+
+def _forward_circle(drive: Drive, q: np.ndarray, shaft: int) -> tuple[float, float]:
+    """(radius of the circle turning with shaft ``shaft``, major semi-axis) of the orbit at the station of
+    its largest orbit (see :func:`_forward_fraction`), in the mode's own scale."""
+    sh = drive.system.shafts[shaft]
+    L = sh.length / drive.scales.length
+    rows = [(r["uc"], r["vc"]) for r in (drive.disc.disk_rows(d) for d in drive.system.disks_on(sh.name))]
+    rows += [(drive.disc.row(shaft, "u", f * L), drive.disc.row(shaft, "v", f * L)) for f in (0.25, 0.5, 0.75)]
+    Y, Z = np.array([ru @ q for ru, _ in rows]), np.array([rv @ q for _, rv in rows])
+    s = math.copysign(1.0, float(drive.system.speed_ratios()[shaft]))
+    co, counter = np.abs(Y + 1j * s * Z) / 2, np.abs(Y - 1j * s * Z) / 2
+    k = int(np.argmax(co + counter))  # at the station of the largest orbit (not a node's round-off)
+    return float(co[k]), float(co[k] + counter[k])
 
 
 def _forward_fraction(drive: Drive, q: np.ndarray, shaft: int) -> float:
@@ -664,15 +682,8 @@ def _forward_fraction(drive: Drive, q: np.ndarray, shaft: int) -> float:
     |Y − iZ|/2 turning back; the one with the shaft's sense s is |Y + i·s·Z|/2.  An unbalance (a force
     turning with the shaft) does work on a mode through that circle only.
     """
-    sh = drive.system.shafts[shaft]
-    L = sh.length / drive.scales.length
-    rows = [(r["uc"], r["vc"]) for r in (drive.disc.disk_rows(d) for d in drive.system.disks_on(sh.name))]
-    rows += [(drive.disc.row(shaft, "u", f * L), drive.disc.row(shaft, "v", f * L)) for f in (0.25, 0.5, 0.75)]
-    Y, Z = np.array([ru @ q for ru, _ in rows]), np.array([rv @ q for _, rv in rows])
-    s = math.copysign(1.0, float(drive.system.speed_ratios()[shaft]))
-    co, counter = np.abs(Y + 1j * s * Z) / 2, np.abs(Y - 1j * s * Z) / 2
-    k = int(np.argmax(co + counter))  # at the station of the largest orbit (not a node's round-off)
-    return float(co[k] / max(float(co[k] + counter[k]), 1e-300))
+    co, major = _forward_circle(drive, q, shaft)
+    return co / max(major, 1e-300)
 
 
 def _circular_pairs(drive: Drive, nu: np.ndarray, X: np.ndarray, ratios) -> np.ndarray:
@@ -752,6 +763,11 @@ def _critical(res: CampbellResult, solver: _Solver, teeth: int | None) -> None:
                 size = np.where(np.asarray(ratios) != 0, np.abs(orb[:, 0]), -1.0)
                 excited = wl == "forward" or (wl == "backward" and ff >= BACKWARD_EXCITED_MIN)
                 is_critical = excited and int(np.argmax(size)) == shaft - 1
+                if wl is not None and not is_critical and int(np.argmax(size)) != shaft - 1:
+                    # the mode lives mostly on another shaft: critical if this shaft's forward circle is a
+                    # sizeable part of the mode's largest orbit (a wheel mode seen at the pinion)
+                    largest = max(_forward_circle(drive, q[:, 0], k)[1] for k in range(len(ratios)) if ratios[k])
+                    is_critical = _forward_circle(drive, q[:, 0], shaft - 1)[0] >= COUPLED_EXCITED_MIN * largest
                 if wl is None and ff >= BACKWARD_EXCITED_MIN:  # a planar orbit (half forward): the mode must be
                     # a bending mode of this shaft, by its strain energy (bending and bearings) at that speed
                     j = int(np.argmin(np.abs(res.speeds_dimensionless - w)))
