@@ -527,10 +527,11 @@ def _run_line(line: str, fast: tuple[str, ...] = ()) -> str:
     return result.stdout
 
 
-def test_getting_started_runs_as_written(tmp_path, monkeypatch):
-    """Every command of docs/getting-started.md, in order; each output shown must be what the command prints."""
-    _workdir(tmp_path, monkeypatch)
-    blocks, text = _doc_blocks("getting-started.md")
+def run_doc_commands(name: str, skip_elided: bool = True) -> int:
+    """Runs every bash block of docs/NAME in order and checks that each output shown in the text block right
+    below it is what the command prints (lines holding '...' or '…' skipped with ``skip_elided``); returns
+    the number of bash blocks run."""
+    blocks, text = _doc_blocks(name)
     ran = 0
     for n, (lang, body, _, end) in enumerate(blocks):
         if lang != "bash":
@@ -541,8 +542,15 @@ def test_getting_started_runs_as_written(tmp_path, monkeypatch):
         if nxt and nxt[0] == "text" and not text[end : nxt[2]].strip():  # the block right below shows the output
             squash = " ".join(out.split())
             for shown in nxt[1].splitlines():
-                if shown.strip() and "..." not in shown and "…" not in shown:
-                    assert " ".join(shown.split()) in squash, f"docs/getting-started.md shows {shown!r}, the command prints\n{out}"
+                if shown.strip() and not (skip_elided and ("..." in shown or "…" in shown)):
+                    assert " ".join(shown.split()) in squash, f"docs/{name} shows {shown!r}, the command prints\n{out}"
+    return ran
+
+
+def test_getting_started_runs_as_written(tmp_path, monkeypatch):
+    """Every command of docs/getting-started.md, in order; each output shown must be what the command prints."""
+    _workdir(tmp_path, monkeypatch)
+    ran = run_doc_commands("getting-started.md")
     assert ran >= 6 and (tmp_path / "campbell.png").is_file() and (tmp_path / "report" / "report.html").is_file()
 
 

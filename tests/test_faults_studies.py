@@ -475,24 +475,31 @@ def test_a_file_replaced_behind_a_running_study_is_not_written_into(tmp_path):
 # ------------------------------------------------------------------------------------------------
 # readers and writers of the study file outside drivedyn (HDF5 file locking on)
 # ------------------------------------------------------------------------------------------------
-@pytest.mark.parametrize("locking", [None, True], ids=["hdf5-default", "HDF5_USE_FILE_LOCKING=TRUE"])
-def test_a_reader_holding_the_file_open_does_not_stop_the_study(tmp_path, locking):
-    """xarray/h5py/ncdump holding S.nc open takes HDF5's shared lock (a BlockingIOError traceback
-    on the next chunk write): the study goes on writing, or where the user made HDF5's locks
-    binding, stops in one line keeping its chunks."""
+def _study_with_file_open(tmp_path: Path, out: Path, mode: str, locking: bool | None):
+    """The paused grid study of ``out``, resumed while an h5py handle (``mode``, HDF5 locking on) holds the
+    file open across its remaining chunk writes; returns (the finished process, its stderr)."""
     import h5py
 
-    out = tmp_path / "S.nc"
     study = _paused_study(tmp_path, out, _grid_args(out), locking=locking)
     try:
         _wait_for(Path(str(out) + ".paused"), study)
-        reader = h5py.File(out, "r", locking=True)  # held open across the remaining chunk writes
+        handle = h5py.File(out, mode, locking=True)
     finally:
         Path(str(out) + ".go").write_text("")
     try:
         _, err = study.communicate(timeout=60)
     finally:
-        reader.close()
+        handle.close()
+    return study, err
+
+
+@pytest.mark.parametrize("locking", [None, True], ids=["hdf5-default", "HDF5_USE_FILE_LOCKING=TRUE"])
+def test_a_reader_holding_the_file_open_does_not_stop_the_study(tmp_path, locking):
+    """xarray/h5py/ncdump holding S.nc open takes HDF5's shared lock (a BlockingIOError traceback
+    on the next chunk write): the study goes on writing, or where the user made HDF5's locks
+    binding, stops in one line keeping its chunks."""
+    out = tmp_path / "S.nc"
+    study, err = _study_with_file_open(tmp_path, out, "r", locking)
     assert "Traceback" not in err, err
     if locking is None:
         assert study.returncode == 0, err
@@ -505,19 +512,9 @@ def test_a_reader_holding_the_file_open_does_not_stop_the_study(tmp_path, lockin
 
 
 def test_a_process_holding_the_file_open_for_writing_is_named(tmp_path):
-    import h5py
-
     out = tmp_path / "S.nc"
-    study = _paused_study(tmp_path, out, _grid_args(out), locking=True)
-    try:
-        _wait_for(Path(str(out) + ".paused"), study)
-        writer = h5py.File(out, "r+", locking=True)  # an exclusive HDF5 lock: writing beside it could corrupt the file
-    finally:
-        Path(str(out) + ".go").write_text("")
-    try:
-        _, err = study.communicate(timeout=60)
-    finally:
-        writer.close()
+    # "r+": an exclusive HDF5 lock, writing beside it could corrupt the file
+    study, err = _study_with_file_open(tmp_path, out, "r+", True)
     assert study.returncode == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
     assert "--out" in err and "open for writing" in err and "rerun" in err
     assert _assert_consistent(out) == 2  # the chunk written before is kept

@@ -224,23 +224,10 @@ def test_cli_mesh_response_bad_input_one_line(drive, args, field):
 
 def test_time_varying_mesh_doc_runs_as_written(tmp_path, monkeypatch):
     """Every command of docs/time-varying-mesh.md, in order; each output shown must be what the command prints."""
-    from test_api import _doc_blocks, _run_line
+    from test_api import run_doc_commands
 
     monkeypatch.chdir(tmp_path)
-    blocks, text = _doc_blocks("time-varying-mesh.md")
-    ran = 0
-    for n, (lang, body, _, end) in enumerate(blocks):
-        if lang != "bash":
-            continue
-        out = "".join(_run_line(ln) for ln in body.splitlines())
-        ran += 1
-        nxt = blocks[n + 1] if n + 1 < len(blocks) else None
-        if nxt and nxt[0] == "text" and not text[end : nxt[2]].strip():
-            squash = " ".join(out.split())
-            for shown in nxt[1].splitlines():
-                if shown.strip():
-                    assert " ".join(shown.split()) in squash, f"docs/time-varying-mesh.md shows {shown!r}, the command prints\n{out}"
-    assert ran == 2
+    assert run_doc_commands("time-varying-mesh.md", skip_elided=False) == 2
 
 
 def test_internal_shaft_damping_enters_the_harmonic_balance(drive):

@@ -242,6 +242,16 @@ def test_response_is_in_si_with_mesh_frequency_markers(spur_si):
     assert "one scale in mm" in text  # mode shapes in SI
 
 
+def _dom_at_1280(page: Path, probe: str, tmp_path: Path) -> str:
+    """The DOM of the report ``page`` with the script ``probe`` before </body>, after loading it in headless
+    Chromium in a 1280 × 900 px window."""
+    probed = tmp_path / "probed.html"
+    probed.write_text(page.read_text(encoding="utf-8").replace("</body>", probe, 1), encoding="utf-8")
+    base = [CHROMIUM, "--headless", "--disable-gpu", "--no-sandbox", "--disable-dev-shm-usage", f"--user-data-dir={tmp_path / 'profile'}"]
+    return subprocess.run([*base, "--window-size=1280,900", "--virtual-time-budget=10000", "--dump-dom", probed.as_uri()],
+                          capture_output=True, text=True, timeout=120, check=True).stdout  # fmt: skip
+
+
 _WIDTH_PROBE = """<script>
 window.addEventListener('load', () => {
   document.body.setAttribute('data-width', document.documentElement.scrollWidth + ',' + window.innerWidth);
@@ -252,11 +262,7 @@ window.addEventListener('load', () => {
 @pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (Debian: apt-get install -y chromium); .ci/run installs it")
 def test_no_horizontal_overflow_at_1280_px(spur_si, tmp_path):
     """The widest page (every energy category as a column) fits a 1280 px window: tables wrap or scroll inside."""
-    probed = tmp_path / "probed.html"
-    probed.write_text(spur_si.read_text(encoding="utf-8").replace("</body>", _WIDTH_PROBE, 1), encoding="utf-8")
-    base = [CHROMIUM, "--headless", "--disable-gpu", "--no-sandbox", "--disable-dev-shm-usage", f"--user-data-dir={tmp_path / 'profile'}"]
-    dom = subprocess.run([*base, "--window-size=1280,900", "--virtual-time-budget=10000", "--dump-dom", probed.as_uri()],
-                         capture_output=True, text=True, timeout=120, check=True).stdout  # fmt: skip
+    dom = _dom_at_1280(spur_si, _WIDTH_PROBE, tmp_path)
     m = re.search(r'data-width="(\d+),(\d+)"', dom)
     assert m, "the page did not finish loading in the browser"
     scroll, inner = int(m.group(1)), int(m.group(2))
@@ -287,11 +293,7 @@ def test_geometry_drive_with_a_spring_bearing_reads_at_1280_px(tmp_path):
     assert "flexible: stiffness_uncoupled = 300 MN/m, stiffness_coupled = 300 MN/m" in words
     assert "tilt_stiffness_uncoupled = 0" not in words  # zero springs are left out
     assert "mesh order 16×" in words and "the mesh frequency (16 teeth)" in words  # teeth from the file's pinion
-    probed = tmp_path / "probed.html"
-    probed.write_text(page.read_text(encoding="utf-8").replace("</body>", _TABLE_PROBE, 1), encoding="utf-8")
-    base = [CHROMIUM, "--headless", "--disable-gpu", "--no-sandbox", "--disable-dev-shm-usage", f"--user-data-dir={tmp_path / 'profile'}"]
-    dom = subprocess.run([*base, "--window-size=1280,900", "--virtual-time-budget=10000", "--dump-dom", probed.as_uri()],
-                         capture_output=True, text=True, timeout=120, check=True).stdout  # fmt: skip
+    dom = _dom_at_1280(page, _TABLE_PROBE, tmp_path)
     m = re.search(r'data-scrolling="([^"]*)"', dom)
     assert m, "the page did not finish loading in the browser"
     assert m.group(1) == "none", f"tables scrolling sideways at 1280 px: {m.group(1)}"

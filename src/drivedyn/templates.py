@@ -85,31 +85,8 @@ disk_2 = "wheel"
 # give stiffness = "... N/m" to override, line_load = "... N/mm" below 100 N/mm
 """
 
-HELICAL = f"""\
-# drivedyn system file: a steel helical gear stage, the gear pair of ISO/TR 6336-30:2017 example 1.
-# Gear data: ISO/TR 6336-30:2017, example 1: mn = 8 mm, z = 17/103, alpha_n = 20 deg, beta = 15.8 deg,
-#   x = 0.145/0, b = 100 mm, centre distance 500 mm, basic rack hfP = 1.4 mn; T1 = 9000 N m at 360 rpm.
-# Shafts and bearings are this template's choice, not the source's: pinion shaft diameter 110 mm,
-#   wheel shaft 200 mm, 500 mm between pinned bearings, gears mid-span.
-# Mesh stiffness: ISO 6336-1 method B (for this pair c' = 12.37, c_gamma_alpha = 17.47 N/(mm um)).
-{_HEAD}
-name = "ISO/TR 6336-30 helical stage"
-speed = "360 rpm"                            # the example's pinion speed
-
-[[shafts]]
-name = "input"
-length = "500 mm"
-diameter = "110 mm"
-{_STEEL}left_bearing = "pinned"
-right_bearing = "pinned"
-
-[[shafts]]
-name = "output"
-length = "500 mm"
-diameter = "200 mm"
-{_STEEL}left_bearing = "pinned"
-right_bearing = "pinned"
-
+# the gear pair of ISO/TR 6336-30:2017 example 1, shared by the helical and helical-axial templates
+_HELICAL_GEARS = """\
 [[disks]]
 name = "pinion"
 shaft = "input"
@@ -146,6 +123,33 @@ disk_1 = "pinion"
 disk_2 = "wheel"
 center_distance = "500 mm"                   # as in the example (default: from the profile shifts)
 """
+
+HELICAL = f"""\
+# drivedyn system file: a steel helical gear stage, the gear pair of ISO/TR 6336-30:2017 example 1.
+# Gear data: ISO/TR 6336-30:2017, example 1: mn = 8 mm, z = 17/103, alpha_n = 20 deg, beta = 15.8 deg,
+#   x = 0.145/0, b = 100 mm, centre distance 500 mm, basic rack hfP = 1.4 mn; T1 = 9000 N m at 360 rpm.
+# Shafts and bearings are this template's choice, not the source's: pinion shaft diameter 110 mm,
+#   wheel shaft 200 mm, 500 mm between pinned bearings, gears mid-span.
+# Mesh stiffness: ISO 6336-1 method B (for this pair c' = 12.37, c_gamma_alpha = 17.47 N/(mm um)).
+{_HEAD}
+name = "ISO/TR 6336-30 helical stage"
+speed = "360 rpm"                            # the example's pinion speed
+
+[[shafts]]
+name = "input"
+length = "500 mm"
+diameter = "110 mm"
+{_STEEL}left_bearing = "pinned"
+right_bearing = "pinned"
+
+[[shafts]]
+name = "output"
+length = "500 mm"
+diameter = "200 mm"
+{_STEEL}left_bearing = "pinned"
+right_bearing = "pinned"
+
+{_HELICAL_GEARS}"""
 
 BELT = f"""\
 # drivedyn system file: a steel-cord timing belt drive, 1:1, with overhung pulleys.
@@ -426,42 +430,7 @@ diameter = "200 mm"
 left_bearing = {{ kind = "pinned", axial_stiffness = "2 GN/m" }}
 right_bearing = "pinned"
 
-[[disks]]
-name = "pinion"
-shaft = "input"
-position = "200 mm"                          # left face: the gear is mid-span
-kind = "gear"
-module = "8 mm"
-teeth = 17
-face_width = "100 mm"
-pressure_angle = "20 deg"
-helix_angle = "15.8 deg"
-profile_shift = 0.145
-dedendum_coefficient = 1.4                   # hfP / mn of the basic rack
-bore = "0 mm"
-material = "steel"
-
-[[disks]]
-name = "wheel"
-shaft = "output"
-position = "200 mm"
-kind = "gear"
-module = "8 mm"
-teeth = 103
-face_width = "100 mm"
-pressure_angle = "20 deg"
-helix_angle = "15.8 deg"
-profile_shift = 0.0
-dedendum_coefficient = 1.4
-bore = "0 mm"
-material = "steel"
-
-[[meshes]]
-name = "mesh"
-disk_1 = "pinion"
-disk_2 = "wheel"
-center_distance = "500 mm"                   # as in the example (default: from the profile shifts)
-"""
+{_HELICAL_GEARS}"""
 
 
 TEMPLATES = {"spur": SPUR, "helical": HELICAL, "belt": BELT, "moving-belt": MOVING_BELT, "plate-gear": PLATE_GEAR, "helical-axial": HELICAL_AXIAL}
