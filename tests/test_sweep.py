@@ -259,7 +259,7 @@ def test_engine_sweep_equals_a_fresh_drive_per_point():
             for c in r.energies:
                 np.testing.assert_allclose(r.energies[c][j][isolated[:12]], np.abs(md.energies[c][:12])[isolated[:12]], rtol=1e-7,
                                            atol=1e-9 * f.max() ** 2)  # fmt: skip
-            mac = np.abs(np.sum(signature(md).conj() * r.signatures[j], axis=0)) ** 2
+            mac = np.abs(np.sum(signature(md).conj() * r.physical_signatures(j), axis=0)) ** 2
             np.testing.assert_allclose(mac[isolated], 1.0, atol=1e-7)
 
 

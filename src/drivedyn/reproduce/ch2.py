@@ -97,7 +97,7 @@ def _veering_claim(res: SweepResult, pair: tuple[int, int], stated: tuple[float,
 
 def _branch_by_shape(res: SweepResult, j: int, sig: np.ndarray) -> int:
     """The tracked branch at point j whose shape best matches the signature ``sig``."""
-    mac = mac_matrix(sig[:, None], res.signatures[j])[0]
+    mac = mac_matrix(sig[:, None], res.physical_signatures(j))[0]
     return int(res.labels_solved[j, int(np.argmax(mac))])
 
 

@@ -59,7 +59,7 @@ from ..solve import (
 )
 from ..whirl import orbit_momenta
 from . import secular
-from .tracking import signature_matrix, unit_columns
+from .tracking import compress_rows, signature_matrix, unit_columns
 
 __all__ = [
     "SPEED",
@@ -300,9 +300,12 @@ class BatchResult(EigenvalueView):
     #: ∂ω/∂p (dimensionless ω per unit of p) for the linear parameters, non-spinning points only
     #: (NaN elsewhere); for a frequency repeated within one block the split is basis-dependent
     d_omega: dict[str, np.ndarray] | None = None
-    #: kinetic-energy signatures (points, samples, modes) of :mod:`drivedyn.study.tracking`, unit
-    #: columns (only when requested): what MAC tracking of a sweep compares
+    #: kinetic-energy signatures (points, rows, modes) of :mod:`drivedyn.study.tracking`, unit
+    #: columns (only when requested): what MAC tracking of a sweep compares.  In the coordinates
+    #: of ``signature_basis`` Q (samples, rows) where that is set (one geometry: the physical
+    #: signatures are Q @ signatures[j], with the same MAC and norms), else physical
     signatures: np.ndarray | None = None
+    signature_basis: np.ndarray | None = None
 
     @property
     def frequencies_hz(self) -> np.ndarray:
@@ -918,9 +921,11 @@ class _Block:
     factors: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (m, R)
     weights: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (pairs, R)
     pairs: list[tuple[str, int]] = field(default_factory=list)  # (category, term) per weights row
-    # signature rows on the block's elastic and rigid coordinates (set when signatures are asked)
+    # signature rows on the block's elastic and rigid coordinates (set when signatures are asked):
+    # only the rows sig_rows of the model's compressed rows that the block's coordinates reach
     ST: np.ndarray | None = None
     SR: np.ndarray | None = None
+    sig_rows: np.ndarray | None = None
     # which parts the parameters move (set by ParametricModel._block); a block they do not move
     # is solved once and shared by every point, an unmoved mass is condensed once
     mass_varies: bool = True
@@ -1039,6 +1044,7 @@ class ParametricModel:
         self.dof = d.dof
         self._blocks: dict[bool, list[_Block]] = {}
         self._signature_rows: np.ndarray | None = None
+        self._signature_basis: np.ndarray | None = None
         self._spin_solvers: dict[int, SpinSolver] = {}
 
     def blocks(self, gyro: bool = False) -> list[_Block]:
@@ -1242,7 +1248,8 @@ class ParametricModel:
                         if shapes:
                             for k, i in enumerate(sub):
                                 shp[i] = qq[k]
-        return BatchResult(self.names, v, lam, en, np.full(N, self.scales.time), rigid_count, shp if shapes else None, dw, sig)
+        return BatchResult(self.names, v, lam, en, np.full(N, self.scales.time), rigid_count, shp if shapes else None, dw, sig,
+                           self.signature_basis if signatures else None)  # fmt: skip
 
     def _spin_points(self, om: np.ndarray, n_el: int, shapes: bool, signatures: bool):
         """Spinning points that share the nominal coefficients (a speed sweep) by the
@@ -1263,15 +1270,27 @@ class ParametricModel:
 
     @property
     def signature_rows(self) -> np.ndarray:
-        """:func:`drivedyn.study.tracking.signature_matrix` of the nominal drive (built once)."""
+        """The signature rows W (r, n) of every signature this model returns: the
+        :func:`drivedyn.study.tracking.signature_matrix` S of the nominal drive compressed,
+        S = Q·W (:func:`drivedyn.study.tracking.compress_rows`; Q is :attr:`signature_basis`), so
+        that MAC and norms are those of the physical signatures with r <= n rows (built once)."""
         if self._signature_rows is None:
-            self._signature_rows = signature_matrix(self.drive)
+            self._signature_basis, self._signature_rows = compress_rows(signature_matrix(self.drive))
         return self._signature_rows
+
+    @property
+    def signature_basis(self) -> np.ndarray:
+        """Q (samples, r) with orthonormal columns: physical signatures are Q @ (W q)."""
+        if self._signature_basis is None:
+            _ = self.signature_rows  # (built with the rows)
+        return self._signature_basis
 
     def _signature_blocks(self, b: _Block) -> None:
         if b.ST is None:
-            S = self.signature_rows[:, b.index]
-            b.ST, b.SR = S @ b.T, S @ b.R
+            W = self.signature_rows[:, b.index]
+            b.sig_rows = np.flatnonzero(np.any(W != 0, axis=1))  # the rest are zero for its modes
+            W = W[b.sig_rows]
+            b.ST, b.SR = W @ b.T, W @ b.R
 
     def _block_points(self, b: _Block, coef, om, k, gyro, energies, shapes, method, sens, signatures, k_all=None):
         """One block at a set of points: eigenvalues, vectors, energies, ∂ω/∂p, signatures, rigid signatures."""
@@ -1399,7 +1418,7 @@ class ParametricModel:
         if gyro:
             X, ev = self._gyroscopic(b, M, K, coef, om, k, "subset" if method in ("auto", "lapack") else method)
         else:
-            vectors = energies or shapes or sens
+            vectors = energies or shapes or sens or signatures
             R = self._ritz_basis(b, k) if method == "auto" and b.varies else None
             if R is not None:
                 w2, X, bad = _ritz_symmetric(R, M, K, coef, k, vectors)
@@ -1514,9 +1533,9 @@ class ParametricModel:
                 for n in self.linear:
                     ds[n].append(d[n])
             if signatures:
-                sgs.append(sg)
+                sgs.append((sg, b.sig_rows))
                 if rg is not None:
-                    rig.append(rg)
+                    rig.append((rg, b.sig_rows))
             for c in self.categories:
                 ens[c].append(e[c])
         # merge the blocks: the lowest n_el by frequency; a degenerate group (to 1e-9, e.g. a u/v
@@ -1538,18 +1557,20 @@ class ParametricModel:
         d_out = {n: take(np.concatenate(v, axis=1), order, axis=1) for n, v in ds.items()} if sens else None
         sig = None
         if signatures:
-            # gather each block's selected columns straight into place (no concatenated copy)
-            nr = sum(r.shape[2] for r in rig)
-            sig = np.empty((order.shape[0], sgs[0].shape[1], nr + n_el), dtype=np.result_type(*sgs, *rig))
+            # gather each block's selected columns straight into place (no concatenated copy), on
+            # the block's rows only (its modes are zero on the others)
+            nr = sum(r.shape[2] for r, _ in rig)
+            dtype = np.result_type(*(a for a, _ in sgs + rig))
+            sig = np.zeros((order.shape[0], self.signature_rows.shape[0], nr + n_el), dtype=dtype)
             at = 0
-            for r in rig:
-                sig[:, :, at : at + r.shape[2]] = r
+            for r, rows in rig:
+                sig[:, rows, at : at + r.shape[2]] = r
                 at += r.shape[2]
             start = 0
-            for sg in sgs:
+            for sg, rows in sgs:
                 nn, pp = np.nonzero((order >= start) & (order < start + sg.shape[2]))
                 # (a fixed block's one stack serves every point)
-                sig[nn, :, nr + pp] = sg[nn if sg.shape[0] == order.shape[0] else 0, :, order[nn, pp] - start]
+                sig[nn[:, None], rows[None, :], (nr + pp)[:, None]] = sg[nn if sg.shape[0] == order.shape[0] else 0, :, order[nn, pp] - start]
                 start += sg.shape[2]
         return take(ev, order, axis=1), energies_out, full, d_out, sig
 
@@ -1665,8 +1686,8 @@ class ParametricModel:
 
     def _fallback(self, i, values, om, count, lam, en, shp, rigid_count, sig=None) -> None:
         md = self.spec.drive(dict(zip(self.names, values))).modes(count, float(om))
-        if sig is not None:
-            s = signature_matrix(md.drive) @ md.shapes
+        if sig is not None:  # the model's rows: every point in one basis
+            s = self.signature_rows @ md.shapes
             sig[i] = unit_columns(s if np.iscomplexobj(sig) else s.real)  # (real where the stack is: at rest, undamped)
         lam[i] = md.eigenvalues
         for c in self.categories:
@@ -1741,9 +1762,11 @@ def solve_points(
             )
         out.eigenvalues[rows] = res.eigenvalues
         if signatures:
-            if out.signatures is None:  # every geometry samples the same stations and disks
-                out.signatures = np.zeros((N,) + res.signatures.shape[1:], dtype=complex)
-            out.signatures[rows] = res.signatures
+            # physical: each geometry has its own compressed basis, but samples the same stations and disks
+            s = np.matmul(res.signature_basis, res.signatures)
+            if out.signatures is None:
+                out.signatures = np.zeros((N,) + s.shape[1:], dtype=complex)
+            out.signatures[rows] = s
         if sensitivities and res.d_omega is not None:
             for n, d in res.d_omega.items():
                 out.d_omega[n][rows] = d  # type: ignore[index]

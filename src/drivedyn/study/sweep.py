@@ -85,9 +85,13 @@ class SweepResult:
     reference: float
     system: str = ""
     rigid: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), dtype=bool))
-    # everything that was solved and tracked (count + margin modes): labels and signatures
+    # everything that was solved and tracked (count + margin modes): labels and signatures, the
+    # latter (points, rows, modes) in the coordinates of signature_basis Q where it is set (a
+    # parameter that keeps the geometry: Q has orthonormal columns, so MAC and norms are the
+    # physical ones), else physical; physical_signatures(j) gives them as tracking.signature does
     labels_solved: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), dtype=int), repr=False)
     signatures: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)), repr=False)
+    signature_basis: np.ndarray | None = field(default=None, repr=False)
     interrupted: bool = False  # stopped by Ctrl-C: ``values`` holds the points finished
 
     @property
@@ -136,10 +140,19 @@ class SweepResult:
     def veerings_between(self, a: int, b: int) -> list[Veering]:
         return [v for v in self.veerings if set(v.branches) == {a, b}]
 
+    def physical_signatures(self, j: int) -> np.ndarray:
+        """Kinetic-energy signatures (samples, modes) of every solved mode at point j, sorted, as
+        :func:`drivedyn.study.tracking.signature` gives them: comparable across sweeps and geometries."""
+        s = self.signatures[j]
+        return s if self.signature_basis is None else self.signature_basis @ s
+
     def branch_signature(self, label: int, j: int) -> np.ndarray | None:
-        """Kinetic-energy signature of branch ``label`` at point j (None if it was not solved)."""
+        """Physical kinetic-energy signature of branch ``label`` at point j (None if it was not solved)."""
         k = np.flatnonzero(self.labels_solved[j] == label)
-        return self.signatures[j][:, k[0]] if k.size else None
+        if not k.size:
+            return None
+        s = self.signatures[j][:, k[0]]
+        return s if self.signature_basis is None else self.signature_basis @ s
 
     def exchange_interval(self, veering: Veering, level: float = 0.1) -> tuple[float, float]:
         """The parameter range over which two veering branches exchange their character.
@@ -480,9 +493,11 @@ def sweep(
     check_memory("values", x.size, 6e3 * x.size * (int(count) + margin), f"a sweep of {x.size} values × {int(count) + margin} modes")
 
     spec = _engine_spec(system_factory, param, x, basis, formulation)
+    sig_basis = None  # the signatures' basis: one model's (one geometry), else physical signatures
     if is_linear(spec, param):
         pm = parametric_model(spec, (param,))
         available = pm.dof + pm.rigid_count
+        sig_basis = pm.signature_basis
     else:
         d = spec.drive({param: float(x[0])})
         available = d.dof + d.red.rigid_count
@@ -554,6 +569,7 @@ def sweep(
         rigid=rigid[:, :count],
         labels_solved=labels,
         signatures=sigs,
+        signature_basis=sig_basis,
         interrupted=interrupted,
     )
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Veering", "find_veerings", "mac_matrix", "signature", "signature_matrix", "track", "unit_columns"]
+__all__ = ["Veering", "compress_rows", "find_veerings", "mac_matrix", "signature", "signature_matrix", "track", "unit_columns"]
 
 
 def signature_matrix(drive, stations: int = 48) -> np.ndarray:
@@ -46,6 +46,47 @@ def signature_matrix(drive, stations: int = 48) -> np.ndarray:
             if drive.disc.has_axial(i):
                 parts.append(np.sqrt(d.mass / sc.mass) * r["axial"][None, :])
     return np.vstack(parts)
+
+
+def compress_rows(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """S = Q·W with orthonormal columns Q (samples, r) and W (r, n), r <= n: a thin QR of each
+    connected block of S's non-zeros (the samples of a field see only that field's coordinates),
+    so W keeps S's block structure and a mode's signature W·q has non-zeros only in the blocks of
+    the coordinates it moves.  Because QᵀQ = I, (W·a)ᴴ(W·b) = (S·a)ᴴ(S·b) for every a, b: MAC and
+    norms of the r-row signatures W·q are those of the physical ones S·q = Q·(W·q)."""
+    m, n = S.shape
+    nz = S != 0
+    root = np.arange(n)  # union-find of the columns: two columns sampled by one row are joined
+
+    def find(c: int) -> int:
+        while root[c] != c:
+            root[c] = root[root[c]]
+            c = int(root[c])
+        return c
+
+    for row in nz:
+        cols = np.flatnonzero(row)
+        if cols.size:
+            r0 = find(int(cols[0]))
+            for c in cols[1:]:
+                root[find(int(c))] = r0
+    comp = np.array([find(c) for c in range(n)])
+    Qs, Ws = [], []
+    for c in np.unique(comp):  # (in order of each block's first column: fixed by S alone)
+        cols = np.flatnonzero(comp == c)
+        rows = np.flatnonzero(nz[:, cols].any(axis=1))
+        if rows.size == 0:  # coordinates no sample sees
+            continue
+        q, w = np.linalg.qr(S[np.ix_(rows, cols)])
+        Q = np.zeros((m, q.shape[1]))
+        Q[rows] = q
+        W = np.zeros((q.shape[1], n))
+        W[:, cols] = w
+        Qs.append(Q)
+        Ws.append(W)
+    if not Qs:
+        return np.zeros((m, 0)), np.zeros((0, n))
+    return np.hstack(Qs), np.vstack(Ws)
 
 
 def unit_columns(s: np.ndarray) -> np.ndarray:
