@@ -1239,7 +1239,10 @@ class ParametricModel:
                         ev, ee, qq, dd, sg = res
                         lam[sub, r:] = ev
                         if sig is not None:
-                            sig[sub] = unit_columns(sg)  # per chunk: no temporary the size of the stack
+                            if sub.size == N and sg.dtype == sig.dtype:
+                                sig = sg  # the whole stack as solved (unit columns already): no copy
+                            else:
+                                sig[sub] = sg
                         if dw is not None and dd is not None:
                             for n in self.linear:
                                 dw[n][sub, r:] = dd[n]
@@ -1265,7 +1268,7 @@ class ParametricModel:
         if shapes or signatures:
             rigid = self.drive.red.rigid.astype(complex)
             q = np.concatenate([np.broadcast_to(rigid, (om.size,) + rigid.shape), self.drive.red.T @ ch.coords], axis=2)
-            sig = self.signature_rows @ q if signatures else None
+            sig = unit_columns(self.signature_rows @ q) if signatures else None
         return ch.lam, energies, q if shapes else None, None, sig
 
     @property
@@ -1533,9 +1536,10 @@ class ParametricModel:
                 for n in self.linear:
                     ds[n].append(d[n])
             if signatures:
-                sgs.append((sg, b.sig_rows))
+                # unit columns on the block's rows, before the gather (a fixed block's once)
+                sgs.append((unit_columns(sg), b.sig_rows))
                 if rg is not None:
-                    rig.append((rg, b.sig_rows))
+                    rig.append((unit_columns(rg), b.sig_rows))
             for c in self.categories:
                 ens[c].append(e[c])
         # merge the blocks: the lowest n_el by frequency; a degenerate group (to 1e-9, e.g. a u/v
