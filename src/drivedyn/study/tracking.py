@@ -124,12 +124,16 @@ def _step_gains(signatures, freqs: np.ndarray, frequency_weight: float, slab: in
             num = np.abs(np.matmul(np.swapaxes(ab[:-1].conj(), 1, 2), ab[1:])) ** 2
         else:  # real signatures (non-spinning drives): no conjugate copies
             sq = np.einsum("psi,psi->pi", ab, ab)
-            num = np.matmul(np.swapaxes(ab[:-1], 1, 2), ab[1:]) ** 2
-        den = sq[:-1, :, None] * sq[1:, None, :]
-        mac = num / np.where(den > 0, den, 1.0)
+            num = np.square(np.matmul(np.swapaxes(ab[:-1], 1, 2), ab[1:]))
+        # MAC − weight × min(jump, 1), the same operations in place (one temporary, not seven)
+        tmp = np.multiply(sq[:-1, :, None], sq[1:, None, :])
+        tmp[~(tmp > 0)] = 1.0
+        mac = np.divide(num, tmp, out=num)
         fa, fb = freqs[s:e], freqs[s + 1 : e + 1]
-        jump = np.abs(fb[:, None, :] - fa[:, :, None]) / np.maximum(np.abs(fa), 1e-12)[:, :, None]
-        out[s:e] = mac - frequency_weight * np.minimum(jump, 1.0)
+        jump = np.abs(np.subtract(fb[:, None, :], fa[:, :, None], out=tmp), out=tmp)
+        np.divide(jump, np.maximum(np.abs(fa), 1e-12)[:, :, None], out=jump)
+        np.minimum(jump, 1.0, out=jump)
+        np.subtract(mac, np.multiply(frequency_weight, jump, out=jump), out=out[s:e])
     return out
 
 
@@ -167,8 +171,8 @@ def track(signatures: list[np.ndarray] | np.ndarray, frequencies: np.ndarray, fr
         return labels
     gain = _step_gains(signatures, freqs, frequency_weight)
     best = np.argmax(gain, axis=2)  # (steps, nm): best match at j of sorted mode i at j − 1
-    top2 = -np.partition(-gain, 1, axis=2)[:, :, :2] if nm > 1 else None
-    strict = np.ones(npts - 1, dtype=bool) if top2 is None else np.all(top2[:, :, 0] > top2[:, :, 1], axis=1)
+    top2 = np.partition(gain, nm - 2, axis=2)[:, :, -2:] if nm > 1 else None  # second largest, largest
+    strict = np.ones(npts - 1, dtype=bool) if top2 is None else np.all(top2[:, :, 1] > top2[:, :, 0], axis=1)
     perm = np.all(np.sort(best, axis=1) == np.arange(nm), axis=1)
     easy = strict & perm
     for j in range(1, npts):
