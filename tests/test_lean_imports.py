@@ -48,6 +48,129 @@ def test_study_commands_import_no_unused_heavy_module(args):
     assert loaded == [], f"{args[0]} imported {loaded}"
 
 
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["sweep", "spur-ch2", "--param", "km", "--values", "0.5e8:2e8:4", *SMALL],
+        ["study", "spur-ch2", "--param", "km", "--values", "0.5e8:2e8:4", "--backend", "serial", *SMALL],
+        ["sweep", "helical-ch3", "--param", "km", "--values", "0.5e8:2e8:4", *SMALL],
+    ],
+    ids=["sweep", "study", "helical"],
+)
+def test_linear_sweep_fast_path_imports_no_scipy(args):
+    """A sweep of a rank-one parameter (the secular path, fixed blocks solved once) runs on numpy
+    alone: scipy.linalg (~0.2 s to import) is loaded only by the solvers that need it."""
+    code = (
+        "import sys\n"
+        "from drivedyn.cli import main\n"
+        "try:\n    main(sys.argv[1:])\nexcept SystemExit as e:\n    assert not e.code, e.code\n"
+        "print('SCIPY', sorted(m for m in sys.modules if m == 'scipy' or m.startswith('scipy.')), file=sys.stderr)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=300, check=True)
+    assert json.loads(proc.stdout)
+    line = next(x for x in proc.stderr.splitlines() if x.startswith("SCIPY"))
+    assert line == "SCIPY []", line
+
+
+def test_help_loads_no_numerics():
+    code = "import sys\nfrom drivedyn.cli import main\ntry:\n    main(['--help'])\nexcept SystemExit:\n    pass\n" \
+           "print('LOADED', sorted({m.split('.')[0] for m in sys.modules} & {'numpy', 'scipy', 'pint', 'xarray', 'matplotlib'}), file=sys.stderr)\n"  # fmt: skip
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
+    assert "Usage" in proc.stdout and "sweep" in proc.stdout
+    assert "LOADED []" in proc.stderr, proc.stderr
+
+
+def _pencils():
+    """Reduced block pencils of the presets (the matrices the fast path decomposes) and random
+    SPD pencils with K's conditioning of the energy-orthonormal bases (1e3) and a wide M."""
+    from drivedyn.study.batch import ParametricModel
+
+    out = []
+    for preset, name in (("spur-ch2", "km"), ("helical-ch3", "km"), ("belt-ch4", "K8")):
+        pm = ParametricModel(SystemSpec.of(preset, basis=BasisSizes(8, 6)), [name])
+        for b in pm.blocks():
+            e0 = np.eye(1, b.K.shape[0])
+            out.append((f"{preset}-{b.dof}", pm.mass(b, e0)[0], pm.stiffness(b, e0)[0]))
+    rng = np.random.default_rng(3)
+    for n, spread in ((12, 3), (60, 5)):
+        Q = np.linalg.qr(rng.standard_normal((n, n)))[0]
+        K = Q @ np.diag(np.logspace(0, 3, n)) @ Q.T
+        Q = np.linalg.qr(rng.standard_normal((n, n)))[0]
+        M = Q @ np.diag(np.logspace(-spread, 0, n)) @ Q.T
+        out.append((f"random-{n}", M, K))
+    return out
+
+
+def _backward_error(A, B, w, X):
+    return np.linalg.norm(A @ X - B @ X * w, axis=0) / ((np.linalg.norm(A, 2) + np.abs(w) * np.linalg.norm(B, 2)) * np.linalg.norm(X, axis=0))
+
+
+def test_numpy_generalised_eigh_equals_dsygvd():
+    """drivedyn.solve.eigh_pencil (numpy Cholesky + eigh) against scipy.linalg.eigh(A, B) (LAPACK
+    dsygvd), both orders the fast path uses (M x = μ K x in rank_one, K x = ω² M x for the
+    nominal ω², eigenvalues only): eigenvalues to 1e-12 of the largest, XᵀBX = I, the backward
+    error as small as dsygvd's and rank_one's simple vectors equal up to sign (B-product 1 to 1e-10)."""
+    import scipy.linalg as sla
+
+    from drivedyn.solve import eigh_pencil
+
+    pencils = _pencils()
+    assert len(pencils) >= 6
+    for label, M, K in pencils:
+        for A, B in ((M, K), (K, M)):
+            w_ref, X_ref = sla.eigh(A, B, driver="gvd")
+            w, X = eigh_pencil(A, B)
+            scale = np.abs(w_ref).max()
+            np.testing.assert_allclose(w, w_ref, rtol=0, atol=1e-12 * scale, err_msg=label)
+            np.testing.assert_allclose(eigh_pencil(A, B, vectors=False), w_ref, rtol=0, atol=1e-12 * scale, err_msg=label)
+            assert np.abs(X.T @ B @ X - np.eye(w.size)).max() < 1e-12, label
+            # backward error no worse than dsygvd's (which is not at ε where B, M, is ill conditioned)
+            assert _backward_error(A, B, w, X).max() <= max(4 * _backward_error(A, B, w_ref, X_ref).max(), 1e-14), label
+            if A is M:  # rank_one's vectors (the nominal ω² use none)
+                gap = np.minimum(np.diff(w, prepend=-np.inf), np.diff(w, append=np.inf))
+                simple = gap > 1e-4 * scale  # a vector's error is ε·max μ/gap: ≤ 1e-12 here
+                assert simple.sum() >= 3, label
+                overlap = np.abs(np.einsum("ik,ik->k", X, B @ X_ref))
+                np.testing.assert_allclose(overlap[simple], 1.0, atol=1e-10, err_msg=label)
+    with pytest.raises(np.linalg.LinAlgError):
+        eigh_pencil(np.eye(3), np.diag([1.0, -1.0, 2.0]))
+
+
+def test_numpy_null_space_and_components_equal_scipys():
+    """drivedyn.solve.null_space spans scipy.linalg.null_space's subspace (orthonormal, same rank
+    rule); batch._components groups the coordinates as scipy.sparse.csgraph.connected_components."""
+    import scipy.linalg as sla
+    from scipy.sparse.csgraph import connected_components
+
+    from drivedyn.solve import null_space
+    from drivedyn.study.batch import ParametricModel, _components
+
+    rng = np.random.default_rng(5)
+    wide = rng.standard_normal((4, 11))
+    cases = [wide, np.vstack([wide, wide[:2].sum(axis=0)]), np.zeros((2, 5)), rng.standard_normal((6, 6))]
+    for A in cases:
+        N, ref = null_space(A), sla.null_space(A, rcond=1e-12)
+        assert N.shape == ref.shape
+        np.testing.assert_allclose(N.T @ N, np.eye(N.shape[1]), atol=1e-13)
+        np.testing.assert_allclose(N @ N.T, ref @ ref.T, atol=1e-13)
+        assert np.abs(A @ N).max(initial=0.0) < 1e-13 * max(np.abs(A).max(), 1)
+    sizes = set()
+    for preset, name in (("spur-ch2", "km"), ("helical-ch3", "km"), ("belt-ch4", "K8")):
+        pm = ParametricModel(SystemSpec.of(preset, basis=BasisSizes(8, 6)), [name])
+        C, R = pm.drive.mats.constraints, pm.drive.red.rigid
+        for gyro in (False, True):
+            groups = _components(pm._terms, C, R, gyro)
+            pattern = np.abs(C.T) @ np.abs(C) + np.abs(R) @ np.abs(R.T)
+            for t in pm._terms:
+                pattern = pattern + np.abs(t.M) + sum(np.abs(k) for k in t.K_parts.values()) + (np.abs(t.G) + np.abs(t.Kc) if gyro else 0)
+                if t.C is not None:
+                    pattern = pattern + np.abs(t.C)
+            ncomp, labels = connected_components(pattern > 0, directed=False)
+            assert [g.tolist() for g in groups] == [np.flatnonzero(labels == g).tolist() for g in range(ncomp)], (preset, gyro)
+            sizes.add(len(groups))
+    assert max(sizes) > 1  # some drive does split (the spur pair's uncoupled bending plane)
+
+
 def test_study_in_memory_equals_the_study_file(tmp_path):
     """`study --json` without --out (arrays in memory) prints what the file-backed study prints,
     and run_study's in-memory Dataset equals the file's (but for the file's chunk checksums)."""

@@ -12,16 +12,20 @@ import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg as sla
 
+from ._lazy import LazyModule
 from .assemble import Matrices
+
+sla = LazyModule("scipy.linalg")  # imported where a solver below needs it, never by the sweep fast path
 
 __all__ = [
     "Reduction",
     "canonical_degenerate",
+    "eigh_pencil",
     "first_order_eig",
     "first_order_eigenvalues",
     "gyroscopic_eig",
+    "null_space",
     "reduce",
     "reduced_parts",
     "reduced_stiffness",
@@ -48,6 +52,32 @@ class Reduction:
         return self.rigid.shape[1]
 
 
+def eigh_pencil(A: np.ndarray, B: np.ndarray, vectors: bool = True):
+    """All eigenpairs of A x = λ B x, B positive definite: λ ascending and X with XᵀBX = I
+    (only λ without ``vectors``); LinAlgError where B is not positive definite.
+
+    The algorithm of LAPACK's dsygvd (scipy.linalg.eigh(A, B)): B = L Lᵀ, the symmetric eigh
+    (divide and conquer, as dsyevd) of L⁻¹ A L⁻ᵀ, x = L⁻ᵀ y; in numpy, so that the study fast
+    paths import no scipy.  L⁻¹ is one LU solve (numpy has no triangular solve), backward stable
+    alike; agreement with dsygvd is tested (tests/test_lean_imports.py).
+    """
+    L = np.linalg.cholesky(B)
+    Li = np.linalg.solve(L, np.eye(L.shape[0]))
+    C = Li @ A @ Li.T
+    if not vectors:
+        return np.linalg.eigvalsh(C)
+    w, Y = np.linalg.eigh(C)
+    return w, Li.T @ Y
+
+
+def null_space(A: np.ndarray, rcond: float = 1e-12) -> np.ndarray:
+    """Orthonormal basis of the null space of A by the SVD, as scipy.linalg.null_space (same
+    LAPACK driver, gesdd, and rank rule s > rcond·max s), in numpy."""
+    _, s, vh = np.linalg.svd(A, full_matrices=True)
+    rank = int(np.sum(s > rcond * s.max())) if s.size else 0
+    return vh[rank:].T.conj()
+
+
 def _null_space(A: np.ndarray) -> np.ndarray:
     """Orthonormal basis of the null space of a wide matrix A (r × n, full row rank, r ≪ n).
 
@@ -59,7 +89,7 @@ def _null_space(A: np.ndarray) -> np.ndarray:
     Q, R = np.linalg.qr(A.T, mode="complete")
     d = np.abs(np.diag(R))
     if d.size and d.min() <= 1e-12 * d.max():
-        return sla.null_space(A, rcond=1e-12)  # dependent rows: fall back to the SVD
+        return null_space(A, rcond=1e-12)  # dependent rows: fall back to the SVD
     return Q[:, r:]
 
 

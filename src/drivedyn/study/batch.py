@@ -39,8 +39,8 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
-import scipy.linalg as sla
 
+from .._lazy import LazyModule
 from ..analysis import Drive, EigenvalueView
 from ..assemble import BasisSizes, Discretization, Matrices, assemble
 from ..errors import InputError
@@ -50,9 +50,11 @@ from ..presets import GROUPS, PRESETS, get_preset
 from ..scales import Scales, dimensionless_groups
 from ..solve import (
     canonical_degenerate,
+    eigh_pencil,
     first_order_eig,
     first_order_eigenvalues,
     normalise_modes,
+    null_space,
     reduced_parts,
     split_pairs,
     symmetric_modes,
@@ -60,6 +62,8 @@ from ..solve import (
 from ..whirl import orbit_momenta
 from . import secular
 from .tracking import signature_matrix, unit_columns
+
+sla = LazyModule("scipy.linalg")  # the fast path (rank-one blocks, fixed blocks) runs without it
 
 __all__ = [
     "SPEED",
@@ -975,8 +979,6 @@ def _components(terms: list[Matrices], C: np.ndarray, R: np.ndarray, gyro: bool)
     """Coordinate groups that no matrix, constraint or rigid mode couples (e.g. the uncoupled
     bending plane of a non-spinning spur drive): each is solved on its own, which cuts the O(n³)
     cost.  ``gyro``: include the speed terms (disk gyroscopics couple the two tilt planes)."""
-    from scipy.sparse.csgraph import connected_components
-
     pattern = np.abs(C.T) @ np.abs(C) + np.abs(R) @ np.abs(R.T)
     for t in terms:
         pattern = pattern + np.abs(t.M) + sum(np.abs(k) for k in t.K_parts.values())
@@ -984,8 +986,22 @@ def _components(terms: list[Matrices], C: np.ndarray, R: np.ndarray, gyro: bool)
             pattern = pattern + np.abs(t.G) + np.abs(t.Kc)
         if t.C is not None:
             pattern = pattern + np.abs(t.C)
-    ncomp, labels = connected_components(pattern > 0, directed=False)
-    return [np.flatnonzero(labels == g) for g in range(ncomp)]
+    # the connected components of the coupling graph, ordered by their lowest coordinate (as
+    # scipy.sparse.csgraph.connected_components, whose import, scipy.sparse and scipy.linalg,
+    # costs more than the whole fast path): breadth-first on the dense pattern, a few hundred nodes
+    A = (pattern > 0) | (pattern > 0).T
+    free = np.ones(A.shape[0], dtype=bool)
+    groups = []
+    while free.any():
+        comp = np.zeros_like(free)
+        comp[np.argmax(free)] = True
+        front = comp.copy()
+        while front.any():
+            front = A[front].any(axis=0) & ~comp
+            comp |= front
+        free &= ~comp
+        groups.append(np.flatnonzero(comp))
+    return groups
 
 
 def _orth(A: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
@@ -1055,11 +1071,11 @@ class ParametricModel:
     def _block(self, I: np.ndarray, terms: list[Matrices], C: np.ndarray, R: np.ndarray) -> _Block | None:
         M0 = terms[0].M[np.ix_(I, I)]
         rows = np.flatnonzero(np.abs(C[:, I]).sum(axis=1) > 0)
-        D = sla.null_space(C[np.ix_(rows, I)], rcond=1e-12) if rows.size else np.eye(I.size)
+        D = null_space(C[np.ix_(rows, I)], rcond=1e-12) if rows.size else np.eye(I.size)
         Rg = _orth(R[I])  # the rigid modes living in this group
         if Rg.shape[1]:
             Rg = Rg @ np.linalg.cholesky(np.linalg.inv(Rg.T @ M0 @ Rg))  # mass-normalised
-            T = D @ sla.null_space(Rg.T @ M0 @ D, rcond=1e-12)
+            T = D @ null_space(Rg.T @ M0 @ D, rcond=1e-12)
         else:
             T = D
         if T.shape[1] == 0:
@@ -1300,7 +1316,7 @@ class ParametricModel:
         """All eigenvalues ω² of a block at the nominal point (once)."""
         if "w2" not in b.secular:
             e0 = np.eye(1, b.K.shape[0])
-            b.secular["w2"] = sla.eigh(self.stiffness(b, e0)[0], self.mass(b, e0)[0], eigvals_only=True)
+            b.secular["w2"] = eigh_pencil(self.stiffness(b, e0)[0], self.mass(b, e0)[0], vectors=False)
         return b.secular["w2"]
 
     def _rank_one(self, b: _Block) -> secular.RankOne | None:
@@ -1404,7 +1420,9 @@ class ParametricModel:
             if R is not None:
                 w2, X, bad = _ritz_symmetric(R, M, K, coef, k, vectors)
             else:
-                w2, X = _symmetric_batch(M, K, k, "lapack" if method == "auto" else method, vectors=vectors)
+                # a fixed block is solved once (numpy, no scipy import: the same algorithm as dsygvd)
+                auto = "lapack" if b.varies else "stack"
+                w2, X = _symmetric_batch(M, K, k, auto if method == "auto" else method, vectors=vectors)
             if X is not None:
                 X = self._canonical_pairs(b, coef, w2, X)
             ev = 1j * np.sqrt(np.maximum(w2, 0.0))

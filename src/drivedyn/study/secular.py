@@ -27,7 +27,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
+
+from ..solve import eigh_pencil
 
 #: a derivative is rank one when its other eigenvalues are below this fraction of the largest
 RANK_TOL = 1e-12
@@ -69,10 +70,10 @@ def rank_one(M0: np.ndarray, K0: np.ndarray, Kj: np.ndarray, term: int) -> RankO
     if w[big] == 0.0 or np.sort(np.abs(w))[-2] > RANK_TOL * abs(w[big]):
         return None
     v = u[:, big]
-    # M x = μ K0 x with K0 factored (as the dense path, batch._sygvd): the lowest eigenvalues,
-    # the ones asked for, carry relative accuracy
+    # M x = μ K0 x with K0 factored (dsygvd's algorithm, as the dense path, batch._sygvd): the
+    # lowest eigenvalues, the ones asked for, carry relative accuracy
     try:
-        mu, X = sla.eigh(M0, K0, driver="gvd")
+        mu, X = eigh_pencil(M0, K0)
     except np.linalg.LinAlgError:
         return None
     if mu[0] <= 0:
