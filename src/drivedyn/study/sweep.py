@@ -508,12 +508,17 @@ def sweep(
 
     tasks = [(k, spec, param, x[s : s + chunk], solve, float(speed)) for k, s in enumerate(range(0, x.size, chunk))]
     parts: dict[int, tuple] = {}
+    stack: list = [None]  # every point's signatures, filled as chunks arrive (not a second copy of them all)
     interrupted = False
     with _progress(x.size, f"sweep {param}", progress) as bar:
 
         def record(result) -> None:
             k, data = result
-            parts[k] = data
+            s, at = data[4], k * chunk
+            if stack[0] is None or (np.iscomplexobj(s) and not np.iscomplexobj(stack[0])):
+                stack[0] = np.zeros((x.size,) + s.shape[1:], s.dtype) if stack[0] is None else stack[0].astype(s.dtype)
+            stack[0][at : at + s.shape[0]] = s
+            parts[k] = data[:4]
             if bar is not None:
                 bar.update(data[0].shape[0])
 
@@ -536,7 +541,7 @@ def sweep(
     cats = list(parts[keys[0]][2])
     en = {c: np.abs(np.concatenate([parts[k][2][c] for k in keys])) for c in cats}
     rigid_count = np.concatenate([parts[k][3] for k in keys])
-    sigs = np.concatenate([parts[k][4] for k in keys])
+    sigs = stack[0][: sum(parts[k][0].shape[0] for k in keys)]
     x = x[: lam.shape[0]]
     F = np.abs(lam.imag)
     n = F.shape[1]
