@@ -409,6 +409,75 @@ def dumps_json(obj: Any) -> bytes:
     return data
 
 
+def json_records(n: int, m: int, fields: list, flag: tuple | None = None, around: tuple[bytes, bytes] = (b"", b"")) -> bytes:
+    """JSON of an n × m grid of records (a list of n lists of m objects), straight from arrays:
+    the bytes ``dumps_json`` writes for the same nested lists of dicts, without building them.
+
+    ``fields``: (key, value) in the objects' key order; a value is an (n, m) or (m,) array or a
+    dict of them (a nested object, its keys in order).  ``flag = (key, mask)`` adds ``key: true``
+    last where the (n, m) or (m,) ``mask`` holds.  orjson writes each array's numbers exactly as it
+    writes the Python numbers (one formatter); floats must be finite (NaN is refused, as in
+    ``dumps_json``) unless the array is passed as ``("null", a)``: then non-finite values are null.
+    ``around``: text written before and after the grid (saves copying a large output once more).
+    """
+    import numpy as np
+    import orjson
+
+    if n == 0 or m == 0:
+        return around[0] + b"[" + b",".join([b"[]"] * n) + b"]" + around[1]
+    frags: list[bytes] = []
+    tokens: list[list[bytes]] = []
+
+    def column(prefix: bytes, a) -> None:
+        if isinstance(a, tuple):  # ("null", a): non-finite values written as null
+            a = np.asarray(a[1])
+        else:
+            a = np.asarray(a)
+            if a.dtype.kind in "fc" and not np.isfinite(a).all():
+                raise ValueError("Out of range float values are not JSON compliant (NaN or infinity in the output)")
+        a = np.ascontiguousarray(np.broadcast_to(a, (n, m))).ravel()
+        if a.dtype.kind in "OUS":  # strings: each distinct one encoded once
+            uniq, inv = np.unique(a.astype(str), return_inverse=True)
+            words = [orjson.dumps(str(u)) for u in uniq]
+            tokens.append([words[i] for i in inv.tolist()])
+        else:
+            tokens.append(orjson.dumps(a, option=orjson.OPT_SERIALIZE_NUMPY)[1:-1].split(b","))
+        frags.append(prefix)
+
+    pending = b""  # text between the last number and the next key: "," or "}," after a nested object
+    for key, value in fields:
+        if isinstance(value, dict):
+            if not value:
+                pending += orjson.dumps(key) + b":{},"
+                continue
+            for i, (k, a) in enumerate(value.items()):
+                column(pending + (orjson.dumps(key) + b":{" if i == 0 else b"") + orjson.dumps(k) + b":", a)
+                pending = b","
+            pending = b"},"
+        else:
+            column(pending + orjson.dumps(key) + b":", value)
+            pending = b","
+    if not tokens:
+        raise ValueError("json_records needs at least one number per record")
+    close = pending[:-1] + b"}"
+    closes = [close] * (n * m)
+    if flag is not None:
+        with_flag = close[:-1] + b"," + orjson.dumps(flag[0]) + b":true}"
+        mask = np.broadcast_to(np.asarray(flag[1], dtype=bool), (n, m)).ravel().tolist()
+        closes = [with_flag if f else close for f in mask]
+    # one bytes template for the whole grid, its literal text (keys, braces) around a %b slot per
+    # number and one per record's end: a single C-level format, no Python object per record
+    record = b"{" + b"".join(f.replace(b"%", b"%%") + b"%b" for f in frags) + b"%b"
+    row = b"[" + b",".join([record] * m) + b"]"
+    w = len(tokens) + 1
+    slots: list = [None] * (n * m * w)
+    for i, tok in enumerate(tokens):
+        slots[i::w] = tok
+    slots[w - 1 :: w] = closes
+    before, after = (t.replace(b"%", b"%%") for t in around)
+    return (before + b"[" + b",".join([row] * n) + b"]" + after) % tuple(slots)
+
+
 def _json_default(o: Any):
     if hasattr(o, "tolist"):  # numpy arrays and scalars, as orjson writes them
         return o.tolist()
@@ -442,8 +511,8 @@ def _all_finite(obj: Any) -> bool:
 
 
 def echo_json(obj: Any) -> None:
-    """One JSON object on stdout; a NaN or infinity is a bug, never silently written."""
-    data = dumps_json(obj)
+    """One JSON object on stdout (or its bytes, already encoded); a NaN or infinity is a bug, never silently written."""
+    data = obj if isinstance(obj, bytes) else dumps_json(obj)
     if getattr(sys.stdout, "buffer", None) is not None:
         click.echo(data)  # bytes straight to the binary stream (UTF-8 whatever the locale)
     else:  # a text-only stdout (e.g. contextlib.redirect_stdout to a StringIO)
