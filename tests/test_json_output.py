@@ -11,6 +11,7 @@ import orjson
 import pytest
 from click.testing import CliRunner
 
+import drivedyn as dd
 from drivedyn import PRESETS
 from drivedyn.cli import dumps_json, json_records, main
 from drivedyn.study.sweep import preset_factory, sweep
@@ -36,7 +37,7 @@ def _reference(n, m, fields, flag=None):
             v = np.broadcast_to(np.asarray(a[1]), (n, m))[j, k].item()
             return v if np.isfinite(v) else None
         v = np.broadcast_to(np.asarray(a), (n, m))[j, k]
-        return v if isinstance(v, str) else v.item()
+        return v if v is None or isinstance(v, str) else v.item()
 
     rows = []
     for j in range(n):
@@ -58,7 +59,7 @@ def test_json_records_equals_the_encoded_dicts():
     f = rng.standard_normal((n, m)) * 10.0 ** rng.integers(-12, 12, (n, m))
     damp = rng.random((n, m))
     damp[1, 2], damp[3, 0] = np.inf, np.nan
-    whirl = np.array([["forward", "backward, \"b\"", "ü", "forward", "-"]] * n, dtype=object)
+    whirl = np.array([["forward", 'backward, "b"', "ü", None, "-"]] * n, dtype=object)
     fields = [
         ("index", np.arange(1, m + 1)),
         ("f %d", f),  # a % in a key is literal text
@@ -112,3 +113,44 @@ def test_sweep_json_serial_and_workers_byte_identical():
     dask = CliRunner().invoke(main, [*base, "--workers", "2", "--backend", "dask"])
     assert dask.exit_code == 0, dask.output
     assert dask.stdout_bytes == serial.stdout_bytes
+
+
+def test_campbell_to_json_is_dumps_of_to_dict():
+    from drivedyn.analysis import Drive
+    from drivedyn.study.campbell import campbell
+
+    res = campbell(Drive(PRESETS["helical-ch3"].build(), basis=dd.BasisSizes(7, 5)), np.linspace(0, 1.5, 12), 8, None)
+    extra = {"operating_speed_rpm": [1500.0], "separation_margins": []}
+    assert res.to_json(**extra) == dumps_json({**res.to_dict(), **extra})
+    assert res.to_json() == dumps_json(res.to_dict())
+    assert b'"rigid_body":true' in res.to_json() and b'"whirl":"forward"' in res.to_json()
+
+
+def test_study_json_with_points_not_computed():
+    """study --json: arrays written as they are, a point not computed null (the reference: each row
+    a Python list, as before)."""
+    from drivedyn.study.store import MemoryStudy
+    from drivedyn.study.sweep import study_dict
+
+    rng = np.random.default_rng(3)
+    ms = MemoryStudy(("km", "K1"), rng.random((6, 2)), 4, ["torsion_1", "mesh"], {"system": "spur-ch2"})
+    data = {k: rng.random((2, 4)) for k in ("frequency_hz", "frequency_dimensionless", "growth_rate_dimensionless")}
+    ms.write(0, 2, {**data, "energy_fraction": rng.random((2, 4, 2))})
+    ms.write(4, 6, {**data, "energy_fraction": rng.random((2, 4, 2))})
+    done = ms.completed.astype(bool)
+
+    def rows(a):
+        return [r.tolist() if ok else None for r, ok in zip(a, done)]
+
+    ref = {"system": "spur-ch2", "params": ["km", "K1"], "values": ms.values.tolist(), "modes": 4, "completed": 4,
+           **{k: rows(ms.data[k]) for k in ("frequency_hz", "frequency_dimensionless", "growth_rate_dimensionless")},
+           "energy_fractions": {c: rows(ms.data["energy_fraction"][:, :, i]) for i, c in enumerate(ms.categories)}}  # fmt: skip
+    assert dumps_json(study_dict(ms)) == dumps_json(ref)
+    ms.write(2, 4, {**data, "energy_fraction": rng.random((2, 4, 2))})
+    done[:] = True
+    ref = {**ref, "completed": 6, **{k: rows(ms.data[k]) for k in ("frequency_hz", "frequency_dimensionless", "growth_rate_dimensionless")},
+           "energy_fractions": {c: rows(ms.data["energy_fraction"][:, :, i]) for i, c in enumerate(ms.categories)}}  # fmt: skip
+    assert dumps_json(study_dict(ms)) == dumps_json(ref)
+    ms.data["frequency_hz"][1, 2] = np.nan
+    with pytest.raises(ValueError, match="not JSON compliant"):
+        dumps_json(study_dict(ms))

@@ -436,10 +436,10 @@ def json_records(n: int, m: int, fields: list, flag: tuple | None = None, around
             if a.dtype.kind in "fc" and not np.isfinite(a).all():
                 raise ValueError("Out of range float values are not JSON compliant (NaN or infinity in the output)")
         a = np.ascontiguousarray(np.broadcast_to(a, (n, m))).ravel()
-        if a.dtype.kind in "OUS":  # strings: each distinct one encoded once
-            uniq, inv = np.unique(a.astype(str), return_inverse=True)
-            words = [orjson.dumps(str(u)) for u in uniq]
-            tokens.append([words[i] for i in inv.tolist()])
+        if a.dtype.kind in "OUS":  # strings (or None): each distinct one encoded once
+            values = a.tolist()
+            words = {v: orjson.dumps(v) for v in set(values)}
+            tokens.append([words[v] for v in values])
         else:
             tokens.append(orjson.dumps(a, option=orjson.OPT_SERIALIZE_NUMPY)[1:-1].split(b","))
         frags.append(prefix)
@@ -476,6 +476,18 @@ def json_records(n: int, m: int, fields: list, flag: tuple | None = None, around
     slots[w - 1 :: w] = closes
     before, after = (t.replace(b"%", b"%%") for t in around)
     return (before + b"[" + b",".join([row] * n) + b"]" + after) % tuple(slots)
+
+
+def dumps_json_grid(doc: dict, key: str, n: int, m: int, fields: list, flag: tuple | None = None) -> bytes:
+    """``dumps_json(doc)`` with ``doc[key]`` (in its place) the grid of records of :func:`json_records`."""
+    import orjson
+
+    keys = list(doc)
+    i = keys.index(key)
+    head = dumps_json({k: doc[k] for k in keys[:i]})
+    tail = dumps_json({k: doc[k] for k in keys[i + 1 :]})
+    before = (head[:-1] + b"," if len(head) > 2 else b"{") + orjson.dumps(key) + b":"
+    return json_records(n, m, fields, flag, around=(before, b"," + tail[1:] if len(tail) > 2 else b"}"))
 
 
 def _json_default(o: Any):

@@ -326,18 +326,34 @@ def _progress_bar(total: int, initial: int, enabled: bool, label: str):
         return _NoBar()
     from tqdm import tqdm
 
-    return tqdm(total=total, initial=initial, file=sys.stderr, unit="pt", desc=label, dynamic_ncols=True)
+    class Bar(tqdm):
+        monitor_interval = 0  # no monitor thread: local workers fork only from a single-threaded process
+
+    return Bar(total=total, initial=initial, file=sys.stderr, unit="pt", desc=label, dynamic_ncols=True)
+
+
+def forks() -> bool:
+    """Whether local workers start as forks of this process (Linux, and no other thread running
+    here: a lock another thread held at the fork would stay locked in the child)."""
+    import multiprocessing as mp
+
+    return sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods() and threading.active_count() == 1
 
 
 def _run_processes(tasks, workers: int, record, fn=None) -> None:
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    # spawn: clean workers (no inherited BLAS thread pools or open HDF5 handles).  They start
-    # with SIGINT ignored (a disposition that survives exec, so a Ctrl-C at the terminal, which
-    # reaches the whole process group, never prints a worker traceback): the main process stops
-    # them.  Each watches its parent and exits when the parent is gone (killed with SIGKILL).
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=mp.get_context("spawn"),
+    if not tasks:
+        return
+    # fork where it is safe (see forks()): a worker is a copy of this process, its imports done and
+    # the model built (and warmed by a chunk the caller solved here first); a spawned one imports
+    # everything and rebuilds the model (0.6-1 s each).  Studies open their file only while they
+    # write a chunk, so no HDF5 handle is ever inherited.  spawn elsewhere: clean workers.  Workers
+    # start with SIGINT ignored (a disposition set before the fork and surviving exec, so a Ctrl-C
+    # at the terminal, which reaches the whole process group, never prints a worker traceback): the
+    # main process stops them.  Each watches its parent and exits when the parent is gone (SIGKILL).
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=mp.get_context("fork" if forks() else "spawn"),
                                initializer=_worker_init, initargs=(os.getpid(),))  # fmt: skip
     futures = []
     try:
@@ -350,20 +366,27 @@ def _run_processes(tasks, workers: int, record, fn=None) -> None:
         for f in as_completed(futures):
             record(f.result())
     except BaseException:
-        for f in futures:
-            f.cancel()
+        # no future is cancelled: the pool's thread marks the pending ones broken once it sees the
+        # workers gone (Python 3.11's raises, and prints a traceback, on a cancelled one)
         procs = list((getattr(pool, "_processes", None) or {}).values())
+        results = getattr(pool, "_result_queue", None)
         for p in procs:
             p.terminate()
-        pool.shutdown(wait=False, cancel_futures=True)
+        pool.shutdown(wait=False)
         for p in procs:
             p.join(timeout=5)
+        # a worker stopped in the middle of sending a result leaves the pool's thread waiting for
+        # the rest of it (and this process, at exit, for that thread): with the workers gone,
+        # closing this process' copy of the pipe's write end ends that wait
+        with contextlib.suppress(AttributeError, OSError):
+            results._writer.close()
         raise
     pool.shutdown()
 
 
 def _worker_init(parent: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # a fork inherits the study's handler (which raises KeyboardInterrupt)
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="drivedyn-parent-watch").start()
 
 

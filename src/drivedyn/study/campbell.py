@@ -276,12 +276,34 @@ class CampbellResult(EigenvalueView):
                     d["rigid_body"] = True
                 row.append(d)
             modes.append(row)
+        return {**self._head(), "modes": modes}
+
+    def to_json(self, **extra) -> bytes:
+        """``{**to_dict(), **extra}`` encoded (the same bytes as :func:`drivedyn.cli.dumps_json`),
+        the modes straight from the arrays (no Python number or dict per mode)."""
+        from ..cli import dumps_json_grid
+
+        n, m = self.speeds_dimensionless.size, self.count
+        return dumps_json_grid({**self._head(), **extra}, "modes", n, m, [
+            ("index", np.arange(1, m + 1)),
+            ("frequency_dimensionless", self.frequencies_dimensionless[:, :m]),
+            ("frequency_hz", self.frequencies_hz[:, :m]),
+            ("growth_rate_dimensionless", self.growth_rates_dimensionless[:, :m]),
+            ("damping_ratio", ("null", self.damping_ratios[:, :m])),  # null where not finite, as to_dict
+            ("log_decrement", ("null", self.log_decrements[:, :m])),
+            ("energy_fractions", {c: v[:, :m] for c, v in self.energy_fractions().items()}),
+            ("whirl", self.whirl[:, :m]),
+            ("tracked_index", self.labels[:, :m]),
+        ], flag=("rigid_body", self.rigid[:m]))  # fmt: skip
+
+    def _head(self) -> dict:
+        """The JSON object of :meth:`to_dict`, its modes None."""
         return {
             "system": self.drive.system.name,
             "formulation": self.drive.formulation,
             "speeds_dimensionless": self.speeds_dimensionless.tolist(),
             "speeds_rpm": self.speeds_rpm.tolist(),
-            "modes": modes,
+            "modes": None,
             "critical_speeds_dimensionless": self.critical_speeds_dimensionless,
             "critical_speeds": [c.to_dict() for c in sorted(self.critical_speeds, key=lambda c: c.speed_dimensionless)],
             "unstable_ranges": [dict(u) for u in self.unstable_ranges],
@@ -343,20 +365,27 @@ _SOLVERS: dict = {}
 def _solve_chunk(task) -> tuple[int, _Chunk]:
     """One chunk of speeds in a worker: the drive and its Ritz subspace built once per process."""
     index, (system, basis, formulation, disk_lever), n_el, tol, exact, speeds = task
+    import os
+
     key = (system, basis, formulation, disk_lever, n_el, tol, exact)  # compared by value: tasks arrive unpickled
-    if _SOLVERS.get("key") != key:
+    if _SOLVERS.get("pid") != os.getpid():  # once per worker (a forked one inherits the parent's solver)
         from threadpoolctl import threadpool_limits
 
         threadpool_limits(limits=1, user_api="blas")
+        _SOLVERS["pid"] = os.getpid()
+    if _SOLVERS.get("key") != key:
         _SOLVERS.update(key=key, solver=_Solver(Drive(system, basis, formulation, disk_lever), n_el, tol, exact))
-    solver = _SOLVERS["solver"]
+    return index, _solve_with(_SOLVERS["solver"], speeds)
+
+
+def _solve_with(solver: _Solver, speeds: np.ndarray) -> _Chunk:
     before = solver.exact_speeds
     ch = solver(speeds)
     ch.exact = solver.exact_speeds - before
-    return index, ch
+    return ch
 
 
-def _distributed(drive, n_el, tol, exact, s, starts, chunk, backend, workers, scheduler, progress):
+def _distributed(drive, n_el, tol, exact, s, starts, chunk, backend, workers, scheduler, progress, solver=None):
     """Chunks of speeds on local processes or Dask; (chunks in order, speeds done)."""
     import os
 
@@ -375,7 +404,15 @@ def _distributed(drive, n_el, tol, exact, s, starts, chunk, backend, workers, sc
     workers = (os.cpu_count() or 1) if workers is None else workers
     try:
         if backend == "processes":
-            backends._run_processes(tasks, workers, record, fn=_solve_chunk)
+            if solver is not None and backends.forks():  # the workers start as copies of this process:
+                _SOLVERS.update(key=(*what, n_el, tol, exact), solver=solver)  # with this solver, warm
+                try:
+                    record((0, _solve_with(solver, tasks[0][-1])))
+                    backends._run_processes(tasks[1:], workers, record, fn=_solve_chunk)
+                finally:
+                    _SOLVERS.clear()
+            else:
+                backends._run_processes(tasks, workers, record, fn=_solve_chunk)
         else:
             backends._run_dask(tasks, workers, scheduler, record, fn=_solve_chunk)
     except KeyboardInterrupt:
@@ -492,7 +529,8 @@ def campbell(
                 if progress is not None:
                     progress(done, s.size)
         else:
-            chunks, done = _distributed(drive, n_el, tol, exact, s, starts, chunk, backend, workers, scheduler, progress)
+            chunks, done = _distributed(drive, n_el, tol, exact, s, starts, chunk, backend, workers, scheduler, progress, solver)
+            interrupted = done < s.size  # _distributed keeps the leading finished chunks of an interrupt
             solver.exact_speeds = sum(c.exact for c in chunks)
     except KeyboardInterrupt:
         if done == 0:
@@ -1100,12 +1138,9 @@ def make_command():
             op = operating if operating is None or not dimensionless else tuple(float(v) for v in speeds_from_rpm(drive, operating))
             plot_campbell(res, plot, operating_speed=op, color_by="log_decrement" if color_by == "log-dec" else "whirl",
                           dimensionless=dimensionless, title=f"{setup.label}: Campbell diagram ({setup.formulation})")  # fmt: skip
-        if as_json:
-            doc = {"system": setup.label, **res.to_dict()}
-            if operating is not None:
-                doc["operating_speed_rpm"] = list(operating)
-                doc["separation_margins"] = [_margin_json(m) for m in margins]
-            echo_json(doc)
+        if as_json:  # ("system" is the drive's name, as to_dict has it)
+            extra = {"operating_speed_rpm": list(operating), "separation_margins": [_margin_json(m) for m in margins]} if operating is not None else {}
+            echo_json(res.to_json(**extra))
         else:
             click.echo(_table(setup.label, res, in_rpm and not dimensionless))
             if operating is not None:

@@ -207,35 +207,32 @@ class SweepResult:
                     d["rigid_body"] = True
                 row.append(d)
             modes.append(row)
-        head = self._head()
-        return {**{k: head[k] for k in ("system", "param", "values", "reference")}, "modes": modes, "veerings": head["veerings"]}
+        return {**self._head(), "modes": modes}
 
     def to_json(self) -> bytes:
         """``to_dict()`` encoded (the same bytes as :func:`drivedyn.cli.dumps_json`), from the
-        arrays: no Python number or dict per mode (30 000 modes: 0.15 s → 0.03 s)."""
-        from ..cli import dumps_json, json_records
+        arrays: no Python number or dict per mode (30 000 modes: 0.15 s → 0.05 s)."""
+        from ..cli import dumps_json_grid
 
-        d = self._head()
-        head = dumps_json({k: d[k] for k in ("system", "param", "values", "reference")})
-        tail = dumps_json({"veerings": d["veerings"]})
         cats = list(self.fractions)
         n, m = self.frequencies.shape
-        return json_records(n, m, [
+        return dumps_json_grid(self._head(), "modes", n, m, [
             ("index", np.arange(1, m + 1)),
             ("frequency_dimensionless", self.frequencies),
             ("frequency_hz", self.frequencies_hz),
             ("energy_fractions", {c: self.fractions[c] for c in cats}),
             ("energies", {c: self.energies[c] for c in cats}),
             ("tracked_index", self.labels),
-        ], flag=("rigid_body", self.rigid) if self.rigid.size else None, around=(head[:-1] + b',"modes":', b"," + tail[1:]))  # fmt: skip
+        ], flag=("rigid_body", self.rigid) if self.rigid.size else None)  # fmt: skip
 
     def _head(self) -> dict:
-        """The ``sweep --json`` object without its modes."""
+        """The ``sweep --json`` object, its modes None."""
         return {
             "system": self.system,
             "param": self.param,
             "values": np.asarray(self.values, dtype=float).tolist(),
             "reference": float(self.reference),
+            "modes": None,
             "veerings": [v.to_dict() for v in self.veerings],
         }
 
@@ -410,6 +407,9 @@ def _map_chunks(tasks: list, backend: str, workers: int, scheduler: str | None, 
     from . import backends
 
     if backend == "processes":
+        if backends.forks():  # the workers start as copies of this process: with the model warm
+            on_result(_evaluate_chunk(tasks[0]))
+            tasks = tasks[1:]
         backends._run_processes(tasks, workers, on_result, fn=_evaluate_chunk)
     else:
         backends._run_dask(tasks, workers, scheduler, on_result, fn=_evaluate_chunk)
@@ -815,14 +815,15 @@ def study_dict(ds) -> dict:
         var = {k: ds[k].values for k in ("frequency_hz", "frequency_dimensionless", "growth_rate_dimensionless", "energy_fraction")}
         categories = ds["category"].values
 
-    def rows(a: np.ndarray) -> list:
-        return [r.tolist() if ok else None for r, ok in zip(a, done)]
+    def rows(a: np.ndarray):  # arrays as they are (orjson writes numpy; float64 prints as Python floats)
+        a = np.ascontiguousarray(a, dtype=float)
+        return a if done.all() else [r if ok else None for r, ok in zip(a, done)]
 
     fr = var["energy_fraction"]
     return {
         "system": str(system),
         "params": names,
-        "values": np.asarray(values, dtype=float).tolist(),
+        "values": np.ascontiguousarray(values, dtype=float),
         "modes": int(count),
         "completed": int(done.sum()),
         "frequency_hz": rows(var["frequency_hz"]),

@@ -1,0 +1,135 @@
+"""Local workers forked from the command (Linux): they are forks, they stop on Ctrl-C without a
+traceback, they exit when the command is killed, and the results are the serial ones.
+
+As in test_faults_studies, real processes synchronise on files: a harness pauses the command
+after the first chunk a worker returned, listing the workers, until the test releases it."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from drivedyn.study import backends
+
+pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="workers fork on Linux only")
+
+HARNESS = textwrap.dedent(
+    """
+    import os, sys, time
+    from pathlib import Path
+    from drivedyn.study import backends
+    from drivedyn import cli
+
+    mark = Path(os.environ["MARK"])
+    _run = backends._run_processes
+
+    def run(tasks, workers, record, fn=None):
+        seen = []
+
+        def paused(result):
+            record(result)
+            seen.append(1)
+            if len(seen) == 1:
+                import multiprocessing
+                kids = multiprocessing.active_children()
+                text = " ".join(f"{p.pid}:{p._start_method}" for p in kids)
+                Path(str(mark) + ".tmp").write_text(text)
+                os.replace(str(mark) + ".tmp", mark)
+                t0 = time.monotonic()
+                while not Path(str(mark) + ".go").exists() and time.monotonic() - t0 < 60:
+                    time.sleep(0.01)
+
+        return _run(tasks, workers, paused, fn)
+
+    if __name__ == "__main__":
+        backends._run_processes = run
+        cli.main(sys.argv[1:])
+    """
+)
+
+COMMON = ["--count", "6", "--bending", "7", "--torsion", "5", "--quiet", "--json", "--workers", "2"]
+COMMANDS = {
+    "sweep": ["sweep", "spur-ch2", "--param", "km", "--values", "0.5e8:2e8:40", "--chunk", "4", *COMMON],
+    "campbell": ["campbell", "helical-ch3", "--rpm", "0:3000:40", "--chunk", "4", *COMMON],
+    "study": ["study", "spur-ch2", "--param", "km", "--values", "0.5e8:2e8:40", "--chunk", "4", *COMMON],
+}
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).parents[1] / "src"), env.get("PYTHONPATH", "")])
+    return env
+
+
+def _paused(tmp_path: Path, args: list[str]) -> tuple[subprocess.Popen, Path]:
+    from test_faults_studies import _wait_for
+
+    script, mark = tmp_path / "harness.py", tmp_path / "workers"
+    script.write_text(HARNESS)
+    proc = subprocess.Popen([sys.executable, str(script), *args], env={**_env(), "MARK": str(mark)}, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, start_new_session=True)  # fmt: skip
+    _wait_for(mark, proc)
+    workers = [w.split(":") for w in mark.read_text().split()]
+    assert workers and all(m == "fork" for _, m in workers), workers
+    return proc, mark
+
+
+@pytest.mark.parametrize("command", list(COMMANDS))
+def test_ctrl_c_stops_forked_workers_without_a_traceback(tmp_path, command):
+    from test_faults_studies import _wait_gone
+
+    proc, mark = _paused(tmp_path, COMMANDS[command])
+    pids = [int(w.split(":")[0]) for w in mark.read_text().split()]
+    try:
+        os.killpg(proc.pid, signal.SIGINT)  # as from a terminal: every process of the group gets it
+    finally:
+        Path(str(mark) + ".go").write_text("")
+        out, err = proc.communicate(timeout=60)
+    err = err.decode()
+    assert "Traceback" not in err, err
+    assert _wait_gone(pids) == []
+    if command == "study":  # nothing kept without --out: one line, the exit status of SIGINT
+        assert proc.returncode == 128 + signal.SIGINT and len(err.strip().splitlines()) == 1, err
+    else:  # the leading finished chunks are kept and printed
+        assert proc.returncode == 0, err
+        doc = json.loads(out)
+        assert 2 <= len(doc["modes"]) < 40
+        assert err.startswith("interrupted") if command == "sweep" else doc["interrupted"] is True, err
+
+
+@pytest.mark.parametrize("command", ["sweep", "campbell"])
+def test_forked_workers_exit_when_the_command_is_killed(tmp_path, command):
+    from test_faults_studies import _running, _wait_gone
+
+    proc, mark = _paused(tmp_path, COMMANDS[command])
+    pids = [int(w.split(":")[0]) for w in mark.read_text().split()]
+    try:
+        assert all(_running(p) for p in pids)
+        proc.kill()  # SIGKILL: no handler runs in the main process
+        proc.communicate(timeout=30)
+        assert _wait_gone(pids) == [], "workers outlived their command"
+    finally:
+        Path(str(mark) + ".go").write_text("")
+
+
+def test_no_fork_beside_another_thread():
+    """A thread running here (it may hold a lock the child would need) makes the workers spawn."""
+    import threading
+
+    assert backends.forks()
+    stop = threading.Event()
+    t = threading.Thread(target=stop.wait)
+    t.start()
+    try:
+        assert not backends.forks()
+    finally:
+        stop.set()
+        t.join()
+    assert backends.forks()
