@@ -39,8 +39,8 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
-import scipy.linalg as sla
 
+from .._lazy import LazyModule
 from ..analysis import Drive, EigenvalueView
 from ..assemble import BasisSizes, Discretization, Matrices, assemble
 from ..errors import InputError
@@ -50,16 +50,20 @@ from ..presets import GROUPS, PRESETS, get_preset
 from ..scales import Scales, dimensionless_groups
 from ..solve import (
     canonical_degenerate,
+    eigh_pencil,
     first_order_eig,
     first_order_eigenvalues,
     normalise_modes,
+    null_space,
     reduced_parts,
     split_pairs,
     symmetric_modes,
 )
 from ..whirl import orbit_momenta
 from . import secular
-from .tracking import signature_matrix, unit_columns
+from .tracking import compress_rows, signature_matrix, unit_columns
+
+sla = LazyModule("scipy.linalg")  # the fast path (rank-one blocks, fixed blocks) runs without it
 
 __all__ = [
     "SPEED",
@@ -300,9 +304,12 @@ class BatchResult(EigenvalueView):
     #: ∂ω/∂p (dimensionless ω per unit of p) for the linear parameters, non-spinning points only
     #: (NaN elsewhere); for a frequency repeated within one block the split is basis-dependent
     d_omega: dict[str, np.ndarray] | None = None
-    #: kinetic-energy signatures (points, samples, modes) of :mod:`drivedyn.study.tracking`, unit
-    #: columns (only when requested): what MAC tracking of a sweep compares
+    #: kinetic-energy signatures (points, rows, modes) of :mod:`drivedyn.study.tracking`, unit
+    #: columns (only when requested): what MAC tracking of a sweep compares.  In the coordinates
+    #: of ``signature_basis`` Q (samples, rows) where that is set (one geometry: the physical
+    #: signatures are Q @ signatures[j], with the same MAC and norms), else physical
     signatures: np.ndarray | None = None
+    signature_basis: np.ndarray | None = None
 
     @property
     def frequencies_hz(self) -> np.ndarray:
@@ -918,9 +925,11 @@ class _Block:
     factors: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (m, R)
     weights: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (pairs, R)
     pairs: list[tuple[str, int]] = field(default_factory=list)  # (category, term) per weights row
-    # signature rows on the block's elastic and rigid coordinates (set when signatures are asked)
+    # signature rows on the block's elastic and rigid coordinates (set when signatures are asked):
+    # only the rows sig_rows of the model's compressed rows that the block's coordinates reach
     ST: np.ndarray | None = None
     SR: np.ndarray | None = None
+    sig_rows: np.ndarray | None = None
     # which parts the parameters move (set by ParametricModel._block); a block they do not move
     # is solved once and shared by every point, an unmoved mass is condensed once
     mass_varies: bool = True
@@ -975,8 +984,6 @@ def _components(terms: list[Matrices], C: np.ndarray, R: np.ndarray, gyro: bool)
     """Coordinate groups that no matrix, constraint or rigid mode couples (e.g. the uncoupled
     bending plane of a non-spinning spur drive): each is solved on its own, which cuts the O(n³)
     cost.  ``gyro``: include the speed terms (disk gyroscopics couple the two tilt planes)."""
-    from scipy.sparse.csgraph import connected_components
-
     pattern = np.abs(C.T) @ np.abs(C) + np.abs(R) @ np.abs(R.T)
     for t in terms:
         pattern = pattern + np.abs(t.M) + sum(np.abs(k) for k in t.K_parts.values())
@@ -984,8 +991,22 @@ def _components(terms: list[Matrices], C: np.ndarray, R: np.ndarray, gyro: bool)
             pattern = pattern + np.abs(t.G) + np.abs(t.Kc)
         if t.C is not None:
             pattern = pattern + np.abs(t.C)
-    ncomp, labels = connected_components(pattern > 0, directed=False)
-    return [np.flatnonzero(labels == g) for g in range(ncomp)]
+    # the connected components of the coupling graph, ordered by their lowest coordinate (as
+    # scipy.sparse.csgraph.connected_components, whose import, scipy.sparse and scipy.linalg,
+    # costs more than the whole fast path): breadth-first on the dense pattern, a few hundred nodes
+    A = (pattern > 0) | (pattern > 0).T
+    free = np.ones(A.shape[0], dtype=bool)
+    groups = []
+    while free.any():
+        comp = np.zeros_like(free)
+        comp[np.argmax(free)] = True
+        front = comp.copy()
+        while front.any():
+            front = A[front].any(axis=0) & ~comp
+            comp |= front
+        free &= ~comp
+        groups.append(np.flatnonzero(comp))
+    return groups
 
 
 def _orth(A: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
@@ -1039,6 +1060,7 @@ class ParametricModel:
         self.dof = d.dof
         self._blocks: dict[bool, list[_Block]] = {}
         self._signature_rows: np.ndarray | None = None
+        self._signature_basis: np.ndarray | None = None
         self._spin_solvers: dict[int, SpinSolver] = {}
 
     def blocks(self, gyro: bool = False) -> list[_Block]:
@@ -1055,11 +1077,11 @@ class ParametricModel:
     def _block(self, I: np.ndarray, terms: list[Matrices], C: np.ndarray, R: np.ndarray) -> _Block | None:
         M0 = terms[0].M[np.ix_(I, I)]
         rows = np.flatnonzero(np.abs(C[:, I]).sum(axis=1) > 0)
-        D = sla.null_space(C[np.ix_(rows, I)], rcond=1e-12) if rows.size else np.eye(I.size)
+        D = null_space(C[np.ix_(rows, I)], rcond=1e-12) if rows.size else np.eye(I.size)
         Rg = _orth(R[I])  # the rigid modes living in this group
         if Rg.shape[1]:
             Rg = Rg @ np.linalg.cholesky(np.linalg.inv(Rg.T @ M0 @ Rg))  # mass-normalised
-            T = D @ sla.null_space(Rg.T @ M0 @ D, rcond=1e-12)
+            T = D @ null_space(Rg.T @ M0 @ D, rcond=1e-12)
         else:
             T = D
         if T.shape[1] == 0:
@@ -1242,7 +1264,8 @@ class ParametricModel:
                         if shapes:
                             for k, i in enumerate(sub):
                                 shp[i] = qq[k]
-        return BatchResult(self.names, v, lam, en, np.full(N, self.scales.time), rigid_count, shp if shapes else None, dw, sig)
+        return BatchResult(self.names, v, lam, en, np.full(N, self.scales.time), rigid_count, shp if shapes else None, dw, sig,
+                           self.signature_basis if signatures else None)  # fmt: skip
 
     def _spin_points(self, om: np.ndarray, n_el: int, shapes: bool, signatures: bool):
         """Spinning points that share the nominal coefficients (a speed sweep) by the
@@ -1263,15 +1286,27 @@ class ParametricModel:
 
     @property
     def signature_rows(self) -> np.ndarray:
-        """:func:`drivedyn.study.tracking.signature_matrix` of the nominal drive (built once)."""
+        """The signature rows W (r, n) of every signature this model returns: the
+        :func:`drivedyn.study.tracking.signature_matrix` S of the nominal drive compressed,
+        S = Q·W (:func:`drivedyn.study.tracking.compress_rows`; Q is :attr:`signature_basis`), so
+        that MAC and norms are those of the physical signatures with r <= n rows (built once)."""
         if self._signature_rows is None:
-            self._signature_rows = signature_matrix(self.drive)
+            self._signature_basis, self._signature_rows = compress_rows(signature_matrix(self.drive))
         return self._signature_rows
+
+    @property
+    def signature_basis(self) -> np.ndarray:
+        """Q (samples, r) with orthonormal columns: physical signatures are Q @ (W q)."""
+        if self._signature_basis is None:
+            _ = self.signature_rows  # (built with the rows)
+        return self._signature_basis
 
     def _signature_blocks(self, b: _Block) -> None:
         if b.ST is None:
-            S = self.signature_rows[:, b.index]
-            b.ST, b.SR = S @ b.T, S @ b.R
+            W = self.signature_rows[:, b.index]
+            b.sig_rows = np.flatnonzero(np.any(W != 0, axis=1))  # the rest are zero for its modes
+            W = W[b.sig_rows]
+            b.ST, b.SR = W @ b.T, W @ b.R
 
     def _block_points(self, b: _Block, coef, om, k, gyro, energies, shapes, method, sens, signatures, k_all=None):
         """One block at a set of points: eigenvalues, vectors, energies, ∂ω/∂p, signatures, rigid signatures."""
@@ -1300,7 +1335,7 @@ class ParametricModel:
         """All eigenvalues ω² of a block at the nominal point (once)."""
         if "w2" not in b.secular:
             e0 = np.eye(1, b.K.shape[0])
-            b.secular["w2"] = sla.eigh(self.stiffness(b, e0)[0], self.mass(b, e0)[0], eigvals_only=True)
+            b.secular["w2"] = eigh_pencil(self.stiffness(b, e0)[0], self.mass(b, e0)[0], vectors=False)
         return b.secular["w2"]
 
     def _rank_one(self, b: _Block) -> secular.RankOne | None:
@@ -1399,12 +1434,14 @@ class ParametricModel:
         if gyro:
             X, ev = self._gyroscopic(b, M, K, coef, om, k, "subset" if method in ("auto", "lapack") else method)
         else:
-            vectors = energies or shapes or sens
+            vectors = energies or shapes or sens or signatures
             R = self._ritz_basis(b, k) if method == "auto" and b.varies else None
             if R is not None:
                 w2, X, bad = _ritz_symmetric(R, M, K, coef, k, vectors)
             else:
-                w2, X = _symmetric_batch(M, K, k, "lapack" if method == "auto" else method, vectors=vectors)
+                # a fixed block is solved once (numpy, no scipy import: the same algorithm as dsygvd)
+                auto = "lapack" if b.varies else "stack"
+                w2, X = _symmetric_batch(M, K, k, auto if method == "auto" else method, vectors=vectors)
             if X is not None:
                 X = self._canonical_pairs(b, coef, w2, X)
             ev = 1j * np.sqrt(np.maximum(w2, 0.0))
@@ -1514,9 +1551,9 @@ class ParametricModel:
                 for n in self.linear:
                     ds[n].append(d[n])
             if signatures:
-                sgs.append(sg)
+                sgs.append((sg, b.sig_rows))
                 if rg is not None:
-                    rig.append(rg)
+                    rig.append((rg, b.sig_rows))
             for c in self.categories:
                 ens[c].append(e[c])
         # merge the blocks: the lowest n_el by frequency; a degenerate group (to 1e-9, e.g. a u/v
@@ -1538,18 +1575,20 @@ class ParametricModel:
         d_out = {n: take(np.concatenate(v, axis=1), order, axis=1) for n, v in ds.items()} if sens else None
         sig = None
         if signatures:
-            # gather each block's selected columns straight into place (no concatenated copy)
-            nr = sum(r.shape[2] for r in rig)
-            sig = np.empty((order.shape[0], sgs[0].shape[1], nr + n_el), dtype=np.result_type(*sgs, *rig))
+            # gather each block's selected columns straight into place (no concatenated copy), on
+            # the block's rows only (its modes are zero on the others)
+            nr = sum(r.shape[2] for r, _ in rig)
+            dtype = np.result_type(*(a for a, _ in sgs + rig))
+            sig = np.zeros((order.shape[0], self.signature_rows.shape[0], nr + n_el), dtype=dtype)
             at = 0
-            for r in rig:
-                sig[:, :, at : at + r.shape[2]] = r
+            for r, rows in rig:
+                sig[:, rows, at : at + r.shape[2]] = r
                 at += r.shape[2]
             start = 0
-            for sg in sgs:
+            for sg, rows in sgs:
                 nn, pp = np.nonzero((order >= start) & (order < start + sg.shape[2]))
                 # (a fixed block's one stack serves every point)
-                sig[nn, :, nr + pp] = sg[nn if sg.shape[0] == order.shape[0] else 0, :, order[nn, pp] - start]
+                sig[nn[:, None], rows[None, :], (nr + pp)[:, None]] = sg[nn if sg.shape[0] == order.shape[0] else 0, :, order[nn, pp] - start]
                 start += sg.shape[2]
         return take(ev, order, axis=1), energies_out, full, d_out, sig
 
@@ -1665,8 +1704,8 @@ class ParametricModel:
 
     def _fallback(self, i, values, om, count, lam, en, shp, rigid_count, sig=None) -> None:
         md = self.spec.drive(dict(zip(self.names, values))).modes(count, float(om))
-        if sig is not None:
-            s = signature_matrix(md.drive) @ md.shapes
+        if sig is not None:  # the model's rows: every point in one basis
+            s = self.signature_rows @ md.shapes
             sig[i] = unit_columns(s if np.iscomplexobj(sig) else s.real)  # (real where the stack is: at rest, undamped)
         lam[i] = md.eigenvalues
         for c in self.categories:
@@ -1741,9 +1780,11 @@ def solve_points(
             )
         out.eigenvalues[rows] = res.eigenvalues
         if signatures:
-            if out.signatures is None:  # every geometry samples the same stations and disks
-                out.signatures = np.zeros((N,) + res.signatures.shape[1:], dtype=complex)
-            out.signatures[rows] = res.signatures
+            # physical: each geometry has its own compressed basis, but samples the same stations and disks
+            s = np.matmul(res.signature_basis, res.signatures)
+            if out.signatures is None:
+                out.signatures = np.zeros((N,) + s.shape[1:], dtype=complex)
+            out.signatures[rows] = s
         if sensitivities and res.d_omega is not None:
             for n, d in res.d_omega.items():
                 out.d_omega[n][rows] = d  # type: ignore[index]
