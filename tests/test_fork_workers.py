@@ -16,8 +16,6 @@ from pathlib import Path
 
 import pytest
 
-from drivedyn.study import backends
-
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="workers fork on Linux only")
 
 HARNESS = textwrap.dedent(
@@ -120,16 +118,9 @@ def test_forked_workers_exit_when_the_command_is_killed(tmp_path, command):
 
 
 def test_no_fork_beside_another_thread():
-    """A thread running here (it may hold a lock the child would need) makes the workers spawn."""
-    import threading
-
-    assert backends.forks()
-    stop = threading.Event()
-    t = threading.Thread(target=stop.wait)
-    t.start()
-    try:
-        assert not backends.forks()
-    finally:
-        stop.set()
-        t.join()
-    assert backends.forks()
+    """A thread running beside the command (it may hold a lock the child would need) makes the
+    workers spawn (a fresh interpreter: this one may run threads of earlier tests)."""
+    code = ("import threading; from drivedyn.study import backends; a = backends.forks(); e = threading.Event(); "
+            "t = threading.Thread(target=e.wait); t.start(); b = backends.forks(); e.set(); t.join(); print(a, b, backends.forks())")  # fmt: skip
+    r = subprocess.run([sys.executable, "-c", code], env=_env(), capture_output=True, text=True, check=True, timeout=60)
+    assert r.stdout.split() == ["True", "False", "True"]
