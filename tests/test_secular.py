@@ -225,3 +225,46 @@ def test_a_bearing_spring_equals_fresh_drives():
     for i, kb in enumerate(v[:, 0]):
         md = spec.drive({"kbc": kb}).modes(30)
         np.testing.assert_allclose(res.frequencies_dimensionless[i], md.frequencies_dimensionless, rtol=1e-12, err_msg=str(kb))
+
+
+def test_solve_merges_the_deflated_pairs_in_ascending_order():
+    """secular.solve on Λ + ρuuᵀ with untouched modes (u_i = 0) and a moving pole tied with a
+    deflated one, ρ of both signs, zero and huge in one call, fewer and more pairs asked than
+    the block has: eigenvalues equal a dense eigvalsh, vectors are orthonormal eigenvectors, and
+    at ρ = 0 the nominal pairs come back in a stable order (the moving member of a tie first)."""
+    rng = np.random.default_rng(5)
+    n = 30
+    lam = np.sort(rng.uniform(1.0, 50.0, n))
+    lam[5] = lam[4]
+    u = rng.standard_normal(n)
+    u[[2, 5, 11, 12, 29]] = 0.0
+    mv, st = np.flatnonzero(u != 0), np.flatnonzero(u == 0)
+    ro = secular.RankOne(1, 1.0, lam, np.eye(n), u, mv, st, 0.0, 0.0, 0.0)
+    rho = np.array([0.0, 0.3, -0.3, 40.0, -40.0, 1e6, -1e6, 1e-9, 0.0, -2.0])
+    for count in (1, 4, 12, n):
+        w, Y, res = secular.solve(ro, rho, count)
+        assert w.shape == (rho.size, count) and Y.shape == (rho.size, n, count)
+        for i, r in enumerate(rho):
+            A = np.diag(lam) + r * np.outer(u, u)
+            ref = np.linalg.eigvalsh(A)[:count]
+            np.testing.assert_allclose(w[i], ref, rtol=1e-13, atol=1e-14 * np.abs(np.linalg.eigvalsh(A)).max())
+            np.testing.assert_allclose(Y[i].T @ Y[i], np.eye(count), atol=1e-12)
+            assert np.linalg.norm(A @ Y[i] - Y[i] * w[i], axis=0).max() <= 1e-12 * np.abs(A).max()
+        assert np.all(res <= 64 * np.finfo(float).eps)  # the convergence test's bound (dlaed4's)
+        # ρ = 0: the unit vectors of the nominal pairs, ascending, the tie (4 moving, 5 not) as sorted
+        order = np.argsort(lam, kind="stable")[:count]
+        np.testing.assert_array_equal(Y[0], np.eye(n)[:, order])
+        np.testing.assert_array_equal(w[0], lam[order])
+
+
+def test_roots_of_both_signs_in_one_call_equal_separate_calls(poles):
+    """A call mixing ρ > 0 and ρ < 0 (solved as two orientations) gives each point what a call
+    of its own gives, roots and 1/δ, to round-off."""
+    d, z = poles
+    rho = np.array([3.0, -0.2, 1e5, -7.0, 0.01])
+    mu, rd, res = secular.secular_roots(d, z**2, rho, 12)
+    for i, r in enumerate(rho):
+        m1, r1, _ = secular.secular_roots(d, z**2, np.array([r]), 12)
+        np.testing.assert_allclose(mu[i], m1[0], rtol=1e-15, atol=0)
+        np.testing.assert_allclose(rd[i], r1[0], rtol=1e-14, atol=0)
+        assert np.all(res[i] <= 1e-14)

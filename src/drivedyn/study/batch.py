@@ -115,12 +115,21 @@ def blas_threads(n: int | None):
     so batch solves run single-threaded and parallelism comes from processes instead.
     """
     import contextlib
+    import sys
 
     if n is None:
         return contextlib.nullcontext()
-    from threadpoolctl import threadpool_limits
+    from threadpoolctl import ThreadpoolController
 
-    return threadpool_limits(limits=n, user_api="blas")
+    # finding the loaded libraries costs ~1.4 ms (a sweep chunk's solve is ~5 ms): the controller
+    # is kept while no module has been imported since (a new BLAS comes with an extension module)
+    key = len(sys.modules)
+    if _BLAS.get("key") != key:
+        _BLAS.update(key=key, controller=ThreadpoolController())
+    return _BLAS["controller"].limit(limits=n, user_api="blas")
+
+
+_BLAS: dict = {}
 
 
 # ------------------------------------------------------------------------------------------------

@@ -134,36 +134,53 @@ def secular_roots(d: np.ndarray, z2: np.ndarray, rho: np.ndarray, count: int) ->
     change of the secular equation's terms that makes μ an exact root; NaN where the iteration
     did not converge (the caller solves such points otherwise)).
     """
-    P = rho.size
-    m = d.size
+    P, m = rho.size, d.size
     c = min(count, m)
-    pos = rho > 0
-    r = np.abs(rho)
-    # ρ < 0: the roots of −diag(d) + |ρ| z zᵀ, negated (the mirror image); wanted are its highest.
-    # Every root is one row of the flattened (P·c, m) arrays below.
-    Ds = np.stack([d, -d[::-1]])  # orientation 0: ρ > 0, 1: ρ < 0
-    Zs = np.stack([z2, z2[::-1]])
-    side = np.repeat(np.where(pos, 0, 1), c)
-    J = np.where(pos[:, None], np.arange(c)[None], (m - 1 - np.arange(c))[None]).ravel()  # lower pole
+    mu, rd, res = np.empty((P, c)), np.empty((P, c, m)), np.empty((P, c))
+    # ρ < 0: the roots of −diag(d) + |ρ| z zᵀ, negated (the mirror image); wanted are its highest
+    for neg in (False, True):
+        at = np.flatnonzero((rho < 0) == neg)
+        if at.size == 0:
+            continue
+        if neg:
+            lower = m - 1 - np.arange(c)
+            x, y, s = _roots(-d[::-1], z2[::-1], -rho[at], lower)
+            mu[at], rd[at], res[at] = -x, -y[:, :, ::-1], s
+        else:
+            mu[at], rd[at], res[at] = _roots(d, z2, rho[at], np.arange(c))
+    return mu, rd, res
+
+
+def _roots(D: np.ndarray, Z: np.ndarray, r: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The roots of 1/r + Σ Z_i/(D_i − μ) (r > 0) in the intervals (D_J, D_J+1) of the lower poles
+    ``J`` (the last, J = m − 1, in (D_m−1, D_m−1 + r ΣZ)), at every r: (μ, 1/δ, residual) as
+    :func:`secular_roots`.  Every root is one row of the (P·c, ·) arrays, point-major."""
+    P, m, c = r.size, D.size, J.size
+    q = np.tile(np.arange(c), P)  # the root of each row
     inv_r = np.repeat(1.0 / r, c)
-    D, Z = Ds[side], Zs[side]  # (R, m)
-    rows = np.arange(J.size)
-    last = J == m - 1
+    Jr = J[q]
+    last = Jr == m - 1
     Jn = np.minimum(J + 1, m - 1)
-    Dj, Dn = D[rows, J], D[rows, Jn]
-    zj, zn = Z[rows, J], np.where(last, 0.0, Z[rows, Jn])
-    gap = np.where(last, np.repeat(r * z2.sum(), c), Dn - Dj)
+    Dj, Dn = D[J][q], D[Jn][q]
+    zj, zn = Z[J][q], np.where(last, 0.0, Z[Jn][q])
+    gap = np.where(last, np.repeat(r * Z.sum(), c), Dn - Dj)
     # origin: the pole nearer the root, by the sign of f at the middle of the interval; the first
     # guess solves the equation with the two poles of the interval exact and the others' sum
-    # frozen at the middle (LAPACK dlaed4)
+    # frozen at the middle (LAPACK dlaed4).  The sum at the middle of an inner interval does not
+    # depend on r: formed once per root, not per point
     mid = Dj + 0.5 * gap
     with np.errstate(divide="ignore", invalid="ignore"):
-        t_mid = Z / (D - mid[:, None])
+        inner = J < m - 1
+        t_mid = np.zeros(c)
+        t_mid[inner] = (Z / (D - (D[J] + 0.5 * (D[Jn] - D[J]))[inner, None])).sum(axis=1)
+        t_mid = t_mid[q]
+        if last.any():
+            t_mid[last] = (Z / (D - mid[last, None])).sum(axis=1)
         near = zj / (Dj - mid) + np.where(last, 0.0, zn / (Dn - mid))
-    f_mid = inv_r + t_mid.sum(axis=1)
+    f_mid = inv_r + t_mid
     upper = (f_mid < 0) & ~last
-    O = np.where(upper, Jn, J)
-    DD = D - D[rows, O][:, None]  # (R, m): differences to the origin, formed once
+    O = np.where(upper, Jr + 1, Jr)
+    DO = D[O]
     lo = np.where(upper, -0.5 * gap, 0.0)
     hi = np.where(upper, 0.0, np.where(last, gap, 0.5 * gap))
     # the two-pole guess: w + zj/(aj − τ) + zn/(an − τ) = 0 with aj, an the poles from the origin
@@ -178,22 +195,37 @@ def secular_roots(d: np.ndarray, z2: np.ndarray, rho: np.ndarray, count: int) ->
         g1, g2 = den / (2.0 * w), 2.0 * B / den
         guess = np.where((g2 > lo) & (g2 < hi), g2, g1)
     tau = np.where(np.isfinite(guess) & (guess > lo) & (guess < hi), guess, 0.5 * (lo + hi))
-    left = (np.arange(m)[None, :] <= J[:, None]).astype(float)  # poles at or below the lower pole
-    done = np.zeros(J.size, dtype=bool)
-    rd_out = np.empty_like(DD)  # 1/δ at each converged root
-    res = np.full(J.size, np.nan)
+    # ψ (the poles at or below the lower one, ≤ 0) and φ (above) split at J: the columns where the
+    # split varies between roots are the narrow band ``nb`` of c poles (the lowest c for the lowest
+    # roots, the highest c for the highest); the rest lie wholly on one side (``wide``)
+    nb = slice(0, c) if J[0] == 0 else slice(m - c, m)
+    wide = slice(c, m) if J[0] == 0 else slice(0, m - c)
+    band = np.arange(m)[nb]
+    Lz = np.where(band[None, :] <= J[:, None], Z[nb], 0.0)  # (c, c): the band's ψ weights per root
+    Rz = Z[nb] - Lz
+    Zw = Z[wide]
+    R = q.size
+    rows = np.arange(R)
+    rd_out = np.full((R, m), np.nan)  # 1/δ at each converged root
+    res = np.full(R, np.nan)
     act = rows
+    buf = np.empty((R, m))
     for _ in range(MAXIT):
-        full = act.size == J.size  # (no gathers while every root is active)
+        n = act.size
         ta = tau[act]
-        rd = 1.0 / ((DD if full else DD[act]) - ta[:, None])
-        t = (Z if full else Z[act]) * rd
-        tp = t * rd
-        La = left if full else left[act]
-        psi = np.einsum("rm,rm->r", t, La)  # ≤ 0: the poles below the root
-        phi = t.sum(axis=1) - psi
-        dpsi = np.einsum("rm,rm->r", tp, La)
-        dphi = tp.sum(axis=1) - dpsi
+        # δ_i = (D_i − D_origin) − τ: the differences to the origin formed first (exactly as often
+        # as they are formed), then the reciprocals, in place
+        rd = np.subtract(D, DO[act, None], out=buf[:n])
+        rd -= ta[:, None]
+        np.reciprocal(rd, out=rd)
+        qa = q[act]
+        ein = np.einsum
+        pb, qb = ein("rk,rk->r", rd[:, nb], Lz[qa]), ein("rk,rk->r", rd[:, nb], Rz[qa])
+        pw = rd[:, wide] @ Zw
+        rd2 = rd * rd
+        dpb, dqb = ein("rk,rk->r", rd2[:, nb], Lz[qa]), ein("rk,rk->r", rd2[:, nb], Rz[qa])
+        dpw = rd2[:, wide] @ Zw
+        psi, phi, dpsi, dphi = (pb, qb + pw, dpb, dqb + dpw) if J[0] == 0 else (pb + pw, qb, dpb + dpw, dqb)
         ir = inv_r[act]
         f = ir + psi + phi
         # LAPACK dlaed4's bound on the rounding error of f
@@ -201,14 +233,13 @@ def secular_roots(d: np.ndarray, z2: np.ndarray, rho: np.ndarray, count: int) ->
         ok = np.abs(f) <= 8.0 * _EPS * err
         if ok.any():
             idx = act[ok]
-            done[idx] = True
             rd_out[idx] = rd[ok]
             # the residual: |f| relative to the sum of its terms' magnitudes
             res[idx] = np.abs(f[ok]) / (ir[ok] + phi[ok] - psi[ok])
-        keep = ~ok
-        if not keep.any():
-            break
-        act, f, ta, dpsi, dphi = act[keep], f[keep], ta[keep], dpsi[keep], dphi[keep]
+            keep = ~ok
+            if not keep.any():
+                break
+            act, f, ta, dpsi, dphi = act[keep], f[keep], ta[keep], dpsi[keep], dphi[keep]
         lo[act] = np.where(f < 0, ta, lo[act])
         hi[act] = np.where(f > 0, ta, hi[act])
         la = last[act]
@@ -229,13 +260,7 @@ def secular_roots(d: np.ndarray, z2: np.ndarray, rho: np.ndarray, count: int) ->
         new = ta + eta
         inside = np.isfinite(new) & (new > lo[act]) & (new < hi[act])
         tau[act] = np.where(inside, new, 0.5 * (lo[act] + hi[act]))
-    rd_out[~done] = np.nan
-    mu = D[rows, O] + tau
-    # back to the original orientation: ascending μ, 1/δ_i = 1/(d_i − μ) (mirrored points: negate)
-    neg = side == 1
-    mu = np.where(neg, -mu, mu)
-    rd_out[neg] = -rd_out[neg][:, ::-1]
-    return mu.reshape(P, c), rd_out.reshape(P, c, m), res.reshape(P, c)
+    return (DO + tau).reshape(P, c), rd_out.reshape(P, c, m), res.reshape(P, c)
 
 
 def _moving_needed(ro: RankOne, count: int) -> int:
@@ -258,31 +283,44 @@ def solve(ro: RankOne, rho: np.ndarray, count: int) -> tuple[np.ndarray, np.ndar
     P, n = rho.size, ro.lam.size
     mv, st = ro.moving, ro.still
     c = _moving_needed(ro, count)
-    w_s = np.empty((P, c))
-    Y_s = np.zeros((P, n, c))
+    k_st = min(count, st.size)
+    w_s = np.broadcast_to(ro.lam[mv[:c]], (P, c)).copy()
+    y = np.zeros((P, c, mv.size))  # the moving pairs' vectors on the moving poles (others: u_i = 0)
     res_s = np.zeros((P, c))
-    nz = rho != 0
     if c:
-        zero = np.flatnonzero(~nz)
-        w_s[zero] = ro.lam[mv[:c]]
-        Y_s[zero[:, None], mv[:c][None, :], np.arange(c)[None, :]] = 1.0
-        idx = np.flatnonzero(nz)
+        zero = rho == 0
+        y[np.flatnonzero(zero)[:, None], np.arange(c), np.arange(c)] = 1.0
+        idx = np.flatnonzero(~zero)
         if idx.size:
             mu, rd, res = secular_roots(ro.lam[mv], ro.u[mv] ** 2, rho[idx], c)
-            # eigenvectors y_i = u_i/(λ_i − μ) on the moving poles (the deflated ones have u_i = 0)
-            y = np.zeros((idx.size, c, n))
-            y[:, :, mv] = ro.u[mv] * rd
-            y /= np.linalg.norm(y, axis=2, keepdims=True)
-            w_s[idx] = mu
-            Y_s[idx] = np.swapaxes(y, 1, 2)
-            res_s[idx] = res
-    # the deflated pairs do not move; the lowest ``count`` of both sets
-    k_st = min(count, st.size)
-    w = np.concatenate([w_s, np.broadcast_to(ro.lam[st[:k_st]], (P, k_st))], axis=1)
-    res = np.concatenate([res_s, np.zeros((P, k_st))], axis=1)
-    order = np.argsort(w, axis=1, kind="stable")[:, :count]
-    Y = np.zeros((P, n, c + k_st))
-    Y[:, :, :c] = Y_s
-    Y[:, st[:k_st], c + np.arange(k_st)] = 1.0
-    take = np.take_along_axis
-    return take(w, order, axis=1), take(Y, order[:, None, :], axis=2), take(res, order, axis=1)
+            # eigenvectors y_i = u_i/(λ_i − μ)
+            rd *= ro.u[mv]
+            rd /= np.sqrt(np.einsum("pcm,pcm->pc", rd, rd))[:, :, None]
+            w_s[idx], y[idx], res_s[idx] = mu, rd, res
+    # the deflated pairs do not move; the lowest ``count`` of both sets, in the order of a stable
+    # sort of [moving, deflated] (ties: the moving pair first), placed straight into position
+    lam_st = ro.lam[st[:k_st]]
+    pos_m = np.arange(c) + np.searchsorted(lam_st, w_s, side="left")
+    pos_s = np.arange(k_st) + np.sum(w_s[:, :, None] <= lam_st, axis=1)
+    # the pairs past ``count`` at every point are dropped (both sets ascend: the kept are prefixes);
+    # those that only some points keep go to spare columns at the others, cut off below
+    count = min(count, c + k_st)
+    qm, qs = np.sum(pos_m < count, axis=1), np.sum(pos_s < count, axis=1)  # qm + qs = count
+    cm, ks = int(qm.max(initial=0)), int(qs.max(initial=0))
+    pos_m, pos_s = pos_m[:, :cm], pos_s[:, :ks]
+    q = np.arange(cm)
+    pos_m = np.where(q < qm[:, None], pos_m, count + q - qm[:, None])
+    i = np.arange(ks)
+    pos_s = np.where(i < qs[:, None], pos_s, count + (cm - qm)[:, None] + i - qs[:, None])
+    width = cm + ks
+    w, res = np.empty((P, width)), np.zeros((P, width))
+    np.put_along_axis(w, pos_m, w_s[:, :cm], axis=1)
+    np.put_along_axis(w, pos_s, np.broadcast_to(lam_st[:ks], (P, ks)), axis=1)
+    np.put_along_axis(res, pos_m, res_s[:, :cm], axis=1)
+    Y = np.zeros((P, n, width))
+    p = np.arange(P)[:, None]
+    Y[p[:, :, None], mv[None, :, None], pos_m[:, None, :]] = np.swapaxes(y[:, :cm], 1, 2)
+    Y[p, st[None, :ks], pos_s] = 1.0
+    if width > count:
+        Y = np.ascontiguousarray(Y[:, :, :count])
+    return w[:, :count], Y, res[:, :count]
