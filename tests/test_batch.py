@@ -211,3 +211,22 @@ def test_a_ritz_subspace_that_misses_a_mode_falls_back():
     assert bad.tolist() == [0]  # rejected by the inertia count
     ref, _ = _sygvd(M, K, k, False)
     np.testing.assert_allclose(w2, ref, rtol=1e-12)
+
+
+def test_blas_threads_limits_and_restores():
+    """blas_threads(n) sets every loaded BLAS to n threads inside and restores it after, whether
+    BLAS was already at n (the command line's setting: nothing to do) or not."""
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    from drivedyn.study.batch import blas_threads
+
+    def counts():
+        return {i["filepath"]: i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"}
+
+    assert counts()
+    for outer in (1, 2):
+        with threadpool_limits(limits=outer, user_api="blas"):
+            for _ in range(2):  # (the second time with the controller kept)
+                with blas_threads(1):
+                    assert set(counts().values()) == {1}
+                assert set(counts().values()) == {outer}

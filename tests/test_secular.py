@@ -268,3 +268,18 @@ def test_roots_of_both_signs_in_one_call_equal_separate_calls(poles):
         np.testing.assert_allclose(mu[i], m1[0], rtol=1e-15, atol=0)
         np.testing.assert_allclose(rd[i], r1[0], rtol=1e-14, atol=0)
         assert np.all(res[i] <= 1e-14)
+
+
+@pytest.mark.parametrize("rho", [1e7, -1e7, 1e10, -3.0])
+def test_roots_are_exact_to_their_conditioning(poles, rho):
+    """ρ‖z‖² ≫ λ (a mesh spring against the block's modes: the start from the roots' limits as
+    ρ → ∞) and a soft term (dlaed4's two-pole start): the secular function in exact arithmetic
+    changes sign within h = 2ε·(8Σ|terms| + 1/|ρ|)/f'(μ) + 2ε|μ| of every root (twice what
+    dlaed4's stopping test admits, |f| ≤ ε·(8Σ|terms| + 1/|ρ| + |τ|f'))."""
+    d, z = poles
+    mu, rd, res = secular.secular_roots(d, z**2, np.array([rho]), 20)
+    assert np.all(res <= 8 * np.finfo(float).eps)
+    for m, r in zip(mu[0], rd[0]):
+        terms = z**2 * r
+        h = 2 * np.finfo(float).eps * ((8 * np.abs(terms).sum() + 1 / abs(rho)) / np.sum(terms * r) + abs(m))
+        assert _f_exact(d, z, rho, m - h) * _f_exact(d, z, rho, m + h) <= 0, m

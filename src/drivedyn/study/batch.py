@@ -125,8 +125,11 @@ def blas_threads(n: int | None):
     # is kept while no module has been imported since (a new BLAS comes with an extension module)
     key = len(sys.modules)
     if _BLAS.get("key") != key:
-        _BLAS.update(key=key, controller=ThreadpoolController())
-    return _BLAS["controller"].limit(limits=n, user_api="blas")
+        _BLAS.update(key=key, controller=ThreadpoolController().select(user_api="blas"))
+    ctl = _BLAS["controller"]
+    if all(lib.num_threads == n for lib in ctl.lib_controllers):  # (the command line limits BLAS once)
+        return contextlib.nullcontext()
+    return ctl.limit(limits=n)
 
 
 _BLAS: dict = {}
@@ -950,7 +953,7 @@ class _Block:
 
     def energies_of(self, coef: np.ndarray, Y: np.ndarray, categories: list[str]) -> dict[str, np.ndarray]:
         """:meth:`energies` from the shapes' projections on the factors, Y = Fᵀ X (N, R, k)."""
-        W = (Y.conj() * Y).real  # (N, R, k)
+        W = (Y.conj() * Y).real if np.iscomplexobj(Y) else Y * Y  # (N, R, k)
         E = self.weights @ W  # (N, pairs, k)
         out = {c: np.zeros((Y.shape[0], Y.shape[2])) for c in categories}
         for row, (c, j) in enumerate(self.pairs):
@@ -1338,7 +1341,7 @@ class ParametricModel:
         solved by :meth:`_dense_points`."""
         N = coef.shape[0]
         p = coef[:, ro.term]
-        w2, Y, res = secular.solve(ro, p * ro.s, k)
+        w2, Y, res = secular.solve(ro, p * ro.s, k, vectors=energies or shapes or sens or signatures)  # (no vectors: frequencies only)
         # a lowest root at round-off of the frequency scale: a new rigid-body mode (e.g. km → 0);
         # the caller rebuilds these points, exactly as for the dense solve (_sygvd)
         if np.any(w2[:, 0] <= 1e-12 * (ro.trace_K0 + p * ro.trace_Kj) / ro.trace_M):

@@ -19,7 +19,10 @@ Each root is found relative to its nearer pole (τ = μ − λ_origin, differenc
 formed exactly), which keeps λ_i − μ and hence the eigenvector accurate to round-off even for
 roots a hair from a pole; the iteration is Li's "middle way" (a two-pole rational model of
 each side of the root, matched in value and slope), quadratically convergent, safeguarded by
-bisection of the interlacing bracket.
+bisection of the interlacing bracket, stopped by dlaed4's test (|f| within its rounding bound).
+Where the term is stiff against the poles (a mesh spring: ρ‖z‖² ≫ λ), it starts from the
+roots' limits as ρ → ∞ (the roots of Σ z_i²/(λ_i − μ), found once per call) and the series
+in 1/ρ from there: 1–2 evaluations of f per root instead of 3–7.
 """
 
 from __future__ import annotations
@@ -35,7 +38,7 @@ RANK_TOL = 1e-12
 ZERO_TOL = 1e-13
 #: poles closer than this (relative) are one repeated eigenvalue (rotated, all but one deflated)
 REPEAT_TOL = 1e-13
-#: iterations of the root finder (quadratic convergence: 4–6 are typical)
+#: iterations of the root finder (quadratic convergence: 1–3 evaluations are typical from the starts used)
 MAXIT = 40
 
 _EPS = np.finfo(float).eps
@@ -126,32 +129,39 @@ def rank_one(M0: np.ndarray, K0: np.ndarray, Kj: np.ndarray, term: int) -> RankO
     return RankOne(term, float(w[big]), lam, Phi, u, moving, still, float(np.trace(K0)), float(np.trace(Kj)), float(np.trace(M0)))
 
 
-def secular_roots(d: np.ndarray, z2: np.ndarray, rho: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def secular_roots(
+    d: np.ndarray, z2: np.ndarray, rho: np.ndarray, count: int, vectors: bool = True
+) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
     """The ``count`` lowest eigenvalues of diag(d) + ρ z zᵀ for many ρ ≠ 0 (d ascending, z² > 0).
 
-    Returns (μ (P, count) ascending, 1/δ (P, count, m) with δ_i = d_i − μ formed accurately, relative
-    residual (P, count): |f(μ)| over the sum of the magnitudes of its terms, i.e. the relative
-    change of the secular equation's terms that makes μ an exact root; NaN where the iteration
-    did not converge (the caller solves such points otherwise)).
+    Returns (μ (P, count) ascending, 1/δ (P, count, m) with δ_i = d_i − μ formed accurately (None
+    unless ``vectors``), relative residual (P, count): |f(μ)| over the sum of the magnitudes of
+    its terms, i.e. the relative change of the secular equation's terms that makes μ an exact
+    root; NaN where the iteration did not converge (the caller solves such points otherwise)).
     """
     P, m = rho.size, d.size
     c = min(count, m)
-    mu, rd, res = np.empty((P, c)), np.empty((P, c, m)), np.empty((P, c))
-    # ρ < 0: the roots of −diag(d) + |ρ| z zᵀ, negated (the mirror image); wanted are its highest
-    for neg in (False, True):
-        at = np.flatnonzero((rho < 0) == neg)
-        if at.size == 0:
-            continue
-        if neg:
-            lower = m - 1 - np.arange(c)
-            x, y, s = _roots(-d[::-1], z2[::-1], -rho[at], lower)
-            mu[at], rd[at], res[at] = -x, -y[:, :, ::-1], s
-        else:
-            mu[at], rd[at], res[at] = _roots(d, z2, rho[at], np.arange(c))
+    neg = rho < 0
+
+    def side(at, flip: bool):
+        if not flip:
+            return _roots(d, z2, rho[at], np.arange(c), vectors)
+        # ρ < 0: the roots of −diag(d) + |ρ| z zᵀ, negated (the mirror image); wanted are its highest
+        x, y, s = _roots(-d[::-1], z2[::-1], -rho[at], m - 1 - np.arange(c), vectors)
+        return -x, None if y is None else -y[:, :, ::-1], s
+
+    if not neg.any() or neg.all():  # one orientation: its arrays as they are
+        return side(slice(None), bool(P and neg.all()))
+    mu, rd, res = np.empty((P, c)), np.empty((P, c, m)) if vectors else None, np.empty((P, c))
+    for flip in (False, True):
+        at = np.flatnonzero(neg == flip)
+        mu[at], y, res[at] = side(at, flip)
+        if rd is not None:
+            rd[at] = y
     return mu, rd, res
 
 
-def _roots(D: np.ndarray, Z: np.ndarray, r: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _roots(D: np.ndarray, Z: np.ndarray, r: np.ndarray, J: np.ndarray, vectors: bool) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
     """The roots of 1/r + Σ Z_i/(D_i − μ) (r > 0) in the intervals (D_J, D_J+1) of the lower poles
     ``J`` (the last, J = m − 1, in (D_m−1, D_m−1 + r ΣZ)), at every r: (μ, 1/δ, residual) as
     :func:`secular_roots`.  Every root is one row of the (P·c, ·) arrays, point-major."""
@@ -184,9 +194,9 @@ def _roots(D: np.ndarray, Z: np.ndarray, r: np.ndarray, J: np.ndarray) -> tuple[
     lo = np.where(upper, -0.5 * gap, 0.0)
     hi = np.where(upper, 0.0, np.where(last, gap, 0.5 * gap))
     # the two-pole guess: w + zj/(aj − τ) + zn/(an − τ) = 0 with aj, an the poles from the origin
-    w = f_mid - near
     aj, an = np.where(upper, -gap, 0.0), np.where(upper, 0.0, gap)
     with np.errstate(divide="ignore", invalid="ignore"):
+        w = f_mid - near
         # w (aj − τ)(an − τ) + zj (an − τ) + zn (aj − τ) = 0: w τ² − A τ + B = 0
         A = w * (aj + an) + zj + zn
         B = w * aj * an + zj * an + zn * aj
@@ -194,6 +204,19 @@ def _roots(D: np.ndarray, Z: np.ndarray, r: np.ndarray, J: np.ndarray) -> tuple[
         den = A + np.copysign(disc, A)
         g1, g2 = den / (2.0 * w), 2.0 * B / den
         guess = np.where((g2 > lo) & (g2 < hi), g2, g1)
+    if inner.any() and np.all(np.isfinite(r)):  # (r = ∞ is the limits' own call)
+        # a stiff term (r large against the poles: a mesh spring): each inner root lies just
+        # below its limit μ∞ as r → ∞ (a root of g(μ) = Σ Z_i/(D_i − μ), from the poles alone,
+        # formed once per call); to second order in 1/r from there, g'Δ + ½g''Δ² = −1/r, where
+        # that series converges fast (its second term under 1 % of the first)
+        lim, g1, h = np.full(c, np.nan), np.full(c, np.nan), np.full(c, np.nan)
+        x, y, _ = _roots(D, Z, np.array([np.inf]), J[inner], True)
+        lim[inner], g1[inner], h[inner] = x[0], y[0] ** 2 @ Z, y[0] ** 3 @ Z  # μ∞, g', ½g''
+        d1 = -inv_r / g1[q]
+        corr = h[q] * d1 / g1[q]
+        series = (lim[q] - DO) + d1 * (1.0 - corr)
+        use = (np.abs(corr) < 0.01) & (series > lo) & (series < hi)
+        guess = np.where(use, series, guess)
     tau = np.where(np.isfinite(guess) & (guess > lo) & (guess < hi), guess, 0.5 * (lo + hi))
     # ψ (the poles at or below the lower one, ≤ 0) and φ (above) split at J: the columns where the
     # split varies between roots are the narrow band ``nb`` of c poles (the lowest c for the lowest
@@ -206,11 +229,11 @@ def _roots(D: np.ndarray, Z: np.ndarray, r: np.ndarray, J: np.ndarray) -> tuple[
     Zw = Z[wide]
     R = q.size
     rows = np.arange(R)
-    rd_out = np.full((R, m), np.nan)  # 1/δ at each converged root
+    rd_out = np.empty((R, m)) if vectors else None  # 1/δ at each converged root (NaN: not converged)
     res = np.full(R, np.nan)
     act = rows
     buf = np.empty((R, m))
-    for _ in range(MAXIT):
+    for _ in range(MAXIT if R else 0):
         n = act.size
         ta = tau[act]
         # δ_i = (D_i − D_origin) − τ: the differences to the origin formed first (exactly as often
@@ -228,18 +251,19 @@ def _roots(D: np.ndarray, Z: np.ndarray, r: np.ndarray, J: np.ndarray) -> tuple[
         psi, phi, dpsi, dphi = (pb, qb + pw, dpb, dqb + dpw) if J[0] == 0 else (pb + pw, qb, dpb + dpw, dqb)
         ir = inv_r[act]
         f = ir + psi + phi
-        # LAPACK dlaed4's bound on the rounding error of f
+        # LAPACK dlaed4's bound on the rounding error of f, and its test
         err = 8.0 * (phi - psi) + ir + np.abs(ta) * (dpsi + dphi)
-        ok = np.abs(f) <= 8.0 * _EPS * err
+        ok = np.abs(f) <= _EPS * err
         if ok.any():
             idx = act[ok]
-            rd_out[idx] = rd[ok]
+            if vectors:
+                rd_out[idx] = rd[ok]
             # the residual: |f| relative to the sum of its terms' magnitudes
             res[idx] = np.abs(f[ok]) / (ir[ok] + phi[ok] - psi[ok])
             keep = ~ok
-            if not keep.any():
-                break
             act, f, ta, dpsi, dphi = act[keep], f[keep], ta[keep], dpsi[keep], dphi[keep]
+            if not act.size:
+                break
         lo[act] = np.where(f < 0, ta, lo[act])
         hi[act] = np.where(f > 0, ta, hi[act])
         la = last[act]
@@ -260,7 +284,9 @@ def _roots(D: np.ndarray, Z: np.ndarray, r: np.ndarray, J: np.ndarray) -> tuple[
         new = ta + eta
         inside = np.isfinite(new) & (new > lo[act]) & (new < hi[act])
         tau[act] = np.where(inside, new, 0.5 * (lo[act] + hi[act]))
-    return (DO + tau).reshape(P, c), rd_out.reshape(P, c, m), res.reshape(P, c)
+    if vectors:
+        rd_out[act] = np.nan  # (the rows left: not converged)
+    return (DO + tau).reshape(P, c), None if rd_out is None else rd_out.reshape(P, c, m), res.reshape(P, c)
 
 
 def _moving_needed(ro: RankOne, count: int) -> int:
@@ -274,10 +300,11 @@ def _moving_needed(ro: RankOne, count: int) -> int:
     return min(count, d.size)
 
 
-def solve(ro: RankOne, rho: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def solve(ro: RankOne, rho: np.ndarray, count: int, vectors: bool = True) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
     """The ``count`` lowest eigenpairs of Λ + ρ w uᵀ at each ρ: (ω² (P, count), Y (P, n, count)
     in the coordinates of ``ro.Phi`` (unit Euclidean norm, not yet M-normalised: see
-    ParametricModel._secular_points), relative residual (P, count), NaN where not converged).
+    ParametricModel._secular_points; None unless ``vectors``), relative residual (P, count), NaN
+    where not converged).
 
     ρ = 0 returns the nominal pairs."""
     P, n = rho.size, ro.lam.size
@@ -285,18 +312,26 @@ def solve(ro: RankOne, rho: np.ndarray, count: int) -> tuple[np.ndarray, np.ndar
     c = _moving_needed(ro, count)
     k_st = min(count, st.size)
     w_s = np.broadcast_to(ro.lam[mv[:c]], (P, c)).copy()
-    y = np.zeros((P, c, mv.size))  # the moving pairs' vectors on the moving poles (others: u_i = 0)
+    y = None  # the moving pairs' vectors on the moving poles (the others have u_i = 0)
     res_s = np.zeros((P, c))
-    if c:
-        zero = rho == 0
-        y[np.flatnonzero(zero)[:, None], np.arange(c), np.arange(c)] = 1.0
-        idx = np.flatnonzero(~zero)
-        if idx.size:
-            mu, rd, res = secular_roots(ro.lam[mv], ro.u[mv] ** 2, rho[idx], c)
+    zero = rho == 0
+    idx = np.flatnonzero(~zero)
+    if c and idx.size:
+        mu, rd, res = secular_roots(ro.lam[mv], ro.u[mv] ** 2, rho[idx], c, vectors)
+        w_s[idx], res_s[idx] = mu, res
+        if vectors:
             # eigenvectors y_i = u_i/(λ_i − μ)
             rd *= ro.u[mv]
             rd /= np.sqrt(np.einsum("pcm,pcm->pc", rd, rd))[:, :, None]
-            w_s[idx], y[idx], res_s[idx] = mu, rd, res
+            if idx.size == P:
+                y = rd
+            else:
+                y = np.zeros((P, c, mv.size))
+                y[idx] = rd
+    if vectors and y is None:
+        y = np.zeros((P, c, mv.size))
+    if vectors and zero.any():
+        y[np.flatnonzero(zero)[:, None], np.arange(c), np.arange(c)] = 1.0
     # the deflated pairs do not move; the lowest ``count`` of both sets, in the order of a stable
     # sort of [moving, deflated] (ties: the moving pair first), placed straight into position
     lam_st = ro.lam[st[:k_st]]
@@ -317,6 +352,8 @@ def solve(ro: RankOne, rho: np.ndarray, count: int) -> tuple[np.ndarray, np.ndar
     np.put_along_axis(w, pos_m, w_s[:, :cm], axis=1)
     np.put_along_axis(w, pos_s, np.broadcast_to(lam_st[:ks], (P, ks)), axis=1)
     np.put_along_axis(res, pos_m, res_s[:, :cm], axis=1)
+    if not vectors:
+        return w[:, :count], None, res[:, :count]
     Y = np.zeros((P, n, width))
     p = np.arange(P)[:, None]
     Y[p[:, :, None], mv[None, :, None], pos_m[:, None, :]] = np.swapaxes(y[:, :cm], 1, 2)
