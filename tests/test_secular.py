@@ -283,3 +283,16 @@ def test_roots_are_exact_to_their_conditioning(poles, rho):
         terms = z**2 * r
         h = 2 * np.finfo(float).eps * ((8 * np.abs(terms).sum() + 1 / abs(rho)) / np.sum(terms * r) + abs(m))
         assert _f_exact(d, z, rho, m - h) * _f_exact(d, z, rho, m + h) <= 0, m
+
+
+def test_a_point_gets_the_same_bits_in_any_chunk():
+    """secular.solve of a chunk of points equals, bit for bit, each point solved alone (the
+    back-ends and --chunk split a study differently; the results must not move)."""
+    pm = ParametricModel(SystemSpec.of("spur-ch2"), ("km",))
+    b = next(b for b in pm.blocks(False) if b.varies)
+    ro = pm._rank_one(b)
+    rho = ro.s * np.r_[np.linspace(-0.9, 3.0, 23), 0.0, 1e3, -1e-4] * pm.nominal[0]
+    w, Y, res = secular.solve(ro, rho, 20)
+    for i in (0, 5, 11, 22, 23, 24, 25):
+        wi, Yi, ri = secular.solve(ro, rho[i : i + 1], 20)
+        assert np.array_equal(wi[0], w[i]) and np.array_equal(Yi[0], Y[i]) and np.array_equal(ri[0], res[i], equal_nan=True)

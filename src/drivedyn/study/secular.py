@@ -212,7 +212,7 @@ def _roots(D: np.ndarray, Z: np.ndarray, r: np.ndarray, J: np.ndarray, vectors: 
         # that series converges fast (its second term under 1 % of the first)
         lim, g1, h = np.full(c, np.nan), np.full(c, np.nan), np.full(c, np.nan)
         x, y, _ = _roots(D, Z, np.array([np.inf]), J[inner], True)
-        lim[inner], g1[inner], h[inner] = x[0], y[0] ** 2 @ Z, y[0] ** 3 @ Z  # μ∞, g', ½g''
+        lim[inner], g1[inner], h[inner] = x[0], np.einsum("rm,m->r", y[0] ** 2, Z), np.einsum("rm,m->r", y[0] ** 3, Z)  # μ∞, g', ½g''
         d1 = -inv_r / g1[q]
         corr = h[q] * d1 / g1[q]
         series = (lim[q] - DO) + d1 * (1.0 - corr)
@@ -237,18 +237,20 @@ def _roots(D: np.ndarray, Z: np.ndarray, r: np.ndarray, J: np.ndarray, vectors: 
     for _ in range(MAXIT if R else 0):
         n = act.size
         ta = tau[act]
-        # δ_i = (D_i − D_origin) − τ: the differences to the origin formed first (exactly as often
-        # as they are formed), then the reciprocals, in place
+        # δ_i = (D_i − D_origin) − τ: the difference to the origin first (the same rounding at
+        # every iteration), then the reciprocals, in place.  Only row-wise numpy sums below (no
+        # BLAS: its kernels round a row by its place in the stack), so that a point gets the same
+        # bits in any chunk of points
         rd = np.subtract(D, DO[act, None], out=buf[:n])
         rd -= ta[:, None]
         np.reciprocal(rd, out=rd)
         qa = q[act]
         ein = np.einsum
         pb, qb = ein("rk,rk->r", rd[:, nb], Lz[qa]), ein("rk,rk->r", rd[:, nb], Rz[qa])
-        pw = rd[:, wide] @ Zw
+        pw = ein("rk,k->r", rd[:, wide], Zw)
         rd2 = rd * rd
         dpb, dqb = ein("rk,rk->r", rd2[:, nb], Lz[qa]), ein("rk,rk->r", rd2[:, nb], Rz[qa])
-        dpw = rd2[:, wide] @ Zw
+        dpw = ein("rk,k->r", rd2[:, wide], Zw)
         psi, phi, dpsi, dphi = (pb, qb + pw, dpb, dqb + dpw) if J[0] == 0 else (pb + pw, qb, dpb + dpw, dqb)
         ir = inv_r[act]
         f = ir + psi + phi
