@@ -44,6 +44,18 @@ def test_compress_rows_keeps_blocks_apart():
     assert W.shape == (5, 5)
     assert not W[2:, :2].any() and not W[:2, 2:].any()
     np.testing.assert_allclose(Q @ W, S, atol=1e-15)
+    # groups put a group's blocks side by side: columns 2… first, then 0…1
+    Q, W = compress_rows(S, np.array([1, 1, 0, 0, 0]))
+    assert not W[3:, 2:].any() and not W[:3, :2].any()
+    np.testing.assert_allclose(Q @ W, S, atol=1e-15)
+
+
+def test_spur_blocks_gather_their_rows_as_slices():
+    pm = parametric_model(SystemSpec.of("spur-ch2"), ("km",))
+    pm.solve(np.array([[1e8]]), 40, signatures=True)
+    rows = [b.sig_rows for b in pm.blocks(False)]
+    assert all(isinstance(r, slice) for r in rows)
+    assert sorted((r.start, r.stop) for r in rows) == [(0, 36), (36, 164), (164, 200)]
 
 
 CASES = {

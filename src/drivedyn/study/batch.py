@@ -941,7 +941,7 @@ class _Block:
     # only the rows sig_rows of the model's compressed rows that the block's coordinates reach
     ST: np.ndarray | None = None
     SR: np.ndarray | None = None
-    sig_rows: np.ndarray | None = None
+    sig_rows: np.ndarray | slice | None = None
     # which parts the parameters move (set by ParametricModel._block); a block they do not move
     # is solved once and shared by every point, an unmoved mass is condensed once
     mass_varies: bool = True
@@ -1306,7 +1306,10 @@ class ParametricModel:
         S = Q·W (:func:`drivedyn.study.tracking.compress_rows`; Q is :attr:`signature_basis`), so
         that MAC and norms are those of the physical signatures with r <= n rows (built once)."""
         if self._signature_rows is None:
-            self._signature_basis, self._signature_rows = compress_rows(signature_matrix(self.drive))
+            groups = np.zeros(self.n, dtype=int)  # each block's rows side by side (gathered as slices)
+            for g, b in enumerate(self.blocks(False)):
+                groups[b.index] = g
+            self._signature_basis, self._signature_rows = compress_rows(signature_matrix(self.drive), groups)
         return self._signature_rows
 
     @property
@@ -1319,9 +1322,10 @@ class ParametricModel:
     def _signature_blocks(self, b: _Block) -> None:
         if b.ST is None:
             W = self.signature_rows[:, b.index]
-            b.sig_rows = np.flatnonzero(np.any(W != 0, axis=1))  # the rest are zero for its modes
-            W = W[b.sig_rows]
+            rows = np.flatnonzero(np.any(W != 0, axis=1))  # the rest are zero for its modes
+            W = W[rows]
             b.ST, b.SR = W @ b.T, W @ b.R
+            b.sig_rows = slice(rows[0], rows[-1] + 1) if rows.size and rows[-1] - rows[0] + 1 == rows.size else rows
 
     def _block_points(self, b: _Block, coef, om, k, gyro, energies, shapes, method, sens, signatures, k_all=None):
         """One block at a set of points: eigenvalues, vectors, energies, ∂ω/∂p, signatures, rigid signatures."""
@@ -1604,7 +1608,8 @@ class ParametricModel:
             for sg, rows in sgs:
                 nn, pp = np.nonzero((order >= start) & (order < start + sg.shape[2]))
                 # (a fixed block's one stack serves every point)
-                sig[nn[:, None], rows[None, :], (nr + pp)[:, None]] = sg[nn if sg.shape[0] == order.shape[0] else 0, :, order[nn, pp] - start]
+                ix = (nn, rows, nr + pp) if isinstance(rows, slice) else (nn[:, None], rows[None, :], (nr + pp)[:, None])
+                sig[ix] = sg[nn if sg.shape[0] == order.shape[0] else 0, :, order[nn, pp] - start]
                 start += sg.shape[2]
         return take(ev, order, axis=1), energies_out, full, d_out, sig
 

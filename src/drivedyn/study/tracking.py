@@ -48,12 +48,15 @@ def signature_matrix(drive, stations: int = 48) -> np.ndarray:
     return np.vstack(parts)
 
 
-def compress_rows(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def compress_rows(S: np.ndarray, groups: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """S = Q·W with orthonormal columns Q (samples, r) and W (r, n), r <= n: a thin QR of each
     connected block of S's non-zeros (the samples of a field see only that field's coordinates),
     so W keeps S's block structure and a mode's signature W·q has non-zeros only in the blocks of
     the coordinates it moves.  Because QᵀQ = I, (W·a)ᴴ(W·b) = (S·a)ᴴ(S·b) for every a, b: MAC and
-    norms of the r-row signatures W·q are those of the physical ones S·q = Q·(W·q)."""
+    norms of the r-row signatures W·q are those of the physical ones S·q = Q·(W·q).
+
+    ``groups`` (a label per column, e.g. the invariant block of each coordinate) orders the blocks
+    of W's rows by the smallest label among their columns, so that a group's rows are contiguous."""
     m, n = S.shape
     nz = S != 0
     root = np.arange(n)  # union-find of the columns: two columns sampled by one row are joined
@@ -71,8 +74,11 @@ def compress_rows(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             for c in cols[1:]:
                 root[find(int(c))] = r0
     comp = np.array([find(c) for c in range(n)])
+    roots = [int(c) for c in np.unique(comp)]  # (an order fixed by S and the groups alone)
+    if groups is not None:  # a group's blocks side by side
+        roots.sort(key=lambda c: (int(np.min(groups[comp == c])), int(np.flatnonzero(comp == c)[0])))
     Qs, Ws = [], []
-    for c in np.unique(comp):  # (in order of each block's first column: fixed by S alone)
+    for c in roots:
         cols = np.flatnonzero(comp == c)
         rows = np.flatnonzero(nz[:, cols].any(axis=1))
         if rows.size == 0:  # coordinates no sample sees
