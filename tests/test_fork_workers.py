@@ -124,3 +124,42 @@ def test_no_fork_beside_another_thread():
             "t = threading.Thread(target=e.wait); t.start(); b = backends.forks(); e.set(); t.join(); print(a, b, backends.forks())")  # fmt: skip
     r = subprocess.run([sys.executable, "-c", code], env=_env(), capture_output=True, text=True, check=True, timeout=60)
     assert r.stdout.split() == ["True", "False", "True"]
+
+
+def test_shared_rows_hold_what_was_put_and_refuse_what_does_not_fit():
+    """The forked sweep's result rows: a worker's chunk read back exactly (views of one shared
+    mapping, also across a fork); a chunk of another shape, dtype or structure is refused (sent
+    back pickled instead)."""
+    import numpy as np
+
+    from drivedyn.study.backends import SharedRows
+
+    rng = np.random.default_rng(4)
+
+    def chunk(n, modes=5):
+        return (rng.random((n, modes)) + 1j * rng.random((n, modes)), {"a": rng.random((n, modes)), "b": rng.random((n, modes))},
+                rng.integers(0, 3, n), rng.random((n, 7, modes)))  # fmt: skip
+
+    first = chunk(4)
+    rows = SharedRows(first, 10)
+    parts = {0: chunk(4), 4: chunk(4), 8: chunk(2)}
+    pid = os.fork()
+    if pid == 0:  # a forked worker writes chunk 4 (and nothing else survives it)
+        os._exit(0 if rows.put(4, parts[4]) else 1)
+    assert os.waitpid(pid, 0)[1] == 0
+    assert rows.put(0, parts[0]) and rows.put(8, parts[8])
+    for start, want in parts.items():
+        got = rows.get(start, want[0].shape[0])
+        for a, b in zip(backends_leaves(got), backends_leaves(want)):
+            assert a.dtype == b.dtype and np.array_equal(a, b)
+    assert not rows.put(0, chunk(4, modes=6))  # other trailing shape
+    assert not rows.put(8, chunk(4))  # past the last row
+    assert not rows.put(0, (*chunk(4)[:3], rng.random((4, 7, 5)).astype(np.float32)))  # other dtype
+    c = chunk(4)
+    assert not rows.put(0, (c[0], {"b": c[1]["b"], "a": c[1]["a"]}, *c[2:]))  # other keys order
+
+
+def backends_leaves(tree):
+    from drivedyn.study.backends import _leaves
+
+    return _leaves(tree)

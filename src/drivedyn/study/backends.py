@@ -384,6 +384,64 @@ def _run_processes(tasks, workers: int, record, fn=None) -> None:
     pool.shutdown()
 
 
+class SharedRows:
+    """Row blocks of chunk results in memory shared with forked workers: a worker writes the
+    arrays of the chunk it solved into its rows, and sends back only their number (a sweep chunk's
+    signatures are megabytes: no pickling through a pipe, no copy in the main process).
+
+    ``like``: one chunk's result, a tree of tuples and dicts (keys in order) of arrays whose first
+    axis is the point; ``rows``: points in all.  Memory: an anonymous shared mapping per array."""
+
+    def __init__(self, like, rows: int):
+        import mmap
+
+        self.like = like
+        self.arrays = []
+        for a in _leaves(like):
+            shape = (rows, *a.shape[1:])
+            size = max(1, math.prod(shape) * a.dtype.itemsize)
+            self.arrays.append(np.frombuffer(mmap.mmap(-1, size), dtype=a.dtype, count=math.prod(shape)).reshape(shape))
+
+    def put(self, start: int, result) -> bool:
+        """Copy ``result`` into rows start…; False (nothing written) when its arrays do not fit."""
+        leaves = _leaves(result, self.like)
+        if leaves is None or any(a.dtype != b.dtype or a.shape[1:] != b.shape[1:] or start + a.shape[0] > b.shape[0]
+                                 for a, b in zip(leaves, self.arrays)):  # fmt: skip
+            return False
+        for a, b in zip(leaves, self.arrays):
+            b[start : start + a.shape[0]] = a
+        return True
+
+    def get(self, start: int, n: int):
+        """The result written at rows start…start+n−1 (views)."""
+        it = iter(self.arrays)
+        return _rebuild(self.like, lambda: next(it)[start : start + n])
+
+
+def _leaves(tree, like=None) -> list | None:
+    """The arrays of a tree of tuples and dicts, in order (None if it is not shaped as ``like``)."""
+    like = tree if like is None else like
+    if isinstance(like, tuple):
+        if not isinstance(tree, tuple) or len(tree) != len(like):
+            return None
+        parts = [_leaves(t, k) for t, k in zip(tree, like)]
+    elif isinstance(like, dict):
+        if not isinstance(tree, dict) or list(tree) != list(like):
+            return None
+        parts = [_leaves(t, k) for t, k in zip(tree.values(), like.values())]
+    else:
+        return [tree] if isinstance(tree, np.ndarray) and tree.ndim >= 1 else None
+    return None if any(p is None for p in parts) else [a for p in parts for a in p]
+
+
+def _rebuild(like, leaf):
+    if isinstance(like, tuple):
+        return tuple(_rebuild(k, leaf) for k in like)
+    if isinstance(like, dict):
+        return {key: _rebuild(k, leaf) for key, k in like.items()}
+    return leaf()
+
+
 def _worker_init(parent: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # a fork inherits the study's handler (which raises KeyboardInterrupt)

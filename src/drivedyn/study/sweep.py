@@ -411,6 +411,16 @@ def _evaluate_chunk(task) -> tuple[int, tuple]:
     return index, (res.eigenvalues, res.frequencies_hz, res.energies, res.rigid_count, res.signatures)
 
 
+_SHARED: dict = {}  # a forked sweep's shared result rows (backends.SharedRows) and each chunk's first row
+
+
+def _evaluate_shared(task) -> tuple[int, int | tuple]:
+    """A chunk in a forked worker: its result written into the shared rows, (index, points) sent
+    back (the result itself if it does not fit them)."""
+    index, data = _evaluate_chunk(task)
+    return (index, data[0].shape[0]) if _SHARED["rows"].put(_SHARED["starts"][index], data) else (index, data)
+
+
 def _map_chunks(tasks: list, backend: str, workers: int, scheduler: str | None, on_result) -> None:
     """Evaluate the chunks serially, on local processes or on Dask (results in any order)."""
     if backend == "serial" or len(tasks) <= 1:
@@ -419,10 +429,21 @@ def _map_chunks(tasks: list, backend: str, workers: int, scheduler: str | None, 
         return
     from . import backends
 
-    if backend == "processes":
-        if backends.forks():  # the workers start as copies of this process: with the model warm
-            on_result(_evaluate_chunk(tasks[0]))
-            tasks = tasks[1:]
+    if backend == "processes" and backends.forks():
+        # the workers start as copies of this process, with the model warm from the first chunk,
+        # and write their results into memory shared with it
+        first = _evaluate_chunk(tasks[0])
+        on_result(first)
+        rest = tasks[1:]
+        starts = dict(zip([t[0] for t in rest], np.cumsum([0] + [len(t[3]) for t in rest]).tolist()))
+        shared = backends.SharedRows(first[1], sum(len(t[3]) for t in rest))
+        _SHARED.update(rows=shared, starts=starts)
+        try:
+            backends._run_processes(rest, workers, lambda r: on_result((r[0], shared.get(starts[r[0]], r[1])) if isinstance(r[1], int) else r),
+                                    fn=_evaluate_shared)  # fmt: skip
+        finally:
+            _SHARED.clear()
+    elif backend == "processes":
         backends._run_processes(tasks, workers, on_result, fn=_evaluate_chunk)
     else:
         backends._run_dask(tasks, workers, scheduler, on_result, fn=_evaluate_chunk)
