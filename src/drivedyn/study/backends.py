@@ -358,9 +358,14 @@ def _run_processes(tasks, workers: int, record, fn=None) -> None:
     futures = []
     try:
         old = signal.signal(signal.SIGINT, signal.SIG_IGN) if threading.current_thread() is threading.main_thread() else None
-        try:  # workers are spawned by submit
+        # SIGTERM held back while the workers start (a fork would run this process' handler until
+        # _worker_init resets it); delivered here, to this process' own handler, right after
+        mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM}) if hasattr(signal, "pthread_sigmask") else None
+        try:  # workers are started by submit
             futures = [pool.submit(fn or _evaluate, t) for t in tasks]
         finally:
+            if mask is not None:
+                signal.pthread_sigmask(signal.SIG_SETMASK, mask)
             if old is not None:
                 signal.signal(signal.SIGINT, old)
         for f in as_completed(futures):
@@ -445,6 +450,8 @@ def _rebuild(like, leaf):
 def _worker_init(parent: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # a fork inherits the study's handler (which raises KeyboardInterrupt)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGTERM})  # blocked by _run_processes while it started us
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="drivedyn-parent-watch").start()
 
 
