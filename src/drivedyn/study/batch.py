@@ -119,12 +119,24 @@ def blas_threads(n: int | None):
     so batch solves run single-threaded and parallelism comes from processes instead.
     """
     import contextlib
+    import sys
 
     if n is None:
         return contextlib.nullcontext()
-    from threadpoolctl import threadpool_limits
+    from threadpoolctl import ThreadpoolController
 
-    return threadpool_limits(limits=n, user_api="blas")
+    # finding the loaded libraries costs ~1.4 ms (a sweep chunk's solve is ~5 ms): the controller
+    # is kept while no module has been imported since (a new BLAS comes with an extension module)
+    key = len(sys.modules)
+    if _BLAS.get("key") != key:
+        _BLAS.update(key=key, controller=ThreadpoolController().select(user_api="blas"))
+    ctl = _BLAS["controller"]
+    if all(lib.num_threads == n for lib in ctl.lib_controllers):  # (the command line limits BLAS once)
+        return contextlib.nullcontext()
+    return ctl.limit(limits=n)
+
+
+_BLAS: dict = {}
 
 
 # ------------------------------------------------------------------------------------------------
@@ -950,7 +962,7 @@ class _Block:
 
     def energies_of(self, coef: np.ndarray, Y: np.ndarray, categories: list[str]) -> dict[str, np.ndarray]:
         """:meth:`energies` from the shapes' projections on the factors, Y = Fᵀ X (N, R, k)."""
-        W = (Y.conj() * Y).real  # (N, R, k)
+        W = (Y.conj() * Y).real if np.iscomplexobj(Y) else Y * Y  # (N, R, k)
         E = self.weights @ W  # (N, pairs, k)
         out = {c: np.zeros((Y.shape[0], Y.shape[2])) for c in categories}
         for row, (c, j) in enumerate(self.pairs):
@@ -1255,7 +1267,10 @@ class ParametricModel:
                         ev, ee, qq, dd, sg = res
                         lam[sub, r:] = ev
                         if sig is not None:
-                            sig[sub] = unit_columns(sg)  # per chunk: no temporary the size of the stack
+                            if sub.size == N and sg.dtype == sig.dtype:
+                                sig = sg  # the whole stack as solved (unit columns already): no copy
+                            else:
+                                sig[sub] = sg
                         if dw is not None and dd is not None:
                             for n in self.linear:
                                 dw[n][sub, r:] = dd[n]
@@ -1281,7 +1296,7 @@ class ParametricModel:
         if shapes or signatures:
             rigid = self.drive.red.rigid.astype(complex)
             q = np.concatenate([np.broadcast_to(rigid, (om.size,) + rigid.shape), self.drive.red.T @ ch.coords], axis=2)
-            sig = self.signature_rows @ q if signatures else None
+            sig = unit_columns(self.signature_rows @ q) if signatures else None
         return ch.lam, energies, q if shapes else None, None, sig
 
     @property
@@ -1364,7 +1379,7 @@ class ParametricModel:
         solved by :meth:`_dense_points`."""
         N = coef.shape[0]
         p = coef[:, ro.term]
-        w2, Y, res = secular.solve(ro, p * ro.s, k)
+        w2, Y, res = secular.solve(ro, p * ro.s, k, vectors=energies or shapes or sens or signatures)  # (no vectors: frequencies only)
         # a lowest root at round-off of the frequency scale: a new rigid-body mode (e.g. km → 0);
         # the caller rebuilds these points, exactly as for the dense solve (_sygvd)
         if np.any(w2[:, 0] <= 1e-12 * (ro.trace_K0 + p * ro.trace_Kj) / ro.trace_M):
@@ -1551,9 +1566,10 @@ class ParametricModel:
                 for n in self.linear:
                     ds[n].append(d[n])
             if signatures:
-                sgs.append((sg, b.sig_rows))
+                # unit columns on the block's rows, before the gather (a fixed block's once)
+                sgs.append((unit_columns(sg), b.sig_rows))
                 if rg is not None:
-                    rig.append((rg, b.sig_rows))
+                    rig.append((unit_columns(rg), b.sig_rows))
             for c in self.categories:
                 ens[c].append(e[c])
         # merge the blocks: the lowest n_el by frequency; a degenerate group (to 1e-9, e.g. a u/v
