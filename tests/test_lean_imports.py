@@ -59,17 +59,19 @@ def test_study_commands_import_no_unused_heavy_module(args):
 )
 def test_linear_sweep_fast_path_imports_no_scipy(args):
     """A sweep of a rank-one parameter (the secular path, fixed blocks solved once) runs on numpy
-    alone: scipy.linalg (~0.2 s to import) is loaded only by the solvers that need it."""
+    alone: scipy.linalg (~0.2 s to import) is loaded only by the solvers that need it; neither
+    numpy.ma (~10 ms, what np.unique imports) nor the TOML reader of system files is loaded."""
     code = (
         "import sys\n"
         "from drivedyn.cli import main\n"
         "try:\n    main(sys.argv[1:])\nexcept SystemExit as e:\n    assert not e.code, e.code\n"
-        "print('SCIPY', sorted(m for m in sys.modules if m == 'scipy' or m.startswith('scipy.')), file=sys.stderr)\n"
+        "print('UNUSED', sorted(m for m in sys.modules if m.partition('.')[0] in ('scipy', 'tomllib') or m.split('.')[:2] == ['numpy', 'ma']),"
+        " file=sys.stderr)\n"
     )
     proc = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=300, check=True)
     assert json.loads(proc.stdout)
-    line = next(x for x in proc.stderr.splitlines() if x.startswith("SCIPY"))
-    assert line == "SCIPY []", line
+    line = next(x for x in proc.stderr.splitlines() if x.startswith("UNUSED"))
+    assert line == "UNUSED []", line
 
 
 def test_help_loads_no_numerics():
@@ -169,6 +171,36 @@ def test_numpy_null_space_and_components_equal_scipys():
             assert [g.tolist() for g in groups] == [np.flatnonzero(labels == g).tolist() for g in range(ncomp)], (preset, gyro)
             sizes.add(len(groups))
     assert max(sizes) > 1  # some drive does split (the spur pair's uncoupled bending plane)
+
+
+def test_model_build_assembles_twice_and_its_derivative_is_the_central_difference(monkeypatch):
+    """ParametricModel reuses the drive's assembly at the nominal point for ∂/∂p (two assemblies
+    for one parameter, not three) and equal segment bases share their derivative coefficients;
+    the derivative equals the central difference of two independent assemblies to round-off."""
+    from drivedyn import assemble as asm
+    from drivedyn import basis
+    from drivedyn.study import batch
+    from drivedyn.study.batch import ParametricModel, _probe
+
+    calls = []
+    real = asm.assemble
+    monkeypatch.setattr(batch, "assemble", lambda *a, **k: calls.append(1) or real(*a, **k))
+    monkeypatch.setattr("drivedyn.analysis.assemble", lambda *a, **k: calls.append(1) or real(*a, **k))
+    spec = SystemSpec.of("spur-ch2", basis=BasisSizes(8, 6))
+    pm = ParametricModel(spec, ["km"])
+    assert len(calls) == 2
+    lo, _, hi = _probe(spec, "km")[1]
+    ma, mb = (real(asm.Discretization(spec.build({"km": v}), spec.basis), spec.formulation, spec.disk_lever) for v in (lo, hi))
+    d = pm._terms[1]
+    for c in ma.K_parts:
+        ref = (mb.K_parts[c] - ma.K_parts[c]) / (hi - lo)
+        scale = max(np.abs(ma.K_parts[c]).max() / (hi - lo), 1e-300)
+        assert np.abs(d.K_parts[c] - ref).max() <= 1e-13 * scale, c
+    assert np.abs(d.M).max() == 0.0 and np.abs(d.K_parts["mesh"]).max() > 0
+    b1 = basis.SegmentBasis(0.1, 0.7, 6, True, False)
+    b2 = basis.SegmentBasis(0.1, 0.7, 6, True, False)
+    assert b1 is not b2 and b1._derivative_coefficients is b2._derivative_coefficients
+    assert not b1._derivative_coefficients[2].flags.writeable
 
 
 def test_study_in_memory_equals_the_study_file(tmp_path):

@@ -208,14 +208,9 @@ class SegmentBasis:
         chol = np.linalg.cholesky(g.T @ g)
         return coef @ tr @ np.linalg.inv(chol).T
 
-    @cached_property
+    @property
     def _derivative_coefficients(self) -> list[np.ndarray]:
-        c = self.coefficients
-        out = [c]
-        for d in range(1, 4):
-            cd = npleg.legder(c, d) if c.shape[0] > d else np.zeros((1, self.size))
-            out.append(cd * (2.0 / self.length) ** d)
-        return out
+        return _derivatives(self)
 
     @cached_property
     def quadrature(self) -> tuple[np.ndarray, np.ndarray]:
@@ -250,6 +245,20 @@ class SegmentBasis:
     @property
     def x1(self) -> float:
         return self.x0 + self.length
+
+
+@lru_cache(maxsize=1024)
+def _derivatives(basis: SegmentBasis) -> list[np.ndarray]:
+    """Coefficients of the functions and their first three x-derivatives (read-only), shared by
+    equal bases: a study assembles the same segments several times (nominal point, derivative)."""
+    c = basis.coefficients
+    out = [c]
+    for d in range(1, 4):
+        cd = npleg.legder(c, d) if c.shape[0] > d else np.zeros((1, basis.size))
+        out.append(cd * (2.0 / basis.length) ** d)
+    for a in out:
+        a.setflags(write=False)
+    return out
 
 
 @lru_cache(maxsize=1024)

@@ -45,7 +45,6 @@ from __future__ import annotations
 import difflib
 import math
 import re
-import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
@@ -489,6 +488,8 @@ def load_system_file(path: str | Path, overrides: dict[str, Any] | None = None) 
 
 def parse_system_file(text: str, source: str = "<string>", overrides: dict[str, Any] | None = None) -> SystemFile:
     """Like :func:`load_system_file`, for TOML text already read (``source`` names it in messages)."""
+    import tomllib  # only for files: a preset on the command line reads none
+
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:

@@ -1125,9 +1125,16 @@ class ParametricModel:
         """∂(matrices)/∂p by a difference of two assemblies (exact for an affine dependence)."""
         _, (lo, mid, hi) = _probe(self.spec, name)
         a, b = (lo, hi) if self.spec.nominal(name) != 0.0 else (mid, hi)
-        mats = [assemble(Discretization(self.spec.build({name: v}), self.spec.basis), self.spec.formulation, self.spec.disk_lever) for v in (a, b)]
+        # where the probe's middle value builds the drive's own system, the drive's assembly is one
+        # end of the difference: one assembly fewer per parameter
+        reuse = self.spec.build({name: mid}) == self.drive.system
+        a = mid if reuse else a
+        ma, mb = (
+            self.drive.mats if reuse and v == mid
+            else assemble(Discretization(self.spec.build({name: v}), self.spec.basis), self.spec.formulation, self.spec.disk_lever)
+            for v in (a, b)
+        )  # fmt: skip
         h = b - a
-        ma, mb = mats
         return Matrices(
             ma.disc,
             ma.formulation,

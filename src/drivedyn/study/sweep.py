@@ -582,7 +582,7 @@ def _clean_veerings(found: list[Veering], x: np.ndarray, F: np.ndarray, labels: 
     pair stays close throughout and shows no approach), one veering per pair and region (the
     smallest gap; shallow gap minima from round-off inside its window are the same veering).
     """
-    seen = set(np.unique(labels[:, :count]).tolist())
+    seen = set(labels[:, :count].ravel().tolist())  # (np.unique would import numpy.ma: ~10 ms)
     order = np.argsort(labels, axis=1)
     branch_f = np.take_along_axis(F, order, axis=1)  # column m = branch m + 1
     kept: list[Veering] = []

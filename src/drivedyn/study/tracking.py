@@ -72,7 +72,7 @@ def compress_rows(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
                 root[find(int(c))] = r0
     comp = np.array([find(c) for c in range(n)])
     Qs, Ws = [], []
-    for c in np.unique(comp):  # (in order of each block's first column: fixed by S alone)
+    for c in sorted(set(comp.tolist())):  # (in order of each block's first column: fixed by S alone; not np.unique, which imports numpy.ma)
         cols = np.flatnonzero(comp == c)
         rows = np.flatnonzero(nz[:, cols].any(axis=1))
         if rows.size == 0:  # coordinates no sample sees
