@@ -74,6 +74,24 @@ def test_linear_sweep_fast_path_imports_no_scipy(args):
     assert line == "UNUSED []", line
 
 
+def test_a_blas_imported_late_runs_single_threaded_too():
+    """scipy (and its own OpenBLAS) is imported on first use, after the CLI limited the BLAS already
+    loaded (numpy's): it must run single-threaded as well (a K8 sweep solves its dense block by
+    LAPACK dsygvd from scipy)."""
+    code = (
+        "import sys\n"
+        "from drivedyn.cli import main\n"
+        "try:\n    main(sys.argv[1:])\nexcept SystemExit as e:\n    assert not e.code, e.code\n"
+        "from threadpoolctl import threadpool_info\n"
+        "print('BLAS', sorted((i['filepath'], i['num_threads']) for i in threadpool_info() if i['user_api'] == 'blas'), file=sys.stderr)\n"
+    )
+    args = ["sweep", "spur-ch2", "--param", "K8", "--values", "1:2:4", *SMALL]
+    proc = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=300, check=True)
+    blas = eval(next(x for x in proc.stderr.splitlines() if x.startswith("BLAS"))[len("BLAS ") :])  # our own repr
+    assert any("scipy.libs" in path for path, _ in blas) and len(blas) >= 2, blas  # numpy's and scipy's
+    assert all(n == 1 for _, n in blas), blas
+
+
 def test_help_loads_no_numerics():
     code = "import sys\nfrom drivedyn.cli import main\ntry:\n    main(['--help'])\nexcept SystemExit:\n    pass\n" \
            "print('LOADED', sorted({m.split('.')[0] for m in sys.modules} & {'numpy', 'scipy', 'pint', 'xarray', 'matplotlib'}), file=sys.stderr)\n"  # fmt: skip

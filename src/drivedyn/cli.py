@@ -495,6 +495,9 @@ def main() -> None:
         from threadpoolctl import threadpool_limits
 
         threadpool_limits(limits=int(threads), user_api="blas")
+        # a BLAS loaded later (scipy's, which the fast paths import only on first use, see
+        # drivedyn._lazy) takes its thread count from the environment as it loads
+        os.environ["OPENBLAS_NUM_THREADS"] = os.environ["MKL_NUM_THREADS"] = str(int(threads))
 
 
 @main.command()
