@@ -4,6 +4,7 @@ cost), and a study held in memory equals the same study written to a file."""
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 
@@ -86,10 +87,27 @@ def test_a_blas_imported_late_runs_single_threaded_too():
         "print('BLAS', sorted((i['filepath'], i['num_threads']) for i in threadpool_info() if i['user_api'] == 'blas'), file=sys.stderr)\n"
     )
     args = ["sweep", "spur-ch2", "--param", "K8", "--values", "1:2:4", *SMALL]
-    proc = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=300, check=True)
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "OMP_NUM_THREADS")}
+    proc = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=300, check=True, env=env)
     blas = eval(next(x for x in proc.stderr.splitlines() if x.startswith("BLAS"))[len("BLAS ") :])  # our own repr
     assert any("scipy.libs" in path for path, _ in blas) and len(blas) >= 2, blas  # numpy's and scipy's
     assert all(n == 1 for _, n in blas), blas
+
+
+def test_a_study_worker_keeps_a_late_blas_single_threaded():
+    """A study worker limits its BLAS before the first chunk; scipy, loaded later by a dense block, too."""
+    code = (
+        "import numpy\n"
+        "from drivedyn.study.backends import _single_thread_blas\n"
+        "_single_thread_blas()\n"
+        "import scipy.linalg\n"
+        "from threadpoolctl import threadpool_info\n"
+        "print(sorted((i['filepath'], i['num_threads']) for i in threadpool_info() if i['user_api'] == 'blas'))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "OMP_NUM_THREADS")}
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True, env=env)
+    blas = eval(proc.stdout)  # our own repr
+    assert len(blas) >= 2 and all(n == 1 for _, n in blas), blas
 
 
 def test_help_loads_no_numerics():

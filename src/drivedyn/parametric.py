@@ -26,11 +26,9 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.linalg as sla
 
-from ._lazy import LazyModule
 from .errors import InputError
-
-sla = LazyModule("scipy.linalg")  # expm, for the monodromy only
 
 __all__ = ["StabilityChart", "floquet_multipliers", "hill_exponents", "mesh_stability", "monodromy", "periodic_system"]
 

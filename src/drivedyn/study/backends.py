@@ -78,6 +78,8 @@ def _single_thread_blas() -> None:
         from threadpoolctl import threadpool_limits
 
         _LIMITED.append(threadpool_limits(limits=1, user_api="blas"))  # kept for the process' life
+        # and a BLAS loaded later (scipy's, imported on first use: drivedyn._lazy) as it loads
+        os.environ["OPENBLAS_NUM_THREADS"] = os.environ["MKL_NUM_THREADS"] = "1"
 
 
 def _fingerprint(spec: SystemSpec, names, values: np.ndarray, count: int, speed: float, chunk: int) -> str:

@@ -50,8 +50,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.linalg as sla
 
-from .._lazy import LazyModule
 from ..analysis import Drive, EigenvalueView
 from ..errors import InputError
 from ..guards import check_speeds
@@ -59,8 +59,6 @@ from ..whirl import orbit_momenta, whirl_labels
 from .batch import SpinChunk as _Chunk
 from .batch import SpinSolver as _Solver
 from .tracking import Veering, _branch_arrays, find_veerings, mac_matrix, track
-
-sla = LazyModule("scipy.linalg")  # imported by the first solve that needs it
 
 __all__ = [
     "CampbellResult",
