@@ -225,3 +225,74 @@ def test_a_bearing_spring_equals_fresh_drives():
     for i, kb in enumerate(v[:, 0]):
         md = spec.drive({"kbc": kb}).modes(30)
         np.testing.assert_allclose(res.frequencies_dimensionless[i], md.frequencies_dimensionless, rtol=1e-12, err_msg=str(kb))
+
+
+def test_solve_merges_the_deflated_pairs_in_ascending_order():
+    """secular.solve on Λ + ρuuᵀ with untouched modes (u_i = 0) and a moving pole tied with a
+    deflated one, ρ of both signs, zero and huge in one call, fewer and more pairs asked than
+    the block has: eigenvalues equal a dense eigvalsh, vectors are orthonormal eigenvectors, and
+    at ρ = 0 the nominal pairs come back in a stable order (the moving member of a tie first)."""
+    rng = np.random.default_rng(5)
+    n = 30
+    lam = np.sort(rng.uniform(1.0, 50.0, n))
+    lam[5] = lam[4]
+    u = rng.standard_normal(n)
+    u[[2, 5, 11, 12, 29]] = 0.0
+    mv, st = np.flatnonzero(u != 0), np.flatnonzero(u == 0)
+    ro = secular.RankOne(1, 1.0, lam, np.eye(n), u, mv, st, 0.0, 0.0, 0.0)
+    rho = np.array([0.0, 0.3, -0.3, 40.0, -40.0, 1e6, -1e6, 1e-9, 0.0, -2.0])
+    for count in (1, 4, 12, n):
+        w, Y, res = secular.solve(ro, rho, count)
+        assert w.shape == (rho.size, count) and Y.shape == (rho.size, n, count)
+        for i, r in enumerate(rho):
+            A = np.diag(lam) + r * np.outer(u, u)
+            ref = np.linalg.eigvalsh(A)[:count]
+            np.testing.assert_allclose(w[i], ref, rtol=1e-13, atol=1e-14 * np.abs(np.linalg.eigvalsh(A)).max())
+            np.testing.assert_allclose(Y[i].T @ Y[i], np.eye(count), atol=1e-12)
+            assert np.linalg.norm(A @ Y[i] - Y[i] * w[i], axis=0).max() <= 1e-12 * np.abs(A).max()
+        assert np.all(res <= 64 * np.finfo(float).eps)  # the convergence test's bound (dlaed4's)
+        # ρ = 0: the unit vectors of the nominal pairs, ascending, the tie (4 moving, 5 not) as sorted
+        order = np.argsort(lam, kind="stable")[:count]
+        np.testing.assert_array_equal(Y[0], np.eye(n)[:, order])
+        np.testing.assert_array_equal(w[0], lam[order])
+
+
+def test_roots_of_both_signs_in_one_call_equal_separate_calls(poles):
+    """A call mixing ρ > 0 and ρ < 0 (solved as two orientations) gives each point what a call
+    of its own gives, roots and 1/δ, to round-off."""
+    d, z = poles
+    rho = np.array([3.0, -0.2, 1e5, -7.0, 0.01])
+    mu, rd, res = secular.secular_roots(d, z**2, rho, 12)
+    for i, r in enumerate(rho):
+        m1, r1, _ = secular.secular_roots(d, z**2, np.array([r]), 12)
+        np.testing.assert_allclose(mu[i], m1[0], rtol=1e-15, atol=0)
+        np.testing.assert_allclose(rd[i], r1[0], rtol=1e-14, atol=0)
+        assert np.all(res[i] <= 1e-14)
+
+
+@pytest.mark.parametrize("rho", [1e7, -1e7, 1e10, -3.0])
+def test_roots_are_exact_to_their_conditioning(poles, rho):
+    """ρ‖z‖² ≫ λ (a mesh spring against the block's modes: the start from the roots' limits as
+    ρ → ∞) and a soft term (dlaed4's two-pole start): the secular function in exact arithmetic
+    changes sign within h = 2ε·(8Σ|terms| + 1/|ρ|)/f'(μ) + 2ε|μ| of every root (twice what
+    dlaed4's stopping test admits, |f| ≤ ε·(8Σ|terms| + 1/|ρ| + |τ|f'))."""
+    d, z = poles
+    mu, rd, res = secular.secular_roots(d, z**2, np.array([rho]), 20)
+    assert np.all(res <= 8 * np.finfo(float).eps)
+    for m, r in zip(mu[0], rd[0]):
+        terms = z**2 * r
+        h = 2 * np.finfo(float).eps * ((8 * np.abs(terms).sum() + 1 / abs(rho)) / np.sum(terms * r) + abs(m))
+        assert _f_exact(d, z, rho, m - h) * _f_exact(d, z, rho, m + h) <= 0, m
+
+
+def test_a_point_gets_the_same_bits_in_any_chunk():
+    """secular.solve of a chunk of points equals, bit for bit, each point solved alone (the
+    back-ends and --chunk split a study differently; the results must not move)."""
+    pm = ParametricModel(SystemSpec.of("spur-ch2"), ("km",))
+    b = next(b for b in pm.blocks(False) if b.varies)
+    ro = pm._rank_one(b)
+    rho = ro.s * np.r_[np.linspace(-0.9, 3.0, 23), 0.0, 1e3, -1e-4] * pm.nominal[0]
+    w, Y, res = secular.solve(ro, rho, 20)
+    for i in (0, 5, 11, 22, 23, 24, 25):
+        wi, Yi, ri = secular.solve(ro, rho[i : i + 1], 20)
+        assert np.array_equal(wi[0], w[i]) and np.array_equal(Yi[0], Y[i]) and np.array_equal(ri[0], res[i], equal_nan=True)
