@@ -74,7 +74,7 @@ def compress_rows(S: np.ndarray, groups: np.ndarray | None = None) -> tuple[np.n
             for c in cols[1:]:
                 root[find(int(c))] = r0
     comp = np.array([find(c) for c in range(n)])
-    roots = [int(c) for c in np.unique(comp)]  # (an order fixed by S and the groups alone)
+    roots = sorted(set(comp.tolist()))  # (an order fixed by S and the groups alone; not np.unique, which imports numpy.ma)
     if groups is not None:  # a group's blocks side by side
         roots.sort(key=lambda c: (int(np.min(groups[comp == c])), int(np.flatnonzero(comp == c)[0])))
     Qs, Ws = [], []
