@@ -9,6 +9,9 @@ import os
 
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
+# the tests' sweeps are small: start the workers they ask for even where solving the rest here
+# would be quicker (backends.solve_here_first), so that the workers' path is what they test
+os.environ.setdefault("DRIVEDYN_MIN_PARALLEL_SECONDS", "0")
 
 
 def pytest_configure(config):

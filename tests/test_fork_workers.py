@@ -163,3 +163,35 @@ def backends_leaves(tree):
     from drivedyn.study.backends import _leaves
 
     return _leaves(tree)
+
+
+@pytest.mark.parametrize("command", ["sweep", "campbell"])
+def test_workers_start_only_when_the_rest_pays_for_them(monkeypatch, command):
+    """The first two chunks are solved here; workers start only if the second one's CPU time ×
+    the chunks left reaches DRIVEDYN_MIN_PARALLEL_SECONDS.  The results are the same either way."""
+    import numpy as np
+
+    import drivedyn as dd
+    from drivedyn.analysis import Drive
+    from drivedyn.study import backends
+    from drivedyn.study.campbell import campbell
+    from drivedyn.study.sweep import preset_factory, sweep
+
+    def run(**kw):
+        if command == "sweep":
+            r = sweep(preset_factory(dd.PRESETS["spur-ch2"]), "km", np.linspace(0.5e8, 2e8, 24), count=6, basis=dd.BasisSizes(7, 5),
+                      progress=False, chunk=4, **kw)  # fmt: skip
+        else:
+            r = campbell(Drive(dd.PRESETS["helical-ch3"].build(), basis=dd.BasisSizes(7, 5)), np.linspace(0, 1.5, 24), 6, None, chunk=4, **kw)
+        return r.to_json()
+
+    serial = run()
+    started = []
+    run_processes = backends._run_processes
+    monkeypatch.setattr(backends, "_run_processes", lambda tasks, *a, **k: (started.append(len(tasks)), run_processes(tasks, *a, **k)))
+    monkeypatch.setenv("DRIVEDYN_MIN_PARALLEL_SECONDS", "1e9")  # never worth it
+    assert run(backend="processes", workers=2) == serial
+    assert started in ([], [0])  # nothing left for workers
+    monkeypatch.setenv("DRIVEDYN_MIN_PARALLEL_SECONDS", "0")  # always
+    assert run(backend="processes", workers=2) == serial
+    assert started[-1] == 4  # 6 chunks: 2 solved here, 4 by the workers

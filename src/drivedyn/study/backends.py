@@ -342,6 +342,30 @@ def forks() -> bool:
     return sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods() and threading.active_count() == 1
 
 
+def solve_here_first(tasks: list, fn, record) -> list:
+    """Before forking workers: solve the first chunk here (cold: it pays the first-call costs and
+    leaves the model warm for the forks) and the second (warm: its CPU time prices the rest); the
+    tasks left for the workers, or none when the rest is cheaper here than starting them.
+
+    Starting a forked worker costs ≈ 0.2 s of CPU (the fork, and copy-on-write faults on the heap
+    it inherits: measured on the 1000- and 4000-point spur sweeps), so two workers pay only once
+    the rest takes ≳ 0.5 s of solving (``DRIVEDYN_MIN_PARALLEL_SECONDS``; 0: always start them).
+    Either way every chunk is solved the same: the results do not depend on it."""
+    record(fn(tasks[0]))
+    rest = tasks[1:]
+    if not rest:
+        return []
+    t = time.process_time()
+    record(fn(rest[0]))
+    left = (time.process_time() - t) * (len(rest) - 1)
+    rest = rest[1:]
+    if left >= float(os.environ.get("DRIVEDYN_MIN_PARALLEL_SECONDS", "0.5")):
+        return rest
+    for task in rest:
+        record(fn(task))
+    return []
+
+
 def _run_processes(tasks, workers: int, record, fn=None) -> None:
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed

@@ -407,8 +407,8 @@ def _distributed(drive, n_el, tol, exact, s, starts, chunk, backend, workers, sc
             if solver is not None and backends.forks():  # the workers start as copies of this process:
                 _SOLVERS.update(key=(*what, n_el, tol, exact), solver=solver)  # with this solver, warm
                 try:
-                    record((0, _solve_with(solver, tasks[0][-1])))
-                    backends._run_processes(tasks[1:], workers, record, fn=_solve_chunk)
+                    rest = backends.solve_here_first(tasks, lambda t: (t[0], _solve_with(solver, t[-1])), record)
+                    backends._run_processes(rest, workers, record, fn=_solve_chunk)
                 finally:
                     _SOLVERS.clear()
             else:

@@ -430,13 +430,14 @@ def _map_chunks(tasks: list, backend: str, workers: int, scheduler: str | None, 
     from . import backends
 
     if backend == "processes" and backends.forks():
-        # the workers start as copies of this process, with the model warm from the first chunk,
+        # the workers start as copies of this process, with the model warm from the first chunks,
         # and write their results into memory shared with it
-        first = _evaluate_chunk(tasks[0])
-        on_result(first)
-        rest = tasks[1:]
+        like: list = []  # the first chunk's result: the shapes of the shared rows
+        rest = backends.solve_here_first(tasks, _evaluate_chunk, lambda r: (like or like.append(r), on_result(r)))
+        if not rest:
+            return
         starts = dict(zip([t[0] for t in rest], np.cumsum([0] + [len(t[3]) for t in rest]).tolist()))
-        shared = backends.SharedRows(first[1], sum(len(t[3]) for t in rest))
+        shared = backends.SharedRows(like[0][1], sum(len(t[3]) for t in rest))
         _SHARED.update(rows=shared, starts=starts)
         try:
             backends._run_processes(rest, workers, lambda r: on_result((r[0], shared.get(starts[r[0]], r[1])) if isinstance(r[1], int) else r),
