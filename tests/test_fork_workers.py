@@ -165,7 +165,7 @@ def backends_leaves(tree):
     return _leaves(tree)
 
 
-@pytest.mark.parametrize("command", ["sweep", "campbell"])
+@pytest.mark.parametrize("command", ["sweep", "campbell", "study"])
 def test_workers_start_only_when_the_rest_pays_for_them(monkeypatch, command):
     """The first two chunks are solved here; workers start only if the second one's CPU time ×
     the chunks left reaches DRIVEDYN_MIN_PARALLEL_SECONDS.  The results are the same either way."""
@@ -178,6 +178,14 @@ def test_workers_start_only_when_the_rest_pays_for_them(monkeypatch, command):
     from drivedyn.study.sweep import preset_factory, sweep
 
     def run(**kw):
+        if command == "study":
+            from drivedyn.cli import dumps_json
+            from drivedyn.study.batch import SystemSpec
+            from drivedyn.study.sweep import study_dict
+
+            spec = SystemSpec.of("spur-ch2", basis=dd.BasisSizes(7, 5))
+            values = np.linspace(0.5e8, 2e8, 24)[:, None]
+            return dumps_json(study_dict(backends.run_study(spec, ("km",), values, count=6, chunk=4, progress=False, as_dataset=False, **kw)))
         if command == "sweep":
             r = sweep(preset_factory(dd.PRESETS["spur-ch2"]), "km", np.linspace(0.5e8, 2e8, 24), count=6, basis=dd.BasisSizes(7, 5),
                       progress=False, chunk=4, **kw)  # fmt: skip
@@ -185,7 +193,7 @@ def test_workers_start_only_when_the_rest_pays_for_them(monkeypatch, command):
             r = campbell(Drive(dd.PRESETS["helical-ch3"].build(), basis=dd.BasisSizes(7, 5)), np.linspace(0, 1.5, 24), 6, None, chunk=4, **kw)
         return r.to_json()
 
-    serial = run()
+    serial = run(backend="serial")
     started = []
     run_processes = backends._run_processes
     monkeypatch.setattr(backends, "_run_processes", lambda tasks, *a, **k: (started.append(len(tasks)), run_processes(tasks, *a, **k)))
@@ -194,4 +202,5 @@ def test_workers_start_only_when_the_rest_pays_for_them(monkeypatch, command):
     assert started in ([], [0])  # nothing left for workers
     monkeypatch.setenv("DRIVEDYN_MIN_PARALLEL_SECONDS", "0")  # always
     assert run(backend="processes", workers=2) == serial
-    assert started[-1] == 4  # 6 chunks: 2 solved here, 4 by the workers
+    # 6 chunks: sweep and campbell solve 2 here (warming the model), a study's probe warmed it
+    assert started[-1] == (6 if command == "study" else 4)

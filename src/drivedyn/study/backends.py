@@ -306,6 +306,8 @@ def _run_locked(spec, names, values, out, count, speed, backend, workers, schedu
             for t in tasks:
                 record(_evaluate(t))
         elif backend == "processes":
+            if forks() and _min_parallel_seconds() > 0:  # (the probe above built the model the forks inherit)
+                tasks = solve_here_first(tasks, _evaluate, record)
             _run_processes(tasks, workers, record)
         else:
             _run_dask(tasks, workers, scheduler, record)
@@ -359,11 +361,15 @@ def solve_here_first(tasks: list, fn, record) -> list:
     record(fn(rest[0]))
     left = (time.process_time() - t) * (len(rest) - 1)
     rest = rest[1:]
-    if left >= float(os.environ.get("DRIVEDYN_MIN_PARALLEL_SECONDS", "0.5")):
+    if left >= _min_parallel_seconds():
         return rest
     for task in rest:
         record(fn(task))
     return []
+
+
+def _min_parallel_seconds() -> float:
+    return float(os.environ.get("DRIVEDYN_MIN_PARALLEL_SECONDS", "0.5"))
 
 
 def _run_processes(tasks, workers: int, record, fn=None) -> None:
