@@ -91,8 +91,9 @@ def _fingerprint(spec: SystemSpec, names, values: np.ndarray, count: int, speed:
 def _default_chunk(n: int) -> int:
     # enough chunks to balance the workers and to lose little on an interruption, each big
     # enough for the batched solve to pay off; independent of the back-end and worker count, so
-    # that a study resumes with other workers to the same file
-    return int(min(256, max(8, math.ceil(n / 64))))
+    # that a study resumes with other workers to the same file.  16 chunks, as a sweep: at 64
+    # (chunks of 16 for 1000 spur km points) the per-chunk cost was 1.8× the whole study's solve
+    return int(min(256, max(8, math.ceil(n / 16))))
 
 
 def run_study(
