@@ -28,6 +28,7 @@ in 1/ρ from there: 1–2 evaluations of f per root instead of 3–7.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -211,8 +212,7 @@ def _roots(D: np.ndarray, Z: np.ndarray, r: np.ndarray, J: np.ndarray, vectors: 
         # formed once per call); to second order in 1/r from there, g'Δ + ½g''Δ² = −1/r, where
         # that series converges fast (its second term under 1 % of the first)
         lim, g1, h = np.full(c, np.nan), np.full(c, np.nan), np.full(c, np.nan)
-        x, y, _ = _roots(D, Z, np.array([np.inf]), J[inner], True)
-        lim[inner], g1[inner], h[inner] = x[0], np.einsum("rm,m->r", y[0] ** 2, Z), np.einsum("rm,m->r", y[0] ** 3, Z)  # μ∞, g', ½g''
+        lim[inner], g1[inner], h[inner] = _limits(D.tobytes(), Z.tobytes(), J[inner].tobytes())
         d1 = -inv_r / g1[q]
         corr = h[q] * d1 / g1[q]
         series = (lim[q] - DO) + d1 * (1.0 - corr)
@@ -290,6 +290,16 @@ def _roots(D: np.ndarray, Z: np.ndarray, r: np.ndarray, J: np.ndarray, vectors: 
     if vectors:
         rd_out[act] = np.nan  # (the rows left: not converged)
     return (DO + tau).reshape(P, c), None if rd_out is None else rd_out.reshape(P, c, m), res.reshape(P, c)
+
+
+@lru_cache(maxsize=64)
+def _limits(D: bytes, Z: bytes, J: bytes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """μ∞ of the roots of :func:`_roots` with lower poles J as r → ∞, and g' and ½g'' of
+    g(μ) = Σ Z_i/(D_i − μ) there (NaN where not converged).  From the poles alone: kept for the
+    next chunk of points (by value; the same bits as solving again)."""
+    D_, Z_, J_ = np.frombuffer(D), np.frombuffer(Z), np.frombuffer(J, dtype=np.intp)
+    x, y, _ = _roots(D_, Z_, np.array([np.inf]), J_, True)
+    return x[0], np.einsum("rm,m->r", y[0] ** 2, Z_), np.einsum("rm,m->r", y[0] ** 3, Z_)
 
 
 def _moving_needed(ro: RankOne, count: int) -> int:
