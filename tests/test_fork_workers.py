@@ -166,9 +166,16 @@ def backends_leaves(tree):
 
 
 @pytest.mark.parametrize("command", ["sweep", "campbell", "study"])
-def test_workers_start_only_when_the_rest_pays_for_them(monkeypatch, command):
+def test_workers_start_only_when_the_rest_pays_for_them(command):
     """The first two chunks are solved here; workers start only if the second one's CPU time ×
-    the chunks left reaches DRIVEDYN_MIN_PARALLEL_SECONDS.  The results are the same either way."""
+    the chunks left reaches DRIVEDYN_MIN_PARALLEL_SECONDS.  The results are the same either way.
+    (In a fresh interpreter: threads left by earlier tests would make the workers spawn.)"""
+    code = f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); import test_fork_workers as t; t._pays({command!r})"
+    r = subprocess.run([sys.executable, "-c", code], check=False, env=_env(), capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and r.stdout.strip() == "ok", r.stdout + r.stderr
+
+
+def _pays(command: str) -> None:
     import numpy as np
 
     import drivedyn as dd
@@ -193,14 +200,16 @@ def test_workers_start_only_when_the_rest_pays_for_them(monkeypatch, command):
             r = campbell(Drive(dd.PRESETS["helical-ch3"].build(), basis=dd.BasisSizes(7, 5)), np.linspace(0, 1.5, 24), 6, None, chunk=4, **kw)
         return r.to_json()
 
+    assert backends.forks()
     serial = run(backend="serial")
     started = []
     run_processes = backends._run_processes
-    monkeypatch.setattr(backends, "_run_processes", lambda tasks, *a, **k: (started.append(len(tasks)), run_processes(tasks, *a, **k)))
-    monkeypatch.setenv("DRIVEDYN_MIN_PARALLEL_SECONDS", "1e9")  # never worth it
+    backends._run_processes = lambda tasks, *a, **k: (started.append(len(tasks)), run_processes(tasks, *a, **k))
+    os.environ["DRIVEDYN_MIN_PARALLEL_SECONDS"] = "1e9"  # never worth it
     assert run(backend="processes", workers=2) == serial
-    assert started in ([], [0])  # nothing left for workers
-    monkeypatch.setenv("DRIVEDYN_MIN_PARALLEL_SECONDS", "0")  # always
+    assert started in ([], [0]), started  # nothing left for workers
+    os.environ["DRIVEDYN_MIN_PARALLEL_SECONDS"] = "0"  # always
     assert run(backend="processes", workers=2) == serial
     # 6 chunks: sweep and campbell solve 2 here (warming the model), a study's probe warmed it
-    assert started[-1] == (6 if command == "study" else 4)
+    assert started[-1] == (6 if command == "study" else 4), started
+    print("ok")
