@@ -6,6 +6,10 @@ shapes), across models of one drive and across geometries."""
 
 from __future__ import annotations
 
+import resource
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -136,3 +140,30 @@ def test_signatures_across_geometries_and_models():
         s = r_len.branch_signature(label, 2)
         k = int(np.flatnonzero(r_len.labels_solved[2] == label)[0])
         np.testing.assert_array_equal(s, a[:, k])
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's mallopt")
+def test_keep_freed_memory_reuses_freed_stacks():
+    """Three 4 MB stacks allocated, filled and freed, five times: by default glibc returns them to the
+    system and faults it in again page by page (the cost of a sweep's per-chunk signature stacks);
+    after keep_freed_memory() (the command line calls it) the heap's pages are reused."""
+    code = """
+import resource, sys, numpy as np
+from drivedyn.guards import keep_freed_memory
+if sys.argv[1] == "keep":
+    assert keep_freed_memory()
+def stacks():
+    f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    for _ in range(5):  # a chunk's stacks: three of 4 MB, filled, then freed together
+        a = [np.zeros(2**19) for _ in range(3)]
+        for x in a:
+            x[:] = 1.0
+        del a, x
+    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0
+stacks()
+print(stacks())
+"""
+    faults = {m: int(subprocess.run([sys.executable, "-c", code, m], capture_output=True, text=True, check=True).stdout) for m in ("keep", "default")}
+    fresh = 5 * 12 * 2**20 // resource.getpagesize()
+    assert faults["keep"] < 0.05 * fresh
+    assert faults["default"] > 0.1 * fresh  # (what the call removes: without it the pages come back)

@@ -579,6 +579,9 @@ def main() -> None:
         # a BLAS loaded later (scipy's, which the fast paths import only on first use, see
         # drivedyn._lazy) takes its thread count from the environment as it loads
         os.environ["OPENBLAS_NUM_THREADS"] = os.environ["MKL_NUM_THREADS"] = str(int(threads))
+    from .guards import keep_freed_memory
+
+    keep_freed_memory()  # (freed stacks reused instead of faulted in again page by page)
 
 
 @main.command()

@@ -26,6 +26,7 @@ __all__ = [
     "check_output_file",
     "check_speed",
     "check_speeds",
+    "keep_freed_memory",
     "memory_limit",
     "read_text",
     "save_figure",
@@ -78,6 +79,25 @@ def check_speeds(values, field: str = "speeds", rpm_per_unit: float | None = Non
 # -- memory ------------------------------------------------------------------------------------
 _UNITS = {"": 1, "b": 1, "k": 1024, "kb": 1000, "kib": 1024, "m": 1024**2, "mb": 1000**2, "mib": 1024**2,
           "g": 1024**3, "gb": 1000**3, "gib": 1024**3, "t": 1024**4, "tb": 1000**4, "tib": 1024**4}  # fmt: skip
+
+
+def keep_freed_memory() -> bool:
+    """Let this process reuse the memory it frees (glibc only; a command-line process, short-lived).
+
+    glibc hands every freed block above 128 kB…32 MB back to the system and faults it in again,
+    page by page, on the next allocation: a sweep's per-chunk stacks of signatures and energies
+    cost ~2.5 ms of system time per MB on a loaded machine (spur km, 1000 points: 70 700 minor
+    page faults, 29 000 with this).  Blocks up to 32 MB stay in the heap, and up to 256 MB of
+    freed heap is kept.  True where it took effect."""
+    import ctypes  # (already loaded by numpy)
+
+    try:
+        libc = ctypes.CDLL(None)
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):  # not glibc (macOS, Windows, musl without mallopt)
+        return False
+    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+    return bool(mallopt(M_TRIM_THRESHOLD, 256 << 20)) and bool(mallopt(M_MMAP_THRESHOLD, 32 << 20))
 
 
 def memory_limit() -> int:
