@@ -1100,7 +1100,11 @@ class ParametricModel:
             return None
 
         def red(a: np.ndarray, b: np.ndarray, X: np.ndarray) -> np.ndarray:
-            return a.T @ X[np.ix_(I, I)] @ b
+            # a term lives on a few coordinates (one shaft's field, one mesh): the product over its
+            # support only (a 20-shaft train: 79 energy parts on 1276 coordinates, 1.1 s -> ...)
+            X = X[np.ix_(I, I)]
+            r, c = np.flatnonzero(X.any(axis=1)), np.flatnonzero(X.any(axis=0))
+            return a[r].T @ X[np.ix_(r, c)] @ b[c]
 
         Kparts = {c: np.array([red(T, T, t.K_parts[c]) for t in terms]) for c in self.categories}
         # only the (category, term) pairs that a parameter actually changes are combined per point
