@@ -4,6 +4,8 @@ growth exponent of a log-log fit; then throughput on 1 and 2 worker processes, m
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/scaling.py
     OPENBLAS_NUM_THREADS=1 python benchmarks/scaling.py --workers-only [N]    # throughput alone, N points
+    OPENBLAS_NUM_THREADS=1 python benchmarks/scaling.py --trains-only         # the gear-train families alone
+    OPENBLAS_NUM_THREADS=1 python benchmarks/scaling.py --serpentine-only
 
 The drives are generic (steel shafts 0.5 m × 40 mm; gears of 3 kg at 0.3 L and 0.6 L; pulleys
 of 1 kg on 80 mm overhangs around a circle); basis 8/6 per segment.  Times are CPU seconds of
@@ -34,20 +36,34 @@ BASIS = dd.BasisSizes(8, 6)
 
 @dataclass(frozen=True)
 class GearTrain:
-    """n shafts in a chain; shaft i carries the pinion meshing with shaft i+1 (picklable builder)."""
+    """n shafts in a chain; shaft i carries the pinion meshing with shaft i+1 (picklable builder).
+
+    ``mesh``: None — ``km`` is the stiffness of every mesh (one parameter moving n − 1 springs: a
+    rank n − 1 term); an index — only that mesh takes ``km``, the others stay at 2e8 N/m (a
+    rank-one term: the secular path).  ``stagger``: shaft i is (1 + stagger·i) × 0.5 m long, so
+    that no two shafts share their frequencies (identical shafts give the coupled block
+    eigenvalues repeated to round-off, which the secular path hands to the dense solve)."""
 
     n: int
+    mesh: int | None = None
+    stagger: float = 0.0
 
     def __call__(self, km: float = 2e8) -> DriveSystem:
         shafts, disks, meshes = [], [], []
         for i in range(self.n):
-            shafts.append(Shaft.circular(f"s{i}", 0.5, 0.04, 211e9, 81e9, 7850.0))
+            shafts.append(Shaft.circular(f"s{i}", 0.5 * (1 + self.stagger * i), 0.04, 211e9, 81e9, 7850.0))
             for tag, x in (("a", 0.15), ("b", 0.30)):
                 if (tag == "a" and i < self.n - 1) or (tag == "b" and i > 0):
                     disks.append(Disk(f"g{i}{tag}", f"s{i}", x, 0.02, 0.01, 3.0, 0.012, 0.006, 0.006, 0.08))
         for i in range(self.n - 1):
-            meshes.append(GearMesh(f"m{i}", f"g{i}a", f"g{i + 1}b", km, line_angle_deg=20.0 * (i % 3)))
+            k = km if self.mesh is None or i == self.mesh else 2e8
+            meshes.append(GearMesh(f"m{i}", f"g{i}a", f"g{i + 1}b", k, line_angle_deg=20.0 * (i % 3)))
         return DriveSystem(f"train{self.n}", tuple(shafts), tuple(disks), tuple(meshes))
+
+
+def middle_mesh(stagger: float = 0.0):
+    """Builder of an n-shaft train whose middle mesh alone is swept."""
+    return lambda n: GearTrain(n, (n - 1) // 2, stagger)
 
 
 @dataclass(frozen=True)
@@ -71,17 +87,37 @@ class Serpentine:
         return DriveSystem(f"serpentine{self.n}", tuple(shafts), tuple(disks), tuple(spans))
 
 
+def _path(pm) -> str:
+    """How the moving blocks' points were solved: the secular equation (points sent on to the
+    dense solve after its check in brackets), a Ritz subspace of r coordinates, or the full dense solve."""
+    out = []
+    for b in pm.blocks(False):
+        if not b.varies:
+            continue
+        if b.secular.get("form") is not None:
+            out.append(f"secular ({b.secular['fallback']}/{b.secular['points']} dense)")
+        elif any(R is not None for R in b.ritz.values()):
+            out.append(f"Ritz {max(R.V.shape[1] for R in b.ritz.values() if R is not None)}")
+        else:
+            out.append("dense")
+    return ", ".join(out)
+
+
 def family(label: str, builder, sizes, param: str, nominal: float, count: int = 20, campbell_dof: int = 450) -> None:
     """Sweep and Campbell cost per point against dof (Campbell only up to ``campbell_dof``: past it
-    most speeds fail the Ritz check and are solved in full, minutes per size on this machine)."""
+    most speeds fail the Ritz check and are solved in full, minutes per size on this machine).
+    The one-time cost (the parametric model, its decompositions and the first points) is timed
+    apart and not in the cost per point."""
     print(f"\n{label}: {count} modes per point, basis {BASIS.bending}/{BASIS.torsion}")
-    print(f"{'size':>5} {'dof':>6} {'blocks':>14} {'sweep ms/pt':>12} {'Campbell ms/pt':>15}   Ritz size of the sweep")
+    print(f"{'size':>5} {'dof':>6} {'blocks':>14} {'one-time s':>10} {'sweep ms/pt':>12} {'Campbell ms/pt':>15}   path of the moving block(s)")
     dofs, ts, tc = [], [], []
     for n in sizes:
         spec = SystemSpec(preset=None, builder=builder(n), nominal_values=((param, nominal),), basis=BASIS)
-        pm = parametric_model(spec, (param,))
         pts = np.linspace(0.5 * nominal, 2 * nominal, 16)[:, None]
+        c0 = time.process_time()
+        pm = parametric_model(spec, (param,))
         pm.solve(pts[:2], count)
+        t_once = time.process_time() - c0
         t_sweep = cpu(lambda pm=pm, p=pts: pm.solve(p, count), 2) / pts.shape[0]
         drive = pm.drive
         t_camp = float("nan")
@@ -89,13 +125,14 @@ def family(label: str, builder, sizes, param: str, nominal: float, count: int = 
             speeds = np.linspace(0.0, 0.5, 32)
             t_camp = cpu(lambda d=drive, s=speeds: campbell(d, s, count), 2) / speeds.size
         sizes_b = "+".join(str(b.dof) for b in pm.blocks(False))
-        ritz = max((R.V.shape[1] for b in pm.blocks(False) for R in b.ritz.values() if R is not None), default=0)
-        print(f"{n:>5} {drive.dof:>6} {sizes_b[:14]:>14} {1e3 * t_sweep:>12.2f} {1e3 * t_camp:>15.2f}   Ritz {ritz or '-'}")
+        print(f"{n:>5} {drive.dof:>6} {sizes_b[:14]:>14} {t_once:>10.2f} {1e3 * t_sweep:>12.3f} {1e3 * t_camp:>15.2f}   {_path(pm)}")
         dofs.append(drive.dof)
         ts.append(t_sweep)
         tc.append(t_camp)
     for what, t in (("sweep point", ts), ("Campbell point", tc)):
         ok = np.isfinite(t)
+        if ok.sum() < 2:
+            continue
         slope = np.polyfit(np.log(np.array(dofs)[ok]), np.log(np.array(t)[ok]), 1)[0]
         print(f"growth exponent of the {what}: cost ∝ dof^{slope:.2f} (log-log fit over {np.array(dofs)[ok][0]}…{np.array(dofs)[ok][-1]} dof)")
 
@@ -161,7 +198,15 @@ def main() -> None:
     if "--workers-only" in sys.argv:
         workers(int(sys.argv[-1]) if sys.argv[-1].isdigit() else 2000)
         return
-    family("gear trains (chain of shafts, one mesh between neighbours)", GearTrain, (2, 3, 5, 8, 12, 16, 20), "km", 2e8)
+    if "--serpentine-only" in sys.argv:
+        family("serpentine belt drives (one loop around n pulleys)", Serpentine, (3, 5, 7, 9, 12), "EA", 1.2e5)
+        return
+    trains = (2, 3, 5, 8, 12, 16, 20)
+    family("gear trains (chain of shafts, one mesh between neighbours), one km for every mesh", GearTrain, trains, "km", 2e8)
+    family("gear trains, the middle mesh's km alone, identical shafts", middle_mesh(), trains, "km", 2e8, campbell_dof=0)
+    family("gear trains, the middle mesh's km alone, shaft i (1 + 0.037 i) × 0.5 m", middle_mesh(0.037), trains, "km", 2e8, campbell_dof=0)
+    if "--trains-only" in sys.argv:
+        return
     family("serpentine belt drives (one loop around n pulleys)", Serpentine, (3, 5, 7, 9, 12), "EA", 1.2e5)
     workers()
 
