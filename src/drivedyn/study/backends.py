@@ -78,6 +78,8 @@ def _single_thread_blas() -> None:
         from threadpoolctl import threadpool_limits
 
         _LIMITED.append(threadpool_limits(limits=1, user_api="blas"))  # kept for the process' life
+        # and a BLAS loaded later (scipy's, imported on first use: drivedyn._lazy) as it loads
+        os.environ["OPENBLAS_NUM_THREADS"] = os.environ["MKL_NUM_THREADS"] = "1"
 
 
 def _fingerprint(spec: SystemSpec, names, values: np.ndarray, count: int, speed: float, chunk: int) -> str:
@@ -326,44 +328,132 @@ def _progress_bar(total: int, initial: int, enabled: bool, label: str):
         return _NoBar()
     from tqdm import tqdm
 
-    return tqdm(total=total, initial=initial, file=sys.stderr, unit="pt", desc=label, dynamic_ncols=True)
+    class Bar(tqdm):
+        monitor_interval = 0  # no monitor thread: local workers fork only from a single-threaded process
+
+    return Bar(total=total, initial=initial, file=sys.stderr, unit="pt", desc=label, dynamic_ncols=True)
+
+
+def forks() -> bool:
+    """Whether local workers start as forks of this process (Linux, and no other thread running
+    here: a lock another thread held at the fork would stay locked in the child)."""
+    import multiprocessing as mp
+
+    return sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods() and threading.active_count() == 1
 
 
 def _run_processes(tasks, workers: int, record, fn=None) -> None:
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    # spawn: clean workers (no inherited BLAS thread pools or open HDF5 handles).  They start
-    # with SIGINT ignored (a disposition that survives exec, so a Ctrl-C at the terminal, which
-    # reaches the whole process group, never prints a worker traceback): the main process stops
-    # them.  Each watches its parent and exits when the parent is gone (killed with SIGKILL).
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=mp.get_context("spawn"),
+    if not tasks:
+        return
+    # fork where it is safe (see forks()): a worker is a copy of this process, its imports done and
+    # the model built (and warmed by a chunk the caller solved here first); a spawned one imports
+    # everything and rebuilds the model (0.6-1 s each).  Studies open their file only while they
+    # write a chunk, so no HDF5 handle is ever inherited.  spawn elsewhere: clean workers.  Workers
+    # start with SIGINT ignored (a disposition set before the fork and surviving exec, so a Ctrl-C
+    # at the terminal, which reaches the whole process group, never prints a worker traceback): the
+    # main process stops them.  Each watches its parent and exits when the parent is gone (SIGKILL).
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=mp.get_context("fork" if forks() else "spawn"),
                                initializer=_worker_init, initargs=(os.getpid(),))  # fmt: skip
     futures = []
     try:
         old = signal.signal(signal.SIGINT, signal.SIG_IGN) if threading.current_thread() is threading.main_thread() else None
-        try:  # workers are spawned by submit
+        # SIGTERM held back while the workers start (a fork would run this process' handler until
+        # _worker_init resets it); delivered here, to this process' own handler, right after
+        mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM}) if hasattr(signal, "pthread_sigmask") else None
+        try:  # workers are started by submit
             futures = [pool.submit(fn or _evaluate, t) for t in tasks]
         finally:
+            if mask is not None:
+                signal.pthread_sigmask(signal.SIG_SETMASK, mask)
             if old is not None:
                 signal.signal(signal.SIGINT, old)
         for f in as_completed(futures):
             record(f.result())
     except BaseException:
-        for f in futures:
-            f.cancel()
+        # no future is cancelled: the pool's thread marks the pending ones broken once it sees the
+        # workers gone (Python 3.11's raises, and prints a traceback, on a cancelled one)
         procs = list((getattr(pool, "_processes", None) or {}).values())
+        results = getattr(pool, "_result_queue", None)
         for p in procs:
             p.terminate()
-        pool.shutdown(wait=False, cancel_futures=True)
+        pool.shutdown(wait=False)
         for p in procs:
             p.join(timeout=5)
+        # a worker stopped in the middle of sending a result leaves the pool's thread waiting for
+        # the rest of it (and this process, at exit, for that thread): with the workers gone,
+        # closing this process' copy of the pipe's write end ends that wait
+        with contextlib.suppress(AttributeError, OSError):
+            results._writer.close()
         raise
     pool.shutdown()
 
 
+class SharedRows:
+    """Row blocks of chunk results in memory shared with forked workers: a worker writes the
+    arrays of the chunk it solved into its rows, and sends back only their number (a sweep chunk's
+    signatures are megabytes: no pickling through a pipe, no copy in the main process).
+
+    ``like``: one chunk's result, a tree of tuples and dicts (keys in order) of arrays whose first
+    axis is the point; ``rows``: points in all.  Memory: an anonymous shared mapping per array."""
+
+    def __init__(self, like, rows: int):
+        import mmap
+
+        self.like = like
+        self.arrays = []
+        for a in _leaves(like):
+            shape = (rows, *a.shape[1:])
+            size = max(1, math.prod(shape) * a.dtype.itemsize)
+            self.arrays.append(np.frombuffer(mmap.mmap(-1, size), dtype=a.dtype, count=math.prod(shape)).reshape(shape))
+
+    def put(self, start: int, result) -> bool:
+        """Copy ``result`` into rows start…; False (nothing written) when its arrays do not fit."""
+        leaves = _leaves(result, self.like)
+        if leaves is None or any(a.dtype != b.dtype or a.shape[1:] != b.shape[1:] or start + a.shape[0] > b.shape[0]
+                                 for a, b in zip(leaves, self.arrays)):  # fmt: skip
+            return False
+        for a, b in zip(leaves, self.arrays):
+            b[start : start + a.shape[0]] = a
+        return True
+
+    def get(self, start: int, n: int):
+        """The result written at rows start…start+n−1 (views)."""
+        it = iter(self.arrays)
+        return _rebuild(self.like, lambda: next(it)[start : start + n])
+
+
+def _leaves(tree, like=None) -> list | None:
+    """The arrays of a tree of tuples and dicts, in order (None if it is not shaped as ``like``)."""
+    like = tree if like is None else like
+    if isinstance(like, tuple):
+        if not isinstance(tree, tuple) or len(tree) != len(like):
+            return None
+        parts = [_leaves(t, k) for t, k in zip(tree, like)]
+    elif isinstance(like, dict):
+        if not isinstance(tree, dict) or list(tree) != list(like):
+            return None
+        parts = [_leaves(t, k) for t, k in zip(tree.values(), like.values())]
+    else:
+        return [tree] if isinstance(tree, np.ndarray) and tree.ndim >= 1 else None
+    return None if any(p is None for p in parts) else [a for p in parts for a in p]
+
+
+def _rebuild(like, leaf):
+    if isinstance(like, tuple):
+        return tuple(_rebuild(k, leaf) for k in like)
+    if isinstance(like, dict):
+        return {key: _rebuild(k, leaf) for key, k in like.items()}
+    return leaf()
+
+
 def _worker_init(parent: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # a fork inherits the study's handler (which raises KeyboardInterrupt)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGTERM})  # blocked by _run_processes while it started us
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True, name="drivedyn-parent-watch").start()
 
 

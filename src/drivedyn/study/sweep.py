@@ -85,9 +85,13 @@ class SweepResult:
     reference: float
     system: str = ""
     rigid: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), dtype=bool))
-    # everything that was solved and tracked (count + margin modes): labels and signatures
+    # everything that was solved and tracked (count + margin modes): labels and signatures, the
+    # latter (points, rows, modes) in the coordinates of signature_basis Q where it is set (a
+    # parameter that keeps the geometry: Q has orthonormal columns, so MAC and norms are the
+    # physical ones), else physical; physical_signatures(j) gives them as tracking.signature does
     labels_solved: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), dtype=int), repr=False)
     signatures: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)), repr=False)
+    signature_basis: np.ndarray | None = field(default=None, repr=False)
     interrupted: bool = False  # stopped by Ctrl-C: ``values`` holds the points finished
 
     @property
@@ -136,10 +140,19 @@ class SweepResult:
     def veerings_between(self, a: int, b: int) -> list[Veering]:
         return [v for v in self.veerings if set(v.branches) == {a, b}]
 
+    def physical_signatures(self, j: int) -> np.ndarray:
+        """Kinetic-energy signatures (samples, modes) of every solved mode at point j, sorted, as
+        :func:`drivedyn.study.tracking.signature` gives them: comparable across sweeps and geometries."""
+        s = self.signatures[j]
+        return s if self.signature_basis is None else self.signature_basis @ s
+
     def branch_signature(self, label: int, j: int) -> np.ndarray | None:
-        """Kinetic-energy signature of branch ``label`` at point j (None if it was not solved)."""
+        """Physical kinetic-energy signature of branch ``label`` at point j (None if it was not solved)."""
         k = np.flatnonzero(self.labels_solved[j] == label)
-        return self.signatures[j][:, k[0]] if k.size else None
+        if not k.size:
+            return None
+        s = self.signatures[j][:, k[0]]
+        return s if self.signature_basis is None else self.signature_basis @ s
 
     def exchange_interval(self, veering: Veering, level: float = 0.1) -> tuple[float, float]:
         """The parameter range over which two veering branches exchange their character.
@@ -207,12 +220,32 @@ class SweepResult:
                     d["rigid_body"] = True
                 row.append(d)
             modes.append(row)
+        return {**self._head(), "modes": modes}
+
+    def to_json(self) -> bytes:
+        """``to_dict()`` encoded (the same bytes as :func:`drivedyn.cli.dumps_json`), from the
+        arrays: no Python number or dict per mode (30 000 modes: 0.15 s → 0.05 s)."""
+        from ..cli import dumps_json_grid
+
+        cats = list(self.fractions)
+        n, m = self.frequencies.shape
+        return dumps_json_grid(self._head(), "modes", n, m, [
+            ("index", np.arange(1, m + 1)),
+            ("frequency_dimensionless", self.frequencies),
+            ("frequency_hz", self.frequencies_hz),
+            ("energy_fractions", {c: self.fractions[c] for c in cats}),
+            ("energies", {c: self.energies[c] for c in cats}),
+            ("tracked_index", self.labels),
+        ], flag=("rigid_body", self.rigid) if self.rigid.size else None)  # fmt: skip
+
+    def _head(self) -> dict:
+        """The ``sweep --json`` object, its modes None."""
         return {
             "system": self.system,
             "param": self.param,
             "values": np.asarray(self.values, dtype=float).tolist(),
             "reference": float(self.reference),
-            "modes": modes,
+            "modes": None,
             "veerings": [v.to_dict() for v in self.veerings],
         }
 
@@ -378,6 +411,16 @@ def _evaluate_chunk(task) -> tuple[int, tuple]:
     return index, (res.eigenvalues, res.frequencies_hz, res.energies, res.rigid_count, res.signatures)
 
 
+_SHARED: dict = {}  # a forked sweep's shared result rows (backends.SharedRows) and each chunk's first row
+
+
+def _evaluate_shared(task) -> tuple[int, int | tuple]:
+    """A chunk in a forked worker: its result written into the shared rows, (index, points) sent
+    back (the result itself if it does not fit them)."""
+    index, data = _evaluate_chunk(task)
+    return (index, data[0].shape[0]) if _SHARED["rows"].put(_SHARED["starts"][index], data) else (index, data)
+
+
 def _map_chunks(tasks: list, backend: str, workers: int, scheduler: str | None, on_result) -> None:
     """Evaluate the chunks serially, on local processes or on Dask (results in any order)."""
     if backend == "serial" or len(tasks) <= 1:
@@ -386,7 +429,21 @@ def _map_chunks(tasks: list, backend: str, workers: int, scheduler: str | None, 
         return
     from . import backends
 
-    if backend == "processes":
+    if backend == "processes" and backends.forks():
+        # the workers start as copies of this process, with the model warm from the first chunk,
+        # and write their results into memory shared with it
+        first = _evaluate_chunk(tasks[0])
+        on_result(first)
+        rest = tasks[1:]
+        starts = dict(zip([t[0] for t in rest], np.cumsum([0] + [len(t[3]) for t in rest]).tolist()))
+        shared = backends.SharedRows(first[1], sum(len(t[3]) for t in rest))
+        _SHARED.update(rows=shared, starts=starts)
+        try:
+            backends._run_processes(rest, workers, lambda r: on_result((r[0], shared.get(starts[r[0]], r[1])) if isinstance(r[1], int) else r),
+                                    fn=_evaluate_shared)  # fmt: skip
+        finally:
+            _SHARED.clear()
+    elif backend == "processes":
         backends._run_processes(tasks, workers, on_result, fn=_evaluate_chunk)
     else:
         backends._run_dask(tasks, workers, scheduler, on_result, fn=_evaluate_chunk)
@@ -480,9 +537,11 @@ def sweep(
     check_memory("values", x.size, 6e3 * x.size * (int(count) + margin), f"a sweep of {x.size} values × {int(count) + margin} modes")
 
     spec = _engine_spec(system_factory, param, x, basis, formulation)
+    sig_basis = None  # the signatures' basis: one model's (one geometry), else physical signatures
     if is_linear(spec, param):
         pm = parametric_model(spec, (param,))
         available = pm.dof + pm.rigid_count
+        sig_basis = pm.signature_basis
     else:
         d = spec.drive({param: float(x[0])})
         available = d.dof + d.red.rigid_count
@@ -493,12 +552,17 @@ def sweep(
 
     tasks = [(k, spec, param, x[s : s + chunk], solve, float(speed)) for k, s in enumerate(range(0, x.size, chunk))]
     parts: dict[int, tuple] = {}
+    stack: list = [None]  # every point's signatures, filled as chunks arrive (not a second copy of them all)
     interrupted = False
     with _progress(x.size, f"sweep {param}", progress) as bar:
 
         def record(result) -> None:
             k, data = result
-            parts[k] = data
+            s, at = data[4], k * chunk
+            if stack[0] is None or (np.iscomplexobj(s) and not np.iscomplexobj(stack[0])):
+                stack[0] = np.zeros((x.size,) + s.shape[1:], s.dtype) if stack[0] is None else stack[0].astype(s.dtype)
+            stack[0][at : at + s.shape[0]] = s
+            parts[k] = data[:4]
             if bar is not None:
                 bar.update(data[0].shape[0])
 
@@ -521,7 +585,7 @@ def sweep(
     cats = list(parts[keys[0]][2])
     en = {c: np.abs(np.concatenate([parts[k][2][c] for k in keys])) for c in cats}
     rigid_count = np.concatenate([parts[k][3] for k in keys])
-    sigs = np.concatenate([parts[k][4] for k in keys])
+    sigs = stack[0][: sum(parts[k][0].shape[0] for k in keys)]
     x = x[: lam.shape[0]]
     F = np.abs(lam.imag)
     n = F.shape[1]
@@ -554,6 +618,7 @@ def sweep(
         rigid=rigid[:, :count],
         labels_solved=labels,
         signatures=sigs,
+        signature_basis=sig_basis,
         interrupted=interrupted,
     )
 
@@ -566,7 +631,7 @@ def _clean_veerings(found: list[Veering], x: np.ndarray, F: np.ndarray, labels: 
     pair stays close throughout and shows no approach), one veering per pair and region (the
     smallest gap; shallow gap minima from round-off inside its window are the same veering).
     """
-    seen = set(np.unique(labels[:, :count]).tolist())
+    seen = set(labels[:, :count].ravel().tolist())  # (np.unique would import numpy.ma: ~10 ms)
     order = np.argsort(labels, axis=1)
     branch_f = np.take_along_axis(F, order, axis=1)  # column m = branch m + 1
     kept: list[Veering] = []
@@ -733,7 +798,7 @@ def _make_command():
 
             plot_frequencies(res, path=plot_file, title=f"{setup.label}: modes vs {param}")
         if as_json:
-            echo_json(res.to_dict())
+            echo_json(res.to_json())
             return
         from ..config import parameter_unit
 
@@ -792,14 +857,15 @@ def study_dict(ds) -> dict:
         var = {k: ds[k].values for k in ("frequency_hz", "frequency_dimensionless", "growth_rate_dimensionless", "energy_fraction")}
         categories = ds["category"].values
 
-    def rows(a: np.ndarray) -> list:
-        return [r.tolist() if ok else None for r, ok in zip(a, done)]
+    def rows(a: np.ndarray):  # arrays as they are (orjson writes numpy; float64 prints as Python floats)
+        a = np.ascontiguousarray(a, dtype=float)
+        return a if done.all() else [r if ok else None for r, ok in zip(a, done)]
 
     fr = var["energy_fraction"]
     return {
         "system": str(system),
         "params": names,
-        "values": np.asarray(values, dtype=float).tolist(),
+        "values": np.ascontiguousarray(values, dtype=float),
         "modes": int(count),
         "completed": int(done.sum()),
         "frequency_hz": rows(var["frequency_hz"]),

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Veering", "find_veerings", "mac_matrix", "signature", "signature_matrix", "track", "unit_columns"]
+__all__ = ["Veering", "compress_rows", "find_veerings", "mac_matrix", "signature", "signature_matrix", "track", "unit_columns"]
 
 
 def signature_matrix(drive, stations: int = 48) -> np.ndarray:
@@ -46,6 +46,53 @@ def signature_matrix(drive, stations: int = 48) -> np.ndarray:
             if drive.disc.has_axial(i):
                 parts.append(np.sqrt(d.mass / sc.mass) * r["axial"][None, :])
     return np.vstack(parts)
+
+
+def compress_rows(S: np.ndarray, groups: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """S = Q·W with orthonormal columns Q (samples, r) and W (r, n), r <= n: a thin QR of each
+    connected block of S's non-zeros (the samples of a field see only that field's coordinates),
+    so W keeps S's block structure and a mode's signature W·q has non-zeros only in the blocks of
+    the coordinates it moves.  Because QᵀQ = I, (W·a)ᴴ(W·b) = (S·a)ᴴ(S·b) for every a, b: MAC and
+    norms of the r-row signatures W·q are those of the physical ones S·q = Q·(W·q).
+
+    ``groups`` (a label per column, e.g. the invariant block of each coordinate) orders the blocks
+    of W's rows by the smallest label among their columns, so that a group's rows are contiguous."""
+    m, n = S.shape
+    nz = S != 0
+    root = np.arange(n)  # union-find of the columns: two columns sampled by one row are joined
+
+    def find(c: int) -> int:
+        while root[c] != c:
+            root[c] = root[root[c]]
+            c = int(root[c])
+        return c
+
+    for row in nz:
+        cols = np.flatnonzero(row)
+        if cols.size:
+            r0 = find(int(cols[0]))
+            for c in cols[1:]:
+                root[find(int(c))] = r0
+    comp = np.array([find(c) for c in range(n)])
+    roots = sorted(set(comp.tolist()))  # (an order fixed by S and the groups alone; not np.unique, which imports numpy.ma)
+    if groups is not None:  # a group's blocks side by side
+        roots.sort(key=lambda c: (int(np.min(groups[comp == c])), int(np.flatnonzero(comp == c)[0])))
+    Qs, Ws = [], []
+    for c in roots:
+        cols = np.flatnonzero(comp == c)
+        rows = np.flatnonzero(nz[:, cols].any(axis=1))
+        if rows.size == 0:  # coordinates no sample sees
+            continue
+        q, w = np.linalg.qr(S[np.ix_(rows, cols)])
+        Q = np.zeros((m, q.shape[1]))
+        Q[rows] = q
+        W = np.zeros((q.shape[1], n))
+        W[:, cols] = w
+        Qs.append(Q)
+        Ws.append(W)
+    if not Qs:
+        return np.zeros((m, 0)), np.zeros((0, n))
+    return np.hstack(Qs), np.vstack(Ws)
 
 
 def unit_columns(s: np.ndarray) -> np.ndarray:
@@ -83,12 +130,16 @@ def _step_gains(signatures, freqs: np.ndarray, frequency_weight: float, slab: in
             num = np.abs(np.matmul(np.swapaxes(ab[:-1].conj(), 1, 2), ab[1:])) ** 2
         else:  # real signatures (non-spinning drives): no conjugate copies
             sq = np.einsum("psi,psi->pi", ab, ab)
-            num = np.matmul(np.swapaxes(ab[:-1], 1, 2), ab[1:]) ** 2
-        den = sq[:-1, :, None] * sq[1:, None, :]
-        mac = num / np.where(den > 0, den, 1.0)
+            num = np.square(np.matmul(np.swapaxes(ab[:-1], 1, 2), ab[1:]))
+        # MAC − weight × min(jump, 1), the same operations in place (one temporary, not seven)
+        tmp = np.multiply(sq[:-1, :, None], sq[1:, None, :])
+        tmp[~(tmp > 0)] = 1.0
+        mac = np.divide(num, tmp, out=num)
         fa, fb = freqs[s:e], freqs[s + 1 : e + 1]
-        jump = np.abs(fb[:, None, :] - fa[:, :, None]) / np.maximum(np.abs(fa), 1e-12)[:, :, None]
-        out[s:e] = mac - frequency_weight * np.minimum(jump, 1.0)
+        jump = np.abs(np.subtract(fb[:, None, :], fa[:, :, None], out=tmp), out=tmp)
+        np.divide(jump, np.maximum(np.abs(fa), 1e-12)[:, :, None], out=jump)
+        np.minimum(jump, 1.0, out=jump)
+        np.subtract(mac, np.multiply(frequency_weight, jump, out=jump), out=out[s:e])
     return out
 
 
@@ -126,8 +177,8 @@ def track(signatures: list[np.ndarray] | np.ndarray, frequencies: np.ndarray, fr
         return labels
     gain = _step_gains(signatures, freqs, frequency_weight)
     best = np.argmax(gain, axis=2)  # (steps, nm): best match at j of sorted mode i at j − 1
-    top2 = -np.partition(-gain, 1, axis=2)[:, :, :2] if nm > 1 else None
-    strict = np.ones(npts - 1, dtype=bool) if top2 is None else np.all(top2[:, :, 0] > top2[:, :, 1], axis=1)
+    top2 = np.partition(gain, nm - 2, axis=2)[:, :, -2:] if nm > 1 else None  # second largest, largest
+    strict = np.ones(npts - 1, dtype=bool) if top2 is None else np.all(top2[:, :, 1] > top2[:, :, 0], axis=1)
     perm = np.all(np.sort(best, axis=1) == np.arange(nm), axis=1)
     easy = strict & perm
     for j in range(1, npts):
