@@ -5,7 +5,7 @@
 The drive: the Chapter 2 spur layout (Table 2.3 gear masses, inertias and base radii; steel
 shafts d = 45 mm, L1 = 0.8 m, L2 = 1.0 m, gears at 0.4 m and 0.5 m, km = 2e8 N/m) on stiff pinned
 bearings (1e12 N/m, no tilt spring), Euler–Bernoulli shafts without shaft gyroscopics in both
-codes, gears thin (drivedyn: 1e-6 m wide; ROSS gears are points).  ROSS 3.1 has a gear mesh of its
+codes, gears thin (drivedyn: 1e-9 m wide; ROSS gears are points).  ROSS 3.1 has a gear mesh of its
 own: ``ross.GearElement`` (a DiskElement with teeth and a base diameter) on each Rotor, joined by
 ``ross.MultiRotor(driving, driven, coupled_nodes, gear_mesh_stiffness, orientation_angle)``, which
 couples the two gear nodes by the mesh spring along the line of action (lateral and torsional
@@ -13,24 +13,27 @@ dofs) and spins the driven rotor at −N1/N2 times the driving speed (gyroscopic
 rotor scaled by that ratio).  So the coupling is ROSS's own, nothing is built by hand here.
 Teeth 40 : 50 = R1 : R2, so both codes spin shaft 2 at 0.8 Ω (drivedyn: R1/R2).  ROSS's bearings
 also hold the shafts axially (kzz; drivedyn has no axial dof, and the axial dofs of ROSS's
-Euler–Bernoulli elements are uncoupled): with free axial rigid-body modes ROSS's default ARPACK
-solve (shift σ = 1 rad/s, nearest those zero eigenvalues) stalls, 18908 iterations and 49 s CPU
-for one modal solve at 444 dof, against 0.26 s at 228 dof with them held.
+Euler–Bernoulli elements are uncoupled).  ROSS is solved densely (``run_modal(sparse=False)``:
+scipy's eig of the first-order matrix): its default ARPACK solve (shift σ = 1 rad/s, nearest the
+zero eigenvalues of the rigid-body modes) stalls on this model — 18908 iterations and 49 s CPU for
+one modal solve at 444 dof with free axial modes (0.26 s at 228 dof with them held), and still
+iterating after 12 CPU minutes of a convergence study with them held — and ``run_campbell``
+always takes that path, so ROSS's Campbell point is timed as one dense modal solve per speed.
 
 Steps, all in this run:
 
 1. converged references: drivedyn at basis 24/20 and 30/26 (their difference printed), ROSS on
-   element lengths 0.1/n m (n = 2, 4, 6, 8, 10, 12, 16) with per-mode Aitken extrapolation of
-   n = 4, 8, 16 (ROSS's shaft element converges like h⁴ in bending, h² in torsion: the observed
+   element lengths 0.1/n m (n = 2, 3, 4, 6, 8, 12) with per-mode Aitken extrapolation of
+   n = 3, 6, 12 (ROSS's shaft element converges like h⁴ in bending, h² in torsion: the observed
    orders are printed, and the extrapolation's error estimated against that of n = 2, 4, 8), at
    rest and at the top speed (``--save`` stores ROSS's results for tests/test_ross.py);
 2. the two references compared mode by mode (first ``MODES`` elastic frequencies; nearest ROSS
    frequency to each drivedyn one: ROSS also has axial modes, which drivedyn does not model);
 3. each code at its coarsest discretisation meeting ``--tol`` on those frequencies (against its
    own converged reference, at rest and at the top speed), timed in CPU seconds (best of 3; ROSS
-   warmed up first, in its own interpreter; its default ARPACK solve): build + modal solve, and a ``SPEEDS``-speed Campbell
-   diagram (ROSS ``run_campbell``, drivedyn ``campbell``: tracking, whirl and critical speeds
-   included), per Campbell point.
+   warmed up first, in its own interpreter; dense solve): build + modal solve, and a Campbell
+   point (drivedyn ``campbell`` over ``SPEEDS`` speeds: tracking, whirl and critical speeds
+   included; ROSS one dense modal solve at each of ``ROSS_SPEEDS`` speeds).
 
 ROSS needs Python >= 3.13: its own venv at ~/.cache/drivedyn/ross-venv (ross_single_shaft.py).
 """
@@ -57,11 +60,12 @@ from drivedyn.study.campbell import campbell
 SPUR = {"E": 211e9, "G": 81.2e9, "rho": 7810.0, "d": 0.045, "L1": 0.8, "L2": 1.0, "a": 0.4, "b": 0.5, "km": 2e8}
 GEAR1, GEAR2 = (3.0, 0.01687, 0.03375, 0.15), (3.75, 0.03296, 0.06592, 0.1875)  # m, Id, Ip, base radius (Table 2.3)
 TEETH = (40, 50)  # N1 : N2 = R1 : R2
-MODES = 20  # elastic frequencies compared
+MODES = 18  # elastic frequencies compared (to 1625 Hz: ROSS's first axial mode, 2015 Hz, sits beside drivedyn's 20th)
 RPM_MAX = 6000.0  # of shaft 1
-SPEEDS = 25  # Campbell speeds 0 … RPM_MAX
-LE = [0.1 / n for n in (2, 4, 6, 8, 10, 12, 16)]  # ROSS element lengths (m): every station a node
-AITKEN_N = (4, 8, 16)  # the meshes 0.1/n extrapolated
+SPEEDS = 25  # drivedyn's Campbell speeds
+ROSS_SPEEDS = 5  # ROSS Campbell speeds 0 … RPM_MAX (each one modal solve: the same cost per speed)
+LE = [0.1 / n for n in (2, 3, 4, 6, 8, 12)]  # ROSS element lengths (m): every station a node
+AITKEN_N = (3, 6, 12)  # the meshes 0.1/n extrapolated
 REF_BASIS = BasisSizes(30, 26)
 REFERENCE = Path(__file__).resolve().parent.parent / "tests" / "data" / "ross_geared.json"
 
@@ -100,17 +104,21 @@ ROSS_SCRIPT = textwrap.dedent(
     if spec["task"] == "converge":
         for le in spec["le"]:
             mr = build(le)
-            out[str(le)] = {"dof": int(mr.ndof), "rest": hz(mr.run_modal(speed=0.0, num_modes=k)), "top": hz(mr.run_modal(speed=wmax, num_modes=k))}
+            out[str(le)] = {"dof": int(mr.ndof), "rest": hz(mr.run_modal(speed=0.0, num_modes=k, sparse=False)),
+                             "top": hz(mr.run_modal(speed=wmax, num_modes=k, sparse=False))}
     else:
         le = spec["le"][0]
         build(0.1).run_modal(speed=0.0, num_modes=12)  # warm-up: first-call costs are not the solve's
         best_m, best_c = 1e9, 1e9
         for _ in range(spec["repeat"]):
-            t = time.process_time(); mr = build(le); modal = mr.run_modal(speed=0.0, num_modes=k); best_m = min(best_m, time.process_time() - t)
+            t = time.process_time(); mr = build(le); modal = mr.run_modal(speed=0.0, num_modes=k, sparse=False); best_m = min(best_m, time.process_time() - t)
         speeds = np.linspace(0.0, wmax, spec["speeds"])
-        for _ in range(1):  # one Campbell run (a ROSS speed is one modal solve: seconds)
-            t = time.process_time(); camp = mr.run_campbell(speeds, frequencies=nm + 4); best_c = min(best_c, time.process_time() - t)
-        top = sorted(float(x) / (2 * np.pi) for x in np.asarray(camp.wd)[-1])
+        # a Campbell point: one dense modal solve per speed (run_campbell always takes ARPACK, which
+        # stalled on this model: see the module's docstring)
+        t = time.process_time()
+        camp = [mr.run_modal(speed=w, num_modes=k, sparse=False) for w in speeds]
+        best_c = time.process_time() - t
+        top = hz(camp[-1])
         out = {"dof": int(mr.ndof), "modal_s": best_m, "campbell_s": best_c, "rest": hz(modal), "campbell_top": top}
     print(json.dumps(out))
     """
@@ -122,7 +130,10 @@ def system() -> DriveSystem:
     brg = Bearing.flexible(K_BEARING)
     shafts = tuple(Shaft.circular(f"shaft{i}", length, s["d"], s["E"], s["G"], s["rho"], left_bearing=brg, right_bearing=brg)
                    for i, length in ((1, s["L1"]), (2, s["L2"])))  # fmt: skip
-    h = 1e-6
+    # ROSS gears are points; a drivedyn disk of width h is a rigid segment of the shaft, which raised
+    # the mesh- and torsion-coupled frequencies by 2.5 h/m relative (2.5e-6 at h = 1e-6 m, 2.5e-7 at
+    # 1e-7: linear in h, measured), so h is taken small enough not to show: 1e-9 m
+    h = 1e-9
     disks = tuple(Disk(f"gear{i}", f"shaft{i}", x, h, h / 2, g[0], g[2], g[1], g[1], g[3]) for i, x, g in ((1, s["a"], GEAR1), (2, s["b"], GEAR2)))
     return DriveSystem("spur-pinned", shafts, disks, (GearMesh("mesh", "gear1", "gear2", s["km"]),))
 
@@ -155,11 +166,11 @@ def aitken(f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def spec(task: str, le: list[float], repeat: int = 3) -> dict:
     return {"task": task, "spur": SPUR, "gear1": GEAR1, "gear2": GEAR2, "teeth": TEETH, "kb": K_BEARING, "modes": MODES,
-            "rpm_max": RPM_MAX, "speeds": SPEEDS, "le": le, "repeat": repeat}  # fmt: skip
+            "rpm_max": RPM_MAX, "speeds": ROSS_SPEEDS, "le": le, "repeat": repeat}  # fmt: skip
 
 
 def ross_references(conv: dict, ref: dict) -> dict:
-    """ROSS's converged frequencies per speed (Aitken over element lengths 0.025, 0.0125, 0.00625 m),
+    """ROSS's converged frequencies per speed (Aitken over element lengths 0.1/3, 0.1/6, 0.1/12 m),
     the observed orders, the frequencies on every mesh (the root nearest drivedyn's reference)
     and an error estimate of the extrapolation (against the Aitken value of 0.05, 0.025, 0.0125 m)."""
     out = {}
@@ -202,7 +213,7 @@ def main() -> None:
         print(f"ROSS at {rpm:g} rpm, element length (m) / dof / max rel. difference to the extrapolation:")
         for le, row in zip(LE, r["meshes"], strict=True):
             print(f"  {le:>8.5f} {conv[str(le)]['dof']:>6} {np.max(np.abs(row / x - 1)):>10.1e}")
-        print(f"  observed orders (0.025, 0.0125, 0.00625 m): {np.array2string(r['order'], precision=2, max_line_width=120)}")
+        print(f"  observed orders (0.1/3, 0.1/6, 0.1/12 m): {np.array2string(r['order'], precision=2, max_line_width=120)}")
         print(f"  extrapolation error estimate (against the coarser three meshes): max {r['estimate'].max():.1e}")
         diff = x / ref[rpm] - 1
         worst = max(worst, float(np.max(np.abs(diff))))
@@ -242,8 +253,9 @@ def main() -> None:
     print(f"  drivedyn basis {basis.bending}/{basis.torsion} ({drive.dof} dof): {err_dd:.1e}; ROSS element {le_ok:g} m ({timing['dof']} dof): {err_r:.1e}")
     print(f"  Campbell top speed against the references: drivedyn {chk_dd:.1e}, ROSS {chk_r:.1e}")
     print(f"  build + modal solve: ROSS {1e3 * timing['modal_s']:.1f} ms, drivedyn {1e3 * t_modal:.2f} ms: {timing['modal_s'] / t_modal:.0f}x")
-    print(f"  {SPEEDS}-speed Campbell (0…{RPM_MAX:g} rpm): ROSS {timing['campbell_s']:.2f} s, drivedyn {t_camp:.3f} s: "
-          f"{timing['campbell_s'] / t_camp:.0f}x per Campbell point")  # fmt: skip
+    tr, td = timing["campbell_s"] / ROSS_SPEEDS, t_camp / SPEEDS
+    print(f"  Campbell point (0…{RPM_MAX:g} rpm; ROSS {ROSS_SPEEDS} speeds, drivedyn {SPEEDS}): ROSS {1e3 * tr:.0f} ms, drivedyn {1e3 * td:.2f} ms: "
+          f"{tr / td:.0f}x per Campbell point")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -43,3 +43,27 @@ def test_against_stored_ross(case):
 def test_against_ross_now():
     c = rr.run_case("single")
     assert c["frequency"] < 1e-7 and c["log_dec"] < 1e-7 and c["response"] < 1e-6 and c["bearing_load"] < 1e-6
+
+
+def test_geared_converged_against_stored_ross():
+    """The two-shaft geared drive of benchmarks/ross_geared.py (Chapter 2 spur layout on stiff pinned
+    bearings, ROSS's own gear mesh: GearElement on each Rotor joined by a MultiRotor), converged in both
+    codes: ROSS on six element lengths (stored), extrapolated per mode from 0.1/3, 0.1/6 and 0.1/12 m
+    (error estimated against the extrapolation of 0.1/2, 0.1/4, 0.1/8 m: 7.5e-8); drivedyn at basis 30/26,
+    whose first 18 elastic frequencies agree with basis 24/20 to ~1e-12, gears 1e-9 m wide (ROSS's are
+    points; a width h raises the mesh- and torsion-coupled frequencies by ~2.5 h/m).  Measured: 3.8e-8.
+    Compared at rest and at 6000 rpm (gyroscopic split, shaft 2 at 0.8 of shaft 1's speed in both)."""
+    import ross_geared as rg
+
+    data = json.loads(rg.REFERENCE.read_text())
+    assert data["spec"] == json.loads(json.dumps(rg.spec("converge", rg.LE)))  # the same inputs
+    ref = rg.drivedyn_references()
+    for rpm, r in rg.ross_references(data["ross"], ref).items():
+        # one ROSS root per drivedyn frequency: equal multiplicities (double bending frequencies at rest)
+        finest = np.asarray(data["ross"][str(rg.LE[-1])]["rest" if rpm == 0 else "top"])
+        for f in ref[rpm]:
+            assert np.sum(np.abs(finest / f - 1) < 1e-3) == np.sum(np.abs(ref[rpm] / f - 1) < 1e-3)
+        # (observed orders: 4 for the bending modes, 2 for the torsion-dominated top two, between for the
+        # mesh-coupled ones that mix both: Aitken's single order is checked by the estimate instead)
+        assert r["estimate"].max() < 2e-7  # the extrapolation's own error estimate
+        assert np.max(np.abs(r["hz"] / ref[rpm] - 1)) < 2e-7  # the two converged models agree to ROSS's estimate
