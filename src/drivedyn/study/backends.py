@@ -93,8 +93,9 @@ def _fingerprint(spec: SystemSpec, names, values: np.ndarray, count: int, speed:
 def _default_chunk(n: int) -> int:
     # enough chunks to balance the workers and to lose little on an interruption, each big
     # enough for the batched solve to pay off; independent of the back-end and worker count, so
-    # that a study resumes with other workers to the same file
-    return int(min(256, max(8, math.ceil(n / 64))))
+    # that a study resumes with other workers to the same file.  16 chunks, as a sweep: at 64
+    # (chunks of 16 for 1000 spur km points) the per-chunk cost was 1.8× the whole study's solve
+    return int(min(256, max(8, math.ceil(n / 16))))
 
 
 def run_study(
@@ -306,6 +307,8 @@ def _run_locked(spec, names, values, out, count, speed, backend, workers, schedu
             for t in tasks:
                 record(_evaluate(t))
         elif backend == "processes":
+            if forks() and _min_parallel_seconds() > 0:  # (the probe above built the model the forks inherit)
+                tasks = solve_here_first(tasks, _evaluate, record)
             _run_processes(tasks, workers, record)
         else:
             _run_dask(tasks, workers, scheduler, record)
@@ -340,6 +343,34 @@ def forks() -> bool:
     import multiprocessing as mp
 
     return sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods() and threading.active_count() == 1
+
+
+def solve_here_first(tasks: list, fn, record) -> list:
+    """Before forking workers: solve the first chunk here (cold: it pays the first-call costs and
+    leaves the model warm for the forks) and the second (warm: its CPU time prices the rest); the
+    tasks left for the workers, or none when the rest is cheaper here than starting them.
+
+    Starting a forked worker costs ≈ 0.2 s of CPU (the fork, and copy-on-write faults on the heap
+    it inherits: measured on the 1000- and 4000-point spur sweeps), so two workers pay only once
+    the rest takes ≳ 0.5 s of solving (``DRIVEDYN_MIN_PARALLEL_SECONDS``; 0: always start them).
+    Either way every chunk is solved the same: the results do not depend on it."""
+    record(fn(tasks[0]))
+    rest = tasks[1:]
+    if not rest:
+        return []
+    t = time.process_time()
+    record(fn(rest[0]))
+    left = (time.process_time() - t) * (len(rest) - 1)
+    rest = rest[1:]
+    if left >= _min_parallel_seconds():
+        return rest
+    for task in rest:
+        record(fn(task))
+    return []
+
+
+def _min_parallel_seconds() -> float:
+    return float(os.environ.get("DRIVEDYN_MIN_PARALLEL_SECONDS", "0.5"))
 
 
 def _run_processes(tasks, workers: int, record, fn=None) -> None:
