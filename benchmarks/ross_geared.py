@@ -15,9 +15,9 @@ Teeth 40 : 50 = R1 : R2, so both codes spin shaft 2 at 0.8 Ω (drivedyn: R1/R2).
 also hold the shafts axially (kzz; drivedyn has no axial dof, and the axial dofs of ROSS's
 Euler–Bernoulli elements are uncoupled).  ROSS is solved densely (``run_modal(sparse=False)``:
 scipy's eig of the first-order matrix): its default ARPACK solve (shift σ = 1 rad/s, nearest the
-zero eigenvalues of the rigid-body modes) stalls on this model — 18908 iterations and 49 s CPU for
-one modal solve at 444 dof with free axial modes (0.26 s at 228 dof with them held), and still
-iterating after 12 CPU minutes of a convergence study with them held — and ``run_campbell``
+zero eigenvalues of the rigid-body modes) stalls on this model — with free axial modes 24.4 s for
+one modal solve at 228 dof (0.26 s with them held) and 18908 iterations at 444 dof; with them held
+still iterating after 12 CPU minutes of a convergence study — and ``run_campbell``
 always takes that path, so ROSS's Campbell point is timed as one dense modal solve per speed.
 
 Steps, all in this run:
