@@ -850,8 +850,9 @@ class Drive:
 
         Arnoldi (ARPACK) on x ↦ −A⁻¹Bx of the pencil λA + B of :func:`drivedyn.solve.gyroscopic_eig`
         (A = diag(K, M), solves by an LU of K and a Cholesky factor of M: the largest roots are
-        insensitive to M's conditioning) to 1e-10; the full eigenvalues where that cannot be used
-        (K singular, no convergence).  Only the accuracy estimate of :meth:`_warn_accuracy` needs it."""
+        insensitive to M's conditioning) to 1e-6: the estimate is an order of magnitude (an 8-shaft
+        train's call took 2.8-24 s at 1e-10, 2.3-2.8 s at 1e-6; at 1e-3 ARPACK returned 1.8× the
+        largest root).  The full eigenvalues where that cannot be used (K singular, no convergence).  Only the accuracy estimate of :meth:`_warn_accuracy` needs it."""
         if self._gyro_cache is not None and self._gyro_cache[0] == float(speed):
             return float(np.abs(self._gyro_cache[1][0]).max())
         import scipy.linalg as sla
@@ -876,7 +877,7 @@ class Drive:
 
             L = spla.LinearOperator((2 * m, 2 * m), matvec=op, dtype=float)
             ncv = min(2 * m - 1, 40)
-            return float(np.abs(spla.eigs(L, k=4, which="LM", ncv=ncv, tol=1e-10, maxiter=50 * m, return_eigenvectors=False)).max())
+            return float(np.abs(spla.eigs(L, k=4, which="LM", ncv=ncv, tol=1e-6, maxiter=50 * m, return_eigenvectors=False)).max())
         except (ValueError, RuntimeError, sla.LinAlgError, np.linalg.LinAlgError, ArithmeticError):  # (ARPACK errors are RuntimeErrors)
             return float(np.abs(first_order_eigenvalues(self.M, D, K)).max())
 
