@@ -173,6 +173,7 @@ def test_workers_start_only_when_the_rest_pays_for_them(command):
     code = f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); import test_fork_workers as t; t._pays({command!r})"
     r = subprocess.run([sys.executable, "-c", code], check=False, env=_env(), capture_output=True, text=True, timeout=300)
     assert r.returncode == 0 and r.stdout.strip() == "ok", r.stdout + r.stderr
+    assert "workers not started: the 4 chunks left take" in r.stderr  # the user is told why (once: the 1e9 run)
 
 
 def _pays(command: str) -> None:

@@ -364,6 +364,9 @@ def solve_here_first(tasks: list, fn, record) -> list:
     rest = rest[1:]
     if left >= _min_parallel_seconds():
         return rest
+    # the user asked for workers: say why none started (one line on stderr; stdout is the result)
+    print(f"workers not started: the {len(rest)} chunks left take ≈ {left:.2f} s of CPU here, less than starting "
+          f"them (≈ 0.2 s each; DRIVEDYN_MIN_PARALLEL_SECONDS = {_min_parallel_seconds():g} s); solved in this process", file=sys.stderr)  # fmt: skip
     for task in rest:
         record(fn(task))
     return []
