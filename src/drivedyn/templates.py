@@ -124,14 +124,20 @@ disk_2 = "wheel"
 center_distance = "500 mm"                   # as in the example (default: from the profile shifts)
 """
 
-HELICAL = f"""\
-# drivedyn system file: a steel helical gear stage, the gear pair of ISO/TR 6336-30:2017 example 1.
+# the source of both helical templates (init helical, init helical-axial), said once
+_ISO_GEAR_DATA = """\
 # Gear data: ISO/TR 6336-30:2017, example 1: mn = 8 mm, z = 17/103, alpha_n = 20 deg, beta = 15.8 deg,
 #   x = 0.145/0, b = 100 mm, centre distance 500 mm, basic rack hfP = 1.4 mn; T1 = 9000 N m at 360 rpm.
-# Shafts and bearings are this template's choice, not the source's: pinion shaft diameter 110 mm,
-#   wheel shaft 200 mm, 500 mm between pinned bearings, gears mid-span.
+"""
+_ISO_MESH_STIFFNESS = """\
 # Mesh stiffness: ISO 6336-1 method B (for this pair c' = 12.37, c_gamma_alpha = 17.47 N/(mm um)).
-{_HEAD}
+"""
+
+HELICAL = f"""\
+# drivedyn system file: a steel helical gear stage, the gear pair of ISO/TR 6336-30:2017 example 1.
+{_ISO_GEAR_DATA}# Shafts and bearings are this template's choice, not the source's: pinion shaft diameter 110 mm,
+#   wheel shaft 200 mm, 500 mm between pinned bearings, gears mid-span.
+{_ISO_MESH_STIFFNESS}{_HEAD}
 name = "ISO/TR 6336-30 helical stage"
 speed = "360 rpm"                            # the example's pinion speed
 
@@ -401,14 +407,11 @@ HELICAL_AXIAL = f"""\
 # (dissertation §5.2.3): each shaft carries an axial (bar) field, located axially at its left
 # bearing by a thrust spring; the right bearings float.  The helical mesh's axial component
 # couples the bars to the gears' tilt and twist; responses give the dynamic axial bearing loads.
-# Gear data: ISO/TR 6336-30:2017, example 1: mn = 8 mm, z = 17/103, alpha_n = 20 deg, beta = 15.8 deg,
-#   x = 0.145/0, b = 100 mm, centre distance 500 mm, basic rack hfP = 1.4 mn; T1 = 9000 N m at 360 rpm.
-# Shafts and bearings are this template's choice, not the source's: pinion shaft diameter 110 mm,
+{_ISO_GEAR_DATA}# Shafts and bearings are this template's choice, not the source's: pinion shaft diameter 110 mm,
 #   wheel shaft 200 mm, 500 mm between pinned bearings, gears mid-span; thrust stiffness 1 GN/m
 #   (pinion) and 2 GN/m (wheel), the order of tapered-roller bearings of these bores under preload
 #   (take the bearing maker's value).
-# Mesh stiffness: ISO 6336-1 method B (for this pair c' = 12.37, c_gamma_alpha = 17.47 N/(mm um)).
-# Axial supports: axial = "free" (floating, the default), "rigid", or axial_stiffness = "... N/m"
+{_ISO_MESH_STIFFNESS}# Axial supports: axial = "free" (floating, the default), "rigid", or axial_stiffness = "... N/m"
 #   (optionally axial_damping = "... N s/m"), in a bearing table: {{ kind = "pinned", axial_stiffness = ... }}.
 {_HEAD}
 name = "ISO/TR 6336-30 helical stage, axial"
